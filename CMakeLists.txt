@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.22)
+project(hrad VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(HRAD_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HRAD_BUILD_BENCHMARKS "Build the benchmark executables" ON)
+option(HRAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(HRAD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Debian 12 pitfalls: CGAL ships Find modules that shadow the config packages,
+# so OpenMesh and Eigen are found in config mode explicitly.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMesh REQUIRED CONFIG)
+find_package(glm REQUIRED CONFIG)
+find_package(embree 3 REQUIRED CONFIG)
+find_package(TBB REQUIRED CONFIG)
+find_package(fmt REQUIRED CONFIG)
+find_package(spdlog REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(tomlplusplus REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(OpenEXR REQUIRED CONFIG)
+find_package(CGAL REQUIRED CONFIG)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
+
+add_library(hrad_warnings INTERFACE)
+target_compile_options(hrad_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(core)
+add_subdirectory(solvers)
+add_subdirectory(discontinuity)
+add_subdirectory(hierarchy)
+add_subdirectory(experiments)
+
+if(HRAD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

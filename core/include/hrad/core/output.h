@@ -1,0 +1,74 @@
+// Atomic output folders, images and run statistics.
+#pragma once
+
+#include <hrad/core/math.h>
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace hrad {
+
+/// Files of a run are written into a hidden staging folder beside the target
+/// and moved into it by commit(): a run that fails or is interrupted leaves
+/// the previous complete files, or none, never a half-written set.
+class OutputDir {
+public:
+    explicit OutputDir(std::filesystem::path target);
+    ~OutputDir();  ///< removes the staging folder if commit() was not reached
+    OutputDir(const OutputDir&) = delete;
+    OutputDir& operator=(const OutputDir&) = delete;
+
+    /// Path inside the staging folder for a file that will end up as target/name.
+    std::filesystem::path file(const std::string& name);
+    void commit();
+    const std::filesystem::path& target() const { return target_; }
+
+private:
+    std::filesystem::path target_, staging_;
+    std::vector<std::string> names_;
+    bool committed_ = false;
+};
+
+/// Write a file atomically (temporary name in the same folder, then rename).
+void writeTextFile(const std::filesystem::path& path, const std::string& text);
+
+struct Image {
+    int width = 0, height = 0;
+    std::vector<Color> pixels;  ///< row-major, top row first, linear RGB
+    Image() = default;
+    Image(int w, int h) : width(w), height(h), pixels(std::size_t(w) * h, Color(0.0)) {}
+    Color& at(int x, int y) { return pixels[std::size_t(y) * width + x]; }
+    const Color& at(int x, int y) const { return pixels[std::size_t(y) * width + x]; }
+};
+
+/// Tone-mapped sRGB PNG: pixels scaled by `exposure` (0 = automatic, mapping
+/// the 99th percentile of luminance to 0.9), clamped, sRGB-encoded.
+void writePng(const std::filesystem::path& path, const Image& img, double exposure = 0.0);
+/// Linear HDR OpenEXR (half float RGB).
+void writeExr(const std::filesystem::path& path, const Image& img);
+/// Linear HDR portable float map.
+void writePfm(const std::filesystem::path& path, const Image& img);
+Image readPfm(const std::filesystem::path& path);
+
+/// Peak resident memory of this process in bytes (getrusage).
+std::size_t peakMemoryBytes();
+
+/// Wall-clock phase timings, reported in stats.json.
+class PhaseTimer {
+public:
+    void start(const std::string& phase);
+    void stop();
+    nlohmann::json toJson() const;
+    double seconds(const std::string& phase) const;
+
+private:
+    std::vector<std::pair<std::string, double>> phases_;
+    std::string current_;
+    std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace hrad

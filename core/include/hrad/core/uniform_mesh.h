@@ -1,0 +1,67 @@
+// Uniform subdivision of every patch into elements before any radiosity is
+// computed: the classical mesh (Cohen and Wallace 1993, ch. 8) and the
+// baseline that every adaptive result is compared against.
+#pragma once
+
+#include <hrad/core/scene.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace hrad {
+
+struct UniformMeshOptions {
+    /// Largest element edge, as a fraction of the scene diameter; 0 = use
+    /// `elementsPerPatch`.
+    double maxEdgeRelative = 0.0;
+    /// Largest element edge in scene units; overrides maxEdgeRelative when > 0.
+    double maxEdge = 0.0;
+    /// Target element count per patch when no edge length is given: quads get
+    /// a k x k grid with k = round(sqrt(n)), triangles 4^l >= n pieces.
+    int elementsPerPatch = 16;
+};
+
+/// A flat-array mesh of elements (triangles or quads), each a planar convex
+/// polygon inside one patch. Vertices are shared: corners at the same point
+/// of the scene (within 1e-9 of the diameter) have one index, welded through
+/// an OpenMesh PolyMesh, so vertex values reconstructed from elements have
+/// no cracks.
+struct UniformMesh {
+    std::vector<Vec3> vertices;
+    std::vector<std::uint32_t> cornerOffset;  ///< element e's corners: [off[e], off[e+1])
+    std::vector<std::uint32_t> corners;       ///< vertex indices, counter-clockwise
+    std::vector<int> patch;                   ///< owning patch per element
+    std::vector<double> area;
+    std::vector<Vec3> centroid;
+
+    /// Per patch, its elements are [patchFirst[p], patchFirst[p+1]) and laid
+    /// out so that locate() can find one in O(1): a grid of `gridU x gridV`
+    /// cells for quads, `levels` of 4-way splits of each of `triangles` for
+    /// triangles and triangulated polygons.
+    std::vector<std::uint32_t> patchFirst;
+    struct PatchLayout {
+        int kind = 0;  ///< 0 grid over a quad, 1 regular splits of fan triangles
+        int gridU = 1, gridV = 1;
+        int levels = 0;
+        int triangles = 1;
+    };
+    std::vector<PatchLayout> layout;
+
+    std::size_t size() const { return patch.size(); }
+    int cornerCount(std::size_t e) const { return int(cornerOffset[e + 1] - cornerOffset[e]); }
+    /// Element corners as points (copied).
+    std::vector<Vec3> polygon(std::size_t e) const;
+    /// The element of patch `p` that contains `x` (a point on the patch).
+    int locate(const Scene& scene, int p, Vec3 x) const;
+
+    /// Area-weighted average of the incident elements' values at each vertex.
+    std::vector<Color> vertexValues(std::span<const Color> elementValues) const;
+};
+
+UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts);
+
+/// The scene's patches themselves as a one-element-per-patch mesh.
+UniformMesh patchMesh(const Scene& scene);
+
+}  // namespace hrad

@@ -1,0 +1,18 @@
+file(GLOB HRAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+if(NOT HRAD_CLI_SOURCES)
+  return()
+endif()
+add_executable(hrad ${HRAD_CLI_SOURCES})
+target_link_libraries(hrad PRIVATE hrad::core hrad::solvers hrad::hierarchy hrad::discontinuity
+  CLI11::CLI11 hrad_warnings)
+target_compile_definitions(hrad PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
+
+if(HRAD_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)
+  file(GLOB HRAD_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  if(HRAD_BENCH_SOURCES)
+    add_executable(hrad_bench ${HRAD_BENCH_SOURCES})
+    target_link_libraries(hrad_bench PRIVATE hrad::core hrad::solvers hrad::hierarchy
+      hrad::discontinuity benchmark::benchmark hrad_warnings)
+  endif()
+endif()
