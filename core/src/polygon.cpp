@@ -10,7 +10,9 @@ Frame Frame::fromNormal(Vec3 o, Vec3 n, Vec3 uHint) {
     f.origin = o;
     f.n = glm::normalize(n);
     Vec3 u = uHint - glm::dot(uHint, f.n) * f.n;
-    if (glm::length(u) < 1e-12 * (glm::length(uHint) + 1e-300)) {
+    // Written so that a zero hint takes this branch even with flush-to-zero on
+    // (Embree enables it on its worker threads).
+    if (!(glm::length(u) > 1e-12 * glm::length(uHint))) {
         // Any direction perpendicular to n (Duff et al. 2017 branchless basis).
         const double s = std::copysign(1.0, f.n.z);
         const double a = -1.0 / (s + f.n.z);
@@ -34,7 +36,9 @@ Vec3 newellNormal(std::span<const Vec3> poly) {
     return n;
 }
 
-double polygonArea(std::span<const Vec3> poly) { return 0.5 * glm::length(newellNormal(poly)); }
+double polygonArea(std::span<const Vec3> poly) {
+    return 0.5 * glm::length(newellNormal(poly));
+}
 
 Vec3 polygonCentroid(std::span<const Vec3> poly) {
     const Vec3 n = newellNormal(poly);
@@ -77,8 +81,7 @@ double planarityDeviation(std::span<const Vec3> poly) {
 
 double signedArea2d(std::span<const Vec2> poly) {
     double a = 0.0;
-    for (std::size_t i = 0; i < poly.size(); ++i)
-        a += cross2(poly[i], poly[(i + 1) % poly.size()]);
+    for (std::size_t i = 0; i < poly.size(); ++i) a += cross2(poly[i], poly[(i + 1) % poly.size()]);
     return 0.5 * a;
 }
 
@@ -150,7 +153,8 @@ std::vector<std::array<int, 3>> triangulate2d(std::span<const Vec2> poly) {
     if (idx.size() == 3) {
         tris.push_back({idx[0], idx[1], idx[2]});
     } else if (idx.size() > 3) {
-        for (std::size_t i = 1; i + 1 < idx.size(); ++i) tris.push_back({idx[0], idx[i], idx[i + 1]});
+        for (std::size_t i = 1; i + 1 < idx.size(); ++i)
+            tris.push_back({idx[0], idx[i], idx[i + 1]});
     }
     return tris;
 }

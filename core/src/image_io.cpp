@@ -1,0 +1,141 @@
+// Image files: tone-mapped PNG (stb_image_write), linear OpenEXR and PFM.
+#include <hrad/core/error.h>
+#include <hrad/core/output.h>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb_image_write.h>
+#pragma GCC diagnostic pop
+
+#include <ImfRgba.h>
+#include <ImfRgbaFile.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace hrad {
+
+namespace {
+
+void checkImage(const std::filesystem::path& path, const Image& img) {
+    if (img.width <= 0 || img.height <= 0 ||
+        img.pixels.size() != std::size_t(img.width) * img.height)
+        throw Error(fmt::format("{}: image has inconsistent size {} x {}", path.string(), img.width,
+                                img.height));
+}
+
+// IEC 61966-2-1 sRGB transfer function.
+double srgbEncode(double c) {
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+}  // namespace
+
+void writePng(const std::filesystem::path& path, const Image& img, double exposure) {
+    checkImage(path, img);
+    double scale = exposure;
+    if (scale <= 0.0) {
+        // Automatic exposure: the 99th percentile of luminance maps to 0.9,
+        // so a few bright pixels (the light) saturate and the rest is visible.
+        std::vector<double> lum;
+        lum.reserve(img.pixels.size());
+        for (const Color& c : img.pixels) {
+            const double l = luminance(c);
+            if (std::isfinite(l)) lum.push_back(std::max(l, 0.0));
+        }
+        double p99 = 0.0;
+        if (!lum.empty()) {
+            const std::size_t k = std::min(lum.size() - 1, std::size_t(0.99 * lum.size()));
+            std::nth_element(lum.begin(), lum.begin() + std::ptrdiff_t(k), lum.end());
+            p99 = lum[k];
+        }
+        scale = p99 > 0.0 ? 0.9 / p99 : 1.0;
+    }
+    std::vector<std::uint8_t> bytes(std::size_t(img.width) * img.height * 3);
+    for (std::size_t i = 0; i < img.pixels.size(); ++i) {
+        for (int c = 0; c < 3; ++c) {
+            double v = img.pixels[i][c] * scale;
+            if (!std::isfinite(v)) v = 0.0;
+            v = srgbEncode(std::clamp(v, 0.0, 1.0));
+            bytes[3 * i + c] = std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
+        }
+    }
+    if (!stbi_write_png(path.string().c_str(), img.width, img.height, 3, bytes.data(),
+                        img.width * 3))
+        throw Error(fmt::format("{}: cannot write PNG", path.string()));
+}
+
+void writeExr(const std::filesystem::path& path, const Image& img) {
+    checkImage(path, img);
+    std::vector<Imf::Rgba> px(img.pixels.size());
+    for (std::size_t i = 0; i < px.size(); ++i) {
+        const Color& c = img.pixels[i];
+        px[i] = Imf::Rgba(half(float(c.x)), half(float(c.y)), half(float(c.z)), half(1.0f));
+    }
+    try {
+        Imf::RgbaOutputFile file(path.string().c_str(), img.width, img.height, Imf::WRITE_RGB);
+        file.setFrameBuffer(px.data(), 1, std::size_t(img.width));
+        file.writePixels(img.height);
+    } catch (const std::exception& e) {
+        throw Error(fmt::format("{}: cannot write OpenEXR: {}", path.string(), e.what()));
+    }
+}
+
+// PFM (Portable Float Map): "PF\n<w> <h>\n<scale>\n" then rows bottom to top,
+// RGB float32; a negative scale means little-endian data.
+void writePfm(const std::filesystem::path& path, const Image& img) {
+    checkImage(path, img);
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    if (!f) throw Error(fmt::format("{}: cannot open for writing", path.string()));
+    const bool little = std::endian::native == std::endian::little;
+    f << "PF\n" << img.width << " " << img.height << "\n" << (little ? "-1.0" : "1.0") << "\n";
+    std::vector<float> row(std::size_t(img.width) * 3);
+    for (int y = img.height - 1; y >= 0; --y) {
+        for (int x = 0; x < img.width; ++x)
+            for (int c = 0; c < 3; ++c) row[std::size_t(x) * 3 + c] = float(img.at(x, y)[c]);
+        f.write(reinterpret_cast<const char*>(row.data()), std::streamsize(row.size() * 4));
+    }
+    f.flush();
+    if (!f) throw Error(fmt::format("{}: write failed", path.string()));
+}
+
+Image readPfm(const std::filesystem::path& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw Error(fmt::format("{}: cannot open", path.string()));
+    std::string magic;
+    int w = 0, h = 0;
+    double scale = 0.0;
+    f >> magic >> w >> h >> scale;
+    if (!f || (magic != "PF" && magic != "Pf") || w <= 0 || h <= 0 || scale == 0.0)
+        throw Error(fmt::format("{}: not a PFM file", path.string()));
+    f.get();  // the single whitespace after the header
+    const int channels = magic == "PF" ? 3 : 1;
+    const bool fileLittle = scale < 0.0;
+    const bool swap = fileLittle != (std::endian::native == std::endian::little);
+    Image img(w, h);
+    std::vector<float> row(std::size_t(w) * channels);
+    for (int y = h - 1; y >= 0; --y) {
+        f.read(reinterpret_cast<char*>(row.data()), std::streamsize(row.size() * 4));
+        if (!f) throw Error(fmt::format("{}: truncated PFM data", path.string()));
+        if (swap)
+            for (float& v : row) {
+                std::uint32_t u;
+                std::memcpy(&u, &v, 4);
+                u = __builtin_bswap32(u);
+                std::memcpy(&v, &u, 4);
+            }
+        for (int x = 0; x < w; ++x)
+            img.at(x, y) =
+                channels == 3 ? Color(row[3 * x], row[3 * x + 1], row[3 * x + 2]) : Color(row[x]);
+    }
+    return img;
+}
+
+}  // namespace hrad

@@ -1,0 +1,164 @@
+// Atomic output folders, atomic text files, phase timers and peak memory.
+#include <hrad/core/error.h>
+#include <hrad/core/output.h>
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <fstream>
+#include <system_error>
+
+namespace hrad {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tmpName(const fs::path& p) {
+    return fmt::format(".{}.tmp-{}", p.filename().string(), static_cast<long>(::getpid()));
+}
+
+// The nearest folder at or above `p` that exists, so that a staging folder
+// can be placed without creating anything that would outlive a failed run.
+fs::path existingAncestor(fs::path p) {
+    if (p.empty()) return fs::current_path();
+    std::error_code ec;
+    while (!p.empty() && !fs::is_directory(p, ec)) {
+        if (!p.has_parent_path() || p.parent_path() == p) return fs::current_path();
+        p = p.parent_path();
+    }
+    return p.empty() ? fs::current_path() : p;
+}
+
+}  // namespace
+
+OutputDir::OutputDir(fs::path target) : target_(std::move(target)) {
+    if (target_.empty()) throw Error("output folder: empty path");
+    // Normalise "out/" to "out" so that filename() names the folder.
+    if (!target_.has_filename()) target_ = target_.parent_path();
+    std::error_code ec;
+    if (fs::exists(target_, ec) && !fs::is_directory(target_, ec))
+        throw Error(fmt::format("{}: output path exists and is not a folder", target_.string()));
+    // Beside the target if its parent exists, else in the nearest existing
+    // ancestor (same file system, so commit() can rename).
+    staging_ = existingAncestor(target_.parent_path()) / tmpName(target_);
+    fs::remove_all(staging_, ec);
+    fs::create_directories(staging_, ec);
+    if (ec)
+        throw Error(
+            fmt::format("{}: cannot create staging folder: {}", staging_.string(), ec.message()));
+}
+
+OutputDir::~OutputDir() {
+    std::error_code ec;
+    if (!staging_.empty()) fs::remove_all(staging_, ec);
+}
+
+fs::path OutputDir::file(const std::string& name) {
+    HRAD_ASSERT(!committed_, "OutputDir::file after commit");
+    const fs::path rel = fs::path(name).lexically_normal();
+    if (rel.empty() || rel.is_absolute() || *rel.begin() == "..")
+        throw Error(fmt::format("output file name '{}' must be relative to the folder", name));
+    const fs::path p = staging_ / rel;
+    std::error_code ec;
+    fs::create_directories(p.parent_path(), ec);
+    if (ec)
+        throw Error(
+            fmt::format("{}: cannot create folder: {}", p.parent_path().string(), ec.message()));
+    if (std::find(names_.begin(), names_.end(), rel.string()) == names_.end())
+        names_.push_back(rel.string());
+    return p;
+}
+
+void OutputDir::commit() {
+    HRAD_ASSERT(!committed_, "OutputDir::commit twice");
+    std::error_code ec;
+    fs::create_directories(target_, ec);
+    if (ec)
+        throw Error(
+            fmt::format("{}: cannot create output folder: {}", target_.string(), ec.message()));
+    // rename(2) replaces an existing file of the same name atomically, so a
+    // reader sees either the old or the new version of each file.
+    for (const std::string& name : names_) {
+        const fs::path from = staging_ / name, to = target_ / name;
+        if (!fs::exists(from, ec)) continue;  // announced but not written
+        fs::create_directories(to.parent_path(), ec);
+        fs::rename(from, to, ec);
+        if (ec)
+            throw Error(fmt::format("{}: cannot move into place: {}", to.string(), ec.message()));
+    }
+    committed_ = true;
+    fs::remove_all(staging_, ec);
+    staging_.clear();
+}
+
+void writeTextFile(const fs::path& path, const std::string& text) {
+    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    const fs::path tmp = dir / tmpName(path);
+    {
+        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+        if (!f) throw Error(fmt::format("{}: cannot open for writing", tmp.string()));
+        f.write(text.data(), std::streamsize(text.size()));
+        f.flush();
+        if (!f) {
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw Error(fmt::format("{}: write failed", tmp.string()));
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error(fmt::format("{}: cannot rename into place", path.string()));
+    }
+}
+
+std::size_t peakMemoryBytes() {
+    rusage ru{};
+    if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
+    return std::size_t(ru.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+void PhaseTimer::start(const std::string& phase) {
+    if (!current_.empty()) stop();
+    current_ = phase;
+    t0_ = std::chrono::steady_clock::now();
+}
+
+void PhaseTimer::stop() {
+    if (current_.empty()) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    auto it = std::find_if(phases_.begin(), phases_.end(),
+                           [&](const auto& p) { return p.first == current_; });
+    if (it == phases_.end())
+        phases_.emplace_back(current_, s);
+    else
+        it->second += s;
+    current_.clear();
+}
+
+nlohmann::json PhaseTimer::toJson() const {
+    nlohmann::json j = nlohmann::json::object();
+    double total = 0.0;
+    for (const auto& [name, s] : phases_) {
+        j[name] = s;
+        total += s;
+    }
+    j["total"] = total;
+    return j;
+}
+
+double PhaseTimer::seconds(const std::string& phase) const {
+    if (phase == "total") {
+        double total = 0.0;
+        for (const auto& p : phases_) total += p.second;
+        return total;
+    }
+    for (const auto& p : phases_)
+        if (p.first == phase) return p.second;
+    return 0.0;
+}
+
+}  // namespace hrad

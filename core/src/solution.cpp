@@ -1,0 +1,429 @@
+// MeshSolution helpers, point queries on a solution (SolutionField) and the
+// mesh.vtp content.
+#include <hrad/core/error.h>
+#include <hrad/core/polygon.h>
+#include <hrad/core/solution.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+namespace hrad {
+
+// ---------------------------------------------------------------------------
+// MeshSolution
+
+std::vector<Vec3> MeshSolution::polygon(std::size_t e) const {
+    std::vector<Vec3> poly;
+    poly.reserve(cornerOffset[e + 1] - cornerOffset[e]);
+    for (std::uint32_t k = cornerOffset[e]; k < cornerOffset[e + 1]; ++k)
+        poly.push_back(vertices[corners[k]]);
+    return poly;
+}
+
+void MeshSolution::addElement(std::span<const std::uint32_t> cornerIds, int patchId, int lvl,
+                              Color b) {
+    HRAD_ASSERT(cornerIds.size() >= 3, "element with {} corners", cornerIds.size());
+    if (cornerOffset.empty()) cornerOffset.push_back(0);
+    for (std::uint32_t id : cornerIds) {
+        HRAD_ASSERT(id < vertices.size(), "corner {} of {} vertices", id, vertices.size());
+        corners.push_back(id);
+    }
+    cornerOffset.push_back(std::uint32_t(corners.size()));
+    patch.push_back(patchId);
+    level.push_back(lvl);
+    area.push_back(polygonArea(polygon(patch.size() - 1)));
+    radiosity.push_back(b);
+}
+
+namespace {
+
+struct CellKey {
+    std::int64_t x, y, z;
+    bool operator==(const CellKey&) const = default;
+};
+struct CellHash {
+    std::size_t operator()(const CellKey& k) const {
+        std::uint64_t h = std::uint64_t(k.x) * 0x9E3779B97F4A7C15ULL;
+        h ^= std::uint64_t(k.y) + 0x7F4A7C159E3779B9ULL + (h << 6) + (h >> 2);
+        h ^= std::uint64_t(k.z) + 0x94D049BB133111EBULL + (h << 6) + (h >> 2);
+        return std::size_t(h);
+    }
+};
+
+std::vector<Color> areaWeightedVertexValues(const MeshSolution& sol) {
+    std::vector<Color> sum(sol.vertices.size(), Color(0.0));
+    std::vector<double> w(sol.vertices.size(), 0.0);
+    for (std::size_t e = 0; e < sol.size(); ++e) {
+        const double a = e < sol.area.size() ? sol.area[e] : polygonArea(sol.polygon(e));
+        for (std::uint32_t k = sol.cornerOffset[e]; k < sol.cornerOffset[e + 1]; ++k) {
+            sum[sol.corners[k]] += a * sol.radiosity[e];
+            w[sol.corners[k]] += a;
+        }
+    }
+    for (std::size_t v = 0; v < sum.size(); ++v)
+        if (w[v] > 0.0) sum[v] /= w[v];
+    return sum;
+}
+
+}  // namespace
+
+void MeshSolution::weldVertices(double tol) {
+    const std::size_t n = vertices.size();
+    std::vector<std::uint32_t> remap(n);
+    std::vector<Vec3> welded;
+    const double cell = tol > 0.0 ? tol : 1.0;
+    std::unordered_map<CellKey, std::vector<std::uint32_t>, CellHash> grid;
+    auto keyOf = [&](Vec3 p) {
+        return CellKey{std::int64_t(std::floor(p.x / cell)), std::int64_t(std::floor(p.y / cell)),
+                       std::int64_t(std::floor(p.z / cell))};
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 p = vertices[i];
+        const CellKey k = keyOf(p);
+        std::int64_t found = -1;
+        for (int dx = -1; dx <= 1 && found < 0; ++dx)
+            for (int dy = -1; dy <= 1 && found < 0; ++dy)
+                for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+                    auto it = grid.find({k.x + dx, k.y + dy, k.z + dz});
+                    if (it == grid.end()) continue;
+                    for (std::uint32_t r : it->second)
+                        if (glm::length(welded[r] - p) <= tol) {
+                            found = r;
+                            break;
+                        }
+                }
+        if (found < 0) {
+            found = std::int64_t(welded.size());
+            welded.push_back(p);
+            grid[k].push_back(std::uint32_t(found));
+        }
+        remap[i] = std::uint32_t(found);
+    }
+
+    // Remap corners; drop corners that collapsed onto their predecessor,
+    // unless that would leave fewer than three.
+    std::vector<std::uint32_t> newCorners, newOffset{0};
+    newCorners.reserve(corners.size());
+    std::vector<std::uint32_t> poly;
+    for (std::size_t e = 0; e + 1 < cornerOffset.size(); ++e) {
+        poly.clear();
+        for (std::uint32_t k = cornerOffset[e]; k < cornerOffset[e + 1]; ++k) {
+            const std::uint32_t v = remap[corners[k]];
+            if (poly.empty() || poly.back() != v) poly.push_back(v);
+        }
+        while (poly.size() > 1 && poly.back() == poly.front()) poly.pop_back();
+        if (poly.size() < 3) {
+            poly.clear();
+            for (std::uint32_t k = cornerOffset[e]; k < cornerOffset[e + 1]; ++k)
+                poly.push_back(remap[corners[k]]);
+        }
+        newCorners.insert(newCorners.end(), poly.begin(), poly.end());
+        newOffset.push_back(std::uint32_t(newCorners.size()));
+    }
+    const bool hadVertexValues = vertexRadiosity.size() == n;
+    vertices = std::move(welded);
+    corners = std::move(newCorners);
+    cornerOffset = std::move(newOffset);
+    if (hadVertexValues) reconstructVertexRadiosity();
+}
+
+void MeshSolution::reconstructVertexRadiosity() {
+    vertexRadiosity = areaWeightedVertexValues(*this);
+}
+
+// ---------------------------------------------------------------------------
+// SolutionField
+
+namespace {
+
+double segmentDistance2(Vec2 q, Vec2 a, Vec2 b) {
+    const Vec2 ab = b - a;
+    const double len2 = glm::dot(ab, ab);
+    const double t = len2 > 0.0 ? std::clamp(glm::dot(q - a, ab) / len2, 0.0, 1.0) : 0.0;
+    const Vec2 d = q - (a + t * ab);
+    return glm::dot(d, d);
+}
+
+// Closest point to q on the boundary of a polygon.
+Vec2 closestOnBoundary(std::span<const Vec2> poly, Vec2 q) {
+    double best = kInf;
+    Vec2 bestP = poly[0];
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+        const Vec2 ab = b - a;
+        const double len2 = glm::dot(ab, ab);
+        const double t = len2 > 0.0 ? std::clamp(glm::dot(q - a, ab) / len2, 0.0, 1.0) : 0.0;
+        const Vec2 p = a + t * ab;
+        const double d = glm::dot(q - p, q - p);
+        if (d < best) {
+            best = d;
+            bestP = p;
+        }
+    }
+    return bestP;
+}
+
+// Point in a convex polygon of either orientation, with a tolerance `eps`
+// in length units (points within eps outside an edge count as inside).
+bool insideConvex(std::span<const Vec2> poly, Vec2 q, double eps) {
+    const double s = signedArea2d(poly) >= 0.0 ? 1.0 : -1.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+        const double len = glm::length(b - a);
+        if (s * cross2(b - a, q - a) < -eps * len) return false;
+    }
+    return true;
+}
+
+double distance2ToConvex(std::span<const Vec2> poly, Vec2 q) {
+    if (insideConvex(poly, q, 0.0)) return 0.0;
+    double best = kInf;
+    for (std::size_t i = 0; i < poly.size(); ++i)
+        best = std::min(best, segmentDistance2(q, poly[i], poly[(i + 1) % poly.size()]));
+    return best;
+}
+
+}  // namespace
+
+/// Mean value coordinates (Floater 2003), in the form of Hormann and
+/// Floater 2006, eq. 11: w_i = (tan(a_{i-1}/2) + tan(a_i/2)) / r_i with
+/// tan(a_i/2) = (r_i r_{i+1} - D_i) / A_i. Exact at vertices and on edges
+/// (linear there), linear precision inside.
+Color meanValueInterpolate(std::span<const Vec2> poly, std::span<const Color> values, Vec2 q) {
+    const std::size_t n = poly.size();
+    std::vector<Vec2> s(n);
+    std::vector<double> r(n), t(n);
+    double scale = 0.0;
+    for (std::size_t i = 0; i < n; ++i) scale = std::max(scale, glm::length(poly[i] - poly[0]));
+    const double tiny = 1e-12 * std::max(scale, 1e-300);
+    for (std::size_t i = 0; i < n; ++i) {
+        s[i] = poly[i] - q;
+        r[i] = glm::length(s[i]);
+        if (r[i] <= tiny) return values[i];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t j = (i + 1) % n;
+        const double A = cross2(s[i], s[j]), D = glm::dot(s[i], s[j]);
+        if (std::abs(A) <= 1e-12 * r[i] * r[j] && D < 0.0)  // q on edge (i, j)
+            return (r[j] * values[i] + r[i] * values[j]) / (r[i] + r[j]);
+        t[i] = (r[i] * r[j] - D) / A;
+    }
+    Color sum(0.0);
+    double wsum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double w = (t[(i + n - 1) % n] + t[i]) / r[i];
+        sum += w * values[i];
+        wsum += w;
+    }
+    return wsum != 0.0 ? sum / wsum : values[0];
+}
+
+struct SolutionField::Impl {
+    const Scene* scene = nullptr;
+    const MeshSolution* sol = nullptr;
+    std::vector<Vec2> local;  ///< element corners in their patch's frame (cornerOffset)
+    std::vector<Color> vertexValues;
+
+    /// Per patch: a uniform grid over the bounding box of its elements in the
+    /// patch frame, each cell listing the elements whose box overlaps it.
+    struct Grid {
+        Vec2 lo{0.0}, hi{0.0};
+        int nu = 0, nv = 0;
+        double eps = 0.0;  ///< inside tolerance, relative to the patch size
+        std::vector<std::uint32_t> cellStart;
+        std::vector<int> items;
+        std::vector<int> elements;
+    };
+    std::vector<Grid> grids;
+
+    std::span<const Vec2> poly(int e) const {
+        const auto o = sol->cornerOffset[e];
+        return {local.data() + o, local.data() + sol->cornerOffset[e + 1]};
+    }
+    int cellIndex(const Grid& g, int iu, int iv) const { return iv * g.nu + iu; }
+    void cellOf(const Grid& g, Vec2 q, int& iu, int& iv) const {
+        const Vec2 ext = g.hi - g.lo;
+        const double fu = ext.x > 0 ? (q.x - g.lo.x) / ext.x : 0.0;
+        const double fv = ext.y > 0 ? (q.y - g.lo.y) / ext.y : 0.0;
+        iu = std::clamp(int(std::floor(fu * g.nu)), 0, g.nu - 1);
+        iv = std::clamp(int(std::floor(fv * g.nv)), 0, g.nv - 1);
+    }
+
+    void build() {
+        const std::size_t np = scene->patches.size();
+        grids.assign(np, {});
+        local.resize(sol->corners.size());
+        for (std::size_t e = 0; e < sol->size(); ++e) {
+            const int p = sol->patch[e];
+            HRAD_ASSERT(p >= 0 && std::size_t(p) < np, "element {} on patch {} of {}", e, p, np);
+            const Frame& f = scene->patches[p].frame;
+            for (std::uint32_t k = sol->cornerOffset[e]; k < sol->cornerOffset[e + 1]; ++k)
+                local[k] = f.toLocal(sol->vertices[sol->corners[k]]);
+            grids[p].elements.push_back(int(e));
+        }
+        for (std::size_t p = 0; p < np; ++p) buildGrid(grids[p]);
+    }
+
+    void buildGrid(Grid& g) {
+        if (g.elements.empty()) return;
+        g.lo = Vec2(kInf);
+        g.hi = Vec2(-kInf);
+        for (int e : g.elements)
+            for (Vec2 q : poly(e)) {
+                g.lo = glm::min(g.lo, q);
+                g.hi = glm::max(g.hi, q);
+            }
+        const Vec2 ext = g.hi - g.lo;
+        g.eps = 1e-9 * std::max(ext.x, ext.y);
+        const double n = double(g.elements.size());
+        const double aspect = ext.y > 0 ? std::clamp(ext.x / ext.y, 1e-3, 1e3) : 1e3;
+        g.nu = std::clamp(int(std::ceil(std::sqrt(n * aspect))), 1, 1024);
+        g.nv = std::clamp(int(std::ceil(n / g.nu)), 1, 1024);
+        std::vector<std::array<int, 4>> ranges;
+        ranges.reserve(g.elements.size());
+        std::vector<std::uint32_t> count(std::size_t(g.nu) * g.nv + 1, 0);
+        for (int e : g.elements) {
+            Vec2 lo(kInf), hi(-kInf);
+            for (Vec2 q : poly(e)) {
+                lo = glm::min(lo, q);
+                hi = glm::max(hi, q);
+            }
+            int u0, v0, u1, v1;
+            cellOf(g, lo - Vec2(g.eps), u0, v0);
+            cellOf(g, hi + Vec2(g.eps), u1, v1);
+            ranges.push_back({u0, v0, u1, v1});
+            for (int v = v0; v <= v1; ++v)
+                for (int u = u0; u <= u1; ++u) ++count[cellIndex(g, u, v) + 1];
+        }
+        for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+        g.cellStart = count;
+        g.items.resize(count.back());
+        for (std::size_t i = 0; i < g.elements.size(); ++i) {
+            const auto& rg = ranges[i];
+            for (int v = rg[1]; v <= rg[3]; ++v)
+                for (int u = rg[0]; u <= rg[2]; ++u)
+                    g.items[count[cellIndex(g, u, v)]++] = g.elements[i];
+        }
+    }
+
+    int locate(int patch, Vec2 q) const {
+        if (patch < 0 || std::size_t(patch) >= grids.size()) return -1;
+        const Grid& g = grids[patch];
+        if (g.elements.empty()) return -1;
+        int iu, iv;
+        cellOf(g, q, iu, iv);
+        const int c = cellIndex(g, iu, iv);
+        for (std::uint32_t k = g.cellStart[c]; k < g.cellStart[c + 1]; ++k)
+            if (insideConvex(poly(g.items[k]), q, g.eps)) return g.items[k];
+        // Outside every element (a point off the patch by rounding, or a
+        // mesh that does not cover it): the nearest element, first among
+        // the neighbouring cells, then among all.
+        int best = -1;
+        double bestD = kInf;
+        for (int v = std::max(iv - 1, 0); v <= std::min(iv + 1, g.nv - 1); ++v)
+            for (int u = std::max(iu - 1, 0); u <= std::min(iu + 1, g.nu - 1); ++u) {
+                const int cc = cellIndex(g, u, v);
+                for (std::uint32_t k = g.cellStart[cc]; k < g.cellStart[cc + 1]; ++k) {
+                    const double d = distance2ToConvex(poly(g.items[k]), q);
+                    if (d < bestD) {
+                        bestD = d;
+                        best = g.items[k];
+                    }
+                }
+            }
+        if (best >= 0) return best;
+        for (int e : g.elements) {
+            const double d = distance2ToConvex(poly(e), q);
+            if (d < bestD) {
+                bestD = d;
+                best = e;
+            }
+        }
+        return best;
+    }
+};
+
+SolutionField::SolutionField(const Scene& scene, const MeshSolution& sol)
+    : impl_(std::make_unique<Impl>()) {
+    HRAD_ASSERT(sol.cornerOffset.size() == sol.size() + 1 && sol.radiosity.size() == sol.size(),
+                "inconsistent MeshSolution arrays");
+    impl_->scene = &scene;
+    impl_->sol = &sol;
+    impl_->vertexValues = sol.vertexRadiosity.size() == sol.vertices.size()
+                              ? sol.vertexRadiosity
+                              : areaWeightedVertexValues(sol);
+    impl_->build();
+}
+
+SolutionField::~SolutionField() = default;
+
+int SolutionField::locate(int patch, Vec3 p) const {
+    if (patch < 0 || std::size_t(patch) >= impl_->scene->patches.size()) return -1;
+    return impl_->locate(patch, impl_->scene->patches[patch].frame.toLocal(p));
+}
+
+Color SolutionField::flat(int patch, Vec3 p) const {
+    const int e = locate(patch, p);
+    return e < 0 ? Color(0.0) : impl_->sol->radiosity[e];
+}
+
+Color SolutionField::smooth(int patch, Vec3 p) const {
+    if (patch < 0 || std::size_t(patch) >= impl_->scene->patches.size()) return Color(0.0);
+    Vec2 q = impl_->scene->patches[patch].frame.toLocal(p);
+    const int e = impl_->locate(patch, q);
+    if (e < 0) return Color(0.0);
+    const auto poly = impl_->poly(e);
+    if (!insideConvex(poly, q, 0.0)) q = closestOnBoundary(poly, q);
+    const MeshSolution& sol = *impl_->sol;
+    Color vals[64];
+    std::vector<Color> big;
+    Color* v = vals;
+    const std::size_t n = poly.size();
+    if (n > 64) {
+        big.resize(n);
+        v = big.data();
+    }
+    for (std::size_t k = 0; k < n; ++k)
+        v[k] = impl_->vertexValues[sol.corners[sol.cornerOffset[e] + k]];
+    return meanValueInterpolate(poly, std::span<const Color>(v, n), q);
+}
+
+// ---------------------------------------------------------------------------
+// mesh.vtp
+
+PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
+    const std::size_t n = sol.size();
+    PolyData pd;
+    pd.points = sol.vertices;
+    pd.offsets = sol.cornerOffset;
+    if (pd.offsets.empty()) pd.offsets.push_back(0);
+    pd.connectivity = sol.corners;
+
+    std::vector<Color> emission(n), reflectance(n);
+    std::vector<double> patchId(n), level(n, 0.0), area(n);
+    for (std::size_t e = 0; e < n; ++e) {
+        const int p = sol.patch[e];
+        const Material& m = scene.material(scene.patches[p]);
+        emission[e] = m.exitance();
+        reflectance[e] = m.reflectance;
+        patchId[e] = p;
+        if (e < sol.level.size()) level[e] = sol.level[e];
+        area[e] = e < sol.area.size() ? sol.area[e] : polygonArea(sol.polygon(e));
+    }
+    pd.cellData.push_back(DataArray::colors("radiosity", sol.radiosity));
+    pd.cellData.push_back(DataArray::colors("emission", emission));
+    pd.cellData.push_back(DataArray::colors("reflectance", reflectance));
+    pd.cellData.push_back(DataArray::scalar("patch_id", std::move(patchId)));
+    pd.cellData.push_back(DataArray::scalar("level", std::move(level)));
+    pd.cellData.push_back(DataArray::scalar("area", std::move(area)));
+    for (const DataArray& a : sol.extraCellData) pd.cellData.push_back(a);
+    pd.pointData.push_back(
+        DataArray::colors("radiosity", sol.vertexRadiosity.size() == sol.vertices.size()
+                                           ? sol.vertexRadiosity
+                                           : areaWeightedVertexValues(sol)));
+    return pd;
+}
+
+}  // namespace hrad

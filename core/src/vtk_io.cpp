@@ -1,0 +1,234 @@
+// VTK XML output and read-back. This is the only translation unit that
+// includes VTK (DESIGN.md: VTK inside the output files).
+#include <hrad/core/error.h>
+#include <hrad/core/output.h>
+#include <hrad/core/vtk_io.h>
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace hrad {
+
+DataArray DataArray::colors(std::string name, const std::vector<Color>& v) {
+    DataArray a{std::move(name), 3, {}};
+    a.values.reserve(3 * v.size());
+    for (const Color& c : v) a.values.insert(a.values.end(), {c.x, c.y, c.z});
+    return a;
+}
+
+DataArray DataArray::vectors(std::string name, const std::vector<Vec3>& v) {
+    DataArray a{std::move(name), 3, {}};
+    a.values.reserve(3 * v.size());
+    for (const Vec3& c : v) a.values.insert(a.values.end(), {c.x, c.y, c.z});
+    return a;
+}
+
+void PolyData::addCell(std::initializer_list<std::uint32_t> ids) {
+    addCell(ids.begin(), ids.end());
+}
+
+namespace {
+
+// Identifiers and counts are written as Int32 so that ParaView treats them as
+// categories; everything else as Float64.
+bool isIntegerName(const std::string& n) {
+    auto endsWith = [&](const char* s) {
+        const std::string suf(s);
+        return n.size() >= suf.size() && n.compare(n.size() - suf.size(), suf.size(), suf) == 0;
+    };
+    return endsWith("_id") || endsWith("level") || n == "order" || n == "visibility" ||
+           n == "links_gathered" || endsWith("_count");
+}
+
+bool allInt32(const std::vector<double>& v) {
+    for (double x : v)
+        if (!(x == std::floor(x)) || std::abs(x) > double(std::numeric_limits<int>::max()))
+            return false;
+    return true;
+}
+
+vtkSmartPointer<vtkDataArray> toVtk(const DataArray& a, std::size_t tuples,
+                                    const std::string& where) {
+    if (a.components < 1 || a.values.size() != tuples * std::size_t(a.components))
+        throw Error(fmt::format("{} array '{}' has {} values, expected {} x {}", where, a.name,
+                                a.values.size(), tuples, a.components));
+    vtkSmartPointer<vtkDataArray> arr;
+    if (isIntegerName(a.name) && a.components == 1 && allInt32(a.values)) {
+        auto ia = vtkSmartPointer<vtkIntArray>::New();
+        ia->SetNumberOfComponents(1);
+        ia->SetNumberOfTuples(vtkIdType(tuples));
+        for (std::size_t i = 0; i < tuples; ++i) ia->SetValue(vtkIdType(i), int(a.values[i]));
+        arr = ia;
+    } else {
+        auto da = vtkSmartPointer<vtkDoubleArray>::New();
+        da->SetNumberOfComponents(a.components);
+        da->SetNumberOfTuples(vtkIdType(tuples));
+        std::copy(a.values.begin(), a.values.end(), da->GetPointer(0));
+        arr = da;
+    }
+    arr->SetName(a.name.c_str());
+    return arr;
+}
+
+DataArray fromVtk(vtkDataArray* arr) {
+    DataArray a;
+    a.name = arr->GetName() ? arr->GetName() : "";
+    a.components = arr->GetNumberOfComponents();
+    const vtkIdType n = arr->GetNumberOfTuples();
+    a.values.resize(std::size_t(n) * a.components);
+    for (vtkIdType i = 0; i < n; ++i)
+        for (int c = 0; c < a.components; ++c)
+            a.values[std::size_t(i) * a.components + c] = arr->GetComponent(i, c);
+    return a;
+}
+
+std::string xmlEscape(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            case '\'':
+                out += "&apos;";
+                break;
+            default:
+                out += c;
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+void writeVtp(const std::filesystem::path& path, const PolyData& data) {
+    const std::size_t nCells = data.cellCount();
+    if (data.offsets.empty() || data.offsets.back() != data.connectivity.size())
+        throw Error(fmt::format("{}: inconsistent cell offsets", path.string()));
+    for (std::uint32_t id : data.connectivity)
+        if (id >= data.points.size())
+            throw Error(fmt::format("{}: cell references point {} of {}", path.string(), id,
+                                    data.points.size()));
+
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(vtkIdType(data.points.size()));
+    for (std::size_t i = 0; i < data.points.size(); ++i)
+        points->SetPoint(vtkIdType(i), data.points[i].x, data.points[i].y, data.points[i].z);
+
+    vtkNew<vtkCellArray> cells;
+    cells->AllocateExact(vtkIdType(nCells), vtkIdType(data.connectivity.size()));
+    std::vector<vtkIdType> ids;
+    for (std::size_t c = 0; c < nCells; ++c) {
+        ids.assign(data.connectivity.begin() + data.offsets[c],
+                   data.connectivity.begin() + data.offsets[c + 1]);
+        cells->InsertNextCell(vtkIdType(ids.size()), ids.data());
+    }
+
+    vtkNew<vtkPolyData> pd;
+    pd->SetPoints(points);
+    if (data.lines)
+        pd->SetLines(cells);
+    else
+        pd->SetPolys(cells);
+    for (const DataArray& a : data.cellData)
+        pd->GetCellData()->AddArray(toVtk(a, nCells, path.string() + ": cell"));
+    for (const DataArray& a : data.pointData)
+        pd->GetPointData()->AddArray(toVtk(a, data.points.size(), path.string() + ": point"));
+
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetFileName(path.string().c_str());
+    writer->SetInputData(pd);
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();  // raw binary, not base64
+    writer->SetCompressorTypeToZLib();
+    if (writer->Write() != 1 || writer->GetErrorCode() != 0)
+        throw Error(fmt::format("{}: cannot write VTK file", path.string()));
+}
+
+PolyData readVtp(const std::filesystem::path& path) {
+    if (!std::filesystem::is_regular_file(path))
+        throw Error(fmt::format("{}: no such file", path.string()));
+    vtkNew<vtkXMLPolyDataReader> reader;
+    reader->SetFileName(path.string().c_str());
+    reader->Update();
+    vtkPolyData* pd = reader->GetOutput();
+    if (reader->GetErrorCode() != 0 || pd == nullptr)
+        throw Error(fmt::format("{}: cannot read VTK file", path.string()));
+
+    PolyData out;
+    out.points.resize(std::size_t(pd->GetNumberOfPoints()));
+    for (vtkIdType i = 0; i < pd->GetNumberOfPoints(); ++i) {
+        double p[3];
+        pd->GetPoint(i, p);
+        out.points[std::size_t(i)] = Vec3(p[0], p[1], p[2]);
+    }
+    vtkCellArray* cells = pd->GetNumberOfPolys() > 0 ? pd->GetPolys() : pd->GetLines();
+    out.lines = pd->GetNumberOfPolys() == 0 && pd->GetNumberOfLines() > 0;
+    if (cells) {
+        vtkIdType n = 0;
+        const vtkIdType* ids = nullptr;
+        for (vtkIdType c = 0; c < cells->GetNumberOfCells(); ++c) {
+            cells->GetCellAtId(c, n, ids);
+            for (vtkIdType k = 0; k < n; ++k) out.connectivity.push_back(std::uint32_t(ids[k]));
+            out.offsets.push_back(std::uint32_t(out.connectivity.size()));
+        }
+    }
+    for (int i = 0; i < pd->GetCellData()->GetNumberOfArrays(); ++i)
+        if (vtkDataArray* a = pd->GetCellData()->GetArray(i)) out.cellData.push_back(fromVtk(a));
+    for (int i = 0; i < pd->GetPointData()->GetNumberOfArrays(); ++i)
+        if (vtkDataArray* a = pd->GetPointData()->GetArray(i)) out.pointData.push_back(fromVtk(a));
+    return out;
+}
+
+void writeVtm(const std::filesystem::path& path,
+              const std::vector<std::pair<std::string, std::string>>& blocks) {
+    std::ostringstream s;
+    s << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"vtkMultiBlockDataSet\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+         "  <vtkMultiBlockDataSet>\n";
+    for (std::size_t i = 0; i < blocks.size(); ++i)
+        s << "    <DataSet index=\"" << i << "\" name=\"" << xmlEscape(blocks[i].first)
+          << "\" file=\"" << xmlEscape(blocks[i].second) << "\"/>\n";
+    s << "  </vtkMultiBlockDataSet>\n</VTKFile>\n";
+    writeTextFile(path, s.str());
+}
+
+void writePvd(const std::filesystem::path& path,
+              const std::vector<std::pair<double, std::string>>& steps) {
+    std::ostringstream s;
+    s.precision(17);
+    s << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+    for (const auto& [t, file] : steps)
+        s << "    <DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\""
+          << xmlEscape(file) << "\"/>\n";
+    s << "  </Collection>\n</VTKFile>\n";
+    writeTextFile(path, s.str());
+}
+
+}  // namespace hrad
