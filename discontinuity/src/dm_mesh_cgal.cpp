@@ -1,0 +1,356 @@
+// The one CGAL translation unit: per-patch constrained Delaunay triangulation
+// of the discontinuity segments (Lischinski et al. 1992, section 4), exact
+// predicates and constructions, so that crossings need no tolerance.
+#include <hrad/discontinuity/dm_mesh.h>
+
+#include "topology.h"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_triangulation_plus_2.h>
+#include <CGAL/Delaunay_mesh_face_base_2.h>
+#include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesh_vertex_base_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <hrad/core/log.h>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <queue>
+
+namespace hrad {
+
+namespace {
+
+// Phase A, exact: the constraints go into a Constrained_triangulation_plus_2
+// with exact constructions, which computes every crossing exactly.
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using ECDT = CGAL::Constrained_triangulation_plus_2<
+    CGAL::Constrained_Delaunay_triangulation_2<EK, CGAL::Default, CGAL::Exact_intersections_tag>>;
+// Phase B, doubles: the noded result (no crossings left) is rebuilt over exact
+// predicates with double points for Delaunay refinement and conformity
+// insertion. Refining over lazy exact numbers would chain constructions on
+// constructions and get very slow.
+using IK = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Delaunay_mesh_vertex_base_2<IK>;
+using Fb = CGAL::Delaunay_mesh_face_base_2<IK>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<IK, Tds, CGAL::Exact_predicates_tag>;
+using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
+using Point = IK::Point_2;
+
+template <class P>
+Vec2 toVec(const P& p) {
+    return {CGAL::to_double(p.x()), CGAL::to_double(p.y())};
+}
+
+/// Distance of x from the segment (a, b) and the parameter of its foot.
+double segmentDistance(Vec2 x, Vec2 a, Vec2 b, double& t) {
+    const Vec2 d = b - a;
+    const double l2 = glm::dot(d, d);
+    t = l2 > 0 ? glm::dot(x - a, d) / l2 : 0.0;
+    const double tc = std::clamp(t, 0.0, 1.0);
+    return glm::length(x - (a + tc * d));
+}
+
+/// Clip the segments to the patch, weld end points (onto the boundary, onto
+/// each other) and split every segment at the end points of others lying on
+/// it, so that T-junctions share one double value exactly.
+std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
+                                                const std::vector<DiscontinuitySegment>& segs,
+                                                double tol,
+                                                std::vector<std::vector<double>>& onEdge,
+                                                DisplayMeshStats& stats) {
+    const std::size_t k = poly.size();
+    onEdge.assign(k, {});
+    std::vector<Vec2> welded;
+    auto weld = [&](Vec2 x) {
+        for (const Vec2& w : welded)
+            if (glm::length(w - x) <= tol) return w;
+        for (std::size_t e = 0; e < k; ++e) {
+            double t;
+            if (segmentDistance(x, poly[e], poly[(e + 1) % k], t) <= tol) {
+                t = std::clamp(t, 0.0, 1.0);
+                x = poly[e] + t * (poly[(e + 1) % k] - poly[e]);
+                if (t <= 0.0) x = poly[e];
+                if (t >= 1.0) x = poly[(e + 1) % k];
+                onEdge[e].push_back(t);
+                break;
+            }
+        }
+        welded.push_back(x);
+        return x;
+    };
+    std::vector<std::pair<Vec2, Vec2>> in;
+    for (const auto& s : segs) {
+        Vec2 a = s.a, b = s.b;
+        if (!dm::clipToConvex2d(poly, a, b, tol) || glm::length(b - a) <= tol) {
+            ++stats.segmentsSkipped;
+            continue;
+        }
+        a = weld(a);
+        b = weld(b);
+        if (glm::length(b - a) <= tol) {
+            ++stats.segmentsSkipped;
+            continue;
+        }
+        in.emplace_back(a, b);
+    }
+    std::vector<std::pair<Vec2, Vec2>> out;
+    for (std::size_t i = 0; i < in.size(); ++i) {
+        const auto [a, b] = in[i];
+        const double len = glm::length(b - a);
+        std::vector<std::pair<double, Vec2>> cuts{{0.0, a}, {1.0, b}};
+        for (const Vec2& x : welded) {
+            double t;
+            if (segmentDistance(x, a, b, t) <= tol && t * len > tol && (1 - t) * len > tol)
+                cuts.emplace_back(t, x);
+        }
+        std::sort(cuts.begin(), cuts.end(),
+                  [](const auto& u, const auto& v) { return u.first < v.first; });
+        for (std::size_t c = 0; c + 1 < cuts.size(); ++c)
+            if (glm::length(cuts[c + 1].second - cuts[c].second) > tol)
+                out.emplace_back(cuts[c].second, cuts[c + 1].second);
+        ++stats.segmentsInserted;
+    }
+    return out;
+}
+
+class PatchMesher {
+  public:
+    PatchMesher(const Patch& patch, double tol) : patch_(patch), tol_(tol) {}
+
+    /// Phase 1: boundary and segments, optionally refined.
+    void build(const std::vector<DiscontinuitySegment>& segs, const DisplayMeshOptions& opt,
+               double sceneDiameter, DisplayMeshStats& stats) {
+        const auto& poly = patch_.local;
+        const std::size_t k = poly.size();
+        std::vector<std::vector<double>> onEdge;
+        const auto noded = nodeSegments(poly, segs, tol_, onEdge, stats);
+        // The boundary as one closed polyline through the snapped points.
+        std::vector<EK::Point_2> boundary;
+        for (std::size_t e = 0; e < k; ++e) {
+            boundary.emplace_back(poly[e].x, poly[e].y);
+            auto& ts = onEdge[e];
+            std::sort(ts.begin(), ts.end());
+            const double len = glm::length(poly[(e + 1) % k] - poly[e]);
+            double last = 0.0;
+            for (double t : ts) {
+                if ((t - last) * len <= tol_ || (1.0 - t) * len <= tol_) continue;
+                const Vec2 x = poly[e] + t * (poly[(e + 1) % k] - poly[e]);
+                boundary.emplace_back(x.x, x.y);
+                last = t;
+            }
+        }
+        // Phase A: exact crossings.
+        ECDT exact;
+        exact.insert_constraint(boundary.begin(), boundary.end(), true);
+        for (const auto& [a, b] : noded)
+            exact.insert_constraint(EK::Point_2(a.x, a.y), EK::Point_2(b.x, b.y));
+        // Phase B: the same vertices (welded within tol) and constrained edges in doubles.
+        std::map<ECDT::Vertex_handle, CDT::Vertex_handle> map;
+        std::vector<std::pair<Vec2, CDT::Vertex_handle>> placed;
+        for (auto v = exact.finite_vertices_begin(); v != exact.finite_vertices_end(); ++v) {
+            const Vec2 x = toVec(v->point());
+            CDT::Vertex_handle h;
+            for (const auto& [y, hy] : placed)
+                if (glm::length(x - y) <= tol_) h = hy;
+            if (h == CDT::Vertex_handle()) {
+                h = cdt_.insert(Point(x.x, x.y));
+                placed.emplace_back(x, h);
+            }
+            map[v] = h;
+        }
+        for (auto e = exact.finite_edges_begin(); e != exact.finite_edges_end(); ++e) {
+            if (!exact.is_constrained(*e)) continue;
+            const auto va = map[e->first->vertex(exact.cw(e->second))];
+            const auto vb = map[e->first->vertex(exact.ccw(e->second))];
+            if (va != vb) cdt_.insert_constraint(va, vb);
+        }
+        if (opt.refineSize > 0)
+            CGAL::refine_Delaunay_mesh_2(cdt_,
+                                         Criteria(opt.shapeBound, opt.refineSize * sceneDiameter));
+    }
+
+    /// Vertices of the current triangulation in world space.
+    std::vector<Vec3> worldVertices() const {
+        std::vector<Vec3> out;
+        for (auto v = cdt_.finite_vertices_begin(); v != cdt_.finite_vertices_end(); ++v)
+            out.push_back(patch_.frame.toWorld(toVec(v->point())));
+        return out;
+    }
+
+    /// Phase 2: insert a vertex of a neighbouring patch that lies on this
+    /// patch. On a constrained edge (boundary, contact line) the edge is split
+    /// there, rather than shadowed by a vertex next to it. Returns true if a
+    /// vertex was added.
+    bool insertConforming(Vec3 x3) {
+        if (std::abs(patch_.frame.height(x3)) > tol_) return false;
+        const Vec2 x = patch_.frame.toLocal(x3);
+        Vec2 a = x, b = x;
+        if (!dm::clipToConvex2d(patch_.local, a, b, tol_)) return false;
+        const Point px(x.x, x.y);
+        CDT::Face_handle f = cdt_.locate(px);
+        // Faces near the point: the located face, its neighbours, and the
+        // faces around their vertices.
+        std::vector<CDT::Face_handle> near{f};
+        for (int i = 0; i < 3; ++i) near.push_back(f->neighbor(i));
+        for (int i = 0; i < 3; ++i) {
+            if (cdt_.is_infinite(f->vertex(i))) continue;
+            auto c = cdt_.incident_faces(f->vertex(i)), done = c;
+            do near.push_back(c);
+            while (++c != done);
+        }
+        double bestEdge = kInf;
+        CDT::Vertex_handle ea, eb;
+        for (const auto& g : near) {
+            for (int i = 0; i < 3; ++i) {
+                const auto v = g->vertex(i);
+                if (!cdt_.is_infinite(v) && glm::length(toVec(v->point()) - x) <= tol_)
+                    return false;  // already there
+            }
+            if (cdt_.is_infinite(g)) continue;
+            for (int i = 0; i < 3; ++i) {
+                if (!cdt_.is_constrained({g, i})) continue;
+                const auto va = g->vertex(cdt_.cw(i)), vb = g->vertex(cdt_.ccw(i));
+                double t;
+                const double d = segmentDistance(x, toVec(va->point()), toVec(vb->point()), t);
+                if (d < bestEdge && t > 0 && t < 1) bestEdge = d, ea = va, eb = vb;
+            }
+        }
+        if (bestEdge > tol_) {
+            // Not found near the located face (a point just outside the hull
+            // may be located in a distant infinite face): scan all constraints.
+            for (auto e = cdt_.finite_edges_begin(); e != cdt_.finite_edges_end(); ++e) {
+                if (!cdt_.is_constrained(*e)) continue;
+                const auto va = e->first->vertex(cdt_.cw(e->second));
+                const auto vb = e->first->vertex(cdt_.ccw(e->second));
+                const Vec2 pa = toVec(va->point()), pb = toVec(vb->point());
+                if (glm::length(pa - x) <= tol_ || glm::length(pb - x) <= tol_) return false;
+                double t;
+                const double d = segmentDistance(x, pa, pb, t);
+                if (d < bestEdge && t > 0 && t < 1) bestEdge = d, ea = va, eb = vb;
+            }
+        }
+        if (bestEdge <= tol_) {
+            CDT::Face_handle g;
+            int i;
+            if (cdt_.is_edge(ea, eb, g, i)) cdt_.remove_constrained_edge(g, i);
+            const auto vx = cdt_.insert(px);
+            cdt_.insert_constraint(ea, vx);
+            cdt_.insert_constraint(vx, eb);
+        } else {
+            cdt_.insert(px);
+        }
+        return true;
+    }
+    /// Triangles inside the patch: faces not reachable from the infinite face
+    /// without crossing a constraint.
+    void extract(int patchId, DisplayMesh& mesh) {
+        std::map<CDT::Face_handle, bool> outside;
+        std::queue<CDT::Face_handle> queue;
+        for (auto c = cdt_.incident_faces(cdt_.infinite_vertex()), d = c;;) {
+            if (!outside[c]) outside[c] = true, queue.push(c);
+            if (++c == d) break;
+        }
+        while (!queue.empty()) {
+            const auto f = queue.front();
+            queue.pop();
+            for (int i = 0; i < 3; ++i) {
+                if (cdt_.is_constrained({f, i})) continue;
+                const auto g = f->neighbor(i);
+                if (!outside[g]) outside[g] = true, queue.push(g);
+            }
+        }
+        std::map<CDT::Vertex_handle, int> index;
+        auto vid = [&](CDT::Vertex_handle v) {
+            auto [it, inserted] = index.try_emplace(v, int(mesh.vertices.size()));
+            if (inserted) {
+                const Vec2 q = toVec(v->point());
+                mesh.vertices.push_back(patch_.frame.toWorld(q));
+                mesh.local.push_back(q);
+                mesh.vertexPatch.push_back(patchId);
+            }
+            return it->second;
+        };
+        for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
+            if (outside[f]) continue;
+            mesh.triangles.push_back({vid(f->vertex(0)), vid(f->vertex(1)), vid(f->vertex(2))});
+            mesh.trianglePatch.push_back(patchId);
+        }
+    }
+
+    void reset() { cdt_.clear(); }
+
+  private:
+    const Patch& patch_;
+    double tol_;
+    CDT cdt_;
+};
+
+}  // namespace
+
+DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
+                             const DisplayMeshOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    DisplayMesh mesh;
+    const int n = int(scene.patches.size());
+    if (n == 0) return mesh;
+    const double diameter = scene.diameter();
+    const double tol = options.relTolerance * diameter;
+    static const std::vector<DiscontinuitySegment> kNone;
+    std::vector<std::unique_ptr<PatchMesher>> meshers;
+    meshers.reserve(std::size_t(n));
+    for (int p = 0; p < n; ++p) {
+        meshers.push_back(std::make_unique<PatchMesher>(scene.patches[p], tol));
+        const auto& segs = p < int(set.perPatch.size()) ? set.perPatch[p] : kNone;
+        try {
+            meshers[p]->build(segs, options, diameter, mesh.stats);
+        } catch (const std::exception& e) {
+            log().warn("discontinuity mesh of patch {} failed ({}); using its boundary only", p,
+                       e.what());
+            ++mesh.stats.patchesFailed;
+            mesh.stats.segmentsSkipped += std::int64_t(segs.size());
+            meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
+            meshers[p]->build(kNone, DisplayMeshOptions{}, diameter, mesh.stats);
+        }
+    }
+    if (options.conforming) {
+        std::vector<std::vector<Vec3>> verts(static_cast<std::size_t>(n));
+        for (int p = 0; p < n; ++p) verts[p] = meshers[p]->worldVertices();
+        const dm::PatchBvh bvh(scene);
+        for (int p = 0; p < n; ++p) {
+            Bounds3 box = bvh.patchBounds(p);
+            box.lo -= Vec3(tol);
+            box.hi += Vec3(tol);
+            const Patch& pp = scene.patches[p];
+            bvh.query(
+                [&](const Bounds3& b) {
+                    return b.overlaps(box) &&
+                           dm::boxTouchesPlane(b, pp.frame.origin, pp.frame.n, tol);
+                },
+                [&](int q) {
+                    if (q == p) return;
+                    for (const Vec3& x : verts[q])
+                        if (meshers[p]->insertConforming(x)) ++mesh.stats.conformingPoints;
+                });
+        }
+    }
+    for (int p = 0; p < n; ++p) {
+        meshers[p]->extract(p, mesh);
+        meshers[p].reset();
+        mesh.patchVertexBegin.push_back(int(mesh.vertices.size()));
+        mesh.patchTriangleBegin.push_back(int(mesh.triangles.size()));
+    }
+    mesh.stats.vertices = std::int64_t(mesh.vertices.size());
+    mesh.stats.triangles = std::int64_t(mesh.triangles.size());
+    mesh.stats.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return mesh;
+}
+
+}  // namespace hrad

@@ -1,0 +1,456 @@
+// D1/D2 discontinuities: VE and EV wedges between an emitter and occluder
+// silhouette features, traced onto the receivers with a 1D visibility sweep in
+// the wedge plane (Heckbert 1992, section 3.2; Lischinski et al. 1992,
+// section 3.2; Teller 1992 for the silhouette conditions).
+//
+// Both kinds of wedge are a pencil of lines through a centre C, parameterised
+// by mu in [0, 1] with direction D(mu) = D0 + mu (D1 - D0):
+//   VE (emitter vertex v, occluder edge ab): C = v, D0 = a - v, D1 = b - v;
+//      the source is C, the feature is the segment ab.
+//   EV (emitter edge pq, occluder vertex w): C = w, D0 = w - p, D1 = w - q;
+//      the source is the segment pq (behind C), the feature is C.
+// A line of the pencil is a visual event if nothing blocks it between the
+// source and the feature; its trace is the first surface it meets beyond
+// the feature.
+#include "discontinuity_impl.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hrad::dm {
+
+namespace {
+
+struct Wedge {
+    bool ve = true;
+    Vec3 C{0.0}, D0{0.0}, D1{0.0};
+    int emitter = -1, occluder = -1;
+    int featureA = -1, featureB = -1;
+    int order = 2;
+    double significance = 0.0;
+    std::vector<int> exclude;  ///< emitter and the faces at the feature
+    std::vector<Vec3> hull;    ///< points whose box bounds the wedge inside the scene
+};
+
+/// A candidate polygon's intersection with the wedge plane, in wedge 2D
+/// coordinates (origin C), with its 3D end points.
+struct Trace {
+    int patch;
+    Vec3 s0, s1;
+    Vec2 x0, x1;
+    double mu0, mu1;  ///< mu range of the part beyond the feature (mu0 < mu1)
+    double t0, t1;    ///< the same part as parameters on s0 -> s1
+    bool receives;    ///< faces the source (one-sided receivers)
+};
+
+/// Intersection of a convex polygon with the plane dot(n, x - c) = 0 as a
+/// segment; false if it misses or degenerates to a point.
+bool planeSection(const Patch& p, Vec3 c, Vec3 n, double tol, Vec3& s0, Vec3& s1, bool& coplanar) {
+    const std::size_t k = p.vertices.size();
+    double h[64];
+    std::vector<double> hv;
+    double* hp = h;
+    if (k > 64) {
+        hv.resize(k);
+        hp = hv.data();
+    }
+    bool above = false, below = false;
+    for (std::size_t m = 0; m < k; ++m) {
+        hp[m] = glm::dot(n, p.vertices[m] - c);
+        above |= hp[m] > tol;
+        below |= hp[m] < -tol;
+    }
+    coplanar = !above && !below;
+    if (coplanar) return false;
+    const Vec3 dir = glm::cross(n, p.frame.n);
+    double tmin = kInf, tmax = -kInf;
+    int count = 0;
+    auto take = [&](Vec3 x) {
+        const double t = glm::dot(x, dir);
+        ++count;
+        if (t < tmin) tmin = t, s0 = x;
+        if (t > tmax) tmax = t, s1 = x;
+    };
+    for (std::size_t m = 0; m < k; ++m) {
+        const std::size_t q = (m + 1) % k;
+        if (std::abs(hp[m]) <= tol) take(p.vertices[m]);
+        if ((hp[m] > tol && hp[q] < -tol) || (hp[m] < -tol && hp[q] > tol))
+            take(p.vertices[m] + (hp[m] / (hp[m] - hp[q])) * (p.vertices[q] - p.vertices[m]));
+    }
+    return count >= 2 && glm::length(s1 - s0) > tol;
+}
+
+class WedgeTracer {
+  public:
+    WedgeTracer(const Scene& scene, const PatchBvh& bvh, double tol,
+                std::vector<std::vector<DiscontinuitySegment>>& perPatch, DiscontinuityStats& stats)
+        : scene_(scene), bvh_(bvh), tol_(tol), perPatch_(perPatch), stats_(stats) {
+        sceneBox_ = scene.bounds();
+        far_ = 2.0 * sceneBox_.diagonal();
+    }
+
+    void trace(Wedge& w) {
+        ++stats_.wedgesBuilt;
+        (w.ve ? stats_.wedgesVE : stats_.wedgesEV)++;
+        // Wedge 2D frame: e1 along D0, normal so that cross(d0, d1) > 0.
+        const Vec3 nw = glm::normalize(glm::cross(w.D0, w.D1));
+        const Vec3 e1 = glm::normalize(w.D0);
+        const Vec3 e2 = glm::cross(nw, e1);
+        auto to2 = [&](Vec3 x) {
+            const Vec3 d = x - w.C;
+            return Vec2(glm::dot(d, e1), glm::dot(d, e2));
+        };
+        d0_ = Vec2(glm::length(w.D0), 0.0);
+        d1_ = Vec2(glm::dot(w.D1, e1), glm::dot(w.D1, e2));
+        const Vec2 g = d1_ - d0_;
+        m_ = glm::normalize(Vec2(g.y, -g.x));
+        if (glm::dot(m_, d0_) < 0) m_ = -m_;
+        const double sf = glm::dot(m_, d0_);
+        sigmaSource_ = w.ve ? 0.0 : -sf;
+        sigmaFeature_ = w.ve ? sf : 0.0;
+
+        // Candidates: boxes overlapping the wedge's box and meeting its plane.
+        Bounds3 box;
+        for (const Vec3& p : w.hull) box.extend(p);
+        box.lo = glm::max(box.lo, sceneBox_.lo) - Vec3(tol_);
+        box.hi = glm::min(box.hi, sceneBox_.hi) + Vec3(tol_);
+        std::vector<int> cands;
+        stats_.candidatesCulled += bvh_.query(
+            [&](const Bounds3& b) { return b.overlaps(box) && boxTouchesPlane(b, w.C, nw, tol_); },
+            [&](int p) {
+                if (std::find(w.exclude.begin(), w.exclude.end(), p) == w.exclude.end())
+                    cands.push_back(p);
+            });
+
+        std::vector<Trace> front;
+        std::vector<std::pair<double, double>> blocked;
+        for (int p : cands) {
+            ++stats_.candidatesTested;
+            Vec3 s0(0.0), s1(0.0);
+            bool coplanar = false;
+            if (!planeSection(scene_.patches[p], w.C, nw, tol_, s0, s1, coplanar)) {
+                if (coplanar) ++stats_.coplanarSkipped;
+                continue;
+            }
+            const Vec2 x0 = to2(s0), x1 = to2(s1);
+            // Between source and feature: blocks the lines it crosses.
+            double b0 = 0, b1 = 1;
+            if (clipBetween(x0, x1, b0, b1)) {
+                const double ma = muOf(x0 + b0 * (x1 - x0), !w.ve);
+                const double mb = muOf(x0 + b1 * (x1 - x0), !w.ve);
+                blocked.emplace_back(std::min(ma, mb), std::max(ma, mb));
+            }
+            double t0 = 0, t1 = 1;
+            if (!clipBeyond(x0, x1, t0, t1)) continue;
+            Trace tr{p, s0, s1, x0, x1, 0, 0, t0, t1, true};
+            tr.mu0 = muOf(x0 + t0 * (x1 - x0), false);
+            tr.mu1 = muOf(x0 + t1 * (x1 - x0), false);
+            if (tr.mu0 > tr.mu1) std::swap(tr.mu0, tr.mu1);
+            if (tr.mu1 - tr.mu0 <= 1e-12) continue;  // seen edge-on along one line
+            const Patch& rp = scene_.patches[p];
+            const bool twoSided = scene_.material(rp).twoSided;
+            if (w.ve) {
+                tr.receives = twoSided || rp.frame.height(w.C) > tol_;
+            } else {
+                const Vec3 pp = w.C - w.D0, qq = w.C - w.D1;
+                tr.receives = twoSided || std::max(rp.frame.height(pp), rp.frame.height(qq)) > tol_;
+            }
+            front.push_back(tr);
+        }
+
+        // Breakpoints of the lower envelope (nearest trace along each line).
+        std::vector<double> mus{0.0, 1.0};
+        for (const auto& [a, b] : blocked) mus.push_back(a), mus.push_back(b);
+        for (const Trace& t : front) mus.push_back(t.mu0), mus.push_back(t.mu1);
+        for (std::size_t i = 0; i < front.size(); ++i)
+            for (std::size_t j = i + 1; j < front.size(); ++j) {
+                double mu;
+                if (crossingMu(front[i], front[j], mu)) mus.push_back(mu);
+            }
+        std::sort(mus.begin(), mus.end());
+        int emitted = 0;
+        int curWinner = -1;
+        double curA = 0, curB = 0;
+        auto flush = [&] {
+            if (curWinner >= 0 && front[curWinner].receives)
+                emitted += emit(w, front[curWinner], curA, curB);
+            curWinner = -1;
+        };
+        for (std::size_t i = 0; i + 1 < mus.size(); ++i) {
+            const double a = std::clamp(mus[i], 0.0, 1.0), b = std::clamp(mus[i + 1], 0.0, 1.0);
+            if (b - a <= 1e-12) continue;
+            const double mid = 0.5 * (a + b);
+            int winner = -1;
+            bool isBlocked = false;
+            for (const auto& [ba, bb] : blocked)
+                if (ba < mid && mid < bb) isBlocked = true;
+            if (!isBlocked) {
+                double best = kInf;
+                const Vec2 D = d0_ + mid * (d1_ - d0_);
+                for (std::size_t k = 0; k < front.size(); ++k) {
+                    const Trace& t = front[k];
+                    if (!(t.mu0 < mid && mid < t.mu1)) continue;
+                    const double lam = glm::dot(pointAt(t, D), D);
+                    if (lam < best) best = lam, winner = int(k);
+                }
+            }
+            if (winner != curWinner) {
+                flush();
+                curWinner = winner;
+                curA = a;
+            }
+            curB = b;
+        }
+        flush();
+        if (emitted == 0) ++stats_.wedgesEmpty;
+    }
+
+  private:
+    /// mu of the line through point x (2D, origin C); `back` for points behind
+    /// C (the EV source side).
+    double muOf(Vec2 x, bool back) const {
+        const Vec2 r = back ? -x : x;
+        const double c0 = cross2(d0_, r), c1 = cross2(d1_, r);
+        const double den = c0 - c1;
+        if (!(std::abs(den) > 0)) return 0.0;
+        return std::clamp(c0 / den, 0.0, 1.0);
+    }
+
+    /// Clip to the region beyond the feature inside the front cone. Whether
+    /// anything is there is decided with a margin of tol beyond the feature
+    /// (a receiver touching the feature, as the floor under a block's edge,
+    /// gets no trace); the part returned starts at the feature itself.
+    bool clipBeyond(Vec2 x0, Vec2 x1, double& t0, double& t1) const {
+        if (!(clipParam(cross2(d0_, x0), cross2(d0_, x1), t0, t1) &&
+              clipParam(cross2(x0, d1_), cross2(x1, d1_), t0, t1)))
+            return false;
+        double u0 = t0, u1 = t1;
+        if (!clipParam(glm::dot(m_, x0) - sigmaFeature_ - tol_,
+                       glm::dot(m_, x1) - sigmaFeature_ - tol_, u0, u1) ||
+            (u1 - u0) * glm::length(x1 - x0) <= tol_)
+            return false;
+        return clipParam(glm::dot(m_, x0) - sigmaFeature_, glm::dot(m_, x1) - sigmaFeature_, t0,
+                         t1);
+    }
+
+    /// Clip to the open region between source and feature (the triangle v, a, b
+    /// of a VE wedge; p, q, w of an EV wedge), shrunk by the tolerance.
+    bool clipBetween(Vec2 x0, Vec2 x1, double& t0, double& t1) const {
+        const bool back = sigmaSource_ < 0;  // EV: the source lies in the back cone
+        const Vec2 y0 = back ? -x0 : x0, y1 = back ? -x1 : x1;
+        return clipParam(cross2(d0_, y0), cross2(d0_, y1), t0, t1) &&
+               clipParam(cross2(y0, d1_), cross2(y1, d1_), t0, t1) &&
+               clipParam(glm::dot(m_, x0) - sigmaSource_ - tol_,
+                         glm::dot(m_, x1) - sigmaSource_ - tol_, t0, t1) &&
+               clipParam(sigmaFeature_ - tol_ - glm::dot(m_, x0),
+                         sigmaFeature_ - tol_ - glm::dot(m_, x1), t0, t1) &&
+               (t1 - t0) * glm::length(x1 - x0) > tol_;
+    }
+
+    /// Parameter on the trace's segment where the line with direction D meets it.
+    static double paramAt(const Trace& t, Vec2 D) {
+        const double den = cross2(D, t.x1 - t.x0);
+        if (!(std::abs(den) > 0)) return 0.5 * (t.t0 + t.t1);
+        return std::clamp(-cross2(D, t.x0) / den, t.t0, t.t1);
+    }
+    static Vec2 pointAt(const Trace& t, Vec2 D) {
+        const double u = paramAt(t, D);
+        return t.x0 + u * (t.x1 - t.x0);
+    }
+
+    bool crossingMu(const Trace& a, const Trace& b, double& mu) const {
+        if (a.mu1 <= b.mu0 || b.mu1 <= a.mu0) return false;
+        const Vec2 p = a.x0 + a.t0 * (a.x1 - a.x0), r = (a.t1 - a.t0) * (a.x1 - a.x0);
+        const Vec2 q = b.x0 + b.t0 * (b.x1 - b.x0), s = (b.t1 - b.t0) * (b.x1 - b.x0);
+        const double den = cross2(r, s);
+        if (std::abs(den) <= 1e-300) return false;
+        const double u = cross2(q - p, s) / den, v = cross2(q - p, r) / den;
+        if (u <= 0 || u >= 1 || v <= 0 || v >= 1) return false;
+        mu = muOf(p + u * r, false);
+        return true;
+    }
+
+    int emit(const Wedge& w, const Trace& t, double muA, double muB) {
+        const double ua = paramAt(t, d0_ + muA * (d1_ - d0_));
+        const double ub = paramAt(t, d0_ + muB * (d1_ - d0_));
+        const Vec3 a3 = t.s0 + ua * (t.s1 - t.s0), b3 = t.s0 + ub * (t.s1 - t.s0);
+        if (glm::length(b3 - a3) <= tol_) {
+            ++stats_.segmentsSkipped;
+            return 0;
+        }
+        const Patch& rp = scene_.patches[t.patch];
+        DiscontinuitySegment seg;
+        seg.patch = t.patch;
+        seg.a3 = a3;
+        seg.b3 = b3;
+        seg.a = rp.frame.toLocal(a3);
+        seg.b = rp.frame.toLocal(b3);
+        seg.order = w.order;
+        seg.emitter = w.emitter;
+        seg.occluder = w.occluder;
+        seg.featureA = w.featureA;
+        seg.featureB = w.featureB;
+        seg.kind = w.ve ? DiscontinuitySegment::VE : DiscontinuitySegment::EV;
+        seg.significance = w.significance;
+        perPatch_[t.patch].push_back(seg);
+        return 1;
+    }
+
+    const Scene& scene_;
+    const PatchBvh& bvh_;
+    double tol_;
+    std::vector<std::vector<DiscontinuitySegment>>& perPatch_;
+    DiscontinuityStats& stats_;
+    Bounds3 sceneBox_;
+    double far_;
+    Vec2 d0_{0.0}, d1_{0.0}, m_{0.0};
+    double sigmaSource_ = 0, sigmaFeature_ = 0;
+
+  public:
+    double far() const { return far_; }
+};
+
+}  // namespace
+
+void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh,
+                        int emitter, const DiscontinuityOptions& options, double tol,
+                        std::vector<std::vector<DiscontinuitySegment>>& perPatch,
+                        DiscontinuityStats& stats) {
+    const Patch& L = scene.patches[emitter];
+    const std::size_t nl = L.vertices.size();
+    const double power = luminance(scene.exitance(emitter)) * L.area;
+    const double minEdge = options.minOccluderEdge * scene.diameter();
+    WedgeTracer tracer(scene, bvh, tol, perPatch, stats);
+    const double far = tracer.far();
+    auto onEmitter = [&](const std::vector<int>& faces) {
+        return std::find(faces.begin(), faces.end(), emitter) != faces.end();
+    };
+
+    // VE wedges: emitter vertex v, occluder edge e silhouette as seen from v.
+    for (std::size_t k = 0; k < nl; ++k) {
+        const Vec3 v = L.vertices[k];
+        const Vec3 vPrev = L.vertices[(k + nl - 1) % nl], vNext = L.vertices[(k + 1) % nl];
+        for (std::size_t e = 0; e < topo.edges.size(); ++e) {
+            const auto& edge = topo.edges[e];
+            if (onEmitter(edge.faces)) continue;
+            Vec3 a = topo.position[edge.v0], b = topo.position[edge.v1];
+            double ha = L.frame.height(a), hb = L.frame.height(b);
+            if ((ha <= tol && hb <= tol) || glm::length(b - a) < minEdge) {
+                ++stats.wedgesCulled;
+                continue;
+            }
+            // Only the part in front of the emitter casts a wedge.
+            if (ha < tol) a = a + ((tol - ha) / (hb - ha)) * (b - a), ha = tol;
+            if (hb < tol) b = b + ((tol - hb) / (ha - hb)) * (a - b), hb = tol;
+            const Vec3 nrm = glm::cross(a - v, b - v);
+            const double len = glm::length(nrm);
+            if (len <= 1e-12 * glm::length(a - v) * glm::length(b - v) ||
+                glm::length(b - a) <= tol) {
+                ++stats.wedgesDegenerate;
+                continue;
+            }
+            const Vec3 n = nrm / len;
+            bool edgeOn = false;
+            int pos = 0, neg = 0;
+            for (int f : edge.faces) {
+                const double s = glm::dot(n, scene.patches[f].centroid - v);
+                if (std::abs(s) <= tol) edgeOn = true;
+                (s > 0 ? pos : neg)++;
+            }
+            if (edgeOn) {
+                ++stats.wedgesDegenerate;
+                continue;
+            }
+            // A silhouette: the plane (v, e) supports the occluder along e, i.e.
+            // both faces lie on the same side of it (one faces v, one faces
+            // away). If they lie on opposite sides, the plane cuts through.
+            if (edge.faces.size() == 2 && pos > 0 && neg > 0) {
+                ++stats.wedgesCulled;
+                continue;
+            }
+            Wedge w;
+            w.ve = true;
+            w.C = v;
+            w.D0 = a - v;
+            w.D1 = b - v;
+            w.emitter = emitter;
+            w.occluder = edge.faces.front();
+            w.featureA = topo.patchVertex[emitter][k];
+            w.featureB = int(e);
+            // D1 where an emitter edge at v lies in the wedge plane (Heckbert 1992).
+            const bool coplanar =
+                std::abs(glm::dot(n, vPrev - v)) <= tol || std::abs(glm::dot(n, vNext - v)) <= tol;
+            w.order = coplanar ? 1 : 2;
+            w.significance = power;
+            w.exclude = edge.faces;
+            w.exclude.push_back(emitter);
+            w.hull = {v, a, b, a + far * glm::normalize(a - v), b + far * glm::normalize(b - v)};
+            tracer.trace(w);
+        }
+    }
+
+    // EV wedges: emitter edge pq, occluder vertex w where the plane (p, q, w)
+    // supports the occluder locally.
+    for (std::size_t k = 0; k < nl; ++k) {
+        const Vec3 p = L.vertices[k], q = L.vertices[(k + 1) % nl];
+        for (std::size_t vi = 0; vi < topo.position.size(); ++vi) {
+            const auto& faces = topo.vertexFaces[vi];
+            if (onEmitter(faces)) continue;
+            const Vec3 x = topo.position[vi];
+            if (L.frame.height(x) <= tol) {
+                ++stats.wedgesCulled;
+                continue;
+            }
+            const Vec3 nrm = glm::cross(q - p, x - p);
+            const double len = glm::length(nrm);
+            if (len <= 1e-12 * glm::length(q - p) * glm::length(x - p)) {
+                ++stats.wedgesDegenerate;
+                continue;
+            }
+            const Vec3 n = nrm / len;
+            int pos = 0, neg = 0, on = 0;
+            double longest = 0;
+            for (int f : faces) {
+                const auto& pv = topo.patchVertex[f];
+                const std::size_t m = pv.size();
+                for (std::size_t c = 0; c < m; ++c) {
+                    if (pv[c] != int(vi)) continue;
+                    for (int nb : {pv[(c + 1) % m], pv[(c + m - 1) % m]}) {
+                        const Vec3 y = topo.position[nb];
+                        longest = std::max(longest, glm::length(y - x));
+                        const double s = glm::dot(n, y - x);
+                        if (std::abs(s) <= tol)
+                            ++on;
+                        else
+                            (s > 0 ? pos : neg)++;
+                    }
+                }
+            }
+            if ((pos > 0 && neg > 0) || longest < minEdge) {
+                ++stats.wedgesCulled;
+                continue;
+            }
+            if (pos == 0 && neg == 0) {
+                ++stats.wedgesDegenerate;
+                continue;
+            }
+            Wedge w;
+            w.ve = false;
+            w.C = x;
+            w.D0 = x - p;
+            w.D1 = x - q;
+            w.emitter = emitter;
+            w.occluder = faces.front();
+            w.featureA = topo.patchEdge[emitter][k];
+            w.featureB = int(vi);
+            w.order = on > 0 ? 1 : 2;  // an occluder edge at w coplanar with pq
+            w.significance = power;
+            w.exclude = faces;
+            w.exclude.push_back(emitter);
+            w.hull = {p, q, x, x + far * glm::normalize(x - p), x + far * glm::normalize(x - q)};
+            tracer.trace(w);
+        }
+    }
+}
+
+}  // namespace hrad::dm

@@ -1,0 +1,231 @@
+// The discontinuity mesh is conforming: every segment is a union of mesh
+// edges, no vertex lies inside another triangle's edge, and each patch's
+// triangles cover exactly the patch.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/discontinuity/discontinuity.h>
+#include <hrad/discontinuity/dm_mesh.h>
+#include <hrad/discontinuity/dm_output.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+using namespace hrad;
+
+namespace {
+
+std::vector<Vec3> square(double cx, double cy, double z, double h, double angle, bool up) {
+    std::vector<Vec3> v;
+    const double c = std::cos(angle), s = std::sin(angle);
+    const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+    for (const auto& k : corners)
+        v.push_back({cx + c * k[0] - s * k[1], cy + s * k[0] + c * k[1], z});
+    if (!up) std::reverse(v.begin(), v.end());
+    return v;
+}
+
+/// Floor, a unit emitter at z = 4, a rotated square occluder at z = 2 and an
+/// axis-aligned box standing on the floor (its bottom edges are contacts,
+/// its vertices lie on the floor's contact lines).
+Scene lightBoxScene() {
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0)});
+    s.addPatch(square(0, 0, 0, 3, 0, true), 0);
+    s.addPatch(square(0, 0, 4, 0.5, 0, false), 1);
+    s.addPatch(square(0.2, 0.1, 2, 0.4, 0.5, false), 0);
+    const Vec3 c[8] = {{1, -1, 0}, {2, -1, 0}, {2, 1, 0}, {1, 1, 0},
+                       {1, -1, 1}, {2, -1, 1}, {2, 1, 1}, {1, 1, 1}};
+    const int faces[5][4] = {{4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    for (const auto& f : faces) s.addPatch({c[f[0]], c[f[1]], c[f[2]], c[f[3]]}, 0);
+    return s;
+}
+
+double triangleArea(const DisplayMesh& m, int t) {
+    const auto& tri = m.triangles[t];
+    return 0.5 * glm::length(glm::cross(m.vertices[tri[1]] - m.vertices[tri[0]],
+                                        m.vertices[tri[2]] - m.vertices[tri[0]]));
+}
+
+/// All the conformity properties, with tolerance `tol` (absolute).
+void expectConforming(const Scene& scene, const DiscontinuitySet& set, const DisplayMesh& m,
+                      double tol, bool checkTVertices = true) {
+    const int n = int(scene.patches.size());
+    ASSERT_EQ(int(m.patchTriangleBegin.size()), n + 1);
+    EXPECT_EQ(m.stats.patchesFailed, 0);
+    std::vector<Bounds3> boxes(n);
+    for (int p = 0; p < n; ++p) {
+        const Patch& patch = scene.patches[p];
+        double area = 0;
+        for (int t = m.patchTriangleBegin[p]; t < m.patchTriangleBegin[p + 1]; ++t) {
+            EXPECT_EQ(m.trianglePatch[t], p);
+            const auto& tri = m.triangles[t];
+            const Vec3 nrm = glm::cross(m.vertices[tri[1]] - m.vertices[tri[0]],
+                                        m.vertices[tri[2]] - m.vertices[tri[0]]);
+            EXPECT_GT(glm::dot(nrm, patch.frame.n), 0.0) << "triangle " << t << " of patch " << p;
+            area += triangleArea(m, t);
+        }
+        EXPECT_NEAR(area, patch.area, 1e-9 * patch.area) << "patch " << p;
+        for (int v = m.patchVertexBegin[p]; v < m.patchVertexBegin[p + 1]; ++v) {
+            EXPECT_TRUE(isFinite(m.vertices[v]));
+            EXPECT_NEAR(patch.frame.height(m.vertices[v]), 0.0, tol);
+            boxes[p].extend(m.vertices[v]);
+        }
+        // Every segment is covered by collinear mesh edges of its patch.
+        if (p < int(set.perPatch.size()))
+            for (const auto& s : set.perPatch[p]) {
+                const Vec3 d = s.b3 - s.a3;
+                const double len = glm::length(d);
+                std::vector<std::pair<double, double>> cover;
+                for (int t = m.patchTriangleBegin[p]; t < m.patchTriangleBegin[p + 1]; ++t)
+                    for (int e = 0; e < 3; ++e) {
+                        const Vec3 u = m.vertices[m.triangles[t][e]];
+                        const Vec3 w = m.vertices[m.triangles[t][(e + 1) % 3]];
+                        auto off = [&](Vec3 x) {
+                            return glm::length(glm::cross(x - s.a3, d)) / len;
+                        };
+                        if (off(u) > tol || off(w) > tol) continue;
+                        double t0 = glm::dot(u - s.a3, d) / (len * len);
+                        double t1 = glm::dot(w - s.a3, d) / (len * len);
+                        if (t0 > t1) std::swap(t0, t1);
+                        cover.emplace_back(std::max(t0, 0.0), std::min(t1, 1.0));
+                    }
+                std::sort(cover.begin(), cover.end());
+                double reach = 0;
+                for (const auto& [a, b] : cover)
+                    if (a <= reach + tol / len) reach = std::max(reach, b);
+                EXPECT_GE(reach, 1.0 - tol / len)
+                    << "segment on patch " << p << " from (" << s.a3.x << ", " << s.a3.y << ", "
+                    << s.a3.z << ") order " << s.order;
+            }
+    }
+    if (!checkTVertices) return;
+    // No vertex (of any patch) in the interior of a triangle edge.
+    long tVertices = 0;
+    for (int p = 0; p < n; ++p)
+        for (int q = 0; q < n; ++q) {
+            Bounds3 bp = boxes[p];
+            bp.lo -= Vec3(tol);
+            bp.hi += Vec3(tol);
+            if (!bp.overlaps(boxes[q])) continue;
+            for (int t = m.patchTriangleBegin[p]; t < m.patchTriangleBegin[p + 1]; ++t)
+                for (int e = 0; e < 3; ++e) {
+                    const Vec3 u = m.vertices[m.triangles[t][e]];
+                    const Vec3 w = m.vertices[m.triangles[t][(e + 1) % 3]];
+                    const Vec3 d = w - u;
+                    const double l2 = glm::dot(d, d);
+                    for (int v = m.patchVertexBegin[q]; v < m.patchVertexBegin[q + 1]; ++v) {
+                        const Vec3 x = m.vertices[v];
+                        const double t01 = glm::dot(x - u, d) / l2;
+                        if (t01 <= 0 || t01 >= 1) continue;
+                        if (glm::length(x - u) <= tol || glm::length(x - w) <= tol) continue;
+                        if (glm::length(x - (u + t01 * d)) <= tol && ++tVertices <= 5)
+                            ADD_FAILURE() << "vertex " << v << " of patch " << q << " at (" << x.x
+                                          << ", " << x.y << ", " << x.z << ") inside an edge of "
+                                          << "patch " << p;
+                    }
+                }
+        }
+    EXPECT_EQ(tVertices, 0);
+}
+
+}  // namespace
+
+TEST(DisplayMesh, LightAndBoxSceneIsConforming) {
+    const Scene scene = lightBoxScene();
+    const DiscontinuitySet set = computeDiscontinuities(scene);
+    EXPECT_GE(set.stats.segmentsByOrder[0], 4);
+    EXPECT_GT(set.stats.segmentsByOrder[2], 0);
+    const DisplayMesh m = buildDisplayMesh(scene, set);
+    EXPECT_EQ(m.stats.segmentsSkipped, 0);
+    EXPECT_GT(m.stats.conformingPoints, 0);  // box corners and shadow lines on the contact lines
+    expectConforming(scene, set, m, 1e-7 * scene.diameter());
+}
+
+TEST(DisplayMesh, RefinedMeshIsConforming) {
+    const Scene scene = lightBoxScene();
+    const DiscontinuitySet set = computeDiscontinuities(scene);
+    DisplayMeshOptions opt;
+    opt.refineSize = 0.05;
+    const DisplayMesh m = buildDisplayMesh(scene, set, opt);
+    const DisplayMesh coarse = buildDisplayMesh(scene, set);
+    EXPECT_GT(m.triangles.size(), 2 * coarse.triangles.size());
+    expectConforming(scene, set, m, 1e-7 * scene.diameter());
+}
+
+TEST(DisplayMesh, CrossingTouchingAndOverlappingSegments) {
+    Scene scene;
+    scene.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+    const int p = scene.addPatch(square(0, 0, 0, 1, 0.2, true), 0);
+    const Patch& patch = scene.patches[p];
+    DiscontinuitySet set;
+    set.perPatch.resize(1);
+    auto add = [&](Vec2 a, Vec2 b) {
+        DiscontinuitySegment s;
+        s.patch = p;
+        s.a = a;
+        s.b = b;
+        s.a3 = patch.frame.toWorld(a);
+        s.b3 = patch.frame.toWorld(b);
+        set.perPatch[0].push_back(s);
+    };
+    const Vec2 c = 0.5 * (patch.local[0] + patch.local[2]);  // the centre
+    const Vec2 e01 = 0.5 * (patch.local[0] + patch.local[1]);
+    add(patch.local[0], patch.local[2]);  // diagonal through the centre
+    add(patch.local[1], patch.local[3]);  // crossing it at the centre
+    add(c, e01);                          // meeting both at the centre, ending on the boundary
+    add(c, 0.5 * (c + e01));              // overlapping the previous one
+    add(0.25 * (3.0 * c + patch.local[0]), 0.25 * (3.0 * c + patch.local[1]));  // touching nothing
+    add(c + Vec2(0.1, 0.0), c + Vec2(0.1, 0.0) + 1e-13 * Vec2(1, 1));           // too short
+    // Almost on the boundary (within the tolerance) and running along it.
+    add(patch.local[1] + 1e-12 * Vec2(1, 0), e01);
+    const DisplayMesh m = buildDisplayMesh(scene, set);
+    EXPECT_EQ(m.stats.segmentsSkipped, 1);
+    set.perPatch[0].erase(set.perPatch[0].begin() + 5);
+    expectConforming(scene, set, m, 1e-9 * scene.diameter());
+}
+
+TEST(DisplayMesh, OutputPolyData) {
+    const Scene scene = lightBoxScene();
+    const DiscontinuitySet set = computeDiscontinuities(scene);
+    const DisplayMesh m = buildDisplayMesh(scene, set);
+    const PolyData lines = discontinuityPolyData(set);
+    EXPECT_TRUE(lines.lines);
+    EXPECT_EQ(std::int64_t(lines.cellCount()), set.segmentCount());
+    ASSERT_GE(lines.cellData.size(), 4u);
+    EXPECT_EQ(lines.cellData[0].name, "order");
+    EXPECT_EQ(lines.cellData[1].name, "emitter_id");
+    EXPECT_EQ(lines.cellData[2].name, "occluder_id");
+    EXPECT_EQ(lines.cellData[3].name, "patch_id");
+    const PolyData tris = displayMeshPolyData(m);
+    EXPECT_EQ(tris.cellCount(), m.triangles.size());
+    EXPECT_EQ(tris.cellData[0].values.size(), m.triangles.size());
+}
+
+TEST(DisplayMesh, CornellBox) {
+    const Scene scene = builtinScene("cornell");
+    const auto t0 = std::chrono::steady_clock::now();
+    const DiscontinuitySet set = computeDiscontinuities(scene);
+    const DisplayMesh m = buildDisplayMesh(scene, set);
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf(
+        "cornell DM: wedges %lld, segments %lld (D0 %lld, D1 %lld, D2 %lld), segments "
+        "%.1f ms; mesh %lld vertices, %lld triangles, %lld conforming points, "
+        "skipped %lld, %.1f ms; total %.1f ms\n",
+        (long long)set.stats.wedgesBuilt, (long long)set.segmentCount(),
+        (long long)set.stats.segmentsByOrder[0], (long long)set.stats.segmentsByOrder[1],
+        (long long)set.stats.segmentsByOrder[2], 1e3 * set.stats.seconds,
+        (long long)m.stats.vertices, (long long)m.stats.triangles,
+        (long long)m.stats.conformingPoints, (long long)m.stats.segmentsSkipped,
+        1e3 * m.stats.seconds, 1e3 * total);
+    expectConforming(scene, set, m, 1e-7 * scene.diameter());
+    DisplayMeshOptions opt;
+    opt.refineSize = 0.05;
+    const DisplayMesh fine = buildDisplayMesh(scene, set, opt);
+    std::printf("cornell DM refined (size 0.05 diameter): %lld triangles, %.1f ms\n",
+                (long long)fine.stats.triangles, 1e3 * fine.stats.seconds);
+    expectConforming(scene, set, fine, 1e-7 * scene.diameter());
+}
