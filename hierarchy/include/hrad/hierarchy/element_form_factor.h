@@ -1,0 +1,42 @@
+// The unoccluded form factor of a link: the area average over the receiver
+// element of Lambert's point-to-polygon factor F(x) (DESIGN.md, "Core
+// algorithms"), with the range of the values it sampled. The rule takes the
+// receiver's corners and centre (weights 1/12 per corner and 2/3 at the
+// centre for a quad, which integrates cubics but x^2 y^2 exactly on a
+// parallelogram; 1/12 and 3/4 for a triangle, exact for quadratics), and
+// splits the receiver into quarters where it is close to the source compared
+// with its size, until two levels agree. The samples double as the estimated
+// bounds of Lischinski et al. 1994 (Lambert's exact value at the receiver's
+// vertices and interior points), so the estimate costs no extra evaluations.
+#pragma once
+
+#include <hrad/core/math.h>
+
+#include <span>
+
+namespace hrad {
+
+/// Lambert's formula for the unoccluded factor from a point `p` with unit
+/// normal `n` to convex polygon `poly`, counter-clockwise about its unit
+/// emitting normal `sn` (one-sided: 0 behind it); the polygon is clipped to
+/// p's upper hemisphere. Allocation-free.
+double lambertFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn);
+
+struct ElementFormFactor {
+    double mean = 0.0;          ///< area-averaged F_rs
+    double lo = 0.0, hi = 0.0;  ///< smallest and largest sampled F(x)
+    int evaluations = 0;
+};
+
+/// F_rs of convex receiver `r` (unit normal `nr`) to convex source `s` (unit
+/// emitting normal `ns`); both counter-clockwise about their normals.
+/// `relTol` bounds the difference of two levels of the rule relative to the
+/// result; at most `maxDepth` levels of splitting; maxDepth = 0 gives the
+/// base rule only (five samples on a quad). Receiver points within a
+/// millionth of the receiver's size of the source's plane are moved that far
+/// in front of it, so corners on an edge shared with the source take F's
+/// limit there rather than 0.
+ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
+                                    Vec3 ns, double relTol, int maxDepth);
+
+}  // namespace hrad

@@ -1,0 +1,82 @@
+// Element trees of all patches (Hanrahan, Salzman and Aupperle 1991), in flat
+// arrays indexed by element id instead of a pointer tree (DESIGN.md, "Data
+// layout for speed"). Elements are created lazily by subdivide().
+#pragma once
+
+#include <hrad/core/math.h>
+#include <hrad/core/scene.h>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace hrad {
+
+/// Every element is a convex polygon in its patch's 2D frame. Subdivision
+/// rules, by the element's corner count:
+///   - quads: four bilinear quarters (a quadtree over the quad's parameter
+///     square; the iso-lines of a planar bilinear map are straight, so the
+///     quarters are exact convex quads that tile the parent);
+///   - triangles: four by the edge midpoints;
+///   - other convex polygons: two, by the line through the centroid across
+///     the polygon's longest extent.
+/// Element ids are stable: children are appended, and the root of patch p is
+/// element p. Children of an element are contiguous.
+class ElementTree {
+public:
+    explicit ElementTree(const Scene& scene);
+
+    int size() const { return int(patch_.size()); }
+    int patchCount() const { return patchCount_; }
+    static int root(int patch) { return patch; }
+
+    int patch(int e) const { return patch_[e]; }
+    int parent(int e) const { return parent_[e]; }
+    int firstChild(int e) const { return firstChild_[e]; }
+    int childCount(int e) const { return childCount_[e]; }
+    bool isLeaf(int e) const { return childCount_[e] == 0; }
+    int level(int e) const { return level_[e]; }
+    double area(int e) const { return area_[e]; }
+    Vec3 centroid(int e) const { return centroid_[e]; }
+    /// A key that names the element by its patch and its path from the root,
+    /// independent of the order elements were created in: the seed of every
+    /// random number drawn for it, so results do not depend on thread count.
+    std::uint64_t key(int e) const { return key_[e]; }
+
+    /// Corners in the patch frame, counter-clockwise about the patch normal.
+    std::span<const Vec2> polygon2d(int e) const {
+        return {poly_.data() + polyOffset_[e], std::size_t(polyOffset_[e + 1] - polyOffset_[e])};
+    }
+    /// Corners in world space (`out` is overwritten).
+    void polygon(int e, std::vector<Vec3>& out) const;
+    std::vector<Vec3> polygon(int e) const;
+
+    /// Split `e` by the rule of its shape; a no-op if it already has children.
+    /// Returns the child count. Not thread-safe (appends to the arrays).
+    int subdivide(int e);
+
+    /// The leaf of patch `p` that contains `x` (a point on the patch), or the
+    /// nearest leaf when `x` lies outside every child (rounding at edges).
+    int locate(int p, Vec3 x) const;
+    /// Leaves in ascending id order.
+    std::vector<int> leaves() const;
+    int maxLevel() const;
+    /// Bytes held by the arrays (capacity).
+    std::size_t bytes() const;
+
+private:
+    void add(int patch, int parent, int level, std::uint64_t key, std::span<const Vec2> poly);
+
+    const Scene* scene_;
+    int patchCount_ = 0;
+    double tol_ = 0.0;  ///< length tolerance of the 2D clipping, relative to the scene
+    std::vector<int> patch_, parent_, firstChild_;
+    std::vector<std::uint8_t> childCount_, level_;
+    std::vector<double> area_;
+    std::vector<Vec3> centroid_;
+    std::vector<std::uint64_t> key_;
+    std::vector<std::uint32_t> polyOffset_{0};
+    std::vector<Vec2> poly_;
+};
+
+}  // namespace hrad

@@ -1,0 +1,166 @@
+// Hierarchical radiosity as the CLI calls it (`hrad solve --method
+// hierarchical`): Hanrahan, Salzman and Aupperle 1991 with the refinement
+// oracles F (Hanrahan and Salzman 1990), BF (Hanrahan et al. 1991) and error
+// bounds (Lischinski, Smits and Greenberg 1994).
+#pragma once
+
+#include <hrad/core/scene.h>
+#include <hrad/core/solution.h>
+#include <hrad/core/vtk_io.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string_view>
+
+namespace hrad {
+
+class Visibility;
+
+/// What decides that a link is accurate enough (Hanrahan et al. 1991, sec. 3;
+/// Lischinski et al. 1994, sec. 4).
+enum class Oracle {
+    /// Refine while F_rs or F_sr, estimated at the receiver's centroid by
+    /// Lambert's formula, exceeds fEpsilon. Geometry only: one pass.
+    F,
+    /// Refine while max_c B_s,c * F_rs * A_r (the power the link carries)
+    /// exceeds bfEpsilon times the emitted power; re-run after every solve.
+    BF,
+    /// Refine while max_c rho_r,c A_r ((F_hi - F_lo) B_s,c + F (B_s,c^max -
+    /// B_s,c^min)) exceeds boundsEpsilon times the emitted power: [F_lo, F_hi]
+    /// is the range of the point-to-element form factor over the receiver
+    /// (see BoundVariant), the second term the error of gathering the
+    /// source's average where its radiosity varies (B^max, B^min over its
+    /// leaves). With oracleUsesUpperBound, B_s^hi replaces B_s (Lischinski et
+    /// al. 1994). Radiosity bounds B_lo <= B <= B_hi are solved for too.
+    Bounds,
+};
+
+/// How [F_lo, F_hi] of a link is obtained for the bounds oracle.
+enum class BoundVariant {
+    /// Lambert's exact unoccluded value at the receiver's corners, centroid
+    /// and (with the quadrature value) average; visibility from shadow rays:
+    /// full keeps the range, partial sets F_lo = 0, none drops the link.
+    /// Tight, but an estimate: the true range can exceed it slightly.
+    Estimated,
+    /// From the minimum and maximum distance between the elements and the
+    /// extreme heights of each above the other's plane, so that the true
+    /// kernel provably lies inside; F_lo = 0 unless a shaft test (Haines and
+    /// Wallace 1994) finds no blocker between the elements. Loose next to
+    /// touching elements, so it refines them down to the minimum area.
+    Conservative,
+};
+
+/// Iteration over the hierarchy between refinement passes.
+enum class HierarchySolver {
+    Jacobi,       ///< gather all links, then push-pull every patch
+    GaussSeidel,  ///< gather and push-pull patch by patch, in patch order
+};
+
+std::string_view toString(Oracle o);
+std::string_view toString(BoundVariant v);
+std::string_view toString(HierarchySolver s);
+/// "f", "bf" or "bounds" (case-insensitive); throws Error naming the choices.
+Oracle parseOracle(std::string_view name);
+/// "estimated" or "conservative"; throws Error naming the choices.
+BoundVariant parseBoundVariant(std::string_view name);
+/// "jacobi" or "gauss-seidel"; throws Error naming the choices.
+HierarchySolver parseHierarchySolver(std::string_view name);
+
+struct HierarchicalOptions {
+    /// Refinement oracle. Default: bounds.
+    Oracle oracle = Oracle::Bounds;
+    /// Bound variant of the bounds oracle (and of the radiosity bounds it
+    /// solves for). Default: estimated.
+    BoundVariant bounds = BoundVariant::Estimated;
+    /// F oracle threshold on the (dimensionless) form factor. Default 0.02.
+    double fEpsilon = 0.02;
+    /// BF oracle threshold, as a fraction of the scene's emitted power (the
+    /// largest channel). Default 2e-5.
+    double bfEpsilon = 2e-5;
+    /// Bounds oracle threshold, as a fraction of the scene's emitted power
+    /// (the largest channel). Default 2e-5.
+    double boundsEpsilon = 2e-5;
+    /// Weigh the bounds oracle's kernel range by the source's upper bound
+    /// B_s^hi, as Lischinski et al. do, instead of its current radiosity B_s.
+    /// The upper bounds of the first passes come from coarse links and are
+    /// loose (about twice B in the Cornell box), and links never coarsen, so
+    /// this refines two to three times more links for the same accuracy; it
+    /// also costs a bounds solve per pass. Default off.
+    bool oracleUsesUpperBound = false;
+    /// Smallest element that may still be split, as a fraction of the square
+    /// of the scene diameter (A_eps of Hanrahan et al.). Default 2e-6 (about
+    /// 1.4 mm squares in the 960 mm Cornell box).
+    double minAreaRelative = 2e-6;
+    /// Stratified, jittered shadow rays per link, paired between the two
+    /// elements. Default 16.
+    int shadowRays = 16;
+    /// Skip the shadow rays of a link whose shaft (the convex hull of its two
+    /// elements) no other patch enters: visibility is then provably full.
+    /// Default on.
+    bool shaftCulling = true;
+    /// Most levels of adaptive splitting of the receiver in the quadrature of
+    /// a link's form factor (see element_form_factor.h). Default 6.
+    int quadratureDepth = 6;
+    /// Relative tolerance of that adaptive quadrature. Default 1e-4.
+    double quadratureTolerance = 1e-4;
+    /// Refuse scenes with more candidate initial links (ordered pairs of
+    /// patches that face each other) than this: the initial linking is
+    /// quadratic in the patch count. Default 4,000,000.
+    std::size_t maxInitialLinks = 4'000'000;
+    /// Stop with an Error once refinement would hold more links than this.
+    /// Default 100,000,000 (a few GB).
+    std::size_t maxLinks = 100'000'000;
+    /// Most refine-solve passes (Hanrahan et al. 1991, fig. 6). Default 12.
+    int maxPasses = 12;
+    /// Iteration between passes. Default Gauss-Seidel.
+    HierarchySolver solver = HierarchySolver::GaussSeidel;
+    /// Stop iterating when the change of one sweep, as unbalanced power
+    /// sum_leaves A sum_c |dB| over the emitted power, falls below this.
+    /// Default 1e-6.
+    double solveTolerance = 1e-6;
+    /// Most sweeps per solve. Default 1000.
+    int maxIterations = 1000;
+    /// Also solve for radiosity bounds B_lo <= B <= B_hi when the oracle is
+    /// not `bounds` (they then come from the estimated or conservative link
+    /// ranges of the chosen variant, computed for every link). Default off.
+    bool alwaysSolveBounds = false;
+    /// Worker threads for refinement and gathering; 0 = all cores. Results
+    /// are identical for any value. Default 0.
+    int threads = 0;
+    /// Seed of the shadow-ray sampling. Default 1.
+    std::uint64_t seed = 1;
+
+    nlohmann::json toJson() const;
+};
+
+/// Called after every refine-solve pass with the leaf solution of that pass
+/// (for a .pvd series) and the pass number (0 = first).
+using PassCallback = std::function<void(const MeshSolution& solution, int pass)>;
+
+struct HierarchicalResult {
+    /// Leaf elements (crack-free: welded, T-vertices inserted as extra
+    /// collinear corners) with radiosity, vertex radiosity, extra cell data
+    /// `links_gathered` (links at the leaf or an ancestor) and, when bounds
+    /// were solved, `radiosity_lower` and `radiosity_upper`; stats per the
+    /// issue (see HierarchicalSolver::stats()).
+    MeshSolution solution;
+    /// links.vtp: one line per link from receiver centroid to source centroid,
+    /// cell data form_factor, transport (B_s F, RGB), receiver_level,
+    /// source_level, visibility (0 none, 1 partial, 2 full).
+    PolyData links;
+};
+
+/// The refine-solve loop to convergence (no link refined in a pass, solve
+/// below tolerance) or options.maxPasses. Throws Error on a refused scene
+/// (too many initial links or links).
+MeshSolution solveHierarchical(const Scene& scene, const Visibility& vis,
+                               const HierarchicalOptions& options = {},
+                               const PassCallback& onPass = {});
+/// The same, also returning the links as PolyData for links.vtp.
+HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibility& vis,
+                                              const HierarchicalOptions& options = {},
+                                              const PassCallback& onPass = {});
+
+}  // namespace hrad

@@ -1,0 +1,122 @@
+// Internal: the state shared by the hierarchy's translation units (element
+// trees, links, per-element solution arrays, counters). Not an interface for
+// other modules; use HierarchicalSolver.
+#pragma once
+
+#include <hrad/core/scene.h>
+#include <hrad/core/solution.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/element_tree.h>
+#include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/hierarchy/links.h>
+#include <hrad/hierarchy/shaft.h>
+
+#include <tbb/task_arena.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace hrad {
+
+/// A link under refinement: evaluated once (form factor, range, visibility),
+/// then only re-judged by the oracle in later passes.
+struct LinkCandidate {
+    std::int32_t r = -1, s = -1;
+    float F = 0.f, lo = 0.f, hi = 0.f;
+    std::uint8_t vis = 0;
+    std::uint8_t evaluated = 0;
+};
+
+enum class LinkDecision : std::uint8_t { Accept, Drop, SplitReceiver, SplitSource };
+
+struct PassRecord {
+    int pass = 0;
+    std::size_t linksSplit = 0, links = 0, elements = 0, leaves = 0;
+    std::uint64_t rays = 0;
+    double refineSeconds = 0.0, solveSeconds = 0.0;
+    int iterations = 0, boundsIterations = 0;
+    double change = 0.0;
+};
+
+struct EnergyReport {
+    Color emitted{0.0}, absorbed{0.0}, escaped{0.0};
+    double relativeImbalance = 0.0;  ///< max_c |emitted - absorbed - escaped| / emitted
+};
+
+struct HierarchyState {
+    HierarchyState(const Scene& scene, const Visibility& vis, const HierarchicalOptions& opts);
+
+    const Scene& scene;
+    const Visibility& vis;
+    HierarchicalOptions opts;
+    tbb::task_arena arena;
+    ElementTree tree;
+    PatchBvh bvh;
+    LinkSet links;
+    bool linked = false;         ///< initial links exist
+    bool solveBounds = false;    ///< radiosity bounds are part of the solve
+    bool boundsSolved = false;   ///< Blo / Bhi hold a solution
+    bool linkRanges = false;     ///< links carry [lo, hi] ranges
+
+    // Per patch.
+    std::vector<Color> rho, emit;
+    std::vector<std::uint8_t> twoSided;
+    // Per element (all levels).
+    std::vector<Color> B, H, Blo, Bhi, Hlo, Hhi;
+    /// Per element: the smallest and largest leaf radiosity below it (the
+    /// variation of B over a source, for the bounds oracle).
+    std::vector<Color> Bmin, Bmax;
+    /// Per patch: its elements in id order, [patchElemOffset[p], patchElemOffset[p+1]).
+    std::vector<std::uint32_t> patchElemOffset, patchElems;
+
+    // Scales that make every threshold relative.
+    double diameter = 0.0;
+    double minArea = 0.0;      ///< A_eps
+    double powerScale = 0.0;   ///< largest channel of the emitted power
+    double emittedSum = 0.0;   ///< sum over channels of the emitted power (residual norm)
+    double shaftBuildTol = 0.0;
+
+    // Counters.
+    std::uint64_t rays = 0, shaftTests = 0, shaftCulled = 0, evaluations = 0;
+    double refineSeconds = 0.0, solveSeconds = 0.0, embreeSeconds = 0.0, evalSeconds = 0.0;
+    int passes = 0, iterations = 0, boundsIterations = 0;
+    double lastChange = 0.0;
+    double residualValue = 0.0;  ///< relative residual after the last solve
+    EnergyReport energyValue;    ///< energy balance after the last solve
+    std::size_t initialCandidates = 0, initialLinks = 0;
+    std::vector<PassRecord> history;
+
+    // refinement.cpp
+    std::size_t refinePass();
+    /// The oracle's verdict on an evaluated link with the current solution.
+    LinkDecision judge(const LinkCandidate& c) const;
+    /// Radiosity of a source as the oracle sees it: B (BF) or B_hi (bounds).
+    const Color& oracleSourceRadiosity(int s) const {
+        return (boundsSolved && opts.oracleUsesUpperBound) ? Bhi[s] : B[s];
+    }
+    bool boundsCurrent = false;  ///< Blo / Bhi solved over the current links
+    bool canSplit(int e) const { return tree.area(e) > minArea && tree.level(e) < 250; }
+    LinkDecision chooseSplit(int r, int s) const;
+    /// Bounds oracle: the error of link r <- s with range [lo, hi] and form
+    /// factor F, as power: max_c rho_c A_r ((hi - lo) B_s + F (B_s,max - B_s,min)).
+    /// The second term is the error of gathering the source's average where
+    /// its radiosity varies. `sourceShare` receives the second term's share.
+    double boundsError(int r, int s, double lo, double hi, double F, double* sourceShare) const;
+    LinkDecision splitForError(int r, int s, double sourceShare) const;
+
+    // solve.cpp
+    void growElementArrays();
+    void buildPatchElements();
+    int solveRadiosity();
+    int solveRadiosityBounds();
+    /// Residual and energy balance of the current solution (sets
+    /// residualValue and energyValue; overwrites H).
+    void diagnose();
+
+    // output.cpp
+    MeshSolution leafSolution(bool withStats) const;
+    PolyData linksPolyData() const;
+    nlohmann::json statsJson() const;
+};
+
+}  // namespace hrad

@@ -1,0 +1,192 @@
+// Radiosity bounds B_lo <= B <= B_hi over the hierarchy (Lischinski, Smits
+// and Greenberg 1994, sec. 5), from the links' ranges [lo_l, hi_l] of the
+// point-to-source form factor over their receivers.
+//
+// At a point x of a leaf, the links of the leaf and its ancestors cover
+// disjoint parts of the scene, so their point form factors F_l(x) sum to at
+// most 1. Hence
+//   H_lo(x) = sum_l lo_l B_lo,s
+//   H_hi(x) = max sum_l F_l B_hi,s  over  lo_l <= F_l <= hi_l, sum_l F_l <= 1,
+// a fractional knapsack: every link at lo_l, then the remaining budget
+// 1 - sum lo_l spent on the brightest sources first. Without the budget the
+// sum of the links' maxima (each taken at a different x) overshoots many
+// times. Each element's own links are sorted by source brightness once per
+// sweep; a leaf merges the sorted lists of its path lazily, so the cost is
+// that of the few links the budget reaches. The pull takes the minimum and
+// maximum over children, so an element's bounds hold at every point of it.
+//
+// Jacobi sweeps (all sources at the previous sweep's bounds). For the
+// conservative variant they start from B_lo = E and B_hi = max E / (1 - max
+// rho): both sequences are then monotone, so every sweep gives valid bounds.
+// Estimated ranges prove nothing, and their sweeps start from B, which is
+// close to both bounds.
+#include <hrad/hierarchy/hierarchy_state.h>
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace hrad {
+
+namespace {
+
+inline double absSum(Color c) { return std::abs(c.x) + std::abs(c.y) + std::abs(c.z); }
+
+struct BoundsSweep {
+    HierarchyState& st;
+    const std::vector<Color>& loOld;
+    const std::vector<Color>& hiOld;
+    /// Per channel, each element's link range permuted by descending B_hi,s.
+    const std::vector<std::uint32_t>* order;
+    std::vector<Color>& loNew;
+    std::vector<Color>& hiNew;
+
+    struct Sums {
+        Color hlo{0.0}, hbase{0.0}, hextra{0.0};
+        double loSum = 0.0, extraSum = 0.0;
+    };
+    std::vector<int> path;
+    std::vector<std::uint32_t> pos, end;
+
+    double spend(int c, double budget) {
+        const LinkSet& L = st.links;
+        const std::size_t d = path.size();
+        pos.resize(d);
+        end.resize(d);
+        for (std::size_t i = 0; i < d; ++i) {
+            pos[i] = L.offset[path[i]];
+            end[i] = L.offset[path[i] + 1];
+        }
+        double h = 0.0;
+        while (budget > 0.0) {
+            int best = -1;
+            double bb = -kInf;
+            for (std::size_t i = 0; i < d; ++i) {
+                if (pos[i] == end[i]) continue;
+                const double b = hiOld[L.source[order[c][pos[i]]]][c];
+                if (b > bb) {
+                    bb = b;
+                    best = int(i);
+                }
+            }
+            if (best < 0) break;
+            const std::uint32_t l = order[c][pos[best]++];
+            const double extra = double(L.upper[l]) - double(L.lower[l]);
+            if (!(extra > 0.0)) continue;
+            const double take = std::min(budget, extra);
+            h += take * bb;
+            budget -= take;
+        }
+        return h;
+    }
+
+    void visit(int e, Sums down, double& change) {
+        const ElementTree& t = st.tree;
+        const LinkSet& L = st.links;
+        Sums s = down;
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
+            const double lo = L.lower[l], hi = L.upper[l];
+            const int src = L.source[l];
+            s.hlo += lo * loOld[src];
+            s.hbase += lo * hiOld[src];
+            s.loSum += lo;
+            if (hi > lo) {
+                s.hextra += (hi - lo) * hiOld[src];
+                s.extraSum += hi - lo;
+            }
+        }
+        path.push_back(e);
+        if (t.isLeaf(e)) {
+            Color hhi = s.hbase;
+            const double budget = std::max(0.0, 1.0 - s.loSum);
+            if (s.extraSum <= budget) {
+                hhi += s.hextra;  // the budget does not bind
+            } else {
+                for (int c = 0; c < 3; ++c) hhi[c] += spend(c, budget);
+            }
+            const int p = t.patch(e);
+            loNew[e] = st.emit[p] + st.rho[p] * s.hlo;
+            hiNew[e] = st.emit[p] + st.rho[p] * hhi;
+            change += t.area(e) * (absSum(loNew[e] - loOld[e]) + absSum(hiNew[e] - hiOld[e]));
+        } else {
+            Color lo(kInf), hi(-kInf);
+            for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
+                visit(c, s, change);
+                lo = glm::min(lo, loNew[c]);
+                hi = glm::max(hi, hiNew[c]);
+            }
+            loNew[e] = lo;
+            hiNew[e] = hi;
+        }
+        path.pop_back();
+    }
+};
+
+}  // namespace
+
+int HierarchyState::solveRadiosityBounds() {
+    const int np = tree.patchCount();
+    const int n = tree.size();
+    if (!(emittedSum > 0.0)) {
+        std::fill(Blo.begin(), Blo.end(), Color(0.0));
+        std::fill(Bhi.begin(), Bhi.end(), Color(0.0));
+        boundsSolved = true;
+        return 0;
+    }
+    if (!boundsSolved && opts.bounds == BoundVariant::Estimated) {
+        // Estimated ranges give no proof anyway: start from the solution,
+        // which is close, rather than from far above.
+        Blo = B;
+        Bhi = B;
+    } else if (!boundsSolved) {
+        Color emax(0.0), rmax(0.0);
+        for (int p = 0; p < np; ++p) {
+            emax = glm::max(emax, emit[p]);
+            rmax = glm::max(rmax, rho[p]);
+        }
+        const Color up = emax / glm::max(Color(1.0) - rmax, Color(1e-6));
+        for (int e = 0; e < n; ++e) {
+            Blo[e] = emit[tree.patch(e)];
+            Bhi[e] = up;
+        }
+    }
+    const std::size_t nl = links.size();
+    std::vector<std::uint32_t> order[3];
+    for (auto& o : order) o.resize(nl);
+    std::vector<Color> loNew(static_cast<std::size_t>(n)), hiNew(static_cast<std::size_t>(n));
+    std::vector<double> change(std::size_t(np), 0.0);
+    // Bounds need less precision than the radiosity itself.
+    const double tol = std::max(opts.solveTolerance, 1e-5);
+    int it = 0;
+    while (it < opts.maxIterations) {
+        tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& r) {
+            for (int e = r.begin(); e != r.end(); ++e) {
+                const std::uint32_t b = links.offset[e], f = links.offset[e + 1];
+                for (int c = 0; c < 3; ++c) {
+                    std::uint32_t* o = order[c].data();
+                    std::iota(o + b, o + f, b);
+                    std::sort(o + b, o + f, [&](std::uint32_t x, std::uint32_t y) {
+                        const double bx = Bhi[links.source[x]][c], by = Bhi[links.source[y]][c];
+                        return bx > by || (bx == by && x < y);
+                    });
+                }
+            }
+        });
+        std::fill(change.begin(), change.end(), 0.0);
+        tbb::parallel_for(0, np, [&](int p) {
+            BoundsSweep sw{*this, Blo, Bhi, order, loNew, hiNew, {}, {}, {}};
+            sw.visit(p, {}, change[p]);
+        });
+        Blo.swap(loNew);
+        Bhi.swap(hiNew);
+        ++it;
+        double total = 0.0;
+        for (double c : change) total += c;
+        if (total / emittedSum < tol) break;
+    }
+    boundsSolved = true;
+    return it;
+}
+
+}  // namespace hrad

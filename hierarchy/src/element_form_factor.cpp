@@ -1,0 +1,249 @@
+#include <hrad/core/polygon.h>
+#include <hrad/hierarchy/element_form_factor.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+namespace hrad {
+
+namespace {
+
+inline Vec3 unitOrZero(Vec3 v) {
+    const double l = glm::length(v);
+    return l > 0.0 ? v / l : Vec3(0.0);
+}
+
+/// sum_i gamma_i n . (R_i x R_i+1) / |R_i x R_i+1| (atan2 of the unit
+/// vectors' cross and dot products: accurate for nearly parallel rays).
+inline double lambertSum(Vec3 p, Vec3 n, const Vec3* poly, std::size_t k) {
+    double sum = 0.0;
+    const Vec3 first = unitOrZero(poly[0] - p);
+    Vec3 a = first;
+    for (std::size_t i = 0; i < k; ++i) {
+        const Vec3 b = i + 1 < k ? unitOrZero(poly[i + 1] - p) : first;
+        const Vec3 c = glm::cross(a, b);
+        const double s = glm::length(c);
+        if (s > 0.0) sum += std::atan2(s, glm::dot(a, b)) * glm::dot(n, c) / s;
+        a = b;
+    }
+    return sum;
+}
+
+}  // namespace
+
+double lambertFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn) {
+    const std::size_t k = poly.size();
+    if (k < 3) return 0.0;
+    const double h = glm::dot(p - poly[0], sn);
+    if (!(h > 0.0)) return 0.0;
+    double hmin = kInf, hmax = -kInf, r2 = 0.0;
+    for (const Vec3& v : poly) {
+        const Vec3 d = v - p;
+        const double hv = glm::dot(d, n);
+        hmin = std::min(hmin, hv);
+        hmax = std::max(hmax, hv);
+        r2 = std::max(r2, glm::dot(d, d));
+    }
+    const double offset = 1e-10 * std::sqrt(r2);
+    if (hmax <= offset) return 0.0;
+    double sum;
+    if (hmin >= offset) {
+        sum = lambertSum(p, n, poly.data(), k);
+    } else {
+        // Clip to the half-space dot(x - p, n) >= offset (Sutherland-Hodgman).
+        constexpr std::size_t kSmall = 32;
+        std::array<Vec3, kSmall> buf;
+        std::vector<Vec3> big;
+        Vec3* out = buf.data();
+        if (k + 1 > kSmall) {
+            big.resize(k + 1);
+            out = big.data();
+        }
+        std::size_t m = 0;
+        for (std::size_t i = 0; i < k; ++i) {
+            const Vec3 a = poly[i], b = poly[(i + 1) % k];
+            const double da = glm::dot(a - p, n) - offset, db = glm::dot(b - p, n) - offset;
+            if (da >= 0.0) out[m++] = a;
+            if ((da >= 0.0) != (db >= 0.0)) out[m++] = a + (da / (da - db)) * (b - a);
+        }
+        if (m < 3) return 0.0;
+        sum = lambertSum(p, n, out, m);
+    }
+    // Seen from the front, a polygon counter-clockwise about its normal gives
+    // a negative sum.
+    return std::max(-sum * (0.5 * kInvPi), 0.0);
+}
+
+namespace {
+
+struct Integrator {
+    std::span<const Vec3> S;
+    Vec3 ns, nr, s0;
+    Vec3 away;        ///< in the receiver's plane, towards the front of the source
+    double awayDot;   ///< dot(away, ns)
+    double nudge;
+    double farRatio;
+    double tolPerSqrtArea = 0.0;
+    int maxDepth;
+    double lo = kInf, hi = -kInf;
+    int evals = 0;
+
+    double f(Vec3 p) {
+        const double h = glm::dot(p - s0, ns);
+        if (std::abs(h) < nudge && awayDot > 0.0) p += ((nudge - h) / awayDot) * away;
+        const double v = lambertFormFactor(p, nr, S, ns);
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+        ++evals;
+        return v;
+    }
+
+    /// Smooth over the cell: far from the source compared with its size and
+    /// not straddling the source's plane (where the one-sided kernel kinks).
+    bool isFar(const Vec3* v, int k) const {
+        Vec3 c(0.0);
+        for (int i = 0; i < k; ++i) c += v[i];
+        c /= double(k);
+        double radius = 0.0, hl = kInf, hh = -kInf;
+        for (int i = 0; i < k; ++i) {
+            radius = std::max(radius, glm::length(v[i] - c));
+            const double h = glm::dot(v[i] - s0, ns);
+            hl = std::min(hl, h);
+            hh = std::max(hh, h);
+        }
+        if (hl < 0.0 && hh > 0.0) return false;
+        // Distance from c to the source polygon.
+        const double h = glm::dot(c - s0, ns);
+        const Vec3 q = c - h * ns;
+        bool inside = true;
+        double best = kInf;
+        for (std::size_t i = 0; i < S.size(); ++i) {
+            const Vec3 a = S[i], e = S[(i + 1) % S.size()] - a;
+            if (glm::dot(glm::cross(e, q - a), ns) < 0.0) inside = false;
+            const double ee = glm::dot(e, e);
+            const double t = ee > 0.0 ? std::clamp(glm::dot(c - a, e) / ee, 0.0, 1.0) : 0.0;
+            best = std::min(best, glm::length(c - (a + t * e)));
+        }
+        const double dist = inside ? std::abs(h) : best;
+        return dist > farRatio * radius;
+    }
+
+    static double quadRule(double area, const double* fv, double fc) {
+        return area * ((fv[0] + fv[1] + fv[2] + fv[3]) / 12.0 + (2.0 / 3.0) * fc);
+    }
+    static double triRule(double area, const double* fv, double fc) {
+        return area * ((fv[0] + fv[1] + fv[2]) / 12.0 + 0.75 * fc);
+    }
+    static double area3(Vec3 a, Vec3 b, Vec3 c) { return 0.5 * glm::length(glm::cross(b - a, c - a)); }
+    static double area4(const Vec3* v) { return area3(v[0], v[1], v[2]) + area3(v[0], v[2], v[3]); }
+
+    double quad(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
+        if (depth >= maxDepth || isFar(v, 4)) return est;
+        const Vec3 c = 0.25 * (v[0] + v[1] + v[2] + v[3]);
+        const Vec3 m[4] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[3]),
+                           0.5 * (v[3] + v[0])};
+        const double fm[4] = {f(m[0]), f(m[1]), f(m[2]), f(m[3])};
+        const Vec3 kv[4][4] = {{v[0], m[0], c, m[3]},
+                               {m[0], v[1], m[1], c},
+                               {c, m[1], v[2], m[2]},
+                               {m[3], c, m[2], v[3]}};
+        const double kf[4][4] = {{fv[0], fm[0], fc, fm[3]},
+                                 {fm[0], fv[1], fm[1], fc},
+                                 {fc, fm[1], fv[2], fm[2]},
+                                 {fm[3], fc, fm[2], fv[3]}};
+        double kc[4], ka[4], ke[4], sum = 0.0;
+        for (int i = 0; i < 4; ++i) {
+            kc[i] = f(0.25 * (kv[i][0] + kv[i][1] + kv[i][2] + kv[i][3]));
+            ka[i] = area4(kv[i]);
+            sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
+        }
+        if (std::abs(sum - est) <= tolPerSqrtArea * std::sqrt(area)) return sum;
+        double total = 0.0;
+        for (int i = 0; i < 4; ++i) total += quad(kv[i], kf[i], kc[i], ka[i], ke[i], depth + 1);
+        return total;
+    }
+
+    double tri(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
+        if (depth >= maxDepth || isFar(v, 3)) return est;
+        const Vec3 m[3] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[0])};
+        const double fm[3] = {f(m[0]), f(m[1]), f(m[2])};
+        const Vec3 kv[4][3] = {{v[0], m[0], m[2]}, {m[0], v[1], m[1]}, {m[2], m[1], v[2]},
+                               {m[1], m[2], m[0]}};
+        const double kf[4][3] = {{fv[0], fm[0], fm[2]}, {fm[0], fv[1], fm[1]},
+                                 {fm[2], fm[1], fv[2]}, {fm[1], fm[2], fm[0]}};
+        double kc[4], ke[4], sum = 0.0;
+        const double ka = 0.25 * area;
+        for (int i = 0; i < 4; ++i) {
+            kc[i] = f((kv[i][0] + kv[i][1] + kv[i][2]) / 3.0);
+            sum += ke[i] = triRule(ka, kf[i], kc[i]);
+        }
+        if (std::abs(sum - est) <= tolPerSqrtArea * std::sqrt(area)) return sum;
+        double total = 0.0;
+        for (int i = 0; i < 4; ++i) total += tri(kv[i], kf[i], kc[i], ka, ke[i], depth + 1);
+        return total;
+    }
+};
+
+}  // namespace
+
+ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
+                                    Vec3 ns, double relTol, int maxDepth) {
+    ElementFormFactor out;
+    const std::size_t k = r.size();
+    if (k < 3 || s.size() < 3) return out;
+    Integrator in{s, ns, nr, s[0], Vec3(0.0), 0.0, 0.0, 0.0, 0.0, maxDepth};
+    const Vec3 away = ns - glm::dot(ns, nr) * nr;
+    in.away = unitOrZero(away);
+    in.awayDot = glm::dot(in.away, ns);
+    double size = 0.0;
+    for (std::size_t i = 1; i < k; ++i) size = std::max(size, glm::length(r[i] - r[0]));
+    in.nudge = 1e-6 * size;
+    in.farRatio = std::max(3.0, std::pow(std::max(relTol, 1e-12), -0.25));
+
+    double total = 0.0, area = 0.0;
+    if (k == 4) {
+        const double fv[4] = {in.f(r[0]), in.f(r[1]), in.f(r[2]), in.f(r[3])};
+        const double fc = in.f(0.25 * (r[0] + r[1] + r[2] + r[3]));
+        area = Integrator::area4(r.data());
+        const double est = Integrator::quadRule(area, fv, fc);
+        in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
+        total = in.quad(r.data(), fv, fc, area, est, 0);
+    } else if (k == 3) {
+        const double fv[3] = {in.f(r[0]), in.f(r[1]), in.f(r[2])};
+        const double fc = in.f((r[0] + r[1] + r[2]) / 3.0);
+        area = Integrator::area3(r[0], r[1], r[2]);
+        const double est = Integrator::triRule(area, fv, fc);
+        in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
+        total = in.tri(r.data(), fv, fc, area, est, 0);
+    } else {
+        // A fan of triangles about the centroid.
+        const Vec3 c = polygonCentroid(r);
+        const double fc = in.f(c);
+        std::vector<double> fv(k);
+        for (std::size_t i = 0; i < k; ++i) fv[i] = in.f(r[i]);
+        std::vector<double> ests(k), areas(k), cents(k);
+        double est0 = 0.0;
+        for (std::size_t i = 0; i < k; ++i) {
+            const Vec3 t[3] = {c, r[i], r[(i + 1) % k]};
+            areas[i] = Integrator::area3(t[0], t[1], t[2]);
+            cents[i] = in.f((t[0] + t[1] + t[2]) / 3.0);
+            const double f3[3] = {fc, fv[i], fv[(i + 1) % k]};
+            est0 += ests[i] = Integrator::triRule(areas[i], f3, cents[i]);
+            area += areas[i];
+        }
+        in.tolPerSqrtArea = relTol * std::max(std::abs(est0), 1e-12 * area) / std::sqrt(area);
+        for (std::size_t i = 0; i < k; ++i) {
+            const Vec3 t[3] = {c, r[i], r[(i + 1) % k]};
+            const double f3[3] = {fc, fv[i], fv[(i + 1) % k]};
+            total += in.tri(t, f3, cents[i], areas[i], ests[i], 0);
+        }
+    }
+    out.mean = area > 0.0 ? std::max(total, 0.0) / area : 0.0;
+    out.lo = in.lo;
+    out.hi = in.hi;
+    out.evaluations = in.evals;
+    return out;
+}
+
+}  // namespace hrad

@@ -1,0 +1,202 @@
+#include <hrad/core/error.h>
+#include <hrad/core/polygon.h>
+#include <hrad/core/sampling.h>
+#include <hrad/hierarchy/element_tree.h>
+
+#include <algorithm>
+#include <array>
+
+namespace hrad {
+
+namespace {
+
+double area2d(std::span<const Vec2> p) { return signedArea2d(p); }
+
+Vec2 centroid2d(std::span<const Vec2> p) {
+    const std::size_t k = p.size();
+    Vec2 c(0.0);
+    double a = 0.0;
+    for (std::size_t i = 1; i + 1 < k; ++i) {
+        const double t = 0.5 * cross2(p[i] - p[0], p[i + 1] - p[0]);
+        c += t * (p[0] + p[i] + p[i + 1]) / 3.0;
+        a += t;
+    }
+    if (a == 0.0) {
+        for (const Vec2& q : p) c += q;
+        return c / double(k);
+    }
+    return c / a;
+}
+
+/// Drop repeated and collinear corners (within `tol`), which clipping can
+/// leave and which would make a triangle look like a quad to the split rule.
+void cleanPolygon(std::vector<Vec2>& p, double tol) {
+    bool changed = true;
+    while (changed && p.size() > 3) {
+        changed = false;
+        for (std::size_t i = 0; i < p.size() && p.size() > 3; ++i) {
+            const Vec2 a = p[(i + p.size() - 1) % p.size()], b = p[i], c = p[(i + 1) % p.size()];
+            const double lac = glm::length(c - a);
+            // Distance of b from the line a-c.
+            const bool dup = glm::length(b - a) <= tol || glm::length(c - b) <= tol;
+            const bool collinear = lac > 0.0 && std::abs(cross2(c - a, b - a)) / lac <= tol;
+            if (dup || collinear) {
+                p.erase(p.begin() + std::ptrdiff_t(i));
+                changed = true;
+                break;
+            }
+        }
+    }
+}
+
+/// The part of convex `p` with dot(x - o, d) <= 0 (sign = +1) or >= 0 (sign = -1).
+std::vector<Vec2> clipHalfPlane(std::span<const Vec2> p, Vec2 o, Vec2 d, double sign) {
+    std::vector<Vec2> out;
+    const std::size_t k = p.size();
+    for (std::size_t i = 0; i < k; ++i) {
+        const Vec2 a = p[i], b = p[(i + 1) % k];
+        const double da = sign * glm::dot(a - o, d), db = sign * glm::dot(b - o, d);
+        if (da <= 0.0) out.push_back(a);
+        if ((da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0)) {
+            const double t = da / (da - db);
+            out.push_back(a + t * (b - a));
+        }
+    }
+    return out;
+}
+
+/// Signed distance of q inside convex polygon p (positive inside): the
+/// smallest distance to an edge line, negative when outside one.
+double insideness(std::span<const Vec2> p, Vec2 q) {
+    double m = kInf;
+    const std::size_t k = p.size();
+    for (std::size_t i = 0; i < k; ++i) {
+        const Vec2 a = p[i], b = p[(i + 1) % k];
+        const double len = glm::length(b - a);
+        if (len <= 0.0) continue;
+        m = std::min(m, cross2(b - a, q - a) / len);
+    }
+    return m;
+}
+
+}  // namespace
+
+ElementTree::ElementTree(const Scene& scene) : scene_(&scene) {
+    patchCount_ = int(scene.patches.size());
+    tol_ = 1e-9 * std::max(scene.diameter(), 1e-300);
+    const std::size_t n = scene.patches.size();
+    patch_.reserve(4 * n);
+    for (int p = 0; p < patchCount_; ++p) {
+        std::vector<Vec2> poly = scene.patches[p].local;
+        if (signedArea2d(poly) < 0.0) std::reverse(poly.begin(), poly.end());
+        add(p, -1, 0, hashSeed(0x68726164ULL, std::uint64_t(p)), poly);
+    }
+}
+
+void ElementTree::add(int patch, int parent, int level, std::uint64_t key,
+                      std::span<const Vec2> poly) {
+    HRAD_ASSERT(poly.size() >= 3, "element with {} corners", poly.size());
+    HRAD_ASSERT(level < 255, "element tree deeper than 254 levels");
+    patch_.push_back(patch);
+    parent_.push_back(parent);
+    firstChild_.push_back(-1);
+    childCount_.push_back(0);
+    level_.push_back(std::uint8_t(level));
+    key_.push_back(key);
+    poly_.insert(poly_.end(), poly.begin(), poly.end());
+    polyOffset_.push_back(std::uint32_t(poly_.size()));
+    area_.push_back(area2d(poly));
+    centroid_.push_back(scene_->patches[patch].frame.toWorld(centroid2d(poly)));
+}
+
+void ElementTree::polygon(int e, std::vector<Vec3>& out) const {
+    const Frame& f = scene_->patches[patch_[e]].frame;
+    out.clear();
+    for (const Vec2& q : polygon2d(e)) out.push_back(f.toWorld(q));
+}
+
+std::vector<Vec3> ElementTree::polygon(int e) const {
+    std::vector<Vec3> out;
+    polygon(e, out);
+    return out;
+}
+
+int ElementTree::subdivide(int e) {
+    if (childCount_[e] > 0) return childCount_[e];
+    // Copy: add() may reallocate the pool the span points into.
+    const std::vector<Vec2> p(polygon2d(e).begin(), polygon2d(e).end());
+    std::vector<std::vector<Vec2>> kids;
+    if (p.size() == 4) {
+        const Vec2 m01 = 0.5 * (p[0] + p[1]), m12 = 0.5 * (p[1] + p[2]);
+        const Vec2 m23 = 0.5 * (p[2] + p[3]), m30 = 0.5 * (p[3] + p[0]);
+        const Vec2 c = 0.25 * (p[0] + p[1] + p[2] + p[3]);
+        kids = {{p[0], m01, c, m30}, {m01, p[1], m12, c}, {c, m12, p[2], m23}, {m30, c, m23, p[3]}};
+    } else if (p.size() == 3) {
+        const Vec2 m01 = 0.5 * (p[0] + p[1]), m12 = 0.5 * (p[1] + p[2]), m20 = 0.5 * (p[2] + p[0]);
+        kids = {{p[0], m01, m20}, {m01, p[1], m12}, {m20, m12, p[2]}, {m12, m20, m01}};
+    } else {
+        // Across the longest extent: the cut is perpendicular to the diameter.
+        double best = -1.0;
+        Vec2 d(1.0, 0.0);
+        for (std::size_t i = 0; i < p.size(); ++i)
+            for (std::size_t j = i + 1; j < p.size(); ++j) {
+                const double l = glm::length(p[j] - p[i]);
+                if (l > best) {
+                    best = l;
+                    d = (p[j] - p[i]) / l;
+                }
+            }
+        const Vec2 c = centroid2d(p);
+        kids = {clipHalfPlane(p, c, d, 1.0), clipHalfPlane(p, c, d, -1.0)};
+        for (auto& k : kids) cleanPolygon(k, tol_);
+    }
+    const int first = size();
+    const int lvl = level_[e] + 1;
+    const std::uint64_t key = key_[e];
+    const int pa = patch_[e];
+    for (std::size_t i = 0; i < kids.size(); ++i)
+        add(pa, e, lvl, hashSeed(key, std::uint64_t(i) + 1), kids[i]);
+    firstChild_[e] = first;
+    childCount_[e] = std::uint8_t(kids.size());
+    return int(kids.size());
+}
+
+int ElementTree::locate(int p, Vec3 x) const {
+    const Vec2 q = scene_->patches[p].frame.toLocal(x);
+    int e = root(p);
+    while (childCount_[e] > 0) {
+        int best = firstChild_[e];
+        double bestIn = -kInf;
+        for (int c = firstChild_[e]; c < firstChild_[e] + childCount_[e]; ++c) {
+            const double in = insideness(polygon2d(c), q);
+            if (in > bestIn) {
+                bestIn = in;
+                best = c;
+            }
+        }
+        e = best;
+    }
+    return e;
+}
+
+std::vector<int> ElementTree::leaves() const {
+    std::vector<int> out;
+    for (int e = 0; e < size(); ++e)
+        if (childCount_[e] == 0) out.push_back(e);
+    return out;
+}
+
+int ElementTree::maxLevel() const {
+    int m = 0;
+    for (std::uint8_t l : level_) m = std::max(m, int(l));
+    return m;
+}
+
+std::size_t ElementTree::bytes() const {
+    return patch_.capacity() * sizeof(int) * 3 + childCount_.capacity() * 2 +
+           area_.capacity() * sizeof(double) + centroid_.capacity() * sizeof(Vec3) +
+           key_.capacity() * sizeof(std::uint64_t) +
+           polyOffset_.capacity() * sizeof(std::uint32_t) + poly_.capacity() * sizeof(Vec2);
+}
+
+}  // namespace hrad

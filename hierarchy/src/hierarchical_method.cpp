@@ -1,0 +1,99 @@
+#include <hrad/core/error.h>
+#include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include <algorithm>
+#include <cctype>
+#include <string>
+
+namespace hrad {
+
+namespace {
+
+std::string lower(std::string_view s) {
+    std::string out(s);
+    std::transform(out.begin(), out.end(), out.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return out;
+}
+
+}  // namespace
+
+std::string_view toString(Oracle o) {
+    switch (o) {
+        case Oracle::F: return "f";
+        case Oracle::BF: return "bf";
+        case Oracle::Bounds: return "bounds";
+    }
+    return "?";
+}
+
+std::string_view toString(BoundVariant v) {
+    return v == BoundVariant::Estimated ? "estimated" : "conservative";
+}
+
+std::string_view toString(HierarchySolver s) {
+    return s == HierarchySolver::Jacobi ? "jacobi" : "gauss-seidel";
+}
+
+Oracle parseOracle(std::string_view name) {
+    const std::string n = lower(name);
+    if (n == "f") return Oracle::F;
+    if (n == "bf") return Oracle::BF;
+    if (n == "bounds") return Oracle::Bounds;
+    throw Error(fmt::format("unknown oracle '{}' (choose f, bf or bounds)", name));
+}
+
+BoundVariant parseBoundVariant(std::string_view name) {
+    const std::string n = lower(name);
+    if (n == "estimated") return BoundVariant::Estimated;
+    if (n == "conservative") return BoundVariant::Conservative;
+    throw Error(fmt::format("unknown bound variant '{}' (choose estimated or conservative)", name));
+}
+
+HierarchySolver parseHierarchySolver(std::string_view name) {
+    const std::string n = lower(name);
+    if (n == "jacobi") return HierarchySolver::Jacobi;
+    if (n == "gauss-seidel" || n == "gaussseidel" || n == "gs") return HierarchySolver::GaussSeidel;
+    throw Error(fmt::format("unknown hierarchy solver '{}' (choose jacobi or gauss-seidel)", name));
+}
+
+nlohmann::json HierarchicalOptions::toJson() const {
+    return {{"oracle", std::string(toString(oracle))},
+            {"bound_variant", std::string(toString(bounds))},
+            {"f_epsilon", fEpsilon},
+            {"bf_epsilon", bfEpsilon},
+            {"bounds_epsilon", boundsEpsilon},
+            {"oracle_uses_upper_bound", oracleUsesUpperBound},
+            {"min_area_relative", minAreaRelative},
+            {"shadow_rays", shadowRays},
+            {"shaft_culling", shaftCulling},
+            {"quadrature_depth", quadratureDepth},
+            {"quadrature_tolerance", quadratureTolerance},
+            {"max_initial_links", maxInitialLinks},
+            {"max_links", maxLinks},
+            {"max_passes", maxPasses},
+            {"solver", std::string(toString(solver))},
+            {"solve_tolerance", solveTolerance},
+            {"max_iterations", maxIterations},
+            {"always_solve_bounds", alwaysSolveBounds},
+            {"threads", threads},
+            {"seed", seed}};
+}
+
+MeshSolution solveHierarchical(const Scene& scene, const Visibility& vis,
+                               const HierarchicalOptions& options, const PassCallback& onPass) {
+    HierarchicalSolver solver(scene, vis, options);
+    solver.run(onPass);
+    return solver.meshSolution();
+}
+
+HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibility& vis,
+                                              const HierarchicalOptions& options,
+                                              const PassCallback& onPass) {
+    HierarchicalSolver solver(scene, vis, options);
+    solver.run(onPass);
+    return {solver.meshSolution(), solver.linksPolyData()};
+}
+
+}  // namespace hrad

@@ -1,0 +1,168 @@
+#include <hrad/core/error.h>
+#include <hrad/core/log.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/hierarchy/hierarchy_state.h>
+
+#include <chrono>
+
+namespace hrad {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void checkOptions(const HierarchicalOptions& o) {
+    auto fail = [](const std::string& what) {
+        throw Error("hierarchical radiosity: " + what);
+    };
+    if (!(o.fEpsilon > 0.0)) fail(fmt::format("F epsilon must be positive (got {})", o.fEpsilon));
+    if (!(o.bfEpsilon > 0.0)) fail(fmt::format("BF epsilon must be positive (got {})", o.bfEpsilon));
+    if (!(o.boundsEpsilon > 0.0))
+        fail(fmt::format("bounds epsilon must be positive (got {})", o.boundsEpsilon));
+    if (!(o.minAreaRelative >= 0.0))
+        fail(fmt::format("minimum relative area must be >= 0 (got {})", o.minAreaRelative));
+    if (o.shadowRays < 0) fail(fmt::format("shadow rays must be >= 0 (got {})", o.shadowRays));
+    if (o.quadratureDepth < 0 || o.quadratureDepth > 20)
+        fail(fmt::format("quadrature depth must be in [0, 20] (got {})", o.quadratureDepth));
+    if (!(o.quadratureTolerance > 0.0))
+        fail(fmt::format("quadrature tolerance must be positive (got {})", o.quadratureTolerance));
+    if (o.maxPasses < 1) fail(fmt::format("max passes must be >= 1 (got {})", o.maxPasses));
+    if (!(o.solveTolerance > 0.0))
+        fail(fmt::format("solve tolerance must be positive (got {})", o.solveTolerance));
+    if (o.maxIterations < 1)
+        fail(fmt::format("max iterations must be >= 1 (got {})", o.maxIterations));
+    if (o.threads < 0) fail(fmt::format("threads must be >= 0 (got {})", o.threads));
+}
+
+int arenaThreads(const HierarchicalOptions& o) {
+    checkOptions(o);
+    return o.threads > 0 ? o.threads : tbb::task_arena::automatic;
+}
+
+}  // namespace
+
+HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const HierarchicalOptions& o)
+    : scene(sc), vis(v), opts(o), arena(arenaThreads(o)), tree(sc), bvh(sc) {
+    diameter = std::max(scene.diameter(), 1e-300);
+    minArea = opts.minAreaRelative * diameter * diameter;
+    shaftBuildTol = 1e-9 * diameter;
+    const Color power = scene.emittedPower();
+    powerScale = maxComponent(power);
+    emittedSum = power.x + power.y + power.z;
+    solveBounds = opts.oracle == Oracle::Bounds || opts.alwaysSolveBounds;
+    linkRanges = solveBounds;
+    const int np = int(scene.patches.size());
+    rho.resize(np);
+    emit.resize(np);
+    twoSided.resize(np);
+    for (int p = 0; p < np; ++p) {
+        const Material& m = scene.material(scene.patches[p]);
+        rho[p] = m.reflectance;
+        emit[p] = m.exitance();
+        twoSided[p] = m.twoSided ? 1 : 0;
+    }
+    B.assign(emit.begin(), emit.end());
+    Blo = B;
+    Bhi = B;
+    Bmin = B;
+    Bmax = B;
+    H.assign(std::size_t(np), Color(0.0));
+    Hlo = H;
+    Hhi = H;
+    links.offset.assign(std::size_t(np) + 1, 0);
+    buildPatchElements();
+}
+
+HierarchicalSolver::HierarchicalSolver(const Scene& scene, const Visibility& vis,
+                                       const HierarchicalOptions& opts)
+    : s_(std::make_unique<HierarchyState>(scene, vis, opts)) {}
+
+HierarchicalSolver::~HierarchicalSolver() = default;
+
+std::size_t HierarchicalSolver::refine() {
+    std::size_t n = 0;
+    s_->arena.execute([&] { n = s_->refinePass(); });
+    return n;
+}
+
+int HierarchicalSolver::solve() {
+    int it = 0;
+    s_->arena.execute([&] {
+        const auto t0 = Clock::now();
+        it = s_->solveRadiosity();
+        s_->iterations += it;
+        if (s_->solveBounds) {
+            s_->boundsIterations += s_->solveRadiosityBounds();
+            s_->boundsCurrent = true;
+        }
+        s_->diagnose();
+        s_->solveSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    });
+    return it;
+}
+
+void HierarchicalSolver::run(const PassCallback& onPass) {
+    HierarchyState& st = *s_;
+    st.arena.execute([&] {
+        for (int pass = 0; pass < st.opts.maxPasses; ++pass) {
+            PassRecord rec;
+            rec.pass = pass;
+            const std::uint64_t rays0 = st.rays;
+            const auto t0 = Clock::now();
+            rec.linksSplit = st.refinePass();
+            const auto t1 = Clock::now();
+            rec.refineSeconds = std::chrono::duration<double>(t1 - t0).count();
+            if (pass > 0 && rec.linksSplit == 0) break;  // no link changed: converged
+            rec.iterations = st.solveRadiosity();
+            st.iterations += rec.iterations;
+            rec.change = st.lastChange;
+            st.boundsCurrent = false;
+            // Bounds between passes only where something reads them.
+            if (st.solveBounds && (st.opts.oracleUsesUpperBound || onPass)) {
+                rec.boundsIterations = st.solveRadiosityBounds();
+                st.boundsIterations += rec.boundsIterations;
+                st.boundsCurrent = true;
+            }
+            const auto t2 = Clock::now();
+            rec.solveSeconds = std::chrono::duration<double>(t2 - t1).count();
+            st.solveSeconds += rec.solveSeconds;
+            rec.rays = st.rays - rays0;
+            rec.links = st.links.size();
+            rec.elements = std::size_t(st.tree.size());
+            rec.leaves = st.tree.leaves().size();
+            st.passes = pass + 1;
+            st.history.push_back(rec);
+            log().info("hierarchical pass {}: {} links split, {} links, {} leaves, {} sweeps",
+                       pass, rec.linksSplit, rec.links, rec.leaves, rec.iterations);
+            if (onPass) {
+                st.diagnose();
+                onPass(st.leafSolution(true), pass);
+            }
+            if (st.opts.oracle == Oracle::F) break;  // geometry only: nothing changes
+        }
+        if (st.solveBounds && !st.boundsCurrent) {
+            const auto t0 = Clock::now();
+            st.boundsIterations += st.solveRadiosityBounds();
+            st.boundsCurrent = true;
+            st.solveSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
+        }
+        st.diagnose();
+    });
+}
+
+const ElementTree& HierarchicalSolver::elements() const { return s_->tree; }
+const LinkSet& HierarchicalSolver::links() const { return s_->links; }
+std::span<const Color> HierarchicalSolver::radiosity() const { return s_->B; }
+std::span<const Color> HierarchicalSolver::radiosityLower() const { return s_->Blo; }
+std::span<const Color> HierarchicalSolver::radiosityUpper() const { return s_->Bhi; }
+bool HierarchicalSolver::hasBounds() const { return s_->boundsSolved; }
+
+Color HierarchicalSolver::radiosityAt(int patch, Vec3 x) const {
+    return s_->B[s_->tree.locate(patch, x)];
+}
+
+MeshSolution HierarchicalSolver::meshSolution() const { return s_->leafSolution(true); }
+PolyData HierarchicalSolver::linksPolyData() const { return s_->linksPolyData(); }
+nlohmann::json HierarchicalSolver::stats() const { return s_->statsJson(); }
+
+}  // namespace hrad

@@ -1,0 +1,294 @@
+// What the hierarchy hands to the outside: the leaf mesh as a crack-free
+// MeshSolution, the links as line cells, and the run's statistics.
+#include <hrad/core/output.h>
+#include <hrad/core/polygon.h>
+#include <hrad/core/sampling.h>
+#include <hrad/hierarchy/hierarchy_state.h>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace hrad {
+
+namespace {
+
+struct Key3 {
+    std::int64_t x, y, z;
+    bool operator==(const Key3&) const = default;
+};
+struct Key3Hash {
+    std::size_t operator()(const Key3& k) const {
+        return std::size_t(hashSeed(std::uint64_t(k.x), std::uint64_t(k.y), std::uint64_t(k.z)));
+    }
+};
+
+/// Welds points closer than `tol` (a grid of cells of size 4 tol; a point
+/// is compared with the points of its own and the neighbouring cells).
+class Welder {
+public:
+    Welder(Vec3 origin, double tol) : o_(origin), tol_(tol), cell_(4.0 * tol) {}
+    std::uint32_t add(Vec3 p) {
+        const Key3 k = key(p);
+        if (auto it = map_.find(k); it != map_.end())
+            for (std::uint32_t id : it->second)
+                if (glm::length(points[id] - p) <= tol_) return id;
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    if (!dx && !dy && !dz) continue;
+                    auto it = map_.find(Key3{k.x + dx, k.y + dy, k.z + dz});
+                    if (it == map_.end()) continue;
+                    for (std::uint32_t id : it->second)
+                        if (glm::length(points[id] - p) <= tol_) return id;
+                }
+        const auto id = std::uint32_t(points.size());
+        points.push_back(p);
+        map_[k].push_back(id);
+        return id;
+    }
+    std::vector<Vec3> points;
+
+private:
+    Key3 key(Vec3 p) const {
+        const Vec3 q = (p - o_) / cell_;
+        return {std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
+                std::int64_t(std::floor(q.z))};
+    }
+    Vec3 o_;
+    double tol_, cell_;
+    std::unordered_map<Key3, std::vector<std::uint32_t>, Key3Hash> map_;
+};
+
+/// Vertices lying inside other elements' edges (T-vertices), found through a
+/// multi-level grid of edges: an edge of length L is filed, at the level
+/// whose cells are at least L wide, in the (at most eight) cells its box
+/// touches; a vertex then looks in one cell per level.
+struct TVertex {
+    std::uint32_t edge;
+    double t;
+    std::uint32_t vertex;
+};
+
+std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts,
+                                   const std::vector<std::uint32_t>& ea,
+                                   const std::vector<std::uint32_t>& eb, Vec3 origin, double tol) {
+    std::vector<TVertex> out;
+    const std::size_t ne = ea.size();
+    if (ne == 0) return out;
+    double h0 = kInf;
+    for (std::size_t i = 0; i < ne; ++i) {
+        const double l = glm::length(pts[eb[i]] - pts[ea[i]]);
+        if (l > 0.0) h0 = std::min(h0, l);
+    }
+    if (!std::isfinite(h0)) return out;
+    h0 = std::max(h0, 4.0 * tol);
+    auto cellKey = [&](int level, std::int64_t x, std::int64_t y, std::int64_t z) {
+        return hashSeed(std::uint64_t(level) * 0x9E3779B97F4A7C15ULL ^ std::uint64_t(x),
+                        std::uint64_t(y), std::uint64_t(z));
+    };
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> filed;
+    filed.reserve(ne * 2);
+    std::vector<std::uint8_t> levelUsed(64, 0);
+    for (std::size_t i = 0; i < ne; ++i) {
+        const Vec3 a = pts[ea[i]], b = pts[eb[i]];
+        const double l = glm::length(b - a);
+        const int level = l > h0 ? std::min(62, int(std::ceil(std::log2(l / h0)))) : 0;
+        levelUsed[level] = 1;
+        const double cs = h0 * std::ldexp(1.0, level);
+        const Vec3 lo = (glm::min(a, b) - Vec3(tol) - origin) / cs;
+        const Vec3 hi = (glm::max(a, b) + Vec3(tol) - origin) / cs;
+        for (auto x = std::int64_t(std::floor(lo.x)); x <= std::int64_t(std::floor(hi.x)); ++x)
+            for (auto y = std::int64_t(std::floor(lo.y)); y <= std::int64_t(std::floor(hi.y)); ++y)
+                for (auto z = std::int64_t(std::floor(lo.z)); z <= std::int64_t(std::floor(hi.z));
+                     ++z)
+                    filed.emplace_back(cellKey(level, x, y, z), std::uint32_t(i));
+    }
+    std::sort(filed.begin(), filed.end());
+    for (std::uint32_t v = 0; v < pts.size(); ++v) {
+        const Vec3 p = pts[v];
+        for (int level = 0; level < 63; ++level) {
+            if (!levelUsed[level]) continue;
+            const double cs = h0 * std::ldexp(1.0, level);
+            const Vec3 q = (p - origin) / cs;
+            const std::uint64_t k =
+                cellKey(level, std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
+                        std::int64_t(std::floor(q.z)));
+            auto it = std::lower_bound(filed.begin(), filed.end(),
+                                       std::pair<std::uint64_t, std::uint32_t>(k, 0));
+            for (; it != filed.end() && it->first == k; ++it) {
+                const std::uint32_t e = it->second;
+                if (ea[e] == v || eb[e] == v) continue;
+                const Vec3 a = pts[ea[e]], d = pts[eb[e]] - a;
+                const double dd = glm::dot(d, d);
+                if (!(dd > 0.0)) continue;
+                const double t = glm::dot(p - a, d) / dd;
+                const double len = std::sqrt(dd);
+                if (t * len <= tol || (1.0 - t) * len <= tol) continue;
+                if (glm::length(a + t * d - p) > tol) continue;
+                out.push_back({e, t, v});
+            }
+        }
+    }
+    std::sort(out.begin(), out.end(), [](const TVertex& x, const TVertex& y) {
+        return x.edge != y.edge ? x.edge < y.edge : x.t < y.t;
+    });
+    return out;
+}
+
+}  // namespace
+
+MeshSolution HierarchyState::leafSolution(bool withStats) const {
+    MeshSolution sol;
+    sol.method = "hierarchical";
+    const std::vector<int> leaves = tree.leaves();
+    const Bounds3 box = scene.bounds();
+    const double tol = 1e-7 * diameter;
+    Welder welder(box.lo, tol);
+    std::vector<std::uint32_t> firstCorner{0}, cornerIds, ea, eb;
+    std::vector<Vec3> poly;
+    for (int e : leaves) {
+        tree.polygon(e, poly);
+        const std::size_t base = cornerIds.size();
+        for (const Vec3& p : poly) cornerIds.push_back(welder.add(p));
+        const std::size_t m = cornerIds.size() - base;
+        for (std::size_t i = 0; i < m; ++i) {
+            ea.push_back(cornerIds[base + i]);
+            eb.push_back(cornerIds[base + (i + 1) % m]);
+        }
+        firstCorner.push_back(std::uint32_t(cornerIds.size()));
+    }
+    const std::vector<TVertex> tv = findTVertices(welder.points, ea, eb, box.lo, tol);
+
+    sol.vertices = welder.points;
+    sol.cornerOffset.assign(1, 0);
+    std::size_t k = 0;
+    // Edge ids follow corner ids: edge j starts at corner j.
+    for (std::size_t li = 0; li < leaves.size(); ++li) {
+        const int e = leaves[li];
+        for (std::uint32_t j = firstCorner[li]; j < firstCorner[li + 1]; ++j) {
+            sol.corners.push_back(cornerIds[j]);
+            while (k < tv.size() && tv[k].edge < j) ++k;
+            while (k < tv.size() && tv[k].edge == j) sol.corners.push_back(tv[k++].vertex);
+        }
+        sol.cornerOffset.push_back(std::uint32_t(sol.corners.size()));
+        sol.patch.push_back(tree.patch(e));
+        sol.level.push_back(tree.level(e));
+        sol.area.push_back(tree.area(e));
+        sol.radiosity.push_back(B[e]);
+    }
+
+    // Links gathered by each leaf: its own and its ancestors'.
+    std::vector<double> gathered(leaves.size());
+    for (std::size_t li = 0; li < leaves.size(); ++li) {
+        double n = 0.0;
+        for (int e = leaves[li]; e >= 0; e = tree.parent(e))
+            n += double(links.offset[e + 1] - links.offset[e]);
+        gathered[li] = n;
+    }
+    sol.extraCellData.push_back(DataArray::scalar("links_gathered", std::move(gathered)));
+    if (boundsSolved) {
+        std::vector<Color> lo, hi;
+        for (int e : leaves) {
+            lo.push_back(Blo[e]);
+            hi.push_back(Bhi[e]);
+        }
+        sol.extraCellData.push_back(DataArray::colors("radiosity_lower", lo));
+        sol.extraCellData.push_back(DataArray::colors("radiosity_upper", hi));
+    }
+    sol.reconstructVertexRadiosity();
+    if (withStats) sol.stats = statsJson();
+    return sol;
+}
+
+PolyData HierarchyState::linksPolyData() const {
+    PolyData pd;
+    pd.lines = true;
+    const std::size_t n = links.size();
+    pd.points.reserve(2 * n);
+    std::vector<double> ff(n), rl(n), sl(n), vis(n);
+    std::vector<Color> transport(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const int r = links.receiver[i], s = links.source[i];
+        pd.points.push_back(tree.centroid(r));
+        pd.points.push_back(tree.centroid(s));
+        pd.addCell({std::uint32_t(2 * i), std::uint32_t(2 * i + 1)});
+        ff[i] = links.formFactor[i];
+        transport[i] = double(links.formFactor[i]) * B[s];
+        rl[i] = tree.level(r);
+        sl[i] = tree.level(s);
+        vis[i] = links.visibility[i];
+    }
+    pd.cellData.push_back(DataArray::scalar("form_factor", std::move(ff)));
+    pd.cellData.push_back(DataArray::colors("transport", transport));
+    pd.cellData.push_back(DataArray::scalar("receiver_level", std::move(rl)));
+    pd.cellData.push_back(DataArray::scalar("source_level", std::move(sl)));
+    pd.cellData.push_back(DataArray::scalar("visibility", std::move(vis)));
+    return pd;
+}
+
+nlohmann::json HierarchyState::statsJson() const {
+    using nlohmann::json;
+    json j;
+    j["method"] = "hierarchical";
+    j["oracle"] = std::string(toString(opts.oracle));
+    j["bound_variant"] = boundsSolved ? json(std::string(toString(opts.bounds))) : json(nullptr);
+    j["parameters"] = opts.toJson();
+    const int leaves = int(tree.leaves().size());
+    j["elements"] = {{"total", tree.size()}, {"leaves", leaves}, {"max_level", tree.maxLevel()}};
+    const int ml = tree.maxLevel();
+    std::vector<std::size_t> byR(std::size_t(ml) + 1, 0), byS(std::size_t(ml) + 1, 0);
+    std::size_t byVis[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < links.size(); ++i) {
+        ++byR[tree.level(links.receiver[i])];
+        ++byS[tree.level(links.source[i])];
+        ++byVis[std::min<int>(links.visibility[i], 2)];
+    }
+    j["links"] = {{"total", links.size()},
+                  {"initial_candidates", initialCandidates},
+                  {"initial", initialLinks},
+                  {"by_receiver_level", byR},
+                  {"by_source_level", byS},
+                  {"by_visibility", {{"none", byVis[0]}, {"partial", byVis[1]}, {"full", byVis[2]}}},
+                  {"evaluated", evaluations},
+                  {"shaft_tests", shaftTests},
+                  {"shaft_culled", shaftCulled}};
+    j["rays"] = rays;
+    const std::size_t linkBytes = links.bytes();
+    j["memory"] = {{"peak_bytes", peakMemoryBytes()},
+                   {"link_bytes", linkBytes},
+                   {"element_bytes", tree.bytes()},
+                   {"bytes_per_link", links.size() ? double(linkBytes) / double(links.size()) : 0.0}};
+    j["time"] = {{"refine_seconds", refineSeconds},
+                 {"solve_seconds", solveSeconds},
+                 {"link_evaluation_thread_seconds", evalSeconds},
+                 {"embree_thread_seconds", embreeSeconds},
+                 {"embree_share_of_evaluation", evalSeconds > 0 ? embreeSeconds / evalSeconds : 0.0}};
+    j["passes"] = passes;
+    j["iterations"] = iterations;
+    j["bounds_iterations"] = boundsIterations;
+    j["residual"] = residualValue;
+    j["last_change"] = lastChange;
+    const EnergyReport& er = energyValue;
+    j["energy_balance"] = {{"emitted", {er.emitted.x, er.emitted.y, er.emitted.z}},
+                           {"absorbed", {er.absorbed.x, er.absorbed.y, er.absorbed.z}},
+                           {"escaped", {er.escaped.x, er.escaped.y, er.escaped.z}},
+                           {"relative_imbalance", er.relativeImbalance}};
+    json hist = json::array();
+    for (const PassRecord& p : history)
+        hist.push_back({{"pass", p.pass},
+                        {"links_split", p.linksSplit},
+                        {"links", p.links},
+                        {"elements", p.elements},
+                        {"leaves", p.leaves},
+                        {"rays", p.rays},
+                        {"refine_seconds", p.refineSeconds},
+                        {"solve_seconds", p.solveSeconds},
+                        {"iterations", p.iterations},
+                        {"bounds_iterations", p.boundsIterations},
+                        {"change", p.change}});
+    j["per_pass"] = hist;
+    return j;
+}
+
+}  // namespace hrad

@@ -1,0 +1,154 @@
+#include <hrad/hierarchy/shaft.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace hrad {
+
+bool Shaft::separates(std::span<const Vec3> poly, double tol) const {
+    for (const Plane& p : planes) {
+        bool allOut = true;
+        for (const Vec3& v : poly)
+            if (glm::dot(p.n, v) < p.d - tol) {
+                allOut = false;
+                break;
+            }
+        if (allOut) return true;
+    }
+    return false;
+}
+
+bool Shaft::separates(const Bounds3& b, double tol) const {
+    // Within `tol` of the shaft's surface counts as outside: such a patch
+    // cannot cross the interior that the segments pass through.
+    for (int k = 0; k < 3; ++k)
+        if (b.lo[k] >= box.hi[k] - tol || b.hi[k] <= box.lo[k] + tol) return true;
+    for (const Plane& p : planes) {
+        // The box corner furthest inside the plane.
+        const Vec3 c(p.n.x >= 0 ? b.lo.x : b.hi.x, p.n.y >= 0 ? b.lo.y : b.hi.y,
+                     p.n.z >= 0 ? b.lo.z : b.hi.z);
+        if (glm::dot(p.n, c) >= p.d - tol) return true;
+    }
+    return false;
+}
+
+namespace {
+
+void tryPlane(Vec3 n, Vec3 through, std::span<const Vec3> a, std::span<const Vec3> b,
+              double tol, std::vector<Shaft::Plane>& out) {
+    const double len = glm::length(n);
+    if (!(len > 0.0)) return;
+    n /= len;
+    const double d = glm::dot(n, through);
+    double lo = kInf, hi = -kInf;
+    for (const Vec3& v : a) {
+        const double s = glm::dot(n, v) - d;
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+    }
+    for (const Vec3& v : b) {
+        const double s = glm::dot(n, v) - d;
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+    }
+    Shaft::Plane p;
+    if (hi <= tol) {
+        p = {n, d + std::max(hi, 0.0)};
+    } else if (lo >= -tol) {
+        p = {-n, -d - std::min(lo, 0.0)};
+    } else {
+        return;  // not a supporting plane
+    }
+    for (const Shaft::Plane& q : out)
+        if (glm::dot(q.n, p.n) > 1.0 - 1e-12 && std::abs(q.d - p.d) <= tol) return;
+    out.push_back(p);
+}
+
+}  // namespace
+
+void buildShaft(std::span<const Vec3> a, std::span<const Vec3> b, double tol, Shaft& out) {
+    out.planes.clear();
+    out.box = Bounds3{};
+    for (const Vec3& v : a) out.box.extend(v);
+    for (const Vec3& v : b) out.box.extend(v);
+    tryPlane(newellNormal(a), a[0], a, b, tol, out.planes);
+    tryPlane(newellNormal(b), b[0], a, b, tol, out.planes);
+    auto edgeVertex = [&](std::span<const Vec3> p, std::span<const Vec3> q) {
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            const Vec3 e0 = p[i], e1 = p[(i + 1) % p.size()];
+            for (const Vec3& w : q) tryPlane(glm::cross(e1 - e0, w - e0), e0, a, b, tol, out.planes);
+        }
+    };
+    edgeVertex(a, b);
+    edgeVertex(b, a);
+}
+
+PatchBvh::PatchBvh(const Scene& scene) : scene_(&scene) {
+    tol_ = 1e-6 * std::max(scene.diameter(), 1e-300);
+    const int n = int(scene.patches.size());
+    patchBox_.resize(n);
+    std::vector<Vec3> centres(n);
+    for (int i = 0; i < n; ++i) {
+        for (const Vec3& v : scene.patches[i].vertices) patchBox_[i].extend(v);
+        centres[i] = patchBox_[i].center();
+    }
+    order_.resize(n);
+    std::iota(order_.begin(), order_.end(), 0);
+    nodes_.reserve(2 * std::size_t(n) + 1);
+    if (n > 0) build(0, n, centres);
+}
+
+int PatchBvh::build(int begin, int end, std::vector<Vec3>& centres) {
+    const int id = int(nodes_.size());
+    nodes_.push_back({});
+    Bounds3 box, cbox;
+    for (int i = begin; i < end; ++i) {
+        box.extend(patchBox_[order_[i]]);
+        cbox.extend(centres[order_[i]]);
+    }
+    nodes_[id].box = box;
+    if (end - begin <= 2) {
+        nodes_[id].first = begin;
+        nodes_[id].count = end - begin;
+        return id;
+    }
+    const Vec3 ext = cbox.hi - cbox.lo;
+    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    const int mid = (begin + end) / 2;
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                     [&](int a, int b) {
+                         return centres[a][axis] < centres[b][axis] ||
+                                (centres[a][axis] == centres[b][axis] && a < b);
+                     });
+    const int left = build(begin, mid, centres);
+    const int right = build(mid, end, centres);
+    nodes_[id].left = left;
+    nodes_[id].right = right;
+    return id;
+}
+
+bool PatchBvh::mayBlock(const Shaft& shaft, int skipA, int skipB) const {
+    if (nodes_.empty()) return false;
+    int stack[64];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const int id = stack[--sp];
+        const Node& nd = nodes_[id];
+        if (shaft.separates(nd.box, tol_)) continue;
+        if (nd.count > 0) {
+            for (int k = nd.first; k < nd.first + nd.count; ++k) {
+                const int p = order_[k];
+                if (p == skipA || p == skipB) continue;
+                if (shaft.separates(patchBox_[p], tol_)) continue;
+                if (!shaft.separates(scene_->patches[p].vertices, tol_)) return true;
+            }
+            continue;
+        }
+        stack[sp++] = nd.left;
+        stack[sp++] = nd.right;
+    }
+    return false;
+}
+
+}  // namespace hrad

@@ -1,0 +1,196 @@
+// Solving over the hierarchy (Hanrahan et al. 1991, sec. 4): gather over
+// links, then push-pull (irradiance pushed down to the leaves, radiosity
+// pulled up area-weighted), as Jacobi or Gauss-Seidel sweeps. The bounds
+// solve is in bounds_solve.cpp.
+#include <hrad/hierarchy/hierarchy_state.h>
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+
+namespace hrad {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+inline double absSum(Color c) { return std::abs(c.x) + std::abs(c.y) + std::abs(c.z); }
+
+}  // namespace
+
+void HierarchyState::growElementArrays() {
+    const std::size_t old = B.size(), n = std::size_t(tree.size());
+    if (old == n) return;
+    B.resize(n);
+    Blo.resize(n);
+    Bhi.resize(n);
+    Bmin.resize(n);
+    Bmax.resize(n);
+    H.resize(n, Color(0.0));
+    Hlo.resize(n, Color(0.0));
+    Hhi.resize(n, Color(0.0));
+    for (std::size_t e = old; e < n; ++e) {
+        const int p = tree.parent(int(e));
+        B[e] = B[p];
+        Blo[e] = Blo[p];
+        Bhi[e] = Bhi[p];
+        Bmin[e] = Bmax[e] = B[p];
+    }
+}
+
+void HierarchyState::buildPatchElements() {
+    const int np = tree.patchCount();
+    patchElemOffset.assign(std::size_t(np) + 1, 0);
+    for (int e = 0; e < tree.size(); ++e) ++patchElemOffset[tree.patch(e) + 1];
+    for (int p = 0; p < np; ++p) patchElemOffset[p + 1] += patchElemOffset[p];
+    patchElems.resize(std::size_t(tree.size()));
+    std::vector<std::uint32_t> pos(patchElemOffset.begin(), patchElemOffset.end() - 1);
+    for (int e = 0; e < tree.size(); ++e) patchElems[pos[tree.patch(e)]++] = std::uint32_t(e);
+}
+
+namespace {
+
+struct Sweeper {
+    explicit Sweeper(HierarchyState& s) : st(s) {}
+    HierarchyState& st;
+
+    void gather(int e) {
+        const LinkSet& L = st.links;
+        Color h(0.0);
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
+            h += double(L.formFactor[l]) * st.B[L.source[l]];
+        st.H[e] = h;
+    }
+
+    /// Push irradiance down, pull radiosity up; returns the element's new B
+    /// and adds sum_leaves A sum_c |dB| to `change`.
+    Color pushPull(int e, Color down, double& change) {
+        const ElementTree& t = st.tree;
+        const Color h = down + st.H[e];
+        if (t.isLeaf(e)) {
+            const int p = t.patch(e);
+            const Color b = st.emit[p] + st.rho[p] * h;
+            change += t.area(e) * absSum(b - st.B[e]);
+            st.B[e] = st.Bmin[e] = st.Bmax[e] = b;
+            return b;
+        }
+        Color sum(0.0), mn(kInf), mx(-kInf);
+        double area = 0.0;
+        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
+            sum += t.area(c) * pushPull(c, h, change);
+            area += t.area(c);
+            mn = glm::min(mn, st.Bmin[c]);
+            mx = glm::max(mx, st.Bmax[c]);
+        }
+        st.Bmin[e] = mn;
+        st.Bmax[e] = mx;
+        st.B[e] = sum / area;
+        return st.B[e];
+    }
+
+};
+
+}  // namespace
+
+int HierarchyState::solveRadiosity() {
+    const int np = tree.patchCount();
+    const int n = tree.size();
+    Sweeper sw(*this);
+    std::vector<double> change(std::size_t(np), 0.0);
+    int it = 0;
+    lastChange = 0.0;
+    if (!(emittedSum > 0.0)) {
+        std::fill(B.begin(), B.end(), Color(0.0));
+        return 0;
+    }
+    while (it < opts.maxIterations) {
+        std::fill(change.begin(), change.end(), 0.0);
+        if (opts.solver == HierarchySolver::Jacobi) {
+            tbb::parallel_for(tbb::blocked_range<int>(0, n, 256),
+                              [&](const tbb::blocked_range<int>& r) {
+                                  for (int e = r.begin(); e != r.end(); ++e) sw.gather(e);
+                              });
+            tbb::parallel_for(0, np, [&](int p) { sw.pushPull(p, Color(0.0), change[p]); });
+        } else {
+            for (int p = 0; p < np; ++p) {
+                const std::uint32_t b = patchElemOffset[p], e = patchElemOffset[p + 1];
+                if (e - b > 512) {
+                    tbb::parallel_for(tbb::blocked_range<std::uint32_t>(b, e, 256),
+                                      [&](const tbb::blocked_range<std::uint32_t>& r) {
+                                          for (std::uint32_t i = r.begin(); i != r.end(); ++i)
+                                              sw.gather(int(patchElems[i]));
+                                      });
+                } else {
+                    for (std::uint32_t i = b; i < e; ++i) sw.gather(int(patchElems[i]));
+                }
+                sw.pushPull(p, Color(0.0), change[p]);
+            }
+        }
+        ++it;
+        double total = 0.0;
+        for (double c : change) total += c;
+        lastChange = total / emittedSum;
+        if (lastChange < opts.solveTolerance) break;
+    }
+    return it;
+}
+
+void HierarchyState::diagnose() {
+    const int np = tree.patchCount();
+    const int n = tree.size();
+    Sweeper sw(*this);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
+        for (int e = r.begin(); e != r.end(); ++e) sw.gather(e);
+    });
+    struct PatchSums {
+        double residual = 0.0;
+        Color absorbed{0.0}, escaped{0.0};
+    };
+    std::vector<PatchSums> sums(static_cast<std::size_t>(np));
+    tbb::parallel_for(0, np, [&](int p) {
+        PatchSums& ps = sums[p];
+        // Depth-first with the irradiance and form-factor sum pushed down.
+        struct Item {
+            int e;
+            Color h;
+            double f;
+        };
+        std::vector<Item> stack{{p, Color(0.0), 0.0}};
+        while (!stack.empty()) {
+            const Item it = stack.back();
+            stack.pop_back();
+            const Color h = it.h + H[it.e];
+            double f = it.f;
+            for (std::uint32_t l = links.offset[it.e]; l < links.offset[it.e + 1]; ++l)
+                f += double(links.formFactor[l]);
+            if (tree.isLeaf(it.e)) {
+                const double a = tree.area(it.e);
+                ps.residual += a * absSum(emit[p] + rho[p] * h - B[it.e]);
+                ps.absorbed += a * (Color(1.0) - rho[p]) * h;
+                ps.escaped += a * B[it.e] * (1.0 - f);
+                continue;
+            }
+            for (int c = tree.firstChild(it.e) + tree.childCount(it.e) - 1; c >= tree.firstChild(it.e); --c)
+                stack.push_back({c, h, f});
+        }
+    });
+    double res = 0.0;
+    EnergyReport er;
+    for (int p = 0; p < np; ++p) {
+        res += sums[p].residual;
+        er.absorbed += sums[p].absorbed;
+        er.escaped += sums[p].escaped;
+        er.emitted += emit[p] * tree.area(p);
+    }
+    residualValue = emittedSum > 0.0 ? res / emittedSum : 0.0;
+    er.relativeImbalance = 0.0;
+    for (int c = 0; c < 3; ++c)
+        if (er.emitted[c] > 0.0)
+            er.relativeImbalance =
+                std::max(er.relativeImbalance,
+                         std::abs(er.emitted[c] - er.absorbed[c] - er.escaped[c]) / er.emitted[c]);
+    energyValue = er;
+}
+
+}  // namespace hrad

@@ -1,0 +1,7 @@
+# libFuzzer targets (clang only): cmake -DHRAD_FUZZ=ON with CXX=clang++.
+foreach(target fuzz_obj fuzz_scene_file)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE hrad::core)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()

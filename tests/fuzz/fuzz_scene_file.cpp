@@ -1,0 +1,40 @@
+// libFuzzer target for the TOML scene-file reader. The input is written to a
+// scene file beside a small valid OBJ so that [[mesh]] entries can resolve.
+#include <hrad/core/error.h>
+#include <hrad/core/log.h>
+#include <hrad/core/scene_file.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+namespace {
+
+std::filesystem::path workDir() {
+    static const std::filesystem::path dir = [] {
+        auto d = std::filesystem::temp_directory_path() / ("hrad-fuzz-" + std::to_string(getpid()));
+        std::filesystem::create_directories(d);
+        std::ofstream(d / "m.mtl") << "newmtl light\nKd 0.5 0.5 0.5\nKe 1 1 1\n";
+        std::ofstream(d / "m.obj") << "mtllib m.mtl\nusemtl light\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n";
+        return d;
+    }();
+    return dir;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    static const bool quiet = (hrad::setQuiet(true), true);
+    (void)quiet;
+    const auto path = workDir() / "scene.toml";
+    {
+        std::ofstream out(path, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+    }
+    try {
+        hrad::loadSceneFile(path);
+    } catch (const hrad::Error&) {
+    }
+    return 0;
+}
