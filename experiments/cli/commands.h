@@ -1,0 +1,136 @@
+// The subcommands of the `hrad` executable and what they share: the method
+// options, the [options] table of scene files, the method dispatch.
+#pragma once
+
+#include <hrad/core/scene_file.h>
+#include <hrad/core/solution.h>
+#include <hrad/core/visibility.h>
+#include <hrad/core/vtk_io.h>
+#include <hrad/solvers/progress.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hrad::cli {
+
+/// Every option that selects or tunes a method. Defaults are documented where
+/// the options are declared (addMethodOptions) and shown by `--help`.
+struct MethodOptions {
+    std::string method = "uniform";
+
+    int elementsPerPatch = 0;  ///< 0: the method's default (16; adaptive coarse mesh 4)
+    double maxEdge = 0.0;
+    double maxEdgeRelative = 0.0;
+
+    std::string formFactor = "quadrature";
+    int quadratureOrder = 3;
+    int shadowRays = 16;
+    int hemicubeResolution = 64;
+    double memoryLimitGiB = 8.0;
+
+    std::string solver = "gauss-seidel";
+    double tolerance = 0.0;  ///< 0: the method's default
+    int maxIterations = 1000;
+    std::size_t directLimit = 6000;
+
+    std::uint64_t maxShots = 100000;
+    bool noAmbient = false;
+
+    int initialLevels = 1;
+    int maxLevels = 5;
+    double threshold = 0.1;
+    double minEdgeRelative = 0.0;
+    std::size_t maxElements = 4000;
+    int maxPasses = 0;  ///< 0: the method's default (adaptive 8, hierarchical 12)
+
+    std::string oracle = "bounds";
+    std::string boundVariant = "estimated";
+    double fEpsilon = 0.02;
+    double bfEpsilon = 2e-5;
+    double boundsEpsilon = 2e-5;
+    double minAreaRelative = 2e-6;
+    bool noShaftCulling = false;
+    int quadratureDepth = 6;
+    double quadratureTolerance = 1e-4;
+    std::size_t maxLinks = 100'000'000;
+    std::string hierarchySolver = "gauss-seidel";
+    bool solveBounds = false;
+    std::uint64_t seed = 1;
+    int threads = 0;                  ///< copied from --threads
+    std::uint64_t snapshotEvery = 0;  ///< copied from --pvd-every
+};
+
+/// Names accepted by --method, in the order shown by --help.
+const std::vector<std::string>& methodNames();
+
+/// Declare the method options on a subcommand (groups "Method", "Mesh", ...).
+void addMethodOptions(CLI::App& app, MethodOptions& o);
+
+/// Options shared by every subcommand that runs a method.
+struct RunOptions {
+    int threads = 0;  ///< 0: all cores
+    bool quiet = false;
+};
+void addRunOptions(CLI::App& app, RunOptions& o);
+
+/// Apply a scene file's [options] table to the options of `app` that the
+/// command line did not give (count() == 0). Unknown keys and bad values are
+/// input errors of the scene file. Returns the names applied.
+std::vector<std::string> applySceneOptions(CLI::App& app, const SceneSource& src,
+                                           const std::string& sceneArg);
+
+/// Every option of `app` with its value and where it came from
+/// ("command line", "scene file" or "default"), for stats.json.
+nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string>& fromScene);
+
+/// Progress of long phases through hrad::log() (info), every 10 percent.
+ProgressCallback logProgress();
+
+/// A snapshot of a running method for a .pvd series: the shot count
+/// (progressive) or the pass (adaptive, hierarchical). The same type as
+/// hrad::SnapshotCallback of solvers/uniform_method.h.
+using Snapshot = std::function<void(const MeshSolution& snapshot, std::uint64_t step)>;
+
+struct MethodResult {
+    MeshSolution solution;
+    std::optional<PolyData> links;  ///< links.vtp, for the hierarchical methods
+};
+
+/// Run one method end to end. The single dispatch point: a new method is
+/// added here and in methodNames().
+MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                       const Snapshot& snapshot, const ProgressCallback& progress);
+
+/// The hierarchical methods (hierarchical.cpp: hierarchy/ is included there
+/// only, its PassCallback clashes with the solvers' adaptive PassCallback).
+MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                             const Snapshot& snapshot, const ProgressCallback& progress);
+
+/// First number found under any of `keys`, searched depth-first through
+/// nested objects of `j`; NaN if none.
+double findNumber(const nlohmann::json& j, const std::vector<std::string>& keys);
+
+/// The command line as given (for stats.json); set once by main().
+const std::vector<std::string>& commandLine();
+void setCommandLine(int argc, char** argv);
+
+/// Subcommand registration: each adds itself to `app` and returns the action
+/// to run when it was selected.
+struct Command {
+    CLI::App* app = nullptr;
+    std::function<int()> run;
+};
+Command addSolveCommand(CLI::App& app);
+Command addInfoCommand(CLI::App& app);
+Command addCompareCommand(CLI::App& app);
+Command addReferenceCommand(CLI::App& app);
+Command addSamplePointsCommand(CLI::App& app);
+
+}  // namespace hrad::cli

@@ -1,0 +1,212 @@
+// `hrad compare`: solve a scene with a reference and a method, resample both
+// on common points (the element centroids of both meshes) and report their
+// relative differences.
+#include "commands.h"
+
+#include <hrad/core/error.h>
+#include <hrad/core/log.h>
+#include <hrad/core/output.h>
+#include <hrad/core/visibility.h>
+#include <hrad/core/vtk_io.h>
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#ifndef HRAD_VERSION
+#define HRAD_VERSION "unknown"
+#endif
+
+namespace hrad::cli {
+
+namespace {
+
+struct CompareState {
+    std::string scene;
+    std::string reference = "uniform:256";
+    std::string sample = "flat";
+    std::string out;
+    MethodOptions method;
+    RunOptions run;
+};
+
+/// "METHOD[:N]": a method name and optionally its elements per patch.
+MethodOptions referenceOptions(const std::string& spec, const MethodOptions& base) {
+    MethodOptions r = base;
+    const auto colon = spec.find(':');
+    r.method = spec.substr(0, colon);
+    if (colon != std::string::npos) {
+        const std::string n = spec.substr(colon + 1);
+        std::size_t used = 0;
+        int v = 0;
+        try {
+            v = std::stoi(n, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used != n.size() || v < 1)
+            throw Error(
+                fmt::format("--reference {}: expected METHOD:N with N elements per patch", spec));
+        r.elementsPerPatch = v;
+        r.maxEdge = r.maxEdgeRelative = 0.0;
+    }
+    return r;
+}
+
+struct Metrics {
+    double l1 = 0, l2 = 0, max = 0;
+    nlohmann::json toJson() const {
+        return {{"relative_l1", l1}, {"relative_l2", l2}, {"relative_max", max}};
+    }
+};
+
+int runCompare(CLI::App& app, CompareState& st) {
+    std::optional<tbb::global_control> threads;
+    PhaseTimer timer;
+    timer.start("load");
+    setQuiet(st.run.quiet);
+    const SceneSource src = loadSceneSource(st.scene);
+    const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
+    setQuiet(st.run.quiet);
+    if (st.run.threads > 0)
+        threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
+    const Scene& scene = src.scene;
+    const MethodOptions refOpts = referenceOptions(st.reference, st.method);
+    if (std::find(methodNames().begin(), methodNames().end(), refOpts.method) ==
+        methodNames().end())
+        throw Error(
+            fmt::format("--reference {}: unknown method '{}'", st.reference, refOpts.method));
+
+    std::string target = st.out;
+    if (target.empty()) {
+        std::string stem = std::filesystem::path(st.scene).stem().string();
+        target = (std::filesystem::path("out") / (stem + "-compare")).string();
+    }
+    OutputDir out(target);
+
+    timer.start("visibility");
+    const Visibility vis(scene);
+
+    timer.start("reference");
+    log().info("reference: {}", st.reference);
+    MethodOptions refRun = refOpts, solRun = st.method;
+    refRun.threads = solRun.threads = st.run.threads;
+    MeshSolution ref = runMethod(refRun, scene, vis, {}, logProgress()).solution;
+    const std::uint64_t refRays = vis.raysCast();
+    timer.start("method");
+    log().info("method: {}", st.method.method);
+    MeshSolution sol = runMethod(solRun, scene, vis, {}, logProgress()).solution;
+    const std::uint64_t solRays = vis.raysCast() - refRays;
+    for (MeshSolution* s : {&ref, &sol})
+        if (s->vertexRadiosity.size() != s->vertices.size()) s->reconstructVertexRadiosity();
+
+    timer.start("compare");
+    const SolutionField fRef(scene, ref), fSol(scene, sol);
+    const bool smooth = st.sample == "smooth";
+    auto at = [&](const SolutionField& f, int patch, Vec3 p) {
+        return smooth ? f.smooth(patch, p) : f.flat(patch, p);
+    };
+    // Sums over both point sets, each point weighted by half its element's area.
+    double sumAbs = 0, sumRef = 0, sumSq = 0, sumRefSq = 0, maxDiff = 0, maxRef = 0;
+    auto accumulate = [&](Color a, Color r, double w) {
+        for (int c = 0; c < 3; ++c) {
+            const double d = a[c] - r[c];
+            sumAbs += w * std::abs(d);
+            sumRef += w * std::abs(r[c]);
+            sumSq += w * d * d;
+            sumRefSq += w * r[c] * r[c];
+            maxDiff = std::max(maxDiff, std::abs(d));
+            maxRef = std::max(maxRef, std::abs(r[c]));
+        }
+    };
+    auto differences = [&](const MeshSolution& m, const SolutionField& self,
+                           const SolutionField& other, bool isRef) {
+        std::vector<Color> diff(m.size());
+        for (std::size_t e = 0; e < m.size(); ++e) {
+            const Vec3 c = polygonCentroid(m.polygon(e));
+            const int p = m.patch[e];
+            const Color mine = smooth ? self.smooth(p, c) : m.radiosity[e];
+            const Color theirs = at(other, p, c);
+            diff[e] = mine - theirs;
+            if (isRef)
+                accumulate(theirs, mine, 0.5 * m.area[e]);
+            else
+                accumulate(mine, theirs, 0.5 * m.area[e]);
+        }
+        return diff;
+    };
+    ref.extraCellData.push_back(
+        DataArray::colors("difference", differences(ref, fRef, fSol, true)));
+    sol.extraCellData.push_back(
+        DataArray::colors("difference", differences(sol, fSol, fRef, false)));
+    Metrics m;
+    m.l1 = sumRef > 0 ? sumAbs / sumRef : 0.0;
+    m.l2 = sumRefSq > 0 ? std::sqrt(sumSq / sumRefSq) : 0.0;
+    m.max = maxRef > 0 ? maxDiff / maxRef : 0.0;
+
+    timer.start("output");
+    writeVtp(out.file("reference.vtp"), toPolyData(scene, ref));
+    writeVtp(out.file("method.vtp"), toPolyData(scene, sol));
+    writeVtm(out.file("compare.vtm"), {{"reference", "reference.vtp"}, {"method", "method.vtp"}});
+    timer.stop();
+    nlohmann::json j = {
+        {"version", HRAD_VERSION},
+        {"command", commandLine()},
+        {"scene", st.scene},
+        {"reference",
+         {{"spec", st.reference},
+          {"elements", ref.size()},
+          {"rays", refRays},
+          {"stats", ref.stats}}},
+        {"method",
+         {{"name", st.method.method},
+          {"elements", sol.size()},
+          {"rays", solRays},
+          {"stats", sol.stats}}},
+        {"sample", st.sample},
+        {"points", ref.size() + sol.size()},
+        {"differences", m.toJson()},
+        {"phases", timer.toJson()},
+        {"peak_memory_bytes", peakMemoryBytes()},
+        {"options", parametersJson(app, fromScene)},
+    };
+    writeTextFile(out.file("compare.json"), j.dump(2) + "\n");
+    out.commit();
+
+    std::printf("hrad compare: %s (%zu elements) against %s (%zu elements)\n",
+                st.method.method.c_str(), sol.size(), st.reference.c_str(), ref.size());
+    std::printf("  relative L1 %.6g, L2 %.6g, max %.6g\n", m.l1, m.l2, m.max);
+    std::printf("  output: %s\n", target.c_str());
+    return 0;
+}
+
+}  // namespace
+
+Command addCompareCommand(CLI::App& app) {
+    auto st = std::make_shared<CompareState>();
+    CLI::App* sub = app.add_subcommand(
+        "compare",
+        "Solve a scene with a reference and a method; write both meshes with a `difference` "
+        "field (compare.vtm) and relative L1/L2/max differences (compare.json, stdout)");
+    sub->add_option("scene", st->scene, "Built-in scene name, .obj file or .toml scene file")
+        ->required();
+    sub->add_option("--reference", st->reference,
+                    "Reference as METHOD[:N], N elements per patch; its other options are "
+                    "those of the method")
+        ->capture_default_str();
+    sub->add_option("--sample", st->sample,
+                    "How both solutions are sampled at the common points: flat (element "
+                    "values) or smooth (interpolated vertex values)")
+        ->check(CLI::IsMember({"flat", "smooth"}))
+        ->capture_default_str();
+    sub->add_option("-o,--out", st->out,
+                    "Output folder, written atomically; default out/<scene name>-compare");
+    addMethodOptions(*sub, st->method);
+    addRunOptions(*sub, st->run);
+    return {sub, [st, sub] { return runCompare(*sub, *st); }};
+}
+
+}  // namespace hrad::cli

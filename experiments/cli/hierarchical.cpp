@@ -1,0 +1,56 @@
+// Dispatch of the hierarchical methods to hierarchy/ (kept in its own
+// translation unit: hierarchy's PassCallback and the solvers' adaptive
+// PassCallback are two different types of the same name).
+//
+// HRAD_CLI_HIERARCHY: 1 once hierarchy/src implements hierarchical_method.h
+// (solveHierarchicalWithLinks and the parse functions); 0 refuses the methods.
+#define HRAD_CLI_HIERARCHY 1
+
+#include "commands.h"
+
+#include <hrad/core/error.h>
+#if HRAD_CLI_HIERARCHY
+#include <hrad/hierarchy/hierarchical_method.h>
+#endif
+
+namespace hrad::cli {
+
+MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                             const Snapshot& snapshot, const ProgressCallback& progress) {
+#if !HRAD_CLI_HIERARCHY
+    throw Error(fmt::format("method '{}' is not available in this build yet", o.method));
+#else
+    if (o.method == "hierarchical-dm")
+        throw Error(
+            "method 'hierarchical-dm' (hierarchical radiosity on a discontinuity "
+            "mesh) is not available in this build yet");
+    HierarchicalOptions h;
+    h.oracle = parseOracle(o.oracle);
+    h.bounds = parseBoundVariant(o.boundVariant);
+    h.fEpsilon = o.fEpsilon;
+    h.bfEpsilon = o.bfEpsilon;
+    h.boundsEpsilon = o.boundsEpsilon;
+    h.minAreaRelative = o.minAreaRelative;
+    h.shadowRays = o.shadowRays;
+    h.shaftCulling = !o.noShaftCulling;
+    h.quadratureDepth = o.quadratureDepth;
+    h.quadratureTolerance = o.quadratureTolerance;
+    h.maxLinks = o.maxLinks;
+    if (o.maxPasses > 0) h.maxPasses = o.maxPasses;
+    h.solver = parseHierarchySolver(o.hierarchySolver);
+    if (o.tolerance > 0) h.solveTolerance = o.tolerance;
+    h.maxIterations = o.maxIterations;
+    h.alwaysSolveBounds = o.solveBounds;
+    h.threads = o.threads;
+    h.seed = o.seed;
+    (void)progress;  // solveHierarchical reports no progress
+
+    PassCallback onPass;
+    if (snapshot)
+        onPass = [&](const MeshSolution& s, int pass) { snapshot(s, std::uint64_t(pass)); };
+    HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, h, onPass);
+    return {std::move(r.solution), std::move(r.links)};
+#endif
+}
+
+}  // namespace hrad::cli

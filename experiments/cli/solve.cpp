@@ -1,0 +1,310 @@
+// `hrad solve`: load a scene, run one method, write mesh.vtp, images,
+// stats.json (and a .pvd series) atomically into the output folder.
+#include "commands.h"
+
+#include <hrad/core/error.h>
+#include <hrad/core/log.h>
+#include <hrad/core/output.h>
+#include <hrad/core/render.h>
+#include <hrad/core/visibility.h>
+#include <hrad/core/vtk_io.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#ifndef HRAD_VERSION
+#define HRAD_VERSION "unknown"
+#endif
+
+namespace hrad::cli {
+
+namespace {
+
+/// Options of the output side of `hrad solve` (the method's are in MethodOptions).
+struct OutputOptions {
+    std::string out;  ///< empty: out/<scene name>-<method>
+    std::string render = "smooth";
+    std::string resolution;  ///< "WxH" or "N"; empty: the camera's
+    int spp = 4;
+    double exposure = 0.0;
+    bool pfm = false;
+    std::uint64_t pvdEvery = 0;
+};
+
+struct SolveState {
+    std::string scene;
+    MethodOptions method;
+    RunOptions run;
+    OutputOptions output;
+};
+
+bool parseResolution(const std::string& s, int& w, int& h) {
+    if (s.empty()) return false;
+    const auto x = s.find_first_of("xX");
+    try {
+        std::size_t used = 0;
+        if (x == std::string::npos) {
+            w = h = std::stoi(s, &used);
+            if (used != s.size()) return false;
+        } else {
+            w = std::stoi(s.substr(0, x), &used);
+            if (used != x) return false;
+            h = std::stoi(s.substr(x + 1), &used);
+            if (used != s.size() - x - 1) return false;
+        }
+    } catch (const std::exception&) {
+        return false;
+    }
+    return w >= 1 && h >= 1 && w <= 16384 && h <= 16384;
+}
+
+const CLI::Validator kResolution(
+    [](std::string& s) {
+        int w, h;
+        return parseResolution(s, w, h) ? std::string()
+                                        : "expected WIDTHxHEIGHT or N, each within 1..16384";
+    },
+    "WxH");
+
+std::string defaultOutName(const std::string& scene, const std::string& method) {
+    std::string stem = std::filesystem::path(scene).stem().string();
+    if (stem.empty()) stem = "scene";
+    return (std::filesystem::path("out") / (stem + "-" + method)).string();
+}
+
+nlohmann::json colorJson(Color c) {
+    return {c.x, c.y, c.z};
+}
+
+nlohmann::json sceneJson(const Scene& s, const std::string& source) {
+    int emitters = 0;
+    for (const Patch& p : s.patches) emitters += s.material(p).isEmitter();
+    const Bounds3 b = s.bounds();
+    return {{"source", source},
+            {"files", s.files},
+            {"patches", s.patches.size()},
+            {"materials", s.materials.size()},
+            {"emitters", emitters},
+            {"diameter", s.diameter()},
+            {"bounds", {{"min", colorJson(b.lo)}, {"max", colorJson(b.hi)}}},
+            {"emitted_power", colorJson(s.emittedPower())},
+            {"warnings", s.warnings}};
+}
+
+/// A .pvd series of snapshots written into the output folder as they come.
+class Series {
+  public:
+    Series(OutputDir& out, const Scene& scene, std::uint64_t every)
+        : out_(out), scene_(scene), every_(every) {}
+
+    void onSnapshot(const MeshSolution& snap, std::uint64_t step) {
+        last_ = snap;
+        lastStep_ = step;
+        if (step % every_ == 0) write(snap, step);
+    }
+    /// Write the final state if the last snapshot was not written, and the .pvd.
+    void finish(const MeshSolution& final) {
+        if (!last_)
+            write(final, written_.empty() ? 0 : written_.back().first + 1);
+        else if (written_.empty() || written_.back().first != double(lastStep_))
+            write(*last_, lastStep_);
+        writePvd(out_.file("progressive.pvd"), written_);
+    }
+    std::size_t size() const { return written_.size(); }
+
+  private:
+    void write(const MeshSolution& s, std::uint64_t step) {
+        const std::string name = fmt::format("steps/step_{:04d}.vtp", step);
+        writeVtp(out_.file(name), toPolyData(scene_, s));
+        if (!written_.empty() && written_.back().second == name) return;
+        written_.emplace_back(double(step), name);
+    }
+    OutputDir& out_;
+    const Scene& scene_;
+    std::uint64_t every_;
+    std::optional<MeshSolution> last_;
+    std::uint64_t lastStep_ = 0;
+    std::vector<std::pair<double, std::string>> written_;
+};
+
+int runSolve(CLI::App& app, SolveState& st) {
+    std::optional<tbb::global_control> threads;
+    PhaseTimer timer;
+
+    timer.start("load");
+    setQuiet(st.run.quiet);
+    const SceneSource src = loadSceneSource(st.scene);
+    const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
+    setQuiet(st.run.quiet);
+    if (st.run.threads > 0)
+        threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
+    const std::size_t nThreads =
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+    const Scene& scene = src.scene;
+    int emitters = 0;
+    for (const Patch& p : scene.patches) emitters += scene.material(p).isEmitter();
+    log().info("scene {}: {} patches, {} emitters, diameter {:.6g}", st.scene, scene.patches.size(),
+               emitters, scene.diameter());
+
+    const std::string target =
+        st.output.out.empty() ? defaultOutName(st.scene, st.method.method) : st.output.out;
+    OutputDir out(target);
+
+    timer.start("visibility");
+    const Visibility vis(scene);
+
+    std::optional<Series> series;
+    Snapshot snapshot;
+    if (st.output.pvdEvery > 0) {
+        series.emplace(out, scene, st.output.pvdEvery);
+        if (st.method.method == "uniform")
+            log().warn(
+                "--pvd-every: method uniform has no intermediate states; the series "
+                "holds the final solution only");
+        else
+            snapshot = [&](const MeshSolution& s, std::uint64_t step) {
+                series->onSnapshot(s, step);
+            };
+    }
+
+    timer.start("solve");
+    log().info("solving with method {}", st.method.method);
+    st.method.threads = st.run.threads;
+    st.method.snapshotEvery = st.output.pvdEvery;
+    MethodResult result = runMethod(st.method, scene, vis, snapshot, logProgress());
+    MeshSolution& sol = result.solution;
+    if (sol.vertexRadiosity.size() != sol.vertices.size()) sol.reconstructVertexRadiosity();
+    const std::uint64_t solveRays = vis.raysCast();
+
+    timer.start("output");
+    writeVtp(out.file("mesh.vtp"), toPolyData(scene, sol));
+    if (result.links) writeVtp(out.file("links.vtp"), *result.links);
+    if (series) series->finish(sol);
+
+    if (st.output.render != "none") {
+        timer.start("render");
+        Camera cam = scene.camera ? *scene.camera : scene.defaultCamera();
+        int w, h;
+        if (parseResolution(st.output.resolution, w, h)) {
+            cam.width = w;
+            cam.height = h;
+        }
+        log().info("rendering {} x {}, {} samples per pixel", cam.width, cam.height, st.output.spp);
+        const SolutionField field(scene, sol);
+        const bool smooth = st.output.render == "smooth";
+        const ShadeFn shade = [&](int patch, Vec3 p) {
+            return (smooth ? field.smooth(patch, p) : field.flat(patch, p)) * kInvPi;
+        };
+        const Image img = renderImage(vis, cam, shade, st.output.spp);
+        timer.start("output");
+        writePng(out.file("image.png"), img, st.output.exposure);
+        writeExr(out.file("image.exr"), img);
+        if (st.output.pfm) writePfm(out.file("image.pfm"), img);
+    }
+    timer.stop();
+
+    // stats.json: the method's own stats, with the run's on top.
+    nlohmann::json stats = sol.stats.is_object() ? sol.stats : nlohmann::json::object();
+    nlohmann::json mine = {
+        {"version", HRAD_VERSION},
+        {"command", commandLine()},
+        {"method", st.method.method},
+        {"scene", sceneJson(scene, st.scene)},
+        {"elements", sol.size()},
+        {"vertices", sol.vertices.size()},
+        {"rays_total", vis.raysCast()},
+        {"rays_solve", solveRays},
+        {"phases", timer.toJson()},
+        {"peak_memory_bytes", peakMemoryBytes()},
+        {"threads", nThreads},
+        {"options", parametersJson(app, fromScene)},
+        {"output", std::filesystem::absolute(target).lexically_normal().string()},
+    };
+    if (series) mine["pvd_steps"] = series->size();
+    stats.merge_patch(mine);
+    writeTextFile(out.file("stats.json"), stats.dump(2) + "\n");
+
+    out.commit();
+
+    // The summary on stdout.
+    const double residual = findNumber(sol.stats, {"residual", "relative_residual"});
+    const double imbalance =
+        findNumber(sol.stats, {"relative_imbalance", "relativeImbalance", "energy_imbalance"});
+    const double unshot = findNumber(sol.stats, {"unshot_fraction", "unshotFraction"});
+    std::printf("hrad solve: %s, %zu elements, %llu rays, %.3f s\n", st.method.method.c_str(),
+                sol.size(), static_cast<unsigned long long>(vis.raysCast()),
+                timer.seconds("total"));
+    std::string conv;
+    if (!std::isnan(residual)) conv += fmt::format("residual {:.3g}", residual);
+    if (!std::isnan(unshot))
+        conv += fmt::format("{}unshot {:.3g}", conv.empty() ? "" : ", ", unshot);
+    if (!std::isnan(imbalance))
+        conv += fmt::format("{}energy imbalance {:.3g}", conv.empty() ? "" : ", ", imbalance);
+    if (!conv.empty()) std::printf("  %s\n", conv.c_str());
+    std::printf("  output: %s\n", target.c_str());
+    return 0;
+}
+
+}  // namespace
+
+Command addSolveCommand(CLI::App& app) {
+    auto st = std::make_shared<SolveState>();
+    CLI::App* sub = app.add_subcommand(
+        "solve",
+        "Solve a scene with one method and write mesh.vtp, image.png, image.exr, "
+        "stats.json (and links.vtp for the hierarchical methods) into the output "
+        "folder");
+    sub->add_option("scene", st->scene,
+                    "Built-in scene name (cornell, furnace), an .obj file, or a .toml scene "
+                    "file (its [options] table sets defaults for the options below)")
+        ->required();
+    addMethodOptions(*sub, st->method);
+
+    const std::string og = "Output";
+    sub->add_option("-o,--out", st->output.out,
+                    "Output folder, written atomically (nothing half-written on failure); "
+                    "default out/<scene name>-<method>")
+        ->group(og);
+    sub->add_option("--render", st->output.render,
+                    "Image reconstruction: smooth (mean value interpolation of vertex "
+                    "radiosity), flat (element radiosity), none (no image)")
+        ->check(CLI::IsMember({"smooth", "flat", "none"}))
+        ->capture_default_str()
+        ->group(og);
+    sub->add_option("--resolution", st->output.resolution,
+                    "Image size WIDTHxHEIGHT or N (square); default the scene camera's, else "
+                    "512x512")
+        ->check(kResolution)
+        ->group(og);
+    sub->add_option("--spp", st->output.spp,
+                    "Rays per pixel: the centre plus spp-1 jittered (deterministic)")
+        ->check(CLI::Range(1, 4096))
+        ->capture_default_str()
+        ->group(og);
+    sub->add_option("--exposure", st->output.exposure,
+                    "PNG exposure scale; 0 = automatic (99th percentile luminance to 0.9)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(og);
+    sub->add_flag("--pfm", st->output.pfm, "Also write image.pfm (linear, float32)")->group(og);
+    sub->add_option("--pvd-every", st->output.pvdEvery,
+                    "Write steps/step_NNNN.vtp every K shots (progressive) or passes "
+                    "(adaptive), and progressive.pvd listing them; 0 = off")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(og);
+    addRunOptions(*sub, st->run);
+    sub->footer(
+        "stats.json holds the method's statistics (rays, iterations, residual, energy "
+        "balance, its timings) and: version, command, method, scene {source, files, patches, "
+        "materials, emitters, diameter, bounds, emitted_power, warnings}, elements, vertices, "
+        "rays_total, rays_solve, phases {load, visibility, solve, output, render, total: "
+        "seconds}, peak_memory_bytes, threads, options {option: {value, source}}, output.");
+
+    return {sub, [st, sub] { return runSolve(*sub, *st); }};
+}
+
+}  // namespace hrad::cli

@@ -1,0 +1,376 @@
+// The `hrad` executable end to end: exit codes, error messages, atomic output
+// folders, stats.json, and the furnace answer E / (1 - rho).
+#include <hrad/core/output.h>
+#include <hrad/core/vtk_io.h>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace hrad {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string readText(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+std::string quote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+/// A scratch folder per test; `run` executes hrad inside it.
+class Cli : public ::testing::Test {
+  protected:
+    fs::path dir;
+
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        dir = fs::temp_directory_path() /
+              (std::string("hrad-test-cli-") + info->name() + "-" + std::to_string(getpid()));
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+
+    struct Result {
+        int rc = -1;
+        std::string out, err;
+    };
+    Result run(const std::string& args) {
+        const fs::path o = dir / ".stdout", e = dir / ".stderr";
+        const std::string cmd = "cd " + quote(dir.string()) + " && " + quote(HRAD_CLI) + " " +
+                                args + " >" + quote(o.string()) + " 2>" + quote(e.string());
+        const int status = std::system(cmd.c_str());
+        Result r;
+        r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        r.out = readText(o);
+        r.err = readText(e);
+        fs::remove(o);
+        fs::remove(e);
+        return r;
+    }
+    /// Entries of the scratch folder (hidden staging folders included).
+    std::vector<std::string> entries() const {
+        std::vector<std::string> names;
+        for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename());
+        return names;
+    }
+};
+
+std::string bad(const std::string& name) {
+    return std::string(HRAD_TEST_DATA) + "/bad/" + name;
+}
+
+/// The message fragment a bad file must produce: its "# expect: ..." first
+/// line, or a fixed table for files that cannot carry a comment (as in
+/// tests/core/test_obj_errors.cpp).
+std::string expected(const fs::path& p) {
+    const std::string n = p.filename().string();
+    if (n == "obj_empty_file.obj") return "no polygons";
+    if (n == "obj_truncated.obj") return "at least 3";
+    if (n == "obj_binary.obj") return "binary data";
+    std::ifstream in(p);
+    std::string line;
+    std::getline(in, line);
+    const std::string tag = "# expect: ";
+    return line.rfind(tag, 0) == 0 ? line.substr(tag.size()) : "";
+}
+
+const DataArray* findArray(const std::vector<DataArray>& arrays, const std::string& name) {
+    for (const DataArray& a : arrays)
+        if (a.name == name) return &a;
+    return nullptr;
+}
+
+TEST_F(Cli, HelpDocumentsCommandsAndOptions) {
+    Result r = run("--help");
+    EXPECT_EQ(r.rc, 0);
+    for (const char* s : {"solve", "compare", "info", "Exit codes"})
+        EXPECT_NE(r.out.find(s), std::string::npos) << s;
+
+    r = run("solve --help");
+    EXPECT_EQ(r.rc, 0);
+    for (const char* s : {"--method",
+                          "=uniform",
+                          "--out",
+                          "--render",
+                          "=smooth",
+                          "--resolution",
+                          "--spp",
+                          "--pvd-every",
+                          "--threads",
+                          "--quiet",
+                          "--elements-per-patch",
+                          "--form-factor",
+                          "=quadrature",
+                          "--solver",
+                          "=gauss-seidel",
+                          "--tolerance",
+                          "--shadow-rays",
+                          "=16",
+                          "--pfm",
+                          "--exposure",
+                          "stats.json"})
+        EXPECT_NE(r.out.find(s), std::string::npos) << s;
+    EXPECT_EQ(run("--version").rc, 0);
+}
+
+TEST_F(Cli, UsageErrorsExitWithTwo) {
+    for (const char* args :
+         {"", "solve", "bogus-command", "solve furnace --method bogus", "solve furnace --spp 0",
+          "solve furnace --no-such-option", "solve furnace --resolution 12y",
+          "solve furnace --render fancy", "info"}) {
+        const Result r = run(std::string(args) + " --out out");
+        EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
+        EXPECT_FALSE(r.err.empty()) << args;
+    }
+    EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(Cli, EveryBadInputFailsWithItsMessageAndWritesNothing) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(std::string(HRAD_TEST_DATA) + "/bad")) {
+        const auto ext = e.path().extension();
+        if ((ext == ".obj" || ext == ".toml") && e.path().filename() != "ok_scene.obj")
+            files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    ASSERT_GE(files.size(), 10u);
+    for (const fs::path& p : files) {
+        const std::string want = expected(p);
+        ASSERT_FALSE(want.empty()) << p << " has no '# expect:' line";
+        const Result r = run("solve " + quote(p.string()) + " --out out --render none");
+        EXPECT_EQ(r.rc, 1) << p << "\n" << r.err;
+        EXPECT_EQ(r.err.rfind("hrad: error: ", 0), 0u) << p << "\n" << r.err;
+        EXPECT_NE(r.err.find(want), std::string::npos) << p << ": " << r.err;
+        EXPECT_NE(r.err.find("bad/"), std::string::npos) << p << ": " << r.err;
+        EXPECT_TRUE(r.out.empty()) << p;
+        EXPECT_TRUE(entries().empty()) << p << ": output or staging folder left behind";
+    }
+}
+
+TEST_F(Cli, ErrorNamesFileAndLine) {
+    const Result r = run("solve " + quote(bad("obj_index_out_of_range.obj")) + " --out out");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("obj_index_out_of_range.obj:8: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("out of range"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST_F(Cli, MissingFileAndUnknownScene) {
+    Result r = run("solve /nonexistent/scene.obj --out out");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("/nonexistent/scene.obj"), std::string::npos) << r.err;
+    r = run("solve no-such-builtin --out out");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("no-such-builtin"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("cornell"), std::string::npos) << r.err;  // lists the built-ins
+    r = run("info /nonexistent/scene.toml");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(Cli, FailureDuringTheRunLeavesNoOutput) {
+    // The memory limit refuses the form-factor matrix after the output folder
+    // was opened: the staging folder must disappear.
+    const Result r = run("solve furnace --max-memory 1e-9 --out out -q");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_EQ(r.err.rfind("hrad: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find("memory"), std::string::npos) << r.err;
+    EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(Cli, FurnaceGivesEOverOneMinusRho) {
+    const Result r =
+        run("solve furnace --method uniform --out out/furnace --resolution 24x16 --spp 1 --pfm");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("uniform"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("output: out/furnace"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("hrad: info:"), std::string::npos);  // progress without --quiet
+
+    const fs::path out = dir / "out" / "furnace";
+    for (const char* f : {"mesh.vtp", "stats.json", "image.png", "image.exr", "image.pfm"})
+        EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+    // Nothing else beside the folder: no staging left.
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "out"), fs::directory_iterator()), 1);
+
+    const auto stats = nlohmann::json::parse(readText(out / "stats.json"));
+    for (const char* k :
+         {"version", "method", "scene", "elements", "vertices", "rays_total", "phases",
+          "peak_memory_bytes", "threads", "options", "output", "residual", "energy"})
+        EXPECT_TRUE(stats.contains(k)) << k;
+    EXPECT_EQ(stats["method"], "uniform");
+    EXPECT_EQ(stats["scene"]["patches"], 6);
+    EXPECT_EQ(stats["scene"]["emitters"], 6);
+    EXPECT_NEAR(stats["scene"]["diameter"].get<double>(), std::sqrt(3.0), 1e-12);
+    for (const char* k : {"load", "visibility", "solve", "output", "render", "total"})
+        EXPECT_TRUE(stats["phases"].contains(k)) << k;
+    EXPECT_GT(stats["peak_memory_bytes"].get<double>(), 0);
+    EXPECT_GE(stats["threads"].get<int>(), 1);
+    EXPECT_EQ(stats["options"]["method"]["value"], "uniform");
+    EXPECT_EQ(stats["options"]["method"]["source"], "command line");
+    EXPECT_EQ(stats["options"]["spp"]["value"], 1);
+    EXPECT_EQ(stats["options"]["render"]["source"], "default");
+    EXPECT_LT(stats["residual"].get<double>(), 1e-5);
+
+    // B = E / (1 - rho) = 1 / (1 - 0.5) everywhere (E = pi * Le, Le = 1/pi).
+    const PolyData mesh = readVtp(out / "mesh.vtp");
+    ASSERT_EQ(mesh.cellCount(), stats["elements"].get<std::size_t>());
+    const DataArray* b = findArray(mesh.cellData, "radiosity");
+    ASSERT_NE(b, nullptr);
+    for (double v : b->values) EXPECT_NEAR(v, 2.0, 2e-3);
+    const DataArray* pb = findArray(mesh.pointData, "radiosity");
+    ASSERT_NE(pb, nullptr);
+    for (double v : pb->values) EXPECT_NEAR(v, 2.0, 2e-3);
+    for (const char* a : {"emission", "reflectance", "patch_id", "level", "area"})
+        EXPECT_NE(findArray(mesh.cellData, a), nullptr) << a;
+
+    // The image sees the inside of the cube: radiance B / pi.
+    const Image img = readPfm(out / "image.pfm");
+    ASSERT_EQ(img.width, 24);
+    ASSERT_EQ(img.height, 16);
+    EXPECT_NEAR(img.at(12, 8).x, 2.0 / kPi, 2e-3);
+}
+
+TEST_F(Cli, HierarchicalFurnaceWritesLinks) {
+    const Result r = run("solve furnace --method hierarchical --out h -q --render none");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(dir / "h" / "links.vtp"));
+    const PolyData mesh = readVtp(dir / "h" / "mesh.vtp");
+    const DataArray* b = findArray(mesh.cellData, "radiosity");
+    const DataArray* area = findArray(mesh.cellData, "area");
+    ASSERT_NE(b, nullptr);
+    ASSERT_NE(area, nullptr);
+    // The CLI's part: the solution arrives intact (its accuracy element by
+    // element is tested with the hierarchy); the area-weighted mean is E / (1 - rho).
+    double sum = 0.0, weight = 0.0;
+    for (std::size_t e = 0; e < mesh.cellCount(); ++e) {
+        sum += area->values[e] * b->values[3 * e];
+        weight += area->values[e];
+    }
+    EXPECT_NEAR(sum / weight, 2.0, 1e-2);
+    EXPECT_EQ(run("solve furnace --method hierarchical-dm --out d -q").rc, 1);
+    EXPECT_FALSE(fs::exists(dir / "d"));
+}
+
+TEST_F(Cli, RerunReplacesOutput) {
+    ASSERT_EQ(run("solve furnace --out o -q --resolution 8 --spp 1 --pfm").rc, 0);
+    ASSERT_EQ(run("solve furnace --out o -q --resolution 12 --spp 1 --pfm").rc, 0);
+    EXPECT_EQ(readPfm(dir / "o" / "image.pfm").width, 12);
+    EXPECT_EQ(entries().size(), 1u);
+    // --render none writes no image but keeps the old one of the same folder.
+    ASSERT_EQ(run("solve furnace --out o -q --render none").rc, 0);
+    EXPECT_TRUE(fs::exists(dir / "o" / "mesh.vtp"));
+}
+
+// A small open scene file whose [options] table sets defaults.
+void writeSceneFiles(const fs::path& dir, const std::string& options) {
+    std::ofstream(dir / "room.mtl") << "newmtl white\nKd 0.5 0.5 0.5\n"
+                                       "newmtl light\nKd 0 0 0\nKe 1 1 1\n";
+    std::ofstream(dir / "room.obj") << "mtllib room.mtl\n"
+                                       "v 0 0 0\nv 0 0 1\nv 1 0 1\nv 1 0 0\n"
+                                       "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\n"
+                                       "usemtl white\nf 1 2 3 4\n"
+                                       "usemtl light\nf 5 6 7 8\n";
+    std::ofstream(dir / "room.toml") << "[[mesh]]\nfile = \"room.obj\"\n[options]\n" << options;
+}
+
+TEST_F(Cli, SceneFileOptionsAreDefaultsTheCommandLineOverrides) {
+    writeSceneFiles(dir, "method = \"progressive\"\nrender = \"none\"\nelements-per-patch = 4\n");
+    Result r = run("solve room.toml --out a -q");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    auto stats = nlohmann::json::parse(readText(dir / "a" / "stats.json"));
+    EXPECT_EQ(stats["method"], "progressive");
+    EXPECT_EQ(stats["options"]["method"]["source"], "scene file");
+    EXPECT_EQ(stats["options"]["elements-per-patch"]["value"], 4);
+    EXPECT_EQ(stats["elements"], 8);
+    EXPECT_FALSE(fs::exists(dir / "a" / "image.png"));
+
+    r = run("solve room.toml --out b -q --method uniform");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    stats = nlohmann::json::parse(readText(dir / "b" / "stats.json"));
+    EXPECT_EQ(stats["method"], "uniform");
+    EXPECT_EQ(stats["options"]["method"]["source"], "command line");
+}
+
+TEST_F(Cli, SceneFileUnknownOrBadOptionIsAnInputError) {
+    writeSceneFiles(dir, "no-such-option = 3\n");
+    Result r = run("solve room.toml --out a -q");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("room.toml"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no-such-option"), std::string::npos) << r.err;
+    writeSceneFiles(dir, "spp = \"many\"\n");
+    r = run("solve room.toml --out a -q");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("spp"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "a"));
+}
+
+TEST_F(Cli, ProgressiveSeries) {
+    const Result r =
+        run("solve cornell --method progressive --elements-per-patch 1 --pvd-every 10 --out p -q "
+            "--render none");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string pvd = readText(dir / "p" / "progressive.pvd");
+    std::size_t steps = 0;
+    for (const auto& e : fs::directory_iterator(dir / "p" / "steps")) {
+        ++steps;
+        EXPECT_NE(pvd.find("steps/" + e.path().filename().string()), std::string::npos);
+    }
+    EXPECT_GE(steps, 2u);
+    EXPECT_NE(pvd.find("steps/step_0010.vtp"), std::string::npos);
+    const PolyData first = readVtp(dir / "p" / "steps" / "step_0010.vtp");
+    EXPECT_EQ(first.cellCount(), 20u);
+}
+
+TEST_F(Cli, Info) {
+    Result r = run("info furnace");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("patches    6"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("emitters"), std::string::npos);
+    r = run("info cornell --json");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["patches"], 20);
+    EXPECT_EQ(j["emitters"], 1);
+    EXPECT_EQ(j["materials"].size(), 4u);
+    EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(Cli, CompareFurnaceSolutionsAgree) {
+    const Result r =
+        run("compare furnace --reference uniform:4 --method uniform --elements-per-patch 16 "
+            "--out c -q");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("relative L1"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(readText(dir / "c" / "compare.json"));
+    EXPECT_LT(j["differences"]["relative_l1"].get<double>(), 1e-3);
+    EXPECT_LT(j["differences"]["relative_max"].get<double>(), 1e-3);
+    EXPECT_EQ(j["reference"]["elements"], 24);
+    EXPECT_EQ(j["method"]["elements"], 96);
+    const std::string vtm = readText(dir / "c" / "compare.vtm");
+    EXPECT_NE(vtm.find("reference.vtp"), std::string::npos);
+    EXPECT_NE(vtm.find("method.vtp"), std::string::npos);
+    for (const char* f : {"reference.vtp", "method.vtp"}) {
+        const PolyData pd = readVtp(dir / "c" / f);
+        const DataArray* d = findArray(pd.cellData, "difference");
+        ASSERT_NE(d, nullptr) << f;
+        EXPECT_EQ(d->values.size(), 3 * pd.cellCount());
+    }
+}
+
+}  // namespace
+}  // namespace hrad
