@@ -1,0 +1,68 @@
+// `hrad sample-points` and `hrad reference` end to end on the furnace, whose
+// radiosity is known exactly: B = E / (1 - rho) = 2.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
+    std::ifstream in(p);
+    std::vector<std::vector<std::string>> rows;
+    std::string line;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, ',')) cells.push_back(c);
+        rows.push_back(cells);
+    }
+    return rows;
+}
+
+}  // namespace
+
+TEST(ReferenceCli, FurnacePointsAreExactWithinTheirErrors) {
+    const fs::path dir = fs::temp_directory_path() / ("hrad-ref-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string pts = (dir / "pts.csv").string(), out = (dir / "ref.csv").string();
+    const std::string cli = HRAD_CLI;
+    ASSERT_EQ(
+        std::system(
+            (cli + " sample-points furnace --per-patch 2 --out " + pts + " > /dev/null").c_str()),
+        0);
+    ASSERT_EQ(std::system((cli + " reference furnace --points " + pts + " --out " + out +
+                           " --min-paths 2048 --quiet > /dev/null")
+                              .c_str()),
+              0);
+    const auto rows = readCsv(out);
+    ASSERT_EQ(rows.size(), 1u + 12u);
+    const auto& h = rows[0];
+    ASSERT_EQ(h.size(), 7u + 6u);
+    EXPECT_EQ(h[6], "patch_id");  // extra input columns are carried through
+    EXPECT_EQ(h[7], "B_r");
+    EXPECT_EQ(h[10], "se_r");
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+        const double b = std::stod(rows[r][7]), se = std::stod(rows[r][10]);
+        EXPECT_NEAR(b, 2.0, 5 * se + 1e-9);
+        EXPECT_LT(se, 0.05);
+    }
+    // A point on no surface is an input error naming the points file and line.
+    std::ofstream(dir / "off.csv") << "x,y,z,nx,ny,nz\n0.5,0.5,0.5,0,0,1\n";
+    const int rc =
+        std::system((cli + " reference furnace --points " + (dir / "off.csv").string() + " --out " +
+                     (dir / "o.csv").string() + " 2> " + (dir / "err.txt").string())
+                        .c_str());
+    EXPECT_NE(rc, 0);
+    std::ifstream err(dir / "err.txt");
+    const std::string msg((std::istreambuf_iterator<char>(err)), {});
+    EXPECT_NE(msg.find("off.csv:2"), std::string::npos) << msg;
+    EXPECT_FALSE(fs::exists(dir / "o.csv"));
+    fs::remove_all(dir);
+}
