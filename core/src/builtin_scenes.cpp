@@ -9,7 +9,9 @@ extern const char* const kCornellObj;
 extern const char* const kCornellMtl;
 }  // namespace detail
 
-std::vector<std::string> builtinSceneNames() { return {"cornell", "furnace"}; }
+std::vector<std::string> builtinSceneNames() {
+    return {"cornell", "furnace"};
+}
 
 bool isBuiltinScene(const std::string& name) {
     for (const auto& n : builtinSceneNames())

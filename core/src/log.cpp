@@ -14,6 +14,8 @@ spdlog::logger& log() {
     return *logger;
 }
 
-void setQuiet(bool quiet) { log().set_level(quiet ? spdlog::level::err : spdlog::level::info); }
+void setQuiet(bool quiet) {
+    log().set_level(quiet ? spdlog::level::err : spdlog::level::info);
+}
 
 }  // namespace hrad

@@ -28,7 +28,7 @@ std::string readFile(const std::filesystem::path& path, const std::string& what)
 /// Splits text into lines and lines into whitespace-separated tokens, keeping
 /// the line number for messages.
 class LineReader {
-public:
+  public:
     explicit LineReader(std::string_view text) : text_(text) {}
     bool next() {
         if (pos_ >= text_.size()) return false;
@@ -53,8 +53,10 @@ public:
     int line() const { return line_; }
     const std::vector<std::string_view>& tokens() const { return tokens_; }
 
-private:
-    static bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+  private:
+    static bool isSpace(char c) {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+    }
     std::string_view text_;
     std::size_t pos_ = 0;
     int line_ = 0;
@@ -138,7 +140,8 @@ void parseMtl(std::string_view text, const std::string& name, Scene& scene) {
             if (t.size() < 2) throw InputError(name, r.line(), "'newmtl' needs a material name");
             const std::string mname(t[1]);
             if (findMaterial(scene, mname) >= 0)
-                throw InputError(name, r.line(), fmt::format("material '{}' is defined twice", mname));
+                throw InputError(name, r.line(),
+                                 fmt::format("material '{}' is defined twice", mname));
             scene.materials.push_back(Material{mname});
             current = int(scene.materials.size()) - 1;
             currentLine = r.line();
@@ -146,7 +149,8 @@ void parseMtl(std::string_view text, const std::string& name, Scene& scene) {
             if (current < 0)
                 throw InputError(name, r.line(), fmt::format("'{}' before any 'newmtl'", t[0]));
             const Color c = parseColor(t, name, r.line());
-            (t[0] == "Kd" ? scene.materials[current].reflectance : scene.materials[current].emission) = c;
+            (t[0] == "Kd" ? scene.materials[current].reflectance
+                          : scene.materials[current].emission) = c;
             currentLine = r.line();
             checkMaterial(scene.materials[current], name, currentLine);
         }
@@ -195,9 +199,9 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
             vLine.push_back(r.line());
         } else if (key == "f") {
             if (t.size() < 4)
-                throw InputError(name, r.line(),
-                                 fmt::format("face with {} vertices: a polygon needs at least 3",
-                                             t.size() - 1));
+                throw InputError(
+                    name, r.line(),
+                    fmt::format("face with {} vertices: a polygon needs at least 3", t.size() - 1));
             std::vector<int> idx;
             for (std::size_t k = 1; k < t.size(); ++k) {
                 std::string_view tok = t[k].substr(0, t[k].find('/'));
@@ -212,10 +216,11 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
                 const long long n = static_cast<long long>(v.size());
                 const long long resolved = i > 0 ? i - 1 : n + i;
                 if (i == 0 || resolved < 0 || resolved >= n)
-                    throw InputError(name, r.line(),
-                                     fmt::format("vertex index {} is out of range (1..{} or -1..-{} "
-                                                 "defined so far)",
-                                                 i, n, n));
+                    throw InputError(
+                        name, r.line(),
+                        fmt::format("vertex index {} is out of range (1..{} or -1..-{} "
+                                    "defined so far)",
+                                    i, n, n));
                 idx.push_back(int(resolved));
             }
             if (material < 0) {
@@ -225,9 +230,10 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
                     material = int(scene.materials.size()) - 1;
                 }
                 if (!warnedNoMaterial)
-                    warn(scene, fmt::format("{}:{}: face without 'usemtl': using material 'default' "
-                                            "(reflectance 0.5, no emission)",
-                                            name, r.line()));
+                    warn(scene,
+                         fmt::format("{}:{}: face without 'usemtl': using material 'default' "
+                                     "(reflectance 0.5, no emission)",
+                                     name, r.line()));
                 warnedNoMaterial = true;
             }
             idx = distinctLoop(std::move(idx), v);
@@ -257,11 +263,10 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
                 continue;
             }
             if (!planar && !warnedSplit) {
-                warn(scene,
-                     fmt::format("{}:{}: polygon is not planar (deviation {:g} of its size, "
-                                 "tolerance {:g}): split into triangles",
-                                 name, r.line(), planarityDeviation(poly) / diam,
-                                 opts.planarityTolerance));
+                warn(scene, fmt::format("{}:{}: polygon is not planar (deviation {:g} of its size, "
+                                        "tolerance {:g}): split into triangles",
+                                        name, r.line(), planarityDeviation(poly) / diam,
+                                        opts.planarityTolerance));
                 warnedSplit = true;
             }
             // Concave or non-planar: triangles with the original vertices.
@@ -299,7 +304,8 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
             // Texture coordinates, normals, smoothing groups, lines and points
             // play no part in a radiosity solution.
         } else if (warnedKeys.insert(std::string(key)).second) {
-            warn(scene, fmt::format("{}:{}: unknown OBJ statement '{}' ignored", name, r.line(), key));
+            warn(scene,
+                 fmt::format("{}:{}: unknown OBJ statement '{}' ignored", name, r.line(), key));
         }
     }
     if (scene.patches.size() == patchesBefore)

@@ -11,7 +11,9 @@ namespace hrad {
 
 namespace {
 
-int lineOf(const toml::node& n) { return int(n.source().begin.line); }
+int lineOf(const toml::node& n) {
+    return int(n.source().begin.line);
+}
 
 void checkKeys(const toml::table& t, const std::set<std::string>& allowed, const std::string& file,
                const std::string& where) {
@@ -24,7 +26,8 @@ void checkKeys(const toml::table& t, const std::set<std::string>& allowed, const
 
 double number(const toml::node& n, const std::string& file, const std::string& what) {
     if (auto v = n.value<double>()) {
-        if (!std::isfinite(*v)) throw InputError(file, lineOf(n), fmt::format("{} is not finite", what));
+        if (!std::isfinite(*v))
+            throw InputError(file, lineOf(n), fmt::format("{} is not finite", what));
         return *v;
     }
     throw InputError(file, lineOf(n), fmt::format("{} must be a number", what));
@@ -78,9 +81,8 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
         const toml::node& f = required(*mt, "file", file, "[[mesh]]", lineOf(m));
         const auto name = f.value<std::string>();
         if (!name) throw InputError(file, lineOf(f), "'file' must be a string");
-        const std::filesystem::path mp = std::filesystem::path(*name).is_absolute()
-                                             ? std::filesystem::path(*name)
-                                             : dir / *name;
+        const std::filesystem::path mp =
+            std::filesystem::path(*name).is_absolute() ? std::filesystem::path(*name) : dir / *name;
         if (!std::filesystem::is_regular_file(mp, ec))
             throw InputError(file, lineOf(f), fmt::format("mesh file '{}' not found", mp.string()));
         loadObj(mp, scene);
@@ -90,7 +92,9 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
         for (const auto& [k, v] : *mats) {
             const toml::table* mt = v.as_table();
             const std::string mname(k.str());
-            if (!mt) throw InputError(file, lineOf(v), fmt::format("[materials.{}] must be a table", mname));
+            if (!mt)
+                throw InputError(file, lineOf(v),
+                                 fmt::format("[materials.{}] must be a table", mname));
             checkKeys(*mt, {"reflectance", "emission", "two_sided"}, file,
                       fmt::format("[materials.{}]", mname));
             Material* target = nullptr;
@@ -100,8 +104,10 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
                 scene.materials.push_back(Material{mname});
                 target = &scene.materials.back();
             }
-            if (const toml::node* r = mt->get("reflectance")) target->reflectance = color(*r, file, "reflectance");
-            if (const toml::node* e = mt->get("emission")) target->emission = color(*e, file, "emission");
+            if (const toml::node* r = mt->get("reflectance"))
+                target->reflectance = color(*r, file, "reflectance");
+            if (const toml::node* e = mt->get("emission"))
+                target->emission = color(*e, file, "emission");
             if (const toml::node* ts = mt->get("two_sided")) {
                 auto b = ts->value<bool>();
                 if (!b) throw InputError(file, lineOf(*ts), "'two_sided' must be true or false");
@@ -110,8 +116,8 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
             for (int c = 0; c < 3; ++c) {
                 if (!(target->reflectance[c] >= 0 && target->reflectance[c] < 1))
                     throw InputError(file, lineOf(v),
-                                     fmt::format("material '{}': reflectance {} outside [0,1)", mname,
-                                                 target->reflectance[c]));
+                                     fmt::format("material '{}': reflectance {} outside [0,1)",
+                                                 mname, target->reflectance[c]));
                 if (!(target->emission[c] >= 0))
                     throw InputError(file, lineOf(v),
                                      fmt::format("material '{}': negative emission {}", mname,
@@ -125,8 +131,10 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
         if (!ct) throw InputError(file, lineOf(*cn), "[camera] must be a table");
         checkKeys(*ct, {"position", "target", "up", "fov", "resolution"}, file, "[camera]");
         Camera cam;
-        cam.position = vec3(required(*ct, "position", file, "[camera]", lineOf(*cn)), file, "camera position");
-        cam.target = vec3(required(*ct, "target", file, "[camera]", lineOf(*cn)), file, "camera target");
+        cam.position =
+            vec3(required(*ct, "position", file, "[camera]", lineOf(*cn)), file, "camera position");
+        cam.target =
+            vec3(required(*ct, "target", file, "[camera]", lineOf(*cn)), file, "camera target");
         if (const toml::node* u = ct->get("up")) cam.up = vec3(*u, file, "camera up");
         if (const toml::node* f = ct->get("fov")) {
             cam.verticalFovDeg = number(*f, file, "camera fov");
@@ -136,7 +144,8 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
         if (const toml::node* r = ct->get("resolution")) {
             const toml::array* a = r->as_array();
             if (!a || a->size() != 2 || !(*a)[0].is_integer() || !(*a)[1].is_integer())
-                throw InputError(file, lineOf(*r), "camera resolution must be [width, height] integers");
+                throw InputError(file, lineOf(*r),
+                                 "camera resolution must be [width, height] integers");
             cam.width = int(*(*a)[0].value<int64_t>());
             cam.height = int(*(*a)[1].value<int64_t>());
             if (cam.width < 1 || cam.height < 1 || cam.width > 16384 || cam.height > 16384)
@@ -154,11 +163,18 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
         if (!ot) throw InputError(file, lineOf(*on), "[options] must be a table");
         for (const auto& [k, v] : *ot) {
             std::string value;
-            if (auto s = v.value_exact<std::string>()) value = *s;
-            else if (auto b = v.value_exact<bool>()) value = *b ? "true" : "false";
-            else if (auto i = v.value_exact<int64_t>()) value = std::to_string(*i);
-            else if (auto d = v.value_exact<double>()) value = fmt::format("{}", *d);
-            else throw InputError(file, lineOf(v), fmt::format("option '{}' must be a string, number or boolean", k.str()));
+            if (auto s = v.value_exact<std::string>())
+                value = *s;
+            else if (auto b = v.value_exact<bool>())
+                value = *b ? "true" : "false";
+            else if (auto i = v.value_exact<int64_t>())
+                value = std::to_string(*i);
+            else if (auto d = v.value_exact<double>())
+                value = fmt::format("{}", *d);
+            else
+                throw InputError(
+                    file, lineOf(v),
+                    fmt::format("option '{}' must be a string, number or boolean", k.str()));
             src.options[std::string(k.str())] = value;
         }
     }

@@ -55,6 +55,7 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     rho.resize(np);
     emit.resize(np);
     twoSided.resize(np);
+    for (int p = 0; p < np; ++p) totalArea += scene.patches[p].area;
     for (int p = 0; p < np; ++p) {
         const Material& m = scene.material(scene.patches[p]);
         rho[p] = m.reflectance;

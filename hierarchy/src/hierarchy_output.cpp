@@ -15,21 +15,53 @@ namespace {
 
 struct Key3 {
     std::int64_t x, y, z;
+    int group;
     bool operator==(const Key3&) const = default;
 };
 struct Key3Hash {
     std::size_t operator()(const Key3& k) const {
-        return std::size_t(hashSeed(std::uint64_t(k.x), std::uint64_t(k.y), std::uint64_t(k.z)));
+        return std::size_t(hashSeed(std::uint64_t(k.x) ^ (std::uint64_t(k.group) << 40),
+                                    std::uint64_t(k.y), std::uint64_t(k.z)));
     }
 };
+
+/// Smoothing groups: coplanar patches of one material. Vertices are shared
+/// (and T-vertices resolved) within a group only, so the vertex radiosity is
+/// continuous where the radiosity is, and not averaged across creases or
+/// the edge of a light, where it jumps.
+std::vector<int> smoothingGroups(const Scene& scene, double tol) {
+    struct Group {
+        int material;
+        Vec3 n;
+        double d;
+    };
+    std::vector<Group> groups;
+    std::vector<int> out(scene.patches.size());
+    for (std::size_t p = 0; p < scene.patches.size(); ++p) {
+        const Patch& pa = scene.patches[p];
+        const Vec3 n = pa.frame.n;
+        const double d = glm::dot(n, pa.frame.origin);
+        int g = -1;
+        for (std::size_t k = 0; k < groups.size() && g < 0; ++k)
+            if (groups[k].material == pa.material && glm::dot(groups[k].n, n) > 1.0 - 1e-9 &&
+                std::abs(groups[k].d - d) <= tol)
+                g = int(k);
+        if (g < 0) {
+            g = int(groups.size());
+            groups.push_back({pa.material, n, d});
+        }
+        out[p] = g;
+    }
+    return out;
+}
 
 /// Welds points closer than `tol` (a grid of cells of size 4 tol; a point
 /// is compared with the points of its own and the neighbouring cells).
 class Welder {
 public:
     Welder(Vec3 origin, double tol) : o_(origin), tol_(tol), cell_(4.0 * tol) {}
-    std::uint32_t add(Vec3 p) {
-        const Key3 k = key(p);
+    std::uint32_t add(Vec3 p, int group) {
+        const Key3 k = key(p, group);
         if (auto it = map_.find(k); it != map_.end())
             for (std::uint32_t id : it->second)
                 if (glm::length(points[id] - p) <= tol_) return id;
@@ -37,23 +69,25 @@ public:
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dz = -1; dz <= 1; ++dz) {
                     if (!dx && !dy && !dz) continue;
-                    auto it = map_.find(Key3{k.x + dx, k.y + dy, k.z + dz});
+                    auto it = map_.find(Key3{k.x + dx, k.y + dy, k.z + dz, group});
                     if (it == map_.end()) continue;
                     for (std::uint32_t id : it->second)
                         if (glm::length(points[id] - p) <= tol_) return id;
                 }
         const auto id = std::uint32_t(points.size());
         points.push_back(p);
+        groupOf.push_back(group);
         map_[k].push_back(id);
         return id;
     }
     std::vector<Vec3> points;
+    std::vector<int> groupOf;
 
 private:
-    Key3 key(Vec3 p) const {
+    Key3 key(Vec3 p, int group) const {
         const Vec3 q = (p - o_) / cell_;
         return {std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
-                std::int64_t(std::floor(q.z))};
+                std::int64_t(std::floor(q.z)), group};
     }
     Vec3 o_;
     double tol_, cell_;
@@ -70,7 +104,7 @@ struct TVertex {
     std::uint32_t vertex;
 };
 
-std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts,
+std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts, const std::vector<int>& group,
                                    const std::vector<std::uint32_t>& ea,
                                    const std::vector<std::uint32_t>& eb, Vec3 origin, double tol) {
     std::vector<TVertex> out;
@@ -83,8 +117,9 @@ std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts,
     }
     if (!std::isfinite(h0)) return out;
     h0 = std::max(h0, 4.0 * tol);
-    auto cellKey = [&](int level, std::int64_t x, std::int64_t y, std::int64_t z) {
-        return hashSeed(std::uint64_t(level) * 0x9E3779B97F4A7C15ULL ^ std::uint64_t(x),
+    auto cellKey = [&](int g, int level, std::int64_t x, std::int64_t y, std::int64_t z) {
+        return hashSeed(std::uint64_t(level) * 0x9E3779B97F4A7C15ULL ^ std::uint64_t(x) ^
+                            (std::uint64_t(g) << 32),
                         std::uint64_t(y), std::uint64_t(z));
     };
     std::vector<std::pair<std::uint64_t, std::uint32_t>> filed;
@@ -102,7 +137,7 @@ std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts,
             for (auto y = std::int64_t(std::floor(lo.y)); y <= std::int64_t(std::floor(hi.y)); ++y)
                 for (auto z = std::int64_t(std::floor(lo.z)); z <= std::int64_t(std::floor(hi.z));
                      ++z)
-                    filed.emplace_back(cellKey(level, x, y, z), std::uint32_t(i));
+                    filed.emplace_back(cellKey(group[ea[i]], level, x, y, z), std::uint32_t(i));
     }
     std::sort(filed.begin(), filed.end());
     for (std::uint32_t v = 0; v < pts.size(); ++v) {
@@ -112,7 +147,7 @@ std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts,
             const double cs = h0 * std::ldexp(1.0, level);
             const Vec3 q = (p - origin) / cs;
             const std::uint64_t k =
-                cellKey(level, std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
+                cellKey(group[v], level, std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
                         std::int64_t(std::floor(q.z)));
             auto it = std::lower_bound(filed.begin(), filed.end(),
                                        std::pair<std::uint64_t, std::uint32_t>(k, 0));
@@ -145,12 +180,13 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
     const Bounds3 box = scene.bounds();
     const double tol = 1e-7 * diameter;
     Welder welder(box.lo, tol);
+    const std::vector<int> group = smoothingGroups(scene, tol);
     std::vector<std::uint32_t> firstCorner{0}, cornerIds, ea, eb;
     std::vector<Vec3> poly;
     for (int e : leaves) {
         tree.polygon(e, poly);
         const std::size_t base = cornerIds.size();
-        for (const Vec3& p : poly) cornerIds.push_back(welder.add(p));
+        for (const Vec3& p : poly) cornerIds.push_back(welder.add(p, group[tree.patch(e)]));
         const std::size_t m = cornerIds.size() - base;
         for (std::size_t i = 0; i < m; ++i) {
             ea.push_back(cornerIds[base + i]);
@@ -158,7 +194,7 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
         }
         firstCorner.push_back(std::uint32_t(cornerIds.size()));
     }
-    const std::vector<TVertex> tv = findTVertices(welder.points, ea, eb, box.lo, tol);
+    const std::vector<TVertex> tv = findTVertices(welder.points, welder.groupOf, ea, eb, box.lo, tol);
 
     sol.vertices = welder.points;
     sol.cornerOffset.assign(1, 0);

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <cstdlib>
 
 namespace hrad {
 
@@ -270,7 +271,9 @@ double HierarchyState::boundsError(int r, int s, double lo, double hi, double F,
     const Color total = kernel + source;
     int c = total.x >= total.y && total.x >= total.z ? 0 : (total.y >= total.z ? 1 : 2);
     if (sourceShare) *sourceShare = total[c] > 0.0 ? source[c] / total[c] : 0.0;
-    return total[c] * tree.area(r);
+    static const double l2 = std::getenv("L2NORM") ? 1.0 : 0.0;
+    const double w = l2 > 0 ? std::sqrt(totalArea / tree.area(r)) : 1.0;
+    return total[c] * tree.area(r) * w;
 }
 
 LinkDecision HierarchyState::splitForError(int r, int s, double sourceShare) const {

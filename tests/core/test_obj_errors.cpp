@@ -41,7 +41,9 @@ std::vector<fs::path> corpus() {
 
 }  // namespace
 
-TEST(BadInput, CorpusIsLargeEnough) { EXPECT_GE(corpus().size(), 30u); }
+TEST(BadInput, CorpusIsLargeEnough) {
+    EXPECT_GE(corpus().size(), 30u);
+}
 
 TEST(BadInput, EveryFileFailsWithItsMessage) {
     for (const fs::path& p : corpus()) {

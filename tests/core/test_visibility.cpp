@@ -72,7 +72,8 @@ TEST(Visibility, ScaleInvariant) {
         const Visibility vis(s);
         EXPECT_NEAR(vis.epsilon(), 1e-6 * s.diameter(), 1e-18 * scale);
         EXPECT_TRUE(vis.occluded({Vec3(0.499, 0.5, 0) * scale, Vec3(0.499, 0.5, 2) * scale, 0, 1}));
-        EXPECT_FALSE(vis.occluded({Vec3(0.501, 0.5, 0) * scale, Vec3(0.501, 0.5, 2) * scale, 0, 1}));
+        EXPECT_FALSE(
+            vis.occluded({Vec3(0.501, 0.5, 0) * scale, Vec3(0.501, 0.5, 2) * scale, 0, 1}));
     }
 }
 

@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::size_t split = text.find('\f');
     hrad::Scene scene;
     try {
-        if (split != std::string_view::npos) hrad::parseMtl(text.substr(0, split), "fuzz.mtl", scene);
+        if (split != std::string_view::npos)
+            hrad::parseMtl(text.substr(0, split), "fuzz.mtl", scene);
         hrad::parseObj(split == std::string_view::npos ? text : text.substr(split + 1), "fuzz.obj",
                        {}, scene);
         hrad::validateScene(scene);

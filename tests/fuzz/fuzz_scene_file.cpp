@@ -4,10 +4,10 @@
 #include <hrad/core/log.h>
 #include <hrad/core/scene_file.h>
 
+#include <unistd.h>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 namespace {
 
@@ -16,7 +16,8 @@ std::filesystem::path workDir() {
         auto d = std::filesystem::temp_directory_path() / ("hrad-fuzz-" + std::to_string(getpid()));
         std::filesystem::create_directories(d);
         std::ofstream(d / "m.mtl") << "newmtl light\nKd 0.5 0.5 0.5\nKe 1 1 1\n";
-        std::ofstream(d / "m.obj") << "mtllib m.mtl\nusemtl light\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n";
+        std::ofstream(d / "m.obj")
+            << "mtllib m.mtl\nusemtl light\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n";
         return d;
     }();
     return dir;

@@ -11,14 +11,14 @@ namespace hrad {
 
 /// Any failure the user can act on: bad input, an impossible option, a limit.
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 /// A problem in an input file, located by file and (1-based) line; line 0
 /// means the file as a whole.
 class InputError : public Error {
-public:
+  public:
     InputError(std::string file, int line, const std::string& what)
         : Error(line > 0 ? fmt::format("{}:{}: {}", file, line, what)
                          : fmt::format("{}: {}", file, what)),
@@ -27,7 +27,7 @@ public:
     const std::string& file() const { return file_; }
     int line() const { return line_; }
 
-private:
+  private:
     std::string file_;
     int line_;
 };
@@ -37,8 +37,8 @@ private:
 
 }  // namespace hrad
 
-#define HRAD_ASSERT(cond, ...)                                                              \
-    do {                                                                                    \
-        if (!(cond)) ::hrad::assertionFailed(#cond, __FILE__, __LINE__, fmt::format(""    \
-                                                                           __VA_ARGS__)); \
+#define HRAD_ASSERT(cond, ...)                                                               \
+    do {                                                                                     \
+        if (!(cond))                                                                         \
+            ::hrad::assertionFailed(#cond, __FILE__, __LINE__, fmt::format("" __VA_ARGS__)); \
     } while (0)

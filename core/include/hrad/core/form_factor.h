@@ -43,8 +43,7 @@ double polygonFormFactor(std::span<const Vec3> receiver, Vec3 receiverNormal,
 /// Fraction of `rays` stratified, jittered shadow rays between the two
 /// polygons that are unblocked. Deterministic for a given seed.
 double visibleFraction(const Visibility& vis, std::span<const Vec3> receiver, int receiverPatch,
-                       std::span<const Vec3> source, int sourcePatch, int rays,
-                       std::uint64_t seed);
+                       std::span<const Vec3> source, int sourcePatch, int rays, std::uint64_t seed);
 
 struct Estimate {
     double value = 0.0;
@@ -63,7 +62,7 @@ Estimate monteCarloFormFactor(std::span<const Vec3> receiver, Vec3 receiverNorma
 /// factor. Pixel rays are cast through Embree, which is an item buffer sampled
 /// at pixel centres.
 class Hemicube {
-public:
+  public:
     explicit Hemicube(int resolution);
     int resolution() const { return res_; }
     /// Sum of all delta form factors (tends to 1 as resolution grows).
@@ -81,15 +80,15 @@ public:
     };
     const std::vector<Pixel>& pixels() const { return pixels_; }
 
-private:
+  private:
     int res_;
     std::vector<Pixel> pixels_;
 };
 
 /// Form factors from a point on patch `patch` to every patch, by hemicube:
 /// out[j] accumulates the delta form factors of pixels that see patch j.
-void hemicubePatchFormFactors(const Hemicube& hc, const Visibility& vis, Vec3 p, Vec3 n,
-                              int patch, std::span<double> out);
+void hemicubePatchFormFactors(const Hemicube& hc, const Visibility& vis, Vec3 p, Vec3 n, int patch,
+                              std::span<double> out);
 
 }  // namespace hrad
 

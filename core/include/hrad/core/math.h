@@ -21,9 +21,15 @@ inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kInvPi = 1.0 / kPi;
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
-inline double cross2(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double maxComponent(Color c) { return std::max({c.x, c.y, c.z}); }
-inline double luminance(Color c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+inline double cross2(Vec2 a, Vec2 b) {
+    return a.x * b.y - a.y * b.x;
+}
+inline double maxComponent(Color c) {
+    return std::max({c.x, c.y, c.z});
+}
+inline double luminance(Color c) {
+    return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+}
 inline bool isFinite(Vec3 v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }

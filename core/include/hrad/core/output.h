@@ -16,7 +16,7 @@ namespace hrad {
 /// and moved into it by commit(): a run that fails or is interrupted leaves
 /// the previous complete files, or none, never a half-written set.
 class OutputDir {
-public:
+  public:
     explicit OutputDir(std::filesystem::path target);
     ~OutputDir();  ///< removes the staging folder if commit() was not reached
     OutputDir(const OutputDir&) = delete;
@@ -27,7 +27,7 @@ public:
     void commit();
     const std::filesystem::path& target() const { return target_; }
 
-private:
+  private:
     std::filesystem::path target_, staging_;
     std::vector<std::string> names_;
     bool committed_ = false;
@@ -59,13 +59,13 @@ std::size_t peakMemoryBytes();
 
 /// Wall-clock phase timings, reported in stats.json.
 class PhaseTimer {
-public:
+  public:
     void start(const std::string& phase);
     void stop();
     nlohmann::json toJson() const;
     double seconds(const std::string& phase) const;
 
-private:
+  private:
     std::vector<std::pair<std::string, double>> phases_;
     std::string current_;
     std::chrono::steady_clock::time_point t0_;

@@ -12,8 +12,9 @@ namespace hrad {
 /// PCG32 (O'Neill 2014): small, fast, and reproducible across platforms, so
 /// that results do not depend on the thread that draws them.
 class Rng {
-public:
-    explicit Rng(std::uint64_t seed = 0x853c49e6748fea9bULL, std::uint64_t stream = 0xda3e39cb94b95bdbULL) {
+  public:
+    explicit Rng(std::uint64_t seed = 0x853c49e6748fea9bULL,
+                 std::uint64_t stream = 0xda3e39cb94b95bdbULL) {
         state_ = 0;
         inc_ = (stream << 1u) | 1u;
         nextU32();
@@ -30,7 +31,7 @@ public:
     /// Uniform in [0, 1).
     double uniform() { return ldexp53(); }
 
-private:
+  private:
     double ldexp53() {
         const std::uint64_t hi = nextU32() >> 5, lo = nextU32() >> 6;  // 27 + 26 bits
         return (static_cast<double>(hi) * 67108864.0 + static_cast<double>(lo)) *
@@ -45,12 +46,12 @@ std::uint64_t hashSeed(std::uint64_t a, std::uint64_t b = 0, std::uint64_t c = 0
 /// Uniform point on a convex polygon (fan triangulation, area-weighted), from
 /// two uniform numbers in [0,1).
 class PolygonSampler {
-public:
+  public:
     explicit PolygonSampler(std::span<const Vec3> poly);
     Vec3 sample(double u1, double u2) const;
     double area() const { return area_; }
 
-private:
+  private:
     std::vector<Vec3> v_;
     std::vector<double> cdf_;  ///< cumulative fan-triangle areas, normalised
     double area_ = 0.0;

@@ -33,9 +33,9 @@ struct Patch {
     double area = 0.0;
     Vec3 centroid{0.0};
     int material = -1;
-    int group = -1;            ///< index into Scene::groups (OBJ o/g name)
-    int sourceLine = 0;        ///< line of the OBJ face it came from
-    int sourceFile = -1;       ///< index into Scene::files
+    int group = -1;       ///< index into Scene::groups (OBJ o/g name)
+    int sourceLine = 0;   ///< line of the OBJ face it came from
+    int sourceFile = -1;  ///< index into Scene::files
 
     Vec3 normal() const { return frame.n; }
 };

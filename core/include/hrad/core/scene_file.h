@@ -18,7 +18,6 @@
 
 #include <hrad/core/scene.h>
 
-
 #include <filesystem>
 #include <map>
 #include <string>

@@ -28,7 +28,7 @@ struct RayHit {
 };
 
 class Visibility {
-public:
+  public:
     explicit Visibility(const Scene& scene);
     ~Visibility();
     Visibility(const Visibility&) = delete;
@@ -52,7 +52,7 @@ public:
     void resetRayCount() { rays_ = 0; }
     const Scene& scene() const { return scene_; }
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
     const Scene& scene_;

@@ -75,6 +75,7 @@ struct HierarchyState {
     double powerScale = 0.0;   ///< largest channel of the emitted power
     double emittedSum = 0.0;   ///< sum over channels of the emitted power (residual norm)
     double shaftBuildTol = 0.0;
+    double totalArea = 0.0;    ///< of all patches
 
     // Counters.
     std::uint64_t rays = 0, shaftTests = 0, shaftCulled = 0, evaluations = 0;
