@@ -19,7 +19,7 @@ endfunction()
 
 hrad_module_tests(core hrad::core)
 hrad_module_tests(solvers hrad::solvers hrad::core)
-hrad_module_tests(hierarchy hrad::hierarchy hrad::core)
+hrad_module_tests(hierarchy hrad::hierarchy hrad::solvers hrad::core)
 hrad_module_tests(discontinuity hrad::discontinuity hrad::core)
 hrad_module_tests(cli hrad::core)
 if(TARGET test_cli AND TARGET hrad)

@@ -1,6 +1,5 @@
-// Dispatch of the hierarchical methods to hierarchy/ (kept in its own
-// translation unit: hierarchy's PassCallback and the solvers' adaptive
-// PassCallback are two different types of the same name).
+// Dispatch of the hierarchical methods to hierarchy/, in its own translation
+// unit so that the hierarchy's headers stay out of the other commands.
 //
 // HRAD_CLI_HIERARCHY: 1 once hierarchy/src implements hierarchical_method.h
 // (solveHierarchicalWithLinks and the parse functions); 0 refuses the methods.
@@ -45,7 +44,7 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     h.seed = o.seed;
     (void)progress;  // solveHierarchical reports no progress
 
-    PassCallback onPass;
+    HierarchicalPassCallback onPass;
     if (snapshot)
         onPass = [&](const MeshSolution& s, int pass) { snapshot(s, std::uint64_t(pass)); };
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, h, onPass);

@@ -31,7 +31,11 @@ namespace hrad {
 
 namespace {
 
-inline double absSum(Color c) { return std::abs(c.x) + std::abs(c.y) + std::abs(c.z); }
+inline double absSum(Color c) {
+    return std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
+}
+
+constexpr int kMaxSteps = 48;
 
 struct BoundsSweep {
     HierarchyState& st;
@@ -39,6 +43,8 @@ struct BoundsSweep {
     const std::vector<Color>& hiOld;
     /// Per channel, each element's link range permuted by descending B_hi,s.
     const std::vector<std::uint32_t>* order;
+    /// Per element: its links with hi > lo come first in `order`, up to here.
+    const std::vector<std::uint32_t>& posEnd;
     std::vector<Color>& loNew;
     std::vector<Color>& hiNew;
 
@@ -56,9 +62,10 @@ struct BoundsSweep {
         end.resize(d);
         for (std::size_t i = 0; i < d; ++i) {
             pos[i] = L.offset[path[i]];
-            end[i] = L.offset[path[i] + 1];
+            end[i] = posEnd[path[i]];
         }
         double h = 0.0;
+        int steps = 0;
         while (budget > 0.0) {
             int best = -1;
             double bb = -kInf;
@@ -71,9 +78,14 @@ struct BoundsSweep {
                 }
             }
             if (best < 0) break;
+            if (++steps > kMaxSteps) {
+                // Spend the rest at the brightest remaining source: still an
+                // upper bound, in bounded time for leaves with long paths.
+                h += budget * bb;
+                break;
+            }
             const std::uint32_t l = order[c][pos[best]++];
             const double extra = double(L.upper[l]) - double(L.lower[l]);
-            if (!(extra > 0.0)) continue;
             const double take = std::min(budget, extra);
             h += take * bb;
             budget -= take;
@@ -155,17 +167,27 @@ int HierarchyState::solveRadiosityBounds() {
     std::vector<std::uint32_t> order[3];
     for (auto& o : order) o.resize(nl);
     std::vector<Color> loNew(static_cast<std::size_t>(n)), hiNew(static_cast<std::size_t>(n));
+    std::vector<std::uint32_t> posEnd(static_cast<std::size_t>(n), 0);
     std::vector<double> change(std::size_t(np), 0.0);
-    // Bounds need less precision than the radiosity itself.
-    const double tol = std::max(opts.solveTolerance, 1e-5);
+    // Bounds need less precision than the radiosity itself. Links are
+    // re-sorted every sweep: with a stale order the knapsack is filled out of
+    // order, which is not an upper bound and makes the sweeps oscillate.
+    const bool exact = opts.bounds == BoundVariant::Conservative;
+    const double tol = std::max(opts.solveTolerance, exact ? 1e-5 : 1e-4);
     int it = 0;
     while (it < opts.maxIterations) {
         tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& r) {
             for (int e = r.begin(); e != r.end(); ++e) {
-                const std::uint32_t b = links.offset[e], f = links.offset[e + 1];
+                const std::uint32_t b = links.offset[e], f0 = links.offset[e + 1];
                 for (int c = 0; c < 3; ++c) {
                     std::uint32_t* o = order[c].data();
-                    std::iota(o + b, o + f, b);
+                    std::iota(o + b, o + f0, b);
+                    // Links without slack (hi == lo) take no budget: leave them out.
+                    std::uint32_t* mid = std::partition(o + b, o + f0, [&](std::uint32_t l) {
+                        return links.upper[l] > links.lower[l];
+                    });
+                    const std::uint32_t f = std::uint32_t(mid - o);
+                    posEnd[e] = f;
                     std::sort(o + b, o + f, [&](std::uint32_t x, std::uint32_t y) {
                         const double bx = Bhi[links.source[x]][c], by = Bhi[links.source[y]][c];
                         return bx > by || (bx == by && x < y);
@@ -175,7 +197,7 @@ int HierarchyState::solveRadiosityBounds() {
         });
         std::fill(change.begin(), change.end(), 0.0);
         tbb::parallel_for(0, np, [&](int p) {
-            BoundsSweep sw{*this, Blo, Bhi, order, loNew, hiNew, {}, {}, {}};
+            BoundsSweep sw{*this, Blo, Bhi, order, posEnd, loNew, hiNew, {}, {}, {}};
             sw.visit(p, {}, change[p]);
         });
         Blo.swap(loNew);

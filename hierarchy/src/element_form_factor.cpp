@@ -80,8 +80,8 @@ namespace {
 struct Integrator {
     std::span<const Vec3> S;
     Vec3 ns, nr, s0;
-    Vec3 away;        ///< in the receiver's plane, towards the front of the source
-    double awayDot;   ///< dot(away, ns)
+    Vec3 away;       ///< in the receiver's plane, towards the front of the source
+    double awayDot;  ///< dot(away, ns)
     double nudge;
     double farRatio;
     double tolPerSqrtArea = 0.0;
@@ -135,7 +135,9 @@ struct Integrator {
     static double triRule(double area, const double* fv, double fc) {
         return area * ((fv[0] + fv[1] + fv[2]) / 12.0 + 0.75 * fc);
     }
-    static double area3(Vec3 a, Vec3 b, Vec3 c) { return 0.5 * glm::length(glm::cross(b - a, c - a)); }
+    static double area3(Vec3 a, Vec3 b, Vec3 c) {
+        return 0.5 * glm::length(glm::cross(b - a, c - a));
+    }
     static double area4(const Vec3* v) { return area3(v[0], v[1], v[2]) + area3(v[0], v[2], v[3]); }
 
     double quad(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
@@ -168,10 +170,12 @@ struct Integrator {
         if (depth >= maxDepth || isFar(v, 3)) return est;
         const Vec3 m[3] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[0])};
         const double fm[3] = {f(m[0]), f(m[1]), f(m[2])};
-        const Vec3 kv[4][3] = {{v[0], m[0], m[2]}, {m[0], v[1], m[1]}, {m[2], m[1], v[2]},
-                               {m[1], m[2], m[0]}};
-        const double kf[4][3] = {{fv[0], fm[0], fm[2]}, {fm[0], fv[1], fm[1]},
-                                 {fm[2], fm[1], fv[2]}, {fm[1], fm[2], fm[0]}};
+        const Vec3 kv[4][3] = {
+            {v[0], m[0], m[2]}, {m[0], v[1], m[1]}, {m[2], m[1], v[2]}, {m[1], m[2], m[0]}};
+        const double kf[4][3] = {{fv[0], fm[0], fm[2]},
+                                 {fm[0], fv[1], fm[1]},
+                                 {fm[2], fm[1], fv[2]},
+                                 {fm[1], fm[2], fm[0]}};
         double kc[4], ke[4], sum = 0.0;
         const double ka = 0.25 * area;
         for (int i = 0; i < 4; ++i) {
@@ -202,9 +206,41 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     in.farRatio = std::max(3.0, std::pow(std::max(relTol, 1e-12), -0.25));
 
     double total = 0.0, area = 0.0;
+    // Least-squares plane f = a + g . (x - c) through the corner and centre
+    // samples, in an orthonormal basis (e1, e2) of the receiver's plane.
+    const Vec3 e1 = unitOrZero(r[1] - r[0]), e2 = glm::cross(nr, e1);
+    auto fitGradient = [&](std::span<const Vec3> pts, std::span<const double> vals) {
+        Vec3 c(0.0);
+        double fm = 0.0;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            c += pts[i];
+            fm += vals[i];
+        }
+        c /= double(pts.size());
+        fm /= double(pts.size());
+        double suu = 0, suv = 0, svv = 0, suf = 0, svf = 0;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const double u = glm::dot(pts[i] - c, e1), v = glm::dot(pts[i] - c, e2);
+            const double df = vals[i] - fm;
+            suu += u * u;
+            suv += u * v;
+            svv += v * v;
+            suf += u * df;
+            svf += v * df;
+        }
+        const double det = suu * svv - suv * suv;
+        if (!(std::abs(det) > 1e-30 * (suu * svv + 1e-300))) return Vec3(0.0);
+        const double gu = (svv * suf - suv * svf) / det, gv = (suu * svf - suv * suf) / det;
+        return gu * e1 + gv * e2;
+    };
     if (k == 4) {
         const double fv[4] = {in.f(r[0]), in.f(r[1]), in.f(r[2]), in.f(r[3])};
         const double fc = in.f(0.25 * (r[0] + r[1] + r[2] + r[3]));
+        {
+            const Vec3 pts[5] = {r[0], r[1], r[2], r[3], 0.25 * (r[0] + r[1] + r[2] + r[3])};
+            const double vals[5] = {fv[0], fv[1], fv[2], fv[3], fc};
+            out.gradient = fitGradient(pts, vals);
+        }
         area = Integrator::area4(r.data());
         const double est = Integrator::quadRule(area, fv, fc);
         in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
@@ -212,6 +248,11 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     } else if (k == 3) {
         const double fv[3] = {in.f(r[0]), in.f(r[1]), in.f(r[2])};
         const double fc = in.f((r[0] + r[1] + r[2]) / 3.0);
+        {
+            const Vec3 pts[4] = {r[0], r[1], r[2], (r[0] + r[1] + r[2]) / 3.0};
+            const double vals[4] = {fv[0], fv[1], fv[2], fc};
+            out.gradient = fitGradient(pts, vals);
+        }
         area = Integrator::area3(r[0], r[1], r[2]);
         const double est = Integrator::triRule(area, fv, fc);
         in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
@@ -222,6 +263,13 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         const double fc = in.f(c);
         std::vector<double> fv(k);
         for (std::size_t i = 0; i < k; ++i) fv[i] = in.f(r[i]);
+        {
+            std::vector<Vec3> pts(r.begin(), r.end());
+            std::vector<double> vals(fv);
+            pts.push_back(c);
+            vals.push_back(fc);
+            out.gradient = fitGradient(pts, vals);
+        }
         std::vector<double> ests(k), areas(k), cents(k);
         double est0 = 0.0;
         for (std::size_t i = 0; i < k; ++i) {

@@ -10,7 +10,9 @@ namespace hrad {
 
 namespace {
 
-double area2d(std::span<const Vec2> p) { return signedArea2d(p); }
+double area2d(std::span<const Vec2> p) {
+    return signedArea2d(p);
+}
 
 Vec2 centroid2d(std::span<const Vec2> p) {
     const std::size_t k = p.size();

@@ -21,9 +21,12 @@ std::string lower(std::string_view s) {
 
 std::string_view toString(Oracle o) {
     switch (o) {
-        case Oracle::F: return "f";
-        case Oracle::BF: return "bf";
-        case Oracle::Bounds: return "bounds";
+        case Oracle::F:
+            return "f";
+        case Oracle::BF:
+            return "bf";
+        case Oracle::Bounds:
+            return "bounds";
     }
     return "?";
 }
@@ -72,6 +75,7 @@ nlohmann::json HierarchicalOptions::toJson() const {
             {"quadrature_tolerance", quadratureTolerance},
             {"max_initial_links", maxInitialLinks},
             {"max_links", maxLinks},
+            {"linear_push", linearPush},
             {"max_passes", maxPasses},
             {"solver", std::string(toString(solver))},
             {"solve_tolerance", solveTolerance},
@@ -82,7 +86,8 @@ nlohmann::json HierarchicalOptions::toJson() const {
 }
 
 MeshSolution solveHierarchical(const Scene& scene, const Visibility& vis,
-                               const HierarchicalOptions& options, const PassCallback& onPass) {
+                               const HierarchicalOptions& options,
+                               const HierarchicalPassCallback& onPass) {
     HierarchicalSolver solver(scene, vis, options);
     solver.run(onPass);
     return solver.meshSolution();
@@ -90,7 +95,7 @@ MeshSolution solveHierarchical(const Scene& scene, const Visibility& vis,
 
 HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibility& vis,
                                               const HierarchicalOptions& options,
-                                              const PassCallback& onPass) {
+                                              const HierarchicalPassCallback& onPass) {
     HierarchicalSolver solver(scene, vis, options);
     solver.run(onPass);
     return {solver.meshSolution(), solver.linksPolyData()};

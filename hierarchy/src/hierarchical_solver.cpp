@@ -12,11 +12,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 void checkOptions(const HierarchicalOptions& o) {
-    auto fail = [](const std::string& what) {
-        throw Error("hierarchical radiosity: " + what);
-    };
+    auto fail = [](const std::string& what) { throw Error("hierarchical radiosity: " + what); };
     if (!(o.fEpsilon > 0.0)) fail(fmt::format("F epsilon must be positive (got {})", o.fEpsilon));
-    if (!(o.bfEpsilon > 0.0)) fail(fmt::format("BF epsilon must be positive (got {})", o.bfEpsilon));
+    if (!(o.bfEpsilon > 0.0))
+        fail(fmt::format("BF epsilon must be positive (got {})", o.bfEpsilon));
     if (!(o.boundsEpsilon > 0.0))
         fail(fmt::format("bounds epsilon must be positive (got {})", o.boundsEpsilon));
     if (!(o.minAreaRelative >= 0.0))
@@ -68,8 +67,11 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     Bmin = B;
     Bmax = B;
     H.assign(std::size_t(np), Color(0.0));
-    Hlo = H;
-    Hhi = H;
+    Gu = H;
+    Gv = H;
+    Mu = H;
+    Mv = H;
+    for (int p = 0; p < np; ++p) local.push_back(scene.patches[p].frame.toLocal(tree.centroid(p)));
     links.offset.assign(std::size_t(np) + 1, 0);
     buildPatchElements();
 }
@@ -102,7 +104,7 @@ int HierarchicalSolver::solve() {
     return it;
 }
 
-void HierarchicalSolver::run(const PassCallback& onPass) {
+void HierarchicalSolver::run(const HierarchicalPassCallback& onPass) {
     HierarchyState& st = *s_;
     st.arena.execute([&] {
         for (int pass = 0; pass < st.opts.maxPasses; ++pass) {
@@ -133,8 +135,8 @@ void HierarchicalSolver::run(const PassCallback& onPass) {
             rec.leaves = st.tree.leaves().size();
             st.passes = pass + 1;
             st.history.push_back(rec);
-            log().info("hierarchical pass {}: {} links split, {} links, {} leaves, {} sweeps",
-                       pass, rec.linksSplit, rec.links, rec.leaves, rec.iterations);
+            log().info("hierarchical pass {}: {} links split, {} links, {} leaves, {} sweeps", pass,
+                       rec.linksSplit, rec.links, rec.leaves, rec.iterations);
             if (onPass) {
                 st.diagnose();
                 onPass(st.leafSolution(true), pass);
@@ -151,19 +153,37 @@ void HierarchicalSolver::run(const PassCallback& onPass) {
     });
 }
 
-const ElementTree& HierarchicalSolver::elements() const { return s_->tree; }
-const LinkSet& HierarchicalSolver::links() const { return s_->links; }
-std::span<const Color> HierarchicalSolver::radiosity() const { return s_->B; }
-std::span<const Color> HierarchicalSolver::radiosityLower() const { return s_->Blo; }
-std::span<const Color> HierarchicalSolver::radiosityUpper() const { return s_->Bhi; }
-bool HierarchicalSolver::hasBounds() const { return s_->boundsSolved; }
+const ElementTree& HierarchicalSolver::elements() const {
+    return s_->tree;
+}
+const LinkSet& HierarchicalSolver::links() const {
+    return s_->links;
+}
+std::span<const Color> HierarchicalSolver::radiosity() const {
+    return s_->B;
+}
+std::span<const Color> HierarchicalSolver::radiosityLower() const {
+    return s_->Blo;
+}
+std::span<const Color> HierarchicalSolver::radiosityUpper() const {
+    return s_->Bhi;
+}
+bool HierarchicalSolver::hasBounds() const {
+    return s_->boundsSolved;
+}
 
 Color HierarchicalSolver::radiosityAt(int patch, Vec3 x) const {
     return s_->B[s_->tree.locate(patch, x)];
 }
 
-MeshSolution HierarchicalSolver::meshSolution() const { return s_->leafSolution(true); }
-PolyData HierarchicalSolver::linksPolyData() const { return s_->linksPolyData(); }
-nlohmann::json HierarchicalSolver::stats() const { return s_->statsJson(); }
+MeshSolution HierarchicalSolver::meshSolution() const {
+    return s_->leafSolution(true);
+}
+PolyData HierarchicalSolver::linksPolyData() const {
+    return s_->linksPolyData();
+}
+nlohmann::json HierarchicalSolver::stats() const {
+    return s_->statsJson();
+}
 
 }  // namespace hrad

@@ -58,7 +58,7 @@ std::vector<int> smoothingGroups(const Scene& scene, double tol) {
 /// Welds points closer than `tol` (a grid of cells of size 4 tol; a point
 /// is compared with the points of its own and the neighbouring cells).
 class Welder {
-public:
+  public:
     Welder(Vec3 origin, double tol) : o_(origin), tol_(tol), cell_(4.0 * tol) {}
     std::uint32_t add(Vec3 p, int group) {
         const Key3 k = key(p, group);
@@ -83,7 +83,7 @@ public:
     std::vector<Vec3> points;
     std::vector<int> groupOf;
 
-private:
+  private:
     Key3 key(Vec3 p, int group) const {
         const Vec3 q = (p - o_) / cell_;
         return {std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
@@ -147,8 +147,8 @@ std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts, const std::vect
             const double cs = h0 * std::ldexp(1.0, level);
             const Vec3 q = (p - origin) / cs;
             const std::uint64_t k =
-                cellKey(group[v], level, std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
-                        std::int64_t(std::floor(q.z)));
+                cellKey(group[v], level, std::int64_t(std::floor(q.x)),
+                        std::int64_t(std::floor(q.y)), std::int64_t(std::floor(q.z)));
             auto it = std::lower_bound(filed.begin(), filed.end(),
                                        std::pair<std::uint64_t, std::uint32_t>(k, 0));
             for (; it != filed.end() && it->first == k; ++it) {
@@ -194,7 +194,8 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
         }
         firstCorner.push_back(std::uint32_t(cornerIds.size()));
     }
-    const std::vector<TVertex> tv = findTVertices(welder.points, welder.groupOf, ea, eb, box.lo, tol);
+    const std::vector<TVertex> tv =
+        findTVertices(welder.points, welder.groupOf, ea, eb, box.lo, tol);
 
     sol.vertices = welder.points;
     sol.cornerOffset.assign(1, 0);
@@ -280,26 +281,31 @@ nlohmann::json HierarchyState::statsJson() const {
         ++byS[tree.level(links.source[i])];
         ++byVis[std::min<int>(links.visibility[i], 2)];
     }
-    j["links"] = {{"total", links.size()},
-                  {"initial_candidates", initialCandidates},
-                  {"initial", initialLinks},
-                  {"by_receiver_level", byR},
-                  {"by_source_level", byS},
-                  {"by_visibility", {{"none", byVis[0]}, {"partial", byVis[1]}, {"full", byVis[2]}}},
-                  {"evaluated", evaluations},
-                  {"shaft_tests", shaftTests},
-                  {"shaft_culled", shaftCulled}};
+    j["links"] = {
+        {"total", links.size()},
+        {"interactions", pairs.size()},
+        {"initial_candidates", initialCandidates},
+        {"initial", initialLinks},
+        {"by_receiver_level", byR},
+        {"by_source_level", byS},
+        {"by_visibility", {{"none", byVis[0]}, {"partial", byVis[1]}, {"full", byVis[2]}}},
+        {"evaluated", evaluations},
+        {"shaft_tests", shaftTests},
+        {"shaft_culled", shaftCulled}};
     j["rays"] = rays;
-    const std::size_t linkBytes = links.bytes();
-    j["memory"] = {{"peak_bytes", peakMemoryBytes()},
-                   {"link_bytes", linkBytes},
-                   {"element_bytes", tree.bytes()},
-                   {"bytes_per_link", links.size() ? double(linkBytes) / double(links.size()) : 0.0}};
-    j["time"] = {{"refine_seconds", refineSeconds},
-                 {"solve_seconds", solveSeconds},
-                 {"link_evaluation_thread_seconds", evalSeconds},
-                 {"embree_thread_seconds", embreeSeconds},
-                 {"embree_share_of_evaluation", evalSeconds > 0 ? embreeSeconds / evalSeconds : 0.0}};
+    // The interactions (kept for the next pass) and the directed links.
+    const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(Interaction);
+    j["memory"] = {
+        {"peak_bytes", peakMemoryBytes()},
+        {"link_bytes", linkBytes},
+        {"element_bytes", tree.bytes()},
+        {"bytes_per_link", links.size() ? double(linkBytes) / double(links.size()) : 0.0}};
+    j["time"] = {
+        {"refine_seconds", refineSeconds},
+        {"solve_seconds", solveSeconds},
+        {"link_evaluation_thread_seconds", evalSeconds},
+        {"embree_thread_seconds", embreeSeconds},
+        {"embree_share_of_evaluation", evalSeconds > 0 ? embreeSeconds / evalSeconds : 0.0}};
     j["passes"] = passes;
     j["iterations"] = iterations;
     j["bounds_iterations"] = boundsIterations;

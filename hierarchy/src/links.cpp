@@ -10,6 +10,10 @@ void LinkSet::clear() {
     lower.clear();
     upper.clear();
     visibility.clear();
+    gradU.clear();
+    gradV.clear();
+    srcGradU.clear();
+    srcGradV.clear();
     offset.assign(1, 0);
 }
 
@@ -20,6 +24,10 @@ void LinkSet::reserve(std::size_t n) {
     lower.reserve(n);
     upper.reserve(n);
     visibility.reserve(n);
+    gradU.reserve(n);
+    gradV.reserve(n);
+    srcGradU.reserve(n);
+    srcGradV.reserve(n);
 }
 
 void LinkSet::sortByReceiver(int elements) {
@@ -43,12 +51,18 @@ void LinkSet::sortByReceiver(int elements) {
     permute(lower);
     permute(upper);
     permute(visibility);
+    permute(gradU);
+    permute(gradV);
+    permute(srcGradU);
+    permute(srcGradV);
 }
 
 std::size_t LinkSet::bytes() const {
     return receiver.capacity() * sizeof(std::int32_t) + source.capacity() * sizeof(std::int32_t) +
            formFactor.capacity() * sizeof(float) + lower.capacity() * sizeof(float) +
            upper.capacity() * sizeof(float) + visibility.capacity() +
+           (gradU.capacity() + gradV.capacity() + srcGradU.capacity() + srcGradV.capacity()) *
+               sizeof(float) +
            offset.capacity() * sizeof(std::uint32_t);
 }
 

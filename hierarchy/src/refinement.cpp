@@ -1,15 +1,16 @@
-// Link refinement (Hanrahan, Salzman and Aupperle 1991, sec. 3) as rounds
-// over a flat candidate list: every round evaluates its candidates in
-// parallel (each a pure function of its element pair and the current
-// solution), then splits the chosen elements serially in id order and
-// replaces the split links by their children. Element ids, link order and
-// every random number are therefore the same for any thread count.
+// Link refinement (Hanrahan, Salzman and Aupperle 1991, sec. 3) of
+// interactions {p, q} (links both ways) as rounds over a flat list: every
+// round evaluates its interactions in parallel (each a pure function of its
+// element pair and the current solution), then splits the chosen elements
+// serially in id order and replaces the split interactions by their
+// children. Element ids, link order and every random number are therefore the
+// same for any thread count.
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
-#include <hrad/hierarchy/hierarchy_state.h>
 #include <hrad/hierarchy/element_form_factor.h>
+#include <hrad/hierarchy/hierarchy_state.h>
 #include <hrad/hierarchy/kernel_bounds.h>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -18,7 +19,6 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
-#include <cstdlib>
 
 namespace hrad {
 
@@ -66,8 +66,32 @@ void stratified(std::span<const Vec3> poly, int n, Rng& rng, std::vector<double>
             const double lo = t ? cdf[t - 1] : 0.0, hi = cdf[t];
             const double s = hi > lo ? (u1 - lo) / (hi - lo) : 0.5;
             const double r = std::sqrt(std::clamp(s, 0.0, 1.0));
-            out.push_back((1.0 - r) * poly[0] + r * (1.0 - u2) * poly[t + 1] + r * u2 * poly[t + 2]);
+            out.push_back((1.0 - r) * poly[0] + r * (1.0 - u2) * poly[t + 1] +
+                          r * u2 * poly[t + 2]);
         }
+}
+
+/// The point of convex polygon `p` (unit normal n) nearest to `q`.
+Vec3 nearestPoint(std::span<const Vec3> p, Vec3 n, Vec3 q) {
+    const Vec3 x = q - glm::dot(q - p[0], n) * n;
+    bool inside = true;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (glm::dot(glm::cross(p[(i + 1) % p.size()] - p[i], x - p[i]), n) < 0.0) inside = false;
+    if (inside) return x;
+    Vec3 best = p[0];
+    double bd = kInf;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const Vec3 a = p[i], e = p[(i + 1) % p.size()] - a;
+        const double ee = glm::dot(e, e);
+        const double t = ee > 0.0 ? std::clamp(glm::dot(x - a, e) / ee, 0.0, 1.0) : 0.0;
+        const Vec3 y = a + t * e;
+        const double d = glm::dot(y - x, y - x);
+        if (d < bd) {
+            bd = d;
+            best = y;
+        }
+    }
+    return best;
 }
 
 struct Evaluator {
@@ -76,13 +100,13 @@ struct Evaluator {
 
     /// Shadow-ray visibility of the pair: the visible fraction, its class
     /// and whether the shaft proved it unoccluded.
-    double visibility(int r, int s, std::uint8_t& cls, std::uint32_t& nrays, bool& shaftEmpty) {
-        const int pr = st.tree.patch(r), ps = st.tree.patch(s);
+    double visibility(int p, int q, std::uint8_t& cls, std::uint32_t& nrays, bool& shaftEmpty) {
+        const int pp = st.tree.patch(p), pq = st.tree.patch(q);
         shaftEmpty = false;
         if (st.opts.shaftCulling || st.opts.bounds == BoundVariant::Conservative) {
             buildShaft(sc.R, sc.S, st.shaftBuildTol, sc.shaft);
             ++sc.shaftTests;
-            shaftEmpty = !st.bvh.mayBlock(sc.shaft, pr, ps);
+            shaftEmpty = !st.bvh.mayBlock(sc.shaft, pp, pq);
             if (shaftEmpty) ++sc.shaftCulled;
         }
         if ((shaftEmpty && st.opts.shaftCulling) || st.opts.shadowRays <= 0) {
@@ -90,7 +114,7 @@ struct Evaluator {
             return 1.0;
         }
         const int n = st.opts.shadowRays;
-        Rng rng(hashSeed(st.tree.key(r), st.tree.key(s), st.opts.seed));
+        Rng rng(hashSeed(st.tree.key(p), st.tree.key(q), st.opts.seed));
         stratified(sc.R, n, rng, sc.cdf, sc.pr);
         stratified(sc.S, n, rng, sc.cdf, sc.ps);
         sc.perm.resize(n);
@@ -100,7 +124,8 @@ struct Evaluator {
             std::swap(sc.perm[i], sc.perm[j]);
         }
         sc.queries.resize(n);
-        for (int i = 0; i < n; ++i) sc.queries[i] = SegmentQuery{sc.pr[i], sc.ps[sc.perm[i]], pr, ps};
+        for (int i = 0; i < n; ++i)
+            sc.queries[i] = SegmentQuery{sc.pr[i], sc.ps[sc.perm[i]], pp, pq};
         sc.blocked.assign(n, 0);
         const auto t0 = Clock::now();
         st.vis.occluded(sc.queries, sc.blocked);
@@ -114,7 +139,7 @@ struct Evaluator {
         return double(open) / double(n);
     }
 
-    void operator()(LinkCandidate& c, LinkDecision& d, std::uint32_t& nrays) {
+    void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
         nrays = 0;
         if (c.evaluated) {
             d = st.judge(c);
@@ -126,114 +151,165 @@ struct Evaluator {
         sc.evalSeconds += seconds(t0, Clock::now());
     }
 
-    void evaluateNew(LinkCandidate& c, LinkDecision& d, std::uint32_t& nrays) {
+    /// Range of the unoccluded point factor over receiver `R` (normal nr) to
+    /// source `S` (normal ns), from the base rule's samples and the receiver
+    /// point nearest the source (where a small source next to the middle of
+    /// an edge makes F peak, between the corner samples).
+    void sampleRange(const ElementFormFactor& base, std::span<const Vec3> R, Vec3 nr, Vec3 rc,
+                     std::span<const Vec3> S, Vec3 ns, Vec3 sc3, double& lo, double& hi) const {
+        lo = base.lo;
+        hi = base.hi;
+        const Vec3 x = nearestPoint(R, nr, sc3);
+        const double f = lambertFormFactor(x + 1e-6 * (rc - x), nr, S, ns);
+        lo = std::min(lo, f);
+        hi = std::max(hi, f);
+    }
+
+    void evaluateNew(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
         const ElementTree& t = st.tree;
-        const int r = c.r, s = c.s;
-        const int pr = t.patch(r), ps = t.patch(s);
-        const Patch& PR = st.scene.patches[pr];
-        const Patch& PS = st.scene.patches[ps];
-        t.polygon(r, sc.R);
-        t.polygon(s, sc.S);
-        Vec3 nr = PR.frame.n, ns = PS.frame.n;
-        if (st.twoSided[pr] && glm::dot(t.centroid(s) - PR.frame.origin, nr) < 0.0) nr = -nr;
-        if (st.twoSided[ps] && glm::dot(t.centroid(r) - PS.frame.origin, ns) < 0.0) {
-            ns = -ns;
+        const int p = c.p, q = c.q;
+        const int pp = t.patch(p), pq = t.patch(q);
+        const Patch& PP = st.scene.patches[pp];
+        const Patch& PQ = st.scene.patches[pq];
+        // sc.R holds p's polygon and sc.S q's, oriented towards each other.
+        t.polygon(p, sc.R);
+        t.polygon(q, sc.S);
+        Vec3 np = PP.frame.n, nq = PQ.frame.n;
+        if (st.twoSided[pp] && glm::dot(t.centroid(q) - PP.frame.origin, np) < 0.0) {
+            np = -np;
+            std::reverse(sc.R.begin(), sc.R.end());
+        }
+        if (st.twoSided[pq] && glm::dot(t.centroid(p) - PQ.frame.origin, nq) < 0.0) {
+            nq = -nq;
             std::reverse(sc.S.begin(), sc.S.end());
         }
-        double hs = -kInf, hr = -kInf;
-        for (const Vec3& v : sc.S) hs = std::max(hs, glm::dot(v - sc.R[0], nr));
-        for (const Vec3& v : sc.R) hr = std::max(hr, glm::dot(v - sc.S[0], ns));
+        double hq = -kInf, hp = -kInf;
+        for (const Vec3& v : sc.S) hq = std::max(hq, glm::dot(v - sc.R[0], np));
+        for (const Vec3& v : sc.R) hp = std::max(hp, glm::dot(v - sc.S[0], nq));
         c.evaluated = 1;
         const double ftol = 1e-9 * st.diameter;
-        if (hs <= ftol || hr <= ftol) {
+        if (hq <= ftol || hp <= ftol) {
             d = LinkDecision::Drop;
             return;
         }
         const HierarchicalOptions& o = st.opts;
-        const double Ar = t.area(r), As = t.area(s);
+        const double Ap = t.area(p), Aq = t.area(q);
+        const bool gp = st.gathers(p), gq = st.gathers(q);
 
-        // Five samples first (corners and centre of a quad): enough for
-        // every decision to split, which then costs no rays.
-        const ElementFormFactor base = elementFormFactor(sc.R, nr, sc.S, ns, 1.0, 0);
+        // Five samples on each side first (corners and centre of a quad):
+        // enough for every decision to split, which then costs no rays.
+        const ElementFormFactor bp = elementFormFactor(sc.R, np, sc.S, nq, 1.0, 0);
+        const ElementFormFactor bq = elementFormFactor(sc.S, nq, sc.R, np, 1.0, 0);
+        // F_pq estimated from the smaller side, where the rule is better.
+        const double Fest = Ap <= Aq ? bp.mean : bq.mean * Aq / Ap;
         if (o.oracle == Oracle::F) {
             // Hanrahan and Salzman 1990: both elements small as seen from the other.
-            if (std::max(base.mean, base.mean * Ar / As) > o.fEpsilon) {
-                d = st.chooseSplit(r, s);
+            if (std::max(Fest, Fest * Ap / Aq) > o.fEpsilon) {
+                d = st.chooseSplit(p, q);
                 if (d != LinkDecision::Accept) return;
             }
         }
-        // Range of the unoccluded point-to-element factor over the receiver.
-        double ulo = base.lo, uhi = base.hi;
+        double ploLo, ploHi, qloLo, qloHi;  // unoccluded ranges over p and over q
+        sampleRange(bp, sc.R, np, t.centroid(p), sc.S, nq, t.centroid(q), ploLo, ploHi);
+        sampleRange(bq, sc.S, nq, t.centroid(q), sc.R, np, t.centroid(p), qloLo, qloHi);
         if (st.linkRanges && o.bounds == BoundVariant::Conservative) {
-            const FormFactorRange cr = conservativeFormFactorRange(sc.R, nr, sc.S, ns, As);
-            ulo = std::min(ulo, cr.lo);
-            uhi = std::max(uhi, cr.hi);
+            const FormFactorRange rp = conservativeFormFactorRange(sc.R, np, sc.S, nq, Aq);
+            const FormFactorRange rq = conservativeFormFactorRange(sc.S, nq, sc.R, np, Ap);
+            ploLo = std::min(ploLo, rp.lo);
+            ploHi = std::max(ploHi, rp.hi);
+            qloLo = std::min(qloLo, rq.lo);
+            qloHi = std::max(qloHi, rq.hi);
         }
-        if (!(uhi > 0.0)) {
+        if (!(ploHi > 0.0) && !(qloHi > 0.0)) {
             d = LinkDecision::Drop;
             return;
         }
         const double eps = (o.oracle == Oracle::BF ? o.bfEpsilon : o.boundsEpsilon) * st.powerScale;
-        const Color& rho = st.rho[pr];
-        const Color& bs = st.oracleSourceRadiosity(s);
-        auto boundsError = [&](double lo, double hi) {
-            return maxComponent(rho * bs) * (hi - lo) * Ar;
+        auto error = [&](double lp, double hpp, double lq, double hqq, double F) {
+            const double ep = gp ? st.boundsError(p, q, lp, hpp, F) : 0.0;
+            const double eq = gq ? st.boundsError(q, p, lq, hqq, F * Ap / Aq) : 0.0;
+            return std::max(ep, eq);
         };
-        double share = 0.0;
         // Too coarse even if unoccluded (for the conservative variant the rays
         // only give the transport, never the range).
-        if (o.oracle == Oracle::Bounds && boundsError(ulo, uhi) > eps) {
-            d = st.chooseSplit(r, s);
+        if (o.oracle == Oracle::Bounds && error(ploLo, ploHi, qloLo, qloHi, 0.0) > eps) {
+            d = st.chooseSplit(p, q);
             if (d != LinkDecision::Accept) return;
         }
 
         std::uint8_t cls = 0;
         bool shaftEmpty = false;
-        const double frac = visibility(r, s, cls, nrays, shaftEmpty);
-        if (o.oracle == Oracle::BF && maxComponent(bs) * base.mean * frac * Ar > eps) {
-            d = st.chooseSplit(r, s);
-            if (d != LinkDecision::Accept) return;
-        }
-        double lo = 0.0, hi = 0.0;
-        if (st.linkRanges) {
-            if (o.bounds == BoundVariant::Estimated) {
-                lo = cls == std::uint8_t(LinkVisibility::Full) ? ulo : 0.0;
-                hi = cls == std::uint8_t(LinkVisibility::None) ? 0.0 : uhi;
-            } else {
-                lo = shaftEmpty ? ulo : 0.0;
-                hi = uhi;
-            }
-            if (o.oracle == Oracle::Bounds &&
-                st.boundsError(r, s, lo, hi, base.mean * frac, &share) > eps) {
-                d = st.splitForError(r, s, share);
+        const double frac = visibility(p, q, cls, nrays, shaftEmpty);
+        if (o.oracle == Oracle::BF) {
+            // The power the pair carries, the larger direction: F_pq A_p max(B_p, B_q).
+            const double b =
+                std::max(gp ? maxComponent(st.B[q]) : 0.0, gq ? maxComponent(st.B[p]) : 0.0);
+            if (b * Fest * frac * Ap > eps) {
+                d = st.chooseSplit(p, q);
                 if (d != LinkDecision::Accept) return;
             }
         }
-        // Accepted: the transported form factor, adaptively near the source.
-        double F = 0.0;
-        if (frac > 0.0) {
-            const ElementFormFactor full = elementFormFactor(
-                sc.R, nr, sc.S, ns, o.quadratureTolerance, o.quadratureDepth);
-            F = full.mean * frac;
-            if (false && st.linkRanges && o.bounds == BoundVariant::Estimated) {
-                if (cls == std::uint8_t(LinkVisibility::Full)) lo = std::min(lo, full.lo);
-                if (cls != std::uint8_t(LinkVisibility::None)) hi = std::max(hi, full.hi);
+        double loP = 0.0, hiP = 0.0, loQ = 0.0, hiQ = 0.0;
+        if (st.linkRanges) {
+            const bool full = cls == std::uint8_t(LinkVisibility::Full);
+            const bool none = cls == std::uint8_t(LinkVisibility::None);
+            if (o.bounds == BoundVariant::Estimated) {
+                loP = full ? ploLo : 0.0;
+                hiP = none ? 0.0 : ploHi;
+                loQ = full ? qloLo : 0.0;
+                hiQ = none ? 0.0 : qloHi;
+            } else {
+                loP = shaftEmpty ? ploLo : 0.0;
+                hiP = ploHi;
+                loQ = shaftEmpty ? qloLo : 0.0;
+                hiQ = qloHi;
+            }
+            if (o.oracle == Oracle::Bounds && error(loP, hiP, loQ, hiQ, Fest * frac) > eps) {
+                d = st.chooseSplit(p, q);
+                if (d != LinkDecision::Accept) return;
             }
         }
-        if (st.linkRanges) {
-            lo = std::min(lo, F);
-            hi = std::max(hi, F);
-        } else {
-            lo = hi = F;
+        // Accepted: the transported form factor, adaptively, integrated over
+        // the smaller element (the kernel is smoother over it).
+        double F = 0.0;
+        if (frac > 0.0) {
+            if (Ap <= Aq) {
+                F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth)
+                        .mean;
+            } else {
+                F = elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, o.quadratureDepth)
+                        .mean *
+                    Aq / Ap;
+            }
+            F *= frac;
         }
-        if (!(hi > 0.0)) {
+        const double Fqp = F * Ap / Aq;
+        if (st.linkRanges) {
+            loP = std::min(loP, F);
+            hiP = std::max(hiP, F);
+            loQ = std::min(loQ, Fqp);
+            hiQ = std::max(hiQ, Fqp);
+        } else {
+            loP = hiP = F;
+            loQ = hiQ = Fqp;
+        }
+        if (!(hiP > 0.0) && !(hiQ > 0.0)) {
             d = LinkDecision::Drop;
             return;
         }
         c.F = float(F);
-        c.lo = float(lo);
-        c.hi = float(hi);
+        c.loP = float(loP);
+        c.hiP = float(hiP);
+        c.loQ = float(loQ);
+        c.hiQ = float(hiQ);
         c.vis = cls;
+        if (cls == std::uint8_t(LinkVisibility::Full) && o.linearPush) {
+            // The kernel's linear part over each receiver (visibility is 1).
+            c.gPu = float(glm::dot(bp.gradient, PP.frame.u));
+            c.gPv = float(glm::dot(bp.gradient, PP.frame.v));
+            c.gQu = float(glm::dot(bq.gradient, PQ.frame.u));
+            c.gQv = float(glm::dot(bq.gradient, PQ.frame.v));
+        }
         d = LinkDecision::Accept;
     }
 };
@@ -255,99 +331,100 @@ bool patchesFace(const HierarchyState& st, int r, int s, double tol) {
 
 }  // namespace
 
-LinkDecision HierarchyState::chooseSplit(int r, int s) const {
-    const bool cr = canSplit(r), cs = canSplit(s);
-    if (!cr && !cs) return LinkDecision::Accept;
-    if (cr && cs) return tree.area(r) >= tree.area(s) ? LinkDecision::SplitReceiver
-                                                      : LinkDecision::SplitSource;
-    return cr ? LinkDecision::SplitReceiver : LinkDecision::SplitSource;
+LinkDecision HierarchyState::chooseSplit(int p, int q) const {
+    const bool cp = canSplit(p), cq = canSplit(q);
+    if (!cp && !cq) return LinkDecision::Accept;
+    if (cp && cq) return tree.area(p) >= tree.area(q) ? LinkDecision::SplitP : LinkDecision::SplitQ;
+    return cp ? LinkDecision::SplitP : LinkDecision::SplitQ;
 }
 
-double HierarchyState::boundsError(int r, int s, double lo, double hi, double F,
-                                   double* sourceShare) const {
+double HierarchyState::boundsError(int r, int s, double lo, double hi, double F) const {
     const Color& rh = rho[tree.patch(r)];
-    const Color kernel = rh * oracleSourceRadiosity(s) * (hi - lo);
-    const Color source = rh * (Bmax[s] - Bmin[s]) * F;
-    const Color total = kernel + source;
-    int c = total.x >= total.y && total.x >= total.z ? 0 : (total.y >= total.z ? 1 : 2);
-    if (sourceShare) *sourceShare = total[c] > 0.0 ? source[c] / total[c] : 0.0;
-    static const double l2 = std::getenv("L2NORM") ? 1.0 : 0.0;
-    const double w = l2 > 0 ? std::sqrt(totalArea / tree.area(r)) : 1.0;
-    return total[c] * tree.area(r) * w;
+    const Color total = rh * (oracleSourceRadiosity(s) * (hi - lo) + (Bmax[s] - Bmin[s]) * F);
+    return maxComponent(total) * tree.area(r);
 }
 
-LinkDecision HierarchyState::splitForError(int r, int s, double sourceShare) const {
-    // Mostly the source's variation: only splitting the source helps.
-    if (sourceShare > 0.5 && canSplit(s)) return LinkDecision::SplitSource;
-    return chooseSplit(r, s);
-}
-
-LinkDecision HierarchyState::judge(const LinkCandidate& c) const {
-    const double Ar = tree.area(c.r);
+LinkDecision HierarchyState::judge(const Interaction& c) const {
     switch (opts.oracle) {
         case Oracle::F:
             return LinkDecision::Accept;
-        case Oracle::BF:
-            if (maxComponent(B[c.s]) * double(c.F) * Ar > opts.bfEpsilon * powerScale)
-                return chooseSplit(c.r, c.s);
+        case Oracle::BF: {
+            const double b = std::max(gathers(c.p) ? maxComponent(B[c.q]) : 0.0,
+                                      gathers(c.q) ? maxComponent(B[c.p]) : 0.0);
+            if (b * double(c.F) * tree.area(c.p) > opts.bfEpsilon * powerScale)
+                return chooseSplit(c.p, c.q);
             return LinkDecision::Accept;
+        }
         case Oracle::Bounds: {
-            double share = 0.0;
-            if (boundsError(c.r, c.s, c.lo, c.hi, c.F, &share) > opts.boundsEpsilon * powerScale)
-                return splitForError(c.r, c.s, share);
+            const double Fqp = double(c.F) * tree.area(c.p) / tree.area(c.q);
+            const double e =
+                std::max(gathers(c.p) ? boundsError(c.p, c.q, c.loP, c.hiP, c.F) : 0.0,
+                         gathers(c.q) ? boundsError(c.q, c.p, c.loQ, c.hiQ, Fqp) : 0.0);
+            if (e > opts.boundsEpsilon * powerScale) return chooseSplit(c.p, c.q);
             return LinkDecision::Accept;
         }
     }
     return LinkDecision::Accept;
 }
 
+void HierarchyState::expandLinks() {
+    LinkSet L;
+    std::size_t n = 0;
+    for (const Interaction& c : pairs) n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
+    L.reserve(n);
+    for (const Interaction& c : pairs) {
+        const double apq = tree.area(c.p) / tree.area(c.q);
+        if (gathers(c.p))
+            L.push(c.p, c.q, c.F, c.loP, c.hiP, c.vis, c.gPu, c.gPv, float(c.gQu / apq),
+                   float(c.gQv / apq));
+        if (gathers(c.q)) {
+            const float fqp = float(double(c.F) * apq);
+            L.push(c.q, c.p, fqp, c.loQ, c.hiQ, c.vis, c.gQu, c.gQv, float(c.gPu * apq),
+                   float(c.gPv * apq));
+        }
+    }
+    L.sortByReceiver(tree.size());
+    links = std::move(L);
+}
+
 std::size_t HierarchyState::refinePass() {
     const auto t0 = Clock::now();
-    std::vector<LinkCandidate> active;
+    std::vector<Interaction> active;
     const bool initial = !linked;
     if (initial) {
         const int np = tree.patchCount();
         const double tol = 1e-9 * diameter;
-        for (int r = 0; r < np; ++r) {
-            if (!(maxComponent(rho[r]) > 0.0)) continue;  // a black receiver gathers nothing
-            for (int s = 0; s < np; ++s) {
-                if (s == r || !patchesFace(*this, r, s, tol)) continue;
+        for (int p = 0; p < np; ++p) {
+            for (int q = p + 1; q < np; ++q) {
+                // Useless if neither side gathers.
+                if (!gathers(p) && !gathers(q)) continue;
+                if (!patchesFace(*this, p, q, tol)) continue;
                 if (active.size() >= opts.maxInitialLinks)
                     throw Error(fmt::format(
-                        "hierarchical radiosity: more than {} candidate initial links (ordered "
-                        "pairs of facing patches) among {} patches; the initial linking is "
+                        "hierarchical radiosity: more than {} candidate initial links (pairs "
+                        "of facing patches) among {} patches; the initial linking is "
                         "quadratic in the patch count. Merge small patches, or raise the "
                         "limit (--max-initial-links)",
                         opts.maxInitialLinks, np));
-                LinkCandidate c;
-                c.r = r;
-                c.s = s;
+                Interaction c;
+                c.p = p;
+                c.q = q;
                 active.push_back(c);
             }
         }
         initialCandidates = active.size();
     } else {
-        active.resize(links.size());
-        for (std::size_t i = 0; i < links.size(); ++i) {
-            LinkCandidate& c = active[i];
-            c.r = links.receiver[i];
-            c.s = links.source[i];
-            c.F = links.formFactor[i];
-            c.lo = links.lower[i];
-            c.hi = links.upper[i];
-            c.vis = links.visibility[i];
-            c.evaluated = 1;
-        }
+        active = pairs;
     }
 
-    LinkSet next;
-    next.reserve(links.size() + active.size() / 2);
+    std::vector<Interaction> next;
+    next.reserve(pairs.size() + active.size() / 2);
     std::size_t splits = 0;
     tbb::enumerable_thread_specific<Scratch> scratch;
     std::vector<LinkDecision> dec;
     std::vector<std::uint32_t> nrays;
     std::vector<std::size_t> childStart;
-    std::vector<LinkCandidate> children;
+    std::vector<Interaction> children;
     bool firstRound = true;
     while (!active.empty()) {
         const std::size_t n = active.size();
@@ -363,25 +440,25 @@ std::size_t HierarchyState::refinePass() {
 
         // Split the chosen elements serially, in id order.
         std::vector<std::uint8_t> mark(std::size_t(tree.size()), 0);
-        std::size_t roundSplits = 0;
         for (std::size_t i = 0; i < n; ++i) {
-            if (dec[i] == LinkDecision::SplitReceiver) mark[active[i].r] = 1;
-            if (dec[i] == LinkDecision::SplitSource) mark[active[i].s] = 1;
+            if (dec[i] == LinkDecision::SplitP) mark[active[i].p] = 1;
+            if (dec[i] == LinkDecision::SplitQ) mark[active[i].q] = 1;
         }
         for (int e = 0; e < int(mark.size()); ++e)
             if (mark[e]) tree.subdivide(e);
         growElementArrays();
 
         childStart.assign(n + 1, 0);
+        std::size_t roundSplits = 0;
         for (std::size_t i = 0; i < n; ++i) {
-            const LinkCandidate& c = active[i];
+            const Interaction& c = active[i];
             std::size_t k = 0;
-            if (dec[i] == LinkDecision::SplitReceiver) {
-                k = std::size_t(tree.childCount(c.r));
-            } else if (dec[i] == LinkDecision::SplitSource) {
-                k = std::size_t(tree.childCount(c.s));
+            if (dec[i] == LinkDecision::SplitP) {
+                k = std::size_t(tree.childCount(c.p));
+            } else if (dec[i] == LinkDecision::SplitQ) {
+                k = std::size_t(tree.childCount(c.q));
             } else if (dec[i] == LinkDecision::Accept) {
-                next.push(c.r, c.s, c.F, c.lo, c.hi, c.vis);
+                next.push_back(c);
             }
             if (k) ++roundSplits;
             childStart[i + 1] = childStart[i] + k;
@@ -392,28 +469,28 @@ std::size_t HierarchyState::refinePass() {
         }
         firstRound = false;
         splits += roundSplits;
-        children.assign(childStart[n], LinkCandidate{});
+        children.assign(childStart[n], Interaction{});
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
                           [&](const tbb::blocked_range<std::size_t>& range) {
                               for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                                  const LinkCandidate& c = active[i];
+                                  const Interaction& c = active[i];
                                   std::size_t o = childStart[i];
-                                  if (dec[i] == LinkDecision::SplitReceiver) {
-                                      const int f = tree.firstChild(c.r);
-                                      for (int k = 0; k < tree.childCount(c.r); ++k, ++o) {
-                                          children[o].r = f + k;
-                                          children[o].s = c.s;
+                                  if (dec[i] == LinkDecision::SplitP) {
+                                      const int f = tree.firstChild(c.p);
+                                      for (int k = 0; k < tree.childCount(c.p); ++k, ++o) {
+                                          children[o].p = f + k;
+                                          children[o].q = c.q;
                                       }
-                                  } else if (dec[i] == LinkDecision::SplitSource) {
-                                      const int f = tree.firstChild(c.s);
-                                      for (int k = 0; k < tree.childCount(c.s); ++k, ++o) {
-                                          children[o].r = c.r;
-                                          children[o].s = f + k;
+                                  } else if (dec[i] == LinkDecision::SplitQ) {
+                                      const int f = tree.firstChild(c.q);
+                                      for (int k = 0; k < tree.childCount(c.q); ++k, ++o) {
+                                          children[o].p = c.p;
+                                          children[o].q = f + k;
                                       }
                                   }
                               }
                           });
-        if (next.size() + children.size() > opts.maxLinks)
+        if (2 * (next.size() + children.size()) > opts.maxLinks)
             throw Error(fmt::format(
                 "hierarchical radiosity: refinement needs more than {} links (--max-links); "
                 "raise the oracle's epsilon or the minimum element area, or the limit",
@@ -427,8 +504,9 @@ std::size_t HierarchyState::refinePass() {
         shaftCulled += sc.shaftCulled;
         evaluations += sc.evaluations;
     }
-    links = std::move(next);
-    links.sortByReceiver(tree.size());
+    pairs = std::move(next);
+    pairs.shrink_to_fit();
+    expandLinks();
     buildPatchElements();
     linked = true;
     boundsCurrent = false;

@@ -34,8 +34,8 @@ bool Shaft::separates(const Bounds3& b, double tol) const {
 
 namespace {
 
-void tryPlane(Vec3 n, Vec3 through, std::span<const Vec3> a, std::span<const Vec3> b,
-              double tol, std::vector<Shaft::Plane>& out) {
+void tryPlane(Vec3 n, Vec3 through, std::span<const Vec3> a, std::span<const Vec3> b, double tol,
+              std::vector<Shaft::Plane>& out) {
     const double len = glm::length(n);
     if (!(len > 0.0)) return;
     n /= len;
@@ -76,7 +76,8 @@ void buildShaft(std::span<const Vec3> a, std::span<const Vec3> b, double tol, Sh
     auto edgeVertex = [&](std::span<const Vec3> p, std::span<const Vec3> q) {
         for (std::size_t i = 0; i < p.size(); ++i) {
             const Vec3 e0 = p[i], e1 = p[(i + 1) % p.size()];
-            for (const Vec3& w : q) tryPlane(glm::cross(e1 - e0, w - e0), e0, a, b, tol, out.planes);
+            for (const Vec3& w : q)
+                tryPlane(glm::cross(e1 - e0, w - e0), e0, a, b, tol, out.planes);
         }
     };
     edgeVertex(a, b);

@@ -15,7 +15,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-inline double absSum(Color c) { return std::abs(c.x) + std::abs(c.y) + std::abs(c.z); }
+inline double absSum(Color c) {
+    return std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
+}
 
 }  // namespace
 
@@ -28,9 +30,13 @@ void HierarchyState::growElementArrays() {
     Bmin.resize(n);
     Bmax.resize(n);
     H.resize(n, Color(0.0));
-    Hlo.resize(n, Color(0.0));
-    Hhi.resize(n, Color(0.0));
+    Gu.resize(n, Color(0.0));
+    Gv.resize(n, Color(0.0));
+    Mu.resize(n, Color(0.0));
+    Mv.resize(n, Color(0.0));
+    local.resize(n);
     for (std::size_t e = old; e < n; ++e) {
+        local[e] = scene.patches[tree.patch(int(e))].frame.toLocal(tree.centroid(int(e)));
         const int p = tree.parent(int(e));
         B[e] = B[p];
         Blo[e] = Blo[p];
@@ -57,20 +63,47 @@ struct Sweeper {
 
     void gather(int e) {
         const LinkSet& L = st.links;
-        Color h(0.0);
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
-            h += double(L.formFactor[l]) * st.B[L.source[l]];
+        Color h(0.0), gu(0.0), gv(0.0);
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
+            const int s = L.source[l];
+            const Color& b = st.B[s];
+            h += double(L.formFactor[l]) * b + double(L.srcGradU[l]) * st.Mu[s] +
+                 double(L.srcGradV[l]) * st.Mv[s];
+            gu += double(L.gradU[l]) * b;
+            gv += double(L.gradV[l]) * b;
+        }
         st.H[e] = h;
+        st.Gu[e] = gu;
+        st.Gv[e] = gv;
+    }
+
+    /// The irradiance pushed down to element e as a linear function in its
+    /// patch frame: value `h` at e's centroid, gradient (gu, gv).
+    struct Down {
+        Color h{0.0}, gu{0.0}, gv{0.0};
+    };
+    /// `down` is given at the parent's centroid: move it to e's and add e's own.
+    Down descend(int e, const Down& down, int parent) const {
+        Down d = down;
+        if (parent >= 0) {
+            const Vec2 dx = st.local[e] - st.local[parent];
+            d.h += dx.x * down.gu + dx.y * down.gv;
+        }
+        d.h += st.H[e];
+        d.gu += st.Gu[e];
+        d.gv += st.Gv[e];
+        return d;
     }
 
     /// Push irradiance down, pull radiosity up; returns the element's new B
     /// and adds sum_leaves A sum_c |dB| to `change`.
-    Color pushPull(int e, Color down, double& change) {
+    Color pushPull(int e, const Down& downParent, double& change) {
         const ElementTree& t = st.tree;
-        const Color h = down + st.H[e];
+        const Down down = descend(e, downParent, t.parent(e));
         if (t.isLeaf(e)) {
             const int p = t.patch(e);
-            const Color b = st.emit[p] + st.rho[p] * h;
+            // The linear part may extrapolate below zero on a small leaf.
+            const Color b = st.emit[p] + st.rho[p] * glm::max(down.h, Color(0.0));
             change += t.area(e) * absSum(b - st.B[e]);
             st.B[e] = st.Bmin[e] = st.Bmax[e] = b;
             return b;
@@ -78,7 +111,7 @@ struct Sweeper {
         Color sum(0.0), mn(kInf), mx(-kInf);
         double area = 0.0;
         for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
-            sum += t.area(c) * pushPull(c, h, change);
+            sum += t.area(c) * pushPull(c, down, change);
             area += t.area(c);
             mn = glm::min(mn, st.Bmin[c]);
             mx = glm::max(mx, st.Bmax[c]);
@@ -86,9 +119,17 @@ struct Sweeper {
         st.Bmin[e] = mn;
         st.Bmax[e] = mx;
         st.B[e] = sum / area;
+        // First moment about e's centroid, from the children's (same frame).
+        Color mu(0.0), mv(0.0);
+        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
+            const Vec2 d = st.local[c] - st.local[e];
+            mu += t.area(c) * (st.Mu[c] + d.x * st.B[c]);
+            mv += t.area(c) * (st.Mv[c] + d.y * st.B[c]);
+        }
+        st.Mu[e] = mu / area;
+        st.Mv[e] = mv / area;
         return st.B[e];
     }
-
 };
 
 }  // namespace
@@ -111,7 +152,7 @@ int HierarchyState::solveRadiosity() {
                               [&](const tbb::blocked_range<int>& r) {
                                   for (int e = r.begin(); e != r.end(); ++e) sw.gather(e);
                               });
-            tbb::parallel_for(0, np, [&](int p) { sw.pushPull(p, Color(0.0), change[p]); });
+            tbb::parallel_for(0, np, [&](int p) { sw.pushPull(p, {}, change[p]); });
         } else {
             for (int p = 0; p < np; ++p) {
                 const std::uint32_t b = patchElemOffset[p], e = patchElemOffset[p + 1];
@@ -124,7 +165,7 @@ int HierarchyState::solveRadiosity() {
                 } else {
                     for (std::uint32_t i = b; i < e; ++i) sw.gather(int(patchElems[i]));
                 }
-                sw.pushPull(p, Color(0.0), change[p]);
+                sw.pushPull(p, {}, change[p]);
             }
         }
         ++it;
@@ -151,28 +192,43 @@ void HierarchyState::diagnose() {
     tbb::parallel_for(0, np, [&](int p) {
         PatchSums& ps = sums[p];
         // Depth-first with the irradiance and form-factor sum pushed down.
+        // The form-factor sum is pushed down like the irradiance.
         struct Item {
             int e;
-            Color h;
-            double f;
+            Sweeper::Down d;
+            double f, fu, fv;
         };
-        std::vector<Item> stack{{p, Color(0.0), 0.0}};
+        std::vector<Item> stack{{p, {}, 0.0, 0.0, 0.0}};
         while (!stack.empty()) {
             const Item it = stack.back();
             stack.pop_back();
-            const Color h = it.h + H[it.e];
-            double f = it.f;
-            for (std::uint32_t l = links.offset[it.e]; l < links.offset[it.e + 1]; ++l)
+            const int par = tree.parent(it.e);
+            const Sweeper::Down d = sw.descend(it.e, it.d, par);
+            double f = it.f, fu = it.fu, fv = it.fv;
+            if (par >= 0) {
+                const Vec2 dx = local[it.e] - local[par];
+                f += dx.x * fu + dx.y * fv;
+            }
+            for (std::uint32_t l = links.offset[it.e]; l < links.offset[it.e + 1]; ++l) {
                 f += double(links.formFactor[l]);
+                fu += double(links.gradU[l]);
+                fv += double(links.gradV[l]);
+            }
+            const Color h = glm::max(d.h, Color(0.0));
             if (tree.isLeaf(it.e)) {
                 const double a = tree.area(it.e);
                 ps.residual += a * absSum(emit[p] + rho[p] * h - B[it.e]);
                 ps.absorbed += a * (Color(1.0) - rho[p]) * h;
-                ps.escaped += a * B[it.e] * (1.0 - f);
+                // Power that leaves the surfaces but arrives nowhere: what the
+                // leaves send minus what they receive (for a uniform mesh
+                // this is sum_i A_i B_i (1 - sum_j F_ij), by reciprocity).
+                ps.escaped += a * (B[it.e] - h);
+                (void)f;
                 continue;
             }
-            for (int c = tree.firstChild(it.e) + tree.childCount(it.e) - 1; c >= tree.firstChild(it.e); --c)
-                stack.push_back({c, h, f});
+            for (int c = tree.firstChild(it.e) + tree.childCount(it.e) - 1;
+                 c >= tree.firstChild(it.e); --c)
+                stack.push_back({c, d, f, fu, fv});
         }
     });
     double res = 0.0;

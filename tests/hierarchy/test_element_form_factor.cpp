@@ -10,7 +10,9 @@ using namespace hrad;
 
 namespace {
 
-std::vector<Vec3> square(Vec3 o, Vec3 u, Vec3 v) { return {o, o + u, o + u + v, o + v}; }
+std::vector<Vec3> square(Vec3 o, Vec3 u, Vec3 v) {
+    return {o, o + u, o + u + v, o + v};
+}
 
 /// Parallel, directly opposed unit squares at distance d: the closed form of
 /// Cohen and Wallace 1993, table 4.1 (with X = Y = 1 / d).
@@ -27,8 +29,8 @@ double parallelSquares(double d) {
 
 TEST(ElementFormFactor, ParallelSquaresMatchClosedForm) {
     for (double d : {0.25, 1.0, 4.0}) {
-        const auto r = square({0, 0, 0}, {1, 0, 0}, {0, 1, 0});        // normal +z
-        const auto s = square({0, 0, d}, {0, 1, 0}, {1, 0, 0});        // normal -z
+        const auto r = square({0, 0, 0}, {1, 0, 0}, {0, 1, 0});  // normal +z
+        const auto s = square({0, 0, d}, {0, 1, 0}, {1, 0, 0});  // normal -z
         const ElementFormFactor f = elementFormFactor(r, {0, 0, 1}, s, {0, 0, -1}, 1e-5, 8);
         EXPECT_NEAR(f.mean, parallelSquares(d), 2e-4 * parallelSquares(d)) << "d = " << d;
         EXPECT_LE(f.lo, f.mean);
@@ -38,11 +40,12 @@ TEST(ElementFormFactor, ParallelSquaresMatchClosedForm) {
 
 TEST(ElementFormFactor, PerpendicularSharedEdge) {
     // Unit squares meeting at a right angle along an edge: F = 0.200044.
-    const auto r = square({0, 0, 0}, {1, 0, 0}, {0, 1, 0});   // floor, normal +z
-    const auto s = square({0, 0, 0}, {0, 1, 0}, {0, 0, 1});   // wall x = 0, normal +x
+    const auto r = square({0, 0, 0}, {1, 0, 0}, {0, 1, 0});  // floor, normal +z
+    const auto s = square({0, 0, 0}, {0, 1, 0}, {0, 0, 1});  // wall x = 0, normal +x
     const ElementFormFactor f = elementFormFactor(r, {0, 0, 1}, s, {1, 0, 0}, 1e-5, 10);
     EXPECT_NEAR(f.mean, 0.2000438, 2e-4);
-    // The corners on the shared edge take the limit (1/2 at the edge's middle, 1/4 at its ends), not 0.
+    // The corners on the shared edge take the limit (1/2 at the edge's middle, 1/4 at its ends),
+    // not 0.
     EXPECT_GT(f.hi, 0.4);
 }
 

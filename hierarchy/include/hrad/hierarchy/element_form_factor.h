@@ -26,6 +26,10 @@ struct ElementFormFactor {
     double mean = 0.0;          ///< area-averaged F_rs
     double lo = 0.0, hi = 0.0;  ///< smallest and largest sampled F(x)
     int evaluations = 0;
+    /// Least-squares gradient of F(x) over the receiver (in its plane, world
+    /// coordinates) from the corner and centre samples: the linear part of the
+    /// kernel that hierarchical push-down can carry to sub-elements.
+    Vec3 gradient{0.0};
 };
 
 /// F_rs of convex receiver `r` (unit normal `nr`) to convex source `s` (unit

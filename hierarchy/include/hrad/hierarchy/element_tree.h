@@ -23,7 +23,7 @@ namespace hrad {
 /// Element ids are stable: children are appended, and the root of patch p is
 /// element p. Children of an element are contiguous.
 class ElementTree {
-public:
+  public:
     explicit ElementTree(const Scene& scene);
 
     int size() const { return int(patch_.size()); }
@@ -64,7 +64,7 @@ public:
     /// Bytes held by the arrays (capacity).
     std::size_t bytes() const;
 
-private:
+  private:
     void add(int patch, int parent, int level, std::uint64_t key, std::span<const Vec2> poly);
 
     const Scene* scene_;

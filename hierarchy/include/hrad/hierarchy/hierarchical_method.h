@@ -105,13 +105,22 @@ struct HierarchicalOptions {
     int quadratureDepth = 6;
     /// Relative tolerance of that adaptive quadrature. Default 1e-4.
     double quadratureTolerance = 1e-4;
-    /// Refuse scenes with more candidate initial links (ordered pairs of
-    /// patches that face each other) than this: the initial linking is
-    /// quadratic in the patch count. Default 4,000,000.
+    /// Refuse scenes with more candidate initial interactions (unordered
+    /// pairs of patches that face each other; each becomes a link both ways)
+    /// than this: the initial linking is quadratic in the patch count.
+    /// Default 4,000,000.
     std::size_t maxInitialLinks = 4'000'000;
     /// Stop with an Error once refinement would hold more links than this.
     /// Default 100,000,000 (a few GB).
     std::size_t maxLinks = 100'000'000;
+    /// Push irradiance down the hierarchy as a linear function instead of a
+    /// constant: each fully visible link also keeps the gradient of its form
+    /// factor over the receiver (least squares through the corner samples),
+    /// so a sub-element gathers its own share rather than its ancestor's
+    /// average. Leaves next to creases, which gather much of their light at
+    /// coarser levels, then come out right; power is unchanged, as the linear
+    /// part averages to zero over the receiver. Default on.
+    bool linearPush = true;
     /// Most refine-solve passes (Hanrahan et al. 1991, fig. 6). Default 12.
     int maxPasses = 12;
     /// Iteration between passes. Default Gauss-Seidel.
@@ -137,11 +146,18 @@ struct HierarchicalOptions {
 
 /// Called after every refine-solve pass with the leaf solution of that pass
 /// (for a .pvd series) and the pass number (0 = first).
-using PassCallback = std::function<void(const MeshSolution& solution, int pass)>;
+using HierarchicalPassCallback = std::function<void(const MeshSolution& solution, int pass)>;
+#ifndef HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
+/// Old name, which clashes with solvers/adaptive.h's PassCallback in a
+/// translation unit that includes both (define the macro above there).
+using PassCallback = HierarchicalPassCallback;
+#endif
 
 struct HierarchicalResult {
-    /// Leaf elements (crack-free: welded, T-vertices inserted as extra
-    /// collinear corners) with radiosity, vertex radiosity, extra cell data
+    /// Leaf elements (crack-free: vertices welded within smoothing groups,
+    /// i.e. coplanar patches of one material, so vertex radiosity is not
+    /// averaged across creases or a light's edge; T-vertices inserted as
+    /// extra collinear corners) with radiosity, vertex radiosity, extra cell data
     /// `links_gathered` (links at the leaf or an ancestor) and, when bounds
     /// were solved, `radiosity_lower` and `radiosity_upper`; stats per the
     /// issue (see HierarchicalSolver::stats()).
@@ -157,10 +173,10 @@ struct HierarchicalResult {
 /// (too many initial links or links).
 MeshSolution solveHierarchical(const Scene& scene, const Visibility& vis,
                                const HierarchicalOptions& options = {},
-                               const PassCallback& onPass = {});
+                               const HierarchicalPassCallback& onPass = {});
 /// The same, also returning the links as PolyData for links.vtp.
 HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibility& vis,
                                               const HierarchicalOptions& options = {},
-                                              const PassCallback& onPass = {});
+                                              const HierarchicalPassCallback& onPass = {});
 
 }  // namespace hrad

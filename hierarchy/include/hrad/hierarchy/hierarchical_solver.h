@@ -21,7 +21,7 @@ class Visibility;
 struct HierarchyState;
 
 class HierarchicalSolver {
-public:
+  public:
     /// Checks the options (throws Error on a bad value); no work yet.
     HierarchicalSolver(const Scene& scene, const Visibility& vis, const HierarchicalOptions& opts);
     ~HierarchicalSolver();
@@ -30,7 +30,7 @@ public:
 
     /// Refine and solve alternately (Hanrahan et al. 1991, sec. 4) until a
     /// pass refines no link, or maxPasses; `onPass` sees every pass's leaves.
-    void run(const PassCallback& onPass = {});
+    void run(const HierarchicalPassCallback& onPass = {});
 
     /// One refinement pass over all links with the current solution (the
     /// first call creates the initial links between facing, not fully
@@ -58,7 +58,7 @@ public:
     /// oracle and parameters.
     nlohmann::json stats() const;
 
-private:
+  private:
     std::unique_ptr<HierarchyState> s_;
 };
 

@@ -18,16 +18,23 @@
 
 namespace hrad {
 
-/// A link under refinement: evaluated once (form factor, range, visibility),
-/// then only re-judged by the oracle in later passes.
-struct LinkCandidate {
-    std::int32_t r = -1, s = -1;
-    float F = 0.f, lo = 0.f, hi = 0.f;
+/// An interaction between elements p and q, refined as one (Hanrahan et
+/// al. 1991 link both ways): p gathers F_pq B_q and q gathers F_qp B_p with
+/// A_p F_pq = A_q F_qp, so the pair carries power both ways consistently and
+/// the discrete energy balance holds exactly whatever the levels. Evaluated
+/// once (form factor, ranges, visibility), then only re-judged.
+struct Interaction {
+    std::int32_t p = -1, q = -1;
+    float F = 0.f;               ///< F_pq; F_qp = F_pq A_p / A_q
+    float loP = 0.f, hiP = 0.f;  ///< range of the point factor to q over p
+    float loQ = 0.f, hiQ = 0.f;  ///< range of the point factor to p over q
+    /// Gradient of the point factor over p (in p's patch frame) and over q.
+    float gPu = 0.f, gPv = 0.f, gQu = 0.f, gQv = 0.f;
     std::uint8_t vis = 0;
     std::uint8_t evaluated = 0;
 };
 
-enum class LinkDecision : std::uint8_t { Accept, Drop, SplitReceiver, SplitSource };
+enum class LinkDecision : std::uint8_t { Accept, Drop, SplitP, SplitQ };
 
 struct PassRecord {
     int pass = 0;
@@ -52,17 +59,28 @@ struct HierarchyState {
     tbb::task_arena arena;
     ElementTree tree;
     PatchBvh bvh;
+    /// The refined interactions (persist between passes) and the directed
+    /// links expanded from them, sorted by receiver, that the solve reads.
+    std::vector<Interaction> pairs;
     LinkSet links;
-    bool linked = false;         ///< initial links exist
-    bool solveBounds = false;    ///< radiosity bounds are part of the solve
-    bool boundsSolved = false;   ///< Blo / Bhi hold a solution
-    bool linkRanges = false;     ///< links carry [lo, hi] ranges
+    bool linked = false;        ///< initial links exist
+    bool solveBounds = false;   ///< radiosity bounds are part of the solve
+    bool boundsSolved = false;  ///< Blo / Bhi hold a solution
+    bool linkRanges = false;    ///< links carry [lo, hi] ranges
 
     // Per patch.
     std::vector<Color> rho, emit;
     std::vector<std::uint8_t> twoSided;
     // Per element (all levels).
-    std::vector<Color> B, H, Blo, Bhi, Hlo, Hhi;
+    std::vector<Color> B, H, Blo, Bhi;
+    /// Per element: gradient of the gathered irradiance in its patch frame
+    /// (linear push, see HierarchicalOptions::linearPush).
+    std::vector<Color> Gu, Gv;
+    /// Per element: first moment of its radiosity about its centroid, in its
+    /// patch frame, (1/A) int (B - ...)(x - c) dA, pulled up with B.
+    std::vector<Color> Mu, Mv;
+    /// Per element: centroid in its patch frame.
+    std::vector<Vec2> local;
     /// Per element: the smallest and largest leaf radiosity below it (the
     /// variation of B over a source, for the bounds oracle).
     std::vector<Color> Bmin, Bmax;
@@ -71,11 +89,11 @@ struct HierarchyState {
 
     // Scales that make every threshold relative.
     double diameter = 0.0;
-    double minArea = 0.0;      ///< A_eps
-    double powerScale = 0.0;   ///< largest channel of the emitted power
-    double emittedSum = 0.0;   ///< sum over channels of the emitted power (residual norm)
+    double minArea = 0.0;     ///< A_eps
+    double powerScale = 0.0;  ///< largest channel of the emitted power
+    double emittedSum = 0.0;  ///< sum over channels of the emitted power (residual norm)
     double shaftBuildTol = 0.0;
-    double totalArea = 0.0;    ///< of all patches
+    double totalArea = 0.0;  ///< of all patches
 
     // Counters.
     std::uint64_t rays = 0, shaftTests = 0, shaftCulled = 0, evaluations = 0;
@@ -89,21 +107,30 @@ struct HierarchyState {
 
     // refinement.cpp
     std::size_t refinePass();
-    /// The oracle's verdict on an evaluated link with the current solution.
-    LinkDecision judge(const LinkCandidate& c) const;
+    /// The oracle's verdict on an evaluated interaction with the current solution.
+    LinkDecision judge(const Interaction& c) const;
+    /// Does element e gather (non-black, or an emitter, kept for the energy
+    /// balance)?
+    bool gathers(int e) const {
+        const int p = tree.patch(e);
+        return maxComponent(rho[p]) > 0.0 || maxComponent(emit[p]) > 0.0;
+    }
+    void expandLinks();
     /// Radiosity of a source as the oracle sees it: B (BF) or B_hi (bounds).
     const Color& oracleSourceRadiosity(int s) const {
         return (boundsSolved && opts.oracleUsesUpperBound) ? Bhi[s] : B[s];
     }
     bool boundsCurrent = false;  ///< Blo / Bhi solved over the current links
     bool canSplit(int e) const { return tree.area(e) > minArea && tree.level(e) < 250; }
-    LinkDecision chooseSplit(int r, int s) const;
-    /// Bounds oracle: the error of link r <- s with range [lo, hi] and form
-    /// factor F, as power: max_c rho_c A_r ((hi - lo) B_s + F (B_s,max - B_s,min)).
-    /// The second term is the error of gathering the source's average where
-    /// its radiosity varies. `sourceShare` receives the second term's share.
-    double boundsError(int r, int s, double lo, double hi, double F, double* sourceShare) const;
-    LinkDecision splitForError(int r, int s, double sourceShare) const;
+    /// Split the larger of p and q that may still be split (Hanrahan et al.:
+    /// the one with the larger form factor); Accept if neither may.
+    LinkDecision chooseSplit(int p, int q) const;
+    /// Bounds oracle: the error of receiver r gathering from s with range
+    /// [lo, hi] and form factor F, as power:
+    ///   max_c rho_r,c A_r ((hi - lo) B_s,c + F (B_s,c^max - B_s,c^min)),
+    /// the second term the error of gathering the source's average where its
+    /// radiosity varies.
+    double boundsError(int r, int s, double lo, double hi, double F) const;
 
     // solve.cpp
     void growElementArrays();

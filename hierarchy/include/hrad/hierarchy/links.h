@@ -22,13 +22,25 @@ struct LinkSet {
     /// receiver, visibility included (bounds oracle; else lower = upper = F).
     std::vector<float> lower, upper;
     std::vector<std::uint8_t> visibility;  ///< LinkVisibility
+    /// Gradient of the point-to-source form factor over the receiver, in the
+    /// receiver patch's frame (u, v); zero unless fully visible.
+    std::vector<float> gradU, gradV;
+    /// Gradient of the source's point factor to the receiver over the source,
+    /// in the source patch's frame, times A_s / A_r: with the first moment
+    /// of the source's radiosity it gives what a varying source sends.
+    std::vector<float> srcGradU, srcGradV;
     /// Links received by element e: [offset[e], offset[e+1]) (after sortByReceiver).
     std::vector<std::uint32_t> offset{0};
 
     std::size_t size() const { return receiver.size(); }
     void clear();
     void reserve(std::size_t n);
-    void push(std::int32_t r, std::int32_t s, float f, float lo, float hi, std::uint8_t v) {
+    void push(std::int32_t r, std::int32_t s, float f, float lo, float hi, std::uint8_t v,
+              float gu = 0.f, float gv = 0.f, float sgu = 0.f, float sgv = 0.f) {
+        gradU.push_back(gu);
+        gradV.push_back(gv);
+        srcGradU.push_back(sgu);
+        srcGradV.push_back(sgv);
         receiver.push_back(r);
         source.push_back(s);
         formFactor.push_back(f);

@@ -35,14 +35,14 @@ void buildShaft(std::span<const Vec3> a, std::span<const Vec3> b, double tol, Sh
 
 /// Bounding-volume hierarchy over the scene's patches, for shaft queries.
 class PatchBvh {
-public:
+  public:
     explicit PatchBvh(const Scene& scene);
     /// True if some patch other than `skipA` and `skipB` may enter the shaft
     /// (conservative: false means provably unoccluded).
     bool mayBlock(const Shaft& shaft, int skipA, int skipB) const;
     double tolerance() const { return tol_; }
 
-private:
+  private:
     struct Node {
         Bounds3 box;
         int left = -1, right = -1;  ///< children of an inner node

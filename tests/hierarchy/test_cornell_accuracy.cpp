@@ -1,0 +1,132 @@
+// Accuracy on the Cornell box against a fine reference: convergence as the
+// oracle's epsilon falls, and radiosity bounds that hold the reference.
+//
+// The reference is the uniform-mesh solution of solvers/ when this test
+// executable links hrad::solvers (tests/CMakeLists.txt), else a hierarchical
+// solution at a much smaller epsilon (converged well below the differences
+// measured here). The metric is that of `hrad compare`: both solutions
+// sampled flat at both meshes' element centroids, each point weighted by half
+// its element's area, relative L2 over all surfaces and channels.
+// solvers/adaptive.h has a PassCallback of its own.
+#define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/polygon.h>
+#include <hrad/core/solution.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#if __has_include(<hrad/solvers/uniform_method.h>)
+#include <hrad/solvers/uniform_method.h>
+#define HRAD_TEST_UNIFORM_REFERENCE 1
+#else
+#define HRAD_TEST_UNIFORM_REFERENCE 0
+#endif
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <memory>
+
+using namespace hrad;
+
+namespace {
+
+struct Reference {
+    Scene scene = builtinScene("cornell");
+    std::unique_ptr<Visibility> vis = std::make_unique<Visibility>(scene);
+    MeshSolution solution;
+    std::unique_ptr<SolutionField> field;
+    std::string kind;
+};
+
+const Reference& reference() {
+    static const std::unique_ptr<Reference> ref = [] {
+        auto r = std::make_unique<Reference>();
+#if HRAD_TEST_UNIFORM_REFERENCE
+        UniformMethodOptions u;
+        u.mesh.elementsPerPatch = 0;
+        u.mesh.maxEdge = 45.0;  // mm: about 3000 elements
+        u.solver.tolerance = 1e-8;
+        r->solution = solveUniform(r->scene, *r->vis, u);
+        r->kind = "uniform, 45 mm";
+#else
+        HierarchicalOptions h;
+        h.boundsEpsilon = 2e-6;
+        h.shadowRays = 32;
+        r->solution = solveHierarchical(r->scene, *r->vis, h);
+        r->kind = "hierarchical, bounds epsilon 2e-6, 32 rays";
+#endif
+        r->field = std::make_unique<SolutionField>(r->scene, r->solution);
+        std::printf("[ reference ] %s: %zu elements\n", r->kind.c_str(), r->solution.size());
+        return r;
+    }();
+    return *ref;
+}
+
+/// Relative L2 difference as `hrad compare` computes it.
+double compareL2(const Scene& scene, const MeshSolution& a, const MeshSolution& b) {
+    const SolutionField fa(scene, a), fb(scene, b);
+    double sq = 0.0, ref = 0.0;
+    auto add = [&](const MeshSolution& m, const SolutionField& other, bool isRef) {
+        for (std::size_t e = 0; e < m.size(); ++e) {
+            const Vec3 c = polygonCentroid(m.polygon(e));
+            const Color mine = m.radiosity[e], theirs = other.flat(m.patch[e], c);
+            const Color r = isRef ? mine : theirs;
+            const Color d = mine - theirs;
+            sq += 0.5 * m.area[e] * glm::dot(d, d);
+            ref += 0.5 * m.area[e] * glm::dot(r, r);
+        }
+    };
+    add(a, fb, false);
+    add(b, fa, true);
+    return std::sqrt(sq / ref);
+}
+
+}  // namespace
+
+TEST(CornellAccuracy, ConvergesAsEpsilonFalls) {
+    const Reference& ref = reference();
+    double previous = kInf;
+    for (double eps : {2e-4, 5e-5, 1e-5}) {
+        HierarchicalOptions o;
+        o.boundsEpsilon = eps;
+        const MeshSolution m = solveHierarchical(ref.scene, *ref.vis, o);
+        const double l2 = compareL2(ref.scene, m, ref.solution);
+        std::printf("[ cornell ] bounds epsilon %g: %zu leaves, %zu links, relative L2 %.4f\n", eps,
+                    m.size(), m.stats["links"]["total"].get<std::size_t>(), l2);
+        EXPECT_LT(l2, previous) << "epsilon " << eps;
+        previous = l2;
+    }
+    EXPECT_LT(previous, 0.01);
+}
+
+TEST(CornellAccuracy, DefaultsAreUnderTwoPercent) {
+    const Reference& ref = reference();
+    const MeshSolution m = solveHierarchical(ref.scene, *ref.vis, HierarchicalOptions{});
+    const double l2 = compareL2(ref.scene, m, ref.solution);
+    std::printf("[ cornell ] defaults: relative L2 %.4f\n", l2);
+    EXPECT_LT(l2, 0.02);
+}
+
+TEST(CornellAccuracy, BoundsHoldTheReference) {
+    const Reference& ref = reference();
+    HierarchicalSolver s(ref.scene, *ref.vis, HierarchicalOptions{});
+    s.run();
+    ASSERT_TRUE(s.hasBounds());
+    const ElementTree& t = s.elements();
+    int inside = 0, total = 0;
+    for (int e : t.leaves()) {
+        const Color r = ref.field->flat(t.patch(e), t.centroid(e));
+        const Color lo = s.radiosityLower()[e], hi = s.radiosityUpper()[e];
+        bool in = true;
+        for (int c = 0; c < 3; ++c)
+            in = in && r[c] >= lo[c] - 1e-9 * (1 + r[c]) && r[c] <= hi[c] + 1e-9 * (1 + r[c]);
+        inside += in;
+        ++total;
+    }
+    const double share = double(inside) / double(total);
+    std::printf("[ cornell ] reference inside [B_lo, B_hi] at %d of %d leaves (%.1f%%)\n", inside,
+                total, 100.0 * share);
+    EXPECT_GE(share, 0.95);
+}

@@ -1,0 +1,384 @@
+// Hierarchical radiosity end to end: analytic scenes, energy, determinism,
+// outputs and refusals.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
+#include <hrad/core/polygon.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <set>
+
+using namespace hrad;
+
+namespace {
+
+void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
+    s.addPatch({o, o + u, o + u + v, o + v}, material);
+}
+
+/// A closed room of side 1 with a light filling a hole in the ceiling (the
+/// ceiling is four quads around it, as in the Cornell box) and a box standing
+/// on the floor: every normal faces into the room.
+Scene closedRoom() {
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.7, 0.6, 0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(5.0)});
+    s.materials.push_back(Material{"box", Color(0.4, 0.6, 0.8), Color(0.0)});
+    const double a = 1.0;
+    addQuad(s, {0, 0, 0}, {0, 0, a}, {a, 0, 0}, 0);  // floor y = 0, normal +y
+    addQuad(s, {0, 0, 0}, {a, 0, 0}, {0, a, 0}, 0);  // z = 0, normal +z
+    addQuad(s, {0, 0, a}, {0, a, 0}, {a, 0, 0}, 0);  // z = a, normal -z
+    addQuad(s, {0, 0, 0}, {0, a, 0}, {0, 0, a}, 0);  // x = 0, normal +x
+    addQuad(s, {a, 0, 0}, {0, 0, a}, {0, a, 0}, 0);  // x = a, normal -x
+    // Ceiling y = a, normal -y, around the light [0.35, 0.65]^2.
+    const double l0 = 0.35, l1 = 0.65;
+    addQuad(s, {0, a, 0}, {a, 0, 0}, {0, 0, l0}, 0);
+    addQuad(s, {0, a, l1}, {a, 0, 0}, {0, 0, a - l1}, 0);
+    addQuad(s, {0, a, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
+    addQuad(s, {l1, a, l0}, {a - l1, 0, 0}, {0, 0, l1 - l0}, 0);
+    addQuad(s, {l0, a, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);  // light
+    // Box [0.2, 0.5] x [0, 0.3] x [0.2, 0.5]: four sides and a top.
+    const double b0 = 0.2, b1 = 0.5, h = 0.3;
+    addQuad(s, {b0, h, b0}, {0, 0, b1 - b0}, {b1 - b0, 0, 0}, 2);  // top, +y
+    addQuad(s, {b0, 0, b0}, {0, h, 0}, {b1 - b0, 0, 0}, 2);        // z = b0, -z
+    addQuad(s, {b0, 0, b1}, {b1 - b0, 0, 0}, {0, h, 0}, 2);        // z = b1, +z
+    addQuad(s, {b0, 0, b0}, {0, 0, b1 - b0}, {0, h, 0}, 2);        // x = b0, -x
+    addQuad(s, {b1, 0, b0}, {0, h, 0}, {0, 0, b1 - b0}, 2);        // x = b1, +x
+    return s;
+}
+
+HierarchicalOptions optionsFor(Oracle o, BoundVariant v = BoundVariant::Estimated) {
+    HierarchicalOptions opts;
+    opts.oracle = o;
+    opts.bounds = v;
+    // Coarser than the defaults: the furnace is uniform, so any mesh is exact.
+    opts.fEpsilon = 0.01;
+    opts.bfEpsilon = 2e-4;
+    opts.boundsEpsilon = 2e-4;
+    opts.minAreaRelative = 2e-4;
+    return opts;
+}
+
+}  // namespace
+
+class FurnaceTest : public ::testing::TestWithParam<std::pair<Oracle, BoundVariant>> {};
+
+TEST_P(FurnaceTest, UniformRadiosityIsExact) {
+    // B = E / (1 - rho) everywhere. Hierarchical radiosity gathers a link at
+    // its receiver's level and pushes the average down, so a leaf's form
+    // factors sum to 1 only up to the oracle's tolerance: exact in the mean
+    // (energy), and per leaf away from the cube's edges, where small
+    // elements with large relative kernel variation carry little power and
+    // are accepted (a property of the power criterion of Hanrahan et al.).
+    const Color rho(0.5, 0.3, 0.8);
+    const Scene scene = furnaceScene(1.0, rho, Color(1.0 / kPi));
+    const Visibility vis(scene);
+    const auto [oracle, variant] = GetParam();
+    HierarchicalSolver solver(scene, vis, optionsFor(oracle, variant));
+    solver.run();
+    // The F oracle bounds F, not its variation over the receiver.
+    const double interiorTol = oracle == Oracle::F ? 0.05 : 0.02;
+    const double meanTol = oracle == Oracle::F ? 0.02 : 0.01;
+    const Color exact = Color(1.0) / (Color(1.0) - rho);
+    const ElementTree& t = solver.elements();
+    EXPECT_GT(t.size(), 6);  // it did refine
+    Color mean(0.0);
+    double area = 0.0;
+    for (int e : t.leaves()) {
+        mean += t.area(e) * solver.radiosity()[e];
+        area += t.area(e);
+        // Distance of the centroid from the cube's edges.
+        const Vec3 c = t.centroid(e);
+        double edge = kInf;
+        for (int k = 0; k < 3; ++k) {
+            if (std::abs(c[k]) < 1e-9 || std::abs(c[k] - 1.0) < 1e-9) continue;  // normal axis
+            edge = std::min({edge, c[k], 1.0 - c[k]});
+        }
+        if (edge > 0.25) {
+            for (int ch = 0; ch < 3; ++ch)
+                EXPECT_NEAR(solver.radiosity()[e][ch], exact[ch], interiorTol * exact[ch])
+                    << "element " << e;
+        }
+    }
+    mean /= area;
+    {
+        double worst = 0.0;
+        for (int e : t.leaves()) {
+            const Vec3 c = t.centroid(e);
+            double edge = kInf;
+            for (int k = 0; k < 3; ++k)
+                if (std::abs(c[k]) > 1e-9 && std::abs(c[k] - 1.0) > 1e-9)
+                    edge = std::min({edge, c[k], 1.0 - c[k]});
+            if (edge > 0.25)
+                for (int ch = 0; ch < 3; ++ch)
+                    worst = std::max(worst, std::abs(solver.radiosity()[e][ch] / exact[ch] - 1));
+        }
+        std::printf(
+            "[ furnace %s ] leaves %zu links %zu, interior worst %.4f, mean %.2e %.2e %.2e\n",
+            std::string(toString(oracle)).c_str(), t.leaves().size(), solver.links().size(), worst,
+            mean[0] / exact[0] - 1, mean[1] / exact[1] - 1, mean[2] / exact[2] - 1);
+    }
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(mean[ch], exact[ch], meanTol * exact[ch]) << ch;
+    const nlohmann::json st = solver.stats();
+    // Interactions carry power both ways: the discrete balance is exact.
+    EXPECT_LT(st["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
+    EXPECT_LT(st["residual"].get<double>(), 1e-5);
+    if (solver.hasBounds()) {
+        // The bounds hold the exact answer.
+        int outside = 0;
+        for (int e : t.leaves())
+            for (int c = 0; c < 3; ++c)
+                outside += solver.radiosityLower()[e][c] > exact[c] * (1 + 1e-5) ||
+                           solver.radiosityUpper()[e][c] < exact[c] * (1 - 1e-5);
+        EXPECT_EQ(outside, 0);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryOracle, FurnaceTest,
+                         ::testing::Values(std::pair{Oracle::F, BoundVariant::Estimated},
+                                           std::pair{Oracle::BF, BoundVariant::Estimated},
+                                           std::pair{Oracle::Bounds, BoundVariant::Estimated},
+                                           std::pair{Oracle::Bounds, BoundVariant::Conservative}),
+                         [](const auto& info) {
+                             return std::string(toString(info.param.first)) +
+                                    (info.param.first == Oracle::Bounds
+                                         ? "_" + std::string(toString(info.param.second))
+                                         : "");
+                         });
+
+TEST(Hierarchical, EnergyBalanceInAClosedScene) {
+    const Scene scene = closedRoom();
+    const Visibility vis(scene);
+    HierarchicalOptions opts;
+    opts.boundsEpsilon = 1e-4;
+    HierarchicalSolver solver(scene, vis, opts);
+    solver.run();
+    const nlohmann::json eb = solver.stats()["energy_balance"];
+    // Exact in the discrete system (interactions carry power both ways)...
+    EXPECT_LT(eb["relative_imbalance"].get<double>(), 1e-5);
+    // ... and, as the room is closed, nearly all of it absorbed: what is not
+    // shows where leaves' form factors, gathered at coarser levels, do not
+    // quite sum to 1 (next to creases).
+    for (int c = 0; c < 3; ++c) {
+        const double emitted = eb["emitted"][c], absorbed = eb["absorbed"][c];
+        EXPECT_NEAR(absorbed, emitted, 1e-2 * emitted) << "channel " << c;
+    }
+}
+
+TEST(Hierarchical, RefinesTowardsTheLightAndShadows) {
+    const Scene scene = closedRoom();
+    const Visibility vis(scene);
+    HierarchicalSolver solver(scene, vis, HierarchicalOptions{});
+    solver.run();
+    const nlohmann::json st = solver.stats();
+    EXPECT_GT(st["passes"].get<int>(), 1);
+    EXPECT_GT(st["links"]["by_visibility"]["partial"].get<std::size_t>(), 0u);
+    EXPECT_GT(st["links"]["by_visibility"]["full"].get<std::size_t>(), 0u);
+    EXPECT_GT(st["elements"]["max_level"].get<int>(), 3);
+    // The floor around the box (contact and shadow) is refined more finely
+    // than open floor away from walls and box.
+    const ElementTree& t = solver.elements();
+    double nearSum = 0, nearN = 0, openSum = 0, openN = 0;
+    for (int e : t.leaves()) {
+        if (t.patch(e) != 0) continue;
+        const Vec3 c = t.centroid(e);
+        const bool inBox = c.x > 0.2 && c.x < 0.5 && c.z > 0.2 && c.z < 0.5;
+        const bool nearBox = !inBox && c.x > 0.1 && c.x < 0.6 && c.z > 0.1 && c.z < 0.6;
+        const bool open = c.x > 0.7 && c.x < 0.9 && c.z > 0.7 && c.z < 0.9;
+        if (nearBox) nearSum += t.level(e), ++nearN;
+        if (open) openSum += t.level(e), ++openN;
+    }
+    ASSERT_GT(nearN, 0);
+    ASSERT_GT(openN, 0);
+    EXPECT_GT(nearSum / nearN, openSum / openN + 0.5);
+}
+
+TEST(Hierarchical, IdenticalForAnyThreadCount) {
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions opts;
+    opts.boundsEpsilon = 1e-4;
+    opts.threads = 1;
+    HierarchicalSolver one(scene, vis, opts);
+    one.run();
+    opts.threads = 2;
+    HierarchicalSolver two(scene, vis, opts);
+    two.run();
+    ASSERT_EQ(one.elements().size(), two.elements().size());
+    ASSERT_EQ(one.links().size(), two.links().size());
+    for (int e = 0; e < one.elements().size(); ++e) {
+        ASSERT_EQ(one.radiosity()[e], two.radiosity()[e]) << e;
+        ASSERT_EQ(one.radiosityLower()[e], two.radiosityLower()[e]) << e;
+        ASSERT_EQ(one.radiosityUpper()[e], two.radiosityUpper()[e]) << e;
+    }
+    for (std::size_t l = 0; l < one.links().size(); ++l) {
+        ASSERT_EQ(one.links().source[l], two.links().source[l]);
+        ASSERT_EQ(one.links().formFactor[l], two.links().formFactor[l]);
+    }
+    nlohmann::json a = one.stats(), b = two.stats();
+    for (auto* j : {&a, &b}) {
+        j->erase("time");
+        j->erase("memory");
+        j->erase("parameters");
+        for (auto& p : (*j)["per_pass"]) {
+            p.erase("refine_seconds");
+            p.erase("solve_seconds");
+        }
+    }
+    EXPECT_EQ(a, b);
+}
+
+TEST(Hierarchical, LeafMeshIsCrackFree) {
+    const Scene scene = closedRoom();
+    const Visibility vis(scene);
+    HierarchicalOptions opts;
+    opts.boundsEpsilon = 1e-4;
+    const HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, opts);
+    const MeshSolution& m = r.solution;
+    ASSERT_GT(m.size(), 15u);
+    ASSERT_EQ(m.vertexRadiosity.size(), m.vertices.size());
+    // No vertex of an element of a patch lies inside an edge of another
+    // element of the same patch (a T-vertex): each is one of its corners.
+    std::map<int, std::set<std::uint32_t>> patchVerts;
+    for (std::size_t e = 0; e < m.size(); ++e)
+        for (std::uint32_t k = m.cornerOffset[e]; k < m.cornerOffset[e + 1]; ++k)
+            patchVerts[m.patch[e]].insert(m.corners[k]);
+    double area = 0.0;
+    for (std::size_t e = 0; e < m.size(); ++e) {
+        const std::uint32_t b = m.cornerOffset[e], n = m.cornerOffset[e + 1] - b;
+        area += m.area[e];
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const Vec3 a0 = m.vertices[m.corners[b + i]],
+                       a1 = m.vertices[m.corners[b + (i + 1) % n]];
+            for (std::uint32_t v : patchVerts[m.patch[e]]) {
+                const Vec3 p = m.vertices[v];
+                const Vec3 d = a1 - a0;
+                const double t = glm::dot(p - a0, d) / glm::dot(d, d);
+                if (t <= 1e-9 || t >= 1 - 1e-9) continue;
+                ASSERT_GT(glm::length(a0 + t * d - p), 1e-9) << "T-vertex on element " << e;
+            }
+        }
+        EXPECT_NEAR(polygonArea(m.polygon(e)), m.area[e], 1e-9);
+    }
+    double total = 0.0;
+    for (const Patch& p : scene.patches) total += p.area;
+    EXPECT_NEAR(area, total, 1e-9 * total);
+    // Extra arrays, stats and links.
+    std::set<std::string> names;
+    for (const DataArray& a : m.extraCellData) {
+        names.insert(a.name);
+        EXPECT_EQ(a.values.size(), std::size_t(a.components) * m.size()) << a.name;
+    }
+    EXPECT_TRUE(names.count("links_gathered"));
+    EXPECT_TRUE(names.count("radiosity_lower"));
+    EXPECT_TRUE(names.count("radiosity_upper"));
+    EXPECT_EQ(m.method, "hierarchical");
+    for (const char* key : {"elements", "links", "rays", "time", "memory", "passes", "iterations",
+                            "residual", "energy_balance", "oracle", "bound_variant", "parameters"})
+        EXPECT_TRUE(m.stats.contains(key)) << key;
+    EXPECT_EQ(m.stats["bound_variant"], "estimated");
+    EXPECT_LE(m.stats["memory"]["bytes_per_link"].get<double>(), 64.0);
+    const PolyData& L = r.links;
+    EXPECT_TRUE(L.lines);
+    EXPECT_EQ(L.cellCount(), m.stats["links"]["total"].get<std::size_t>());
+    std::set<std::string> lnames;
+    for (const DataArray& a : L.cellData) {
+        lnames.insert(a.name);
+        EXPECT_EQ(a.values.size(), std::size_t(a.components) * L.cellCount()) << a.name;
+    }
+    for (const char* n :
+         {"form_factor", "transport", "receiver_level", "source_level", "visibility"})
+        EXPECT_TRUE(lnames.count(n)) << n;
+}
+
+TEST(Hierarchical, PassCallbackSeesEveryPass) {
+    const Scene scene = closedRoom();
+    const Visibility vis(scene);
+    std::vector<int> passes;
+    std::vector<std::size_t> sizes;
+    const MeshSolution m =
+        solveHierarchical(scene, vis, HierarchicalOptions{}, [&](const MeshSolution& s, int pass) {
+            passes.push_back(pass);
+            sizes.push_back(s.size());
+        });
+    ASSERT_EQ(int(passes.size()), m.stats["passes"].get<int>());
+    for (std::size_t i = 0; i < passes.size(); ++i) EXPECT_EQ(passes[i], int(i));
+    for (std::size_t i = 1; i < sizes.size(); ++i) EXPECT_GE(sizes[i], sizes[i - 1]);
+    EXPECT_EQ(sizes.back(), m.size());
+}
+
+TEST(Hierarchical, UnitsDoNotChangeTheMesh) {
+    // Every threshold is relative: the same scene in mm and in m refines alike.
+    Scene m = closedRoom(), mm = closedRoom();
+    scaleScene(mm, 1000.0);
+    const Visibility vm(m), vmm(mm);
+    HierarchicalSolver a(m, vm, HierarchicalOptions{}), b(mm, vmm, HierarchicalOptions{});
+    a.run();
+    b.run();
+    // Equal up to decisions that rounding tips one way or the other.
+    const double de = double(a.elements().size()) - double(b.elements().size());
+    EXPECT_LE(std::abs(de), 0.01 * double(a.elements().size()));
+    const double dl = double(a.links().size()) - double(b.links().size());
+    EXPECT_LE(std::abs(dl), 0.01 * double(a.links().size()));
+}
+
+TEST(Hierarchical, RefusesTooManyInitialLinks) {
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions opts;
+    opts.maxInitialLinks = 50;
+    try {
+        solveHierarchical(scene, vis, opts);
+        FAIL() << "expected an Error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("initial links"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Hierarchical, RefusesTooManyLinks) {
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions opts;
+    opts.maxLinks = 1000;
+    EXPECT_THROW(solveHierarchical(scene, vis, opts), Error);
+}
+
+TEST(Hierarchical, RejectsBadOptions) {
+    const Scene scene = furnaceScene();
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 0.0;
+    EXPECT_THROW(HierarchicalSolver(scene, vis, o), Error);
+    o = {};
+    o.maxPasses = 0;
+    EXPECT_THROW(HierarchicalSolver(scene, vis, o), Error);
+    EXPECT_THROW(parseOracle("magic"), Error);
+    EXPECT_EQ(parseOracle("BF"), Oracle::BF);
+    EXPECT_EQ(parseBoundVariant("conservative"), BoundVariant::Conservative);
+    EXPECT_EQ(parseHierarchySolver("jacobi"), HierarchySolver::Jacobi);
+}
+
+TEST(Hierarchical, JacobiAndGaussSeidelAgree) {
+    const Scene scene = closedRoom();
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 1e-4;
+    o.maxPasses = 1;
+    o.solveTolerance = 1e-9;
+    HierarchicalSolver gs(scene, vis, o);
+    gs.run();
+    o.solver = HierarchySolver::Jacobi;
+    HierarchicalSolver j(scene, vis, o);
+    j.run();
+    ASSERT_EQ(gs.elements().size(), j.elements().size());
+    for (int e = 0; e < gs.elements().size(); ++e)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(gs.radiosity()[e][c], j.radiosity()[e][c],
+                        1e-6 * (1 + j.radiosity()[e][c]));
+}
