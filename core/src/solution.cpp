@@ -69,7 +69,9 @@ std::vector<Color> areaWeightedVertexValues(const MeshSolution& sol) {
 
 }  // namespace
 
-void MeshSolution::weldVertices(double tol) {
+void MeshSolution::weldVertices(double tol, std::span<const int> vertexGroup) {
+    HRAD_ASSERT(vertexGroup.empty() || vertexGroup.size() == vertices.size());
+    std::vector<int> weldedGroup;
     const std::size_t n = vertices.size();
     std::vector<std::uint32_t> remap(n);
     std::vector<Vec3> welded;
@@ -89,7 +91,8 @@ void MeshSolution::weldVertices(double tol) {
                     auto it = grid.find({k.x + dx, k.y + dy, k.z + dz});
                     if (it == grid.end()) continue;
                     for (std::uint32_t r : it->second)
-                        if (glm::length(welded[r] - p) <= tol) {
+                        if (glm::length(welded[r] - p) <= tol &&
+                            (vertexGroup.empty() || weldedGroup[r] == vertexGroup[i])) {
                             found = r;
                             break;
                         }
@@ -97,6 +100,7 @@ void MeshSolution::weldVertices(double tol) {
         if (found < 0) {
             found = std::int64_t(welded.size());
             welded.push_back(p);
+            weldedGroup.push_back(vertexGroup.empty() ? 0 : vertexGroup[i]);
             grid[k].push_back(std::uint32_t(found));
         }
         remap[i] = std::uint32_t(found);

@@ -26,6 +26,9 @@ class Welder {
   public:
     Welder(std::vector<Vec3>& vertices, double tol) : v_(vertices), tol_(tol > 0 ? tol : 1e-300) {}
 
+    /// Vertices weld only within one smoothing group (see smoothingGroups()).
+    void setGroup(int g) { group_ = g; }
+
     std::uint32_t weld(Vec3 p) {
         const Key k = key(p);
         for (int dx = -1; dx <= 1; ++dx)
@@ -35,11 +38,12 @@ class Welder {
                     if (it == head_.end()) continue;
                     for (std::uint32_t i = it->second; i != kNone; i = next_[i]) {
                         const Vec3 d = glm::abs(v_[i] - p);
-                        if (std::max({d.x, d.y, d.z}) <= tol_) return i;
+                        if (group_of_[i] == group_ && std::max({d.x, d.y, d.z}) <= tol_) return i;
                     }
                 }
         const auto id = std::uint32_t(v_.size());
         v_.push_back(p);
+        group_of_.push_back(group_);
         auto [it, fresh] = head_.try_emplace(k, id);
         next_.push_back(fresh ? kNone : it->second);
         it->second = id;
@@ -47,6 +51,8 @@ class Welder {
     }
 
   private:
+    int group_ = 0;
+    std::vector<int> group_of_;
     struct Key {
         std::int64_t x, y, z;
         bool operator==(const Key&) const = default;
@@ -258,12 +264,36 @@ std::vector<Color> UniformMesh::vertexValues(std::span<const Color> elementValue
     return acc;
 }
 
+// Creases and the edges of emitters stay sharp instead of bleeding into each
+// other when vertex values are averaged within a smoothing group only.
+std::vector<int> smoothingGroups(const Scene& scene) {
+    const double tol = 1e-9 * scene.diameter();
+    std::vector<int> group(scene.patches.size());
+    std::vector<int> firstOfGroup;
+    for (std::size_t p = 0; p < scene.patches.size(); ++p) {
+        const Patch& a = scene.patches[p];
+        group[p] = -1;
+        for (std::size_t g = 0; g < firstOfGroup.size() && group[p] < 0; ++g) {
+            const Patch& b = scene.patches[firstOfGroup[g]];
+            if (a.material == b.material && glm::dot(a.frame.n, b.frame.n) > 1.0 - 1e-9 &&
+                std::abs(b.frame.height(a.frame.origin)) <= tol)
+                group[p] = int(g);
+        }
+        if (group[p] < 0) {
+            group[p] = int(firstOfGroup.size());
+            firstOfGroup.push_back(int(p));
+        }
+    }
+    return group;
+}
+
 UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts) {
     UniformMesh m;
     m.cornerOffset.push_back(0);
     m.patchFirst.push_back(0);
     const double diameter = scene.diameter();
     Welder welder(m.vertices, 1e-9 * diameter);
+    const std::vector<int> groups = smoothingGroups(scene);
     const double maxEdge = opts.maxEdge > 0.0           ? opts.maxEdge
                            : opts.maxEdgeRelative > 0.0 ? opts.maxEdgeRelative * diameter
                                                         : 0.0;
@@ -273,6 +303,7 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
         const Patch& patch = scene.patches[pi];
         const std::vector<Vec3>& v = patch.vertices;
         const int p = int(pi);
+        welder.setGroup(groups[pi]);
         UniformMesh::PatchLayout L;
         if (v.size() == 4) {
             L.kind = 0;
@@ -334,8 +365,10 @@ UniformMesh patchMesh(const Scene& scene) {
     m.cornerOffset.push_back(0);
     m.patchFirst.push_back(0);
     Welder welder(m.vertices, 1e-9 * scene.diameter());
+    const std::vector<int> groups = smoothingGroups(scene);
     for (std::size_t pi = 0; pi < scene.patches.size(); ++pi) {
         const Patch& patch = scene.patches[pi];
+        welder.setGroup(groups[pi]);
         for (const Vec3& x : patch.vertices) m.corners.push_back(welder.weld(x));
         m.cornerOffset.push_back(std::uint32_t(m.corners.size()));
         m.patch.push_back(int(pi));

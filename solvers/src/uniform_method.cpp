@@ -1,4 +1,5 @@
 // The uniform-mesh methods end to end, producing MeshSolutions with stats.
+#include <hrad/core/uniform_mesh.h>
 #include <hrad/core/error.h>
 #include <hrad/core/output.h>
 #include <hrad/core/visibility.h>
@@ -173,7 +174,12 @@ MeshSolution adaptiveSolution(const Scene& scene, const AdaptiveResult& r) {
     sol.level = r.level;
     sol.area = el.area;
     sol.radiosity = r.radiosity;
-    sol.weldVertices(1e-9 * scene.diameter());
+    const std::vector<int> groups = smoothingGroups(scene);
+    std::vector<int> vertexGroup(sol.vertices.size());
+    for (std::size_t e = 0; e < sol.patch.size(); ++e)
+        for (std::uint32_t c = sol.cornerOffset[e]; c < sol.cornerOffset[e + 1]; ++c)
+            vertexGroup[sol.corners[c]] = groups[sol.patch[e]];
+    sol.weldVertices(1e-9 * scene.diameter(), vertexGroup);
     sol.reconstructVertexRadiosity();
     std::vector<double> coarse(r.coarsePatch.begin(), r.coarsePatch.end());
     sol.extraCellData.push_back(DataArray::scalar("coarse_patch", std::move(coarse)));

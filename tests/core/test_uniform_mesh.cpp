@@ -135,7 +135,7 @@ TEST(UniformMesh, LocateReturnsTheContainingElement) {
     }
 }
 
-TEST(UniformMesh, VerticesAreWeldedAcrossCornellPatches) {
+TEST(UniformMesh, VerticesAreWeldedWithinSmoothingGroups) {
     const Scene cornell = builtinScene("cornell");
     UniformMeshOptions o;
     o.elementsPerPatch = 16;
@@ -144,34 +144,38 @@ TEST(UniformMesh, VerticesAreWeldedAcrossCornellPatches) {
     for (std::size_t e = 0; e < m.size(); ++e)
         for (std::uint32_t c = m.cornerOffset[e]; c < m.cornerOffset[e + 1]; ++c)
             patchesAt[m.corners[c]].insert(m.patch[e]);
-    // No two vertices closer than the weld tolerance.
-    const double tol = 1e-9 * cornell.diameter();
+    auto group = [&](int p) { return cornell.groups[cornell.patches[p].group]; };
+    // A vertex is shared only by coplanar patches of one material: the four
+    // ceiling quads around the light, the left wall's two triangles.
+    for (const auto& ps : patchesAt) {
+        if (ps.size() < 2) continue;
+        const int first = *ps.begin();
+        for (int p : ps) {
+            EXPECT_EQ(cornell.patches[p].material, cornell.patches[first].material);
+            EXPECT_GT(glm::dot(cornell.patches[p].normal(), cornell.patches[first].normal()),
+                      1 - 1e-9);
+            EXPECT_EQ(group(p), group(first));
+        }
+    }
+    // The room corner (0, 0, 559.2) is a corner of floor, back and right wall:
+    // three vertices, one per plane, so the crease stays sharp.
+    int corners = 0;
     for (std::size_t i = 0; i < m.vertices.size(); ++i)
-        for (std::size_t j = i + 1; j < m.vertices.size(); ++j)
-            ASSERT_GT(glm::length(m.vertices[i] - m.vertices[j]), tol);
-    // The room corner (0, 0, 559.2) joins floor, back wall and right wall.
-    int corner = -1;
-    for (std::size_t i = 0; i < m.vertices.size(); ++i)
-        if (glm::length(m.vertices[i] - Vec3(0, 0, 559.2)) < 1e-6) corner = int(i);
-    ASSERT_GE(corner, 0);
-    EXPECT_EQ(patchesAt[corner].size(), 3u);
-    // Floor (patch 0) and back wall (patch 1) are both 4 x 4 grids over the
-    // same edge: all five vertices along it are shared.
-    int shared = 0;
-    for (const auto& ps : patchesAt) shared += ps.count(0) && ps.count(1);
-    EXPECT_EQ(shared, 5);
-    // The light's corners are corners of the ceiling quads around it.
+        if (glm::length(m.vertices[i] - Vec3(0, 0, 559.2)) < 1e-6) ++corners;
+    EXPECT_EQ(corners, 3);
+    // Ceiling quads share the vertices along their common edges.
+    int ceilingShared = 0;
+    for (const auto& ps : patchesAt)
+        if (ps.size() >= 2 && group(*ps.begin()) == "ceiling") ++ceilingShared;
+    EXPECT_GT(ceilingShared, 0);
+    // The light's corners are not welded to the ceiling: the emitter's edge
+    // is a discontinuity of radiosity, not something to smooth over.
     int light = -1;
     for (std::size_t p = 0; p < cornell.patches.size(); ++p)
         if (cornell.material(cornell.patches[p]).isEmitter()) light = int(p);
     ASSERT_GE(light, 0);
-    for (const Vec3& v : cornell.patches[light].vertices) {
-        int id = -1;
-        for (std::size_t i = 0; i < m.vertices.size(); ++i)
-            if (glm::length(m.vertices[i] - v) < 1e-6) id = int(i);
-        ASSERT_GE(id, 0);
-        EXPECT_GE(patchesAt[id].size(), 2u);
-    }
+    for (std::size_t i = 0; i < m.vertices.size(); ++i)
+        if (patchesAt[i].count(light)) EXPECT_EQ(patchesAt[i].size(), 1u);
 }
 
 TEST(UniformMesh, VertexValuesOfAConstantFieldAreConstant) {
@@ -207,9 +211,9 @@ TEST(UniformMesh, VertexValuesOfAConstantFieldAreConstant) {
 }
 
 TEST(UniformMesh, NonManifoldEdgeKeepsWeldedCorners) {
-    // Two floor halves and a fin standing on their common edge: three
-    // patches at one edge, which OpenMesh cannot hold as a manifold. The
-    // corners must still name one vertex per point so values average across.
+    // Two floor halves and a fin standing on their common edge. The halves
+    // are one smoothing group and share their edge's vertices; the fin and
+    // each side of a back-to-back panel keep their own.
     Scene s;
     s.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
     s.addPatch({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0);
@@ -230,25 +234,27 @@ TEST(UniformMesh, NonManifoldEdgeKeepsWeldedCorners) {
     for (std::size_t i = 0; i < m.vertices.size(); ++i) {
         const Vec3 x = m.vertices[i];
         if (x.x == 1.0 && x.z == 0.0) {
-            EXPECT_EQ(patchesAt[i], (std::set<int>{0, 1, 2}));
+            EXPECT_TRUE(patchesAt[i] == (std::set<int>{0, 1}) || patchesAt[i] == std::set<int>{2});
             ++onEdge;
         }
         if (x.z == 2.0) {
-            EXPECT_EQ(patchesAt[i], (std::set<int>{3, 4}));
+            EXPECT_EQ(patchesAt[i].size(), 1u);
             ++onPanel;
         }
     }
-    EXPECT_EQ(onEdge, 3);
-    EXPECT_EQ(onPanel, 9);
-    // A field that is 1 on patch 0 and 0 elsewhere: every vertex on the
-    // shared edge blends the three patches.
+    EXPECT_EQ(onEdge, 6);
+    EXPECT_EQ(onPanel, 18);
+    // A field that is 1 on patch 0 and 0 elsewhere: the floor's vertices on
+    // the shared edge blend the two halves.
     std::vector<Color> f(m.size(), Color(0.0));
     for (std::uint32_t e = m.patchFirst[0]; e < m.patchFirst[1]; ++e) f[e] = Color(1.0);
     const std::vector<Color> v = m.vertexValues(f);
     for (std::size_t i = 0; i < m.vertices.size(); ++i) {
         const Vec3 x = m.vertices[i];
         if (x.x == 1.0 && x.z == 0.0) {
-            EXPECT_NEAR(v[i].x, 1.0 / 3.0, 1e-12);  // equal areas from the three patches
+            // Equal areas from the two halves on the floor; the fin is alone.
+            const bool fin = patchesAt[i] == std::set<int>{2};
+            EXPECT_NEAR(v[i].x, fin ? 0.0 : 0.5, 1e-12);
         }
     }
 }

@@ -40,8 +40,10 @@ struct MeshSolution {
     std::vector<Vec3> polygon(std::size_t e) const;
     void addElement(std::span<const std::uint32_t> cornerIds, int patchId, int lvl,
                     Color b);
-    /// Weld vertices closer than `tol` (absolute) so that vertex values have no cracks.
-    void weldVertices(double tol);
+    /// Weld vertices closer than `tol` (absolute) so that vertex values have no
+    /// cracks; with `vertexGroup`, only vertices of equal group are welded
+    /// (smoothingGroups() of uniform_mesh.h, per vertex).
+    void weldVertices(double tol, std::span<const int> vertexGroup = {});
     void reconstructVertexRadiosity();
 };
 

@@ -23,10 +23,11 @@ struct UniformMeshOptions {
 };
 
 /// A flat-array mesh of elements (triangles or quads), each a planar convex
-/// polygon inside one patch. Vertices are shared: corners at the same point
-/// of the scene (within 1e-9 of the diameter) have one index, welded through
-/// an OpenMesh PolyMesh, so vertex values reconstructed from elements have
-/// no cracks.
+/// polygon inside one patch. Vertices are shared within a smoothing group
+/// (coplanar patches of one material): corners at the same point (within
+/// 1e-9 of the diameter) have one index, welded through an OpenMesh PolyMesh,
+/// so vertex values have no cracks inside a surface, while creases and the
+/// edges of emitters stay sharp.
 struct UniformMesh {
     std::vector<Vec3> vertices;
     std::vector<std::uint32_t> cornerOffset;  ///< element e's corners: [off[e], off[e+1])
@@ -58,6 +59,10 @@ struct UniformMesh {
     /// Area-weighted average of the incident elements' values at each vertex.
     std::vector<Color> vertexValues(std::span<const Color> elementValues) const;
 };
+
+/// Per patch, its smoothing group: patches in one plane with one material
+/// share a group; vertex values are averaged within a group only.
+std::vector<int> smoothingGroups(const Scene& scene);
 
 UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts);
 
