@@ -131,6 +131,18 @@ Command addSolveCommand(CLI::App& app);
 Command addInfoCommand(CLI::App& app);
 Command addCompareCommand(CLI::App& app);
 Command addReferenceCommand(CLI::App& app);
+
+/// A CSV table with a header line; `#` lines and blank lines are skipped.
+struct Csv {
+    std::vector<std::string> header;
+    std::vector<std::vector<std::string>> rows;
+    std::vector<int> lines;  ///< source line of each row
+    /// Index of column `name`; an InputError naming `file` if absent.
+    int column(const std::string& name, const std::string& file) const;
+};
+Csv readCsv(const std::string& path);
+double csvNumber(const std::string& cell, const std::string& file, int line,
+                 const std::string& column);
 Command addSamplePointsCommand(CLI::App& app);
 
 }  // namespace hrad::cli

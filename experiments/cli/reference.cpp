@@ -18,12 +18,6 @@ namespace hrad::cli {
 
 namespace {
 
-struct Csv {
-    std::vector<std::string> header;
-    std::vector<std::vector<std::string>> rows;
-    std::vector<int> lines;  ///< source line of each row
-};
-
 std::vector<std::string> splitCsvLine(const std::string& line) {
     std::vector<std::string> out;
     std::string cur;
@@ -42,6 +36,8 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
     }
     return out;
 }
+
+}  // namespace
 
 Csv readCsv(const std::string& path) {
     std::ifstream in(path);
@@ -68,7 +64,7 @@ Csv readCsv(const std::string& path) {
     return csv;
 }
 
-double cellNumber(const std::string& s, const std::string& file, int line, const std::string& col) {
+double csvNumber(const std::string& s, const std::string& file, int line, const std::string& col) {
     double v = 0;
     auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v))
@@ -77,7 +73,11 @@ double cellNumber(const std::string& s, const std::string& file, int line, const
     return v;
 }
 
-}  // namespace
+int Csv::column(const std::string& name, const std::string& file) const {
+    for (std::size_t c = 0; c < header.size(); ++c)
+        if (header[c] == name) return int(c);
+    throw InputError(file, 1, fmt::format("the header has no column '{}'", name));
+}
 
 Command addReferenceCommand(CLI::App& app) {
     struct Args {
@@ -129,7 +129,7 @@ Command addReferenceCommand(CLI::App& app) {
                 for (std::size_t r = 0; r < csv.rows.size(); ++r) {
                     double v[6];
                     for (int k = 0; k < 6; ++k)
-                        v[k] = cellNumber(csv.rows[r][col[k]], a->points, csv.lines[r], names[k]);
+                        v[k] = csvNumber(csv.rows[r][col[k]], a->points, csv.lines[r], names[k]);
                     const Vec3 n(v[3], v[4], v[5]);
                     if (glm::length(n) == 0)
                         throw InputError(a->points, csv.lines[r], "the normal is zero");

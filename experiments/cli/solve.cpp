@@ -3,11 +3,15 @@
 #include "commands.h"
 
 #include <hrad/core/error.h>
+#include <hrad/core/error_metrics.h>
 #include <hrad/core/log.h>
 #include <hrad/core/output.h>
 #include <hrad/core/render.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
+#include <hrad/solvers/path_reference.h>
+
+#include <sstream>
 
 #include <tbb/global_control.h>
 
@@ -32,6 +36,7 @@ struct OutputOptions {
     double exposure = 0.0;
     bool pfm = false;
     std::uint64_t pvdEvery = 0;
+    std::string reference;  ///< CSV from `hrad reference`; empty: no error report
 };
 
 struct SolveState {
@@ -130,6 +135,48 @@ class Series {
     std::vector<std::pair<double, std::string>> written_;
 };
 
+/// Error of the solution at the points of a reference CSV (columns x, y, z,
+/// nx, ny, nz, B_r, B_g, B_b as written by `hrad reference`), for the element
+/// values and the vertex reconstruction; writes points.csv beside mesh.vtp.
+nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
+                                    const std::string& file, OutputDir& out) {
+    const Csv csv = readCsv(file);
+    const char* names[9] = {"x", "y", "z", "nx", "ny", "nz", "B_r", "B_g", "B_b"};
+    int col[9];
+    for (int k = 0; k < 9; ++k) col[k] = csv.column(names[k], file);
+    const SolutionField field(scene, sol);
+    std::vector<Color> ref, cell, vertex;
+    std::vector<double> reflecting;  ///< weight 1 on non-emitting patches
+    std::ostringstream pts;
+    pts.precision(9);
+    pts << "x,y,z,patch_id,ref_r,ref_g,ref_b,cell_r,cell_g,cell_b,vertex_r,vertex_g,vertex_b\n";
+    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+        double v[9];
+        for (int k = 0; k < 9; ++k)
+            v[k] = csvNumber(csv.rows[r][col[k]], file, csv.lines[r], names[k]);
+        const Vec3 x(v[0], v[1], v[2]), n(v[3], v[4], v[5]);
+        const int patch = glm::length(n) > 0 ? findPatch(scene, x, glm::normalize(n)) : -1;
+        if (patch < 0)
+            throw InputError(file, csv.lines[r], "the point lies on no patch of the scene");
+        ref.emplace_back(v[6], v[7], v[8]);
+        reflecting.push_back(scene.material(scene.patches[patch]).isEmitter() ? 0.0 : 1.0);
+        cell.push_back(field.flat(patch, x));
+        vertex.push_back(field.smooth(patch, x));
+        const Color &a = ref.back(), &b = cell.back(), &c = vertex.back();
+        pts << x.x << ',' << x.y << ',' << x.z << ',' << patch << ',' << a.x << ',' << a.y << ','
+            << a.z << ',' << b.x << ',' << b.y << ',' << b.z << ',' << c.x << ',' << c.y << ','
+            << c.z << '\n';
+    }
+    writeTextFile(out.file("points.csv"), pts.str());
+    return {{"file", file},
+            {"cell", relativeErrors(cell, ref).toJson()},
+            {"vertex", relativeErrors(vertex, ref).toJson()},
+            // Emitters' radiosity is mostly their own emission; without them the
+            // norms measure the transport alone.
+            {"cell_non_emitting", relativeErrors(cell, ref, reflecting).toJson()},
+            {"vertex_non_emitting", relativeErrors(vertex, ref, reflecting).toJson()}};
+}
+
 int runSolve(CLI::App& app, SolveState& st) {
     std::optional<tbb::global_control> threads;
     PhaseTimer timer;
@@ -184,6 +231,12 @@ int runSolve(CLI::App& app, SolveState& st) {
     if (result.links) writeVtp(out.file("links.vtp"), *result.links);
     if (series) series->finish(sol);
 
+    nlohmann::json referenceError;
+    if (!st.output.reference.empty()) {
+        referenceError = compareWithReference(scene, sol, st.output.reference, out);
+        timer.start("output");
+    }
+
     if (st.output.render != "none") {
         timer.start("render");
         Camera cam = scene.camera ? *scene.camera : scene.defaultCamera();
@@ -224,6 +277,7 @@ int runSolve(CLI::App& app, SolveState& st) {
         {"output", std::filesystem::absolute(target).lexically_normal().string()},
     };
     if (series) mine["pvd_steps"] = series->size();
+    if (!referenceError.is_null()) mine["reference_error"] = referenceError;
     stats.merge_patch(mine);
     writeTextFile(out.file("stats.json"), stats.dump(2) + "\n");
 
@@ -244,6 +298,13 @@ int runSolve(CLI::App& app, SolveState& st) {
     if (!std::isnan(imbalance))
         conv += fmt::format("{}energy imbalance {:.3g}", conv.empty() ? "" : ", ", imbalance);
     if (!conv.empty()) std::printf("  %s\n", conv.c_str());
+    if (!referenceError.is_null())
+        std::printf(
+            "  relative L2 against %s (luminance; non-emitting surfaces): cells %.4g, vertices "
+            "%.4g\n",
+            st.output.reference.c_str(),
+            referenceError["cell_non_emitting"]["luminance"]["l2"].get<double>(),
+            referenceError["vertex_non_emitting"]["luminance"]["l2"].get<double>());
     std::printf("  output: %s\n", target.c_str());
     return 0;
 }
@@ -295,6 +356,11 @@ Command addSolveCommand(CLI::App& app) {
                     "(adaptive), and progressive.pvd listing them; 0 = off")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str()
+        ->group(og);
+    sub->add_option("--reference", st->output.reference,
+                    "Reference CSV from `hrad reference`: report relative L1/L2/max errors of "
+                    "the element and vertex values at its points in stats.json "
+                    "(reference_error) and write points.csv")
         ->group(og);
     addRunOptions(*sub, st->run);
     sub->footer(

@@ -66,3 +66,40 @@ TEST(ReferenceCli, FurnacePointsAreExactWithinTheirErrors) {
     EXPECT_FALSE(fs::exists(dir / "o.csv"));
     fs::remove_all(dir);
 }
+
+TEST(ReferenceCli, SolveReportsErrorsAgainstAReference) {
+    // A hand-written reference for the furnace: B = 2 at every sampled point.
+    const fs::path dir = fs::temp_directory_path() / ("hrad-sref-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string cli = HRAD_CLI;
+    const std::string pts = (dir / "pts.csv").string();
+    ASSERT_EQ(
+        std::system(
+            (cli + " sample-points furnace --per-patch 4 --out " + pts + " > /dev/null").c_str()),
+        0);
+    auto rows = readCsv(pts);
+    {
+        std::ofstream ref(dir / "ref.csv");
+        ref << "x,y,z,nx,ny,nz,B_r,B_g,B_b\n";
+        for (std::size_t r = 1; r < rows.size(); ++r)
+            ref << rows[r][0] << ',' << rows[r][1] << ',' << rows[r][2] << ',' << rows[r][3] << ','
+                << rows[r][4] << ',' << rows[r][5] << ",2,2,2\n";
+    }
+    const fs::path out = dir / "solve";
+    ASSERT_EQ(
+        std::system((cli + " solve furnace --method uniform --render none --quiet --reference " +
+                     (dir / "ref.csv").string() + " --out " + out.string() + " > /dev/null")
+                        .c_str()),
+        0);
+    std::ifstream in(out / "stats.json");
+    const std::string stats((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_NE(stats.find("reference_error"), std::string::npos);
+    EXPECT_NE(stats.find("vertex_non_emitting"), std::string::npos);
+    // points.csv: one row per reference point; the solution is exact here, so
+    // every cell value is 2 to the solver's tolerance.
+    const auto p = readCsv(out / "points.csv");
+    ASSERT_EQ(p.size(), rows.size());
+    EXPECT_EQ(p[0][7], "cell_r");
+    for (std::size_t r = 1; r < p.size(); ++r) EXPECT_NEAR(std::stod(p[r][7]), 2.0, 1e-4);
+    fs::remove_all(dir);
+}

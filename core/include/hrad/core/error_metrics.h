@@ -1,0 +1,29 @@
+// Relative error norms of a solution against a reference, per channel and
+// for luminance: the numbers of every error-versus-cost experiment.
+#pragma once
+
+#include <hrad/core/math.h>
+
+#include <nlohmann/json.hpp>
+
+#include <span>
+
+namespace hrad {
+
+struct RelativeErrors {
+    double l1 = 0, l2 = 0, max = 0;  ///< sum|d|/sum|r|, sqrt(sum d^2/sum r^2), max|d|/max|r|
+};
+
+struct ErrorReport {
+    RelativeErrors channel[3];
+    RelativeErrors luminance;
+    std::size_t count = 0;
+    nlohmann::json toJson() const;
+};
+
+/// Errors of `values` against `reference`, optionally weighted (by area, say);
+/// the spans have equal length.
+ErrorReport relativeErrors(std::span<const Color> values, std::span<const Color> reference,
+                           std::span<const double> weights = {});
+
+}  // namespace hrad

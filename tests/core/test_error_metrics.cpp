@@ -1,0 +1,25 @@
+#include <hrad/core/error_metrics.h>
+
+#include <gtest/gtest.h>
+
+using namespace hrad;
+
+TEST(ErrorMetrics, KnownDifferences) {
+    const std::vector<Color> ref{Color(1.0), Color(3.0)};
+    const std::vector<Color> val{Color(1.5), Color(3.0)};
+    const ErrorReport e = relativeErrors(val, ref);
+    EXPECT_NEAR(e.channel[0].l1, 0.5 / 4.0, 1e-15);
+    EXPECT_NEAR(e.channel[0].l2, std::sqrt(0.25 / 10.0), 1e-15);
+    EXPECT_NEAR(e.channel[0].max, 0.5 / 3.0, 1e-15);
+    // A grey error is the same in luminance (its weights sum to 1).
+    EXPECT_NEAR(e.luminance.l2, e.channel[1].l2, 1e-12);
+    EXPECT_EQ(e.count, 2u);
+}
+
+TEST(ErrorMetrics, WeightsAndExactMatch) {
+    const std::vector<Color> ref{Color(1.0), Color(2.0)};
+    EXPECT_EQ(relativeErrors(ref, ref).luminance.l2, 0.0);
+    const std::vector<Color> val{Color(2.0), Color(2.0)};
+    const std::vector<double> w{0.0, 1.0};
+    EXPECT_EQ(relativeErrors(val, ref, w).channel[2].l1, 0.0);
+}
