@@ -25,7 +25,9 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
     app.add_option("--method", o.method,
                    "Radiosity method: uniform (stored form-factor matrix and a gathering "
                    "solver), progressive (shooting, Cohen et al. 1988), adaptive "
-                   "(substructuring, Cohen et al. 1986), hierarchical, hierarchical-dm")
+                   "(substructuring, Cohen et al. 1986), hierarchical (Hanrahan et al. 1991 with "
+                   "the error bounds of Lischinski et al. 1994), hierarchical-dm (not yet "
+                   "available)")
         ->check(CLI::IsMember(methodNames()))
         ->capture_default_str()
         ->group("Method");

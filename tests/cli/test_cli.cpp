@@ -104,7 +104,7 @@ TEST_F(Cli, HelpDocumentsCommandsAndOptions) {
     r = run("solve --help");
     EXPECT_EQ(r.rc, 0);
     for (const char* s : {"--method",
-                          "=uniform",
+                          "=hierarchical",
                           "--out",
                           "--render",
                           "=smooth",
@@ -186,7 +186,7 @@ TEST_F(Cli, MissingFileAndUnknownScene) {
 TEST_F(Cli, FailureDuringTheRunLeavesNoOutput) {
     // The memory limit refuses the form-factor matrix after the output folder
     // was opened: the staging folder must disappear.
-    const Result r = run("solve furnace --max-memory 1e-9 --out out -q");
+    const Result r = run("solve furnace --method uniform --max-memory 1e-9 --out out -q");
     EXPECT_EQ(r.rc, 1);
     EXPECT_EQ(r.err.rfind("hrad: error: ", 0), 0u) << r.err;
     EXPECT_NE(r.err.find("memory"), std::string::npos) << r.err;
