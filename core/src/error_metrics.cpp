@@ -32,15 +32,19 @@ ErrorReport relativeErrors(std::span<const Color> values, std::span<const Color>
                            std::span<const double> weights) {
     HRAD_ASSERT(values.size() == reference.size());
     HRAD_ASSERT(weights.empty() || weights.size() == values.size());
-    Accumulator ch[3], lum;
+    Accumulator ch[3], lum, rgb;
     for (std::size_t i = 0; i < values.size(); ++i) {
         const double w = weights.empty() ? 1.0 : weights[i];
-        for (int c = 0; c < 3; ++c) ch[c].add(values[i][c], reference[i][c], w);
+        for (int c = 0; c < 3; ++c) {
+            ch[c].add(values[i][c], reference[i][c], w);
+            rgb.add(values[i][c], reference[i][c], w);
+        }
         lum.add(luminance(values[i]), luminance(reference[i]), w);
     }
     ErrorReport r;
     for (int c = 0; c < 3; ++c) r.channel[c] = ch[c].result();
     r.luminance = lum.result();
+    r.rgb = rgb.result();
     r.count = values.size();
     return r;
 }
@@ -48,6 +52,7 @@ ErrorReport relativeErrors(std::span<const Color> values, std::span<const Color>
 nlohmann::json ErrorReport::toJson() const {
     return {{"points", count},
             {"luminance", hrad::toJson(luminance)},
+            {"rgb", hrad::toJson(rgb)},
             {"r", hrad::toJson(channel[0])},
             {"g", hrad::toJson(channel[1])},
             {"b", hrad::toJson(channel[2])}};

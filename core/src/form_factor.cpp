@@ -96,9 +96,9 @@ inline double lambertSum(Vec3 p, Vec3 n, std::span<const Vec3> poly) {
     return sum;
 }
 
-/// Lambert's point-to-polygon factor with the source's unit normal `sn`
-/// already known (the inner loop of every quadrature).
-double lambertKernel(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn, bool twoSided) {
+}  // namespace
+
+double pointPolygonFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn, bool twoSided) {
     const std::size_t k = poly.size();
     if (k < 3) return 0.0;
     const double h = glm::dot(p - poly[0], sn);
@@ -122,15 +122,33 @@ double lambertKernel(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn, bool t
     if (hmin >= offset) {
         sum = lambertSum(p, n, poly);
     } else {
-        const std::vector<Vec3> clipped = clipToHalfSpace(poly, p + offset * n, n);
-        if (clipped.size() < 3) return 0.0;
-        sum = lambertSum(p, n, clipped);
+        // Clip to dot(x - p, n) >= offset (Sutherland-Hodgman) into a stack
+        // buffer: this runs inside every quadrature and oracle loop.
+        constexpr std::size_t kSmall = 32;
+        std::array<Vec3, kSmall> buf;
+        std::vector<Vec3> big;
+        Vec3* out = buf.data();
+        if (poly.size() + 1 > kSmall) {
+            big.resize(poly.size() + 1);
+            out = big.data();
+        }
+        std::size_t m = 0;
+        for (std::size_t i = 0; i < poly.size(); ++i) {
+            const Vec3 a = poly[i], b = poly[(i + 1) % poly.size()];
+            const double da = glm::dot(a - p, n) - offset, db = glm::dot(b - p, n) - offset;
+            if (da >= 0.0) out[m++] = a;
+            if ((da >= 0.0) != (db >= 0.0)) out[m++] = a + (da / (da - db)) * (b - a);
+        }
+        if (m < 3) return 0.0;
+        sum = lambertSum(p, n, std::span<const Vec3>(out, m));
     }
     // Seen from the front, a polygon counter-clockwise about its normal
     // gives a negative sum (R_i x R_i+1 points away from the receiver).
     const double f = (h > 0.0 ? -sum : sum) * (0.5 * kInvPi);
     return std::max(f, 0.0);
 }
+
+namespace {
 
 Vec3 unitNewell(std::span<const Vec3> poly) {
     return unitOrZero(newellNormal(poly));
@@ -300,7 +318,7 @@ struct Integrator {
     double rule(const Cell& c) const {
         double s = 0.0;
         forCellPoints(c, g, order, [&](Vec3 x, double w) {
-            s += w * lambertKernel(x, n, src.poly, src.normal, false);
+            s += w * pointPolygonFormFactor(x, n, src.poly, src.normal, false);
         });
         return s;
     }
@@ -348,7 +366,7 @@ struct Integrator {
 
 double pointPolygonFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, bool twoSided) {
     if (poly.size() < 3) return 0.0;
-    return lambertKernel(p, unitOrZero(n), poly, unitNewell(poly), twoSided);
+    return pointPolygonFormFactor(p, unitOrZero(n), poly, unitNewell(poly), twoSided);
 }
 
 QuadratureRule polygonQuadrature(std::span<const Vec3> poly, int order) {

@@ -4,6 +4,7 @@
 #include "commands.h"
 
 #include <hrad/core/error.h>
+#include <hrad/core/error_metrics.h>
 #include <hrad/core/log.h>
 #include <hrad/core/output.h>
 #include <hrad/core/visibility.h>
@@ -56,13 +57,6 @@ MethodOptions referenceOptions(const std::string& spec, const MethodOptions& bas
     return r;
 }
 
-struct Metrics {
-    double l1 = 0, l2 = 0, max = 0;
-    nlohmann::json toJson() const {
-        return {{"relative_l1", l1}, {"relative_l2", l2}, {"relative_max", max}};
-    }
-};
-
 int runCompare(CLI::App& app, CompareState& st) {
     std::optional<tbb::global_control> threads;
     PhaseTimer timer;
@@ -109,18 +103,13 @@ int runCompare(CLI::App& app, CompareState& st) {
     auto at = [&](const SolutionField& f, int patch, Vec3 p) {
         return smooth ? f.smooth(patch, p) : f.flat(patch, p);
     };
-    // Sums over both point sets, each point weighted by half its element's area.
-    double sumAbs = 0, sumRef = 0, sumSq = 0, sumRefSq = 0, maxDiff = 0, maxRef = 0;
+    // Both point sets, each point weighted by half its element's area.
+    std::vector<Color> values, reference;
+    std::vector<double> weights;
     auto accumulate = [&](Color a, Color r, double w) {
-        for (int c = 0; c < 3; ++c) {
-            const double d = a[c] - r[c];
-            sumAbs += w * std::abs(d);
-            sumRef += w * std::abs(r[c]);
-            sumSq += w * d * d;
-            sumRefSq += w * r[c] * r[c];
-            maxDiff = std::max(maxDiff, std::abs(d));
-            maxRef = std::max(maxRef, std::abs(r[c]));
-        }
+        values.push_back(a);
+        reference.push_back(r);
+        weights.push_back(w);
     };
     auto differences = [&](const MeshSolution& m, const SolutionField& self,
                            const SolutionField& other, bool isRef) {
@@ -142,10 +131,7 @@ int runCompare(CLI::App& app, CompareState& st) {
         DataArray::colors("difference", differences(ref, fRef, fSol, true)));
     sol.extraCellData.push_back(
         DataArray::colors("difference", differences(sol, fSol, fRef, false)));
-    Metrics m;
-    m.l1 = sumRef > 0 ? sumAbs / sumRef : 0.0;
-    m.l2 = sumRefSq > 0 ? std::sqrt(sumSq / sumRefSq) : 0.0;
-    m.max = maxRef > 0 ? maxDiff / maxRef : 0.0;
+    const RelativeErrors m = relativeErrors(values, reference, weights).rgb;
 
     timer.start("output");
     writeVtp(out.file("reference.vtp"), toPolyData(scene, ref));
@@ -168,7 +154,7 @@ int runCompare(CLI::App& app, CompareState& st) {
           {"stats", sol.stats}}},
         {"sample", st.sample},
         {"points", ref.size() + sol.size()},
-        {"differences", m.toJson()},
+        {"differences", {{"relative_l1", m.l1}, {"relative_l2", m.l2}, {"relative_max", m.max}}},
         {"phases", timer.toJson()},
         {"peak_memory_bytes", peakMemoryBytes()},
         {"options", parametersJson(app, fromScene)},

@@ -14,69 +14,6 @@ inline Vec3 unitOrZero(Vec3 v) {
     return l > 0.0 ? v / l : Vec3(0.0);
 }
 
-/// sum_i gamma_i n . (R_i x R_i+1) / |R_i x R_i+1| (atan2 of the unit
-/// vectors' cross and dot products: accurate for nearly parallel rays).
-inline double lambertSum(Vec3 p, Vec3 n, const Vec3* poly, std::size_t k) {
-    double sum = 0.0;
-    const Vec3 first = unitOrZero(poly[0] - p);
-    Vec3 a = first;
-    for (std::size_t i = 0; i < k; ++i) {
-        const Vec3 b = i + 1 < k ? unitOrZero(poly[i + 1] - p) : first;
-        const Vec3 c = glm::cross(a, b);
-        const double s = glm::length(c);
-        if (s > 0.0) sum += std::atan2(s, glm::dot(a, b)) * glm::dot(n, c) / s;
-        a = b;
-    }
-    return sum;
-}
-
-}  // namespace
-
-double lambertFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn) {
-    const std::size_t k = poly.size();
-    if (k < 3) return 0.0;
-    const double h = glm::dot(p - poly[0], sn);
-    if (!(h > 0.0)) return 0.0;
-    double hmin = kInf, hmax = -kInf, r2 = 0.0;
-    for (const Vec3& v : poly) {
-        const Vec3 d = v - p;
-        const double hv = glm::dot(d, n);
-        hmin = std::min(hmin, hv);
-        hmax = std::max(hmax, hv);
-        r2 = std::max(r2, glm::dot(d, d));
-    }
-    const double offset = 1e-10 * std::sqrt(r2);
-    if (hmax <= offset) return 0.0;
-    double sum;
-    if (hmin >= offset) {
-        sum = lambertSum(p, n, poly.data(), k);
-    } else {
-        // Clip to the half-space dot(x - p, n) >= offset (Sutherland-Hodgman).
-        constexpr std::size_t kSmall = 32;
-        std::array<Vec3, kSmall> buf;
-        std::vector<Vec3> big;
-        Vec3* out = buf.data();
-        if (k + 1 > kSmall) {
-            big.resize(k + 1);
-            out = big.data();
-        }
-        std::size_t m = 0;
-        for (std::size_t i = 0; i < k; ++i) {
-            const Vec3 a = poly[i], b = poly[(i + 1) % k];
-            const double da = glm::dot(a - p, n) - offset, db = glm::dot(b - p, n) - offset;
-            if (da >= 0.0) out[m++] = a;
-            if ((da >= 0.0) != (db >= 0.0)) out[m++] = a + (da / (da - db)) * (b - a);
-        }
-        if (m < 3) return 0.0;
-        sum = lambertSum(p, n, out, m);
-    }
-    // Seen from the front, a polygon counter-clockwise about its normal gives
-    // a negative sum.
-    return std::max(-sum * (0.5 * kInvPi), 0.0);
-}
-
-namespace {
-
 struct Integrator {
     std::span<const Vec3> S;
     Vec3 ns, nr, s0;

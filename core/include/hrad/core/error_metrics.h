@@ -17,6 +17,7 @@ struct RelativeErrors {
 struct ErrorReport {
     RelativeErrors channel[3];
     RelativeErrors luminance;
+    RelativeErrors rgb;  ///< the three channels pooled into one norm
     std::size_t count = 0;
     nlohmann::json toJson() const;
 };

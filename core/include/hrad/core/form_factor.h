@@ -21,6 +21,10 @@ class Visibility;
 /// result is exact for any placement; a point behind a one-sided polygon
 /// receives nothing from it.
 double pointPolygonFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, bool twoSided = false);
+/// The same with the source's unit emitting normal `sourceNormal` already
+/// known: the allocation-free inner loop of every quadrature and oracle.
+double pointPolygonFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sourceNormal,
+                              bool twoSided);
 
 /// Points and weights of a Gauss rule on a convex polygon; weights sum to
 /// its area. Quads use a bilinear tensor Gauss-Legendre rule, other

@@ -24,8 +24,8 @@ struct MeshSolution {
     std::vector<Vec3> vertices;
     std::vector<std::uint32_t> cornerOffset{0};  ///< element e: corners[off[e], off[e+1])
     std::vector<std::uint32_t> corners;
-    std::vector<int> patch;        ///< owning patch per element
-    std::vector<int> level;        ///< depth in its patch's element tree (0 for uniform)
+    std::vector<int> patch;  ///< owning patch per element
+    std::vector<int> level;  ///< depth in its patch's element tree (0 for uniform)
     std::vector<double> area;
     std::vector<Color> radiosity;  ///< per element (exitance)
     /// Per vertex, area-weighted average of incident elements; filled by
@@ -38,8 +38,7 @@ struct MeshSolution {
 
     std::size_t size() const { return patch.size(); }
     std::vector<Vec3> polygon(std::size_t e) const;
-    void addElement(std::span<const std::uint32_t> cornerIds, int patchId, int lvl,
-                    Color b);
+    void addElement(std::span<const std::uint32_t> cornerIds, int patchId, int lvl, Color b);
     /// Weld vertices closer than `tol` (absolute) so that vertex values have no
     /// cracks; with `vertexGroup`, only vertices of equal group are welded
     /// (smoothingGroups() of uniform_mesh.h, per vertex).
@@ -51,7 +50,7 @@ struct MeshSolution {
 /// and its value, flat or interpolated from vertex values (mean value
 /// coordinates, Floater 2003, which are smooth inside any convex element).
 class SolutionField {
-public:
+  public:
     SolutionField(const Scene& scene, const MeshSolution& sol);
     ~SolutionField();
     /// Element of patch `patch` containing `p`, or the nearest one; -1 if the patch has none.
@@ -59,7 +58,7 @@ public:
     Color flat(int patch, Vec3 p) const;
     Color smooth(int patch, Vec3 p) const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -12,6 +12,8 @@
 
 #include <hrad/core/math.h>
 
+#include <hrad/core/form_factor.h>
+
 #include <span>
 
 namespace hrad {
@@ -19,8 +21,10 @@ namespace hrad {
 /// Lambert's formula for the unoccluded factor from a point `p` with unit
 /// normal `n` to convex polygon `poly`, counter-clockwise about its unit
 /// emitting normal `sn` (one-sided: 0 behind it); the polygon is clipped to
-/// p's upper hemisphere. Allocation-free.
-double lambertFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn);
+/// p's upper hemisphere. Allocation-free: core's kernel, one-sided.
+inline double lambertFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn) {
+    return pointPolygonFormFactor(p, n, poly, sn, false);
+}
 
 struct ElementFormFactor {
     double mean = 0.0;          ///< area-averaged F_rs
