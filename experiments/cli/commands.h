@@ -63,6 +63,16 @@ struct MethodOptions {
     std::string hierarchySolver = "gauss-seidel";
     bool solveBounds = false;
     std::uint64_t seed = 1;
+
+    // hierarchical-dm (defaults from HierarchicalDMOptions, set in methods.cpp)
+    double dmMeshSize = 0.03;
+    int gatherRays = 64;
+    int indirectRays = 4;
+    bool noDmSplit = false;
+    int dmMaxEmitters = 0;
+    double dmMinOccluderEdge = 0.0;
+    int dmMaxSegmentsPerPatch = 0;
+
     int threads = 0;                  ///< copied from --threads
     std::uint64_t snapshotEvery = 0;  ///< copied from --pvd-every
 };
@@ -99,8 +109,15 @@ ProgressCallback logProgress();
 using Snapshot = std::function<void(const MeshSolution& snapshot, std::uint64_t step)>;
 
 struct MethodResult {
-    MeshSolution solution;
+    MeshSolution solution;          ///< mesh.vtp
     std::optional<PolyData> links;  ///< links.vtp, for the hierarchical methods
+    /// The mesh that images and errors are taken from when it is not
+    /// `solution` (hierarchical-dm: the display mesh, dm_mesh.vtp).
+    std::optional<MeshSolution> display;
+    /// Further files of the method (discontinuities.vtp), by file name.
+    std::vector<std::pair<std::string, PolyData>> extraFiles;
+
+    MeshSolution& evaluated() { return display ? *display : solution; }
 };
 
 /// Run one method end to end. The single dispatch point: a new method is

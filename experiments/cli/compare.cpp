@@ -88,11 +88,11 @@ int runCompare(CLI::App& app, CompareState& st) {
     log().info("reference: {}", st.reference);
     MethodOptions refRun = refOpts, solRun = st.method;
     refRun.threads = solRun.threads = st.run.threads;
-    MeshSolution ref = runMethod(refRun, scene, vis, {}, logProgress()).solution;
+    MeshSolution ref = std::move(runMethod(refRun, scene, vis, {}, logProgress()).evaluated());
     const std::uint64_t refRays = vis.raysCast();
     timer.start("method");
     log().info("method: {}", st.method.method);
-    MeshSolution sol = runMethod(solRun, scene, vis, {}, logProgress()).solution;
+    MeshSolution sol = std::move(runMethod(solRun, scene, vis, {}, logProgress()).evaluated());
     const std::uint64_t solRays = vis.raysCast() - refRays;
     for (MeshSolution* s : {&ref, &sol})
         if (s->vertexRadiosity.size() != s->vertices.size()) s->reconstructVertexRadiosity();

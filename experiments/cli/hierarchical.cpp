@@ -9,6 +9,7 @@
 
 #include <hrad/core/error.h>
 #if HRAD_CLI_HIERARCHY
+#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #endif
 
@@ -19,10 +20,6 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
 #if !HRAD_CLI_HIERARCHY
     throw Error(fmt::format("method '{}' is not available in this build yet", o.method));
 #else
-    if (o.method == "hierarchical-dm")
-        throw Error(
-            "method 'hierarchical-dm' (hierarchical radiosity on a discontinuity "
-            "mesh) is not available in this build yet");
     HierarchicalOptions h;
     h.oracle = parseOracle(o.oracle);
     h.bounds = parseBoundVariant(o.boundVariant);
@@ -47,8 +44,23 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     HierarchicalPassCallback onPass;
     if (snapshot)
         onPass = [&](const MeshSolution& s, int pass) { snapshot(s, std::uint64_t(pass)); };
+    if (o.method == "hierarchical-dm") {
+        HierarchicalDMOptions d;
+        d.hierarchy = h;
+        d.displayMesh.refineSize = o.dmMeshSize;
+        d.gatherRays = o.gatherRays;
+        d.indirectRays = o.indirectRays;
+        d.splitElements = !o.noDmSplit;
+        d.discontinuities.maxEmitters = o.dmMaxEmitters;
+        d.discontinuities.minOccluderEdge = o.dmMinOccluderEdge;
+        d.discontinuities.maxSegmentsPerPatch = o.dmMaxSegmentsPerPatch;
+        HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, onPass);
+        MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}};
+        m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));
+        return m;
+    }
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, h, onPass);
-    return {std::move(r.solution), std::move(r.links)};
+    return {std::move(r.solution), std::move(r.links), {}, {}};
 #endif
 }
 

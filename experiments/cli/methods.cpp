@@ -26,8 +26,9 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
                    "Radiosity method: uniform (stored form-factor matrix and a gathering "
                    "solver), progressive (shooting, Cohen et al. 1988), adaptive "
                    "(substructuring, Cohen et al. 1986), hierarchical (Hanrahan et al. 1991 with "
-                   "the error bounds of Lischinski et al. 1994), hierarchical-dm (not yet "
-                   "available)")
+                   "the error bounds of Lischinski et al. 1994), hierarchical-dm (the hierarchy on "
+                   "a discontinuity mesh with a final gather, "
+                   "Lischinski et al. 1993)")
         ->check(CLI::IsMember(methodNames()))
         ->capture_default_str()
         ->group("Method");
@@ -211,6 +212,45 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
     app.add_option("--seed", o.seed, "Seed of the hierarchical shadow-ray sampling")
         ->capture_default_str()
         ->group(hi);
+
+    const std::string dm = "Discontinuity meshing (hierarchical-dm)";
+    app.add_option("--dm-mesh-size", o.dmMeshSize,
+                   "Longest display-mesh edge after Delaunay refinement, relative to the scene "
+                   "diameter; 0 = only the constrained triangulation of the segments")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(dm);
+    app.add_option("--gather-rays", o.gatherRays,
+                   "Shadow rays per emitter at every display-mesh vertex in the final gather")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str()
+        ->group(dm);
+    app.add_option("--indirect-rays", o.indirectRays,
+                   "Shadow rays from a display-mesh vertex to the source of each partially "
+                   "visible link in the final gather of indirect light")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str()
+        ->group(dm);
+    app.add_flag("--no-dm-split", o.noDmSplit,
+                 "Do not split the element trees along the discontinuities (final gather on the "
+                 "display mesh only)")
+        ->group(dm);
+    app.add_option("--dm-max-emitters", o.dmMaxEmitters,
+                   "Compute wedges for the k most powerful emitters only; 0 = all")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(dm);
+    app.add_option("--dm-min-occluder-edge", o.dmMinOccluderEdge,
+                   "Occluder edges shorter than this fraction of the scene diameter cast no wedges")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(dm);
+    app.add_option("--dm-max-segments-per-patch", o.dmMaxSegmentsPerPatch,
+                   "Keep at most this many D1/D2 segments per patch, the most significant first; "
+                   "0 = no limit")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(dm);
 }
 
 void addRunOptions(CLI::App& app, RunOptions& o) {
@@ -345,7 +385,7 @@ MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibil
         if (o.tolerance > 0) u.solver.tolerance = o.tolerance;
         u.solver.maxIterations = o.maxIterations;
         u.solver.directLimit = o.directLimit;
-        return {solveUniform(scene, vis, u, progress), {}};
+        return {solveUniform(scene, vis, u, progress), {}, {}, {}};
     }
     if (o.method == "progressive") {
         ProgressiveMethodOptions p;
@@ -356,7 +396,7 @@ MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibil
         p.shooting.quadratureOrder = o.quadratureOrder;
         p.shooting.shadowRays = o.shadowRays;
         p.shooting.callbackEvery = snapshot ? o.snapshotEvery : 0;
-        return {solveProgressive(scene, vis, p, snapshot, progress), {}};
+        return {solveProgressive(scene, vis, p, snapshot, progress), {}, {}, {}};
     }
     if (o.method == "adaptive") {
         AdaptiveOptions a;
@@ -372,7 +412,7 @@ MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibil
         if (o.tolerance > 0) a.tolerance = o.tolerance;
         a.maxIterations = o.maxIterations;
         a.memoryLimit = memoryLimitBytes(o);
-        return {solveAdaptive(scene, vis, a, snapshot, progress), {}};
+        return {solveAdaptive(scene, vis, a, snapshot, progress), {}, {}, {}};
     }
     if (o.method == "hierarchical" || o.method == "hierarchical-dm")
         return runHierarchical(o, scene, vis, snapshot, progress);

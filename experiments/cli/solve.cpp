@@ -222,14 +222,18 @@ int runSolve(CLI::App& app, SolveState& st) {
     st.method.threads = st.run.threads;
     st.method.snapshotEvery = st.output.pvdEvery;
     MethodResult result = runMethod(st.method, scene, vis, snapshot, logProgress());
-    MeshSolution& sol = result.solution;
-    if (sol.vertexRadiosity.size() != sol.vertices.size()) sol.reconstructVertexRadiosity();
+    MeshSolution& leaves = result.solution;
+    if (leaves.vertexRadiosity.size() != leaves.vertices.size())
+        leaves.reconstructVertexRadiosity();
+    MeshSolution& sol = result.evaluated();
     const std::uint64_t solveRays = vis.raysCast();
 
     timer.start("output");
-    writeVtp(out.file("mesh.vtp"), toPolyData(scene, sol));
+    writeVtp(out.file("mesh.vtp"), toPolyData(scene, leaves));
     if (result.links) writeVtp(out.file("links.vtp"), *result.links);
-    if (series) series->finish(sol);
+    if (result.display) writeVtp(out.file("dm_mesh.vtp"), toPolyData(scene, *result.display));
+    for (const auto& [name, data] : result.extraFiles) writeVtp(out.file(name), data);
+    if (series) series->finish(leaves);
 
     nlohmann::json referenceError;
     if (!st.output.reference.empty()) {
@@ -266,8 +270,8 @@ int runSolve(CLI::App& app, SolveState& st) {
         {"command", commandLine()},
         {"method", st.method.method},
         {"scene", sceneJson(scene, st.scene)},
-        {"elements", sol.size()},
-        {"vertices", sol.vertices.size()},
+        {"elements", leaves.size()},
+        {"vertices", leaves.vertices.size()},
         {"rays_total", vis.raysCast()},
         {"rays_solve", solveRays},
         {"phases", timer.toJson()},
@@ -277,6 +281,10 @@ int runSolve(CLI::App& app, SolveState& st) {
         {"output", std::filesystem::absolute(target).lexically_normal().string()},
     };
     if (series) mine["pvd_steps"] = series->size();
+    if (result.display) {
+        mine["display_elements"] = result.display->size();
+        mine["display_vertices"] = result.display->vertices.size();
+    }
     if (!referenceError.is_null()) mine["reference_error"] = referenceError;
     stats.merge_patch(mine);
     writeTextFile(out.file("stats.json"), stats.dump(2) + "\n");
@@ -289,7 +297,7 @@ int runSolve(CLI::App& app, SolveState& st) {
         findNumber(sol.stats, {"relative_imbalance", "relativeImbalance", "energy_imbalance"});
     const double unshot = findNumber(sol.stats, {"unshot_fraction", "unshotFraction"});
     std::printf("hrad solve: %s, %zu elements, %llu rays, %.3f s\n", st.method.method.c_str(),
-                sol.size(), static_cast<unsigned long long>(vis.raysCast()),
+                leaves.size(), static_cast<unsigned long long>(vis.raysCast()),
                 timer.seconds("total"));
     std::string conv;
     if (!std::isnan(residual)) conv += fmt::format("residual {:.3g}", residual);

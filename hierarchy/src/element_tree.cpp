@@ -163,6 +163,99 @@ int ElementTree::subdivide(int e) {
     return int(kids.size());
 }
 
+int ElementTree::splitByLine(int e, Vec2 normal, double offset, double minArea) {
+    if (childCount_[e] > 0) return 0;
+    const std::vector<Vec2> p(polygon2d(e).begin(), polygon2d(e).end());
+    double lo = kInf, hi = -kInf;
+    for (const Vec2& q : p) {
+        const double d = glm::dot(normal, q) - offset;
+        lo = std::min(lo, d);
+        hi = std::max(hi, d);
+    }
+    if (!(lo < -tol_ && hi > tol_)) return 0;
+    // clipHalfPlane keeps dot(x - o, d) <= 0 for sign +1: o on the line.
+    const Vec2 o = offset * normal;
+    std::vector<Vec2> a = clipHalfPlane(p, o, normal, 1.0), b = clipHalfPlane(p, o, normal, -1.0);
+    cleanPolygon(a, tol_);
+    cleanPolygon(b, tol_);
+    if (a.size() < 3 || b.size() < 3) return 0;
+    if (area2d(a) <= std::max(minArea, tol_ * tol_) || area2d(b) <= std::max(minArea, tol_ * tol_))
+        return 0;
+    const int first = size();
+    const int lvl = level_[e] + 1;
+    const std::uint64_t key = key_[e];
+    const int pa = patch_[e];
+    // Distinct from the regular children's keys (1..4).
+    add(pa, e, lvl, hashSeed(key, 0x5350ULL + 1), a);
+    add(pa, e, lvl, hashSeed(key, 0x5350ULL + 2), b);
+    firstChild_[e] = first;
+    childCount_[e] = 2;
+    return 2;
+}
+
+namespace {
+
+/// Does the open segment s-t pass through the interior of convex `poly`
+/// (counter-clockwise) by more than `tol`? Clips the segment against every
+/// edge's inner half-plane shrunk by `tol`.
+bool segmentCrossesInterior(std::span<const Vec2> poly, Vec2 s, Vec2 t, double tol) {
+    double t0 = 0.0, t1 = 1.0;
+    const Vec2 d = t - s;
+    const std::size_t k = poly.size();
+    for (std::size_t i = 0; i < k; ++i) {
+        const Vec2 a = poly[i], b = poly[(i + 1) % k];
+        const double len = glm::length(b - a);
+        if (len <= 0.0) continue;
+        // Inside: cross(b - a, x - a) / len > tol.
+        const double f0 = cross2(b - a, s - a) / len - tol;
+        const double fd = cross2(b - a, d) / len;
+        if (fd == 0.0) {
+            if (f0 <= 0.0) return false;
+            continue;
+        }
+        const double th = -f0 / fd;
+        if (fd > 0.0)
+            t0 = std::max(t0, th);
+        else
+            t1 = std::min(t1, th);
+        if (t0 >= t1) return false;
+    }
+    return (t1 - t0) * glm::length(d) > tol;
+}
+
+}  // namespace
+
+int ElementTree::splitAlongSegments(int p, std::span<const std::array<Vec2, 2>> segments,
+                                    double minArea) {
+    int splits = 0;
+    for (const auto& seg : segments) {
+        const Vec2 dir = seg[1] - seg[0];
+        const double len = glm::length(dir);
+        if (!(len > tol_)) continue;
+        const Vec2 normal(-dir.y / len, dir.x / len);
+        const double offset = glm::dot(normal, seg[0]);
+        for (const int e : patchLeaves(p))
+            if (segmentCrossesInterior(polygon2d(e), seg[0], seg[1], tol_))
+                splits += splitByLine(e, normal, offset, minArea) > 0;
+    }
+    return splits;
+}
+
+std::vector<int> ElementTree::patchLeaves(int p) const {
+    std::vector<int> out, stack{root(p)};
+    while (!stack.empty()) {
+        const int e = stack.back();
+        stack.pop_back();
+        if (childCount_[e] == 0) {
+            out.push_back(e);
+            continue;
+        }
+        for (int c = firstChild_[e] + childCount_[e] - 1; c >= firstChild_[e]; --c)
+            stack.push_back(c);
+    }
+    return out;
+}
+
 int ElementTree::locate(int p, Vec3 x) const {
     const Vec2 q = scene_->patches[p].frame.toLocal(x);
     int e = root(p);

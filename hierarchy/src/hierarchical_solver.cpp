@@ -1,5 +1,7 @@
 #include <hrad/core/error.h>
+#include <hrad/core/form_factor.h>
 #include <hrad/core/log.h>
+#include <hrad/core/sampling.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
@@ -174,6 +176,62 @@ bool HierarchicalSolver::hasBounds() const {
 
 Color HierarchicalSolver::radiosityAt(int patch, Vec3 x) const {
     return s_->B[s_->tree.locate(patch, x)];
+}
+
+int HierarchicalSolver::splitAlongSegments(int patch,
+                                           std::span<const std::array<Vec2, 2>> segments) {
+    HierarchyState& st = *s_;
+    if (st.linked)
+        throw Error(
+            "hierarchical radiosity: element trees can only be split along "
+            "discontinuities before the first refinement");
+    HRAD_ASSERT(patch >= 0 && patch < st.tree.patchCount(), "patch {} out of range", patch);
+    const int n = st.tree.splitAlongSegments(patch, segments, st.minArea);
+    st.growElementArrays();
+    st.buildPatchElements();
+    return n;
+}
+
+Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
+                                   std::uint64_t seed, std::uint64_t& rays) const {
+    const HierarchyState& st = *s_;
+    const ElementTree& t = st.tree;
+    const LinkSet& L = st.links;
+    const Vec3 n = st.scene.patches[patch].normal();
+    std::vector<Vec3> poly, pts;
+    std::vector<SegmentQuery> q;
+    std::vector<std::uint8_t> blocked;
+    Color h(0.0);
+    for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
+        if (e + 1 >= int(L.offset.size())) continue;
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
+            const int s = L.source[l];
+            const int sp = t.patch(s);
+            Color b = st.B[s];
+            if (reflectedOnly) b -= st.emit[sp];
+            if (maxComponent(b) <= 0.0) continue;
+            t.polygon(s, poly);
+            const Vec3 sn = st.scene.patches[sp].normal();
+            const double F = pointPolygonFormFactor(x, n, poly, sn, st.twoSided[sp] != 0);
+            if (!(F > 0.0)) continue;
+            double visible = 1.0;
+            if (L.visibility[l] != std::uint8_t(LinkVisibility::Full)) {
+                const PolygonSampler sampler(poly);
+                Rng rng(hashSeed(seed, std::uint64_t(s)));
+                stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);
+                q.clear();
+                for (const Vec3& y : pts) q.push_back({x, y, patch, sp});
+                blocked.assign(q.size(), 0);
+                st.vis.occluded(q, blocked);
+                rays += q.size();
+                int open = 0;
+                for (const std::uint8_t k : blocked) open += k == 0;
+                visible = double(open) / double(q.size());
+            }
+            h += (F * visible) * b;
+        }
+    }
+    return h;
 }
 
 MeshSolution HierarchicalSolver::meshSolution() const {

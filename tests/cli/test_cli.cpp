@@ -262,8 +262,21 @@ TEST_F(Cli, HierarchicalFurnaceWritesLinks) {
         weight += area->values[e];
     }
     EXPECT_NEAR(sum / weight, 2.0, 1e-2);
-    EXPECT_EQ(run("solve furnace --method hierarchical-dm --out d -q").rc, 1);
-    EXPECT_FALSE(fs::exists(dir / "d"));
+
+    // hierarchical-dm: the leaves in mesh.vtp, the display mesh with its
+    // final gather in dm_mesh.vtp (in the furnace every point sees emitters
+    // covering its whole hemisphere, so each vertex is E / (1 - rho) up to
+    // the hierarchy's indirect part), and the segments.
+    const auto d = run("solve furnace --method hierarchical-dm --out d -q --dm-mesh-size 0.2");
+    ASSERT_EQ(d.rc, 0) << d.err;
+    for (const char* f : {"mesh.vtp", "links.vtp", "dm_mesh.vtp", "discontinuities.vtp"})
+        EXPECT_TRUE(fs::is_regular_file(dir / "d" / f)) << f;
+    const PolyData dm = readVtp(dir / "d" / "dm_mesh.vtp");
+    const DataArray* vb = findArray(dm.pointData, "radiosity");
+    ASSERT_NE(vb, nullptr);
+    ASSERT_GT(dm.points.size(), 8u);
+    for (std::size_t v = 0; v < dm.points.size(); ++v) EXPECT_NEAR(vb->values[3 * v], 2.0, 2e-2);
+    ASSERT_NE(findArray(dm.cellData, "patch_id"), nullptr);
 }
 
 TEST_F(Cli, RerunReplacesOutput) {

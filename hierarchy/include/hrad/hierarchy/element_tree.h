@@ -6,6 +6,7 @@
 #include <hrad/core/math.h>
 #include <hrad/core/scene.h>
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -54,6 +55,24 @@ class ElementTree {
     /// Split `e` by the rule of its shape; a no-op if it already has children.
     /// Returns the child count. Not thread-safe (appends to the arrays).
     int subdivide(int e);
+
+    /// Split leaf `e` in two by the line dot(normal, x) = offset of its patch
+    /// frame, if the line crosses its interior: each side must reach more than
+    /// the length tolerance from the line and keep more than `minArea`.
+    /// Returns 2 on a split, 0 otherwise. Not thread-safe.
+    int splitByLine(int e, Vec2 normal, double offset, double minArea = 0.0);
+
+    /// A 2D BSP of patch `p`'s tree by segments in its frame (Lischinski,
+    /// Tampieri and Greenberg 1993): every leaf that a segment's interior
+    /// crosses is split by the segment's supporting line, the segments taken
+    /// in the given order (most significant first), so that afterwards no
+    /// leaf of the patch has a segment passing through its interior. Splits
+    /// that would leave a child of at most `minArea` are skipped. Returns the
+    /// number of splits.
+    int splitAlongSegments(int p, std::span<const std::array<Vec2, 2>> segments,
+                           double minArea = 0.0);
+    /// Leaves of patch `p` (depth-first order).
+    std::vector<int> patchLeaves(int p) const;
 
     /// The leaf of patch `p` that contains `x` (a point on the patch), or the
     /// nearest leaf when `x` lies outside every child (rounding at edges).

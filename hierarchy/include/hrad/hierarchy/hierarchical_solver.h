@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <memory>
 #include <span>
 
@@ -31,6 +32,25 @@ class HierarchicalSolver {
     /// Refine and solve alternately (Hanrahan et al. 1991, sec. 4) until a
     /// pass refines no link, or maxPasses; `onPass` sees every pass's leaves.
     void run(const HierarchicalPassCallback& onPass = {});
+
+    /// Split patch `patch`'s element tree along segments in its frame (a 2D
+    /// BSP, ElementTree::splitAlongSegments) before the first refinement, so
+    /// that no leaf straddles them (Lischinski, Tampieri and Greenberg 1993).
+    /// Splits leaving a child below the minimum element area are skipped.
+    /// Returns the number of splits. Throws Error once refinement has begun.
+    int splitAlongSegments(int patch, std::span<const std::array<Vec2, 2>> segments);
+
+    /// Final gather over the links at surface point `x` of `patch`
+    /// (Lischinski, Tampieri and Greenberg 1993, sec. 5): every link of x's
+    /// leaf and of its ancestors contributes Lambert's exact point-to-element
+    /// factor from x to its source times the source's radiosity, fully visible
+    /// links without rays, partially visible ones with the visible fraction of
+    /// `shadowRays` stratified rays from x (seeded by `seed`; rays are added
+    /// to `rays`). With `reflectedOnly` sources count only their reflected
+    /// radiosity B - E, which leaves the emitters' direct light to the
+    /// caller. Returns the irradiance H (B = E + rho H) at x.
+    Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
+                   std::uint64_t& rays) const;
 
     /// One refinement pass over all links with the current solution (the
     /// first call creates the initial links between facing, not fully

@@ -1,0 +1,71 @@
+// Hierarchical radiosity on a discontinuity mesh (`hrad solve --method
+// hierarchical-dm`), after Lischinski, Tampieri and Greenberg 1993,
+// "Combining hierarchical radiosity and discontinuity meshing":
+//   1. D0/D1/D2 discontinuity segments of every emitter on every patch
+//      (discontinuity/discontinuity.h);
+//   2. every patch's element tree split first along its segments' lines (a
+//      2D BSP, D0 first, then by significance), so no leaf straddles a
+//      discontinuity; below that the oracles of hierarchical_method.h refine;
+//   3. the conforming CGAL display mesh of the segments (dm_mesh.h);
+//   4. a final gather at the display-mesh vertices: direct light from every
+//      emitter by Lambert's closed form times its visible part from
+//      stratified shadow rays, indirect light over the links of the point's
+//      leaf and its ancestors with exact point-to-element factors and the
+//      sources' reflected radiosity. Vertices on D0 lines (contacts)
+//      get one copy per side, so the shading is sharp there and smooth
+//      inside regions.
+#pragma once
+
+#include <hrad/core/scene.h>
+#include <hrad/core/solution.h>
+#include <hrad/core/vtk_io.h>
+#include <hrad/discontinuity/discontinuity.h>
+#include <hrad/discontinuity/dm_mesh.h>
+#include <hrad/hierarchy/hierarchical_method.h>
+
+#include <nlohmann/json.hpp>
+
+namespace hrad {
+
+class Visibility;
+
+struct HierarchicalDMOptions {
+    /// The hierarchy below the discontinuity splits (same defaults as
+    /// `--method hierarchical`).
+    HierarchicalOptions hierarchy;
+    /// Which discontinuities are computed (all emitters, D0 and D1/D2).
+    DiscontinuityOptions discontinuities;
+    /// The display mesh; refineSize is relative to the scene diameter.
+    /// Default: Delaunay refinement to edges of at most 0.03 of the diameter,
+    /// so that linear interpolation between gathered vertices follows the
+    /// smooth variation of the light inside regions.
+    DisplayMeshOptions displayMesh{.refineSize = 0.03};
+    /// Split the element trees along the segments (off: the plain hierarchy,
+    /// with the final gather on the display mesh only). Default on.
+    bool splitElements = true;
+    /// Stratified shadow rays per emitter at every gather point (the visible
+    /// part of the emitter weighted by the kernel). Default 64.
+    int gatherRays = 64;
+    /// Shadow rays from a gather point to the source of every partially
+    /// visible link of the indirect gather. Default 4.
+    int indirectRays = 4;
+};
+
+struct HierarchicalDMResult {
+    /// Leaf elements of the hierarchy (mesh.vtp), as solveHierarchicalWithLinks.
+    MeshSolution leaves;
+    /// The display mesh with gathered radiosity: cell value at each triangle's
+    /// centroid, vertex values at its corners (dm_mesh.vtp; the solution that
+    /// images and reference errors are taken from). Its stats hold the
+    /// hierarchy's plus `discontinuity`, `display_mesh` and `final_gather`.
+    MeshSolution display;
+    PolyData links;            ///< links.vtp
+    PolyData discontinuities;  ///< discontinuities.vtp
+};
+
+/// Runs steps 1-4 above. Throws Error on bad options or a refused scene.
+HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& vis,
+                                         const HierarchicalDMOptions& options = {},
+                                         const HierarchicalPassCallback& onPass = {});
+
+}  // namespace hrad

@@ -1,0 +1,343 @@
+#include <hrad/core/error.h>
+#include <hrad/core/form_factor.h>
+#include <hrad/core/log.h>
+#include <hrad/core/sampling.h>
+#include <hrad/core/visibility.h>
+#include <hrad/discontinuity/dm_output.h>
+#include <hrad/hierarchy/hierarchical_dm.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+
+namespace hrad {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Emitter {
+    int patch = -1;
+    Color exitance{0.0};
+    std::vector<Vec3> polygon;
+    Vec3 normal{0.0};
+    bool twoSided = false;
+    PolygonSampler sampler;
+};
+
+/// Direct irradiance at x (normal n, on `patch`) from every emitter: Lambert's
+/// unoccluded factor times the kernel-weighted visible fraction of stratified
+/// shadow rays (a ratio estimator, exact where the emitter is fully visible or
+/// hidden).
+struct DirectLight {
+    const Scene& scene;
+    const Visibility& vis;
+    std::vector<Emitter> emitters;
+    int rays = 64;
+
+    DirectLight(const Scene& s, const Visibility& v, int n) : scene(s), vis(v), rays(n) {
+        for (int p = 0; p < int(s.patches.size()); ++p) {
+            const Material& m = s.material(s.patches[p]);
+            if (!m.isEmitter()) continue;
+            const Patch& P = s.patches[p];
+            emitters.push_back(
+                {p, m.exitance(), P.vertices, P.normal(), m.twoSided, PolygonSampler(P.vertices)});
+        }
+    }
+
+    Color at(int patch, Vec3 x, std::uint64_t seed, std::uint64_t& rayCount) const {
+        const Vec3 n = scene.patches[patch].normal();
+        Color e(0.0);
+        std::vector<Vec3> pts;
+        std::vector<SegmentQuery> q;
+        std::vector<std::uint8_t> blocked;
+        for (const Emitter& em : emitters) {
+            if (em.patch == patch) continue;
+            const double F = pointPolygonFormFactor(x, n, em.polygon, em.normal, em.twoSided);
+            if (!(F > 0.0)) continue;
+            Rng rng(hashSeed(seed, std::uint64_t(em.patch)));
+            stratifiedPoints(em.sampler, rays, rng, pts);
+            q.clear();
+            std::vector<double> w;
+            w.reserve(pts.size());
+            for (const Vec3& y : pts) {
+                const Vec3 d = y - x;
+                const double r2 = glm::dot(d, d);
+                const double cx = glm::dot(n, d), cy = -glm::dot(em.normal, d);
+                const double k = std::max(cx, 0.0) *
+                                 (em.twoSided ? std::abs(cy) : std::max(cy, 0.0)) /
+                                 std::max(r2 * r2, 1e-300);
+                w.push_back(k);
+                q.push_back({x, y, patch, em.patch});
+            }
+            blocked.assign(q.size(), 0);
+            vis.occluded(q, blocked);
+            rayCount += q.size();
+            double seen = 0.0, all = 0.0;
+            int seenCount = 0;
+            for (std::size_t i = 0; i < q.size(); ++i) {
+                all += w[i];
+                if (!blocked[i]) {
+                    seen += w[i];
+                    ++seenCount;
+                }
+            }
+            const double visible =
+                all > 0.0 ? seen / all
+                          : double(seenCount) / double(std::max<std::size_t>(q.size(), 1));
+            e += em.exitance * (F * visible);
+        }
+        return e;
+    }
+};
+
+/// One gather point of the display mesh: a vertex (or one side's copy of a
+/// vertex on a D0 line) or a triangle centroid.
+struct GatherPoint {
+    int patch = -1;
+    Vec3 x{0.0};
+};
+
+/// Distance from q to segment a-b.
+double segmentDistance(Vec2 q, Vec2 a, Vec2 b) {
+    const Vec2 d = b - a;
+    const double l2 = glm::dot(d, d);
+    const double t = l2 > 0.0 ? std::clamp(glm::dot(q - a, d) / l2, 0.0, 1.0) : 0.0;
+    return glm::length(q - (a + t * d));
+}
+
+/// Vertices of the display mesh with one copy per side of every D0 line
+/// through them: returns the new vertex positions and patch ids, the gather
+/// point of each (moved a little into its side, and into the patch for a
+/// vertex on the patch's boundary), and rewrites `triangles`.
+struct SplitMesh {
+    std::vector<Vec3> vertices;
+    std::vector<int> vertexPatch;
+    std::vector<GatherPoint> gather;
+    std::vector<std::array<int, 3>> triangles;
+    std::int64_t contactCopies = 0;
+};
+
+SplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm, const DiscontinuitySet& set) {
+    SplitMesh out;
+    out.vertices = dm.vertices;
+    out.vertexPatch = dm.vertexPatch;
+    out.triangles = dm.triangles;
+    out.gather.resize(dm.vertices.size());
+    for (std::size_t v = 0; v < dm.vertices.size(); ++v)
+        out.gather[v] = {dm.vertexPatch[v], dm.vertices[v]};
+    const double diameter = std::max(scene.diameter(), 1e-300);
+    const double tol = 1e-7 * diameter;
+    const double nudge = 1e-4 * diameter;
+    const int np = int(scene.patches.size());
+    for (int p = 0; p < np; ++p) {
+        std::vector<const DiscontinuitySegment*> d0;
+        if (p < int(set.perPatch.size()))
+            for (const auto& s : set.perPatch[p])
+                if (s.order == 0) d0.push_back(&s);
+        const int v0 = dm.patchVertexBegin[p], v1 = dm.patchVertexBegin[p + 1];
+        const int t0 = dm.patchTriangleBegin[p], t1 = dm.patchTriangleBegin[p + 1];
+        // Triangles around each vertex of the patch.
+        std::vector<std::vector<int>> around(std::size_t(v1 - v0));
+        for (int t = t0; t < t1; ++t)
+            for (int c = 0; c < 3; ++c) around[dm.triangles[t][c] - v0].push_back(t);
+        for (int v = v0; v < v1; ++v) {
+            const Vec2 q = dm.local[v];
+            std::vector<const DiscontinuitySegment*> through;
+            for (const auto* s : d0)
+                if (segmentDistance(q, s->a, s->b) <= tol) through.push_back(s);
+            // A point on the patch's boundary sees a neighbour across a crease
+            // edge-on, where the irradiance has its limit from the inside only:
+            // gather just inside the patch.
+            const auto& poly = scene.patches[p].local;
+            bool onBoundary = false;
+            for (std::size_t i = 0; i < poly.size() && !onBoundary; ++i)
+                onBoundary = segmentDistance(q, poly[i], poly[(i + 1) % poly.size()]) <= tol;
+            if ((through.empty() && !onBoundary) || around[v - v0].empty()) continue;
+            // Group the incident triangles by the side of every line through v.
+            std::map<std::vector<int>, std::vector<int>> groups;
+            for (const int t : around[v - v0]) {
+                const auto& tri = dm.triangles[t];
+                const Vec2 c = (dm.local[tri[0]] + dm.local[tri[1]] + dm.local[tri[2]]) / 3.0;
+                std::vector<int> sig;
+                for (const auto* s : through) sig.push_back(cross2(s->b - s->a, c - s->a) > 0.0);
+                groups[sig].push_back(t);
+            }
+            bool first = true;
+            for (const auto& [sig, tris] : groups) {
+                int id = v;
+                if (!first) {
+                    id = int(out.vertices.size());
+                    out.vertices.push_back(dm.vertices[v]);
+                    out.vertexPatch.push_back(p);
+                    out.gather.push_back({});
+                    ++out.contactCopies;
+                }
+                first = false;
+                Vec3 mean(0.0);
+                for (const int t : tris) {
+                    const auto& tri = dm.triangles[t];
+                    mean += (dm.vertices[tri[0]] + dm.vertices[tri[1]] + dm.vertices[tri[2]]) / 3.0;
+                    for (int& c : out.triangles[t])
+                        if (c == v) c = id;
+                }
+                mean /= double(tris.size());
+                const Vec3 d = mean - dm.vertices[v];
+                const double len = glm::length(d);
+                const Vec3 x = len > 0.0 ? dm.vertices[v] + d * (std::min(nudge, 0.25 * len) / len)
+                                         : dm.vertices[v];
+                out.gather[id] = {p, x};
+            }
+        }
+    }
+    return out;
+}
+
+nlohmann::json discontinuityJson(const DiscontinuityStats& s) {
+    return {{"emitters", s.emitters},
+            {"wedges_built", s.wedgesBuilt},
+            {"wedges_ve", s.wedgesVE},
+            {"wedges_ev", s.wedgesEV},
+            {"wedges_culled", s.wedgesCulled},
+            {"wedges_degenerate", s.wedgesDegenerate},
+            {"wedges_empty", s.wedgesEmpty},
+            {"candidates_tested", s.candidatesTested},
+            {"candidates_culled", s.candidatesCulled},
+            {"segments_d0", s.segmentsByOrder[0]},
+            {"segments_d1", s.segmentsByOrder[1]},
+            {"segments_d2", s.segmentsByOrder[2]},
+            {"segments_skipped", s.segmentsSkipped},
+            {"coplanar_skipped", s.coplanarSkipped},
+            {"seconds", s.seconds}};
+}
+
+nlohmann::json displayMeshJson(const DisplayMeshStats& s, const DisplayMeshOptions& o) {
+    return {{"segments_inserted", s.segmentsInserted},
+            {"segments_skipped", s.segmentsSkipped},
+            {"conforming_points", s.conformingPoints},
+            {"patches_failed", s.patchesFailed},
+            {"vertices", s.vertices},
+            {"triangles", s.triangles},
+            {"refine_size_relative", o.refineSize},
+            {"shape_bound", o.shapeBound},
+            {"seconds", s.seconds}};
+}
+
+}  // namespace
+
+HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& vis,
+                                         const HierarchicalDMOptions& options,
+                                         const HierarchicalPassCallback& onPass) {
+    if (options.indirectRays < 1)
+        throw Error(fmt::format("hierarchical-dm: indirect rays must be >= 1 (got {})",
+                                options.indirectRays));
+    if (options.gatherRays < 1)
+        throw Error(
+            fmt::format("hierarchical-dm: gather rays must be >= 1 (got {})", options.gatherRays));
+    if (!(options.displayMesh.refineSize >= 0.0))
+        throw Error(fmt::format("hierarchical-dm: display-mesh size must be >= 0 (got {})",
+                                options.displayMesh.refineSize));
+
+    // 1. Discontinuities.
+    const DiscontinuitySet set = computeDiscontinuities(scene, options.discontinuities);
+    log().info("discontinuities: {} segments (D0 {}, D1 {}, D2 {}) in {:.3f} s", set.segmentCount(),
+               set.stats.segmentsByOrder[0], set.stats.segmentsByOrder[1],
+               set.stats.segmentsByOrder[2], set.stats.seconds);
+
+    // 2. The hierarchy, split along them first.
+    const auto tSplit = Clock::now();
+    HierarchicalSolver solver(scene, vis, options.hierarchy);
+    std::int64_t splits = 0;
+    if (options.splitElements) {
+        std::vector<std::array<Vec2, 2>> segs;
+        for (int p = 0; p < int(set.perPatch.size()); ++p) {
+            segs.clear();
+            for (const auto& s : set.perPatch[p]) segs.push_back({s.a, s.b});
+            if (!segs.empty()) splits += solver.splitAlongSegments(p, segs);
+        }
+    }
+    const double splitSeconds = secondsSince(tSplit);
+    solver.run(onPass);
+
+    // 3. The display mesh.
+    const DisplayMesh dm = buildDisplayMesh(scene, set, options.displayMesh);
+    const SplitMesh mesh = splitAtContacts(scene, dm, set);
+
+    // 4. Final gather at vertices and triangle centroids.
+    const auto tGather = Clock::now();
+    const DirectLight direct(scene, vis, options.gatherRays);
+    const std::size_t nv = mesh.vertices.size(), nt = mesh.triangles.size();
+    std::vector<GatherPoint> points = mesh.gather;
+    points.reserve(nv + nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+        const auto& tri = mesh.triangles[t];
+        points.push_back(
+            {dm.trianglePatch[t],
+             (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0});
+    }
+    std::vector<Color> value(points.size(), Color(0.0));
+    std::vector<std::uint64_t> rays(points.size(), 0);
+    const std::uint64_t seed = hashSeed(options.hierarchy.seed, 0x646d67ULL);
+    tbb::task_arena arena(options.hierarchy.threads > 0 ? options.hierarchy.threads
+                                                        : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, points.size(), 64), [&](const auto& r) {
+                for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                    const GatherPoint& g = points[i];
+                    const Material& m = scene.material(scene.patches[g.patch]);
+                    const std::uint64_t key = hashSeed(seed, i);
+                    const Color h = direct.at(g.patch, g.x, key, rays[i]) +
+                                    solver.gatherAt(g.patch, g.x, true, options.indirectRays,
+                                                    hashSeed(key, 1), rays[i]);
+                    value[i] = m.exitance() + m.reflectance * h;
+                }
+            });
+    });
+    std::uint64_t gatherRays = 0;
+    for (const std::uint64_t r : rays) gatherRays += r;
+    const double gatherSeconds = secondsSince(tGather);
+
+    HierarchicalDMResult out;
+    out.leaves = solver.meshSolution();
+    out.links = solver.linksPolyData();
+    out.discontinuities = discontinuityPolyData(set);
+
+    MeshSolution& d = out.display;
+    d.method = "hierarchical-dm";
+    d.vertices = mesh.vertices;
+    for (std::size_t t = 0; t < nt; ++t) {
+        const auto& tri = mesh.triangles[t];
+        const std::uint32_t c[3] = {std::uint32_t(tri[0]), std::uint32_t(tri[1]),
+                                    std::uint32_t(tri[2])};
+        d.addElement(c, dm.trianglePatch[t], 0, value[nv + t]);
+    }
+    d.vertexRadiosity.assign(value.begin(), value.begin() + std::ptrdiff_t(nv));
+
+    nlohmann::json stats = out.leaves.stats;
+    stats["discontinuity"] = discontinuityJson(set.stats);
+    stats["discontinuity"]["element_splits"] = splits;
+    stats["discontinuity"]["split_seconds"] = splitSeconds;
+    stats["display_mesh"] = displayMeshJson(dm.stats, options.displayMesh);
+    stats["display_mesh"]["contact_vertex_copies"] = mesh.contactCopies;
+    stats["final_gather"] = {{"points", points.size()},
+                             {"emitters", direct.emitters.size()},
+                             {"rays_per_emitter", options.gatherRays},
+                             {"rays", gatherRays},
+                             {"seconds", gatherSeconds}};
+    stats["dm_time_seconds"] = set.stats.seconds + dm.stats.seconds + splitSeconds;
+    stats["split_elements"] = options.splitElements;
+    d.stats = stats;
+    out.leaves.stats = stats;
+    return out;
+}
+
+}  // namespace hrad

@@ -1,0 +1,188 @@
+// Hierarchical radiosity on a discontinuity mesh: the element trees' 2D BSP
+// along segments, and the final gather against exact answers in a scene where
+// the visible part of the light is known in closed form.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/form_factor.h>
+#include <hrad/core/polygon.h>
+#include <hrad/core/solution.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/element_tree.h>
+#include <hrad/hierarchy/hierarchical_dm.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace hrad;
+
+namespace {
+
+void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
+    s.addPatch({o, o + u, o + u + v, o + v}, material);
+}
+
+/// A square light (side 1, at height 2, facing down) above a floor (side 4,
+/// facing up) with a black square occluder (side 0.8, at height 1, facing
+/// up, one-sided but blocking rays either way) between them. Light and
+/// occluder reflect nothing and the floor cannot see itself, so the floor's
+/// radiosity is exactly rho E F_visible(x).
+Scene shadowScene() {
+    Scene s;
+    s.materials.push_back(Material{"floor", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0 / kPi)});
+    s.materials.push_back(Material{"black", Color(0.0), Color(0.0)});
+    addQuad(s, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, 0);          // floor, +y
+    addQuad(s, {-0.5, 2, -0.5}, {1, 0, 0}, {0, 0, 1}, 1);      // light, -y
+    addQuad(s, {-0.4, 1, -0.4}, {0, 0, 0.8}, {0.8, 0, 0}, 2);  // occluder, +y
+    return s;
+}
+
+/// The form factor from floor point x to the part of the light that the
+/// occluder does not hide: Lambert's formula is additive over polygons, so it
+/// is F(light) - F(light intersected with the occluder's projection from x
+/// onto the light's plane), both convex.
+double visibleFactor(const Scene& s, Vec3 x) {
+    const Vec3 n(0, 1, 0);
+    const std::vector<Vec3>& light = s.patches[1].vertices;
+    std::vector<Vec3> shadow;
+    for (const Vec3& c : s.patches[2].vertices) {
+        const double t = (2.0 - x.y) / (c.y - x.y);
+        shadow.push_back(x + t * (c - x));
+    }
+    // Clip the light by each edge of the projected occluder (a square in the
+    // plane y = 2); keep the inside of every edge.
+    std::vector<Vec3> hidden = light;
+    const Vec3 centre = polygonCentroid(shadow);
+    for (std::size_t i = 0; i < shadow.size() && hidden.size() >= 3; ++i) {
+        const Vec3 a = shadow[i], b = shadow[(i + 1) % shadow.size()];
+        Vec3 inward = glm::cross(Vec3(0, 1, 0), b - a);
+        if (glm::dot(inward, centre - a) < 0) inward = -inward;
+        // clipToHalfSpace keeps dot(n, x - p) >= 0.
+        hidden = clipToHalfSpace(hidden, a, inward);
+    }
+    const double all = pointPolygonFormFactor(x, n, light);
+    const double part = hidden.size() >= 3 ? pointPolygonFormFactor(x, n, hidden) : 0.0;
+    return all - part;
+}
+
+}  // namespace
+
+TEST(ElementTreeBsp, NoLeafStraddlesASegment) {
+    Scene s;
+    s.materials.push_back(Material{"m", Color(0.5), Color(0.0)});
+    addQuad(s, {0, 0, 0}, {0, 0, 1}, {1, 0, 0}, 0);
+    ElementTree t(s);
+    const Patch& p = s.patches[0];
+    // Two crossing segments and one that ends inside the patch.
+    const std::vector<std::array<Vec2, 2>> segs = {
+        {p.frame.toLocal({0.1, 0, 0.2}), p.frame.toLocal({0.9, 0, 0.7})},
+        {p.frame.toLocal({0.2, 0, 0.9}), p.frame.toLocal({0.8, 0, 0.1})},
+        {p.frame.toLocal({0.5, 0, 0.5}), p.frame.toLocal({0.5, 0, 0.95})}};
+    const int splits = t.splitAlongSegments(0, segs);
+    EXPECT_GE(splits, 3);
+    double area = 0.0;
+    for (const int e : t.patchLeaves(0)) {
+        area += t.area(e);
+        const auto poly = t.polygon2d(e);
+        for (const auto& sg : segs) {
+            // No leaf has corners strictly on both sides of a segment whose
+            // interior passes through it: test the segment's points inside.
+            const Vec2 d = sg[1] - sg[0];
+            const Vec2 nrm = glm::normalize(Vec2(-d.y, d.x));
+            double lo = kInf, hi = -kInf;
+            for (const Vec2& q : poly) {
+                lo = std::min(lo, glm::dot(nrm, q - sg[0]));
+                hi = std::max(hi, glm::dot(nrm, q - sg[0]));
+            }
+            if (!(lo < -1e-9 && hi > 1e-9)) continue;
+            // The line crosses the leaf: the segment itself must not.
+            for (int k = 1; k < 100; ++k) {
+                const Vec2 q = sg[0] + (k / 100.0) * d;
+                double inside = kInf;
+                for (std::size_t i = 0; i < poly.size(); ++i) {
+                    const Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+                    inside = std::min(inside, cross2(b - a, q - a) / glm::length(b - a));
+                }
+                EXPECT_LE(inside, 1e-9) << "leaf " << e << " straddles a segment";
+            }
+        }
+    }
+    EXPECT_NEAR(area, 1.0, 1e-12);
+}
+
+TEST(HierarchicalDM, FinalGatherMatchesTheExactVisibleLight) {
+    const Scene s = shadowScene();
+    const Visibility vis(s);
+    HierarchicalDMOptions o;
+    o.displayMesh.refineSize = 0.05;
+    const HierarchicalDMResult r = solveHierarchicalDM(s, vis, o);
+    const MeshSolution& d = r.display;
+    ASSERT_EQ(d.vertexRadiosity.size(), d.vertices.size());
+    // Parallel edges of light and occluder: the wedges are D1 (Heckbert 1992).
+    EXPECT_GT(r.display.stats["discontinuity"]["segments_d1"].get<int>(), 0);
+    const double rhoE = 0.5 * 1.0;  // rho * exitance (pi * 1/pi)
+    double worstLit = 0.0, sumPen = 0.0, sumRef = 0.0;
+    int penumbra = 0, lit = 0, umbra = 0;
+    std::vector<int> onFloor(d.vertices.size(), 0);
+    for (std::size_t e = 0; e < d.size(); ++e)
+        if (d.patch[e] == 0)
+            for (std::uint32_t c = d.cornerOffset[e]; c < d.cornerOffset[e + 1]; ++c)
+                onFloor[d.corners[c]] = 1;
+    for (std::size_t v = 0; v < d.vertices.size(); ++v) {
+        const Vec3 x = d.vertices[v];
+        // Vertices on the floor's boundary are gathered just inside it.
+        if (!onFloor[v] || std::max(std::abs(x.x), std::abs(x.z)) > 2.0 - 1e-9) continue;
+        const double exact = rhoE * visibleFactor(s, x);
+        const double open = rhoE * pointPolygonFormFactor(x, {0, 1, 0}, s.patches[1].vertices);
+        const double got = d.vertexRadiosity[v].x;
+        EXPECT_GE(got, 0.0);
+        if (exact >= open * (1 - 1e-12)) {
+            ++lit;
+            worstLit = std::max(worstLit, std::abs(got - exact) / exact);
+        } else if (exact <= 1e-12) {
+            ++umbra;
+            EXPECT_NEAR(got, 0.0, 1e-12);
+        } else {
+            ++penumbra;
+            sumPen += (got - exact) * (got - exact);
+            sumRef += open * open;
+        }
+    }
+    std::printf(
+        "[ dm ] floor vertices: %d lit, %d penumbra, %d umbra; lit max rel %.2e, "
+        "penumbra rms rel %.3f\n",
+        lit, penumbra, umbra, worstLit, std::sqrt(sumPen / std::max(sumRef, 1e-300)));
+    EXPECT_GT(lit, 10);
+    EXPECT_GT(umbra, 3);
+    EXPECT_GT(penumbra, 10);
+    // Fully lit: Lambert's closed form, exact up to rounding.
+    EXPECT_LT(worstLit, 1e-9);
+    // Penumbra: 64 stratified rays; RMS error relative to the unoccluded
+    // value of the kernel-weighted visible fraction, about 64^(-3/4) = 4%.
+    EXPECT_LT(std::sqrt(sumPen / sumRef), 0.04);
+}
+
+TEST(HierarchicalDM, GatherAtSplitsDirectAndReflected) {
+    // Furnace: E = 1 and rho = 0.5 everywhere, so B = 2, the irradiance is
+    // H = (B - E) / rho = 2, of which the emitters' own E gives 1 and the
+    // reflected radiosity B - E = 1 the other 1.
+    const Scene s = furnaceScene(1.0, Color(0.5), Color(1.0 / kPi));
+    const Visibility vis(s);
+    HierarchicalSolver solver(s, vis, HierarchicalOptions{});
+    solver.run();
+    for (int p = 0; p < int(s.patches.size()); ++p)
+        for (const Vec2 uv : {Vec2(0.5, 0.5), Vec2(0.1, 0.2), Vec2(0.9, 0.95)}) {
+            const Patch& P = s.patches[p];
+            const Vec3 x = P.vertices[0] + uv.x * (P.vertices[1] - P.vertices[0]) +
+                           uv.y * (P.vertices[3] - P.vertices[0]);
+            // Every link of x's path is fully visible and the links partition
+            // the other faces, so the exact point factors sum to 1: what is
+            // left is the sources' own error, held to 0.3% per leaf by the
+            // furnace tests of the hierarchy.
+            std::uint64_t rays = 0;
+            EXPECT_NEAR(solver.gatherAt(p, x, false, 4, 1, rays).x, 2.0, 2 * 3e-3) << p;
+            EXPECT_NEAR(solver.gatherAt(p, x, true, 4, 1, rays).x, 1.0, 2 * 3e-3) << p;
+            EXPECT_EQ(rays, 0u);
+        }
+}
