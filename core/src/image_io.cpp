@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -136,6 +137,36 @@ Image readPfm(const std::filesystem::path& path) {
                 channels == 3 ? Color(row[3 * x], row[3 * x + 1], row[3 * x + 2]) : Color(row[x]);
     }
     return img;
+}
+
+Image readExr(const std::filesystem::path& path) {
+    try {
+        Imf::RgbaInputFile file(path.string().c_str());
+        const Imath::Box2i dw = file.dataWindow();
+        const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+        if (w <= 0 || h <= 0) throw Error(fmt::format("{}: empty OpenEXR image", path.string()));
+        std::vector<Imf::Rgba> px(std::size_t(w) * h);
+        // The frame buffer is addressed by data-window coordinates.
+        file.setFrameBuffer(px.data() - dw.min.x - std::ptrdiff_t(dw.min.y) * w, 1, std::size_t(w));
+        file.readPixels(dw.min.y, dw.max.y);
+        Image img(w, h);
+        for (std::size_t i = 0; i < px.size(); ++i)
+            img.pixels[i] = Color(float(px[i].r), float(px[i].g), float(px[i].b));
+        return img;
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(fmt::format("{}: cannot read OpenEXR: {}", path.string(), e.what()));
+    }
+}
+
+Image readImage(const std::filesystem::path& path) {
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".exr") return readExr(path);
+    if (ext == ".pfm") return readPfm(path);
+    throw Error(fmt::format("{}: not a linear HDR image (expected .exr or .pfm)", path.string()));
 }
 
 }  // namespace hrad

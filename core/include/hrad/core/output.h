@@ -53,6 +53,10 @@ void writeExr(const std::filesystem::path& path, const Image& img);
 /// Linear HDR portable float map.
 void writePfm(const std::filesystem::path& path, const Image& img);
 Image readPfm(const std::filesystem::path& path);
+/// Linear RGB of an OpenEXR file (its data window; alpha is dropped).
+Image readExr(const std::filesystem::path& path);
+/// readExr or readPfm by the extension (.exr, .pfm); an Error for any other.
+Image readImage(const std::filesystem::path& path);
 
 /// Peak resident memory of this process in bytes (getrusage).
 std::size_t peakMemoryBytes();
