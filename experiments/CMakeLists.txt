@@ -3,8 +3,10 @@ if(NOT HRAD_CLI_SOURCES)
   return()
 endif()
 add_executable(hrad ${HRAD_CLI_SOURCES})
+# OpenSSL's SHA-256 keys the cache of reference solutions.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(hrad PRIVATE hrad::core hrad::solvers hrad::hierarchy hrad::discontinuity
-  CLI11::CLI11 hrad_warnings)
+  CLI11::CLI11 OpenSSL::Crypto hrad_warnings)
 target_compile_definitions(hrad PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
 
 if(HRAD_BUILD_BENCHMARKS)

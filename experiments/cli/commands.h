@@ -144,5 +144,6 @@ Csv readCsv(const std::string& path);
 double csvNumber(const std::string& cell, const std::string& file, int line,
                  const std::string& column);
 Command addSamplePointsCommand(CLI::App& app);
+Command addImageErrorCommand(CLI::App& app);
 
 }  // namespace hrad::cli

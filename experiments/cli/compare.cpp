@@ -2,6 +2,7 @@
 // on common points (the element centroids of both meshes) and report their
 // relative differences.
 #include "commands.h"
+#include "method_reference.h"
 
 #include <hrad/core/error.h>
 #include <hrad/core/error_metrics.h>
@@ -32,30 +33,8 @@ struct CompareState {
     std::string out;
     MethodOptions method;
     RunOptions run;
+    CacheOptions cache;
 };
-
-/// "METHOD[:N]": a method name and optionally its elements per patch.
-MethodOptions referenceOptions(const std::string& spec, const MethodOptions& base) {
-    MethodOptions r = base;
-    const auto colon = spec.find(':');
-    r.method = spec.substr(0, colon);
-    if (colon != std::string::npos) {
-        const std::string n = spec.substr(colon + 1);
-        std::size_t used = 0;
-        int v = 0;
-        try {
-            v = std::stoi(n, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        if (used != n.size() || v < 1)
-            throw Error(
-                fmt::format("--reference {}: expected METHOD:N with N elements per patch", spec));
-        r.elementsPerPatch = v;
-        r.maxEdge = r.maxEdgeRelative = 0.0;
-    }
-    return r;
-}
 
 int runCompare(CLI::App& app, CompareState& st) {
     std::optional<tbb::global_control> threads;
@@ -68,11 +47,7 @@ int runCompare(CLI::App& app, CompareState& st) {
     if (st.run.threads > 0)
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
     const Scene& scene = src.scene;
-    const MethodOptions refOpts = referenceOptions(st.reference, st.method);
-    if (std::find(methodNames().begin(), methodNames().end(), refOpts.method) ==
-        methodNames().end())
-        throw Error(
-            fmt::format("--reference {}: unknown method '{}'", st.reference, refOpts.method));
+    MethodReference refSpec = parseMethodReference(st.reference, "--reference");
 
     std::string target = st.out;
     if (target.empty()) {
@@ -86,9 +61,10 @@ int runCompare(CLI::App& app, CompareState& st) {
 
     timer.start("reference");
     log().info("reference: {}", st.reference);
-    MethodOptions refRun = refOpts, solRun = st.method;
-    refRun.threads = solRun.threads = st.run.threads;
-    MeshSolution ref = runMethod(refRun, scene, vis, {}, logProgress()).solution;
+    MethodOptions solRun = st.method;
+    refSpec.options.threads = solRun.threads = st.run.threads;
+    const ReferenceSolution cached = solveReference(refSpec, scene, vis, st.cache);
+    MeshSolution ref = cached.solution;
     const std::uint64_t refRays = vis.raysCast();
     timer.start("method");
     log().info("method: {}", st.method.method);
@@ -146,6 +122,7 @@ int runCompare(CLI::App& app, CompareState& st) {
          {{"spec", st.reference},
           {"elements", ref.size()},
           {"rays", refRays},
+          {"cache", cached.toJson()},
           {"stats", ref.stats}}},
         {"method",
          {{"name", st.method.method},
@@ -164,6 +141,8 @@ int runCompare(CLI::App& app, CompareState& st) {
 
     std::printf("hrad compare: %s (%zu elements) against %s (%zu elements)\n",
                 st.method.method.c_str(), sol.size(), st.reference.c_str(), ref.size());
+    if (cached.fromCache)
+        std::printf("  reference loaded from the cache %s\n", cached.file.c_str());
     std::printf("  relative L1 %.6g, L2 %.6g, max %.6g\n", m.l1, m.l2, m.max);
     std::printf("  output: %s\n", target.c_str());
     return 0;
@@ -180,8 +159,9 @@ Command addCompareCommand(CLI::App& app) {
     sub->add_option("scene", st->scene, "Built-in scene name, .obj file or .toml scene file")
         ->required();
     sub->add_option("--reference", st->reference,
-                    "Reference as METHOD[:N], N elements per patch; its other options are "
-                    "those of the method")
+                    "Reference as METHOD, METHOD:N (N elements per patch) or "
+                    "METHOD:KEY=VALUE,... with method options by their long names; options "
+                    "not named keep their defaults. Solved once and cached (see --cache-dir)")
         ->capture_default_str();
     sub->add_option("--sample", st->sample,
                     "How both solutions are sampled at the common points: flat (element "
@@ -192,6 +172,7 @@ Command addCompareCommand(CLI::App& app) {
                     "Output folder, written atomically; default out/<scene name>-compare");
     addMethodOptions(*sub, st->method);
     addRunOptions(*sub, st->run);
+    addCacheOptions(*sub, st->cache);
     return {sub, [st, sub] { return runCompare(*sub, *st); }};
 }
 

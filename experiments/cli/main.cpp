@@ -46,9 +46,9 @@ int main(int argc, char** argv) {
         "Run `hrad <command> --help` for the options of a command and their defaults.\n"
         "Exit codes: 0 success, 1 runtime or input error, 2 usage error.");
 
-    std::vector<Command> commands = {addSolveCommand(app), addCompareCommand(app),
+    std::vector<Command> commands = {addSolveCommand(app),     addCompareCommand(app),
                                      addReferenceCommand(app), addSamplePointsCommand(app),
-                                     addInfoCommand(app)};
+                                     addInfoCommand(app),      addImageErrorCommand(app)};
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 // `hrad reference` and `hrad sample-points`: Monte Carlo radiosity at given
 // surface points, independent of every mesh, and a reproducible point set.
 #include "commands.h"
+#include "method_reference.h"
 
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
@@ -11,7 +12,9 @@
 
 #include <charconv>
 #include <fstream>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace hrad::cli {
@@ -79,93 +82,135 @@ int Csv::column(const std::string& name, const std::string& file) const {
     throw InputError(file, 1, fmt::format("the header has no column '{}'", name));
 }
 
+namespace {
+
+struct ReferenceArgs {
+    std::string scene, points, out;
+    std::string method = "path";
+    std::string sample = "smooth";
+    PathReferenceOptions opts;
+    RunOptions run;
+    CacheOptions cache;
+};
+
+/// The input table with `extra` columns appended to every row.
+std::string csvWithColumns(const Csv& csv, const std::string& header,
+                           const std::function<void(std::ostream&, std::size_t)>& row) {
+    std::ostringstream out;
+    out.precision(9);
+    for (const auto& h : csv.header) out << h << ',';
+    out << header << '\n';
+    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+        for (const auto& c : csv.rows[r]) out << c << ',';
+        row(out, r);
+        out << '\n';
+    }
+    return out.str();
+}
+
+int runReference(ReferenceArgs& a) {
+    setQuiet(a.run.quiet);
+    std::unique_ptr<tbb::global_control> gc;
+    if (a.run.threads > 0)
+        gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                   a.run.threads);
+    const SceneSource src = loadSceneSource(a.scene);
+    std::optional<MethodReference> spec;
+    if (a.method != "path") spec = parseMethodReference(a.method, "--method");
+    const Csv csv = readCsv(a.points);
+    const std::vector<SurfacePoint> pts = readSurfacePoints(csv, a.points, src.scene);
+    const Visibility vis(src.scene);
+    PhaseTimer timer;
+
+    if (spec) {
+        // A meshed solution: its values at the points, exact for that mesh (se = 0).
+        timer.start("reference");
+        spec->options.threads = a.run.threads;
+        const ReferenceSolution ref = solveReference(*spec, src.scene, vis, a.cache);
+        const PointValues v = evaluateAt(src.scene, ref.solution, pts);
+        timer.stop();
+        const auto& b = a.sample == "smooth" ? v.vertex : v.cell;
+        writeTextFile(a.out,
+                      csvWithColumns(csv,
+                                     "B_r,B_g,B_b,se_r,se_g,se_b,cell_r,cell_g,cell_b,vertex_r,"
+                                     "vertex_g,vertex_b",
+                                     [&](std::ostream& o, std::size_t r) {
+                                         o << b[r].x << ',' << b[r].y << ',' << b[r].z << ",0,0,0,"
+                                           << v.cell[r].x << ',' << v.cell[r].y << ','
+                                           << v.cell[r].z << ',' << v.vertex[r].x << ','
+                                           << v.vertex[r].y << ',' << v.vertex[r].z;
+                                     }));
+        std::printf(
+            "reference: %zu points from %s (%zu elements, %s), %.2f s -> %s\n", pts.size(),
+            a.method.c_str(), ref.solution.size(),
+            ref.fromCache ? ("loaded from the cache " + ref.file.string()).c_str() : "solved",
+            timer.seconds("reference"), a.out.c_str());
+        return 0;
+    }
+
+    timer.start("path tracing");
+    const auto est = pathTraceRadiosity(src.scene, vis, pts, a.opts);
+    timer.stop();
+    std::uint64_t paths = 0;
+    for (const auto& e : est) paths += std::uint64_t(e.paths);
+    writeTextFile(a.out, csvWithColumns(csv, "B_r,B_g,B_b,se_r,se_g,se_b",
+                                        [&](std::ostream& o, std::size_t r) {
+                                            const auto& e = est[r];
+                                            o << e.radiosity.x << ',' << e.radiosity.y << ','
+                                              << e.radiosity.z << ',' << e.standardError.x << ','
+                                              << e.standardError.y << ',' << e.standardError.z;
+                                        }));
+    std::printf("reference: %zu points, %llu paths, %llu rays, %.2f s -> %s\n", pts.size(),
+                static_cast<unsigned long long>(paths),
+                static_cast<unsigned long long>(vis.raysCast()), timer.seconds("path tracing"),
+                a.out.c_str());
+    return 0;
+}
+
+}  // namespace
+
 Command addReferenceCommand(CLI::App& app) {
-    struct Args {
-        std::string scene, points, out;
-        PathReferenceOptions opts;
-        RunOptions run;
-    };
-    auto a = std::make_shared<Args>();
+    auto a = std::make_shared<ReferenceArgs>();
     CLI::App* sub = app.add_subcommand(
         "reference",
         "Radiosity at surface points by Monte Carlo path tracing (diffuse, next-event estimation, "
-        "Russian roulette): a mesh-independent reference with a standard error per point");
+        "Russian roulette): a mesh-independent reference with a standard error per point; or "
+        "the values of a fine meshed solution (--method uniform:...), cached on disk");
     sub->add_option("scene", a->scene, "Built-in scene name, .obj or .toml file")->required();
     sub->add_option("--points", a->points,
                     "CSV with a header and columns x,y,z,nx,ny,nz (extra columns are carried "
                     "through)")
         ->required();
     sub->add_option("--out", a->out,
-                    "Output CSV: the input columns plus B_r,B_g,B_b,se_r,se_g,se_b")
+                    "Output CSV: the input columns plus B_r,B_g,B_b,se_r,se_g,se_b (a meshed "
+                    "reference adds cell_r,cell_g,cell_b,vertex_r,vertex_g,vertex_b; its se is 0)")
         ->required();
-    sub->add_option("--min-paths", a->opts.minPaths, "Paths per point before the target is checked")
+    sub->add_option("--method", a->method,
+                    "path (Monte Carlo path tracing), or a meshed reference METHOD[:N] or "
+                    "METHOD:KEY=VALUE,... (e.g. uniform:max-edge-relative=0.01) with method "
+                    "options by their long names, the others at their defaults")
         ->capture_default_str();
-    sub->add_option("--max-paths", a->opts.maxPaths, "Most paths per point")->capture_default_str();
+    sub->add_option("--sample", a->sample,
+                    "Meshed reference: B is the vertex reconstruction (smooth) or the element "
+                    "value (flat)")
+        ->check(CLI::IsMember({"smooth", "flat"}))
+        ->capture_default_str();
+    const std::string pg = "Path tracing";
+    sub->add_option("--min-paths", a->opts.minPaths, "Paths per point before the target is checked")
+        ->capture_default_str()
+        ->group(pg);
+    sub->add_option("--max-paths", a->opts.maxPaths, "Most paths per point")
+        ->capture_default_str()
+        ->group(pg);
     sub->add_option("--target-error", a->opts.targetRelError,
                     "Stop a point when its standard error falls below this fraction of its "
                     "radiosity (luminance); 0 = exactly --min-paths paths")
-        ->capture_default_str();
-    sub->add_option("--seed", a->opts.seed, "Random seed")->capture_default_str();
+        ->capture_default_str()
+        ->group(pg);
+    sub->add_option("--seed", a->opts.seed, "Random seed")->capture_default_str()->group(pg);
     addRunOptions(*sub, a->run);
-    return {sub, [a] {
-                setQuiet(a->run.quiet);
-                std::unique_ptr<tbb::global_control> gc;
-                if (a->run.threads > 0)
-                    gc = std::make_unique<tbb::global_control>(
-                        tbb::global_control::max_allowed_parallelism, a->run.threads);
-                const SceneSource src = loadSceneSource(a->scene);
-                const Csv csv = readCsv(a->points);
-                int col[6];
-                const char* names[6] = {"x", "y", "z", "nx", "ny", "nz"};
-                for (int k = 0; k < 6; ++k) {
-                    col[k] = -1;
-                    for (std::size_t c = 0; c < csv.header.size(); ++c)
-                        if (csv.header[c] == names[k]) col[k] = int(c);
-                    if (col[k] < 0)
-                        throw InputError(a->points, 1,
-                                         fmt::format("the header has no column '{}'", names[k]));
-                }
-                std::vector<SurfacePoint> pts;
-                for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-                    double v[6];
-                    for (int k = 0; k < 6; ++k)
-                        v[k] = csvNumber(csv.rows[r][col[k]], a->points, csv.lines[r], names[k]);
-                    const Vec3 n(v[3], v[4], v[5]);
-                    if (glm::length(n) == 0)
-                        throw InputError(a->points, csv.lines[r], "the normal is zero");
-                    const Vec3 x(v[0], v[1], v[2]), nn = glm::normalize(n);
-                    const int patch = findPatch(src.scene, x, nn);
-                    if (patch < 0)
-                        throw InputError(a->points, csv.lines[r],
-                                         "the point lies on no patch of the scene (position and "
-                                         "normal must match a surface)");
-                    pts.push_back({x, nn, patch});
-                }
-                const Visibility vis(src.scene);
-                PhaseTimer timer;
-                timer.start("path tracing");
-                const auto est = pathTraceRadiosity(src.scene, vis, pts, a->opts);
-                timer.stop();
-                std::ostringstream out;
-                out.precision(9);
-                for (const auto& h : csv.header) out << h << ',';
-                out << "B_r,B_g,B_b,se_r,se_g,se_b\n";
-                std::uint64_t paths = 0;
-                for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-                    for (const auto& c : csv.rows[r]) out << c << ',';
-                    const auto& e = est[r];
-                    out << e.radiosity.x << ',' << e.radiosity.y << ',' << e.radiosity.z << ','
-                        << e.standardError.x << ',' << e.standardError.y << ',' << e.standardError.z
-                        << '\n';
-                    paths += e.paths;
-                }
-                writeTextFile(a->out, out.str());
-                std::printf("reference: %zu points, %llu paths, %llu rays, %.2f s -> %s\n",
-                            pts.size(), static_cast<unsigned long long>(paths),
-                            static_cast<unsigned long long>(vis.raysCast()),
-                            timer.seconds("path tracing"), a->out.c_str());
-                return 0;
-            }};
+    addCacheOptions(*sub, a->cache);
+    return {sub, [a] { return runReference(*a); }};
 }
 
 Command addSamplePointsCommand(CLI::App& app) {

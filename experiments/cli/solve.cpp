@@ -1,20 +1,24 @@
 // `hrad solve`: load a scene, run one method, write mesh.vtp, images,
 // stats.json (and a .pvd series) atomically into the output folder.
 #include "commands.h"
+#include "method_reference.h"
 
 #include <hrad/core/error.h>
 #include <hrad/core/error_metrics.h>
+#include <hrad/core/image_error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/output.h>
 #include <hrad/core/render.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
+#include <hrad/discontinuity/discontinuity.h>
 #include <hrad/solvers/path_reference.h>
 
 #include <sstream>
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -36,7 +40,11 @@ struct OutputOptions {
     double exposure = 0.0;
     bool pfm = false;
     std::uint64_t pvdEvery = 0;
-    std::string reference;  ///< CSV from `hrad reference`; empty: no error report
+    std::string reference;        ///< CSV from `hrad reference` or METHOD:...; empty: none
+    std::string referencePoints;  ///< points of a meshed reference; empty: 16 per patch
+    double boundaryDistance = 0.01;
+    CacheOptions cache;
+    std::string referenceImage;  ///< EXR/PFM to compare the rendered image with
 };
 
 struct SolveState {
@@ -135,46 +143,141 @@ class Series {
     std::vector<std::pair<double, std::string>> written_;
 };
 
-/// Error of the solution at the points of a reference CSV (columns x, y, z,
-/// nx, ny, nz, B_r, B_g, B_b as written by `hrad reference`), for the element
-/// values and the vertex reconstruction; writes points.csv beside mesh.vtp.
-nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
-                                    const std::string& file, OutputDir& out) {
+/// Reference values at surface points: from a CSV (`hrad reference`) or from a
+/// meshed reference solution evaluated at the points.
+struct ReferenceInput {
+    std::string file;  ///< the CSV, or the specification of a meshed reference
+    std::vector<SurfacePoint> points;
+    std::vector<Color> values;
+    nlohmann::json method;  ///< meshed reference: its spec and cache entry
+};
+
+ReferenceInput referenceFromCsv(const Scene& scene, const std::string& file) {
     const Csv csv = readCsv(file);
-    const char* names[9] = {"x", "y", "z", "nx", "ny", "nz", "B_r", "B_g", "B_b"};
-    int col[9];
-    for (int k = 0; k < 9; ++k) col[k] = csv.column(names[k], file);
-    const SolutionField field(scene, sol);
-    std::vector<Color> ref, cell, vertex;
-    std::vector<double> reflecting;  ///< weight 1 on non-emitting patches
+    ReferenceInput in;
+    in.file = file;
+    in.points = readSurfacePoints(csv, file, scene);
+    const char* names[3] = {"B_r", "B_g", "B_b"};
+    int col[3];
+    for (int k = 0; k < 3; ++k) col[k] = csv.column(names[k], file);
+    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+        double v[3];
+        for (int k = 0; k < 3; ++k)
+            v[k] = csvNumber(csv.rows[r][col[k]], file, csv.lines[r], names[k]);
+        in.values.emplace_back(v[0], v[1], v[2]);
+    }
+    return in;
+}
+
+/// A meshed reference at `pointsFile`'s points, or at 16 stratified points
+/// per patch (seed 1, as `hrad sample-points`); its vertex reconstruction.
+ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
+                                   const std::string& spec, const std::string& pointsFile,
+                                   const CacheOptions& cache, int threads) {
+    MethodReference ref = parseMethodReference(spec, "--reference");
+    ref.options.threads = threads;
+    ReferenceInput in;
+    in.file = spec;
+    in.points = pointsFile.empty() ? samplePatchPoints(scene, 16, 1)
+                                   : readSurfacePoints(readCsv(pointsFile), pointsFile, scene);
+    const ReferenceSolution sol = solveReference(ref, scene, vis, cache);
+    in.values = evaluateAt(scene, sol.solution, in.points).vertex;
+    in.method = sol.toJson();
+    in.method["spec"] = spec;
+    in.method["points"] = pointsFile.empty() ? "16 per patch, seed 1" : pointsFile;
+    return in;
+}
+
+/// Distance from each point to the nearest discontinuity segment on its own
+/// patch (infinity if the patch has none).
+std::vector<double> boundaryDistances(const DiscontinuitySet& set,
+                                      const std::vector<SurfacePoint>& points) {
+    std::vector<double> d(points.size(), kInf);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const int p = points[i].patch;
+        if (p < 0 || std::size_t(p) >= set.perPatch.size()) continue;
+        for (const DiscontinuitySegment& s : set.perPatch[p]) {
+            const Vec3 ab = s.b3 - s.a3, ap = points[i].position - s.a3;
+            const double len2 = glm::dot(ab, ab);
+            const double t = len2 > 0 ? std::clamp(glm::dot(ap, ab) / len2, 0.0, 1.0) : 0.0;
+            d[i] = std::min(d[i], glm::length(ap - t * ab));
+        }
+    }
+    return d;
+}
+
+/// The norms over the points where `keep` is set; norms are null without points.
+nlohmann::json errorsWhere(const std::vector<Color>& values, const std::vector<Color>& ref,
+                           const std::vector<char>& keep) {
+    std::vector<Color> v, r;
+    for (std::size_t i = 0; i < values.size(); ++i)
+        if (keep[i]) {
+            v.push_back(values[i]);
+            r.push_back(ref[i]);
+        }
+    if (!v.empty()) return relativeErrors(v, r).toJson();
+    return {{"points", 0},  {"luminance", nullptr}, {"rgb", nullptr},
+            {"r", nullptr}, {"g", nullptr},         {"b", nullptr}};
+}
+
+/// Error of the solution at the reference points, for the element values and
+/// the vertex reconstruction, over all points, over non-emitting surfaces and
+/// over the points within `boundaryRel` * diameter of a discontinuity segment
+/// (0: not computed); writes points.csv beside mesh.vtp.
+nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
+                                    const ReferenceInput& in, double boundaryRel, OutputDir& out) {
+    const PointValues v = evaluateAt(scene, sol, in.points);
+    const std::size_t n = in.points.size();
+    std::vector<double> reflecting(n);  ///< weight 1 on non-emitting patches
+    for (std::size_t i = 0; i < n; ++i)
+        reflecting[i] = scene.material(scene.patches[in.points[i].patch]).isEmitter() ? 0.0 : 1.0;
+
+    std::vector<double> dist(n, kInf);
+    std::vector<char> near(n, 0);
+    std::int64_t segments = 0;
+    const double maxDist = boundaryRel * scene.diameter();
+    if (boundaryRel > 0) {
+        const DiscontinuitySet set = computeDiscontinuities(scene);
+        segments = set.segmentCount();
+        dist = boundaryDistances(set, in.points);
+        for (std::size_t i = 0; i < n; ++i) near[i] = dist[i] <= maxDist;
+    }
+
     std::ostringstream pts;
     pts.precision(9);
-    pts << "x,y,z,patch_id,ref_r,ref_g,ref_b,cell_r,cell_g,cell_b,vertex_r,vertex_g,vertex_b\n";
-    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-        double v[9];
-        for (int k = 0; k < 9; ++k)
-            v[k] = csvNumber(csv.rows[r][col[k]], file, csv.lines[r], names[k]);
-        const Vec3 x(v[0], v[1], v[2]), n(v[3], v[4], v[5]);
-        const int patch = glm::length(n) > 0 ? findPatch(scene, x, glm::normalize(n)) : -1;
-        if (patch < 0)
-            throw InputError(file, csv.lines[r], "the point lies on no patch of the scene");
-        ref.emplace_back(v[6], v[7], v[8]);
-        reflecting.push_back(scene.material(scene.patches[patch]).isEmitter() ? 0.0 : 1.0);
-        cell.push_back(field.flat(patch, x));
-        vertex.push_back(field.smooth(patch, x));
-        const Color &a = ref.back(), &b = cell.back(), &c = vertex.back();
-        pts << x.x << ',' << x.y << ',' << x.z << ',' << patch << ',' << a.x << ',' << a.y << ','
-            << a.z << ',' << b.x << ',' << b.y << ',' << b.z << ',' << c.x << ',' << c.y << ','
-            << c.z << '\n';
+    pts << "x,y,z,patch_id,ref_r,ref_g,ref_b,cell_r,cell_g,cell_b,vertex_r,vertex_g,vertex_b,"
+           "boundary_distance,near_boundary\n";
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3& x = in.points[i].position;
+        const Color &a = in.values[i], &b = v.cell[i], &c = v.vertex[i];
+        pts << x.x << ',' << x.y << ',' << x.z << ',' << in.points[i].patch << ',' << a.x << ','
+            << a.y << ',' << a.z << ',' << b.x << ',' << b.y << ',' << b.z << ',' << c.x << ','
+            << c.y << ',' << c.z << ',';
+        if (std::isfinite(dist[i]))
+            pts << dist[i];
+        else
+            pts << "inf";
+        pts << ',' << int(near[i]) << '\n';
     }
     writeTextFile(out.file("points.csv"), pts.str());
-    return {{"file", file},
-            {"cell", relativeErrors(cell, ref).toJson()},
-            {"vertex", relativeErrors(vertex, ref).toJson()},
-            // Emitters' radiosity is mostly their own emission; without them the
-            // norms measure the transport alone.
-            {"cell_non_emitting", relativeErrors(cell, ref, reflecting).toJson()},
-            {"vertex_non_emitting", relativeErrors(vertex, ref, reflecting).toJson()}};
+    nlohmann::json j = {
+        {"file", in.file},
+        {"cell", relativeErrors(v.cell, in.values).toJson()},
+        {"vertex", relativeErrors(v.vertex, in.values).toJson()},
+        // Emitters' radiosity is mostly their own emission; without them the
+        // norms measure the transport alone.
+        {"cell_non_emitting", relativeErrors(v.cell, in.values, reflecting).toJson()},
+        {"vertex_non_emitting", relativeErrors(v.vertex, in.values, reflecting).toJson()}};
+    if (boundaryRel > 0) {
+        j["near_boundaries"] = {{"distance_relative", boundaryRel},
+                                {"distance", maxDist},
+                                {"segments", segments},
+                                {"points", std::count(near.begin(), near.end(), 1)}};
+        j["cell_near_boundaries"] = errorsWhere(v.cell, in.values, near);
+        j["vertex_near_boundaries"] = errorsWhere(v.vertex, in.values, near);
+    }
+    if (!in.method.is_null()) j["method_reference"] = in.method;
+    return j;
 }
 
 int runSolve(CLI::App& app, SolveState& st) {
@@ -195,6 +298,22 @@ int runSolve(CLI::App& app, SolveState& st) {
     for (const Patch& p : scene.patches) emitters += scene.material(p).isEmitter();
     log().info("scene {}: {} patches, {} emitters, diameter {:.6g}", st.scene, scene.patches.size(),
                emitters, scene.diameter());
+
+    std::optional<Image> referenceImage;
+    if (!st.output.referenceImage.empty()) {
+        if (st.output.render == "none")
+            throw Error("--reference-image needs a rendered image (not --render none)");
+        referenceImage = readImage(st.output.referenceImage);
+        Camera cam = scene.camera ? *scene.camera : scene.defaultCamera();
+        int w = cam.width, h = cam.height;
+        parseResolution(st.output.resolution, w, h);
+        if (w != referenceImage->width || h != referenceImage->height)
+            throw Error(
+                fmt::format("--reference-image {}: {} x {} pixels, the image would be {} x {} (set "
+                            "--resolution {}x{})",
+                            st.output.referenceImage, referenceImage->width, referenceImage->height,
+                            w, h, referenceImage->width, referenceImage->height));
+    }
 
     const std::string target =
         st.output.out.empty() ? defaultOutName(st.scene, st.method.method) : st.output.out;
@@ -231,9 +350,18 @@ int runSolve(CLI::App& app, SolveState& st) {
     if (result.links) writeVtp(out.file("links.vtp"), *result.links);
     if (series) series->finish(sol);
 
-    nlohmann::json referenceError;
+    nlohmann::json referenceError, imageErrorJson;
     if (!st.output.reference.empty()) {
-        referenceError = compareWithReference(scene, sol, st.output.reference, out);
+        timer.start("reference");
+        const ReferenceInput in =
+            isMethodReference(st.output.reference)
+                ? referenceFromMethod(scene, vis, st.output.reference, st.output.referencePoints,
+                                      st.output.cache, st.run.threads)
+                : referenceFromCsv(scene, st.output.reference);
+        if (!isMethodReference(st.output.reference) && !st.output.referencePoints.empty())
+            log().warn("--reference-points is for a meshed reference; the points of {} are used",
+                       st.output.reference);
+        referenceError = compareWithReference(scene, sol, in, st.output.boundaryDistance, out);
         timer.start("output");
     }
 
@@ -252,6 +380,10 @@ int runSolve(CLI::App& app, SolveState& st) {
             return (smooth ? field.smooth(patch, p) : field.flat(patch, p)) * kInvPi;
         };
         const Image img = renderImage(vis, cam, shade, st.output.spp);
+        if (referenceImage) {
+            imageErrorJson = imageError(img, *referenceImage).toJson();
+            imageErrorJson["reference"] = st.output.referenceImage;
+        }
         timer.start("output");
         writePng(out.file("image.png"), img, st.output.exposure);
         writeExr(out.file("image.exr"), img);
@@ -278,6 +410,7 @@ int runSolve(CLI::App& app, SolveState& st) {
     };
     if (series) mine["pvd_steps"] = series->size();
     if (!referenceError.is_null()) mine["reference_error"] = referenceError;
+    if (!imageErrorJson.is_null()) mine["image_error"] = imageErrorJson;
     stats.merge_patch(mine);
     writeTextFile(out.file("stats.json"), stats.dump(2) + "\n");
 
@@ -305,6 +438,10 @@ int runSolve(CLI::App& app, SolveState& st) {
             st.output.reference.c_str(),
             referenceError["cell_non_emitting"]["luminance"]["l2"].get<double>(),
             referenceError["vertex_non_emitting"]["luminance"]["l2"].get<double>());
+    if (!imageErrorJson.is_null())
+        std::printf("  relative RMSE of the image against %s: %.4g\n",
+                    st.output.referenceImage.c_str(),
+                    imageErrorJson["relative_rmse"].get<double>());
     std::printf("  output: %s\n", target.c_str());
     return 0;
 }
@@ -357,18 +494,40 @@ Command addSolveCommand(CLI::App& app) {
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str()
         ->group(og);
+    const std::string rg = "Reference";
     sub->add_option("--reference", st->output.reference,
-                    "Reference CSV from `hrad reference`: report relative L1/L2/max errors of "
-                    "the element and vertex values at its points in stats.json "
-                    "(reference_error) and write points.csv")
-        ->group(og);
+                    "Reference CSV from `hrad reference`, or a meshed reference METHOD[:N] or "
+                    "METHOD:KEY=VALUE,... (e.g. uniform:max-edge-relative=0.01; solved once, "
+                    "cached): report relative L1/L2/max errors of the element and vertex "
+                    "values at its points in stats.json (reference_error) and write points.csv")
+        ->group(rg);
+    sub->add_option("--reference-points", st->output.referencePoints,
+                    "Points (CSV x,y,z,nx,ny,nz) at which a meshed reference is compared; "
+                    "default 16 stratified points per patch, seed 1")
+        ->group(rg);
+    sub->add_option("--boundary-distance", st->output.boundaryDistance,
+                    "Points within this fraction of the scene diameter of a discontinuity "
+                    "segment (D0, D1, D2) count as near a shadow boundary "
+                    "(reference_error.*_near_boundaries); 0 = not computed")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(rg);
+    sub->add_option("--reference-image", st->output.referenceImage,
+                    "Reference image (.exr or .pfm, linear) of the same size as the rendering: "
+                    "write its relative RMSE and norms into stats.json (image_error)")
+        ->group(rg);
+    addCacheOptions(*sub, st->output.cache);
     addRunOptions(*sub, st->run);
     sub->footer(
         "stats.json holds the method's statistics (rays, iterations, residual, energy "
         "balance, its timings) and: version, command, method, scene {source, files, patches, "
         "materials, emitters, diameter, bounds, emitted_power, warnings}, elements, vertices, "
         "rays_total, rays_solve, phases {load, visibility, solve, output, render, total: "
-        "seconds}, peak_memory_bytes, threads, options {option: {value, source}}, output.");
+        "seconds}, peak_memory_bytes, threads, options {option: {value, source}}, output; "
+        "with --reference: reference_error {file, cell, vertex, cell_non_emitting, "
+        "vertex_non_emitting, near_boundaries, cell_near_boundaries, vertex_near_boundaries, "
+        "method_reference}; with --reference-image: image_error {width, height, rmse, "
+        "relative_rmse, norms, reference}.");
 
     return {sub, [st, sub] { return runSolve(*sub, *st); }};
 }

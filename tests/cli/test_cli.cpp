@@ -353,7 +353,7 @@ TEST_F(Cli, Info) {
 TEST_F(Cli, CompareFurnaceSolutionsAgree) {
     const Result r =
         run("compare furnace --reference uniform:4 --method uniform --elements-per-patch 16 "
-            "--out c -q");
+            "--cache-dir cache --out c -q");
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("relative L1"), std::string::npos) << r.out;
     const auto j = nlohmann::json::parse(readText(dir / "c" / "compare.json"));

@@ -1,0 +1,41 @@
+// `hrad image-error`: relative RMSE of a linear HDR image against a reference
+// image, printed and optionally written as JSON.
+#include "commands.h"
+
+#include <hrad/core/image_error.h>
+#include <hrad/core/output.h>
+
+#include <cstdio>
+#include <memory>
+
+namespace hrad::cli {
+
+Command addImageErrorCommand(CLI::App& app) {
+    struct Args {
+        std::string image, reference, out;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* sub = app.add_subcommand(
+        "image-error",
+        "Error of a linear HDR image (EXR or PFM) against a reference image of the same size: "
+        "RMSE, relative RMSE (sqrt(sum (a-r)^2 / sum r^2) over pixels and channels), and "
+        "relative L1/L2/max per channel and for luminance");
+    sub->add_option("image", a->image, "The image to judge (.exr or .pfm)")->required();
+    sub->add_option("reference", a->reference, "The reference image (.exr or .pfm)")->required();
+    sub->add_option("-o,--out", a->out, "Also write the numbers as JSON to this file");
+    return {sub, [a] {
+                const Image img = readImage(a->image), ref = readImage(a->reference);
+                const ImageError e = imageError(img, ref);
+                nlohmann::json j = e.toJson();
+                j["image"] = a->image;
+                j["reference"] = a->reference;
+                if (!a->out.empty()) writeTextFile(a->out, j.dump(2) + "\n");
+                std::printf(
+                    "image-error: %d x %d, relative RMSE %.6g, RMSE %.6g, luminance "
+                    "relative L2 %.6g\n",
+                    e.width, e.height, e.relativeRmse, e.rmse, e.norms.luminance.l2);
+                return 0;
+            }};
+}
+
+}  // namespace hrad::cli
