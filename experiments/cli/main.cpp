@@ -1,4 +1,5 @@
-// The `hrad` command line: solve, compare, reference, sample-points, info.
+// The `hrad` command line: solve, compare, reference, sample-points, info,
+// image-error.
 //
 // Exit codes: 0 success, 1 a runtime or input error (the message names the
 // file and line where there is one), 2 a usage error.

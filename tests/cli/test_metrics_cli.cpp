@@ -156,6 +156,16 @@ TEST_F(MetricsCli, MeshedReferenceIsCachedByContentAndParameters) {
     EXPECT_EQ(cacheFiles().size(), 3u);
     EXPECT_EQ(cacheFiles(".json").size(), 3u);  // a readable note beside each entry
 
+    // A damaged entry is solved again and replaced, with a warning.
+    fs::resize_file(entry, fs::file_size(entry) / 2);
+    r = run("reference furnace --points pts.csv --out e.csv --method uniform:4 --cache-dir cache");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("solved"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("truncated or damaged"), std::string::npos) << r.err;
+    EXPECT_EQ(readText(dir / "a.csv"), readText(dir / "e.csv"));
+    r = run("reference furnace --points pts.csv --out e.csv --method uniform:4 --cache-dir cache");
+    EXPECT_NE(r.out.find("loaded from the cache"), std::string::npos) << r.out;
+
     // A bad specification names the option.
     r = run("reference furnace --points pts.csv --out d.csv --method uniform:no-such=1");
     EXPECT_EQ(r.rc, 1);
