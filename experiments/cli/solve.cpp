@@ -2,6 +2,7 @@
 // stats.json (and a .pvd series) atomically into the output folder.
 #include "commands.h"
 #include "method_reference.h"
+#include "reference_error.h"
 
 #include <hrad/core/error.h>
 #include <hrad/core/error_metrics.h>
@@ -11,7 +12,6 @@
 #include <hrad/core/render.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
-#include <hrad/discontinuity/discontinuity.h>
 #include <hrad/solvers/path_reference.h>
 
 #include <sstream>
@@ -142,143 +142,6 @@ class Series {
     std::uint64_t lastStep_ = 0;
     std::vector<std::pair<double, std::string>> written_;
 };
-
-/// Reference values at surface points: from a CSV (`hrad reference`) or from a
-/// meshed reference solution evaluated at the points.
-struct ReferenceInput {
-    std::string file;  ///< the CSV, or the specification of a meshed reference
-    std::vector<SurfacePoint> points;
-    std::vector<Color> values;
-    nlohmann::json method;  ///< meshed reference: its spec and cache entry
-};
-
-ReferenceInput referenceFromCsv(const Scene& scene, const std::string& file) {
-    const Csv csv = readCsv(file);
-    ReferenceInput in;
-    in.file = file;
-    in.points = readSurfacePoints(csv, file, scene);
-    const char* names[3] = {"B_r", "B_g", "B_b"};
-    int col[3];
-    for (int k = 0; k < 3; ++k) col[k] = csv.column(names[k], file);
-    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-        double v[3];
-        for (int k = 0; k < 3; ++k)
-            v[k] = csvNumber(csv.rows[r][col[k]], file, csv.lines[r], names[k]);
-        in.values.emplace_back(v[0], v[1], v[2]);
-    }
-    return in;
-}
-
-/// A meshed reference at `pointsFile`'s points, or at 16 stratified points
-/// per patch (seed 1, as `hrad sample-points`); its vertex reconstruction.
-ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
-                                   const std::string& spec, const std::string& pointsFile,
-                                   const CacheOptions& cache, int threads) {
-    MethodReference ref = parseMethodReference(spec, "--reference");
-    ref.options.threads = threads;
-    ReferenceInput in;
-    in.file = spec;
-    in.points = pointsFile.empty() ? samplePatchPoints(scene, 16, 1)
-                                   : readSurfacePoints(readCsv(pointsFile), pointsFile, scene);
-    const ReferenceSolution sol = solveReference(ref, scene, vis, cache);
-    in.values = evaluateAt(scene, sol.solution, in.points).vertex;
-    in.method = sol.toJson();
-    in.method["spec"] = spec;
-    in.method["points"] = pointsFile.empty() ? "16 per patch, seed 1" : pointsFile;
-    return in;
-}
-
-/// Distance from each point to the nearest discontinuity segment on its own
-/// patch (infinity if the patch has none).
-std::vector<double> boundaryDistances(const DiscontinuitySet& set,
-                                      const std::vector<SurfacePoint>& points) {
-    std::vector<double> d(points.size(), kInf);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        const int p = points[i].patch;
-        if (p < 0 || std::size_t(p) >= set.perPatch.size()) continue;
-        for (const DiscontinuitySegment& s : set.perPatch[p]) {
-            const Vec3 ab = s.b3 - s.a3, ap = points[i].position - s.a3;
-            const double len2 = glm::dot(ab, ab);
-            const double t = len2 > 0 ? std::clamp(glm::dot(ap, ab) / len2, 0.0, 1.0) : 0.0;
-            d[i] = std::min(d[i], glm::length(ap - t * ab));
-        }
-    }
-    return d;
-}
-
-/// The norms over the points where `keep` is set; norms are null without points.
-nlohmann::json errorsWhere(const std::vector<Color>& values, const std::vector<Color>& ref,
-                           const std::vector<char>& keep) {
-    std::vector<Color> v, r;
-    for (std::size_t i = 0; i < values.size(); ++i)
-        if (keep[i]) {
-            v.push_back(values[i]);
-            r.push_back(ref[i]);
-        }
-    if (!v.empty()) return relativeErrors(v, r).toJson();
-    return {{"points", 0},  {"luminance", nullptr}, {"rgb", nullptr},
-            {"r", nullptr}, {"g", nullptr},         {"b", nullptr}};
-}
-
-/// Error of the solution at the reference points, for the element values and
-/// the vertex reconstruction, over all points, over non-emitting surfaces and
-/// over the points within `boundaryRel` * diameter of a discontinuity segment
-/// (0: not computed); writes points.csv beside mesh.vtp.
-nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
-                                    const ReferenceInput& in, double boundaryRel, OutputDir& out) {
-    const PointValues v = evaluateAt(scene, sol, in.points);
-    const std::size_t n = in.points.size();
-    std::vector<double> reflecting(n);  ///< weight 1 on non-emitting patches
-    for (std::size_t i = 0; i < n; ++i)
-        reflecting[i] = scene.material(scene.patches[in.points[i].patch]).isEmitter() ? 0.0 : 1.0;
-
-    std::vector<double> dist(n, kInf);
-    std::vector<char> near(n, 0);
-    std::int64_t segments = 0;
-    const double maxDist = boundaryRel * scene.diameter();
-    if (boundaryRel > 0) {
-        const DiscontinuitySet set = computeDiscontinuities(scene);
-        segments = set.segmentCount();
-        dist = boundaryDistances(set, in.points);
-        for (std::size_t i = 0; i < n; ++i) near[i] = dist[i] <= maxDist;
-    }
-
-    std::ostringstream pts;
-    pts.precision(9);
-    pts << "x,y,z,patch_id,ref_r,ref_g,ref_b,cell_r,cell_g,cell_b,vertex_r,vertex_g,vertex_b,"
-           "boundary_distance,near_boundary\n";
-    for (std::size_t i = 0; i < n; ++i) {
-        const Vec3& x = in.points[i].position;
-        const Color &a = in.values[i], &b = v.cell[i], &c = v.vertex[i];
-        pts << x.x << ',' << x.y << ',' << x.z << ',' << in.points[i].patch << ',' << a.x << ','
-            << a.y << ',' << a.z << ',' << b.x << ',' << b.y << ',' << b.z << ',' << c.x << ','
-            << c.y << ',' << c.z << ',';
-        if (std::isfinite(dist[i]))
-            pts << dist[i];
-        else
-            pts << "inf";
-        pts << ',' << int(near[i]) << '\n';
-    }
-    writeTextFile(out.file("points.csv"), pts.str());
-    nlohmann::json j = {
-        {"file", in.file},
-        {"cell", relativeErrors(v.cell, in.values).toJson()},
-        {"vertex", relativeErrors(v.vertex, in.values).toJson()},
-        // Emitters' radiosity is mostly their own emission; without them the
-        // norms measure the transport alone.
-        {"cell_non_emitting", relativeErrors(v.cell, in.values, reflecting).toJson()},
-        {"vertex_non_emitting", relativeErrors(v.vertex, in.values, reflecting).toJson()}};
-    if (boundaryRel > 0) {
-        j["near_boundaries"] = {{"distance_relative", boundaryRel},
-                                {"distance", maxDist},
-                                {"segments", segments},
-                                {"points", std::count(near.begin(), near.end(), 1)}};
-        j["cell_near_boundaries"] = errorsWhere(v.cell, in.values, near);
-        j["vertex_near_boundaries"] = errorsWhere(v.vertex, in.values, near);
-    }
-    if (!in.method.is_null()) j["method_reference"] = in.method;
-    return j;
-}
 
 int runSolve(CLI::App& app, SolveState& st) {
     std::optional<tbb::global_control> threads;

@@ -1,0 +1,47 @@
+// Errors of a solution at reference points: over all points, over
+// non-emitting surfaces and near shadow boundaries (discontinuity segments),
+// for the element values and the vertex reconstruction.
+#pragma once
+
+#include "method_reference.h"
+
+#include <hrad/core/output.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hrad::cli {
+
+/// Reference values at surface points: from a CSV (`hrad reference`) or from a
+/// meshed reference solution evaluated at the points.
+struct ReferenceInput {
+    std::string file;  ///< the CSV, or the specification of a meshed reference
+    std::vector<SurfacePoint> points;
+    std::vector<Color> values;
+    nlohmann::json method;  ///< meshed reference: its spec and cache entry
+};
+
+/// Columns x,y,z,nx,ny,nz,B_r,B_g,B_b of `file`.
+ReferenceInput referenceFromCsv(const Scene& scene, const std::string& file);
+
+/// A meshed reference at `pointsFile`'s points, or at 16 stratified points
+/// per patch (seed 1, as `hrad sample-points`); its vertex reconstruction.
+ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
+                                   const std::string& spec, const std::string& pointsFile,
+                                   const CacheOptions& cache, int threads);
+
+/// Distance from each point to the nearest discontinuity segment on its own
+/// patch (infinity if the patch has none).
+/// `segments` (if given) receives the number of segments in the scene.
+std::vector<double> boundaryDistances(const Scene& scene, const std::vector<SurfacePoint>& points,
+                                      std::int64_t* segments = nullptr);
+
+/// reference_error of stats.json: the norms over all points (cell, vertex),
+/// over non-emitting surfaces (*_non_emitting) and over the points within
+/// `boundaryRel` * diameter of a discontinuity segment (*_near_boundaries;
+/// 0: not computed); writes points.csv into `out`.
+nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
+                                    const ReferenceInput& in, double boundaryRel, OutputDir& out);
+
+}  // namespace hrad::cli
