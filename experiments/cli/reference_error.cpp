@@ -64,9 +64,13 @@ ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
 }
 
 std::vector<double> boundaryDistances(const Scene& scene, const std::vector<SurfacePoint>& points,
-                                      std::int64_t* segments) {
+                                      BoundaryCounts* counts) {
     const DiscontinuitySet set = computeDiscontinuities(scene);
-    if (segments) *segments = set.segmentCount();
+    if (counts) {
+        *counts = {};
+        for (const auto& segs : set.perPatch)
+            for (const DiscontinuitySegment& s : segs) ++counts->byOrder[std::clamp(s.order, 0, 2)];
+    }
     std::vector<double> d(points.size(), kInf);
     for (std::size_t i = 0; i < points.size(); ++i) {
         const int p = points[i].patch;
@@ -91,10 +95,10 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
 
     std::vector<double> dist(n, kInf);
     std::vector<char> near(n, 0);
-    std::int64_t segments = 0;
+    BoundaryCounts counts;
     const double maxDist = boundaryRel * scene.diameter();
     if (boundaryRel > 0) {
-        dist = boundaryDistances(scene, in.points, &segments);
+        dist = boundaryDistances(scene, in.points, &counts);
         for (std::size_t i = 0; i < n; ++i) near[i] = dist[i] <= maxDist;
     }
 
@@ -124,10 +128,12 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
         {"cell_non_emitting", relativeErrors(v.cell, in.values, reflecting).toJson()},
         {"vertex_non_emitting", relativeErrors(v.vertex, in.values, reflecting).toJson()}};
     if (boundaryRel > 0) {
-        j["near_boundaries"] = {{"distance_relative", boundaryRel},
-                                {"distance", maxDist},
-                                {"segments", segments},
-                                {"points", std::count(near.begin(), near.end(), 1)}};
+        j["near_boundaries"] = {
+            {"distance_relative", boundaryRel},
+            {"distance", maxDist},
+            {"segments", counts.byOrder[0] + counts.byOrder[1] + counts.byOrder[2]},
+            {"segments_by_order", {counts.byOrder[0], counts.byOrder[1], counts.byOrder[2]}},
+            {"points", std::count(near.begin(), near.end(), 1)}};
         j["cell_near_boundaries"] = errorsWhere(v.cell, in.values, near);
         j["vertex_near_boundaries"] = errorsWhere(v.vertex, in.values, near);
     }

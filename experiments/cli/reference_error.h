@@ -31,11 +31,16 @@ ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
                                    const std::string& spec, const std::string& pointsFile,
                                    const CacheOptions& cache, int threads);
 
-/// Distance from each point to the nearest discontinuity segment on its own
-/// patch (infinity if the patch has none).
-/// `segments` (if given) receives the number of segments in the scene.
+/// Discontinuity segments of the scene, by order (D0, D1, D2).
+struct BoundaryCounts {
+    std::int64_t byOrder[3] = {0, 0, 0};
+};
+
+/// Distance from each point to the nearest discontinuity segment
+/// (computeDiscontinuities with its default options: D0, D1 and D2 of all
+/// emitters) on the point's own patch, infinity if there is none.
 std::vector<double> boundaryDistances(const Scene& scene, const std::vector<SurfacePoint>& points,
-                                      std::int64_t* segments = nullptr);
+                                      BoundaryCounts* counts = nullptr);
 
 /// reference_error of stats.json: the norms over all points (cell, vertex),
 /// over non-emitting surfaces (*_non_emitting) and over the points within

@@ -388,7 +388,8 @@ Command addSolveCommand(CLI::App& app) {
         "rays_total, rays_solve, phases {load, visibility, solve, output, render, total: "
         "seconds}, peak_memory_bytes, threads, options {option: {value, source}}, output; "
         "with --reference: reference_error {file, cell, vertex, cell_non_emitting, "
-        "vertex_non_emitting, near_boundaries, cell_near_boundaries, vertex_near_boundaries, "
+        "vertex_non_emitting, near_boundaries {distance, distance_relative, segments, "
+        "segments_by_order, points}, cell_near_boundaries, vertex_near_boundaries, "
         "method_reference}; with --reference-image: image_error {width, height, rmse, "
         "relative_rmse, norms, reference}.");
 

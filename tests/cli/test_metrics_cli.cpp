@@ -248,7 +248,10 @@ TEST_F(MetricsCli, ErrorsNearShadowBoundaries) {
     const auto j = nlohmann::json::parse(readText(dir / "s" / "stats.json"))["reference_error"];
     EXPECT_EQ(j["near_boundaries"]["points"], 1);
     EXPECT_NEAR(j["near_boundaries"]["distance"].get<double>(), 0.15, 1e-12);
-    EXPECT_GT(j["near_boundaries"]["segments"].get<int>(), 4);
+    // At least the four contacts of the block's sides on the floor.
+    EXPECT_GE(j["near_boundaries"]["segments_by_order"][0].get<int>(), 4);
+    EXPECT_GT(j["near_boundaries"]["segments"].get<int>(),
+              j["near_boundaries"]["segments_by_order"][0].get<int>());  // and shadow edges
     EXPECT_EQ(j["cell_near_boundaries"]["points"], 1);
     EXPECT_EQ(j["vertex_near_boundaries"]["points"], 1);
     EXPECT_EQ(j["cell"]["points"], 3);
