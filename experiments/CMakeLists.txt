@@ -16,3 +16,10 @@ if(HRAD_BUILD_BENCHMARKS)
       hrad::discontinuity benchmark::benchmark hrad_warnings)
   endif()
 endif()
+
+# Small programs that produce the data of the figures that `hrad` has no
+# subcommand for (experiments/figures.py runs them).
+add_executable(hrad_convergence ${CMAKE_CURRENT_SOURCE_DIR}/tools/convergence.cpp)
+target_link_libraries(hrad_convergence PRIVATE hrad::core hrad::solvers CLI11::CLI11 hrad_warnings)
+add_executable(hrad_hemicube_error ${CMAKE_CURRENT_SOURCE_DIR}/tools/hemicube_error.cpp)
+target_link_libraries(hrad_hemicube_error PRIVATE hrad::core CLI11::CLI11 hrad_warnings)

@@ -1,0 +1,529 @@
+#!/usr/bin/python3
+"""The classic figures of hierarchical radiosity, each one command, each
+writing PNG and the CSV behind it into the output folder:
+
+    experiments/figures.py 3 --out figures/          # one figure
+    experiments/figures.py all --out figures/        # 1-9
+    experiments/figures.py quick --quick --out f/    # the CI set (no hierarchical-dm)
+
+ 1 link structure of a hierarchical solution (Hanrahan et al. 1991)
+ 2 links against patches at fixed epsilon, against n^2 for the uniform mesh
+ 3 progressive shooting after 1, 10, 50, 200 shots, with and without ambient
+ 4 convergence of Jacobi, Gauss-Seidel and Southwell against iterations and time
+ 5 meshes side by side: uniform, hierarchical, hierarchical-dm, with images
+ 6 discontinuity meshing against regular subdivision at equal element count
+ 7 hemicube form-factor error against resolution (against Lambert's formula)
+ 8 error against cost for all methods, Cornell box and a larger room
+ 9 error bounds: width of [B_lo, B_hi] against the true error per element
+
+--quick uses small meshes, few reference points and short paths (the CI
+set); without it the settings are those of the published-style figures.
+Intermediate runs go to OUT/work/ and are reused when present (delete the
+folder to recompute). Figures 5 and 6 need `--method hierarchical-dm`.
+"""
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import hradlib  # noqa: E402
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+SCENES = Path(__file__).resolve().parent / "scenes"
+ERROR = "reference_error.vertex_non_emitting.luminance.l2"
+
+
+class Figure:
+    """Context of one figure: its settings, work folder and written files."""
+
+    def __init__(self, number, out, quick, args):
+        self.number = number
+        self.out = Path(out)
+        self.quick = quick
+        self.args = args
+        self.work = self.out / "work" / f"fig{number}"
+        self.work.mkdir(parents=True, exist_ok=True)
+        self.files = []
+
+    def q(self, quick, full):
+        return quick if self.quick else full
+
+    def path(self, name):
+        p = self.out / f"fig{self.number}_{name}"
+        self.files.append(p)
+        return p
+
+    def save(self, fig, name):
+        p = self.path(name)
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+
+    def csv(self, name, rows, header=None):
+        hradlib.write_csv(self.path(name), rows, header)
+
+    def reference(self, scene):
+        return hradlib.reference(scene, self.out / "work" / "references",
+                                 per_patch=self.q(4, 16), min_paths=self.q(512, 4096),
+                                 target_error=self.q(0.0, 0.003))
+
+    def solve(self, scene, method, name, options, reference=None):
+        """`hrad solve` into work/NAME, reused when its stats.json exists."""
+        folder = self.work / name
+        stats = folder / "stats.json"
+        if not stats.exists():
+            hradlib.solve(scene, method, folder, options, reference=reference,
+                          threads=self.args.threads)
+        import json
+        with open(stats) as f:
+            return json.load(f), folder
+
+
+def polygon_normal(p):
+    """Unit normal of a planar polygon by Newell's method (robust where
+    consecutive corners are collinear, as at T-vertices)."""
+    n = np.cross(p, np.roll(p, -1, axis=0)).sum(axis=0)
+    return n / max(np.linalg.norm(n), 1e-300)
+
+
+def mesh_patches_facing(mesh, normal, lowest=True):
+    """Cell indices of mesh polygons whose normal is `normal` and that lie in
+    the lowest (or highest) such plane: the floor of a room."""
+    pts = mesh["points"]
+    keep, heights = [], []
+    normal = np.asarray(normal, dtype=float)
+    for i, c in enumerate(mesh["cells"]):
+        p = pts[c]
+        if np.dot(polygon_normal(p), normal) < 0.999:
+            continue
+        keep.append(i)
+        heights.append(float(np.dot(p[0], normal)))
+    if not keep:
+        return []
+    h = min(heights) if lowest else max(heights)
+    scale = max(np.ptp(pts, axis=0).max(), 1e-12)
+    return [i for i, y in zip(keep, heights) if abs(y - h) < 1e-6 * scale]
+
+
+def draw_floor(ax, mesh, title, edges=True, vmax=None):
+    """The floor's elements seen from above, coloured by radiosity luminance,
+    with their edges: how a method subdivided the floor."""
+    from matplotlib.collections import PolyCollection
+    cells = mesh_patches_facing(mesh, [0, 1, 0])
+    polys = [mesh["points"][mesh["cells"][i]][:, [0, 2]] for i in cells]
+    lum = hradlib.luminance(mesh["cell"]["radiosity"][cells])
+    pc = PolyCollection(polys, array=lum, cmap="inferno", edgecolors="k" if edges else "face",
+                        linewidths=0.15 if edges else 0)
+    if vmax is not None:
+        pc.set_clim(0, vmax)
+    ax.add_collection(pc)
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return len(cells)
+
+
+def show_image(ax, png, title=None):
+    ax.imshow(plt.imread(png))
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=9)
+
+
+def error_of(stats, key=ERROR):
+    return hradlib.flatten(stats).get(key, math.nan)
+
+
+# ---------------------------------------------------------------------------
+
+def fig1(f):
+    """Links between element centres over the mesh of a small scene: floor,
+    back wall and a light, solved hierarchically with the BF oracle."""
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
+    scene = str(SCENES / "two_walls.obj")
+    eps = f.q(3e-3, 1e-3)
+    stats, folder = f.solve(scene, "hierarchical", "bf", {"oracle": "bf", "bf-epsilon": eps,
+                                                         "render": "none"})
+    mesh = hradlib.read_polydata(folder / "mesh.vtp")
+    links = hradlib.read_polydata(folder / "links.vtp")
+    # matplotlib's z axis is up; the scene's up is y.
+    for d in (mesh, links):
+        d["points"] = d["points"][:, [0, 2, 1]]
+    seg = np.array([links["points"][c] for c in links["cells"]])
+    lvl = links["cell"]["receiver_level"] + links["cell"]["source_level"]
+    rows = [{"receiver_x": s[0][0], "receiver_y": s[0][2], "receiver_z": s[0][1],
+             "source_x": s[1][0], "source_y": s[1][2], "source_z": s[1][1],
+             "form_factor": ff, "receiver_level": rl, "source_level": sl}
+            for s, ff, rl, sl in zip(seg, links["cell"]["form_factor"],
+                                     links["cell"]["receiver_level"], links["cell"]["source_level"])]
+    f.csv("links.csv", rows)
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    polys = [mesh["points"][c] for c in mesh["cells"]]
+    lum = hradlib.luminance(mesh["cell"]["radiosity"])
+    colors = plt.cm.gray(0.25 + 0.6 * lum / max(lum.max(), 1e-12))
+    ax.add_collection3d(Poly3DCollection(polys, facecolors=colors, edgecolors="k",
+                                         linewidths=0.3, alpha=0.5))
+    lc = Line3DCollection(seg, array=lvl, cmap="viridis", linewidths=0.5)
+    ax.add_collection3d(lc)
+    ax.set_xlim(0, 1), ax.set_ylim(0, 1), ax.set_zlim(0, 1)
+    ax.set_xlabel("x"), ax.set_ylabel("z"), ax.set_zlabel("y")
+    ax.view_init(elev=25, azim=-60)
+    fig.colorbar(lc, ax=ax, shrink=0.6, label="receiver level + source level")
+    ax.set_title(f"{len(seg)} links between {len(polys)} elements (BF oracle, eps {eps:g})")
+    f.save(fig, "links.png")
+
+
+def fig2(f):
+    """Links against patches at fixed epsilon, rooms with k boxes."""
+    ks = f.q([1, 4, 16], [1, 2, 4, 8, 16, 32, 64])
+    ks_uniform = f.q([1, 4, 16], [1, 2, 4, 8, 16, 32])
+    eps = f.q(1e-3, 4e-4)
+    per_patch = f.q(4, 16)
+    rows = []
+    for k in ks:
+        scene = hradlib.room_with_boxes(k, f.work / "scenes" / f"room{k}.obj")
+        s, _ = f.solve(scene, "hierarchical", f"h{k}", {"bounds-epsilon": eps, "render": "none"})
+        rows.append({"method": "hierarchical", "boxes": k, "patches": s["scene"]["patches"],
+                     "elements": s["elements"], "links": s["links"]["total"],
+                     "initial_links": s["links"]["initial"], "seconds": s["phases"]["total"]})
+        if k in ks_uniform:
+            s, _ = f.solve(scene, "uniform", f"u{k}", {"elements-per-patch": per_patch,
+                                                       "shadow-rays": 4, "render": "none"})
+            rows.append({"method": "uniform", "boxes": k, "patches": s["scene"]["patches"],
+                         "elements": s["elements"], "links": s["form_factor_nonzeros"],
+                         "initial_links": "", "seconds": s["phases"]["total"]})
+    f.csv("links.csv", rows)
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    for method, style in (("hierarchical", "o-"), ("uniform", "s-")):
+        r = [x for x in rows if x["method"] == method]
+        p = np.array([x["patches"] for x in r], float)
+        n = np.array([x["links"] for x in r], float)
+        slope = np.polyfit(np.log(p), np.log(n), 1)[0] if len(r) > 1 else math.nan
+        label = (f"{method} (eps {eps:g})" if method == "hierarchical"
+                 else f"uniform ({per_patch} elements per patch)")
+        ax.loglog(p, n, style, label=f"{label}: slope {slope:.2f}")
+    p = np.array(sorted({x["patches"] for x in rows}), float)
+    ax.loglog(p, p ** 2 * (per_patch ** 2) / 2, "k:", label="n^2 / 2 (n elements, uniform)")
+    ax.set_xlabel("patches")
+    ax.set_ylabel("links")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Links against scene size (rooms with k boxes)")
+    fig.tight_layout()
+    f.save(fig, "links_vs_patches.png")
+
+
+def fig3(f):
+    """Progressive refinement after 1, 10, 50, 200 shots, with and without the
+    ambient term (Cohen et al. 1988)."""
+    shots = [1, 10, 50, 200]
+    ref = f.reference("cornell")
+    per_patch, res = f.q(16, 64), f.q(96, 320)
+    # One exposure for all eight images, so that they show how the light
+    # grows: the 99th percentile of the reference radiance of the reflecting
+    # patches maps to 0.9 (hrad's automatic exposure does so for one image).
+    _, patches = f.solve("cornell", "progressive", "patches",
+                         {"elements-per-patch": 1, "max-shots": 1, "render": "none"})
+    pm = hradlib.read_polydata(patches / "mesh.vtp")["cell"]
+    emitting = {int(p) for p, e in zip(pm["patch_id"], pm["emission"]) if max(e) > 0}
+    radiance = np.array([hradlib.luminance([float(r["B_r"]), float(r["B_g"]), float(r["B_b"])])
+                         for r in hradlib.read_csv(ref)
+                         if int(r["patch_id"]) not in emitting]) / math.pi
+    exposure = 0.9 / np.percentile(radiance, 99)
+    rows = []
+    fig, axes = plt.subplots(2, 4, figsize=(12, 6.4))
+    for i, ambient in enumerate((True, False)):
+        for j, k in enumerate(shots):
+            opts = {"elements-per-patch": per_patch, "max-shots": k, "tolerance": 1e-12,
+                    "resolution": res, "spp": 1, "no-ambient": not ambient,
+                    "exposure": f"{exposure:.6g}"}
+            name = f"{'amb' if ambient else 'noamb'}{k}"
+            s, folder = f.solve("cornell", "progressive", name, opts, reference=ref)
+            unshot = hradlib.flatten(s).get("unshot_fraction", math.nan)
+            rows.append({"shots": k, "ambient": int(ambient), "elements": s["elements"],
+                         "unshot_fraction": unshot, "error_l2": error_of(s),
+                         "image": str(folder / "image.png")})
+            show_image(axes[i, j], folder / "image.png",
+                       f"{k} shot{'s' if k > 1 else ''}, {'ambient' if ambient else 'no ambient'}"
+                       f"\nL2 error {error_of(s):.3f}")
+    fig.suptitle("Progressive refinement (Cohen et al. 1988): shots with and without ambient")
+    fig.tight_layout()
+    f.save(fig, "progressive.png")
+    f.csv("progressive.csv", rows)
+
+
+def fig4(f):
+    """Error and residual against iterations and time for the iterative
+    solvers, against the direct solution of the same system."""
+    data = f.path("convergence.csv")
+    hradlib.run([hradlib.tool("hrad_convergence"), "cornell", "--out", data,
+                 "--elements-per-patch", f.q(4, 64), "--max-iterations", f.q(30, 200),
+                 "--shadow-rays", f.q(4, 16)])
+    rows = hradlib.read_csv(data)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    for solver in ("jacobi", "gauss-seidel", "southwell"):
+        r = [x for x in rows if x["solver"] == solver]
+        it = np.array([float(x["iterations"]) for x in r])
+        err = np.array([float(x["l2"]) for x in r])
+        res = np.array([float(x["residual"]) for x in r])
+        sec = np.array([float(x["seconds"]) for x in r])
+        line, = axes[0].semilogy(it, err, "o-", markersize=3, label=f"{solver}: error")
+        axes[0].semilogy(it, res, "--", color=line.get_color(), label=f"{solver}: residual")
+        axes[1].loglog(np.maximum(sec, 1e-6), err, "o-", markersize=3, label=solver)
+    axes[0].set_xlabel("iterations (Southwell: relaxations / n)")
+    axes[0].set_ylabel("relative L2 error (luminance) / relative residual")
+    axes[1].set_xlabel("time (s)")
+    axes[1].set_ylabel("relative L2 error (luminance)")
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Convergence on the Cornell box, {rows[0]['elements']} elements, "
+                 "against the direct solution")
+    fig.tight_layout()
+    f.save(fig, "convergence.png")
+
+
+def fig5(f):
+    """Uniform, hierarchical (regular subdivision) and hierarchical with
+    discontinuity meshing (irregular), the floor meshes and the images."""
+    dm = f.args.dm_method
+    ref = f.reference("cornell")
+    res = f.q(128, 400)
+    runs = [("uniform", "uniform", {"elements-per-patch": f.q(64, 256)}),
+            ("hierarchical", "hierarchical", {"bounds-epsilon": f.q(2e-4, 5e-5)}),
+            (dm, "dm", {"bounds-epsilon": f.q(2e-4, 5e-5)})]
+    fig, axes = plt.subplots(2, 3, figsize=(12, 8.4))
+    rows = []
+    for j, (method, name, opts) in enumerate(runs):
+        opts = dict(opts, resolution=res)
+        s, folder = f.solve("cornell", method, name, opts, reference=ref)
+        mesh = hradlib.read_polydata(folder / "mesh.vtp")
+        n = draw_floor(axes[0, j], mesh, f"{method}: {s['elements']} elements\n"
+                       f"L2 error {error_of(s):.3f}")
+        show_image(axes[1, j], folder / "image.png")
+        rows.append({"method": method, "elements": s["elements"], "floor_elements": n,
+                     "links": hradlib.summary_columns(s)["links"], "error_l2": error_of(s),
+                     "seconds": s["phases"]["total"]})
+    fig.suptitle("Uniform, regular (hierarchical) and irregular (discontinuity) subdivision")
+    fig.tight_layout()
+    f.save(fig, "meshes.png")
+    f.csv("meshes.csv", rows)
+
+
+def fig6(f):
+    """Discontinuity meshing against regular hierarchical subdivision at equal
+    element count, near the shadows on the Cornell box floor (Lischinski et
+    al. 1993). Error against elements for both, and the two floor meshes whose
+    element counts are closest."""
+    dm = f.args.dm_method
+    ref = f.reference("cornell")
+    eps_list = f.q([1e-3, 3e-4], [1e-3, 3e-4, 1e-4, 3e-5])
+    rows = []
+    for method, name in (("hierarchical", "h"), (dm, "dm")):
+        for eps in eps_list:
+            s, folder = f.solve("cornell", method, f"{name}{eps:g}",
+                                {"bounds-epsilon": eps, "render": "none"}, reference=ref)
+            flat = hradlib.flatten(s)
+            shadow = {k: v for k, v in flat.items()
+                      if k.startswith("reference_error") and "shadow" in k and "luminance.l2" in k}
+            row = {"method": method, "bounds_epsilon": eps, "elements": s["elements"],
+                   "error_l2": error_of(s), "folder": str(folder)}
+            row.update(shadow)
+            rows.append(row)
+    f.csv("dm_vs_regular.csv", rows)
+    shadow_keys = sorted({k for r in rows for k in r if "shadow" in k})
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    for method in (dm, "hierarchical"):
+        r = sorted((x for x in rows if x["method"] == method), key=lambda x: x["elements"])
+        axes[0].loglog([x["elements"] for x in r], [x["error_l2"] for x in r], "o-",
+                       label=f"{method}: all points")
+        for k in shadow_keys[:1]:
+            axes[0].loglog([x["elements"] for x in r], [x.get(k, math.nan) for x in r], "s--",
+                           label=f"{method}: near shadow boundaries")
+    axes[0].set_xlabel("elements")
+    axes[0].set_ylabel("relative L2 error (luminance)")
+    axes[0].grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=8)
+    # The pair of runs with the closest element counts.
+    pairs = [(abs(math.log(a["elements"] / b["elements"])), a, b)
+             for a in rows if a["method"] == "hierarchical"
+             for b in rows if b["method"] == dm]
+    _, a, b = min(pairs, key=lambda t: t[0])
+    for ax, r in zip(axes[1:], (a, b)):
+        draw_floor(ax, hradlib.read_polydata(Path(r["folder"]) / "mesh.vtp"),
+                   f"{r['method']}: {r['elements']} elements, eps {r['bounds_epsilon']:g}")
+    fig.suptitle("Discontinuity meshing against regular subdivision")
+    fig.tight_layout()
+    f.save(fig, "dm_vs_regular.png")
+
+
+def fig7(f):
+    """Hemicube form-factor error against resolution."""
+    data = f.path("hemicube_error.csv")
+    res = f.q([4, 8, 16, 32, 64, 128], [4, 8, 16, 32, 64, 128, 256, 512, 1024])
+    hradlib.run([hradlib.tool("hrad_hemicube_error"), "--out", data, "--resolutions"] + res)
+    rows = hradlib.read_csv(data)
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    for pl in dict.fromkeys(r["placement"] for r in rows):
+        r = [x for x in rows if x["placement"] == pl]
+        ax.loglog([float(x["resolution"]) for x in r],
+                  [max(float(x["relative_error"]), 1e-12) for x in r], "o-", label=pl)
+    x = np.array([float(v) for v in res])
+    ax.loglog(x, 1.0 / x, "k:", label="1 / resolution")
+    ax.set_xlabel("hemicube resolution (top face pixels)")
+    ax.set_ylabel("relative error of F (point to square)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Hemicube (Cohen and Greenberg 1985) against Lambert's formula")
+    fig.tight_layout()
+    f.save(fig, "hemicube_error.png")
+
+
+def fig8(f):
+    """Error against time, links and elements for all methods (a sweep)."""
+    import sweep
+    sweep_file = Path(__file__).resolve().parent / "sweeps" / f.q("quick.toml", "cornell.toml")
+    spec = sweep.load_sweep(sweep_file)
+    data = f.out / "fig8_error_vs_cost.csv"
+    sweep.run_sweep(spec, data, threads=f.args.threads)
+    f.files.append(data)
+    for p in sweep.plot(data, f.out / "work" / "fig8_plots", spec.get("metric", ERROR)):
+        target = f.out / f"fig8_{p.name}"
+        p.replace(target)
+        f.files.append(target)
+
+
+def fig9(f):
+    """Error bounds against the true error per element: the bounds solve of
+    the hierarchy (Lischinski, Smits and Greenberg 1994), judged by path-traced
+    radiosity averaged over points inside each element."""
+    s, folder = f.solve("cornell", "hierarchical", "bounds",
+                        {"oracle": "bounds", "bounds-epsilon": f.q(1e-3, 1e-4),
+                         "render": "none"})
+    mesh = hradlib.read_polydata(folder / "mesh.vtp")
+    cd = mesh["cell"]
+    if "radiosity_lower" not in cd:
+        raise RuntimeError("mesh.vtp has no radiosity_lower/upper: no bounds were solved")
+    rng = np.random.default_rng(1)
+    candidates = [i for i in range(len(mesh["cells"]))
+                  if hradlib.luminance(cd["emission"][i]) == 0]
+    chosen = sorted(rng.choice(candidates, size=min(len(candidates), f.q(120, 800)),
+                               replace=False))
+    # Four points per element, halfway from the centroid to each corner (or
+    # the centroid and corner midpoints for triangles): their mean approximates
+    # the element's mean radiosity to second order.
+    pts_rows = []
+    for e in chosen:
+        p = mesh["points"][mesh["cells"][e]]
+        c = p.mean(axis=0)
+        n = polygon_normal(p)
+        inner = [(c + v) / 2 for v in p] if len(p) >= 4 else [c] + [(c + v) / 2 for v in p]
+        for x in inner:
+            pts_rows.append({"x": x[0], "y": x[1], "z": x[2], "nx": n[0], "ny": n[1],
+                             "nz": n[2], "element": e})
+    pts = f.work / "element_points.csv"
+    hradlib.write_csv(pts, pts_rows)
+    ref = f.work / "element_reference.csv"
+    if not ref.exists():
+        hradlib.run([hradlib.tool("hrad"), "reference", "cornell", "--points", pts, "--out",
+                     f.work / "element_reference.part.csv", "--min-paths", f.q(512, 4096), "-q"]
+                    + (["--threads", f.args.threads] if f.args.threads else []))
+        (f.work / "element_reference.part.csv").replace(ref)
+    refrows = hradlib.read_csv(ref)
+    by_el = {}
+    for r in refrows:
+        b = np.array([float(r["B_r"]), float(r["B_g"]), float(r["B_b"])])
+        se = np.array([float(r["se_r"]), float(r["se_g"]), float(r["se_b"])])
+        by_el.setdefault(int(r["element"]), []).append((b, se))
+    rows = []
+    for e, vals in by_el.items():
+        b = np.mean([v[0] for v in vals], axis=0)
+        se = np.sqrt(np.sum([v[1] ** 2 for v in vals], axis=0)) / len(vals)
+        lo, hi = cd["radiosity_lower"][e], cd["radiosity_upper"][e]
+        val = cd["radiosity"][e]
+        lum = hradlib.luminance
+        rows.append({"element": e, "level": int(cd["level"][e]), "B": lum(val),
+                     "B_lower": lum(lo), "B_upper": lum(hi), "reference": lum(b),
+                     "reference_se": lum(se), "width": lum(hi) - lum(lo),
+                     "true_error": abs(lum(val) - lum(b)),
+                     "inside": int(lum(lo) - 3 * lum(se) <= lum(b) <= lum(hi) + 3 * lum(se))})
+    f.csv("bounds.csv", rows)
+    w = np.array([r["width"] for r in rows])
+    err = np.array([r["true_error"] for r in rows])
+    se = np.array([r["reference_se"] for r in rows])
+    inside = np.mean([r["inside"] for r in rows])
+    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    lo = max(min(w[w > 0].min(initial=1), err[err > 0].min(initial=1)), 1e-9)
+    hi = max(w.max(), err.max())
+    sc = ax.scatter(np.maximum(w, lo), np.maximum(err, lo), c=[r["level"] for r in rows], s=8,
+                    cmap="viridis")
+    ax.plot([lo, hi], [lo, hi], "k:", label="error = width")
+    ax.axhline(np.median(se), color="r", lw=0.8, ls="--", label="median reference std. error")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("width of [B_lo, B_hi] (luminance)")
+    ax.set_ylabel("|B - reference| (luminance)")
+    fig.colorbar(sc, label="element level")
+    ax.legend(fontsize=8)
+    ax.set_title(f"Error bounds, {len(rows)} elements: reference inside the bounds "
+                 f"for {100 * inside:.0f}%", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    f.save(fig, "bounds.png")
+
+
+FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9}
+NEEDS_DM = {5, 6}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__)
+    ap.add_argument("figures", nargs="+",
+                    help="figure numbers 1-9, `all`, or `quick` (all but 5 and 6)")
+    ap.add_argument("--out", default="figures", help="output folder (default figures/)")
+    ap.add_argument("--quick", action="store_true", help="small settings (the CI set)")
+    ap.add_argument("--threads", type=int, help="--threads of every hrad run")
+    ap.add_argument("--dm-method", default="hierarchical-dm",
+                    help="method name of hierarchical radiosity with discontinuity meshing")
+    a = ap.parse_args()
+    numbers = []
+    for x in a.figures:
+        if x == "all":
+            numbers += sorted(FIGURES)
+        elif x == "quick":
+            numbers += [n for n in sorted(FIGURES) if n not in NEEDS_DM]
+        elif x.isdigit() and int(x) in FIGURES:
+            numbers.append(int(x))
+        else:
+            ap.error(f"unknown figure '{x}' (1-9, all, quick)")
+    failed = []
+    for n in dict.fromkeys(numbers):
+        fig = Figure(n, a.out, a.quick, a)
+        t0 = time.monotonic()
+        try:
+            FIGURES[n](fig)
+        except (RuntimeError, OSError, KeyError) as e:
+            print(f"figure {n}: failed: {e}", file=sys.stderr)
+            failed.append(n)
+            continue
+        print(f"figure {n}: {time.monotonic() - t0:.1f} s: "
+              + ", ".join(str(p) for p in fig.files), flush=True)
+    if failed:
+        sys.exit(f"figures failed: {failed}")
+
+
+if __name__ == "__main__":
+    main()

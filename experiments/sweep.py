@@ -1,0 +1,202 @@
+#!/usr/bin/python3
+"""Error-versus-cost sweeps: run `hrad solve` over the scenes, methods and
+parameter ranges of a sweep file, one CSV row per run, and plot error against
+time, links and elements (log-log, one curve per method).
+
+    experiments/sweep.py experiments/sweeps/cornell.toml --out results/cornell.csv
+    experiments/sweep.py --plot results/cornell.csv --plots results/cornell/
+
+A sweep file (TOML):
+
+    scenes = ["cornell", "room:16"]       # built-in, .obj/.toml, or room:K (generated)
+    metric = "reference_error.vertex_non_emitting.luminance.l2"   # y of the plots
+
+    [options]                             # given to every run (any `hrad solve` option)
+    render = "none"
+
+    [reference]                           # path-traced reference per scene, cached
+    per_patch = 8                         # sample-points --per-patch
+    min_paths = 1024                      # reference --min-paths
+    target_error = 0.0                    # reference --target-error
+
+    [[run]]                               # one block per curve
+    method = "uniform"
+    label = "uniform"                     # curve name; default the method
+    [run.params]                          # lists are swept (Cartesian product)
+    elements-per-patch = [4, 16, 64]
+    shadow-rays = 16
+
+A run is identified by scene, method and parameters (the `run_id` column);
+runs already in the CSV are skipped, so an interrupted sweep resumes. Each row
+is written as soon as its run ends. A run that fails is recorded with
+status=failed and its message, and is retried only with --retry-failed.
+"""
+
+import argparse
+import itertools
+import math
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import hradlib  # noqa: E402
+
+DEFAULT_METRIC = "reference_error.vertex_non_emitting.luminance.l2"
+FIRST_COLUMNS = ["run_id", "status", "curve", "scene", "method"]
+
+
+def load_sweep(path):
+    with open(path, "rb") as f:
+        sweep = tomllib.load(f)
+    known = {"scenes", "metric", "options", "reference", "run", "threads"}
+    unknown = set(sweep) - known
+    if unknown:
+        sys.exit(f"{path}: unknown keys {sorted(unknown)} (known: {sorted(known)})")
+    if not sweep.get("scenes") or not sweep.get("run"):
+        sys.exit(f"{path}: needs `scenes` and at least one [[run]]")
+    for i, r in enumerate(sweep["run"]):
+        if "method" not in r:
+            sys.exit(f"{path}: [[run]] number {i + 1} has no method")
+        bad = set(r) - {"method", "label", "params", "scenes"}
+        if bad:
+            sys.exit(f"{path}: [[run]] number {i + 1}: unknown keys {sorted(bad)}")
+    return sweep
+
+
+def expand(block):
+    """The parameter sets of a [[run]] block: the Cartesian product of its lists."""
+    params = block.get("params", {})
+    keys = sorted(params)
+    values = [v if isinstance(v, list) else [v] for v in (params[k] for k in keys)]
+    for combo in itertools.product(*values):
+        yield dict(zip(keys, combo))
+
+
+def run_id(scene, method, params):
+    p = ";".join(f"{k}={params[k]}" for k in sorted(params))
+    return f"{scene}|{method}|{p}"
+
+
+def runs_of(sweep):
+    for block in sweep["run"]:
+        for scene in block.get("scenes", sweep["scenes"]):
+            for params in expand(block):
+                yield scene, block["method"], block.get("label", block["method"]), params
+
+
+def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False):
+    out_csv = Path(out_csv)
+    work = out_csv.with_suffix("")  # results/x.csv -> results/x/ for scenes and references
+    work.mkdir(parents=True, exist_ok=True)
+    table = hradlib.ResultsCsv(out_csv, FIRST_COLUMNS)
+    if retry_failed:
+        table.rows = [r for r in table.rows if r.get("status") != "failed"]
+        table.ids = {r["run_id"] for r in table.rows}
+    ref_opts = sweep.get("reference", {})
+    common = sweep.get("options", {})
+    threads = threads or sweep.get("threads")
+    todo = [r for r in runs_of(sweep) if run_id(r[0], r[1], r[3]) not in table]
+    print(f"sweep: {len(todo)} runs to do, {len(table.rows)} already in {out_csv}")
+    refs = {}
+    for n, (scene, method, label, params) in enumerate(todo, 1):
+        rid = run_id(scene, method, params)
+        print(f"[{n}/{len(todo)}] {rid}", flush=True)
+        if dry_run:
+            continue
+        path = hradlib.resolve_scene(scene, work)
+        if ref_opts is not False and scene not in refs:  # `reference = false`: no errors
+            refs[scene] = hradlib.reference(path, work / "references",
+                                            per_patch=ref_opts.get("per_patch", 8),
+                                            min_paths=ref_opts.get("min_paths", 1024),
+                                            target_error=ref_opts.get("target_error", 0.0),
+                                            seed=ref_opts.get("seed", 1))
+        row = {"run_id": rid, "curve": label, "scene": scene, "method": method}
+        row.update({"param_" + k: v for k, v in params.items()})
+        options = dict(common)
+        options.update(params)
+        t0 = time.monotonic()
+        try:
+            with tempfile.TemporaryDirectory(dir=work) as tmp:
+                stats = hradlib.solve(path, method, Path(tmp) / "out", options,
+                                      reference=refs.get(scene), threads=threads)
+            row["status"] = "ok"
+            row.update(hradlib.summary_columns(stats))
+            row.update(hradlib.flatten(stats))
+        except RuntimeError as e:
+            row["status"] = "failed"
+            row["message"] = str(e).replace("\n", " ")[:500]
+            print(f"  failed: {row['message']}", file=sys.stderr)
+        row["wall_seconds"] = round(time.monotonic() - t0, 3)
+        table.add(row)
+    return table
+
+
+def plot(csv_path, out_dir, metric=DEFAULT_METRIC, scene=None):
+    """error against time, links and elements, log-log, one curve per method
+    (the `curve` column) and one figure per scene. Returns the files written."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in hradlib.read_csv(csv_path) if r.get("status") == "ok"]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    scenes = [scene] if scene else sorted({r["scene"] for r in rows})
+    axes_def = [("time_total", "time (s)"), ("links", "links"), ("elements", "elements")]
+    for sc in scenes:
+        mine = [r for r in rows if r["scene"] == sc]
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+        for ax, (xkey, xlabel) in zip(axes, axes_def):
+            for curve in sorted({r["curve"] for r in mine}):
+                pts = sorted((hradlib.number(r.get(xkey)), hradlib.number(r.get(metric)))
+                             for r in mine if r["curve"] == curve)
+                pts = [(x, y) for x, y in pts if x > 0 and y > 0]
+                if pts:
+                    ax.loglog(*zip(*pts), "o-", label=curve, markersize=4)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(metric.replace("reference_error.", "error: "))
+            ax.grid(True, which="both", alpha=0.3)
+        axes[0].legend(fontsize=8)
+        fig.suptitle(f"{sc}: error against cost")
+        fig.tight_layout()
+        stem = sc.replace(":", "").replace("/", "_").replace(".", "_")
+        f = out_dir / f"error_vs_cost_{stem}.png"
+        fig.savefig(f, dpi=110)
+        plt.close(fig)
+        written.append(f)
+    return written
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("sweep", nargs="?", help="sweep file (TOML)")
+    ap.add_argument("--out", help="results CSV (appended to; existing runs are skipped)")
+    ap.add_argument("--plots", help="folder for the error-against-cost plots")
+    ap.add_argument("--plot", metavar="CSV", help="only plot an existing results CSV")
+    ap.add_argument("--metric", help=f"column on the y axis (default {DEFAULT_METRIC})")
+    ap.add_argument("--threads", type=int, help="--threads of every hrad run")
+    ap.add_argument("--retry-failed", action="store_true", help="run failed runs again")
+    ap.add_argument("--dry-run", action="store_true", help="list the runs to do, run none")
+    a = ap.parse_args()
+    if a.plot:
+        for f in plot(a.plot, a.plots or Path(a.plot).with_suffix(""),
+                      a.metric or DEFAULT_METRIC):
+            print(f"wrote {f}")
+        return
+    if not a.sweep or not a.out:
+        ap.error("give a sweep file and --out (or --plot CSV)")
+    sweep = load_sweep(a.sweep)
+    table = run_sweep(sweep, a.out, a.retry_failed, a.threads, a.dry_run)
+    failed = sum(r.get("status") == "failed" for r in table.rows)
+    print(f"sweep: {len(table.rows)} rows in {a.out}, {failed} failed")
+    if a.plots and not a.dry_run:
+        for f in plot(a.out, a.plots, a.metric or sweep.get("metric", DEFAULT_METRIC)):
+            print(f"wrote {f}")
+
+
+if __name__ == "__main__":
+    main()
