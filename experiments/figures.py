@@ -125,6 +125,7 @@ def draw_floor(ax, mesh, title, edges=True, vmax=None):
         pc.set_clim(0, vmax)
     ax.add_collection(pc)
     ax.autoscale()
+    ax.invert_xaxis()  # as seen from above with the camera's left and right (camera along +z)
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=9)
     ax.set_xticks([])
@@ -396,9 +397,9 @@ def fig8(f):
     sweep_file = Path(__file__).resolve().parent / "sweeps" / f.q("quick.toml", "cornell.toml")
     spec = sweep.load_sweep(sweep_file)
     data = f.out / "fig8_error_vs_cost.csv"
-    sweep.run_sweep(spec, data, threads=f.args.threads)
+    sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
     f.files.append(data)
-    for p in sweep.plot(data, f.out / "work" / "fig8_plots", spec.get("metric", ERROR)):
+    for p in sweep.plot(data, f.work / "plots", spec.get("metric", ERROR)):
         target = f.out / f"fig8_{p.name}"
         p.replace(target)
         f.files.append(target)
@@ -519,6 +520,10 @@ def main():
             print(f"figure {n}: failed: {e}", file=sys.stderr)
             failed.append(n)
             continue
+        # The list of files written, last: a complete list means a complete
+        # figure (the target of the Snakemake workflow).
+        manifest = Path(a.out) / f"fig{n}_files.txt"
+        manifest.write_text("".join(f"{p.name}\n" for p in fig.files))
         print(f"figure {n}: {time.monotonic() - t0:.1f} s: "
               + ", ".join(str(p) for p in fig.files), flush=True)
     if failed:

@@ -87,9 +87,12 @@ def runs_of(sweep):
                 yield scene, block["method"], block.get("label", block["method"]), params
 
 
-def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False):
+def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False, work=None):
+    """Run what is not yet in `out_csv`. Generated scenes, references and
+    the runs' temporary folders go to `work` (default: the CSV's path without
+    its suffix, results/x.csv -> results/x/)."""
     out_csv = Path(out_csv)
-    work = out_csv.with_suffix("")  # results/x.csv -> results/x/ for scenes and references
+    work = Path(work) if work else out_csv.with_suffix("")
     work.mkdir(parents=True, exist_ok=True)
     table = hradlib.ResultsCsv(out_csv, FIRST_COLUMNS)
     if retry_failed:

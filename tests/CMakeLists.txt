@@ -25,3 +25,8 @@ hrad_module_tests(cli hrad::core)
 if(TARGET test_cli AND TARGET hrad)
   add_dependencies(test_cli hrad)
 endif()
+
+# The experiments' quick figure set runs the CLI and the figure-data tools.
+if(TARGET hrad AND TARGET hrad_convergence AND TARGET hrad_hemicube_error)
+  add_subdirectory(experiments)
+endif()

@@ -1,0 +1,11 @@
+# The quick figure set (experiments/figures.py quick --quick) as one CTest
+# test: every figure file written, the CSV columns, the error falling with
+# refinement. Needs Debian's python3 with python3-matplotlib, python3-numpy and
+# python3-vtk9 (.ci/install-deps).
+add_test(NAME experiments.quick_figures
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_quick_figures.py
+          ${PROJECT_BINARY_DIR}/experiments-quick)
+set_tests_properties(experiments.quick_figures PROPERTIES
+  LABELS experiments
+  ENVIRONMENT "HRAD_BUILD=${PROJECT_BINARY_DIR};MPLBACKEND=Agg"
+  TIMEOUT 900)
