@@ -181,6 +181,8 @@ def main():
     ap.add_argument("--plots", help="folder for the error-against-cost plots")
     ap.add_argument("--plot", metavar="CSV", help="only plot an existing results CSV")
     ap.add_argument("--metric", help=f"column on the y axis (default {DEFAULT_METRIC})")
+    ap.add_argument("--work", help="folder for generated scenes, references and runs "
+                    "(default: the CSV path without .csv)")
     ap.add_argument("--threads", type=int, help="--threads of every hrad run")
     ap.add_argument("--retry-failed", action="store_true", help="run failed runs again")
     ap.add_argument("--dry-run", action="store_true", help="list the runs to do, run none")
@@ -193,7 +195,7 @@ def main():
     if not a.sweep or not a.out:
         ap.error("give a sweep file and --out (or --plot CSV)")
     sweep = load_sweep(a.sweep)
-    table = run_sweep(sweep, a.out, a.retry_failed, a.threads, a.dry_run)
+    table = run_sweep(sweep, a.out, a.retry_failed, a.threads, a.dry_run, a.work)
     failed = sum(r.get("status") == "failed" for r in table.rows)
     print(f"sweep: {len(table.rows)} rows in {a.out}, {failed} failed")
     if a.plots and not a.dry_run:
