@@ -23,6 +23,7 @@ folder to recompute). Figures 5 and 6 need `--method hierarchical-dm`.
 """
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -81,7 +82,6 @@ class Figure:
         if not stats.exists():
             hradlib.solve(scene, method, folder, options, reference=reference,
                           threads=self.args.threads)
-        import json
         with open(stats) as f:
             return json.load(f), folder
 
@@ -269,7 +269,7 @@ def fig4(f):
     solvers, against the direct solution of the same system."""
     data = f.path("convergence.csv")
     hradlib.run([hradlib.tool("hrad_convergence"), "cornell", "--out", data,
-                 "--elements-per-patch", f.q(4, 64), "--max-iterations", f.q(30, 200),
+                 "--elements-per-patch", f.q(4, 64), "--max-iterations", f.q(30, 80),
                  "--shadow-rays", f.q(4, 16)])
     rows = hradlib.read_csv(data)
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))

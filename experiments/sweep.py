@@ -149,7 +149,9 @@ def plot(csv_path, out_dir, metric=DEFAULT_METRIC, scene=None):
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     scenes = [scene] if scene else sorted({r["scene"] for r in rows})
-    axes_def = [("time_total", "time (s)"), ("links", "links"), ("elements", "elements")]
+    # Cost: the solve phase (meshing, form factors or links, iterations), without
+    # loading, output and the comparison with the reference.
+    axes_def = [("time_solve", "solve time (s)"), ("links", "links"), ("elements", "elements")]
     for sc in scenes:
         mine = [r for r in rows if r["scene"] == sc]
         fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))

@@ -18,6 +18,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
         "Error, residual and time of the iterative radiosity solvers after k iterations, "
         "against the direct solution of the same uniform system (CSV)"};
     std::string scene = "cornell", out;
-    int perPatch = 16, maxIterations = 60, shadowRays = 16;
+    int perPatch = 16, maxIterations = 60, shadowRays = 16, repeats = 3;
     std::vector<std::string> solvers = {"jacobi", "gauss-seidel", "southwell"};
     app.add_option("scene", scene, "Built-in scene name, .obj or .toml scene file")
         ->capture_default_str();
@@ -44,6 +45,11 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--shadow-rays", shadowRays, "Shadow rays per element pair")
         ->check(CLI::Range(0, 1 << 20))
+        ->capture_default_str();
+    app.add_option("--repeats", repeats,
+                   "Runs per measurement; the shortest time is reported (the others are "
+                   "slowed by whatever else the machine runs)")
+        ->check(CLI::Range(1, 100))
         ->capture_default_str();
     app.add_option("--solvers", solvers, "Solvers to measure")
         ->check(CLI::IsMember({"jacobi", "gauss-seidel", "southwell"}))
@@ -82,7 +88,9 @@ int main(int argc, char** argv) {
                 o.kind = parseSolverKind(name);
                 o.tolerance = 0.0;  // run exactly k iterations
                 o.maxIterations = k;
-                const SolveResult r = solveRadiosity(f, sys, o);
+                SolveResult r = solveRadiosity(f, sys, o);
+                for (int k = 1; k < repeats; ++k)
+                    r.seconds = std::min(r.seconds, solveRadiosity(f, sys, o).seconds);
                 const ErrorReport e = relativeErrors(r.radiosity, exact.radiosity, sys.area);
                 csv << name << ',' << r.iterations << ',' << r.steps << ',' << r.seconds << ','
                     << r.residual << ',' << e.luminance.l1 << ',' << e.luminance.l2 << ','
