@@ -155,13 +155,17 @@ def plot(csv_path, out_dir, metric=DEFAULT_METRIC, scene=None):
     for sc in scenes:
         mine = [r for r in rows if r["scene"] == sc]
         fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+        curves = sorted({r["curve"] for r in mine})
+        # One colour per curve in every panel (methods without links, such as
+        # progressive, leave the links panel without their curve).
+        colour = {c: plt.cm.tab10(i % 10) for i, c in enumerate(curves)}
         for ax, (xkey, xlabel) in zip(axes, axes_def):
-            for curve in sorted({r["curve"] for r in mine}):
+            for curve in curves:
                 pts = sorted((hradlib.number(r.get(xkey)), hradlib.number(r.get(metric)))
                              for r in mine if r["curve"] == curve)
                 pts = [(x, y) for x, y in pts if x > 0 and y > 0]
                 if pts:
-                    ax.loglog(*zip(*pts), "o-", label=curve, markersize=4)
+                    ax.loglog(*zip(*pts), "o-", label=curve, markersize=4, color=colour[curve])
             ax.set_xlabel(xlabel)
             ax.set_ylabel(metric.replace("reference_error.", "error: "))
             ax.grid(True, which="both", alpha=0.3)
