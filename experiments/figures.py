@@ -27,6 +27,7 @@ import json
 import math
 import sys
 import time
+import traceback
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -516,7 +517,8 @@ def main():
         t0 = time.monotonic()
         try:
             FIGURES[n](fig)
-        except (RuntimeError, OSError, KeyError) as e:
+        except Exception as e:  # one failed figure does not stop the others
+            traceback.print_exc()
             print(f"figure {n}: failed: {e}", file=sys.stderr)
             failed.append(n)
             continue
