@@ -16,11 +16,14 @@
 
 #include <hrad/core/log.h>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <map>
 #include <memory>
 #include <queue>
+#include <unordered_map>
 
 namespace hrad {
 
@@ -57,9 +60,38 @@ double segmentDistance(Vec2 x, Vec2 a, Vec2 b, double& t) {
     return glm::length(x - (a + tc * d));
 }
 
+/// Points in buckets of a uniform grid: the points within `cell` of x lie in
+/// the 3 x 3 cells around x's own.
+class PointGrid {
+  public:
+    explicit PointGrid(double cell) : cell_(cell) {}
+    double cell() const { return cell_; }
+    void insert(int id, Vec2 x) { cells_[key(x, 0, 0)].push_back(id); }
+    /// Calls f(id) for every point in the 3 x 3 cells around x.
+    template <class F>
+    void forNear(Vec2 x, F&& f) const {
+        for (int di = -1; di <= 1; ++di)
+            for (int dj = -1; dj <= 1; ++dj) {
+                const auto it = cells_.find(key(x, di, dj));
+                if (it != cells_.end())
+                    for (const int id : it->second) f(id);
+            }
+    }
+
+  private:
+    std::uint64_t key(Vec2 x, int di, int dj) const {
+        const auto i = std::int64_t(std::floor(x.x / cell_)) + di;
+        const auto j = std::int64_t(std::floor(x.y / cell_)) + dj;
+        return (std::uint64_t(i) << 32) ^ (std::uint64_t(j) & 0xffffffffULL);
+    }
+    double cell_;
+    std::unordered_map<std::uint64_t, std::vector<int>> cells_;
+};
+
 /// Clip the segments to the patch, weld end points (onto the boundary, onto
 /// each other) and split every segment at the end points of others lying on
-/// it, so that T-junctions share one double value exactly.
+/// it, so that T-junctions share one double value exactly. A grid over the
+/// welded points keeps both steps near linear in the number of segments.
 std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
                                                 const std::vector<DiscontinuitySegment>& segs,
                                                 double tol,
@@ -67,10 +99,23 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
                                                 DisplayMeshStats& stats) {
     const std::size_t k = poly.size();
     onEdge.assign(k, {});
+    Vec2 lo(kInf), hi(-kInf);
+    for (const Vec2& q : poly) {
+        lo = glm::min(lo, q);
+        hi = glm::max(hi, q);
+    }
+    const double extent = std::max(hi.x - lo.x, hi.y - lo.y);
+    const double cell =
+        std::max(2.0 * tol, extent / std::max(1.0, std::sqrt(double(2 * segs.size()))));
+    PointGrid grid(std::max(cell, 1e-300));
     std::vector<Vec2> welded;
     auto weld = [&](Vec2 x) {
-        for (const Vec2& w : welded)
-            if (glm::length(w - x) <= tol) return w;
+        // The first welded point within tol, as a scan in welding order.
+        int first = -1;
+        grid.forNear(x, [&](int id) {
+            if (glm::length(welded[id] - x) <= tol && (first < 0 || id < first)) first = id;
+        });
+        if (first >= 0) return welded[first];
         for (std::size_t e = 0; e < k; ++e) {
             double t;
             if (segmentDistance(x, poly[e], poly[(e + 1) % k], t) <= tol) {
@@ -82,6 +127,7 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
                 break;
             }
         }
+        grid.insert(int(welded.size()), x);
         welded.push_back(x);
         return x;
     };
@@ -101,17 +147,28 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
         in.emplace_back(a, b);
     }
     std::vector<std::pair<Vec2, Vec2>> out;
+    std::vector<int> seen(welded.size(), -1);
     for (std::size_t i = 0; i < in.size(); ++i) {
         const auto [a, b] = in[i];
         const double len = glm::length(b - a);
         std::vector<std::pair<double, Vec2>> cuts{{0.0, a}, {1.0, b}};
-        for (const Vec2& x : welded) {
-            double t;
-            if (segmentDistance(x, a, b, t) <= tol && t * len > tol && (1 - t) * len > tol)
-                cuts.emplace_back(t, x);
-        }
-        std::sort(cuts.begin(), cuts.end(),
-                  [](const auto& u, const auto& v) { return u.first < v.first; });
+        // Samples along the segment no further apart than a cell: a point
+        // within tol <= cell / 2 of the segment is within a cell of one.
+        const int steps = 1 + int(std::ceil(len / grid.cell()));
+        for (int j = 0; j <= steps; ++j)
+            grid.forNear(a + (double(j) / steps) * (b - a), [&](int id) {
+                if (seen[id] == int(i)) return;
+                seen[id] = int(i);
+                double t;
+                const Vec2 x = welded[id];
+                if (segmentDistance(x, a, b, t) <= tol && t * len > tol && (1 - t) * len > tol)
+                    cuts.emplace_back(t, x);
+            });
+        std::sort(cuts.begin(), cuts.end(), [](const auto& u, const auto& v) {
+            return u.first < v.first ||
+                   (u.first == v.first && (u.second.x < v.second.x ||
+                                           (u.second.x == v.second.x && u.second.y < v.second.y)));
+        });
         for (std::size_t c = 0; c + 1 < cuts.size(); ++c)
             if (glm::length(cuts[c + 1].second - cuts[c].second) > tol)
                 out.emplace_back(cuts[c].second, cuts[c + 1].second);
@@ -153,14 +210,32 @@ class PatchMesher {
             exact.insert_constraint(EK::Point_2(a.x, a.y), EK::Point_2(b.x, b.y));
         // Phase B: the same vertices (welded within tol) and constrained edges in doubles.
         std::map<ECDT::Vertex_handle, CDT::Vertex_handle> map;
+        // Welding within tol through a grid of cells of side tol: a match
+        // lies in the 3 x 3 cells around the point's own.
         std::vector<std::pair<Vec2, CDT::Vertex_handle>> placed;
+        std::unordered_map<std::uint64_t, std::vector<int>> grid;
+        const double cell = std::max(tol_, 1e-300);
+        auto cellKey = [](std::int64_t i, std::int64_t j) {
+            return (std::uint64_t(i) << 32) ^ (std::uint64_t(j) & 0xffffffffULL);
+        };
         for (auto v = exact.finite_vertices_begin(); v != exact.finite_vertices_end(); ++v) {
             const Vec2 x = toVec(v->point());
+            const auto ci = std::int64_t(std::floor(x.x / cell));
+            const auto cj = std::int64_t(std::floor(x.y / cell));
             CDT::Vertex_handle h;
-            for (const auto& [y, hy] : placed)
-                if (glm::length(x - y) <= tol_) h = hy;
+            int best = -1;
+            for (std::int64_t di = -1; di <= 1; ++di)
+                for (std::int64_t dj = -1; dj <= 1; ++dj) {
+                    const auto it = grid.find(cellKey(ci + di, cj + dj));
+                    if (it == grid.end()) continue;
+                    // The last placed match, as the linear scan before took.
+                    for (const int k : it->second)
+                        if (glm::length(x - placed[k].first) <= tol_) best = std::max(best, k);
+                }
+            if (best >= 0) h = placed[best].second;
             if (h == CDT::Vertex_handle()) {
                 h = cdt_.insert(Point(x.x, x.y));
+                grid[cellKey(ci, cj)].push_back(int(placed.size()));
                 placed.emplace_back(x, h);
             }
             map[v] = h;
@@ -303,27 +378,46 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
     const double diameter = scene.diameter();
     const double tol = options.relTolerance * diameter;
     static const std::vector<DiscontinuitySegment> kNone;
-    std::vector<std::unique_ptr<PatchMesher>> meshers;
-    meshers.reserve(std::size_t(n));
-    for (int p = 0; p < n; ++p) {
-        meshers.push_back(std::make_unique<PatchMesher>(scene.patches[p], tol));
+    // Patches are independent until the conforming step: triangulate them in
+    // parallel, each with its own counters, summed in patch order.
+    std::vector<std::unique_ptr<PatchMesher>> meshers(static_cast<std::size_t>(n));
+    std::vector<DisplayMeshStats> perPatch(static_cast<std::size_t>(n));
+    std::vector<std::string> failures(static_cast<std::size_t>(n));
+    tbb::parallel_for(0, n, [&](int p) {
+        meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
         const auto& segs = p < int(set.perPatch.size()) ? set.perPatch[p] : kNone;
+        DisplayMeshStats& st = perPatch[p];
         try {
-            meshers[p]->build(segs, options, diameter, mesh.stats);
+            meshers[p]->build(segs, options, diameter, st);
         } catch (const std::exception& e) {
-            log().warn("discontinuity mesh of patch {} failed ({}); using its boundary only", p,
-                       e.what());
-            ++mesh.stats.patchesFailed;
-            mesh.stats.segmentsSkipped += std::int64_t(segs.size());
+            failures[p] = e.what();
+            st = DisplayMeshStats{};
+            ++st.patchesFailed;
+            st.segmentsSkipped += std::int64_t(segs.size());
             meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
-            meshers[p]->build(kNone, DisplayMeshOptions{}, diameter, mesh.stats);
+            meshers[p]->build(kNone, DisplayMeshOptions{}, diameter, st);
         }
+    });
+    for (int p = 0; p < n; ++p) {
+        if (!failures[p].empty())
+            log().warn("discontinuity mesh of patch {} failed ({}); using its boundary only", p,
+                       failures[p]);
+        mesh.stats.segmentsInserted += perPatch[p].segmentsInserted;
+        mesh.stats.segmentsSkipped += perPatch[p].segmentsSkipped;
+        mesh.stats.patchesFailed += perPatch[p].patchesFailed;
     }
     if (options.conforming) {
+        // Every patch's vertices sorted by x, so that a neighbour scans only
+        // those inside its own box's x range.
         std::vector<std::vector<Vec3>> verts(static_cast<std::size_t>(n));
-        for (int p = 0; p < n; ++p) verts[p] = meshers[p]->worldVertices();
+        tbb::parallel_for(0, n, [&](int p) {
+            verts[p] = meshers[p]->worldVertices();
+            std::sort(verts[p].begin(), verts[p].end(),
+                      [](const Vec3& a, const Vec3& b) { return a.x < b.x; });
+        });
         const dm::PatchBvh bvh(scene);
-        for (int p = 0; p < n; ++p) {
+        std::vector<std::int64_t> added(static_cast<std::size_t>(n), 0);
+        tbb::parallel_for(0, n, [&](int p) {
             Bounds3 box = bvh.patchBounds(p);
             box.lo -= Vec3(tol);
             box.hi += Vec3(tol);
@@ -335,10 +429,18 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
                 },
                 [&](int q) {
                     if (q == p) return;
-                    for (const Vec3& x : verts[q])
-                        if (meshers[p]->insertConforming(x)) ++mesh.stats.conformingPoints;
+                    const auto& vq = verts[q];
+                    auto it = std::lower_bound(vq.begin(), vq.end(), box.lo.x,
+                                               [](const Vec3& v, double x) { return v.x < x; });
+                    for (; it != vq.end() && it->x <= box.hi.x; ++it) {
+                        const Vec3& x = *it;
+                        if (x.y < box.lo.y || x.y > box.hi.y || x.z < box.lo.z || x.z > box.hi.z)
+                            continue;
+                        if (meshers[p]->insertConforming(x)) ++added[p];
+                    }
                 });
-        }
+        });
+        for (const std::int64_t a : added) mesh.stats.conformingPoints += a;
     }
     for (int p = 0; p < n; ++p) {
         meshers[p]->extract(p, mesh);
