@@ -193,7 +193,8 @@ int HierarchicalSolver::splitAlongSegments(int patch,
 }
 
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
-                                   std::uint64_t seed, std::uint64_t& rays) const {
+                                   std::uint64_t seed, std::uint64_t& rays,
+                                   double descendFactor) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -202,34 +203,43 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     std::vector<SegmentQuery> q;
     std::vector<std::uint8_t> blocked;
     Color h(0.0);
+    // Source s as seen from x; where x sees s at a large factor and the
+    // solution resolves s further, its children (whose factors sum to s's)
+    // carry their own radiosity.
+    auto gather = [&](auto&& self, int s, bool full) -> void {
+        const int sp = t.patch(s);
+        t.polygon(s, poly);
+        const Vec3 sn = st.scene.patches[sp].normal();
+        const double F = pointPolygonFormFactor(x, n, poly, sn, st.twoSided[sp] != 0);
+        if (!(F > 0.0)) return;
+        if (!t.isLeaf(s) && F > descendFactor) {
+            for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
+                self(self, c, full);
+            return;
+        }
+        Color b = st.B[s];
+        if (reflectedOnly) b -= st.emit[sp];
+        if (maxComponent(b) <= 0.0) return;
+        double visible = 1.0;
+        if (!full) {
+            const PolygonSampler sampler(poly);
+            Rng rng(hashSeed(seed, std::uint64_t(s)));
+            stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);
+            q.clear();
+            for (const Vec3& y : pts) q.push_back({x, y, patch, sp});
+            blocked.assign(q.size(), 0);
+            st.vis.occluded(q, blocked);
+            rays += q.size();
+            int open = 0;
+            for (const std::uint8_t k : blocked) open += k == 0;
+            visible = double(open) / double(q.size());
+        }
+        h += (F * visible) * b;
+    };
     for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
         if (e + 1 >= int(L.offset.size())) continue;
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
-            const int s = L.source[l];
-            const int sp = t.patch(s);
-            Color b = st.B[s];
-            if (reflectedOnly) b -= st.emit[sp];
-            if (maxComponent(b) <= 0.0) continue;
-            t.polygon(s, poly);
-            const Vec3 sn = st.scene.patches[sp].normal();
-            const double F = pointPolygonFormFactor(x, n, poly, sn, st.twoSided[sp] != 0);
-            if (!(F > 0.0)) continue;
-            double visible = 1.0;
-            if (L.visibility[l] != std::uint8_t(LinkVisibility::Full)) {
-                const PolygonSampler sampler(poly);
-                Rng rng(hashSeed(seed, std::uint64_t(s)));
-                stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);
-                q.clear();
-                for (const Vec3& y : pts) q.push_back({x, y, patch, sp});
-                blocked.assign(q.size(), 0);
-                st.vis.occluded(q, blocked);
-                rays += q.size();
-                int open = 0;
-                for (const std::uint8_t k : blocked) open += k == 0;
-                visible = double(open) / double(q.size());
-            }
-            h += (F * visible) * b;
-        }
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
+            gather(gather, L.source[l], L.visibility[l] == std::uint8_t(LinkVisibility::Full));
     }
     return h;
 }

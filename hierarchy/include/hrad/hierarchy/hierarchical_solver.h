@@ -48,9 +48,13 @@ class HierarchicalSolver {
     /// `shadowRays` stratified rays from x (seeded by `seed`; rays are added
     /// to `rays`). With `reflectedOnly` sources count only their reflected
     /// radiosity B - E, which leaves the emitters' direct light to the
-    /// caller. Returns the irradiance H (B = E + rho H) at x.
+    /// caller. A source that x sees at a point factor above `descendFactor`
+    /// is replaced by its children where the tree has them (their factors
+    /// sum to its own), so that nearby sources contribute their resolved
+    /// variation rather than their average. Returns the irradiance H
+    /// (B = E + rho H) at x.
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
-                   std::uint64_t& rays) const;
+                   std::uint64_t& rays, double descendFactor = 0.02) const;
 
     /// One refinement pass over all links with the current solution (the
     /// first call creates the initial links between facing, not fully
