@@ -23,7 +23,7 @@ namespace hrad::cli {
 /// Every option that selects or tunes a method. Defaults are documented where
 /// the options are declared (addMethodOptions) and shown by `--help`.
 struct MethodOptions {
-    std::string method = "hierarchical";
+    std::string method = "hierarchical-dm";
 
     int elementsPerPatch = 0;  ///< 0: the method's default (16; adaptive coarse mesh 4)
     double maxEdge = 0.0;
