@@ -2,11 +2,14 @@
 #include <hrad/core/error.h>
 #include <hrad/core/output.h>
 
+#include "output_interrupt.h"
+
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <fstream>
+#include <mutex>
 #include <system_error>
 
 namespace hrad {
@@ -43,16 +46,21 @@ OutputDir::OutputDir(fs::path target) : target_(std::move(target)) {
     // Beside the target if its parent exists, else in the nearest existing
     // ancestor (same file system, so commit() can rename).
     staging_ = existingAncestor(target_.parent_path()) / tmpName(target_);
+    std::lock_guard lock(detail::outputMutex());
     fs::remove_all(staging_, ec);
     fs::create_directories(staging_, ec);
     if (ec)
         throw Error(
             fmt::format("{}: cannot create staging folder: {}", staging_.string(), ec.message()));
+    detail::registerTemporary(staging_);
 }
 
 OutputDir::~OutputDir() {
+    if (staging_.empty()) return;
+    std::lock_guard lock(detail::outputMutex());
     std::error_code ec;
-    if (!staging_.empty()) fs::remove_all(staging_, ec);
+    fs::remove_all(staging_, ec);
+    detail::forgetTemporary(staging_);
 }
 
 fs::path OutputDir::file(const std::string& name) {
@@ -61,6 +69,7 @@ fs::path OutputDir::file(const std::string& name) {
     if (rel.empty() || rel.is_absolute() || *rel.begin() == "..")
         throw Error(fmt::format("output file name '{}' must be relative to the folder", name));
     const fs::path p = staging_ / rel;
+    std::lock_guard lock(detail::outputMutex());
     std::error_code ec;
     fs::create_directories(p.parent_path(), ec);
     if (ec)
@@ -73,6 +82,8 @@ fs::path OutputDir::file(const std::string& name) {
 
 void OutputDir::commit() {
     HRAD_ASSERT(!committed_, "OutputDir::commit twice");
+    // An interrupt waits for the whole set to be in place.
+    std::lock_guard lock(detail::outputMutex());
     std::error_code ec;
     fs::create_directories(target_, ec);
     if (ec)
@@ -90,6 +101,7 @@ void OutputDir::commit() {
     }
     committed_ = true;
     fs::remove_all(staging_, ec);
+    detail::forgetTemporary(staging_);
     staging_.clear();
 }
 
@@ -97,16 +109,24 @@ void writeTextFile(const fs::path& path, const std::string& text) {
     const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
     const fs::path tmp = dir / tmpName(path);
     {
+        // Created and registered together, so an interrupt removes it.
+        std::unique_lock lock(detail::outputMutex());
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
         if (!f) throw Error(fmt::format("{}: cannot open for writing", tmp.string()));
+        detail::registerTemporary(tmp);
+        lock.unlock();
         f.write(text.data(), std::streamsize(text.size()));
         f.flush();
         if (!f) {
+            std::lock_guard relock(detail::outputMutex());
             std::error_code ec;
             fs::remove(tmp, ec);
+            detail::forgetTemporary(tmp);
             throw Error(fmt::format("{}: write failed", tmp.string()));
         }
     }
+    std::lock_guard lock(detail::outputMutex());
+    detail::forgetTemporary(tmp);
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) {

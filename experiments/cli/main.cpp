@@ -1,10 +1,12 @@
 // The `hrad` command line: solve, compare, reference, sample-points, info.
 //
 // Exit codes: 0 success, 1 a runtime or input error (the message names the
-// file and line where there is one), 2 a usage error.
+// file and line where there is one), 2 a usage error, 130 / 143 interrupted
+// by SIGINT / SIGTERM (the output folder keeps its previous contents).
 #include "commands.h"
 
 #include <hrad/core/error.h>
+#include <hrad/core/output.h>
 
 #include <cstdio>
 #include <new>
@@ -33,6 +35,8 @@ void setCommandLine(int argc, char** argv) {
 
 int main(int argc, char** argv) {
     using namespace hrad::cli;
+    // Before any thread starts, so that only the watcher takes the signals.
+    hrad::installInterruptCleanup();
     setCommandLine(argc, argv);
 
     CLI::App app{"hrad " HRAD_VERSION
@@ -44,7 +48,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.footer(
         "Run `hrad <command> --help` for the options of a command and their defaults.\n"
-        "Exit codes: 0 success, 1 runtime or input error, 2 usage error.");
+        "Exit codes: 0 success, 1 runtime or input error, 2 usage error, 130 / 143 "
+        "interrupted by SIGINT / SIGTERM.");
 
     std::vector<Command> commands = {addSolveCommand(app), addCompareCommand(app),
                                      addReferenceCommand(app), addSamplePointsCommand(app),
@@ -56,21 +61,27 @@ int main(int argc, char** argv) {
         return rc == 0 ? 0 : 2;
     }
 
+    // An interrupt removes the staging folder under a running command, which
+    // may then fail; the watcher thread owns the exit code from then on.
+    const auto fail = [](const char* what) {
+        hrad::waitIfInterrupted();
+        std::fflush(stdout);
+        std::fprintf(stderr, "hrad: error: %s\n", what);
+        return 1;
+    };
     try {
         for (const Command& c : commands)
-            if (c.app->parsed()) return c.run();
+            if (c.app->parsed()) {
+                const int rc = c.run();
+                hrad::waitIfInterrupted();
+                return rc;
+            }
         return 2;
     } catch (const hrad::Error& e) {
-        std::fflush(stdout);
-        std::fprintf(stderr, "hrad: error: %s\n", e.what());
-        return 1;
+        return fail(e.what());
     } catch (const std::bad_alloc&) {
-        std::fflush(stdout);
-        std::fprintf(stderr, "hrad: error: out of memory\n");
-        return 1;
+        return fail("out of memory");
     } catch (const std::exception& e) {
-        std::fflush(stdout);
-        std::fprintf(stderr, "hrad: error: %s\n", e.what());
-        return 1;
+        return fail(e.what());
     }
 }

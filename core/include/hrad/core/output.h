@@ -36,6 +36,21 @@ class OutputDir {
 /// Write a file atomically (temporary name in the same folder, then rename).
 void writeTextFile(const std::filesystem::path& path, const std::string& text);
 
+/// Interrupts: after this call SIGINT, SIGTERM and SIGHUP are taken by a
+/// watcher thread (sigwait, so no code runs in a signal handler). It removes
+/// every staging folder and temporary file still registered (OutputDir,
+/// writeTextFile), lets a commit() in progress finish first, and exits with
+/// 128 + the signal number (130 for SIGINT, 143 for SIGTERM). Call it once at
+/// the start of main, before any other thread exists: threads inherit the
+/// blocked signal mask, so only the watcher receives these signals.
+void installInterruptCleanup();
+
+/// True once an interrupt was received; the watcher is about to end the
+/// process. main() calls waitIfInterrupted() before it returns, so that an
+/// error caused by the removal of the staging folder does not race the exit.
+bool interruptReceived();
+void waitIfInterrupted();
+
 struct Image {
     int width = 0, height = 0;
     std::vector<Color> pixels;  ///< row-major, top row first, linear RGB
