@@ -1,6 +1,14 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
+# The debug-asan preset runs the tests labelled "sanitize": every test of
+# these modules except those matching HRAD_SANITIZE_SKIP (a gtest filter),
+# which take minutes in a Debug build under AddressSanitizer; all others are
+# labelled "unit". (One label per test: gtest_discover_tests of CMake 3.25
+# splits a list of labels into separate properties.)
+set(HRAD_SANITIZE_MODULES core solvers hierarchy discontinuity)
+set(HRAD_SANITIZE_SKIP "*Cornell*:*Hierarchical*:*Furnace*:*LinkScaling*:*Stress*")
+
 # One test executable per module; every test file in the module's folder is
 # part of it. Test data lives in tests/data and is found through HRAD_TEST_DATA.
 function(hrad_module_tests module)
@@ -14,13 +22,20 @@ function(hrad_module_tests module)
     HRAD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     HRAD_SCENES="${PROJECT_SOURCE_DIR}/experiments/scenes"
     HRAD_CLI="${PROJECT_BINARY_DIR}/bin/hrad")
-  gtest_discover_tests(test_${module} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
+  if(module IN_LIST HRAD_SANITIZE_MODULES)
+    gtest_discover_tests(test_${module} TEST_FILTER "-${HRAD_SANITIZE_SKIP}"
+      PROPERTIES LABELS sanitize DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(test_${module} TEST_FILTER "${HRAD_SANITIZE_SKIP}"
+      PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(test_${module} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 hrad_module_tests(core hrad::core)
 hrad_module_tests(solvers hrad::solvers hrad::core)
 hrad_module_tests(hierarchy hrad::hierarchy hrad::solvers hrad::core)
-hrad_module_tests(discontinuity hrad::discontinuity hrad::core)
+hrad_module_tests(discontinuity hrad::discontinuity hrad::hierarchy hrad::core)
 hrad_module_tests(cli hrad::core)
 if(TARGET test_cli AND TARGET hrad)
   add_dependencies(test_cli hrad)
