@@ -237,10 +237,17 @@ class PatchMesher {
             }
         }
         if (bestEdge <= tol_) {
+            // Split the edge at the foot of the point, not at the point:
+            // inserting it up to tol_ off the edge would notch the boundary
+            // (or a contact line) inwards or outwards and change the area.
+            const Vec2 pa = toVec(ea->point()), pb = toVec(eb->point());
+            double t;
+            segmentDistance(x, pa, pb, t);
+            const Vec2 foot = pa + t * (pb - pa);
             CDT::Face_handle g;
             int i;
             if (cdt_.is_edge(ea, eb, g, i)) cdt_.remove_constrained_edge(g, i);
-            const auto vx = cdt_.insert(px);
+            const auto vx = cdt_.insert(Point(foot.x, foot.y));
             cdt_.insert_constraint(ea, vx);
             cdt_.insert_constraint(vx, eb);
         } else {

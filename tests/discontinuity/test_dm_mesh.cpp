@@ -6,6 +6,8 @@
 #include <hrad/discontinuity/dm_mesh.h>
 #include <hrad/discontinuity/dm_output.h>
 
+#include "dm_checks.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -41,94 +43,6 @@ Scene lightBoxScene() {
     const int faces[5][4] = {{4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
     for (const auto& f : faces) s.addPatch({c[f[0]], c[f[1]], c[f[2]], c[f[3]]}, 0);
     return s;
-}
-
-double triangleArea(const DisplayMesh& m, int t) {
-    const auto& tri = m.triangles[t];
-    return 0.5 * glm::length(glm::cross(m.vertices[tri[1]] - m.vertices[tri[0]],
-                                        m.vertices[tri[2]] - m.vertices[tri[0]]));
-}
-
-/// All the conformity properties, with tolerance `tol` (absolute).
-void expectConforming(const Scene& scene, const DiscontinuitySet& set, const DisplayMesh& m,
-                      double tol, bool checkTVertices = true) {
-    const int n = int(scene.patches.size());
-    ASSERT_EQ(int(m.patchTriangleBegin.size()), n + 1);
-    EXPECT_EQ(m.stats.patchesFailed, 0);
-    std::vector<Bounds3> boxes(n);
-    for (int p = 0; p < n; ++p) {
-        const Patch& patch = scene.patches[p];
-        double area = 0;
-        for (int t = m.patchTriangleBegin[p]; t < m.patchTriangleBegin[p + 1]; ++t) {
-            EXPECT_EQ(m.trianglePatch[t], p);
-            const auto& tri = m.triangles[t];
-            const Vec3 nrm = glm::cross(m.vertices[tri[1]] - m.vertices[tri[0]],
-                                        m.vertices[tri[2]] - m.vertices[tri[0]]);
-            EXPECT_GT(glm::dot(nrm, patch.frame.n), 0.0) << "triangle " << t << " of patch " << p;
-            area += triangleArea(m, t);
-        }
-        EXPECT_NEAR(area, patch.area, 1e-9 * patch.area) << "patch " << p;
-        for (int v = m.patchVertexBegin[p]; v < m.patchVertexBegin[p + 1]; ++v) {
-            EXPECT_TRUE(isFinite(m.vertices[v]));
-            EXPECT_NEAR(patch.frame.height(m.vertices[v]), 0.0, tol);
-            boxes[p].extend(m.vertices[v]);
-        }
-        // Every segment is covered by collinear mesh edges of its patch.
-        if (p < int(set.perPatch.size()))
-            for (const auto& s : set.perPatch[p]) {
-                const Vec3 d = s.b3 - s.a3;
-                const double len = glm::length(d);
-                std::vector<std::pair<double, double>> cover;
-                for (int t = m.patchTriangleBegin[p]; t < m.patchTriangleBegin[p + 1]; ++t)
-                    for (int e = 0; e < 3; ++e) {
-                        const Vec3 u = m.vertices[m.triangles[t][e]];
-                        const Vec3 w = m.vertices[m.triangles[t][(e + 1) % 3]];
-                        auto off = [&](Vec3 x) {
-                            return glm::length(glm::cross(x - s.a3, d)) / len;
-                        };
-                        if (off(u) > tol || off(w) > tol) continue;
-                        double t0 = glm::dot(u - s.a3, d) / (len * len);
-                        double t1 = glm::dot(w - s.a3, d) / (len * len);
-                        if (t0 > t1) std::swap(t0, t1);
-                        cover.emplace_back(std::max(t0, 0.0), std::min(t1, 1.0));
-                    }
-                std::sort(cover.begin(), cover.end());
-                double reach = 0;
-                for (const auto& [a, b] : cover)
-                    if (a <= reach + tol / len) reach = std::max(reach, b);
-                EXPECT_GE(reach, 1.0 - tol / len)
-                    << "segment on patch " << p << " from (" << s.a3.x << ", " << s.a3.y << ", "
-                    << s.a3.z << ") order " << s.order;
-            }
-    }
-    if (!checkTVertices) return;
-    // No vertex (of any patch) in the interior of a triangle edge.
-    long tVertices = 0;
-    for (int p = 0; p < n; ++p)
-        for (int q = 0; q < n; ++q) {
-            Bounds3 bp = boxes[p];
-            bp.lo -= Vec3(tol);
-            bp.hi += Vec3(tol);
-            if (!bp.overlaps(boxes[q])) continue;
-            for (int t = m.patchTriangleBegin[p]; t < m.patchTriangleBegin[p + 1]; ++t)
-                for (int e = 0; e < 3; ++e) {
-                    const Vec3 u = m.vertices[m.triangles[t][e]];
-                    const Vec3 w = m.vertices[m.triangles[t][(e + 1) % 3]];
-                    const Vec3 d = w - u;
-                    const double l2 = glm::dot(d, d);
-                    for (int v = m.patchVertexBegin[q]; v < m.patchVertexBegin[q + 1]; ++v) {
-                        const Vec3 x = m.vertices[v];
-                        const double t01 = glm::dot(x - u, d) / l2;
-                        if (t01 <= 0 || t01 >= 1) continue;
-                        if (glm::length(x - u) <= tol || glm::length(x - w) <= tol) continue;
-                        if (glm::length(x - (u + t01 * d)) <= tol && ++tVertices <= 5)
-                            ADD_FAILURE() << "vertex " << v << " of patch " << q << " at (" << x.x
-                                          << ", " << x.y << ", " << x.z << ") inside an edge of "
-                                          << "patch " << p;
-                    }
-                }
-        }
-    EXPECT_EQ(tVertices, 0);
 }
 
 }  // namespace
