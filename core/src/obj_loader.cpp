@@ -1,6 +1,7 @@
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/obj_loader.h>
+#include <hrad/core/scene_checks.h>
 
 #include <charconv>
 #include <fstream>
@@ -328,6 +329,7 @@ void validateScene(Scene& scene) {
         warn(scene, "no emitter in the scene (no material with Ke > 0): the solution is zero");
     const double d = scene.diameter();
     if (!(d > 0) || !std::isfinite(d)) throw Error("the scene has no extent");
+    warnGeometryDefects(scene);
 }
 
 }  // namespace hrad

@@ -1,0 +1,33 @@
+// `hrad info` reports coplanar overlaps and T-junctions of the input.
+#include <nlohmann/json.hpp>
+
+#include "cli_process.h"
+
+namespace hrad::testing {
+namespace {
+
+TEST(GeometryWarnings, InfoReportsOverlapsAndTJunctions) {
+    const fs::path dir = scratchFolder("hrad-test-geometry");
+    std::ofstream(dir / "d.obj") << "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\n"
+                                    "v 3 0 0\nv 3 0.5 0\nv 2 0.5 0\nv 3 1 0\n"
+                                    "f 1 2 3 4\nf 2 5 6 7\nf 7 6 8 3\nf 1 2 3 4\n";
+    std::ofstream(dir / "clean.obj") << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+    std::string err;
+    ASSERT_EQ(runHrad(dir, {"info", "d.obj", "--json", "-q"}, &err), 0) << err;
+    auto j = nlohmann::json::parse(readBytes(dir / ".stdout"));
+    std::string all;
+    for (const auto& w : j["warnings"]) all += w.get<std::string>() + "\n";
+    EXPECT_NE(all.find("1 pair(s) of coplanar polygons"), std::string::npos) << all;
+    EXPECT_NE(all.find("d.obj:9 and d.obj:12"), std::string::npos) << all;
+    // (2, 0.5) on the edge of both copies of the first face.
+    EXPECT_NE(all.find("2 T-junction(s)"), std::string::npos) << all;
+
+    ASSERT_EQ(runHrad(dir, {"info", "clean.obj", "-q"}, &err), 0) << err;
+    const std::string text = readBytes(dir / ".stdout");
+    EXPECT_EQ(text.find("T-junction"), std::string::npos) << text;
+    EXPECT_EQ(text.find("overlap"), std::string::npos) << text;
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace hrad::testing
