@@ -4,4 +4,7 @@ foreach(target fuzz_obj fuzz_scene_file)
   target_link_libraries(${target} PRIVATE hrad::core)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(${target} PRIVATE
+    HRAD_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+    HRAD_SCENES="${PROJECT_SOURCE_DIR}/experiments/scenes")
 endforeach()

@@ -1,5 +1,8 @@
 // libFuzzer target for the TOML scene-file reader. The input is written to a
-// scene file beside a small valid OBJ so that [[mesh]] entries can resolve.
+// scene file beside the meshes that the seed scenes name (ok_scene.obj of the
+// bad-input corpus, the Cornell box) and a small m.obj, so that [[mesh]]
+// entries resolve and the mesh loading behind them is reached. Use with the
+// dictionary tests/fuzz/toml.dict.
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/scene_file.h>
@@ -18,6 +21,14 @@ std::filesystem::path workDir() {
         std::ofstream(d / "m.mtl") << "newmtl light\nKd 0.5 0.5 0.5\nKe 1 1 1\n";
         std::ofstream(d / "m.obj")
             << "mtllib m.mtl\nusemtl light\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n";
+        const std::filesystem::path bad = std::filesystem::path(HRAD_TEST_DATA) / "bad";
+        const std::filesystem::path scenes(HRAD_SCENES);
+        for (const auto& f : {bad / "ok_scene.obj", bad / "ok.mtl", scenes / "cornell_box.obj",
+                              scenes / "cornell_box.mtl"}) {
+            std::error_code ec;
+            std::filesystem::copy_file(f, d / f.filename(),
+                                       std::filesystem::copy_options::overwrite_existing, ec);
+        }
         return d;
     }();
     return dir;
