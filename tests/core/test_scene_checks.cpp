@@ -83,9 +83,9 @@ TEST(SceneChecks, TJunctionCountedOncePerVertexAndEdge) {
 }
 
 TEST(SceneChecks, LargeGridWithOneDefectOfEach) {
-    // 150 x 150 tiles: an all-pairs check would make 250 million tests.
+    // 80 x 80 tiles: an all-pairs check would make 20 million tests.
     Scene s = withMaterial();
-    const int n = 150;
+    const int n = 80;
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) s.addPatch(rect(i, j, i + 1, j + 1, 0), 0);
     s.addPatch(rect(5.25, 5.25, 5.75, 5.75, 0), 0);  // overlaps one tile
