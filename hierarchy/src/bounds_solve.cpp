@@ -10,10 +10,18 @@
 // a fractional knapsack: every link at lo_l, then the remaining budget
 // 1 - sum lo_l spent on the brightest sources first. Without the budget the
 // sum of the links' maxima (each taken at a different x) overshoots many
-// times. Each element's own links are sorted by source brightness once per
-// sweep; a leaf merges the sorted lists of its path lazily, so the cost is
-// that of the few links the budget reaches. The pull takes the minimum and
+// times. An element's links with slack (hi > lo) are kept sorted by source
+// brightness; a leaf merges the sorted lists of its path lazily, so the cost
+// is that of the few links the budget reaches. The pull takes the minimum and
 // maximum over children, so an element's bounds hold at every point of it.
+//
+// The slack links of every element are listed once per solve. Their order is
+// brought up to date in a sweep only when a leaf below actually spends a
+// binding budget, and starting from the previous sweep's order: B_hi changes
+// little between sweeps, so an insertion sort that touches few links does it
+// (a full sort when the order has moved a lot). The order is a strict total
+// order (brightness, then link index), so the result is the same as a full
+// sort for any thread count.
 //
 // Jacobi sweeps (all sources at the previous sweep's bounds). For the
 // conservative variant they start from B_lo = E and B_hi = max E / (1 - max
@@ -25,7 +33,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <numeric>
 
 namespace hrad {
 
@@ -41,12 +48,46 @@ struct BoundsSweep {
     HierarchyState& st;
     const std::vector<Color>& loOld;
     const std::vector<Color>& hiOld;
-    /// Per channel, each element's link range permuted by descending B_hi,s.
-    const std::vector<std::uint32_t>* order;
-    /// Per element: its links with hi > lo come first in `order`, up to here.
-    const std::vector<std::uint32_t>& posEnd;
+    /// Per channel, each element's slack links, [slackOffset[e],
+    /// slackOffset[e+1]), by descending B_hi,s once brought up to date.
+    std::vector<std::uint32_t>* order;
+    const std::vector<std::uint32_t>& slackOffset;
+    /// Per channel and element: the sweep its order was last sorted for.
+    std::vector<int>* sortedSweep;
+    int sweep;
     std::vector<Color>& loNew;
     std::vector<Color>& hiNew;
+
+    /// Sort element e's slack links of channel c by descending hiOld of
+    /// their source (ties by link index), from the order they are in now.
+    void sortSlack(int e, int c) {
+        if (sortedSweep[c][e] == sweep) return;
+        sortedSweep[c][e] = sweep;
+        const LinkSet& L = st.links;
+        std::uint32_t* o = order[c].data() + slackOffset[e];
+        const std::uint32_t n = slackOffset[e + 1] - slackOffset[e];
+        auto before = [&](std::uint32_t x, std::uint32_t y) {
+            const double bx = hiOld[L.source[x]][c], by = hiOld[L.source[y]][c];
+            return bx > by || (bx == by && x < y);
+        };
+        // Insertion sort while it stays cheap, else a full sort.
+        std::size_t moves = 0;
+        const std::size_t limit = 4 * std::size_t(n) + 16;
+        for (std::uint32_t i = 1; i < n; ++i) {
+            const std::uint32_t x = o[i];
+            std::uint32_t j = i;
+            while (j > 0 && before(x, o[j - 1])) {
+                o[j] = o[j - 1];
+                --j;
+                ++moves;
+            }
+            o[j] = x;
+            if (moves > limit) {
+                std::sort(o, o + n, before);
+                return;
+            }
+        }
+    }
 
     struct Sums {
         Color hlo{0.0}, hbase{0.0}, hextra{0.0};
@@ -61,8 +102,9 @@ struct BoundsSweep {
         pos.resize(d);
         end.resize(d);
         for (std::size_t i = 0; i < d; ++i) {
-            pos[i] = L.offset[path[i]];
-            end[i] = posEnd[path[i]];
+            sortSlack(path[i], c);
+            pos[i] = slackOffset[path[i]];
+            end[i] = slackOffset[path[i] + 1];
         }
         double h = 0.0;
         int steps = 0;
@@ -163,41 +205,45 @@ int HierarchyState::solveRadiosityBounds() {
             Bhi[e] = up;
         }
     }
-    const std::size_t nl = links.size();
+    // Every element's slack links (hi > lo), once per solve: links without
+    // slack take no budget.
+    std::vector<std::uint32_t> slackOffset(static_cast<std::size_t>(n) + 1, 0);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
+        for (int e = r.begin(); e != r.end(); ++e) {
+            std::uint32_t k = 0;
+            for (std::uint32_t l = links.offset[e]; l < links.offset[e + 1]; ++l)
+                k += links.upper[l] > links.lower[l] ? 1 : 0;
+            slackOffset[e + 1] = k;
+        }
+    });
+    for (int e = 0; e < n; ++e) slackOffset[e + 1] += slackOffset[e];
     std::vector<std::uint32_t> order[3];
-    for (auto& o : order) o.resize(nl);
+    order[0].resize(slackOffset[n]);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
+        for (int e = r.begin(); e != r.end(); ++e) {
+            std::uint32_t k = slackOffset[e];
+            for (std::uint32_t l = links.offset[e]; l < links.offset[e + 1]; ++l)
+                if (links.upper[l] > links.lower[l]) order[0][k++] = l;
+        }
+    });
+    order[1] = order[0];
+    order[2] = order[0];
+    std::vector<int> sortedSweep[3];
+    for (auto& s : sortedSweep) s.assign(static_cast<std::size_t>(n), -1);
     std::vector<Color> loNew(static_cast<std::size_t>(n)), hiNew(static_cast<std::size_t>(n));
-    std::vector<std::uint32_t> posEnd(static_cast<std::size_t>(n), 0);
     std::vector<double> change(std::size_t(np), 0.0);
-    // Bounds need less precision than the radiosity itself. Links are
-    // re-sorted every sweep: with a stale order the knapsack is filled out of
-    // order, which is not an upper bound and makes the sweeps oscillate.
+    // Bounds need less precision than the radiosity itself. The slack order
+    // is brought up to date every sweep: with a stale order the knapsack is
+    // filled out of order, which is not an upper bound and makes the sweeps
+    // oscillate.
     const bool exact = opts.bounds == BoundVariant::Conservative;
     const double tol = std::max(opts.solveTolerance, exact ? 1e-5 : 1e-4);
     int it = 0;
     while (it < opts.maxIterations) {
-        tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& r) {
-            for (int e = r.begin(); e != r.end(); ++e) {
-                const std::uint32_t b = links.offset[e], f0 = links.offset[e + 1];
-                for (int c = 0; c < 3; ++c) {
-                    std::uint32_t* o = order[c].data();
-                    std::iota(o + b, o + f0, b);
-                    // Links without slack (hi == lo) take no budget: leave them out.
-                    std::uint32_t* mid = std::partition(o + b, o + f0, [&](std::uint32_t l) {
-                        return links.upper[l] > links.lower[l];
-                    });
-                    const std::uint32_t f = std::uint32_t(mid - o);
-                    posEnd[e] = f;
-                    std::sort(o + b, o + f, [&](std::uint32_t x, std::uint32_t y) {
-                        const double bx = Bhi[links.source[x]][c], by = Bhi[links.source[y]][c];
-                        return bx > by || (bx == by && x < y);
-                    });
-                }
-            }
-        });
         std::fill(change.begin(), change.end(), 0.0);
         tbb::parallel_for(0, np, [&](int p) {
-            BoundsSweep sw{*this, Blo, Bhi, order, posEnd, loNew, hiNew, {}, {}, {}};
+            BoundsSweep sw{*this, Blo,   Bhi,   order, slackOffset, sortedSweep,
+                           it,    loNew, hiNew, {},    {},          {}};
             sw.visit(p, {}, change[p]);
         });
         Blo.swap(loNew);
