@@ -6,6 +6,12 @@
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
+// The CLI also includes solvers/adaptive.h, whose PassCallback the hierarchy's
+// old alias would clash with.
+#ifndef HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
+#define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
+#endif
+#include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/solvers/progress.h>
 
 #include <CLI/CLI.hpp>
@@ -19,6 +25,10 @@
 #include <vector>
 
 namespace hrad::cli {
+
+/// The hierarchical method's defaults, which the hierarchical options below
+/// take so that the command line cannot drift from the library.
+inline const HierarchicalOptions kHierarchicalDefaults{};
 
 /// Every option that selects or tunes a method. Defaults are documented where
 /// the options are declared (addMethodOptions) and shown by `--help`.
@@ -48,21 +58,24 @@ struct MethodOptions {
     double threshold = 0.1;
     double minEdgeRelative = 0.0;
     std::size_t maxElements = 4000;
-    int maxPasses = 0;  ///< 0: the method's default (adaptive 8, hierarchical 12)
+    int maxPasses = 0;  ///< 0: the method's default (adaptive 8, hierarchical: HierarchicalOptions)
 
-    std::string oracle = "bounds";
-    std::string boundVariant = "estimated";
-    double fEpsilon = 0.02;
-    double bfEpsilon = 2e-5;
-    double boundsEpsilon = 2e-5;
-    double minAreaRelative = 2e-6;
-    bool noShaftCulling = false;
-    int quadratureDepth = 6;
-    double quadratureTolerance = 1e-4;
-    std::size_t maxLinks = 100'000'000;
-    std::string hierarchySolver = "gauss-seidel";
-    bool solveBounds = false;
-    std::uint64_t seed = 1;
+    std::string oracle{toString(kHierarchicalDefaults.oracle)};
+    std::string boundVariant{toString(kHierarchicalDefaults.bounds)};
+    double fEpsilon = kHierarchicalDefaults.fEpsilon;
+    double bfEpsilon = kHierarchicalDefaults.bfEpsilon;
+    double boundsEpsilon = kHierarchicalDefaults.boundsEpsilon;
+    bool oracleUpperBound = kHierarchicalDefaults.oracleUsesUpperBound;
+    double minAreaRelative = kHierarchicalDefaults.minAreaRelative;
+    bool noShaftCulling = !kHierarchicalDefaults.shaftCulling;
+    int quadratureDepth = kHierarchicalDefaults.quadratureDepth;
+    double quadratureTolerance = kHierarchicalDefaults.quadratureTolerance;
+    std::size_t maxInitialLinks = kHierarchicalDefaults.maxInitialLinks;
+    std::size_t maxLinks = kHierarchicalDefaults.maxLinks;
+    bool linearPush = kHierarchicalDefaults.linearPush;
+    std::string hierarchySolver{toString(kHierarchicalDefaults.solver)};
+    bool solveBounds = kHierarchicalDefaults.alwaysSolveBounds;
+    std::uint64_t seed = kHierarchicalDefaults.seed;
     int threads = 0;                  ///< copied from --threads
     std::uint64_t snapshotEvery = 0;  ///< copied from --pvd-every
 };

@@ -29,6 +29,9 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     h.fEpsilon = o.fEpsilon;
     h.bfEpsilon = o.bfEpsilon;
     h.boundsEpsilon = o.boundsEpsilon;
+    h.oracleUsesUpperBound = o.oracleUpperBound;
+    h.linearPush = o.linearPush;
+    h.maxInitialLinks = o.maxInitialLinks;
     h.minAreaRelative = o.minAreaRelative;
     h.shadowRays = o.shadowRays;
     h.shaftCulling = !o.noShaftCulling;

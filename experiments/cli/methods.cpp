@@ -141,8 +141,9 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
         ->capture_default_str()
         ->group(ad);
     app.add_option("--max-passes", o.maxPasses,
-                   "Most solve-subdivide (adaptive) or refine-solve (hierarchical) passes; 0 = "
-                   "the method's default (adaptive 8, hierarchical 12)")
+                   fmt::format("Most solve-subdivide (adaptive) or refine-solve (hierarchical) "
+                               "passes; 0 = the method's default (adaptive 8, hierarchical {})",
+                               kHierarchicalDefaults.maxPasses))
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str()
         ->group(ad);
@@ -174,6 +175,12 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
         ->check(CLI::PositiveNumber)
         ->capture_default_str()
         ->group(hi);
+    app.add_option("--oracle-upper-bound", o.oracleUpperBound,
+                   "Weigh the bounds oracle's kernel range by the source's radiosity upper "
+                   "bound, as Lischinski et al. 1994 do, instead of its radiosity (refines "
+                   "more; costs a bounds solve per pass)")
+        ->default_str(o.oracleUpperBound ? "true" : "false")
+        ->group(hi);
     app.add_option("--min-area-relative", o.minAreaRelative,
                    "Smallest element that may be split, as a fraction of the squared scene "
                    "diameter")
@@ -192,6 +199,17 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
         ->group(hi);
     app.add_option("--quadrature-tolerance", o.quadratureTolerance,
                    "Relative tolerance of a link's adaptive form-factor quadrature")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str()
+        ->group(hi);
+    app.add_option("--linear-push", o.linearPush,
+                   "Push irradiance down the hierarchy as a linear function (gradient of each "
+                   "fully visible link's form factor), not a constant")
+        ->default_str(o.linearPush ? "true" : "false")
+        ->group(hi);
+    app.add_option("--max-initial-links", o.maxInitialLinks,
+                   "Refuse scenes with more candidate initial links (pairs of facing patches): "
+                   "the initial linking is quadratic in the patch count")
         ->check(CLI::PositiveNumber)
         ->capture_default_str()
         ->group(hi);

@@ -266,6 +266,26 @@ TEST_F(Cli, HierarchicalFurnaceWritesLinks) {
     EXPECT_FALSE(fs::exists(dir / "d"));
 }
 
+TEST_F(Cli, HierarchicalOptionsReachTheSolver) {
+    // The defaults shown by --help are the library's.
+    const Result help = run("solve --help");
+    ASSERT_EQ(help.rc, 0);
+    EXPECT_NE(help.out.find("--linear-push BOOLEAN=true"), std::string::npos) << help.out;
+    EXPECT_NE(help.out.find("--oracle-upper-bound BOOLEAN=false"), std::string::npos);
+    EXPECT_NE(help.out.find("--max-initial-links UINT:POSITIVE=4000000"), std::string::npos);
+    // The furnace has 6 faces, 15 facing pairs: a limit of 3 refuses it.
+    Result r = run("solve furnace --max-initial-links 3 --out m -q --render none");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("--max-initial-links"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "m"));
+    r = run("solve furnace --linear-push false --oracle-upper-bound true --out l -q --render none");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto stats = nlohmann::json::parse(readText(dir / "l" / "stats.json"));
+    EXPECT_EQ(stats["parameters"]["linear_push"], false);
+    EXPECT_EQ(stats["parameters"]["oracle_uses_upper_bound"], true);
+    EXPECT_EQ(stats["parameters"]["max_initial_links"], 4000000);
+}
+
 TEST_F(Cli, RerunReplacesOutput) {
     ASSERT_EQ(run("solve furnace --out o -q --resolution 8 --spp 1 --pfm").rc, 0);
     ASSERT_EQ(run("solve furnace --out o -q --resolution 12 --spp 1 --pfm").rc, 0);
