@@ -173,6 +173,44 @@ std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts, const std::vect
 
 }  // namespace
 
+std::vector<Color> HierarchyState::linearVertexRadiosity(const MeshSolution& sol,
+                                                         const std::vector<int>& leaves) const {
+    // The irradiance pushed down to every element as a linear function about
+    // its centroid (as the solve pushes it), root to leaves.
+    const std::size_t n = std::size_t(tree.size());
+    std::vector<Color> h(n), gu(n), gv(n);
+    for (int e = 0; e < tree.size(); ++e) {  // parents have smaller ids
+        const int par = tree.parent(e);
+        h[e] = H[e];
+        gu[e] = Gu[e];
+        gv[e] = Gv[e];
+        if (par >= 0) {
+            const Vec2 dx = local[e] - local[par];
+            h[e] += h[par] + dx.x * gu[par] + dx.y * gv[par];
+            gu[e] += gu[par];
+            gv[e] += gv[par];
+        }
+    }
+    std::vector<Color> sum(sol.vertices.size(), Color(0.0));
+    std::vector<double> w(sol.vertices.size(), 0.0);
+    for (std::size_t li = 0; li < leaves.size(); ++li) {
+        const int e = leaves[li];
+        const int p = tree.patch(e);
+        const Frame& f = scene.patches[p].frame;
+        const double a = tree.area(e);
+        for (std::uint32_t k = sol.cornerOffset[li]; k < sol.cornerOffset[li + 1]; ++k) {
+            const std::uint32_t v = sol.corners[k];
+            const Vec2 dx = f.toLocal(sol.vertices[v]) - local[e];
+            const Color hv = glm::max(h[e] + dx.x * gu[e] + dx.y * gv[e], Color(0.0));
+            sum[v] += a * (emit[p] + rho[p] * hv);
+            w[v] += a;
+        }
+    }
+    for (std::size_t v = 0; v < sum.size(); ++v)
+        if (w[v] > 0.0) sum[v] /= w[v];
+    return sum;
+}
+
 MeshSolution HierarchyState::leafSolution(bool withStats) const {
     MeshSolution sol;
     sol.method = "hierarchical";
@@ -233,7 +271,7 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
         sol.extraCellData.push_back(DataArray::colors("radiosity_lower", lo));
         sol.extraCellData.push_back(DataArray::colors("radiosity_upper", hi));
     }
-    sol.reconstructVertexRadiosity();
+    sol.vertexRadiosity = linearVertexRadiosity(sol, leaves);
     if (withStats) sol.stats = statsJson();
     return sol;
 }

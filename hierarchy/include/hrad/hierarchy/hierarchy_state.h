@@ -143,6 +143,14 @@ struct HierarchyState {
 
     // output.cpp
     MeshSolution leafSolution(bool withStats) const;
+    /// Radiosity at the vertices of `sol` (the leaf mesh of `leaves`): the
+    /// area-weighted mean over the leaves at a vertex of each leaf's linear
+    /// radiosity E + rho (h + g . (x - c)), from the irradiance and gradient
+    /// pushed down to it (linear push), not of its constant value; so a
+    /// vertex at a patch's edge or a crease is extrapolated, not averaged
+    /// towards the element centres. Needs H, Gu, Gv of the current B.
+    std::vector<Color> linearVertexRadiosity(const MeshSolution& sol,
+                                             const std::vector<int>& leaves) const;
     PolyData linksPolyData() const;
     nlohmann::json statsJson() const;
 };
