@@ -10,6 +10,7 @@
 // solvers/adaptive.h has a PassCallback of its own.
 #define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error_metrics.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
@@ -26,7 +27,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
 #include <memory>
+#include <sstream>
 
 using namespace hrad;
 
@@ -107,6 +110,59 @@ TEST(CornellAccuracy, DefaultsAreUnderTwoPercent) {
     const double l2 = compareL2(ref.scene, m, ref.solution);
     std::printf("[ cornell ] defaults: relative L2 %.4f\n", l2);
     EXPECT_LT(l2, 0.02);
+}
+
+/// Points of tests/data/cornell_reference.csv (see tests/data/README.md).
+struct PathReference {
+    std::vector<Vec3> x;
+    std::vector<int> patch;
+    std::vector<Color> B;
+};
+
+PathReference readPathReference() {
+    PathReference r;
+    std::ifstream in(std::string(HRAD_TEST_DATA) + "/cornell_reference.csv");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line.rfind("x,y,z,nx,ny,nz,patch_id,B_r,B_g,B_b", 0), 0u) << line;
+    while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::string cell;
+        double v[10];
+        for (double& d : v) {
+            std::getline(ss, cell, ',');
+            d = std::stod(cell);
+        }
+        r.x.emplace_back(v[0], v[1], v[2]);
+        r.patch.push_back(int(v[6]));
+        r.B.emplace_back(v[7], v[8], v[9]);
+    }
+    return r;
+}
+
+TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
+    // As `hrad solve --reference` reports it: relative L2 of luminance over
+    // the non-emitting points. The reference's own error (about 0.2%) is small
+    // against the 2% asked of the defaults.
+    const Reference& ref = reference();
+    const PathReference pts = readPathReference();
+    ASSERT_EQ(pts.x.size(), 320u);
+    const MeshSolution m = solveHierarchical(ref.scene, *ref.vis, HierarchicalOptions{});
+    const SolutionField field(ref.scene, m);
+    std::vector<Color> cell, vertex;
+    std::vector<double> weight;
+    for (std::size_t i = 0; i < pts.x.size(); ++i) {
+        ASSERT_LT(std::size_t(pts.patch[i]), ref.scene.patches.size());
+        cell.push_back(field.flat(pts.patch[i], pts.x[i]));
+        vertex.push_back(field.smooth(pts.patch[i], pts.x[i]));
+        weight.push_back(ref.scene.material(ref.scene.patches[pts.patch[i]]).isEmitter() ? 0.0
+                                                                                         : 1.0);
+    }
+    const double lc = relativeErrors(cell, pts.B, weight).luminance.l2;
+    const double lv = relativeErrors(vertex, pts.B, weight).luminance.l2;
+    std::printf("[ cornell ] defaults against the path reference: cells %.4f, vertices %.4f\n", lc,
+                lv);
+    EXPECT_LT(lv, 0.02);
 }
 
 TEST(CornellAccuracy, BoundsHoldTheReference) {
