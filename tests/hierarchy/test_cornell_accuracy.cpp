@@ -165,24 +165,70 @@ TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
     EXPECT_LT(lv, 0.02);
 }
 
-TEST(CornellAccuracy, BoundsHoldTheReference) {
+namespace {
+
+bool insideBounds(Color r, Color lo, Color hi) {
+    bool in = true;
+    for (int c = 0; c < 3; ++c)
+        in = in && r[c] >= lo[c] - 1e-9 * (1 + r[c]) && r[c] <= hi[c] + 1e-9 * (1 + r[c]);
+    return in;
+}
+
+/// Share of leaves whose [B_lo, B_hi] holds the fine uniform solution at
+/// their centroid, and share of the path reference's points inside the
+/// bounds of the leaf they lie in.
+std::pair<double, double> boundsHoldTheReferences(BoundVariant variant) {
     const Reference& ref = reference();
-    HierarchicalSolver s(ref.scene, *ref.vis, HierarchicalOptions{});
+    HierarchicalOptions o;
+    o.bounds = variant;
+    HierarchicalSolver s(ref.scene, *ref.vis, o);
     s.run();
-    ASSERT_TRUE(s.hasBounds());
+    EXPECT_TRUE(s.hasBounds());
     const ElementTree& t = s.elements();
     int inside = 0, total = 0;
     for (int e : t.leaves()) {
-        const Color r = ref.field->flat(t.patch(e), t.centroid(e));
-        const Color lo = s.radiosityLower()[e], hi = s.radiosityUpper()[e];
-        bool in = true;
-        for (int c = 0; c < 3; ++c)
-            in = in && r[c] >= lo[c] - 1e-9 * (1 + r[c]) && r[c] <= hi[c] + 1e-9 * (1 + r[c]);
-        inside += in;
+        inside += insideBounds(ref.field->flat(t.patch(e), t.centroid(e)), s.radiosityLower()[e],
+                               s.radiosityUpper()[e]);
         ++total;
     }
-    const double share = double(inside) / double(total);
-    std::printf("[ cornell ] reference inside [B_lo, B_hi] at %d of %d leaves (%.1f%%)\n", inside,
-                total, 100.0 * share);
-    EXPECT_GE(share, 0.95);
+    // Area-weighted relative width of the bounds (luminance-free: summed channels).
+    double width = 0.0, mass = 0.0;
+    for (int e : t.leaves()) {
+        const Color d = s.radiosityUpper()[e] - s.radiosityLower()[e], b = s.radiosity()[e];
+        width += t.area(e) * (d.x + d.y + d.z);
+        mass += t.area(e) * (b.x + b.y + b.z);
+    }
+    std::printf("[ cornell ] %s bounds: relative width %.3f\n",
+                std::string(toString(variant)).c_str(), width / mass);
+    const PathReference pts = readPathReference();
+    int pin = 0;
+    for (std::size_t i = 0; i < pts.x.size(); ++i) {
+        const int e = t.locate(pts.patch[i], pts.x[i]);
+        pin += insideBounds(pts.B[i], s.radiosityLower()[e], s.radiosityUpper()[e]);
+    }
+    const nlohmann::json st = s.stats();
+    std::printf(
+        "[ cornell ] %s bounds: %zu leaves, %zu links, %.2f s refine + %.2f s solve; uniform "
+        "reference inside [B_lo, B_hi] at %d of %d leaves (%.1f%%), path reference at %d of %zu "
+        "points\n",
+        std::string(toString(variant)).c_str(), t.leaves().size(), s.links().size(),
+        st["time"]["refine_seconds"].get<double>(), st["time"]["solve_seconds"].get<double>(),
+        inside, total, 100.0 * inside / total, pin, pts.x.size());
+    return {double(inside) / double(total), double(pin) / double(pts.x.size())};
+}
+
+}  // namespace
+
+TEST(CornellAccuracy, BoundsHoldTheReference) {
+    const auto [leaves, points] = boundsHoldTheReferences(BoundVariant::Estimated);
+    EXPECT_GE(leaves, 0.95);
+}
+
+TEST(CornellAccuracy, ConservativeBoundsHoldTheReferences) {
+    // The conservative ranges prove B_lo <= B <= B_hi for the exact solution;
+    // the references carry their own (small) errors. These bounds are wide
+    // (the printed relative width): touching elements keep F_hi = 1.
+    const auto [leaves, points] = boundsHoldTheReferences(BoundVariant::Conservative);
+    EXPECT_GE(leaves, 0.95);
+    EXPECT_GE(points, 0.95);
 }

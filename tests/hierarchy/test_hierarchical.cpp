@@ -108,21 +108,28 @@ TEST_P(FurnaceTest, UniformRadiosityIsExact) {
     }
     mean /= area;
     {
-        double worst = 0.0;
+        double worst = 0.0, worstEdge = 0.0, edgeOfWorst = 0.0;
         for (int e : t.leaves()) {
             const Vec3 c = t.centroid(e);
             double edge = kInf;
             for (int k = 0; k < 3; ++k)
                 if (std::abs(c[k]) > 1e-9 && std::abs(c[k] - 1.0) > 1e-9)
                     edge = std::min({edge, c[k], 1.0 - c[k]});
-            if (edge > 0.25)
-                for (int ch = 0; ch < 3; ++ch)
-                    worst = std::max(worst, std::abs(solver.radiosity()[e][ch] / exact[ch] - 1));
+            for (int ch = 0; ch < 3; ++ch) {
+                const double d = std::abs(solver.radiosity()[e][ch] / exact[ch] - 1);
+                if (edge > 0.25) worst = std::max(worst, d);
+                if (edge <= 0.25 && d > worstEdge) {
+                    worstEdge = d;
+                    edgeOfWorst = edge;
+                }
+            }
         }
         std::printf(
-            "[ furnace %s ] leaves %zu links %zu, interior worst %.4f, mean %.2e %.2e %.2e\n",
+            "[ furnace %s ] leaves %zu links %zu, interior worst %.4f, next to edges worst %.4f "
+            "(at %.4f), mean %.2e %.2e %.2e\n",
             std::string(toString(oracle)).c_str(), t.leaves().size(), solver.links().size(), worst,
-            mean[0] / exact[0] - 1, mean[1] / exact[1] - 1, mean[2] / exact[2] - 1);
+            worstEdge, edgeOfWorst, mean[0] / exact[0] - 1, mean[1] / exact[1] - 1,
+            mean[2] / exact[2] - 1);
     }
     for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(mean[ch], exact[ch], meanTol * exact[ch]) << ch;
     const nlohmann::json st = solver.stats();
