@@ -144,19 +144,20 @@ TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
     // As `hrad solve --reference` reports it: relative L2 of luminance over
     // the non-emitting points. The reference's own error (about 0.2%) is small
     // against the 2% asked of the defaults.
-    const Reference& ref = reference();
+    // The scene alone: the uniform reference is not needed here.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
     const PathReference pts = readPathReference();
     ASSERT_EQ(pts.x.size(), 320u);
-    const MeshSolution m = solveHierarchical(ref.scene, *ref.vis, HierarchicalOptions{});
-    const SolutionField field(ref.scene, m);
+    const MeshSolution m = solveHierarchical(scene, vis, HierarchicalOptions{});
+    const SolutionField field(scene, m);
     std::vector<Color> cell, vertex;
     std::vector<double> weight;
     for (std::size_t i = 0; i < pts.x.size(); ++i) {
-        ASSERT_LT(std::size_t(pts.patch[i]), ref.scene.patches.size());
+        ASSERT_LT(std::size_t(pts.patch[i]), scene.patches.size());
         cell.push_back(field.flat(pts.patch[i], pts.x[i]));
         vertex.push_back(field.smooth(pts.patch[i], pts.x[i]));
-        weight.push_back(ref.scene.material(ref.scene.patches[pts.patch[i]]).isEmitter() ? 0.0
-                                                                                         : 1.0);
+        weight.push_back(scene.material(scene.patches[pts.patch[i]]).isEmitter() ? 0.0 : 1.0);
     }
     const double lc = relativeErrors(cell, pts.B, weight).luminance.l2;
     const double lv = relativeErrors(vertex, pts.B, weight).luminance.l2;
