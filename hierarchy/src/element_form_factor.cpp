@@ -129,7 +129,8 @@ struct Integrator {
 }  // namespace
 
 ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
-                                    Vec3 ns, double relTol, int maxDepth) {
+                                    Vec3 ns, double relTol, int maxDepth,
+                                    const ElementFormFactor* base) {
     ElementFormFactor out;
     const std::size_t k = r.size();
     if (k < 3 || s.size() < 3) return out;
@@ -170,9 +171,20 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         const double gu = (svv * suf - suv * svf) / det, gv = (suu * svf - suv * suf) / det;
         return gu * e1 + gv * e2;
     };
+    // The base rule's samples, from `base` when it has them (its lo and hi
+    // are then those of exactly these samples).
+    const bool reuse = base != nullptr && base->sampleCount == int(k) + 1;
+    if (reuse) {
+        in.lo = base->lo;
+        in.hi = base->hi;
+    }
+    auto sample = [&](int i, Vec3 p) { return reuse ? base->samples[i] : in.f(p); };
     if (k == 4) {
-        const double fv[4] = {in.f(r[0]), in.f(r[1]), in.f(r[2]), in.f(r[3])};
-        const double fc = in.f(0.25 * (r[0] + r[1] + r[2] + r[3]));
+        const double fv[4] = {sample(0, r[0]), sample(1, r[1]), sample(2, r[2]), sample(3, r[3])};
+        const double fc = sample(4, 0.25 * (r[0] + r[1] + r[2] + r[3]));
+        std::copy(fv, fv + 4, out.samples);
+        out.samples[4] = fc;
+        out.sampleCount = 5;
         {
             const Vec3 pts[5] = {r[0], r[1], r[2], r[3], 0.25 * (r[0] + r[1] + r[2] + r[3])};
             const double vals[5] = {fv[0], fv[1], fv[2], fv[3], fc};
@@ -183,8 +195,11 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
         total = in.quad(r.data(), fv, fc, area, est, 0);
     } else if (k == 3) {
-        const double fv[3] = {in.f(r[0]), in.f(r[1]), in.f(r[2])};
-        const double fc = in.f((r[0] + r[1] + r[2]) / 3.0);
+        const double fv[3] = {sample(0, r[0]), sample(1, r[1]), sample(2, r[2])};
+        const double fc = sample(3, (r[0] + r[1] + r[2]) / 3.0);
+        std::copy(fv, fv + 3, out.samples);
+        out.samples[3] = fc;
+        out.sampleCount = 4;
         {
             const Vec3 pts[4] = {r[0], r[1], r[2], (r[0] + r[1] + r[2]) / 3.0};
             const double vals[4] = {fv[0], fv[1], fv[2], fc};

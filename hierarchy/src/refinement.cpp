@@ -274,10 +274,12 @@ struct Evaluator {
         double F = 0.0;
         if (frac > 0.0) {
             if (Ap <= Aq) {
-                F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth)
+                F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth,
+                                      &bp)
                         .mean;
             } else {
-                F = elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, o.quadratureDepth)
+                F = elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, o.quadratureDepth,
+                                      &bq)
                         .mean *
                     Aq / Ap;
             }

@@ -68,3 +68,24 @@ TEST(ElementFormFactor, LambertMatchesCore) {
         EXPECT_NEAR(lambertFormFactor(p, n, s, ns), pointPolygonFormFactor(p, n, s), 1e-12);
     }
 }
+
+TEST(ElementFormFactor, ReusingTheBaseRuleChangesNothing) {
+    // A quad and a triangle receiver: the finer call started from the base
+    // rule's samples gives exactly what it gives on its own.
+    const std::vector<Vec3> s = {{0.3, 0.2, 1.5}, {0.2, 1.1, 1.2}, {1.4, 0.9, 1.0}};
+    const Vec3 ns = glm::normalize(glm::cross(s[1] - s[0], s[2] - s[0]));
+    const auto quad = square({0, 0, 0}, {1, 0.2, 0}, {-0.1, 0.7, 0});
+    const std::vector<Vec3> tri = {{0, 0, 0}, {1, 0.2, 0}, {-0.1, 0.7, 0}};
+    for (const std::vector<Vec3>& r : {quad, tri}) {
+        const Vec3 nr = glm::normalize(glm::cross(r[1] - r[0], r[2] - r[0]));
+        const ElementFormFactor base = elementFormFactor(r, nr, s, ns, 1.0, 0);
+        EXPECT_EQ(base.sampleCount, int(r.size()) + 1);
+        const ElementFormFactor fresh = elementFormFactor(r, nr, s, ns, 1e-6, 8);
+        const ElementFormFactor reused = elementFormFactor(r, nr, s, ns, 1e-6, 8, &base);
+        EXPECT_EQ(reused.mean, fresh.mean);
+        EXPECT_EQ(reused.lo, fresh.lo);
+        EXPECT_EQ(reused.hi, fresh.hi);
+        EXPECT_EQ(reused.gradient, fresh.gradient);
+        EXPECT_EQ(reused.evaluations, fresh.evaluations - base.evaluations);
+    }
+}

@@ -34,6 +34,10 @@ struct ElementFormFactor {
     /// coordinates) from the corner and centre samples: the linear part of the
     /// kernel that hierarchical push-down can carry to sub-elements.
     Vec3 gradient{0.0};
+    /// The base rule's samples of a quad (4 corners, centre) or a triangle
+    /// (3 corners, centre), for a finer call to start from; count 0 else.
+    double samples[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+    int sampleCount = 0;
 };
 
 /// F_rs of convex receiver `r` (unit normal `nr`) to convex source `s` (unit
@@ -44,7 +48,11 @@ struct ElementFormFactor {
 /// millionth of the receiver's size of the source's plane are moved that far
 /// in front of it, so corners on an edge shared with the source take F's
 /// limit there rather than 0.
+/// `base`, if given, is an earlier result for the same r and s (any relTol
+/// and maxDepth): its base-rule samples are reused, not evaluated again; the
+/// result is the same.
 ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
-                                    Vec3 ns, double relTol, int maxDepth);
+                                    Vec3 ns, double relTol, int maxDepth,
+                                    const ElementFormFactor* base = nullptr);
 
 }  // namespace hrad
