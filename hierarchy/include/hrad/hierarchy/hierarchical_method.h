@@ -47,8 +47,13 @@ enum class BoundVariant {
     /// From the minimum and maximum distance between the elements and the
     /// extreme heights of each above the other's plane, so that the true
     /// kernel provably lies inside; F_lo = 0 unless a shaft test (Haines and
-    /// Wallace 1994) finds no blocker between the elements. Loose next to
-    /// touching elements, so it refines them down to the minimum area.
+    /// Wallace 1994) finds no blocker between the elements. Loose: F_hi = 1
+    /// for touching elements, and with F_lo = 0 wherever a shaft is not empty
+    /// the budget sum F <= 1 of the bounds solve goes to the light, so B_hi
+    /// is many times B (about 20 times, area-weighted, in the Cornell box).
+    /// The oracle weighs by B by default and refines about twice as much as
+    /// with the estimated variant; with oracleUsesUpperBound it refines
+    /// about twenty times more.
     Conservative,
 };
 
