@@ -10,6 +10,7 @@
 // solvers/adaptive.h has a PassCallback of its own.
 #define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error_metrics.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
@@ -26,7 +27,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
 #include <memory>
+#include <sstream>
 
 using namespace hrad;
 
@@ -109,24 +112,124 @@ TEST(CornellAccuracy, DefaultsAreUnderTwoPercent) {
     EXPECT_LT(l2, 0.02);
 }
 
-TEST(CornellAccuracy, BoundsHoldTheReference) {
+/// Points of tests/data/cornell_reference.csv (see tests/data/README.md).
+struct PathReference {
+    std::vector<Vec3> x;
+    std::vector<int> patch;
+    std::vector<Color> B;
+};
+
+PathReference readPathReference() {
+    PathReference r;
+    std::ifstream in(std::string(HRAD_TEST_DATA) + "/cornell_reference.csv");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line.rfind("x,y,z,nx,ny,nz,patch_id,B_r,B_g,B_b", 0), 0u) << line;
+    while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::string cell;
+        double v[10];
+        for (double& d : v) {
+            std::getline(ss, cell, ',');
+            d = std::stod(cell);
+        }
+        r.x.emplace_back(v[0], v[1], v[2]);
+        r.patch.push_back(int(v[6]));
+        r.B.emplace_back(v[7], v[8], v[9]);
+    }
+    return r;
+}
+
+TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
+    // As `hrad solve --reference` reports it: relative L2 of luminance over
+    // the non-emitting points. The reference's own error (about 0.2%) is small
+    // against the 2% asked of the defaults.
+    // The scene alone: the uniform reference is not needed here.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    const PathReference pts = readPathReference();
+    ASSERT_EQ(pts.x.size(), 320u);
+    const MeshSolution m = solveHierarchical(scene, vis, HierarchicalOptions{});
+    const SolutionField field(scene, m);
+    std::vector<Color> cell, vertex;
+    std::vector<double> weight;
+    for (std::size_t i = 0; i < pts.x.size(); ++i) {
+        ASSERT_LT(std::size_t(pts.patch[i]), scene.patches.size());
+        cell.push_back(field.flat(pts.patch[i], pts.x[i]));
+        vertex.push_back(field.smooth(pts.patch[i], pts.x[i]));
+        weight.push_back(scene.material(scene.patches[pts.patch[i]]).isEmitter() ? 0.0 : 1.0);
+    }
+    const double lc = relativeErrors(cell, pts.B, weight).luminance.l2;
+    const double lv = relativeErrors(vertex, pts.B, weight).luminance.l2;
+    std::printf("[ cornell ] defaults against the path reference: cells %.4f, vertices %.4f\n", lc,
+                lv);
+    EXPECT_LT(lv, 0.02);
+}
+
+namespace {
+
+bool insideBounds(Color r, Color lo, Color hi) {
+    bool in = true;
+    for (int c = 0; c < 3; ++c)
+        in = in && r[c] >= lo[c] - 1e-9 * (1 + r[c]) && r[c] <= hi[c] + 1e-9 * (1 + r[c]);
+    return in;
+}
+
+/// Share of leaves whose [B_lo, B_hi] holds the fine uniform solution at
+/// their centroid, and share of the path reference's points inside the
+/// bounds of the leaf they lie in.
+std::pair<double, double> boundsHoldTheReferences(BoundVariant variant) {
     const Reference& ref = reference();
-    HierarchicalSolver s(ref.scene, *ref.vis, HierarchicalOptions{});
+    HierarchicalOptions o;
+    o.bounds = variant;
+    HierarchicalSolver s(ref.scene, *ref.vis, o);
     s.run();
-    ASSERT_TRUE(s.hasBounds());
+    EXPECT_TRUE(s.hasBounds());
     const ElementTree& t = s.elements();
     int inside = 0, total = 0;
     for (int e : t.leaves()) {
-        const Color r = ref.field->flat(t.patch(e), t.centroid(e));
-        const Color lo = s.radiosityLower()[e], hi = s.radiosityUpper()[e];
-        bool in = true;
-        for (int c = 0; c < 3; ++c)
-            in = in && r[c] >= lo[c] - 1e-9 * (1 + r[c]) && r[c] <= hi[c] + 1e-9 * (1 + r[c]);
-        inside += in;
+        inside += insideBounds(ref.field->flat(t.patch(e), t.centroid(e)), s.radiosityLower()[e],
+                               s.radiosityUpper()[e]);
         ++total;
     }
-    const double share = double(inside) / double(total);
-    std::printf("[ cornell ] reference inside [B_lo, B_hi] at %d of %d leaves (%.1f%%)\n", inside,
-                total, 100.0 * share);
-    EXPECT_GE(share, 0.95);
+    // Area-weighted relative width of the bounds (luminance-free: summed channels).
+    double width = 0.0, mass = 0.0;
+    for (int e : t.leaves()) {
+        const Color d = s.radiosityUpper()[e] - s.radiosityLower()[e], b = s.radiosity()[e];
+        width += t.area(e) * (d.x + d.y + d.z);
+        mass += t.area(e) * (b.x + b.y + b.z);
+    }
+    std::printf("[ cornell ] %s bounds: relative width %.3f\n",
+                std::string(toString(variant)).c_str(), width / mass);
+    const PathReference pts = readPathReference();
+    int pin = 0;
+    for (std::size_t i = 0; i < pts.x.size(); ++i) {
+        const int e = t.locate(pts.patch[i], pts.x[i]);
+        pin += insideBounds(pts.B[i], s.radiosityLower()[e], s.radiosityUpper()[e]);
+    }
+    const nlohmann::json st = s.stats();
+    std::printf(
+        "[ cornell ] %s bounds: %zu leaves, %zu links, %.2f s refine + %.2f s solve; uniform "
+        "reference inside [B_lo, B_hi] at %d of %d leaves (%.1f%%), path reference at %d of %zu "
+        "points\n",
+        std::string(toString(variant)).c_str(), t.leaves().size(), s.links().size(),
+        st["time"]["refine_seconds"].get<double>(), st["time"]["solve_seconds"].get<double>(),
+        inside, total, 100.0 * inside / total, pin, pts.x.size());
+    return {double(inside) / double(total), double(pin) / double(pts.x.size())};
+}
+
+}  // namespace
+
+TEST(CornellAccuracy, BoundsHoldTheReference) {
+    const auto [leaves, points] = boundsHoldTheReferences(BoundVariant::Estimated);
+    EXPECT_GE(leaves, 0.95);
+}
+
+TEST(CornellAccuracy, ConservativeBoundsHoldTheReferences) {
+    // The conservative ranges prove B_lo <= B <= B_hi for the exact solution;
+    // the references carry their own (small) errors. These bounds are wide
+    // (the printed relative width): touching elements keep F_hi = 1.
+    const auto [leaves, points] = boundsHoldTheReferences(BoundVariant::Conservative);
+    EXPECT_GE(leaves, 0.95);
+    EXPECT_GE(points, 0.95);
 }
