@@ -14,6 +14,7 @@
 #include <hrad/core/polygon.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
 
@@ -140,30 +141,49 @@ PathReference readPathReference() {
     return r;
 }
 
-TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
-    // As `hrad solve --reference` reports it: relative L2 of luminance over
-    // the non-emitting points. The reference's own error (about 0.2%) is small
-    // against the 2% asked of the defaults.
-    // The scene alone: the uniform reference is not needed here.
-    const Scene scene = builtinScene("cornell");
-    const Visibility vis(scene);
+/// Relative L2 of luminance over the non-emitting points of the path
+/// reference, as `hrad solve --reference` reports it: element values (cells)
+/// and the vertex reconstruction.
+std::pair<double, double> pathReferenceErrors(const Scene& scene, const MeshSolution& m) {
     const PathReference pts = readPathReference();
-    ASSERT_EQ(pts.x.size(), 320u);
-    const MeshSolution m = solveHierarchical(scene, vis, HierarchicalOptions{});
+    EXPECT_EQ(pts.x.size(), 320u);
     const SolutionField field(scene, m);
     std::vector<Color> cell, vertex;
     std::vector<double> weight;
     for (std::size_t i = 0; i < pts.x.size(); ++i) {
-        ASSERT_LT(std::size_t(pts.patch[i]), scene.patches.size());
+        EXPECT_LT(std::size_t(pts.patch[i]), scene.patches.size());
         cell.push_back(field.flat(pts.patch[i], pts.x[i]));
         vertex.push_back(field.smooth(pts.patch[i], pts.x[i]));
         weight.push_back(scene.material(scene.patches[pts.patch[i]]).isEmitter() ? 0.0 : 1.0);
     }
-    const double lc = relativeErrors(cell, pts.B, weight).luminance.l2;
-    const double lv = relativeErrors(vertex, pts.B, weight).luminance.l2;
+    return {relativeErrors(cell, pts.B, weight).luminance.l2,
+            relativeErrors(vertex, pts.B, weight).luminance.l2};
+}
+
+TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
+    // The reference's own error (about 0.2%) is small against the 2% asked
+    // of the defaults. The scene alone: the uniform reference is not needed.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    const MeshSolution m = solveHierarchical(scene, vis, HierarchicalOptions{});
+    const auto [lc, lv] = pathReferenceErrors(scene, m);
     std::printf("[ cornell ] defaults against the path reference: cells %.4f, vertices %.4f\n", lc,
                 lv);
     EXPECT_LT(lv, 0.02);
+}
+
+TEST(CornellAccuracy, DiscontinuityMeshDefaultsAreUnderOnePercentOfThePathReference) {
+    // hierarchical-dm at its defaults, judged at its display mesh's vertex
+    // values (the final gather), against the 1% asked of it.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    const HierarchicalDMResult r = solveHierarchicalDM(scene, vis, HierarchicalDMOptions{});
+    const auto [lc, lv] = pathReferenceErrors(scene, r.display);
+    std::printf(
+        "[ cornell ] hierarchical-dm defaults against the path reference: cells %.4f, "
+        "vertices %.4f\n",
+        lc, lv);
+    EXPECT_LT(lv, 0.01);
 }
 
 namespace {
