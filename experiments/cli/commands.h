@@ -76,6 +76,8 @@ struct MethodOptions {
     std::size_t maxInitialLinks = kHierarchicalDefaults.maxInitialLinks;
     std::size_t maxLinks = kHierarchicalDefaults.maxLinks;
     bool linearPush = kHierarchicalDefaults.linearPush;
+    bool finalGather = kHierarchicalDefaults.finalGather;
+    int finalGatherRays = kHierarchicalDefaults.finalGatherRays;
     std::string hierarchySolver{toString(kHierarchicalDefaults.solver)};
     bool solveBounds = kHierarchicalDefaults.alwaysSolveBounds;
     std::uint64_t seed = kHierarchicalDefaults.seed;

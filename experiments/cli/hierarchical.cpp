@@ -28,6 +28,8 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     h.boundsEpsilon = o.boundsEpsilon;
     h.oracleUsesUpperBound = o.oracleUpperBound;
     h.linearPush = o.linearPush;
+    h.finalGather = o.finalGather;
+    h.finalGatherRays = o.finalGatherRays;
     h.maxInitialLinks = o.maxInitialLinks;
     h.minAreaRelative = o.minAreaRelative;
     h.shadowRays = o.shadowRays;

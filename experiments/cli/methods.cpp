@@ -208,6 +208,16 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
                    "fully visible link's form factor), not a constant")
         ->default_str(o.linearPush ? "true" : "false")
         ->group(hi);
+    app.add_option("--final-gather", o.finalGather,
+                   "Leaf radiosity of mesh.vtp from a final gather at each leaf's centroid (two "
+                   "passes of exact point factors over the leaf's and its ancestors' links)")
+        ->default_str(o.finalGather ? "true" : "false")
+        ->group(hi);
+    app.add_option("--final-gather-rays", o.finalGatherRays,
+                   "Shadow rays per partially visible link in that final gather")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str()
+        ->group(hi);
     app.add_option("--max-initial-links", o.maxInitialLinks,
                    "Refuse scenes with more candidate initial links (pairs of facing patches): "
                    "the initial linking is quadratic in the patch count")

@@ -81,6 +81,8 @@ nlohmann::json HierarchicalOptions::toJson() const {
             {"solve_tolerance", solveTolerance},
             {"max_iterations", maxIterations},
             {"always_solve_bounds", alwaysSolveBounds},
+            {"final_gather", finalGather},
+            {"final_gather_rays", finalGatherRays},
             {"threads", threads},
             {"seed", seed}};
 }

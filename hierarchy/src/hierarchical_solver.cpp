@@ -5,6 +5,8 @@
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
+#include <tbb/parallel_for.h>
+
 #include <chrono>
 
 namespace hrad {
@@ -33,6 +35,8 @@ void checkOptions(const HierarchicalOptions& o) {
     if (o.maxIterations < 1)
         fail(fmt::format("max iterations must be >= 1 (got {})", o.maxIterations));
     if (o.threads < 0) fail(fmt::format("threads must be >= 0 (got {})", o.threads));
+    if (o.finalGatherRays < 1)
+        fail(fmt::format("final gather rays must be >= 1 (got {})", o.finalGatherRays));
 }
 
 int arenaThreads(const HierarchicalOptions& o) {
@@ -193,8 +197,8 @@ int HierarchicalSolver::splitAlongSegments(int patch,
 }
 
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
-                                   std::uint64_t seed, std::uint64_t& rays,
-                                   double descendFactor) const {
+                                   std::uint64_t seed, std::uint64_t& rays, double descendFactor,
+                                   std::span<const Color> sourceB) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -217,7 +221,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                 self(self, c, full);
             return;
         }
-        Color b = st.B[s];
+        Color b = sourceB.empty() ? st.B[s] : sourceB[s];
         if (reflectedOnly) b -= st.emit[sp];
         if (maxComponent(b) <= 0.0) return;
         double visible = 1.0;
@@ -245,7 +249,52 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
 }
 
 MeshSolution HierarchicalSolver::meshSolution() const {
-    return s_->leafSolution(true);
+    MeshSolution m = s_->leafSolution(true);
+    const HierarchyState& st = *s_;
+    if (!st.opts.finalGather) return m;
+    // Final gather at the leaves' centroids, in leafSolution()'s order
+    // (ascending leaf ids); each leaf's rays are seeded by its key. A second
+    // pass gathers from the first pass's values (pulled up the trees, area
+    // weighted), so that sources next to creases, where the pushed-down
+    // values are least accurate, are corrected too.
+    const auto t0 = Clock::now();
+    const ElementTree& t = st.tree;
+    const std::vector<int> leaves = t.leaves();
+    std::vector<std::uint64_t> rays(leaves.size(), 0);
+    std::vector<Color> source;  // empty: the solve's B
+    for (int pass = 0; pass < 2; ++pass) {
+        s_->arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, leaves.size(), 32), [&](const auto& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const int e = leaves[i], p = t.patch(e);
+                        std::uint64_t n = 0;
+                        const Color h = gatherAt(p, t.centroid(e), false, st.opts.finalGatherRays,
+                                                 hashSeed(t.key(e), 0x6667ULL), n, 0.02, source);
+                        rays[i] += n;
+                        m.radiosity[i] = st.emit[p] + st.rho[p] * h;
+                    }
+                });
+        });
+        if (pass == 1) break;
+        // Children have larger ids than their parents: pull up in reverse.
+        source.assign(std::size_t(t.size()), Color(0.0));
+        for (std::size_t i = 0; i < leaves.size(); ++i) source[leaves[i]] = m.radiosity[i];
+        for (int e = t.size() - 1; e >= 0; --e) {
+            if (t.isLeaf(e)) continue;
+            Color sum(0.0);
+            for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c)
+                sum += t.area(c) * source[c];
+            source[e] = sum / t.area(e);
+        }
+    }
+    std::uint64_t total = 0;
+    for (const std::uint64_t r : rays) total += r;
+    m.stats["final_gather"] = {
+        {"leaves", leaves.size()},
+        {"rays", total},
+        {"seconds", std::chrono::duration<double>(Clock::now() - t0).count()}};
+    return m;
 }
 PolyData HierarchicalSolver::linksPolyData() const {
     return s_->linksPolyData();

@@ -95,6 +95,10 @@ TEST(CornellAccuracy, ConvergesAsEpsilonFalls) {
     for (double eps : {2e-4, 5e-5, 1e-5}) {
         HierarchicalOptions o;
         o.boundsEpsilon = eps;
+        // The solve's own leaf values: the final gather evaluates them at
+        // the centroids, which the element averages of a uniform reference
+        // at 45 mm do not resolve below about 0.7%.
+        o.finalGather = false;
         const MeshSolution m = solveHierarchical(ref.scene, *ref.vis, o);
         const double l2 = compareL2(ref.scene, m, ref.solution);
         std::printf("[ cornell ] bounds epsilon %g: %zu leaves, %zu links, relative L2 %.4f\n", eps,

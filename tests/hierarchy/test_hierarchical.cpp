@@ -132,6 +132,21 @@ TEST_P(FurnaceTest, UniformRadiosityIsExact) {
             mean[2] / exact[2] - 1);
     }
     for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(mean[ch], exact[ch], meanTol * exact[ch]) << ch;
+    {
+        // The output leaves come from a final gather at their centroids
+        // (exact point factors over the links of the leaf and its ancestors,
+        // which partition the other faces), twice, the second from the
+        // first's values, so crease leaves are nearly as exact as interior
+        // ones: what is left is rho^2 times the sources' error at creases.
+        const MeshSolution m = solver.meshSolution();
+        double worst = 0.0;
+        for (std::size_t e = 0; e < m.size(); ++e)
+            for (int ch = 0; ch < 3; ++ch)
+                worst = std::max(worst, std::abs(m.radiosity[e][ch] / exact[ch] - 1));
+        std::printf("[ furnace %s ] final gather: worst leaf %.4f\n",
+                    std::string(toString(oracle)).c_str(), worst);
+        EXPECT_LT(worst, oracle == Oracle::F ? 0.02 : 0.01);
+    }
     const nlohmann::json st = solver.stats();
     // Interactions carry power both ways: the discrete balance is exact.
     EXPECT_LT(st["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);

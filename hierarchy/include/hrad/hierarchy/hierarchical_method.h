@@ -140,6 +140,18 @@ struct HierarchicalOptions {
     /// not `bounds` (they then come from the estimated or conservative link
     /// ranges of the chosen variant, computed for every link). Default off.
     bool alwaysSolveBounds = false;
+    /// Output each leaf's radiosity from a final gather at its centroid
+    /// (HierarchicalSolver::gatherAt: exact point-to-element factors over the
+    /// links of the leaf and its ancestors) instead of the value pushed down
+    /// to it, in two passes, the second gathering from the first's values. A
+    /// leaf that gathers at coarse levels, next to a crease, gets what its
+    /// own position sees (furnace crease leaves: 11% -> 0.6% with the bounds
+    /// oracle); the solve, its energy balance, the bounds and the vertex
+    /// values are unchanged. Default on.
+    bool finalGather = true;
+    /// Shadow rays from a leaf's centroid to the source of each partially
+    /// visible link in the final gather. Default 4.
+    int finalGatherRays = 4;
     /// Worker threads for refinement and gathering; 0 = all cores. Results
     /// are identical for any value. Default 0.
     int threads = 0;

@@ -52,9 +52,11 @@ class HierarchicalSolver {
     /// is replaced by its children where the tree has them (their factors
     /// sum to its own), so that nearby sources contribute their resolved
     /// variation rather than their average. Returns the irradiance H
-    /// (B = E + rho H) at x.
+    /// (B = E + rho H) at x. `sourceB`, when given, replaces the solve's
+    /// radiosity of every element as the sources' value.
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
-                   std::uint64_t& rays, double descendFactor = 0.02) const;
+                   std::uint64_t& rays, double descendFactor = 0.02,
+                   std::span<const Color> sourceB = {}) const;
 
     /// One refinement pass over all links with the current solution (the
     /// first call creates the initial links between facing, not fully
