@@ -109,13 +109,27 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
         std::max(2.0 * tol, extent / std::max(1.0, std::sqrt(double(2 * segs.size()))));
     PointGrid grid(std::max(cell, 1e-300));
     std::vector<Vec2> welded;
-    auto weld = [&](Vec2 x) {
+    // End points with a feature key (discontinuity.h) weld by key first:
+    // the same line's hit, even where rounding put the copies further apart
+    // than tol (up to a sanity bound of 1000 tol).
+    std::unordered_map<std::int64_t, int> byKey;
+    auto weld = [&](Vec2 x, std::int64_t key) {
+        if (key >= 0) {
+            const auto it = byKey.find(key);
+            if (it != byKey.end() && glm::length(welded[it->second] - x) <= 1e3 * tol) {
+                ++stats.featureWelds;
+                return welded[it->second];
+            }
+        }
         // The first welded point within tol, as a scan in welding order.
         int first = -1;
         grid.forNear(x, [&](int id) {
             if (glm::length(welded[id] - x) <= tol && (first < 0 || id < first)) first = id;
         });
-        if (first >= 0) return welded[first];
+        if (first >= 0) {
+            if (key >= 0) byKey.emplace(key, first);
+            return welded[first];
+        }
         for (std::size_t e = 0; e < k; ++e) {
             double t;
             if (segmentDistance(x, poly[e], poly[(e + 1) % k], t) <= tol) {
@@ -127,6 +141,7 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
                 break;
             }
         }
+        if (key >= 0) byKey.emplace(key, int(welded.size()));
         grid.insert(int(welded.size()), x);
         welded.push_back(x);
         return x;
@@ -138,8 +153,10 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
             ++stats.segmentsSkipped;
             continue;
         }
-        a = weld(a);
-        b = weld(b);
+        // Clipping to the patch moves an end off its feature.
+        const bool aKept = glm::length(a - s.a) <= tol, bKept = glm::length(b - s.b) <= tol;
+        a = weld(a, aKept ? s.keyA : -1);
+        b = weld(b, bKept ? s.keyB : -1);
         if (glm::length(b - a) <= tol) {
             ++stats.segmentsSkipped;
             continue;
@@ -410,6 +427,7 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
             log().warn("discontinuity mesh of patch {} failed ({}); using its boundary only", p,
                        failures[p]);
         mesh.stats.segmentsInserted += perPatch[p].segmentsInserted;
+        mesh.stats.featureWelds += perPatch[p].featureWelds;
         mesh.stats.segmentsSkipped += perPatch[p].segmentsSkipped;
         mesh.stats.patchesFailed += perPatch[p].patchesFailed;
     }

@@ -26,6 +26,10 @@ struct Wedge {
     Vec3 C{0.0}, D0{0.0}, D1{0.0};
     int emitter = -1, occluder = -1;
     int featureA = -1, featureB = -1;
+    /// Feature keys of the lines bounding the wedge (mu = 0 along D0, mu = 1
+    /// along D1): a line through an emitter vertex and an occluder vertex,
+    /// -1 where a bound is not such a line.
+    std::int64_t key0 = -1, key1 = -1;
     int order = 2;
     double significance = 0.0;
     std::vector<int> exclude;  ///< emitter and the faces at the feature
@@ -290,6 +294,9 @@ class WedgeTracer {
         seg.occluder = w.occluder;
         seg.featureA = w.featureA;
         seg.featureB = w.featureB;
+        // An end on a bounding line is that line's first visible hit here.
+        seg.keyA = muA <= 0.0 ? w.key0 : (muA >= 1.0 ? w.key1 : -1);
+        seg.keyB = muB >= 1.0 ? w.key1 : (muB <= 0.0 ? w.key0 : -1);
         seg.kind = w.ve ? DiscontinuitySegment::VE : DiscontinuitySegment::EV;
         seg.significance = w.significance;
         perPatch_[t.patch].push_back(seg);
@@ -322,6 +329,10 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
     const double minEdge = options.minOccluderEdge * scene.diameter();
     WedgeTracer tracer(scene, bvh, tol, perPatch, stats);
     const double far = tracer.far();
+    const auto nv = std::int64_t(topo.position.size());
+    auto lineKey = [nv](int emitterVertex, int occluderVertex) {
+        return std::int64_t(emitterVertex) * nv + occluderVertex;
+    };
     auto onEmitter = [&](const std::vector<int>& faces) {
         return std::find(faces.begin(), faces.end(), emitter) != faces.end();
     };
@@ -340,6 +351,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
                 continue;
             }
             // Only the part in front of the emitter casts a wedge.
+            const bool aClipped = ha < tol, bClipped = hb < tol;
             if (ha < tol) a = a + ((tol - ha) / (hb - ha)) * (b - a), ha = tol;
             if (hb < tol) b = b + ((tol - hb) / (ha - hb)) * (a - b), hb = tol;
             const Vec3 nrm = glm::cross(a - v, b - v);
@@ -377,6 +389,8 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             w.occluder = edge.faces.front();
             w.featureA = topo.patchVertex[emitter][k];
             w.featureB = int(e);
+            if (!aClipped) w.key0 = lineKey(w.featureA, edge.v0);
+            if (!bClipped) w.key1 = lineKey(w.featureA, edge.v1);
             // D1 where an emitter edge at v lies in the wedge plane (Heckbert 1992).
             const bool coplanar =
                 std::abs(glm::dot(n, vPrev - v)) <= tol || std::abs(glm::dot(n, vNext - v)) <= tol;
@@ -443,6 +457,8 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             w.occluder = faces.front();
             w.featureA = topo.patchEdge[emitter][k];
             w.featureB = int(vi);
+            w.key0 = lineKey(topo.patchVertex[emitter][k], int(vi));
+            w.key1 = lineKey(topo.patchVertex[emitter][(k + 1) % nl], int(vi));
             w.order = on > 0 ? 1 : 2;  // an occluder edge at w coplanar with pq
             w.significance = power;
             w.exclude = faces;

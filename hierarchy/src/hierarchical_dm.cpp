@@ -223,6 +223,7 @@ nlohmann::json displayMeshJson(const DisplayMeshStats& s, const DisplayMeshOptio
     return {{"segments_inserted", s.segmentsInserted},
             {"segments_skipped", s.segmentsSkipped},
             {"conforming_points", s.conformingPoints},
+            {"feature_welds", s.featureWelds},
             {"patches_failed", s.patchesFailed},
             {"vertices", s.vertices},
             {"triangles", s.triangles},

@@ -1,10 +1,12 @@
 // Discontinuity segments against configurations whose answer is known exactly.
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/discontinuity/discontinuity.h>
+#include <hrad/discontinuity/dm_mesh.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 using namespace hrad;
 
@@ -243,4 +245,33 @@ TEST(Discontinuity, ClosedCubeCastsWedgesOnlyFromSilhouetteEdges) {
         EXPECT_GE(count, 4);
         EXPECT_LE(count, 6);
     }
+}
+
+TEST(Discontinuity, EndsOnTheSameFeatureLineShareAKey) {
+    // The end of a VE trace where the line from emitter vertex v through
+    // occluder vertex w meets the floor is also the end of the EV traces of
+    // the emitter edges at v through w: the same key, the same point (the
+    // central projection of w from v), so the mesher welds them by feature.
+    const ShadowScene s = shadowScene(0.5);
+    const DiscontinuitySet set = computeDiscontinuities(s.scene);
+    const double tol = 1e-9 * s.scene.diameter();
+    std::map<std::int64_t, std::vector<Vec3>> ends;
+    for (const auto& g : set.perPatch[s.floor]) {
+        if (g.keyA >= 0) ends[g.keyA].push_back(g.a3);
+        if (g.keyB >= 0) ends[g.keyB].push_back(g.b3);
+    }
+    int shared = 0;
+    for (const auto& [key, pts] : ends) {
+        shared += pts.size() >= 2;
+        for (const Vec3& x : pts) EXPECT_LE(glm::length(x - pts.front()), tol) << key;
+        // Each is the projection of an occluder vertex from an emitter vertex.
+        bool projection = false;
+        for (const Vec3& v : s.scene.patches[s.emitter].vertices)
+            for (const Vec3& w : s.scene.patches[s.occluder].vertices)
+                projection = projection || glm::length(project(v, w) - pts.front()) <= tol;
+        EXPECT_TRUE(projection) << key;
+    }
+    EXPECT_GE(shared, 8);
+    // The display mesh uses them.
+    EXPECT_GT(buildDisplayMesh(s.scene, set).stats.featureWelds, 0);
 }

@@ -37,6 +37,11 @@ struct DiscontinuitySegment {
     int occluder = -1;  ///< patch of the occluding feature; -1 for D0
     int featureA = -1;
     int featureB = -1;
+    /// Feature keys of the end points a and b, for welding: an end where a
+    /// line through an emitter vertex and an occluder vertex (a bound of
+    /// both a VE and an EV wedge) meets the receiver has the key of that
+    /// line, equal for every segment ending there; -1 for any other end.
+    std::int64_t keyA = -1, keyB = -1;
     enum Kind : std::uint8_t { Contact, Intersection, VE, EV } kind = Contact;
     /// Significance used for ordering: the emitter's power (luminance of
     /// exitance times area) for D1/D2, +inf for D0.

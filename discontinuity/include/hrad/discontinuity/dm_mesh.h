@@ -36,7 +36,8 @@ struct DisplayMeshStats {
     std::int64_t segmentsInserted = 0;
     std::int64_t segmentsSkipped = 0;   ///< outside the patch or shorter than the tolerance
     std::int64_t conformingPoints = 0;  ///< vertices of neighbours inserted for conformity
-    std::int64_t patchesFailed = 0;     ///< CGAL failed; the patch got its boundary-only mesh
+    std::int64_t featureWelds = 0;   ///< segment ends welded by their feature key (same line hit)
+    std::int64_t patchesFailed = 0;  ///< CGAL failed; the patch got its boundary-only mesh
     std::int64_t vertices = 0;
     std::int64_t triangles = 0;
     double seconds = 0.0;
