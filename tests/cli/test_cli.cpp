@@ -405,5 +405,22 @@ TEST_F(Cli, CompareFurnaceSolutionsAgree) {
     }
 }
 
+TEST_F(Cli, CompareWorksWithTheDiscontinuityMethod) {
+    // hierarchical-dm is compared through its display mesh, against a
+    // uniform mesh and against the plain hierarchy; in the furnace all are
+    // B = E / (1 - rho) = 2 up to their accuracy (1% for the hierarchies).
+    for (const char* ref : {"uniform:4", "hierarchical"}) {
+        const Result r = run(std::string("compare furnace --reference ") + ref +
+                             " --method hierarchical-dm --dm-mesh-size 0.2 --cache-dir cache "
+                             "--out c -q");
+        ASSERT_EQ(r.rc, 0) << ref << ": " << r.err;
+        const auto j = nlohmann::json::parse(readText(dir / "c" / "compare.json"));
+        EXPECT_LT(j["differences"]["relative_l2"].get<double>(), 1e-2) << ref;
+        EXPECT_GT(j["method"]["elements"].get<int>(), 12) << ref;  // display triangles
+        for (const char* f : {"reference.vtp", "method.vtp"})
+            EXPECT_NE(findArray(readVtp(dir / "c" / f).cellData, "difference"), nullptr) << f;
+    }
+}
+
 }  // namespace
 }  // namespace hrad
