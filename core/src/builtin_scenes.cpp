@@ -58,4 +58,52 @@ Scene builtinScene(const std::string& name) {
     throw Error(fmt::format("unknown built-in scene '{}'", name));
 }
 
+namespace {
+
+void addRoomQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
+    s.addPatch({o, o + u, o + u + v, o + v}, material);
+}
+
+}  // namespace
+
+/// A room 8 x 3 x 8 with a 4 x 4 light in a hole of the ceiling and k
+/// identical boxes (0.4 on a side, open at the bottom) spread over an 8 x 8
+/// grid of places in bit-reversed order, so that any k is spread evenly.
+Scene roomWithBoxes(int k) {
+    HRAD_ASSERT(k >= 0 && k <= 64, "roomWithBoxes: k = {} outside [0, 64]", k);
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.7), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(2.0)});
+    s.materials.push_back(Material{"box", Color(0.5, 0.6, 0.7), Color(0.0)});
+    const double w = 8.0, h = 3.0;
+    addRoomQuad(s, {0, 0, 0}, {0, 0, w}, {w, 0, 0}, 0);  // floor
+    addRoomQuad(s, {0, 0, 0}, {w, 0, 0}, {0, h, 0}, 0);
+    addRoomQuad(s, {0, 0, w}, {0, h, 0}, {w, 0, 0}, 0);
+    addRoomQuad(s, {0, 0, 0}, {0, h, 0}, {0, 0, w}, 0);
+    addRoomQuad(s, {w, 0, 0}, {0, 0, w}, {0, h, 0}, 0);
+    const double l0 = 2.0, l1 = 6.0;
+    addRoomQuad(s, {0, h, 0}, {w, 0, 0}, {0, 0, l0}, 0);
+    addRoomQuad(s, {0, h, l1}, {w, 0, 0}, {0, 0, w - l1}, 0);
+    addRoomQuad(s, {0, h, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
+    addRoomQuad(s, {l1, h, l0}, {w - l1, 0, 0}, {0, 0, l1 - l0}, 0);
+    addRoomQuad(s, {l0, h, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);
+    auto reverse6 = [](int i) {
+        int r = 0;
+        for (int b = 0; b < 6; ++b) r |= ((i >> b) & 1) << (5 - b);
+        return r;
+    };
+    const double a = 0.4;
+    for (int i = 0; i < k; ++i) {
+        const int cell = reverse6(i);
+        const double x0 = 0.8 + (cell % 8) * 0.9, z0 = 0.8 + (cell / 8) * 0.9;
+        const double x1 = x0 + a, z1 = z0 + a;
+        addRoomQuad(s, {x0, a, z0}, {0, 0, a}, {a, 0, 0}, 2);  // top
+        addRoomQuad(s, {x0, 0, z0}, {0, a, 0}, {a, 0, 0}, 2);  // z = z0, -z
+        addRoomQuad(s, {x0, 0, z1}, {a, 0, 0}, {0, a, 0}, 2);  // z = z1, +z
+        addRoomQuad(s, {x0, 0, z0}, {0, 0, a}, {0, a, 0}, 2);  // x = x0, -x
+        addRoomQuad(s, {x1, 0, z0}, {0, a, 0}, {0, 0, a}, 2);  // x = x1, +x
+    }
+    return s;
+}
+
 }  // namespace hrad

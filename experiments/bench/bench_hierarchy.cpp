@@ -99,43 +99,6 @@ void BM_Hierarchical100kLeaves(benchmark::State& state) {
 }
 BENCHMARK(BM_Hierarchical100kLeaves)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
-void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
-    s.addPatch({o, o + u, o + u + v, o + v}, material);
-}
-
-/// A room 8 x 3 x 8 with a 4 x 4 light in a hole of the ceiling and k boxes
-/// (0.4 on a side, open at the bottom) on an 8 x 8 grid of places (the
-/// scene of tests/hierarchy/test_link_scaling.cpp, filled row by row).
-Scene roomWithBoxes(int k) {
-    Scene s;
-    s.materials.push_back(Material{"white", Color(0.7), Color(0.0)});
-    s.materials.push_back(Material{"light", Color(0.0), Color(2.0)});
-    s.materials.push_back(Material{"box", Color(0.5, 0.6, 0.7), Color(0.0)});
-    const double w = 8.0, h = 3.0;
-    addQuad(s, {0, 0, 0}, {0, 0, w}, {w, 0, 0}, 0);  // floor
-    addQuad(s, {0, 0, 0}, {w, 0, 0}, {0, h, 0}, 0);
-    addQuad(s, {0, 0, w}, {0, h, 0}, {w, 0, 0}, 0);
-    addQuad(s, {0, 0, 0}, {0, h, 0}, {0, 0, w}, 0);
-    addQuad(s, {w, 0, 0}, {0, 0, w}, {0, h, 0}, 0);
-    const double l0 = 2.0, l1 = 6.0;
-    addQuad(s, {0, h, 0}, {w, 0, 0}, {0, 0, l0}, 0);
-    addQuad(s, {0, h, l1}, {w, 0, 0}, {0, 0, w - l1}, 0);
-    addQuad(s, {0, h, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
-    addQuad(s, {l1, h, l0}, {w - l1, 0, 0}, {0, 0, l1 - l0}, 0);
-    addQuad(s, {l0, h, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);
-    const double a = 0.4;
-    for (int i = 0; i < k; ++i) {
-        const double x0 = 0.8 + (i % 8) * 0.9, z0 = 0.8 + (i / 8) * 0.9;
-        const double x1 = x0 + a, z1 = z0 + a;
-        addQuad(s, {x0, a, z0}, {0, 0, a}, {a, 0, 0}, 2);  // top
-        addQuad(s, {x0, 0, z0}, {0, a, 0}, {a, 0, 0}, 2);  // z = z0, -z
-        addQuad(s, {x0, 0, z1}, {a, 0, 0}, {0, a, 0}, 2);  // z = z1, +z
-        addQuad(s, {x0, 0, z0}, {0, 0, a}, {0, a, 0}, 2);  // x = x0, -x
-        addQuad(s, {x1, 0, z0}, {0, a, 0}, {0, 0, a}, 2);  // x = x1, +x
-    }
-    return s;
-}
-
 /// About 100,000 leaves in a larger scene: the room with 64 boxes (330
 /// patches) at bounds epsilon range(1) * 1e-7 with range(0) threads; at 7e-7
 /// about 93,000 leaves and 6.5 M links.

@@ -20,4 +20,11 @@ Scene builtinScene(const std::string& name);
 /// whose exact answer is B = pi * emission / (1 - rho) everywhere.
 Scene furnaceScene(double size = 1.0, Color rho = Color(0.5), Color emission = Color(1.0 / kPi));
 
+/// A room 8 x 3 x 8 with a 4 x 4 light in a hole of the ceiling and k
+/// identical boxes (0.4 on a side, open at the bottom, k <= 64) on an 8 x 8
+/// grid of places taken in bit-reversed order, so that any k is spread
+/// evenly: 10 + 5k patches. The scene of the link-scaling test and the
+/// hierarchy's large benchmark.
+Scene roomWithBoxes(int k);
+
 }  // namespace hrad
