@@ -16,9 +16,8 @@
 
 #include <hrad/core/log.h>
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -365,20 +364,44 @@ class PatchMesher {
                 if (!outside[g]) outside[g] = true, queue.push(g);
             }
         }
+        // CGAL's containers and the mesher's queues follow memory addresses
+        // (ties broken by handle), which differ from run to run with the heap;
+        // a canonical order, vertices by their coordinates and triangles by
+        // their vertices, makes the output the same for any thread count.
         std::map<CDT::Vertex_handle, int> index;
+        std::vector<Vec2> pts;
+        std::vector<std::array<int, 3>> tris;
         auto vid = [&](CDT::Vertex_handle v) {
-            auto [it, inserted] = index.try_emplace(v, int(mesh.vertices.size()));
-            if (inserted) {
-                const Vec2 q = toVec(v->point());
-                mesh.vertices.push_back(patch_.frame.toWorld(q));
-                mesh.local.push_back(q);
-                mesh.vertexPatch.push_back(patchId);
-            }
+            auto [it, inserted] = index.try_emplace(v, int(pts.size()));
+            if (inserted) pts.push_back(toVec(v->point()));
             return it->second;
         };
         for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
             if (outside[f]) continue;
-            mesh.triangles.push_back({vid(f->vertex(0)), vid(f->vertex(1)), vid(f->vertex(2))});
+            tris.push_back({vid(f->vertex(0)), vid(f->vertex(1)), vid(f->vertex(2))});
+        }
+        std::vector<int> order(pts.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+        std::sort(order.begin(), order.end(), [&](int a, int b) {
+            return pts[a].x < pts[b].x || (pts[a].x == pts[b].x && pts[a].y < pts[b].y);
+        });
+        std::vector<int> rank(pts.size());
+        const int base = int(mesh.vertices.size());
+        for (std::size_t r = 0; r < order.size(); ++r) {
+            rank[order[r]] = base + int(r);
+            const Vec2 q = pts[order[r]];
+            mesh.vertices.push_back(patch_.frame.toWorld(q));
+            mesh.local.push_back(q);
+            mesh.vertexPatch.push_back(patchId);
+        }
+        for (auto& t : tris) {
+            for (int& c : t) c = rank[c];
+            // Smallest id first, orientation kept.
+            while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+        }
+        std::sort(tris.begin(), tris.end());
+        for (const auto& t : tris) {
+            mesh.triangles.push_back(t);
             mesh.trianglePatch.push_back(patchId);
         }
     }
@@ -402,12 +425,12 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
     const double diameter = scene.diameter();
     const double tol = options.relTolerance * diameter;
     static const std::vector<DiscontinuitySegment> kNone;
-    // Patches are independent until the conforming step: triangulate them in
-    // parallel, each with its own counters, summed in patch order.
+    // Patch by patch (the largest patch dominates the time, so a parallel
+    // loop gains little), each with its own counters.
     std::vector<std::unique_ptr<PatchMesher>> meshers(static_cast<std::size_t>(n));
     std::vector<DisplayMeshStats> perPatch(static_cast<std::size_t>(n));
     std::vector<std::string> failures(static_cast<std::size_t>(n));
-    tbb::parallel_for(0, n, [&](int p) {
+    for (int p = 0; p < n; ++p) {
         meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
         const auto& segs = p < int(set.perPatch.size()) ? set.perPatch[p] : kNone;
         DisplayMeshStats& st = perPatch[p];
@@ -421,7 +444,7 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
             meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
             meshers[p]->build(kNone, DisplayMeshOptions{}, diameter, st);
         }
-    });
+    }
     for (int p = 0; p < n; ++p) {
         if (!failures[p].empty())
             log().warn("discontinuity mesh of patch {} failed ({}); using its boundary only", p,
@@ -435,14 +458,14 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
         // Every patch's vertices sorted by x, so that a neighbour scans only
         // those inside its own box's x range.
         std::vector<std::vector<Vec3>> verts(static_cast<std::size_t>(n));
-        tbb::parallel_for(0, n, [&](int p) {
+        for (int p = 0; p < n; ++p) {
             verts[p] = meshers[p]->worldVertices();
             std::sort(verts[p].begin(), verts[p].end(),
                       [](const Vec3& a, const Vec3& b) { return a.x < b.x; });
-        });
+        }
         const dm::PatchBvh bvh(scene);
         std::vector<std::int64_t> added(static_cast<std::size_t>(n), 0);
-        tbb::parallel_for(0, n, [&](int p) {
+        for (int p = 0; p < n; ++p) {
             Bounds3 box = bvh.patchBounds(p);
             box.lo -= Vec3(tol);
             box.hi += Vec3(tol);
@@ -464,7 +487,7 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
                         if (meshers[p]->insertConforming(x)) ++added[p];
                     }
                 });
-        });
+        }
         for (const std::int64_t a : added) mesh.stats.conformingPoints += a;
     }
     for (int p = 0; p < n; ++p) {

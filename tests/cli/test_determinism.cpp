@@ -53,6 +53,16 @@ RunResult solveOnce(const fs::path& dir, const std::vector<std::string>& options
         for (const DataArray& a : *arrays)
             if (a.name.rfind("radiosity", 0) == 0) r.radiosity.push_back(a);
     EXPECT_FALSE(r.radiosity.empty());
+    // hierarchical-dm: the display mesh's final gather too.
+    if (fs::exists(dir / out / "dm_mesh.vtp")) {
+        const PolyData dm = readVtp(dir / out / "dm_mesh.vtp");
+        for (const auto* arrays : {&dm.cellData, &dm.pointData})
+            for (DataArray a : *arrays)
+                if (a.name.rfind("radiosity", 0) == 0) {
+                    a.name = "dm_mesh " + a.name;
+                    r.radiosity.push_back(std::move(a));
+                }
+    }
     r.stats = comparableStats(nlohmann::json::parse(readBytes(dir / out / "stats.json")));
     return r;
 }
@@ -132,6 +142,10 @@ INSTANTIATE_TEST_SUITE_P(
         MethodCase{"hierarchical_f", with(kHierarchical, {"--oracle", "f"})},
         MethodCase{"hierarchical_bf", with(kHierarchical, {"--oracle", "bf"})},
         MethodCase{"hierarchical_bounds", with(kHierarchical, {"--oracle", "bounds"})},
+        MethodCase{"hierarchical_dm",
+                   {"--method", "hierarchical-dm", "--min-area-relative", "2e-3", "--max-passes",
+                    "3", "--shadow-rays", "4", "--bounds-epsilon", "1e-3", "--dm-mesh-size", "0.1",
+                    "--gather-rays", "16"}},
         MethodCase{"hierarchical_jacobi_conservative",
                    with(kHierarchical, {"--oracle", "bounds", "--bound-variant", "conservative",
                                         "--hierarchy-solver", "jacobi"})}),
