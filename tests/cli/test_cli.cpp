@@ -4,9 +4,11 @@
 #include <hrad/core/vtk_io.h>
 
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
+#include "cli_fixture.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -18,50 +20,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readText(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
+using hrad::testing::quote;
+using hrad::testing::readText;
 
 /// A scratch folder per test; `run` executes hrad inside it.
-class Cli : public ::testing::Test {
+class Cli : public hrad::testing::CliFixture {
   protected:
-    fs::path dir;
-
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir = fs::temp_directory_path() /
-              (std::string("hrad-test-cli-") + info->name() + "-" + std::to_string(getpid()));
-        fs::remove_all(dir);
-        fs::create_directories(dir);
-    }
-    void TearDown() override { fs::remove_all(dir); }
-
-    struct Result {
-        int rc = -1;
-        std::string out, err;
-    };
-    Result run(const std::string& args) {
-        const fs::path o = dir / ".stdout", e = dir / ".stderr";
-        const std::string cmd = "cd " + quote(dir.string()) + " && " + quote(HRAD_CLI) + " " +
-                                args + " >" + quote(o.string()) + " 2>" + quote(e.string());
-        const int status = std::system(cmd.c_str());
-        Result r;
-        r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-        r.out = readText(o);
-        r.err = readText(e);
-        fs::remove(o);
-        fs::remove(e);
-        return r;
-    }
     /// Entries of the scratch folder (hidden staging folders included).
     std::vector<std::string> entries() const {
         std::vector<std::string> names;

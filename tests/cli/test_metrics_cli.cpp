@@ -4,9 +4,11 @@
 #include <hrad/core/output.h>
 
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
+#include "cli_fixture.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -18,12 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readText(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using hrad::testing::readText;
 
 std::vector<std::vector<std::string>> readRows(const fs::path& p) {
     std::ifstream in(p);
@@ -64,34 +61,8 @@ void writeBlockScene(const fs::path& dir, const std::string& name, double floorR
            "usemtl light\nf 13 16 15 14\n";
 }
 
-class MetricsCli : public ::testing::Test {
+class MetricsCli : public hrad::testing::CliFixture {
   protected:
-    fs::path dir;
-
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir = fs::temp_directory_path() /
-              (std::string("hrad-test-metrics-") + info->name() + "-" + std::to_string(getpid()));
-        fs::remove_all(dir);
-        fs::create_directories(dir);
-    }
-    void TearDown() override { fs::remove_all(dir); }
-
-    struct Result {
-        int rc = -1;
-        std::string out, err;
-    };
-    Result run(const std::string& args) {
-        const fs::path o = dir / ".stdout", e = dir / ".stderr";
-        const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(HRAD_CLI) + "' " +
-                                args + " >'" + o.string() + "' 2>'" + e.string() + "'";
-        const int status = std::system(cmd.c_str());
-        Result r;
-        r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-        r.out = readText(o);
-        r.err = readText(e);
-        return r;
-    }
     std::vector<fs::path> cacheFiles(const std::string& ext = ".hsol") const {
         std::vector<fs::path> f;
         if (!fs::exists(dir / "cache")) return f;

@@ -18,16 +18,6 @@ using namespace hrad;
 
 namespace {
 
-std::vector<Vec3> square(double cx, double cy, double z, double h, double angle, bool up) {
-    std::vector<Vec3> v;
-    const double c = std::cos(angle), s = std::sin(angle);
-    const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
-    for (const auto& k : corners)
-        v.push_back({cx + c * k[0] - s * k[1], cy + s * k[0] + c * k[1], z});
-    if (!up) std::reverse(v.begin(), v.end());
-    return v;
-}
-
 /// Floor, a unit emitter at z = 4, a rotated square occluder at z = 2 and an
 /// axis-aligned box standing on the floor (its bottom edges are contacts,
 /// its vertices lie on the floor's contact lines).

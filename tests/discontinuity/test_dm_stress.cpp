@@ -28,18 +28,6 @@ namespace {
 
 constexpr int kScenes = 200;
 
-/// Square of half-size h centred at (cx, cy) at height z, turned by `angle`
-/// about z, facing up or down.
-std::vector<Vec3> square(double cx, double cy, double z, double h, double angle, bool up) {
-    std::vector<Vec3> v;
-    const double c = std::cos(angle), s = std::sin(angle);
-    const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
-    for (const auto& k : corners)
-        v.push_back({cx + c * k[0] - s * k[1], cy + s * k[0] + c * k[1], z});
-    if (!up) std::reverse(v.begin(), v.end());
-    return v;
-}
-
 /// An outward-facing box with footprint centre (cx, cy), half-sizes (hx, hy),
 /// turned by `angle` about z, from z0 to z1; without its bottom face when it
 /// rests on the floor.

@@ -5,24 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include "dm_checks.h"
+
 #include <cmath>
 #include <map>
 
 using namespace hrad;
 
 namespace {
-
-/// A counter-clockwise (seen from +z when `up`) square of half-size h at
-/// height z, rotated by `angle` about its centre (cx, cy).
-std::vector<Vec3> square(double cx, double cy, double z, double h, double angle, bool up) {
-    std::vector<Vec3> v;
-    const double c = std::cos(angle), s = std::sin(angle);
-    const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
-    for (const auto& k : corners)
-        v.push_back({cx + c * k[0] - s * k[1], cy + s * k[0] + c * k[1], z});
-    if (!up) std::reverse(v.begin(), v.end());
-    return v;
-}
 
 struct ShadowScene {
     Scene scene;
