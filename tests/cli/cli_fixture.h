@@ -2,25 +2,15 @@
 // through the shell with its output captured (shared by the CLI test files).
 #pragma once
 
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "cli_process.h"
 
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 namespace hrad::testing {
 
-namespace fs = std::filesystem;
-
 inline std::string readText(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
+    return readBytes(p);
 }
 
 /// `s` in single quotes for the shell.
