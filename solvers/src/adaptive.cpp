@@ -280,22 +280,14 @@ AdaptiveResult solveSubstructured(const Scene& scene, const Visibility& vis,
         }
 
         // Patch system by Gauss-Seidel, warm-started from the previous pass.
-        double r = relativeResidual(fp, patchSys, patchB);
-        res.history.push_back(r);
-        int sweeps = 0;
-        while (r >= opts.tolerance && sweeps < opts.maxIterations) {
-            for (std::size_t p = 0; p < np; ++p) {
-                Color s(0.0);
-                for (std::uint64_t k = fp.rowOffset[p]; k < fp.rowOffset[p + 1]; ++k)
-                    s += fp.value[k] * patchB[fp.column[k]];
-                patchB[p] = patchSys.emission[p] + patchSys.reflectance[p] * s;
-            }
-            ++sweeps;
-            r = relativeResidual(fp, patchSys, patchB);
-            res.history.push_back(r);
-        }
-        res.iterations += sweeps;
-        res.residual = r;
+        SolverOptions gs;
+        gs.tolerance = opts.tolerance;
+        gs.maxIterations = opts.maxIterations;
+        SolveResult patchSolve = solveGaussSeidel(fp, patchSys, gs, patchB);
+        patchB = std::move(patchSolve.radiosity);
+        res.history.insert(res.history.end(), patchSolve.history.begin(), patchSolve.history.end());
+        res.iterations += patchSolve.iterations;
+        res.residual = patchSolve.residual;
 
         // Element radiosities gathered from the patches.
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 256),

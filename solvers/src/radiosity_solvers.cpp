@@ -195,12 +195,15 @@ SolveResult solveJacobi(const FormFactorMatrix& f, const RadiositySystem& sys,
 }
 
 SolveResult solveGaussSeidel(const FormFactorMatrix& f, const RadiositySystem& sys,
-                             const SolverOptions& opts) {
+                             const SolverOptions& opts, std::span<const Color> initial) {
     checkSizes(f, sys);
+    HRAD_ASSERT(initial.empty() || initial.size() == f.n, "initial guess of {} values for {} rows",
+                initial.size(), f.n);
     const auto t0 = Clock::now();
     const std::size_t n = f.n;
     SolveResult res;
-    std::vector<Color> b = sys.emission;
+    std::vector<Color> b =
+        initial.empty() ? sys.emission : std::vector<Color>(initial.begin(), initial.end());
     double r = relativeResidual(f, sys, b);
     res.history.push_back(r);
     int it = 0;

@@ -83,8 +83,9 @@ SolveResult solveDirect(const FormFactorMatrix& f, const RadiositySystem& sys,
                         const SolverOptions& opts = {});
 SolveResult solveJacobi(const FormFactorMatrix& f, const RadiositySystem& sys,
                         const SolverOptions& opts = {});
+/// `initial`, when given, replaces the starting guess B = E (a warm start).
 SolveResult solveGaussSeidel(const FormFactorMatrix& f, const RadiositySystem& sys,
-                             const SolverOptions& opts = {});
+                             const SolverOptions& opts = {}, std::span<const Color> initial = {});
 /// Southwell needs column access: it builds the transpose (the same storage
 /// again as the matrix) unless one is given.
 SolveResult solveSouthwell(const FormFactorMatrix& f, const RadiositySystem& sys,
