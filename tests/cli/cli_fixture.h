@@ -6,11 +6,27 @@
 
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 namespace hrad::testing {
 
 inline std::string readText(const fs::path& p) {
     return readBytes(p);
+}
+
+/// The comma-separated cells of every line of a CSV file (header included).
+inline std::vector<std::vector<std::string>> readCsvRows(const fs::path& p) {
+    std::ifstream in(p);
+    std::vector<std::vector<std::string>> rows;
+    std::string line;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, ',')) cells.push_back(c);
+        rows.push_back(cells);
+    }
+    return rows;
 }
 
 /// `s` in single quotes for the shell.

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../bad_input.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
@@ -38,20 +40,7 @@ std::string bad(const std::string& name) {
     return std::string(HRAD_TEST_DATA) + "/bad/" + name;
 }
 
-/// The message fragment a bad file must produce: its "# expect: ..." first
-/// line, or a fixed table for files that cannot carry a comment (as in
-/// tests/core/test_obj_errors.cpp).
-std::string expected(const fs::path& p) {
-    const std::string n = p.filename().string();
-    if (n == "obj_empty_file.obj") return "no polygons";
-    if (n == "obj_truncated.obj") return "at least 3";
-    if (n == "obj_binary.obj") return "binary data";
-    std::ifstream in(p);
-    std::string line;
-    std::getline(in, line);
-    const std::string tag = "# expect: ";
-    return line.rfind(tag, 0) == 0 ? line.substr(tag.size()) : "";
-}
+using hrad::testing::expectedMessage;
 
 const DataArray* findArray(const std::vector<DataArray>& arrays, const std::string& name) {
     for (const DataArray& a : arrays)
@@ -114,7 +103,7 @@ TEST_F(Cli, EveryBadInputFailsWithItsMessageAndWritesNothing) {
     std::sort(files.begin(), files.end());
     ASSERT_GE(files.size(), 10u);
     for (const fs::path& p : files) {
-        const std::string want = expected(p);
+        const std::string want = expectedMessage(p);
         ASSERT_FALSE(want.empty()) << p << " has no '# expect:' line";
         const Result r = run("solve " + quote(p.string()) + " --out out --render none");
         EXPECT_EQ(r.rc, 1) << p << "\n" << r.err;

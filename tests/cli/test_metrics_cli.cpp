@@ -22,19 +22,7 @@ namespace fs = std::filesystem;
 
 using hrad::testing::readText;
 
-std::vector<std::vector<std::string>> readRows(const fs::path& p) {
-    std::ifstream in(p);
-    std::vector<std::vector<std::string>> rows;
-    std::string line;
-    while (std::getline(in, line)) {
-        std::vector<std::string> cells;
-        std::stringstream ss(line);
-        std::string c;
-        while (std::getline(ss, c, ',')) cells.push_back(c);
-        rows.push_back(cells);
-    }
-    return rows;
-}
+using hrad::testing::readCsvRows;
 
 int columnOf(const std::vector<std::string>& header, const std::string& name) {
     for (std::size_t i = 0; i < header.size(); ++i)
@@ -95,7 +83,7 @@ TEST_F(MetricsCli, MeshedReferenceIsCachedByContentAndParameters) {
     EXPECT_EQ(cacheFiles().size(), 1u);
 
     // The furnace answer B = E / (1 - rho) = 2, se = 0, cell and vertex columns.
-    const auto rows = readRows(dir / "a.csv");
+    const auto rows = readCsvRows(dir / "a.csv");
     ASSERT_EQ(rows.size(), 13u);
     const int b = columnOf(rows[0], "B_r"), se = columnOf(rows[0], "se_r"),
               cell = columnOf(rows[0], "cell_g"), vertex = columnOf(rows[0], "vertex_b");
@@ -207,7 +195,7 @@ TEST_F(MetricsCli, ErrorsNearShadowBoundaries) {
         run("solve block.obj --method uniform --elements-per-patch 4 --render none -q "
             "--reference ref.csv --out s");
     ASSERT_EQ(r.rc, 0) << r.err;
-    const auto rows = readRows(dir / "s" / "points.csv");
+    const auto rows = readCsvRows(dir / "s" / "points.csv");
     ASSERT_EQ(rows.size(), 4u);
     const int d = columnOf(rows[0], "boundary_distance"), near = columnOf(rows[0], "near_boundary");
     EXPECT_NEAR(std::stod(rows[1][d]), 0.01, 1e-6);

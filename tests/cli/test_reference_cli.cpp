@@ -2,6 +2,8 @@
 // radiosity is known exactly: B = E / (1 - rho) = 2.
 #include <gtest/gtest.h>
 
+#include "cli_fixture.h"
+
 #include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
@@ -10,23 +12,7 @@
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
-    std::ifstream in(p);
-    std::vector<std::vector<std::string>> rows;
-    std::string line;
-    while (std::getline(in, line)) {
-        std::vector<std::string> cells;
-        std::stringstream ss(line);
-        std::string c;
-        while (std::getline(ss, c, ',')) cells.push_back(c);
-        rows.push_back(cells);
-    }
-    return rows;
-}
-
-}  // namespace
+using hrad::testing::readCsvRows;
 
 TEST(ReferenceCli, FurnacePointsAreExactWithinTheirErrors) {
     const fs::path dir = fs::temp_directory_path() / ("hrad-ref-" + std::to_string(::getpid()));
@@ -41,7 +27,7 @@ TEST(ReferenceCli, FurnacePointsAreExactWithinTheirErrors) {
                            " --min-paths 2048 --quiet > /dev/null")
                               .c_str()),
               0);
-    const auto rows = readCsv(out);
+    const auto rows = readCsvRows(out);
     ASSERT_EQ(rows.size(), 1u + 12u);
     const auto& h = rows[0];
     ASSERT_EQ(h.size(), 7u + 6u);
@@ -77,7 +63,7 @@ TEST(ReferenceCli, SolveReportsErrorsAgainstAReference) {
         std::system(
             (cli + " sample-points furnace --per-patch 4 --out " + pts + " > /dev/null").c_str()),
         0);
-    auto rows = readCsv(pts);
+    auto rows = readCsvRows(pts);
     {
         std::ofstream ref(dir / "ref.csv");
         ref << "x,y,z,nx,ny,nz,B_r,B_g,B_b\n";
@@ -97,7 +83,7 @@ TEST(ReferenceCli, SolveReportsErrorsAgainstAReference) {
     EXPECT_NE(stats.find("vertex_non_emitting"), std::string::npos);
     // points.csv: one row per reference point; the solution is exact here, so
     // every cell value is 2 to the solver's tolerance.
-    const auto p = readCsv(out / "points.csv");
+    const auto p = readCsvRows(out / "points.csv");
     ASSERT_EQ(p.size(), rows.size());
     EXPECT_EQ(p[0][7], "cell_r");
     for (std::size_t r = 1; r < p.size(); ++r) EXPECT_NEAR(std::stod(p[r][7]), 2.0, 1e-4);

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../bad_input.h"
+
 #include <filesystem>
 #include <fstream>
 
@@ -14,19 +16,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The expected message fragment: a "# expect: ..." first line, or a fixed
-/// table for files that cannot carry a comment.
-std::string expected(const fs::path& p) {
-    const std::string n = p.filename().string();
-    if (n == "obj_empty_file.obj") return "no polygons";
-    if (n == "obj_truncated.obj") return "at least 3";
-    if (n == "obj_binary.obj") return "binary data";
-    std::ifstream in(p);
-    std::string line;
-    std::getline(in, line);
-    const std::string tag = "# expect: ";
-    return line.rfind(tag, 0) == 0 ? line.substr(tag.size()) : "";
-}
+using hrad::testing::expectedMessage;
 
 std::vector<fs::path> corpus() {
     std::vector<fs::path> files;
@@ -47,7 +37,7 @@ TEST(BadInput, CorpusIsLargeEnough) {
 
 TEST(BadInput, EveryFileFailsWithItsMessage) {
     for (const fs::path& p : corpus()) {
-        const std::string want = expected(p);
+        const std::string want = expectedMessage(p);
         ASSERT_FALSE(want.empty()) << p << " has no '# expect:' line";
         try {
             loadSceneSource(p.string());
