@@ -324,8 +324,8 @@ Command addSolveCommand(CLI::App& app) {
     CLI::App* sub = app.add_subcommand(
         "solve",
         "Solve a scene with one method and write mesh.vtp, image.png, image.exr, "
-        "stats.json (and links.vtp for the hierarchical methods) into the output "
-        "folder");
+        "stats.json (links.vtp for the hierarchical methods; dm_mesh.vtp and "
+        "discontinuities.vtp for hierarchical-dm) into the output folder");
     sub->add_option("scene", st->scene,
                     "Built-in scene name (cornell, furnace), an .obj file, or a .toml scene "
                     "file (its [options] table sets defaults for the options below)")

@@ -59,6 +59,7 @@ struct DirectLight {
         std::vector<Vec3> pts;
         std::vector<SegmentQuery> q;
         std::vector<std::uint8_t> blocked;
+        std::vector<double> w;
         for (const Emitter& em : emitters) {
             if (em.patch == patch) continue;
             const double F = pointPolygonFormFactor(x, n, em.polygon, em.normal, em.twoSided);
@@ -66,8 +67,7 @@ struct DirectLight {
             Rng rng(hashSeed(seed, std::uint64_t(em.patch)));
             stratifiedPoints(em.sampler, rays, rng, pts);
             q.clear();
-            std::vector<double> w;
-            w.reserve(pts.size());
+            w.clear();
             for (const Vec3& y : pts) {
                 const Vec3 d = y - x;
                 const double r2 = glm::dot(d, d);
@@ -143,6 +143,29 @@ SplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm, const Disco
         if (p < int(set.perPatch.size()))
             for (const auto& s : set.perPatch[p])
                 if (s.order == 0) d0.push_back(&s);
+        // The D0 segments in the cells of a grid over the patch that their
+        // boxes (grown by tol) overlap, so a vertex tests only those nearby.
+        Vec2 lo(kInf), hi(-kInf);
+        for (const Vec2& c : scene.patches[p].local) {
+            lo = glm::min(lo, c);
+            hi = glm::max(hi, c);
+        }
+        const double cell = std::max(
+            {std::max(hi.x - lo.x, hi.y - lo.y) / std::max(1.0, std::sqrt(double(d0.size()))),
+             4.0 * tol, 1e-300});
+        const auto cellOf = [&](double x, double y) {
+            return std::pair{std::int64_t(std::floor((x - lo.x) / cell)),
+                             std::int64_t(std::floor((y - lo.y) / cell))};
+        };
+        std::map<std::pair<std::int64_t, std::int64_t>, std::vector<int>> grid;
+        for (int k = 0; k < int(d0.size()); ++k) {
+            const Vec2 a = glm::min(d0[k]->a, d0[k]->b) - Vec2(tol),
+                       b = glm::max(d0[k]->a, d0[k]->b) + Vec2(tol);
+            const auto [i0, j0] = cellOf(a.x, a.y);
+            const auto [i1, j1] = cellOf(b.x, b.y);
+            for (std::int64_t i = i0; i <= i1; ++i)
+                for (std::int64_t j = j0; j <= j1; ++j) grid[{i, j}].push_back(k);
+        }
         const int v0 = dm.patchVertexBegin[p], v1 = dm.patchVertexBegin[p + 1];
         const int t0 = dm.patchTriangleBegin[p], t1 = dm.patchTriangleBegin[p + 1];
         // Triangles around each vertex of the patch.
@@ -152,8 +175,9 @@ SplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm, const Disco
         for (int v = v0; v < v1; ++v) {
             const Vec2 q = dm.local[v];
             std::vector<const DiscontinuitySegment*> through;
-            for (const auto* s : d0)
-                if (segmentDistance(q, s->a, s->b) <= tol) through.push_back(s);
+            if (const auto it = grid.find(cellOf(q.x, q.y)); it != grid.end())
+                for (const int k : it->second)
+                    if (segmentDistance(q, d0[k]->a, d0[k]->b) <= tol) through.push_back(d0[k]);
             // A point on the patch's boundary sees a neighbour across a crease
             // edge-on, where the irradiance has its limit from the inside only:
             // gather just inside the patch.
