@@ -4,6 +4,7 @@
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/polygon.h>
+#include <hrad/core/segment_distance.h>
 #include <hrad/core/visibility.h>
 
 #include <array>
@@ -294,9 +295,7 @@ double pointPolygonDistance(Vec3 x, std::span<const Vec3> poly, Vec3 sn) {
         const Vec3 a = poly[i], b = poly[(i + 1) % k];
         const Vec3 e = b - a;
         if (glm::dot(glm::cross(e, q - a), sn) < 0.0) inside = false;
-        const double ee = glm::dot(e, e);
-        const double t = ee > 0.0 ? std::clamp(glm::dot(x - a, e) / ee, 0.0, 1.0) : 0.0;
-        best = std::min(best, glm::length(x - (a + t * e)));
+        best = std::min(best, segmentDistance(x, a, b));
     }
     return inside ? std::abs(h) : best;
 }

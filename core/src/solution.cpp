@@ -2,6 +2,7 @@
 // mesh.vtp content.
 #include <hrad/core/error.h>
 #include <hrad/core/polygon.h>
+#include <hrad/core/segment_distance.h>
 #include <hrad/core/solution.h>
 
 #include <algorithm>
@@ -142,24 +143,12 @@ void MeshSolution::reconstructVertexRadiosity() {
 
 namespace {
 
-double segmentDistance2(Vec2 q, Vec2 a, Vec2 b) {
-    const Vec2 ab = b - a;
-    const double len2 = glm::dot(ab, ab);
-    const double t = len2 > 0.0 ? std::clamp(glm::dot(q - a, ab) / len2, 0.0, 1.0) : 0.0;
-    const Vec2 d = q - (a + t * ab);
-    return glm::dot(d, d);
-}
-
 // Closest point to q on the boundary of a polygon.
 Vec2 closestOnBoundary(std::span<const Vec2> poly, Vec2 q) {
     double best = kInf;
     Vec2 bestP = poly[0];
     for (std::size_t i = 0; i < poly.size(); ++i) {
-        const Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
-        const Vec2 ab = b - a;
-        const double len2 = glm::dot(ab, ab);
-        const double t = len2 > 0.0 ? std::clamp(glm::dot(q - a, ab) / len2, 0.0, 1.0) : 0.0;
-        const Vec2 p = a + t * ab;
+        const Vec2 p = closestPointOnSegment(q, poly[i], poly[(i + 1) % poly.size()]);
         const double d = glm::dot(q - p, q - p);
         if (d < best) {
             best = d;

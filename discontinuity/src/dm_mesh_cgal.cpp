@@ -15,6 +15,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <hrad/core/log.h>
+#include <hrad/core/segment_distance.h>
 
 #include <algorithm>
 #include <array>
@@ -52,11 +53,8 @@ Vec2 toVec(const P& p) {
 
 /// Distance of x from the segment (a, b) and the parameter of its foot.
 double segmentDistance(Vec2 x, Vec2 a, Vec2 b, double& t) {
-    const Vec2 d = b - a;
-    const double l2 = glm::dot(d, d);
-    t = l2 > 0 ? glm::dot(x - a, d) / l2 : 0.0;
-    const double tc = std::clamp(t, 0.0, 1.0);
-    return glm::length(x - (a + tc * d));
+    t = segmentParameter(x, a, b);
+    return glm::length(x - (a + std::clamp(t, 0.0, 1.0) * (b - a)));
 }
 
 /// Points in buckets of a uniform grid: the points within `cell` of x lie in

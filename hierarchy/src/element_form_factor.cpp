@@ -1,4 +1,5 @@
 #include <hrad/core/polygon.h>
+#include <hrad/core/segment_distance.h>
 #include <hrad/hierarchy/element_form_factor.h>
 
 #include <algorithm>
@@ -56,11 +57,9 @@ struct Integrator {
         bool inside = true;
         double best = kInf;
         for (std::size_t i = 0; i < S.size(); ++i) {
-            const Vec3 a = S[i], e = S[(i + 1) % S.size()] - a;
-            if (glm::dot(glm::cross(e, q - a), ns) < 0.0) inside = false;
-            const double ee = glm::dot(e, e);
-            const double t = ee > 0.0 ? std::clamp(glm::dot(c - a, e) / ee, 0.0, 1.0) : 0.0;
-            best = std::min(best, glm::length(c - (a + t * e)));
+            const Vec3 a = S[i], b = S[(i + 1) % S.size()];
+            if (glm::dot(glm::cross(b - a, q - a), ns) < 0.0) inside = false;
+            best = std::min(best, segmentDistance(c, a, b));
         }
         const double dist = inside ? std::abs(h) : best;
         return dist > farRatio * radius;

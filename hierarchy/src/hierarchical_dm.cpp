@@ -2,6 +2,7 @@
 #include <hrad/core/form_factor.h>
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
+#include <hrad/core/segment_distance.h>
 #include <hrad/core/visibility.h>
 #include <hrad/discontinuity/dm_output.h>
 #include <hrad/hierarchy/hierarchical_dm.h>
@@ -105,14 +106,6 @@ struct GatherPoint {
     int patch = -1;
     Vec3 x{0.0};
 };
-
-/// Distance from q to segment a-b.
-double segmentDistance(Vec2 q, Vec2 a, Vec2 b) {
-    const Vec2 d = b - a;
-    const double l2 = glm::dot(d, d);
-    const double t = l2 > 0.0 ? std::clamp(glm::dot(q - a, d) / l2, 0.0, 1.0) : 0.0;
-    return glm::length(q - (a + t * d));
-}
 
 /// Vertices of the display mesh with one copy per side of every D0 line
 /// through them: returns the new vertex positions and patch ids, the gather

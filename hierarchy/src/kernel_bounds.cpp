@@ -1,3 +1,4 @@
+#include <hrad/core/segment_distance.h>
 #include <hrad/hierarchy/kernel_bounds.h>
 
 #include <algorithm>
@@ -20,12 +21,8 @@ double pointPolygonDistance(Vec3 x, std::span<const Vec3> p, Vec3 n) {
     }
     if (inside) return std::abs(h);
     double best = kInf;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        const Vec3 a = p[i], e = p[(i + 1) % p.size()] - a;
-        const double ee = glm::dot(e, e);
-        const double t = ee > 0.0 ? std::clamp(glm::dot(x - a, e) / ee, 0.0, 1.0) : 0.0;
-        best = std::min(best, glm::length(x - (a + t * e)));
-    }
+    for (std::size_t i = 0; i < p.size(); ++i)
+        best = std::min(best, hrad::segmentDistance(x, p[i], p[(i + 1) % p.size()]));
     return best;
 }
 

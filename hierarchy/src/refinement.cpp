@@ -9,6 +9,7 @@
 #include <hrad/core/form_factor.h>
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
+#include <hrad/core/segment_distance.h>
 #include <hrad/hierarchy/element_form_factor.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 #include <hrad/hierarchy/kernel_bounds.h>
@@ -81,10 +82,7 @@ Vec3 nearestPoint(std::span<const Vec3> p, Vec3 n, Vec3 q) {
     Vec3 best = p[0];
     double bd = kInf;
     for (std::size_t i = 0; i < p.size(); ++i) {
-        const Vec3 a = p[i], e = p[(i + 1) % p.size()] - a;
-        const double ee = glm::dot(e, e);
-        const double t = ee > 0.0 ? std::clamp(glm::dot(x - a, e) / ee, 0.0, 1.0) : 0.0;
-        const Vec3 y = a + t * e;
+        const Vec3 y = closestPointOnSegment(x, p[i], p[(i + 1) % p.size()]);
         const double d = glm::dot(y - x, y - x);
         if (d < bd) {
             bd = d;

@@ -4,6 +4,7 @@
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/polygon.h>
+#include <hrad/core/segment_distance.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/discontinuity/discontinuity.h>
@@ -246,9 +247,7 @@ TEST(HierarchicalDM, CornellFloorBeatsRegularSubdivision) {
     auto nearShadow = [&](Vec3 x) {
         for (const auto& s : set.perPatch[floor]) {
             if (s.order == 0) continue;
-            const Vec3 d = s.b3 - s.a3;
-            const double t = std::clamp(glm::dot(x - s.a3, d) / glm::dot(d, d), 0.0, 1.0);
-            if (glm::length(x - (s.a3 + t * d)) <= near) return true;
+            if (segmentDistance(x, s.a3, s.b3) <= near) return true;
         }
         return false;
     };
