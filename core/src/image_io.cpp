@@ -1,6 +1,6 @@
 // Image files: tone-mapped PNG (stb_image_write), linear OpenEXR and PFM.
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"

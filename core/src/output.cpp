@@ -1,10 +1,9 @@
-// Atomic output folders, atomic text files, phase timers and peak memory.
+// Atomic output folders and atomic text files.
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/output_dir.h>
 
 #include "output_interrupt.h"
 
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -133,52 +132,6 @@ void writeTextFile(const fs::path& path, const std::string& text) {
         fs::remove(tmp, ec);
         throw Error(fmt::format("{}: cannot rename into place", path.string()));
     }
-}
-
-std::size_t peakMemoryBytes() {
-    rusage ru{};
-    if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
-    return std::size_t(ru.ru_maxrss) * 1024;  // Linux reports kilobytes
-}
-
-void PhaseTimer::start(const std::string& phase) {
-    if (!current_.empty()) stop();
-    current_ = phase;
-    t0_ = std::chrono::steady_clock::now();
-}
-
-void PhaseTimer::stop() {
-    if (current_.empty()) return;
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    auto it = std::find_if(phases_.begin(), phases_.end(),
-                           [&](const auto& p) { return p.first == current_; });
-    if (it == phases_.end())
-        phases_.emplace_back(current_, s);
-    else
-        it->second += s;
-    current_.clear();
-}
-
-nlohmann::json PhaseTimer::toJson() const {
-    nlohmann::json j = nlohmann::json::object();
-    double total = 0.0;
-    for (const auto& [name, s] : phases_) {
-        j[name] = s;
-        total += s;
-    }
-    j["total"] = total;
-    return j;
-}
-
-double PhaseTimer::seconds(const std::string& phase) const {
-    if (phase == "total") {
-        double total = 0.0;
-        for (const auto& p : phases_) total += p.second;
-        return total;
-    }
-    for (const auto& p : phases_)
-        if (p.first == phase) return p.second;
-    return 0.0;
 }
 
 }  // namespace hrad

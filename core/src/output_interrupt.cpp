@@ -3,7 +3,7 @@
 // temporary files before the process exits with 128 + the signal number.
 #include "output_interrupt.h"
 
-#include <hrad/core/output.h>
+#include <hrad/core/interrupt.h>
 
 #include <fmt/format.h>
 #include <pthread.h>

@@ -1,7 +1,7 @@
 // VTK XML output and read-back. This is the only translation unit that
-// includes VTK (DESIGN.md: VTK inside the output files).
+// includes VTK (docs/architecture.md: VTK only in vtk_io.cpp).
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/output_dir.h>
 #include <hrad/core/vtk_io.h>
 
 #include <vtkCellArray.h>

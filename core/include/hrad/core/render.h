@@ -1,7 +1,7 @@
 // Camera images of a solution, by Embree primary rays.
 #pragma once
 
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/visibility.h>
 
