@@ -1,12 +1,9 @@
+add_subdirectory(evaluation)
+
 file(GLOB HRAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-if(NOT HRAD_CLI_SOURCES)
-  return()
-endif()
 add_executable(hrad ${HRAD_CLI_SOURCES})
-# OpenSSL's SHA-256 keys the cache of reference solutions.
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(hrad PRIVATE hrad::core hrad::solvers hrad::hierarchy hrad::discontinuity
-  CLI11::CLI11 OpenSSL::Crypto hrad_warnings)
+  hrad::evaluation CLI11::CLI11 hrad_warnings)
 target_compile_definitions(hrad PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
 
 if(HRAD_BUILD_BENCHMARKS)
@@ -22,6 +19,7 @@ endif()
 # Small programs that produce the data of the figures that `hrad` has no
 # subcommand for (experiments/figures.py runs them).
 add_executable(hrad_convergence ${CMAKE_CURRENT_SOURCE_DIR}/tools/convergence.cpp)
-target_link_libraries(hrad_convergence PRIVATE hrad::core hrad::solvers CLI11::CLI11 hrad_warnings)
+target_link_libraries(hrad_convergence PRIVATE hrad::core hrad::solvers hrad::evaluation CLI11::CLI11
+  hrad_warnings)
 add_executable(hrad_hemicube_error ${CMAKE_CURRENT_SOURCE_DIR}/tools/hemicube_error.cpp)
 target_link_libraries(hrad_hemicube_error PRIVATE hrad::core CLI11::CLI11 hrad_warnings)

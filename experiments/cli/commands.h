@@ -6,6 +6,7 @@
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
+#include <hrad/evaluation/csv.h>
 // The CLI also includes solvers/adaptive.h, whose PassCallback the hierarchy's
 // old alias would clash with.
 #ifndef HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
@@ -167,17 +168,6 @@ Command addInfoCommand(CLI::App& app);
 Command addCompareCommand(CLI::App& app);
 Command addReferenceCommand(CLI::App& app);
 
-/// A CSV table with a header line; `#` lines and blank lines are skipped.
-struct Csv {
-    std::vector<std::string> header;
-    std::vector<std::vector<std::string>> rows;
-    std::vector<int> lines;  ///< source line of each row
-    /// Index of column `name`; an InputError naming `file` if absent.
-    int column(const std::string& name, const std::string& file) const;
-};
-Csv readCsv(const std::string& path);
-double csvNumber(const std::string& cell, const std::string& file, int line,
-                 const std::string& column);
 Command addSamplePointsCommand(CLI::App& app);
 Command addImageErrorCommand(CLI::App& app);
 

@@ -5,11 +5,11 @@
 #include "method_reference.h"
 
 #include <hrad/core/error.h>
-#include <hrad/core/error_metrics.h>
 #include <hrad/core/log.h>
 #include <hrad/core/output.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
+#include <hrad/evaluation/error_metrics.h>
 
 #include <tbb/global_control.h>
 

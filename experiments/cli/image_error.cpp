@@ -2,8 +2,8 @@
 // image, printed and optionally written as JSON.
 #include "commands.h"
 
-#include <hrad/core/image_error.h>
 #include <hrad/core/output.h>
+#include <hrad/evaluation/image_error.h>
 
 #include <cstdio>
 #include <memory>

@@ -10,7 +10,6 @@
 
 #include <tbb/global_control.h>
 
-#include <charconv>
 #include <fstream>
 #include <functional>
 #include <memory>
@@ -18,69 +17,6 @@
 #include <sstream>
 
 namespace hrad::cli {
-
-namespace {
-
-std::vector<std::string> splitCsvLine(const std::string& line) {
-    std::vector<std::string> out;
-    std::string cur;
-    for (char c : line) {
-        if (c == ',') {
-            out.push_back(cur);
-            cur.clear();
-        } else if (c != '\r') {
-            cur.push_back(c);
-        }
-    }
-    out.push_back(cur);
-    for (std::string& s : out) {
-        const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
-        s = b == std::string::npos ? "" : s.substr(b, e - b + 1);
-    }
-    return out;
-}
-
-}  // namespace
-
-Csv readCsv(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path, 0, "cannot read the points file");
-    Csv csv;
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-        ++n;
-        if (line.empty() || line[0] == '#') continue;
-        auto cells = splitCsvLine(line);
-        if (csv.header.empty()) {
-            csv.header = std::move(cells);
-            continue;
-        }
-        if (cells.size() != csv.header.size())
-            throw InputError(
-                path, n,
-                fmt::format("{} columns, the header has {}", cells.size(), csv.header.size()));
-        csv.rows.push_back(std::move(cells));
-        csv.lines.push_back(n);
-    }
-    if (csv.header.empty()) throw InputError(path, 0, "empty points file: a header line is needed");
-    return csv;
-}
-
-double csvNumber(const std::string& s, const std::string& file, int line, const std::string& col) {
-    double v = 0;
-    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v))
-        throw InputError(file, line,
-                         fmt::format("column '{}': '{}' is not a finite number", col, s));
-    return v;
-}
-
-int Csv::column(const std::string& name, const std::string& file) const {
-    for (std::size_t c = 0; c < header.size(); ++c)
-        if (header[c] == name) return int(c);
-    throw InputError(file, 1, fmt::format("the header has no column '{}'", name));
-}
 
 namespace {
 
@@ -119,6 +55,7 @@ int runReference(ReferenceArgs& a) {
     if (a.method != "path") spec = parseMethodReference(a.method, "--method");
     const Csv csv = readCsv(a.points);
     const std::vector<SurfacePoint> pts = readSurfacePoints(csv, a.points, src.scene);
+    if (pts.empty()) throw InputError(a.points, csv.headerLine, "a header and no rows: no points");
     const Visibility vis(src.scene);
     PhaseTimer timer;
 

@@ -1,17 +1,17 @@
 // `hrad solve`: load a scene, run one method, write mesh.vtp, images,
 // stats.json (and a .pvd series) atomically into the output folder.
+#include <hrad/evaluation/reference_error.h>
 #include "commands.h"
 #include "method_reference.h"
-#include "reference_error.h"
 
 #include <hrad/core/error.h>
-#include <hrad/core/error_metrics.h>
-#include <hrad/core/image_error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/output.h>
 #include <hrad/core/render.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
+#include <hrad/evaluation/error_metrics.h>
+#include <hrad/evaluation/image_error.h>
 #include <hrad/solvers/path_reference.h>
 
 #include <sstream>
@@ -143,6 +143,21 @@ class Series {
     std::vector<std::pair<double, std::string>> written_;
 };
 
+/// A file named by option `key` in a scene file's [options] is relative to
+/// the scene file, as its meshes are (a meshed reference METHOD:... stays).
+void resolveFromScene(std::string& value, const std::string& key,
+                      const std::vector<std::string>& fromScene, const std::string& sceneArg) {
+    namespace fs = std::filesystem;
+    if (value.empty() || std::find(fromScene.begin(), fromScene.end(), key) == fromScene.end())
+        return;
+    const fs::path given(value);
+    if (given.is_absolute()) return;
+    const fs::path inScene = fs::path(sceneArg).parent_path() / given;
+    std::error_code ec;
+    if (key == "reference" && isMethodReference(value) && !fs::exists(inScene, ec)) return;
+    value = inScene.lexically_normal().string();
+}
+
 int runSolve(CLI::App& app, SolveState& st) {
     std::optional<tbb::global_control> threads;
     PhaseTimer timer;
@@ -151,6 +166,9 @@ int runSolve(CLI::App& app, SolveState& st) {
     setQuiet(st.run.quiet);
     const SceneSource src = loadSceneSource(st.scene);
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
+    resolveFromScene(st.output.reference, "reference", fromScene, st.scene);
+    resolveFromScene(st.output.referencePoints, "reference-points", fromScene, st.scene);
+    resolveFromScene(st.output.referenceImage, "reference-image", fromScene, st.scene);
     setQuiet(st.run.quiet);
     if (st.run.threads > 0)
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
@@ -302,13 +320,17 @@ int runSolve(CLI::App& app, SolveState& st) {
     if (!std::isnan(imbalance))
         conv += fmt::format("{}energy imbalance {:.3g}", conv.empty() ? "" : ", ", imbalance);
     if (!conv.empty()) std::printf("  %s\n", conv.c_str());
+    // A norm is null where it is undefined (compareWithReference warned).
+    auto norm = [](const nlohmann::json& x) {
+        return x.is_number() ? fmt::format("{:.4g}", x.get<double>()) : std::string("undefined");
+    };
     if (!referenceError.is_null())
         std::printf(
-            "  relative L2 against %s (luminance; non-emitting surfaces): cells %.4g, vertices "
-            "%.4g\n",
+            "  relative L2 against %s (luminance; non-emitting surfaces): cells %s, vertices "
+            "%s\n",
             st.output.reference.c_str(),
-            referenceError["cell_non_emitting"]["luminance"]["l2"].get<double>(),
-            referenceError["vertex_non_emitting"]["luminance"]["l2"].get<double>());
+            norm(referenceError["cell_non_emitting"]["luminance"]["l2"]).c_str(),
+            norm(referenceError["vertex_non_emitting"]["luminance"]["l2"]).c_str());
     if (!imageErrorJson.is_null())
         std::printf("  relative RMSE of the image against %s: %.4g\n",
                     st.output.referenceImage.c_str(),

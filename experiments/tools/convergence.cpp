@@ -8,10 +8,10 @@
 // max (relative errors of luminance, area-weighted, against the direct
 // solution).
 #include <hrad/core/error.h>
-#include <hrad/core/error_metrics.h>
 #include <hrad/core/scene_file.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/core/visibility.h>
+#include <hrad/evaluation/error_metrics.h>
 #include <hrad/solvers/form_factor_matrix.h>
 #include <hrad/solvers/radiosity_solvers.h>
 

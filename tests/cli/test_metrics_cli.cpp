@@ -51,7 +51,7 @@ void writeBlockScene(const fs::path& dir, const std::string& name, double floorR
 
 class MetricsCli : public hrad::testing::CliFixture {
   protected:
-    std::vector<fs::path> cacheFiles(const std::string& ext = ".hsol") const {
+    std::vector<fs::path> cacheFiles(const std::string& ext = ".vtp") const {
         std::vector<fs::path> f;
         if (!fs::exists(dir / "cache")) return f;
         for (const auto& e : fs::directory_iterator(dir / "cache"))

@@ -10,10 +10,10 @@
 // solvers/adaptive.h has a PassCallback of its own.
 #define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
 #include <hrad/core/builtin_scenes.h>
-#include <hrad/core/error_metrics.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
+#include <hrad/evaluation/error_metrics.h>
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/hierarchy/hierarchical_solver.h>

@@ -3,8 +3,8 @@
 // reference-image option.
 #pragma once
 
-#include <hrad/core/error_metrics.h>
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
+#include <hrad/evaluation/error_metrics.h>
 
 #include <nlohmann/json.hpp>
 

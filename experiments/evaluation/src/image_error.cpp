@@ -1,5 +1,5 @@
 #include <hrad/core/error.h>
-#include <hrad/core/image_error.h>
+#include <hrad/evaluation/image_error.h>
 
 #include <cmath>
 

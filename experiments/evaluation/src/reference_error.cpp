@@ -1,67 +1,44 @@
-#include "reference_error.h"
-
 #include <hrad/core/error.h>
-#include <hrad/core/error_metrics.h>
 #include <hrad/core/log.h>
+#include <hrad/core/segment_distance.h>
 #include <hrad/discontinuity/discontinuity.h>
+#include <hrad/evaluation/error_metrics.h>
+#include <hrad/evaluation/reference_error.h>
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-namespace hrad::cli {
+namespace hrad {
 
 namespace {
 
+/// The norms as JSON; an undefined norm (null) is a warning naming `what`.
+nlohmann::json checked(const ErrorReport& e, const std::string& file, const char* what) {
+    if (!e.defined())
+        log().warn(
+            "reference {}: the {} error is undefined (null in stats.json) for some norms: the "
+            "reference is zero at every point compared, or a value is not finite",
+            file, what);
+    return e.toJson();
+}
+
 /// The norms over the points where `keep` is set; norms are null without points.
 nlohmann::json errorsWhere(const std::vector<Color>& values, const std::vector<Color>& ref,
-                           const std::vector<char>& keep) {
+                           const std::vector<char>& keep, const std::string& file,
+                           const char* what) {
     std::vector<Color> v, r;
     for (std::size_t i = 0; i < values.size(); ++i)
         if (keep[i]) {
             v.push_back(values[i]);
             r.push_back(ref[i]);
         }
-    if (!v.empty()) return relativeErrors(v, r).toJson();
+    if (!v.empty()) return checked(relativeErrors(v, r), file, what);
     return {{"points", 0},  {"luminance", nullptr}, {"rgb", nullptr},
             {"r", nullptr}, {"g", nullptr},         {"b", nullptr}};
 }
 
 }  // namespace
-
-ReferenceInput referenceFromCsv(const Scene& scene, const std::string& file) {
-    const Csv csv = readCsv(file);
-    ReferenceInput in;
-    in.file = file;
-    in.points = readSurfacePoints(csv, file, scene);
-    const char* names[3] = {"B_r", "B_g", "B_b"};
-    int col[3];
-    for (int k = 0; k < 3; ++k) col[k] = csv.column(names[k], file);
-    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-        double v[3];
-        for (int k = 0; k < 3; ++k)
-            v[k] = csvNumber(csv.rows[r][col[k]], file, csv.lines[r], names[k]);
-        in.values.emplace_back(v[0], v[1], v[2]);
-    }
-    return in;
-}
-
-ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
-                                   const std::string& spec, const std::string& pointsFile,
-                                   const CacheOptions& cache, int threads) {
-    MethodReference ref = parseMethodReference(spec, "--reference");
-    ref.options.threads = threads;
-    ReferenceInput in;
-    in.file = spec;
-    in.points = pointsFile.empty() ? samplePatchPoints(scene, 16, 1)
-                                   : readSurfacePoints(readCsv(pointsFile), pointsFile, scene);
-    const ReferenceSolution sol = solveReference(ref, scene, vis, cache);
-    in.values = evaluateAt(scene, sol.solution, in.points).vertex;
-    in.method = sol.toJson();
-    in.method["spec"] = spec;
-    in.method["points"] = pointsFile.empty() ? "16 per patch, seed 1" : pointsFile;
-    return in;
-}
 
 std::vector<double> boundaryDistances(const Scene& scene, const std::vector<SurfacePoint>& points,
                                       BoundaryCounts* counts) {
@@ -75,12 +52,8 @@ std::vector<double> boundaryDistances(const Scene& scene, const std::vector<Surf
     for (std::size_t i = 0; i < points.size(); ++i) {
         const int p = points[i].patch;
         if (p < 0 || std::size_t(p) >= set.perPatch.size()) continue;
-        for (const DiscontinuitySegment& s : set.perPatch[p]) {
-            const Vec3 ab = s.b3 - s.a3, ap = points[i].position - s.a3;
-            const double len2 = glm::dot(ab, ab);
-            const double t = len2 > 0 ? std::clamp(glm::dot(ap, ab) / len2, 0.0, 1.0) : 0.0;
-            d[i] = std::min(d[i], glm::length(ap - t * ab));
-        }
+        for (const DiscontinuitySegment& s : set.perPatch[p])
+            d[i] = std::min(d[i], segmentDistance(points[i].position, s.a3, s.b3));
     }
     return d;
 }
@@ -121,12 +94,14 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
     writeTextFile(out.file("points.csv"), pts.str());
     nlohmann::json j = {
         {"file", in.file},
-        {"cell", relativeErrors(v.cell, in.values).toJson()},
-        {"vertex", relativeErrors(v.vertex, in.values).toJson()},
+        {"cell", checked(relativeErrors(v.cell, in.values), in.file, "cell")},
+        {"vertex", checked(relativeErrors(v.vertex, in.values), in.file, "vertex")},
         // Emitters' radiosity is mostly their own emission; without them the
         // norms measure the transport alone.
-        {"cell_non_emitting", relativeErrors(v.cell, in.values, reflecting).toJson()},
-        {"vertex_non_emitting", relativeErrors(v.vertex, in.values, reflecting).toJson()}};
+        {"cell_non_emitting",
+         checked(relativeErrors(v.cell, in.values, reflecting), in.file, "cell_non_emitting")},
+        {"vertex_non_emitting",
+         checked(relativeErrors(v.vertex, in.values, reflecting), in.file, "vertex_non_emitting")}};
     if (boundaryRel > 0) {
         j["near_boundaries"] = {
             {"distance_relative", boundaryRel},
@@ -134,11 +109,13 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
             {"segments", counts.byOrder[0] + counts.byOrder[1] + counts.byOrder[2]},
             {"segments_by_order", {counts.byOrder[0], counts.byOrder[1], counts.byOrder[2]}},
             {"points", std::count(near.begin(), near.end(), 1)}};
-        j["cell_near_boundaries"] = errorsWhere(v.cell, in.values, near);
-        j["vertex_near_boundaries"] = errorsWhere(v.vertex, in.values, near);
+        j["cell_near_boundaries"] =
+            errorsWhere(v.cell, in.values, near, in.file, "cell_near_boundaries");
+        j["vertex_near_boundaries"] =
+            errorsWhere(v.vertex, in.values, near, in.file, "vertex_near_boundaries");
     }
     if (!in.method.is_null()) j["method_reference"] = in.method;
     return j;
 }
 
-}  // namespace hrad::cli
+}  // namespace hrad

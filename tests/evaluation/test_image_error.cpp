@@ -1,6 +1,6 @@
 #include <hrad/core/error.h>
-#include <hrad/core/image_error.h>
 #include <hrad/core/output.h>
+#include <hrad/evaluation/image_error.h>
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -10,8 +10,12 @@
 
 namespace hrad {
 
+/// A norm is NaN where it is undefined: no points, a reference that is zero
+/// at every point with a zero difference, or NaN data; infinite where the
+/// reference is zero and the values are not. Neither is ever reported as 0.
 struct RelativeErrors {
     double l1 = 0, l2 = 0, max = 0;  ///< sum|d|/sum|r|, sqrt(sum d^2/sum r^2), max|d|/max|r|
+    bool defined() const;            ///< all three finite
 };
 
 struct ErrorReport {
@@ -19,6 +23,9 @@ struct ErrorReport {
     RelativeErrors luminance;
     RelativeErrors rgb;  ///< the three channels pooled into one norm
     std::size_t count = 0;
+    bool defined() const;  ///< every norm finite
+    /// {points, luminance, rgb, r, g, b}, each {l1, l2, max}; a norm that is
+    /// not finite is null.
     nlohmann::json toJson() const;
 };
 

@@ -1,9 +1,14 @@
 #include <hrad/core/error.h>
-#include <hrad/core/error_metrics.h>
+#include <hrad/evaluation/error_metrics.h>
+
+#include <cmath>
+#include <limits>
 
 namespace hrad {
 
 namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Accumulator {
     double absDiff = 0, absRef = 0, sqDiff = 0, sqRef = 0, maxDiff = 0, maxRef = 0;
@@ -13,17 +18,24 @@ struct Accumulator {
         absRef += w * std::abs(r);
         sqDiff += w * d * d;
         sqRef += w * r * r;
-        maxDiff = std::max(maxDiff, d);
-        maxRef = std::max(maxRef, std::abs(r));
+        // std::max would drop a NaN; a NaN value or reference makes the norm NaN.
+        maxDiff = std::isnan(d) || std::isnan(maxDiff) ? kNaN : std::max(maxDiff, d);
+        maxRef = std::isnan(r) || std::isnan(maxRef) ? kNaN : std::max(maxRef, std::abs(r));
     }
     RelativeErrors result() const {
-        auto ratio = [](double a, double b) { return b > 0 ? a / b : (a > 0 ? kInf : 0.0); };
+        // A reference that is zero at every point, or no points at all, leaves
+        // the relative error undefined (NaN), never 0; NaN data stays NaN.
+        auto ratio = [](double a, double b) { return b > 0 ? a / b : (a > 0 ? kInf : kNaN); };
         return {ratio(absDiff, absRef), std::sqrt(ratio(sqDiff, sqRef)), ratio(maxDiff, maxRef)};
     }
 };
 
+nlohmann::json number(double x) {
+    return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
 nlohmann::json toJson(const RelativeErrors& e) {
-    return {{"l1", e.l1}, {"l2", e.l2}, {"max", e.max}};
+    return {{"l1", number(e.l1)}, {"l2", number(e.l2)}, {"max", number(e.max)}};
 }
 
 }  // namespace
@@ -47,6 +59,16 @@ ErrorReport relativeErrors(std::span<const Color> values, std::span<const Color>
     r.rgb = rgb.result();
     r.count = values.size();
     return r;
+}
+
+bool RelativeErrors::defined() const {
+    return std::isfinite(l1) && std::isfinite(l2) && std::isfinite(max);
+}
+
+bool ErrorReport::defined() const {
+    for (const RelativeErrors& e : channel)
+        if (!e.defined()) return false;
+    return luminance.defined() && rgb.defined();
 }
 
 nlohmann::json ErrorReport::toJson() const {

@@ -3,33 +3,13 @@
 // for the element values and the vertex reconstruction.
 #pragma once
 
-#include "method_reference.h"
-
-#include <hrad/core/output.h>
+#include <hrad/core/output_dir.h>
+#include <hrad/evaluation/reference_points.h>
 
 #include <cstdint>
-#include <string>
 #include <vector>
 
-namespace hrad::cli {
-
-/// Reference values at surface points: from a CSV (`hrad reference`) or from a
-/// meshed reference solution evaluated at the points.
-struct ReferenceInput {
-    std::string file;  ///< the CSV, or the specification of a meshed reference
-    std::vector<SurfacePoint> points;
-    std::vector<Color> values;
-    nlohmann::json method;  ///< meshed reference: its spec and cache entry
-};
-
-/// Columns x,y,z,nx,ny,nz,B_r,B_g,B_b of `file`.
-ReferenceInput referenceFromCsv(const Scene& scene, const std::string& file);
-
-/// A meshed reference at `pointsFile`'s points, or at 16 stratified points
-/// per patch (seed 1, as `hrad sample-points`); its vertex reconstruction.
-ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
-                                   const std::string& spec, const std::string& pointsFile,
-                                   const CacheOptions& cache, int threads);
+namespace hrad {
 
 /// Discontinuity segments of the scene, by order (D0, D1, D2).
 struct BoundaryCounts {
@@ -45,8 +25,10 @@ std::vector<double> boundaryDistances(const Scene& scene, const std::vector<Surf
 /// reference_error of stats.json: the norms over all points (cell, vertex),
 /// over non-emitting surfaces (*_non_emitting) and over the points within
 /// `boundaryRel` * diameter of a discontinuity segment (*_near_boundaries;
-/// 0: not computed); writes points.csv into `out`.
+/// 0: not computed); writes points.csv into `out`. A norm that is undefined
+/// (no points, or a reference that is zero wherever it is compared) is null
+/// and logged as a warning.
 nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
                                     const ReferenceInput& in, double boundaryRel, OutputDir& out);
 
-}  // namespace hrad::cli
+}  // namespace hrad
