@@ -75,7 +75,10 @@ def reference(scene, cache_dir, per_patch=8, min_paths=1024, target_error=0.0, s
     that every run and figure with the same settings shares one."""
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)
-    key = json.dumps([str(scene), per_patch, min_paths, target_error, seed, max_paths])
+    # Keyed by the scene's content, not its name, so that an edited scene file
+    # gets a new reference.
+    key = json.dumps([scene_digest(scene), per_patch, min_paths, target_error, seed,
+                      max_paths])
     stem = Path(str(scene)).stem or "scene"
     name = f"{stem}-ref-{hashlib.sha1(key.encode()).hexdigest()[:10]}.csv"
     path = cache_dir / name
@@ -259,13 +262,34 @@ def room_with_boxes(k, path):
     return str(path)
 
 
+MAX_ROOM_BOXES = 64  # the places of room_with_boxes' grid
+
+
+def check_scene_name(name):
+    """A ValueError naming what is wrong with a scene argument `room:K`."""
+    if name.startswith("room:"):
+        k = name.split(":", 1)[1]
+        if not k.isdigit() or not 0 <= int(k) <= MAX_ROOM_BOXES:
+            raise ValueError(f"scene '{name}': room:K needs an integer K from 0 to "
+                             f"{MAX_ROOM_BOXES} (the boxes' places)")
+
+
 def resolve_scene(name, work_dir):
     """A scene argument of a sweep or figure: a built-in name, a file, or
     `room:K` (a generated room with K boxes, written into work_dir)."""
     if name.startswith("room:"):
+        check_scene_name(name)
         k = int(name.split(":", 1)[1])
         return room_with_boxes(k, Path(work_dir) / "scenes" / f"room{k}.obj")
     return name
+
+
+def scene_digest(scene):
+    """SHA-256 of the scene's geometry and materials, as hrad's reference
+    cache keys it (`hrad info --json`): the same for a renamed copy, new when
+    the file changes."""
+    info = json.loads(run([tool("hrad"), "info", scene, "--json"]))
+    return info["digest"]
 
 
 def clean_dir(path):

@@ -48,21 +48,62 @@ DEFAULT_METRIC = "reference_error.vertex_non_emitting.luminance.l2"
 FIRST_COLUMNS = ["run_id", "status", "curve", "scene", "method"]
 
 
+def fail(msg):
+    """End with one line on stderr and exit code 1, as hrad does."""
+    print(f"sweep: error: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def check_scenes(path, where, scenes):
+    if not isinstance(scenes, list) or not scenes or \
+            not all(isinstance(s, str) and s for s in scenes):
+        fail(f"{path}: {where}`scenes` must be a non-empty list of scene names")
+    for s in scenes:
+        try:
+            hradlib.check_scene_name(s)
+        except ValueError as e:
+            fail(f"{path}: {where}{e}")
+
+
 def load_sweep(path):
-    with open(path, "rb") as f:
-        sweep = tomllib.load(f)
+    try:
+        with open(path, "rb") as f:
+            sweep = tomllib.load(f)
+    except OSError as e:
+        fail(f"{path}: cannot read: {e.strerror}")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        fail(f"{path}: not valid TOML: {e}")
     known = {"scenes", "metric", "options", "reference", "run", "threads"}
     unknown = set(sweep) - known
     if unknown:
-        sys.exit(f"{path}: unknown keys {sorted(unknown)} (known: {sorted(known)})")
+        fail(f"{path}: unknown keys {sorted(unknown)} (known: {sorted(known)})")
     if not sweep.get("scenes") or not sweep.get("run"):
-        sys.exit(f"{path}: needs `scenes` and at least one [[run]]")
+        fail(f"{path}: needs `scenes` and at least one [[run]]")
+    check_scenes(path, "", sweep["scenes"])
+    for key in ("options",):
+        if not isinstance(sweep.get(key, {}), dict):
+            fail(f"{path}: `{key}` must be a table")
+    if not isinstance(sweep.get("reference", {}), (dict, bool)):
+        fail(f"{path}: `reference` must be a table or false")
+    if not isinstance(sweep.get("metric", ""), str):
+        fail(f"{path}: `metric` must be a string")
+    threads = sweep.get("threads", 1)
+    if not isinstance(threads, int) or isinstance(threads, bool) or threads < 1:
+        fail(f"{path}: `threads` must be a positive integer")
+    if not isinstance(sweep["run"], list) or not all(isinstance(r, dict) for r in sweep["run"]):
+        fail(f"{path}: `run` must be [[run]] blocks")
     for i, r in enumerate(sweep["run"]):
         if "method" not in r:
-            sys.exit(f"{path}: [[run]] number {i + 1} has no method")
+            fail(f"{path}: [[run]] number {i + 1} has no method")
         bad = set(r) - {"method", "label", "params", "scenes"}
         if bad:
-            sys.exit(f"{path}: [[run]] number {i + 1}: unknown keys {sorted(bad)}")
+            fail(f"{path}: [[run]] number {i + 1}: unknown keys {sorted(bad)}")
+        if not isinstance(r["method"], str) or not isinstance(r.get("label", ""), str):
+            fail(f"{path}: [[run]] number {i + 1}: `method` and `label` must be strings")
+        if not isinstance(r.get("params", {}), dict):
+            fail(f"{path}: [[run]] number {i + 1}: `params` must be a table")
+        if "scenes" in r:
+            check_scenes(path, f"[[run]] number {i + 1}: ", r["scenes"])
     return sweep
 
 
@@ -201,7 +242,10 @@ def main():
     if not a.sweep or not a.out:
         ap.error("give a sweep file and --out (or --plot CSV)")
     sweep = load_sweep(a.sweep)
-    table = run_sweep(sweep, a.out, a.retry_failed, a.threads, a.dry_run, a.work)
+    try:
+        table = run_sweep(sweep, a.out, a.retry_failed, a.threads, a.dry_run, a.work)
+    except (RuntimeError, OSError, ValueError) as e:  # a reference or a scene that failed
+        fail(" ".join(str(e).split()) or type(e).__name__)
     failed = sum(r.get("status") == "failed" for r in table.rows)
     print(f"sweep: {len(table.rows)} rows in {a.out}, {failed} failed")
     if a.plots and not a.dry_run:

@@ -3,6 +3,7 @@
 
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
+#include <hrad/evaluation/reference_cache.h>
 
 #include <cstdio>
 
@@ -42,6 +43,8 @@ int runInfo(const InfoState& st) {
         j["diameter"] = s.diameter();
         j["bounds"] = {{"min", {b.lo.x, b.lo.y, b.lo.z}}, {"max", {b.hi.x, b.hi.y, b.hi.z}}};
         j["emitted_power"] = {power.x, power.y, power.z};
+        // The content key of the reference caches (hrad's and the sweeps').
+        j["digest"] = sceneDigest(s);
         j["materials"] = nlohmann::json::array();
         for (std::size_t m = 0; m < s.materials.size(); ++m) {
             const Material& mat = s.materials[m];

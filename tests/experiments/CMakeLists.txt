@@ -9,3 +9,12 @@ set_tests_properties(experiments.quick_figures PROPERTIES
   LABELS experiments
   ENVIRONMENT "HRAD_BUILD=${PROJECT_BINARY_DIR};MPLBACKEND=Agg"
   TIMEOUT 900)
+
+# Bad sweep files give one-line errors; sweep references follow scene content.
+add_test(NAME experiments.sweep_inputs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_sweep_inputs.py
+          ${PROJECT_BINARY_DIR}/experiments-sweep-inputs)
+set_tests_properties(experiments.sweep_inputs PROPERTIES
+  LABELS experiments
+  ENVIRONMENT "HRAD_BUILD=${PROJECT_BINARY_DIR}"
+  TIMEOUT 300)
