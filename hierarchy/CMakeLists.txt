@@ -1,12 +1,4 @@
 file(GLOB HRAD_HIERARCHY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(NOT HRAD_HIERARCHY_SOURCES)
-  # Nothing compiled yet: a header-only target keeps the layout whole.
-  add_library(hrad_hierarchy INTERFACE)
-  target_include_directories(hrad_hierarchy INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(hrad_hierarchy INTERFACE hrad::core)
-  add_library(hrad::hierarchy ALIAS hrad_hierarchy)
-  return()
-endif()
 add_library(hrad_hierarchy ${HRAD_HIERARCHY_SOURCES})
 add_library(hrad::hierarchy ALIAS hrad_hierarchy)
 target_include_directories(hrad_hierarchy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

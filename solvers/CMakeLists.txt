@@ -1,12 +1,4 @@
 file(GLOB HRAD_SOLVERS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(NOT HRAD_SOLVERS_SOURCES)
-  # Nothing compiled yet: a header-only target keeps the layout whole.
-  add_library(hrad_solvers INTERFACE)
-  target_include_directories(hrad_solvers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(hrad_solvers INTERFACE hrad::core)
-  add_library(hrad::solvers ALIAS hrad_solvers)
-  return()
-endif()
 add_library(hrad_solvers ${HRAD_SOLVERS_SOURCES})
 add_library(hrad::solvers ALIAS hrad_solvers)
 target_include_directories(hrad_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

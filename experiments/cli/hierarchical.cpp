@@ -1,25 +1,14 @@
-// Dispatch of the hierarchical methods to hierarchy/, in its own translation
-// unit so that the hierarchy's headers stay out of the other commands.
-//
-// HRAD_CLI_HIERARCHY: 1 once hierarchy/src implements hierarchical_method.h
-// (solveHierarchicalWithLinks and the parse functions); 0 refuses the methods.
-#define HRAD_CLI_HIERARCHY 1
-
+// Dispatch of the hierarchical methods to hierarchy/.
 #include "commands.h"
 
 #include <hrad/core/error.h>
-#if HRAD_CLI_HIERARCHY
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
-#endif
 
 namespace hrad::cli {
 
 MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                              const Snapshot& snapshot, const ProgressCallback& progress) {
-#if !HRAD_CLI_HIERARCHY
-    throw Error(fmt::format("method '{}' is not available in this build yet", o.method));
-#else
     HierarchicalOptions h;
     h.oracle = parseOracle(o.oracle);
     h.bounds = parseBoundVariant(o.boundVariant);
@@ -66,7 +55,6 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     }
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, h, onPass);
     return {std::move(r.solution), std::move(r.links), {}, {}};
-#endif
 }
 
 }  // namespace hrad::cli

@@ -1,5 +1,5 @@
 // Vector math and colour aliases over GLM, in double precision throughout
-// (geometry and form factors are computed in double; see DESIGN.md).
+// (geometry and form factors are computed in double; docs/architecture.md).
 #pragma once
 
 #include <glm/geometric.hpp>

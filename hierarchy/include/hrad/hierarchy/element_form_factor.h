@@ -1,5 +1,5 @@
 // The unoccluded form factor of a link: the area average over the receiver
-// element of Lambert's point-to-polygon factor F(x) (DESIGN.md, "Core
+// element of Lambert's point-to-polygon factor F(x) (docs/architecture.md, "Core
 // algorithms"), with the range of the values it sampled. The rule takes the
 // receiver's corners and centre (weights 1/12 per corner and 2/3 at the
 // centre for a quad, which integrates cubics but x^2 y^2 exactly on a

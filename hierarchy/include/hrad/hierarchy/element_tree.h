@@ -1,6 +1,6 @@
 // Element trees of all patches (Hanrahan, Salzman and Aupperle 1991), in flat
-// arrays indexed by element id instead of a pointer tree (DESIGN.md, "Data
-// layout for speed"). Elements are created lazily by subdivide().
+// arrays indexed by element id instead of a pointer tree (docs/architecture.md, "Data
+// layout"). Elements are created lazily by subdivide().
 #pragma once
 
 #include <hrad/core/math.h>

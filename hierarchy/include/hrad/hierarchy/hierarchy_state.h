@@ -141,7 +141,7 @@ struct HierarchyState {
     /// residualValue and energyValue; overwrites H).
     void diagnose();
 
-    // output.cpp
+    // hierarchy_output.cpp
     MeshSolution leafSolution(bool withStats) const;
     /// Radiosity at the vertices of `sol` (the leaf mesh of `leaves`): the
     /// area-weighted mean over the leaves at a vertex of each leaf's linear
