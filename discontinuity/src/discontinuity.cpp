@@ -31,7 +31,7 @@ DiscontinuitySet compute(const Scene& scene, const DiscontinuityOptions& options
     if (scene.patches.empty()) return set;
     const double tol = options.relTolerance * scene.diameter();
     const dm::SceneTopology topo = dm::buildTopology(scene, tol);
-    const dm::PatchBvh bvh(scene);
+    const PatchBvh bvh(scene);
     auto& stats = set.stats;
     if (options.contacts) dm::findContacts(scene, topo, bvh, tol, set.perPatch, stats);
     if (wedges) {

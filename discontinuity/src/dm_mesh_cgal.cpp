@@ -463,7 +463,7 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
             std::sort(verts[p].begin(), verts[p].end(),
                       [](const Vec3& a, const Vec3& b) { return a.x < b.x; });
         }
-        const dm::PatchBvh bvh(scene);
+        const PatchBvh bvh(scene);
         std::vector<std::int64_t> added(static_cast<std::size_t>(n), 0);
         for (int p = 0; p < n; ++p) {
             Bounds3 box = bvh.patchBounds(p);

@@ -69,69 +69,6 @@ SceneTopology buildTopology(const Scene& scene, double tol) {
     return t;
 }
 
-PatchBvh::PatchBvh(const Scene& scene) {
-    patchBounds_.resize(scene.patches.size());
-    for (std::size_t p = 0; p < scene.patches.size(); ++p)
-        for (const Vec3& v : scene.patches[p].vertices) patchBounds_[p].extend(v);
-    order_.resize(scene.patches.size());
-    std::iota(order_.begin(), order_.end(), 0);
-    if (!order_.empty()) build(0, int(order_.size()));
-}
-
-int PatchBvh::build(int begin, int end) {
-    const int id = int(nodes_.size());
-    nodes_.emplace_back();
-    Bounds3 box, centers;
-    for (int i = begin; i < end; ++i) {
-        box.extend(patchBounds_[order_[i]]);
-        centers.extend(patchBounds_[order_[i]].center());
-    }
-    nodes_[id].box = box;
-    if (end - begin <= 4) {
-        nodes_[id].first = begin;
-        nodes_[id].count = end - begin;
-        return id;
-    }
-    const Vec3 ext = centers.hi - centers.lo;
-    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
-    const int mid = (begin + end) / 2;
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                     [&](int a, int b) {
-                         return patchBounds_[a].center()[axis] < patchBounds_[b].center()[axis];
-                     });
-    build(begin, mid);  // left child is id + 1
-    const int right = build(mid, end);
-    nodes_[id].first = right;
-    nodes_[id].count = 0;
-    return id;
-}
-
-long PatchBvh::query(const std::function<bool(const Bounds3&)>& test,
-                     const std::function<void(int)>& visit) const {
-    if (nodes_.empty()) return 0;
-    long culled = 0;
-    int stack[128];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-        const Node& n = nodes_[stack[--top]];
-        if (!test(n.box)) continue;
-        if (n.count > 0) {
-            for (int i = n.first; i < n.first + n.count; ++i) {
-                if (test(patchBounds_[order_[i]]))
-                    visit(order_[i]);
-                else
-                    ++culled;
-            }
-        } else {
-            const int self = int(&n - nodes_.data());
-            stack[top++] = n.first;
-            stack[top++] = self + 1;
-        }
-    }
-    return culled;
-}
-
 bool clipToConvex2d(const std::vector<Vec2>& poly, Vec2& a, Vec2& b, double tol) {
     double t0 = 0, t1 = 1;
     const std::size_t k = poly.size();

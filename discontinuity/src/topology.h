@@ -1,12 +1,13 @@
 // Internal to hrad::discontinuity: welded scene topology (vertices welded by
 // position, edges with their adjacent patches) and a bounding-volume
-// hierarchy over patch boxes for candidate culling.
+// geometric helpers for candidate culling (the BVH over patch boxes is
+// core/patch_bvh.h).
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/patch_bvh.h>
 #include <hrad/core/scene.h>
 
-#include <functional>
 #include <vector>
 
 namespace hrad::dm {
@@ -27,30 +28,6 @@ struct SceneTopology {
 };
 
 SceneTopology buildTopology(const Scene& scene, double tol);
-
-/// A flat, depth-first BVH over patch bounding boxes (median split on the
-/// longest axis). Queries visit the patches whose box passes `boxTest`.
-class PatchBvh {
-  public:
-    explicit PatchBvh(const Scene& scene);
-    const Bounds3& patchBounds(int p) const { return patchBounds_[p]; }
-    /// Calls `visit(patch)` for every patch whose box passes `test`; a node is
-    /// skipped as soon as its box fails `test`. Returns the number of patches
-    /// whose box failed the test (culled).
-    long query(const std::function<bool(const Bounds3&)>& test,
-               const std::function<void(int)>& visit) const;
-
-  private:
-    struct Node {
-        Bounds3 box;
-        int first = 0;  ///< leaf: first index into order_; inner: right child
-        int count = 0;  ///< leaf: number of patches; inner: 0
-    };
-    int build(int begin, int end);
-    std::vector<Bounds3> patchBounds_;
-    std::vector<int> order_;
-    std::vector<Node> nodes_;
-};
 
 /// Box-plane test: does the plane dot(n, x - p) = 0 (thickened by `tol`) meet the box?
 inline bool boxTouchesPlane(const Bounds3& b, Vec3 p, Vec3 n, double tol) {

@@ -3,6 +3,7 @@
 #include <hrad/core/form_factor.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/sampling.h>
+#include <hrad/core/subdivision.h>
 #include <hrad/core/visibility.h>
 #include <hrad/solvers/adaptive.h>
 #include <hrad/solvers/form_factor_matrix.h>
@@ -41,8 +42,8 @@ namespace {
 
 constexpr std::uint64_t kNoRow = ~std::uint64_t(0);
 
-// Every element ever created, flat; a leaf has firstChild < 0. Quads split at
-// their edge midpoints and bilinear centre, triangles at their edge midpoints.
+// Every element ever created, flat; a leaf has firstChild < 0. Split by the
+// regular rule of core/subdivision.h, as the hierarchy's elements are.
 struct ElementTree {
     std::vector<std::array<Vec3, 4>> corner;
     std::vector<std::uint8_t> cornerCount;
@@ -79,27 +80,11 @@ struct ElementTree {
         const std::array<Vec3, 4> c = corner[e];
         const int nc = cornerCount[e];
         const int first = int(size());
-        auto child = [&](int idx, std::initializer_list<Vec3> pts) {
-            const std::vector<Vec3> poly(pts);
-            add(poly, coarse[e], int(e), level[e] + 1, hashSeed(key[e], std::uint64_t(idx) + 1),
-                radiosity[e]);
-        };
-        if (nc == 4) {
-            const Vec3 m01 = 0.5 * (c[0] + c[1]), m12 = 0.5 * (c[1] + c[2]),
-                       m23 = 0.5 * (c[2] + c[3]), m30 = 0.5 * (c[3] + c[0]);
-            const Vec3 ctr = 0.25 * (c[0] + c[1] + c[2] + c[3]);
-            child(0, {c[0], m01, ctr, m30});
-            child(1, {m01, c[1], m12, ctr});
-            child(2, {ctr, m12, c[2], m23});
-            child(3, {m30, ctr, m23, c[3]});
-        } else {
-            const Vec3 m01 = 0.5 * (c[0] + c[1]), m12 = 0.5 * (c[1] + c[2]),
-                       m20 = 0.5 * (c[2] + c[0]);
-            child(0, {c[0], m01, m20});
-            child(1, {m01, c[1], m12});
-            child(2, {m20, m12, c[2]});
-            child(3, {m01, m12, m20});
-        }
+        const RegularSplit<Vec3> kids =
+            regularSplit<Vec3>(std::span<const Vec3>(c.data(), std::size_t(nc)));
+        for (int k = 0; k < 4; ++k)
+            add(kids[std::size_t(k)], coarse[e], int(e), level[e] + 1,
+                hashSeed(key[e], std::uint64_t(k) + 1), radiosity[e]);
         firstChild[e] = first;
     }
     double longestEdge(std::size_t e) const {

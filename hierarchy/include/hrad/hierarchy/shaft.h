@@ -3,10 +3,12 @@
 // block any of them. Our shaft is the exact convex hull of the two convex
 // polygons (tighter than Haines and Wallace's hull of the two boxes), found
 // from its candidate faces: each polygon's plane and every plane through an
-// edge of one polygon and a vertex of the other.
+// edge of one polygon and a vertex of the other. PatchBvh::mayBlock
+// (core/patch_bvh.h) finds the patches that may enter a shaft.
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/patch_bvh.h>
 #include <hrad/core/scene.h>
 
 #include <span>
@@ -32,28 +34,5 @@ struct Shaft {
 /// The convex hull of two convex polygons as a set of supporting planes.
 /// `tol` is the length below which a point counts as on a plane.
 void buildShaft(std::span<const Vec3> a, std::span<const Vec3> b, double tol, Shaft& out);
-
-/// Bounding-volume hierarchy over the scene's patches, for shaft queries.
-class PatchBvh {
-  public:
-    explicit PatchBvh(const Scene& scene);
-    /// True if some patch other than `skipA` and `skipB` may enter the shaft
-    /// (conservative: false means provably unoccluded).
-    bool mayBlock(const Shaft& shaft, int skipA, int skipB) const;
-    double tolerance() const { return tol_; }
-
-  private:
-    struct Node {
-        Bounds3 box;
-        int left = -1, right = -1;  ///< children of an inner node
-        int first = 0, count = 0;   ///< patches order_[first, first + count) of a leaf
-    };
-    int build(int begin, int end, std::vector<Vec3>& centres);
-    const Scene* scene_;
-    std::vector<Node> nodes_;
-    std::vector<int> order_;
-    std::vector<Bounds3> patchBox_;
-    double tol_;
-};
 
 }  // namespace hrad
