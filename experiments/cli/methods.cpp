@@ -153,7 +153,7 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
     app.add_option("--oracle", o.oracle,
                    "Link refinement oracle: f (form factor), bf (transported power), bounds "
                    "(error bounds, Lischinski et al. 1994)")
-        ->check(CLI::IsMember({"f", "bf", "bounds"}, CLI::ignore_case))
+        ->check(CLI::IsMember(oracleNames(), CLI::ignore_case))
         ->capture_default_str()
         ->group(hi);
     app.add_option("--bound-variant", o.boundVariant,

@@ -159,9 +159,8 @@ struct BoundsSweep {
             } else {
                 for (int c = 0; c < 3; ++c) hhi[c] += spend(c, budget);
             }
-            const int p = t.patch(e);
-            loNew[e] = st.emit[p] + st.rho[p] * s.hlo;
-            hiNew[e] = st.emit[p] + st.rho[p] * hhi;
+            loNew[e] = st.emission(e) + st.reflectance(e) * s.hlo;
+            hiNew[e] = st.emission(e) + st.reflectance(e) * hhi;
             change += t.area(e) * (absSum(loNew[e] - loOld[e]) + absSum(hiNew[e] - hiOld[e]));
         } else {
             Color lo(kInf), hi(-kInf);
@@ -201,7 +200,7 @@ int HierarchyState::solveRadiosityBounds() {
         }
         const Color up = emax / glm::max(Color(1.0) - rmax, Color(1e-6));
         for (int e = 0; e < n; ++e) {
-            Blo[e] = emit[tree.patch(e)];
+            Blo[e] = emission(e);
             Bhi[e] = up;
         }
     }
@@ -244,7 +243,7 @@ int HierarchyState::solveRadiosityBounds() {
         tbb::parallel_for(0, np, [&](int p) {
             BoundsSweep sw{*this, Blo,   Bhi,   order, slackOffset, sortedSweep,
                            it,    loNew, hiNew, {},    {},          {}};
-            sw.visit(p, {}, change[p]);
+            sw.visit(tree.root(p), {}, change[p]);
         });
         Blo.swap(loNew);
         Bhi.swap(hiNew);

@@ -1,6 +1,7 @@
 #include <hrad/core/error.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/sampling.h>
+#include <hrad/core/subdivision.h>
 #include <hrad/hierarchy/element_tree.h>
 
 #include <algorithm>
@@ -88,7 +89,9 @@ ElementTree::ElementTree(const Scene& scene) : scene_(&scene) {
     tol_ = 1e-9 * std::max(scene.diameter(), 1e-300);
     const std::size_t n = scene.patches.size();
     patch_.reserve(4 * n);
+    root_.resize(n);
     for (int p = 0; p < patchCount_; ++p) {
+        root_[p] = size();
         std::vector<Vec2> poly = scene.patches[p].local;
         if (signedArea2d(poly) < 0.0) std::reverse(poly.begin(), poly.end());
         add(p, -1, 0, hashSeed(0x68726164ULL, std::uint64_t(p)), poly);
@@ -128,14 +131,13 @@ int ElementTree::subdivide(int e) {
     // Copy: add() may reallocate the pool the span points into.
     const std::vector<Vec2> p(polygon2d(e).begin(), polygon2d(e).end());
     std::vector<std::vector<Vec2>> kids;
-    if (p.size() == 4) {
-        const Vec2 m01 = 0.5 * (p[0] + p[1]), m12 = 0.5 * (p[1] + p[2]);
-        const Vec2 m23 = 0.5 * (p[2] + p[3]), m30 = 0.5 * (p[3] + p[0]);
-        const Vec2 c = 0.25 * (p[0] + p[1] + p[2] + p[3]);
-        kids = {{p[0], m01, c, m30}, {m01, p[1], m12, c}, {c, m12, p[2], m23}, {m30, c, m23, p[3]}};
-    } else if (p.size() == 3) {
-        const Vec2 m01 = 0.5 * (p[0] + p[1]), m12 = 0.5 * (p[1] + p[2]), m20 = 0.5 * (p[2] + p[0]);
-        kids = {{p[0], m01, m20}, {m01, p[1], m12}, {m20, m12, p[2]}, {m12, m20, m01}};
+    if (p.size() == 4 || p.size() == 3) {
+        const RegularSplit<Vec2> split = regularSplit<Vec2>(p);
+        for (std::size_t k = 0; k < 4; ++k) kids.emplace_back(split[k].begin(), split[k].end());
+        // The hierarchy starts a triangle's middle child at the midpoint of
+        // edge 1-2 (the same triangle; its corner order seeds its children's
+        // rays, so it stays as the trees have always been built).
+        if (p.size() == 3) std::rotate(kids[3].begin(), kids[3].begin() + 1, kids[3].end());
     } else {
         // Across the longest extent: the cut is perpendicular to the diameter.
         double best = -1.0;

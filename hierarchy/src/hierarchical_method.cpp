@@ -2,6 +2,8 @@
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
 
+#include "oracles/oracles.h"
+
 #include <algorithm>
 #include <cctype>
 #include <string>
@@ -20,15 +22,15 @@ std::string lower(std::string_view s) {
 }  // namespace
 
 std::string_view toString(Oracle o) {
-    switch (o) {
-        case Oracle::F:
-            return "f";
-        case Oracle::BF:
-            return "bf";
-        case Oracle::Bounds:
-            return "bounds";
-    }
-    return "?";
+    std::string_view name = "?";
+    OracleList::with(o, [&](auto oracle) { name = oracle.kName; });
+    return name;
+}
+
+std::vector<std::string> oracleNames() {
+    std::vector<std::string> names;
+    OracleList::forEach([&](auto oracle) { names.emplace_back(oracle.kName); });
+    return names;
 }
 
 std::string_view toString(BoundVariant v) {
@@ -41,10 +43,18 @@ std::string_view toString(HierarchySolver s) {
 
 Oracle parseOracle(std::string_view name) {
     const std::string n = lower(name);
-    if (n == "f") return Oracle::F;
-    if (n == "bf") return Oracle::BF;
-    if (n == "bounds") return Oracle::Bounds;
-    throw Error(fmt::format("unknown oracle '{}' (choose f, bf or bounds)", name));
+    Oracle found{};
+    bool known = false;
+    std::string choices;
+    OracleList::forEach([&](auto oracle) {
+        if (n == oracle.kName) {
+            found = oracle.kId;
+            known = true;
+        }
+        choices += (choices.empty() ? "" : ", ") + std::string(oracle.kName);
+    });
+    if (!known) throw Error(fmt::format("unknown oracle '{}' (choose {})", name, choices));
+    return found;
 }
 
 BoundVariant parseBoundVariant(std::string_view name) {

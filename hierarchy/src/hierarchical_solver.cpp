@@ -5,6 +5,8 @@
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
+#include "oracles/oracles.h"
+
 #include <tbb/parallel_for.h>
 
 #include <chrono>
@@ -17,11 +19,9 @@ using Clock = std::chrono::steady_clock;
 
 void checkOptions(const HierarchicalOptions& o) {
     auto fail = [](const std::string& what) { throw Error("hierarchical radiosity: " + what); };
-    if (!(o.fEpsilon > 0.0)) fail(fmt::format("F epsilon must be positive (got {})", o.fEpsilon));
-    if (!(o.bfEpsilon > 0.0))
-        fail(fmt::format("BF epsilon must be positive (got {})", o.bfEpsilon));
-    if (!(o.boundsEpsilon > 0.0))
-        fail(fmt::format("bounds epsilon must be positive (got {})", o.boundsEpsilon));
+    if (!OracleList::with(o.oracle, [](auto) {}))
+        fail(fmt::format("unknown oracle {}", int(o.oracle)));
+    OracleList::forEach([&](auto oracle) { oracle.check(o); });
     if (!(o.minAreaRelative >= 0.0))
         fail(fmt::format("minimum relative area must be >= 0 (got {})", o.minAreaRelative));
     if (o.shadowRays < 0) fail(fmt::format("shadow rays must be >= 0 (got {})", o.shadowRays));
@@ -54,7 +54,12 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     const Color power = scene.emittedPower();
     powerScale = maxComponent(power);
     emittedSum = power.x + power.y + power.z;
-    solveBounds = opts.oracle == Oracle::Bounds || opts.alwaysSolveBounds;
+    withOracle(opts.oracle, [&](auto oracle) {
+        using O = decltype(oracle);
+        solveBounds = O::kSolvesBounds || opts.alwaysSolveBounds;
+        singlePass = O::kSinglePass;
+        boundsBetweenPasses = O::readsBoundsBetweenPasses(opts);
+    });
     linkRanges = solveBounds;
     const int np = int(scene.patches.size());
     rho.resize(np);
@@ -77,7 +82,7 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     Gv = H;
     Mu = H;
     Mv = H;
-    for (int p = 0; p < np; ++p) local.push_back(scene.patches[p].frame.toLocal(tree.centroid(p)));
+    for (int p = 0; p < np; ++p) local.push_back(frame(tree.root(p)).toLocal(tree.centroid(p)));
     links.offset.assign(std::size_t(np) + 1, 0);
     buildPatchElements();
 }
@@ -127,7 +132,7 @@ void HierarchicalSolver::run(const HierarchicalPassCallback& onPass) {
             rec.change = st.lastChange;
             st.boundsCurrent = false;
             // Bounds between passes only where something reads them.
-            if (st.solveBounds && (st.opts.oracleUsesUpperBound || onPass)) {
+            if (st.solveBounds && (st.boundsBetweenPasses || onPass)) {
                 rec.boundsIterations = st.solveRadiosityBounds();
                 st.boundsIterations += rec.boundsIterations;
                 st.boundsCurrent = true;
@@ -147,7 +152,7 @@ void HierarchicalSolver::run(const HierarchicalPassCallback& onPass) {
                 st.diagnose();
                 onPass(st.leafSolution(true), pass);
             }
-            if (st.opts.oracle == Oracle::F) break;  // geometry only: nothing changes
+            if (st.singlePass) break;  // geometry only: nothing changes
         }
         if (st.solveBounds && !st.boundsCurrent) {
             const auto t0 = Clock::now();
@@ -213,8 +218,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     auto gather = [&](auto&& self, int s, bool full) -> void {
         const int sp = t.patch(s);
         t.polygon(s, poly);
-        const Vec3 sn = st.scene.patches[sp].normal();
-        const double F = pointPolygonFormFactor(x, n, poly, sn, st.twoSided[sp] != 0);
+        const Vec3 sn = st.frame(s).n;
+        const double F = pointPolygonFormFactor(x, n, poly, sn, st.isTwoSided(s));
         if (!(F > 0.0)) return;
         if (!t.isLeaf(s) && F > descendFactor) {
             for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
@@ -222,7 +227,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             return;
         }
         Color b = sourceB.empty() ? st.B[s] : sourceB[s];
-        if (reflectedOnly) b -= st.emit[sp];
+        if (reflectedOnly) b -= st.emission(s);
         if (maxComponent(b) <= 0.0) return;
         double visible = 1.0;
         if (!full) {
@@ -272,7 +277,7 @@ MeshSolution HierarchicalSolver::meshSolution() const {
                         const Color h = gatherAt(p, t.centroid(e), false, st.opts.finalGatherRays,
                                                  hashSeed(t.key(e), 0x6667ULL), n, 0.02, source);
                         rays[i] += n;
-                        m.radiosity[i] = st.emit[p] + st.rho[p] * h;
+                        m.radiosity[i] = st.emission(e) + st.reflectance(e) * h;
                     }
                 });
         });

@@ -195,14 +195,13 @@ std::vector<Color> HierarchyState::linearVertexRadiosity(const MeshSolution& sol
     std::vector<double> w(sol.vertices.size(), 0.0);
     for (std::size_t li = 0; li < leaves.size(); ++li) {
         const int e = leaves[li];
-        const int p = tree.patch(e);
-        const Frame& f = scene.patches[p].frame;
+        const Frame& f = frame(e);
         const double a = tree.area(e);
         for (std::uint32_t k = sol.cornerOffset[li]; k < sol.cornerOffset[li + 1]; ++k) {
             const std::uint32_t v = sol.corners[k];
             const Vec2 dx = f.toLocal(sol.vertices[v]) - local[e];
             const Color hv = glm::max(h[e] + dx.x * gu[e] + dx.y * gv[e], Color(0.0));
-            sum[v] += a * (emit[p] + rho[p] * hv);
+            sum[v] += a * (emission(e) + reflectance(e) * hv);
             w[v] += a;
         }
     }

@@ -13,6 +13,8 @@
 #include <hrad/hierarchy/hierarchy_state.h>
 #include <hrad/hierarchy/kernel_bounds.h>
 
+#include "oracles/oracles.h"
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
@@ -94,6 +96,9 @@ Vec3 nearestPoint(std::span<const Vec3> p, Vec3 n, Vec3 q) {
     return best;
 }
 
+/// Evaluates interactions for oracle O: geometry, ranges and visibility in
+/// stages, asking O after each whether the link must be refined.
+template <class O>
 struct Evaluator {
     const HierarchyState& st;
     Scratch& sc;
@@ -142,7 +147,7 @@ struct Evaluator {
     void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
         nrays = 0;
         if (c.evaluated) {
-            d = st.judge(c);
+            d = O::refineEvaluated(st, c) ? st.chooseSplit(c.p, c.q) : LinkDecision::Accept;
             return;
         }
         const auto t0 = Clock::now();
@@ -168,18 +173,17 @@ struct Evaluator {
     void evaluateNew(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
         const ElementTree& t = st.tree;
         const int p = c.p, q = c.q;
-        const int pp = t.patch(p), pq = t.patch(q);
-        const Patch& PP = st.scene.patches[pp];
-        const Patch& PQ = st.scene.patches[pq];
+        const Frame& PP = st.frame(p);
+        const Frame& PQ = st.frame(q);
         // sc.R holds p's polygon and sc.S q's, oriented towards each other.
         t.polygon(p, sc.R);
         t.polygon(q, sc.S);
-        Vec3 np = PP.frame.n, nq = PQ.frame.n;
-        if (st.twoSided[pp] && glm::dot(t.centroid(q) - PP.frame.origin, np) < 0.0) {
+        Vec3 np = PP.n, nq = PQ.n;
+        if (st.isTwoSided(p) && glm::dot(t.centroid(q) - PP.origin, np) < 0.0) {
             np = -np;
             std::reverse(sc.R.begin(), sc.R.end());
         }
-        if (st.twoSided[pq] && glm::dot(t.centroid(p) - PQ.frame.origin, nq) < 0.0) {
+        if (st.isTwoSided(q) && glm::dot(t.centroid(p) - PQ.origin, nq) < 0.0) {
             nq = -nq;
             std::reverse(sc.S.begin(), sc.S.end());
         }
@@ -193,82 +197,65 @@ struct Evaluator {
             return;
         }
         const HierarchicalOptions& o = st.opts;
-        const double Ap = t.area(p), Aq = t.area(q);
-        const bool gp = st.gathers(p), gq = st.gathers(q);
+        LinkContext x{st, p, q, t.area(p), t.area(q), st.gathers(p), st.gathers(q)};
+        const double Ap = x.Ap, Aq = x.Aq;
+        // Refine the link if the oracle says so, unless neither side may split.
+        auto refine = [&](bool coarse) {
+            if (!coarse) return false;
+            d = st.chooseSplit(p, q);
+            return d != LinkDecision::Accept;
+        };
 
         // Five samples on each side first (corners and centre of a quad):
         // enough for every decision to split, which then costs no rays.
         const ElementFormFactor bp = elementFormFactor(sc.R, np, sc.S, nq, 1.0, 0);
         const ElementFormFactor bq = elementFormFactor(sc.S, nq, sc.R, np, 1.0, 0);
         // F_pq estimated from the smaller side, where the rule is better.
-        const double Fest = Ap <= Aq ? bp.mean : bq.mean * Aq / Ap;
-        if (o.oracle == Oracle::F) {
-            // Hanrahan and Salzman 1990: both elements small as seen from the other.
-            if (std::max(Fest, Fest * Ap / Aq) > o.fEpsilon) {
-                d = st.chooseSplit(p, q);
-                if (d != LinkDecision::Accept) return;
-            }
-        }
-        double ploLo, ploHi, qloLo, qloHi;  // unoccluded ranges over p and over q
-        sampleRange(bp, sc.R, np, t.centroid(p), sc.S, nq, t.centroid(q), ploLo, ploHi);
-        sampleRange(bq, sc.S, nq, t.centroid(q), sc.R, np, t.centroid(p), qloLo, qloHi);
+        x.Fest = Ap <= Aq ? bp.mean : bq.mean * Aq / Ap;
+        if (refine(O::refineOnEstimate(x))) return;
+        // Unoccluded ranges over p and over q.
+        sampleRange(bp, sc.R, np, t.centroid(p), sc.S, nq, t.centroid(q), x.ploLo, x.ploHi);
+        sampleRange(bq, sc.S, nq, t.centroid(q), sc.R, np, t.centroid(p), x.qloLo, x.qloHi);
         if (st.linkRanges && o.bounds == BoundVariant::Conservative) {
             const FormFactorRange rp = conservativeFormFactorRange(sc.R, np, sc.S, nq, Aq);
             const FormFactorRange rq = conservativeFormFactorRange(sc.S, nq, sc.R, np, Ap);
-            ploLo = std::min(ploLo, rp.lo);
-            ploHi = std::max(ploHi, rp.hi);
-            qloLo = std::min(qloLo, rq.lo);
-            qloHi = std::max(qloHi, rq.hi);
+            x.ploLo = std::min(x.ploLo, rp.lo);
+            x.ploHi = std::max(x.ploHi, rp.hi);
+            x.qloLo = std::min(x.qloLo, rq.lo);
+            x.qloHi = std::max(x.qloHi, rq.hi);
         }
-        if (!(ploHi > 0.0) && !(qloHi > 0.0)) {
+        if (!(x.ploHi > 0.0) && !(x.qloHi > 0.0)) {
             d = LinkDecision::Drop;
             return;
         }
-        const double eps = (o.oracle == Oracle::BF ? o.bfEpsilon : o.boundsEpsilon) * st.powerScale;
-        auto error = [&](double lp, double hpp, double lq, double hqq, double F) {
-            const double ep = gp ? st.boundsError(p, q, lp, hpp, F) : 0.0;
-            const double eq = gq ? st.boundsError(q, p, lq, hqq, F * Ap / Aq) : 0.0;
-            return std::max(ep, eq);
-        };
-        // Too coarse even if unoccluded (for the conservative variant the rays
-        // only give the transport, never the range).
-        if (o.oracle == Oracle::Bounds && error(ploLo, ploHi, qloLo, qloHi, 0.0) > eps) {
-            d = st.chooseSplit(p, q);
-            if (d != LinkDecision::Accept) return;
-        }
+        // For the conservative variant the rays only give the transport,
+        // never the range.
+        if (refine(O::refineBeforeVisibility(x))) return;
 
         std::uint8_t cls = 0;
         bool shaftEmpty = false;
-        const double frac = visibility(p, q, cls, nrays, shaftEmpty);
-        if (o.oracle == Oracle::BF) {
-            // The power the pair carries, the larger direction: F_pq A_p max(B_p, B_q).
-            const double b =
-                std::max(gp ? maxComponent(st.B[q]) : 0.0, gq ? maxComponent(st.B[p]) : 0.0);
-            if (b * Fest * frac * Ap > eps) {
-                d = st.chooseSplit(p, q);
-                if (d != LinkDecision::Accept) return;
-            }
-        }
-        double loP = 0.0, hiP = 0.0, loQ = 0.0, hiQ = 0.0;
+        x.frac = visibility(p, q, cls, nrays, shaftEmpty);
+        const double frac = x.frac;
+        double& loP = x.loP;
+        double& hiP = x.hiP;
+        double& loQ = x.loQ;
+        double& hiQ = x.hiQ;
         if (st.linkRanges) {
             const bool full = cls == std::uint8_t(LinkVisibility::Full);
             const bool none = cls == std::uint8_t(LinkVisibility::None);
             if (o.bounds == BoundVariant::Estimated) {
-                loP = full ? ploLo : 0.0;
-                hiP = none ? 0.0 : ploHi;
-                loQ = full ? qloLo : 0.0;
-                hiQ = none ? 0.0 : qloHi;
+                loP = full ? x.ploLo : 0.0;
+                hiP = none ? 0.0 : x.ploHi;
+                loQ = full ? x.qloLo : 0.0;
+                hiQ = none ? 0.0 : x.qloHi;
             } else {
-                loP = shaftEmpty ? ploLo : 0.0;
-                hiP = ploHi;
-                loQ = shaftEmpty ? qloLo : 0.0;
-                hiQ = qloHi;
-            }
-            if (o.oracle == Oracle::Bounds && error(loP, hiP, loQ, hiQ, Fest * frac) > eps) {
-                d = st.chooseSplit(p, q);
-                if (d != LinkDecision::Accept) return;
+                loP = shaftEmpty ? x.ploLo : 0.0;
+                hiP = x.ploHi;
+                loQ = shaftEmpty ? x.qloLo : 0.0;
+                hiQ = x.qloHi;
             }
         }
+        if (refine(O::refineAfterVisibility(x))) return;
         // Accepted: the transported form factor, adaptively, integrated over
         // the smaller element (the kernel is smoother over it).
         double F = 0.0;
@@ -307,10 +294,10 @@ struct Evaluator {
         c.vis = cls;
         if (cls == std::uint8_t(LinkVisibility::Full) && o.linearPush) {
             // The kernel's linear part over each receiver (visibility is 1).
-            c.gPu = float(glm::dot(bp.gradient, PP.frame.u));
-            c.gPv = float(glm::dot(bp.gradient, PP.frame.v));
-            c.gQu = float(glm::dot(bq.gradient, PQ.frame.u));
-            c.gQv = float(glm::dot(bq.gradient, PQ.frame.v));
+            c.gPu = float(glm::dot(bp.gradient, PP.u));
+            c.gPv = float(glm::dot(bp.gradient, PP.v));
+            c.gQu = float(glm::dot(bq.gradient, PQ.u));
+            c.gQv = float(glm::dot(bq.gradient, PQ.v));
         }
         d = LinkDecision::Accept;
     }
@@ -338,35 +325,6 @@ LinkDecision HierarchyState::chooseSplit(int p, int q) const {
     if (!cp && !cq) return LinkDecision::Accept;
     if (cp && cq) return tree.area(p) >= tree.area(q) ? LinkDecision::SplitP : LinkDecision::SplitQ;
     return cp ? LinkDecision::SplitP : LinkDecision::SplitQ;
-}
-
-double HierarchyState::boundsError(int r, int s, double lo, double hi, double F) const {
-    const Color& rh = rho[tree.patch(r)];
-    const Color total = rh * (oracleSourceRadiosity(s) * (hi - lo) + (Bmax[s] - Bmin[s]) * F);
-    return maxComponent(total) * tree.area(r);
-}
-
-LinkDecision HierarchyState::judge(const Interaction& c) const {
-    switch (opts.oracle) {
-        case Oracle::F:
-            return LinkDecision::Accept;
-        case Oracle::BF: {
-            const double b = std::max(gathers(c.p) ? maxComponent(B[c.q]) : 0.0,
-                                      gathers(c.q) ? maxComponent(B[c.p]) : 0.0);
-            if (b * double(c.F) * tree.area(c.p) > opts.bfEpsilon * powerScale)
-                return chooseSplit(c.p, c.q);
-            return LinkDecision::Accept;
-        }
-        case Oracle::Bounds: {
-            const double Fqp = double(c.F) * tree.area(c.p) / tree.area(c.q);
-            const double e =
-                std::max(gathers(c.p) ? boundsError(c.p, c.q, c.loP, c.hiP, c.F) : 0.0,
-                         gathers(c.q) ? boundsError(c.q, c.p, c.loQ, c.hiQ, Fqp) : 0.0);
-            if (e > opts.boundsEpsilon * powerScale) return chooseSplit(c.p, c.q);
-            return LinkDecision::Accept;
-        }
-    }
-    return LinkDecision::Accept;
 }
 
 void HierarchyState::expandLinks() {
@@ -399,7 +357,7 @@ std::size_t HierarchyState::refinePass() {
         for (int p = 0; p < np; ++p) {
             for (int q = p + 1; q < np; ++q) {
                 // Useless if neither side gathers.
-                if (!gathers(p) && !gathers(q)) continue;
+                if (!gathers(tree.root(p)) && !gathers(tree.root(q))) continue;
                 if (!patchesFace(*this, p, q, tol)) continue;
                 if (active.size() >= opts.maxInitialLinks)
                     throw Error(fmt::format(
@@ -409,8 +367,8 @@ std::size_t HierarchyState::refinePass() {
                         "limit (--max-initial-links)",
                         opts.maxInitialLinks, np));
                 Interaction c;
-                c.p = p;
-                c.q = q;
+                c.p = tree.root(p);
+                c.q = tree.root(q);
                 active.push_back(c);
             }
         }
@@ -432,12 +390,15 @@ std::size_t HierarchyState::refinePass() {
         const std::size_t n = active.size();
         dec.assign(n, LinkDecision::Accept);
         nrays.assign(n, 0);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16),
-                          [&](const tbb::blocked_range<std::size_t>& range) {
-                              Evaluator ev{*this, scratch.local()};
-                              for (std::size_t i = range.begin(); i != range.end(); ++i)
-                                  ev(active[i], dec[i], nrays[i]);
-                          });
+        withOracle(opts.oracle, [&](auto oracle) {
+            using O = decltype(oracle);
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16),
+                              [&](const tbb::blocked_range<std::size_t>& range) {
+                                  Evaluator<O> ev{*this, scratch.local()};
+                                  for (std::size_t i = range.begin(); i != range.end(); ++i)
+                                      ev(active[i], dec[i], nrays[i]);
+                              });
+        });
         for (std::size_t i = 0; i < n; ++i) rays += nrays[i];
 
         // Split the chosen elements serially, in id order.

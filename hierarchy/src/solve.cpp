@@ -36,7 +36,7 @@ void HierarchyState::growElementArrays() {
     Mv.resize(n, Color(0.0));
     local.resize(n);
     for (std::size_t e = old; e < n; ++e) {
-        local[e] = scene.patches[tree.patch(int(e))].frame.toLocal(tree.centroid(int(e)));
+        local[e] = frame(int(e)).toLocal(tree.centroid(int(e)));
         const int p = tree.parent(int(e));
         B[e] = B[p];
         Blo[e] = Blo[p];
@@ -101,9 +101,8 @@ struct Sweeper {
         const ElementTree& t = st.tree;
         const Down down = descend(e, downParent, t.parent(e));
         if (t.isLeaf(e)) {
-            const int p = t.patch(e);
             // The linear part may extrapolate below zero on a small leaf.
-            const Color b = st.emit[p] + st.rho[p] * glm::max(down.h, Color(0.0));
+            const Color b = st.emission(e) + st.reflectance(e) * glm::max(down.h, Color(0.0));
             change += t.area(e) * absSum(b - st.B[e]);
             st.B[e] = st.Bmin[e] = st.Bmax[e] = b;
             return b;
@@ -152,7 +151,7 @@ int HierarchyState::solveRadiosity() {
                               [&](const tbb::blocked_range<int>& r) {
                                   for (int e = r.begin(); e != r.end(); ++e) sw.gather(e);
                               });
-            tbb::parallel_for(0, np, [&](int p) { sw.pushPull(p, {}, change[p]); });
+            tbb::parallel_for(0, np, [&](int p) { sw.pushPull(tree.root(p), {}, change[p]); });
         } else {
             for (int p = 0; p < np; ++p) {
                 const std::uint32_t b = patchElemOffset[p], e = patchElemOffset[p + 1];
@@ -165,7 +164,7 @@ int HierarchyState::solveRadiosity() {
                 } else {
                     for (std::uint32_t i = b; i < e; ++i) sw.gather(int(patchElems[i]));
                 }
-                sw.pushPull(p, {}, change[p]);
+                sw.pushPull(tree.root(p), {}, change[p]);
             }
         }
         ++it;
@@ -198,7 +197,7 @@ void HierarchyState::diagnose() {
             Sweeper::Down d;
             double f, fu, fv;
         };
-        std::vector<Item> stack{{p, {}, 0.0, 0.0, 0.0}};
+        std::vector<Item> stack{{tree.root(p), {}, 0.0, 0.0, 0.0}};
         while (!stack.empty()) {
             const Item it = stack.back();
             stack.pop_back();
@@ -217,8 +216,9 @@ void HierarchyState::diagnose() {
             const Color h = glm::max(d.h, Color(0.0));
             if (tree.isLeaf(it.e)) {
                 const double a = tree.area(it.e);
-                ps.residual += a * absSum(emit[p] + rho[p] * h - B[it.e]);
-                ps.absorbed += a * (Color(1.0) - rho[p]) * h;
+                const Color& rh = reflectance(it.e);
+                ps.residual += a * absSum(emission(it.e) + rh * h - B[it.e]);
+                ps.absorbed += a * (Color(1.0) - rh) * h;
                 // Power that leaves the surfaces but arrives nowhere: what the
                 // leaves send minus what they receive (for a uniform mesh
                 // this is sum_i A_i B_i (1 - sum_j F_ij), by reciprocity).
@@ -237,7 +237,7 @@ void HierarchyState::diagnose() {
         res += sums[p].residual;
         er.absorbed += sums[p].absorbed;
         er.escaped += sums[p].escaped;
-        er.emitted += emit[p] * tree.area(p);
+        er.emitted += emission(tree.root(p)) * tree.area(tree.root(p));
     }
     residualValue = emittedSum > 0.0 ? res / emittedSum : 0.0;
     er.relativeImbalance = 0.0;

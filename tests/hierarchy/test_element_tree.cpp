@@ -31,7 +31,7 @@ TEST(ElementTree, RootsArePatches) {
     const ElementTree t(s);
     ASSERT_EQ(t.size(), 3);
     for (int p = 0; p < 3; ++p) {
-        EXPECT_EQ(ElementTree::root(p), p);
+        EXPECT_EQ(t.root(p), p);
         EXPECT_EQ(t.patch(p), p);
         EXPECT_TRUE(t.isLeaf(p));
         EXPECT_NEAR(t.area(p), s.patches[p].area, 1e-12);

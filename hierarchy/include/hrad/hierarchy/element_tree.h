@@ -15,22 +15,30 @@ namespace hrad {
 
 /// Every element is a convex polygon in its patch's 2D frame. Subdivision
 /// rules, by the element's corner count:
-///   - quads: four bilinear quarters (a quadtree over the quad's parameter
-///     square; the iso-lines of a planar bilinear map are straight, so the
-///     quarters are exact convex quads that tile the parent);
-///   - triangles: four by the edge midpoints;
+///   - quads and triangles: four, by the regular split of core/subdivision.h
+///     (bilinear quarters of a quad, edge midpoints of a triangle; adaptive
+///     substructuring splits its elements by the same rule);
 ///   - other convex polygons: two, by the line through the centroid across
 ///     the polygon's longest extent.
-/// Element ids are stable: children are appended, and the root of patch p is
-/// element p. Children of an element are contiguous.
+/// Element ids are stable: children are appended; children of an element are
+/// contiguous. Reach a patch's tree through root(p), not by assuming an id.
 class ElementTree {
   public:
     explicit ElementTree(const Scene& scene);
 
     int size() const { return int(patch_.size()); }
     int patchCount() const { return patchCount_; }
-    static int root(int patch) { return patch; }
+    /// The root element of patch `patch`'s tree.
+    int root(int patch) const { return root_[patch]; }
 
+    /// What a node is. Every node is a Surface element today; a Cluster
+    /// (Smits, Arvo and Greenberg 1994) stands for a volume over several
+    /// patches and has no patch of its own (patch() is then -1). Solvers read
+    /// a node's material and frame through accessors that ask the kind
+    /// (HierarchyState::reflectance and the like), never rho[patch(e)].
+    enum class Kind : std::uint8_t { Surface, Cluster };
+    Kind kind(int e) const { return patch_[e] >= 0 ? Kind::Surface : Kind::Cluster; }
+    /// The patch a surface node lies on.
     int patch(int e) const { return patch_[e]; }
     int parent(int e) const { return parent_[e]; }
     int firstChild(int e) const { return firstChild_[e]; }
@@ -88,7 +96,8 @@ class ElementTree {
 
     const Scene* scene_;
     int patchCount_ = 0;
-    double tol_ = 0.0;  ///< length tolerance of the 2D clipping, relative to the scene
+    std::vector<int> root_;  ///< per patch
+    double tol_ = 0.0;       ///< length tolerance of the 2D clipping, relative to the scene
     std::vector<int> patch_, parent_, firstChild_;
     std::vector<std::uint8_t> childCount_, level_;
     std::vector<double> area_;

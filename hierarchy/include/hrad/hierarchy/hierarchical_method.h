@@ -12,7 +12,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace hrad {
 
@@ -68,6 +70,8 @@ std::string_view toString(BoundVariant v);
 std::string_view toString(HierarchySolver s);
 /// "f", "bf" or "bounds" (case-insensitive); throws Error naming the choices.
 Oracle parseOracle(std::string_view name);
+/// The names parseOracle accepts, in registration order.
+std::vector<std::string> oracleNames();
 /// "estimated" or "conservative"; throws Error naming the choices.
 BoundVariant parseBoundVariant(std::string_view name);
 /// "jacobi" or "gauss-seidel"; throws Error naming the choices.

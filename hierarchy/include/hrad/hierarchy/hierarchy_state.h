@@ -67,10 +67,25 @@ struct HierarchyState {
     bool solveBounds = false;   ///< radiosity bounds are part of the solve
     bool boundsSolved = false;  ///< Blo / Bhi hold a solution
     bool linkRanges = false;    ///< links carry [lo, hi] ranges
+    /// Of the oracle: one pass suffices; it reads bounds between passes.
+    bool singlePass = false, boundsBetweenPasses = false;
 
     // Per patch.
     std::vector<Color> rho, emit;
     std::vector<std::uint8_t> twoSided;
+
+    /// What the solve and the oracles read of a node's surface. Code outside
+    /// these accessors does not go from a node to its patch for material or
+    /// orientation, so that a node over many patches (a cluster, Smits, Arvo
+    /// and Greenberg 1994; Sillion 1995) needs its own answers here and
+    /// nowhere else. Every node is a surface element today
+    /// (ElementTree::kind), and answers with its patch's values.
+    const Color& reflectance(int e) const { return rho[tree.patch(e)]; }
+    const Color& emission(int e) const { return emit[tree.patch(e)]; }
+    bool isTwoSided(int e) const { return twoSided[tree.patch(e)] != 0; }
+    /// The plane frame of a surface node (its patch's); local coordinates,
+    /// the linear push and the links' gradients are in it.
+    const Frame& frame(int e) const { return scene.patches[tree.patch(e)].frame; }
     // Per element (all levels).
     std::vector<Color> B, H, Blo, Bhi;
     /// Per element: gradient of the gathered irradiance in its patch frame
@@ -107,30 +122,17 @@ struct HierarchyState {
 
     // refinement.cpp
     std::size_t refinePass();
-    /// The oracle's verdict on an evaluated interaction with the current solution.
-    LinkDecision judge(const Interaction& c) const;
-    /// Does element e gather (non-black, or an emitter, kept for the energy
+    /// Does node e gather (non-black, or an emitter, kept for the energy
     /// balance)?
     bool gathers(int e) const {
-        const int p = tree.patch(e);
-        return maxComponent(rho[p]) > 0.0 || maxComponent(emit[p]) > 0.0;
+        return maxComponent(reflectance(e)) > 0.0 || maxComponent(emission(e)) > 0.0;
     }
     void expandLinks();
-    /// Radiosity of a source as the oracle sees it: B (BF) or B_hi (bounds).
-    const Color& oracleSourceRadiosity(int s) const {
-        return (boundsSolved && opts.oracleUsesUpperBound) ? Bhi[s] : B[s];
-    }
     bool boundsCurrent = false;  ///< Blo / Bhi solved over the current links
     bool canSplit(int e) const { return tree.area(e) > minArea && tree.level(e) < 250; }
     /// Split the larger of p and q that may still be split (Hanrahan et al.:
     /// the one with the larger form factor); Accept if neither may.
     LinkDecision chooseSplit(int p, int q) const;
-    /// Bounds oracle: the error of receiver r gathering from s with range
-    /// [lo, hi] and form factor F, as power:
-    ///   max_c rho_r,c A_r ((hi - lo) B_s,c + F (B_s,c^max - B_s,c^min)),
-    /// the second term the error of gathering the source's average where its
-    /// radiosity varies.
-    double boundsError(int r, int s, double lo, double hi, double F) const;
 
     // solve.cpp
     void growElementArrays();

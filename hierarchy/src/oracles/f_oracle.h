@@ -1,0 +1,29 @@
+// The F oracle (Hanrahan and Salzman 1990): refine while either element is
+// large as seen from the other.
+#pragma once
+
+#include "oracle.h"
+
+#include <hrad/core/error.h>
+
+#include <algorithm>
+
+namespace hrad {
+
+struct FOracle : OracleDefaults {
+    static constexpr Oracle kId = Oracle::F;
+    static constexpr std::string_view kName = "f";
+    static constexpr bool kSinglePass = true;
+
+    static void check(const HierarchicalOptions& o) {
+        if (!(o.fEpsilon > 0.0))
+            throw Error(fmt::format("hierarchical radiosity: F epsilon must be positive (got {})",
+                                    o.fEpsilon));
+    }
+    /// F_pq or F_qp = F_pq A_p / A_q above fEpsilon.
+    static bool refineOnEstimate(const LinkContext& c) {
+        return std::max(c.Fest, c.Fest * c.Ap / c.Aq) > c.st.opts.fEpsilon;
+    }
+};
+
+}  // namespace hrad
