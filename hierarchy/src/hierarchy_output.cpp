@@ -5,6 +5,8 @@
 #include <hrad/core/sampling.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
+#include "bases/bases.h"
+
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -175,21 +177,21 @@ std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts, const std::vect
 
 std::vector<Color> HierarchyState::linearVertexRadiosity(const MeshSolution& sol,
                                                          const std::vector<int>& leaves) const {
-    // The irradiance pushed down to every element as a linear function about
-    // its centroid (as the solve pushes it), root to leaves.
-    const std::size_t n = std::size_t(tree.size());
-    std::vector<Color> h(n), gu(n), gv(n);
+    std::vector<Color> out;
+    withBasis(opts, [&](auto basis) { out = vertexRadiosity<decltype(basis)>(sol, leaves); });
+    return out;
+}
+
+template <class Basis>
+std::vector<Color> HierarchyState::vertexRadiosity(const MeshSolution& sol,
+                                                   const std::vector<int>& leaves) const {
+    // The irradiance pushed down to every element about its centroid (as the
+    // solve pushes it), root to leaves.
+    std::vector<typename Basis::Down> down(std::size_t(tree.size()));
     for (int e = 0; e < tree.size(); ++e) {  // parents have smaller ids
         const int par = tree.parent(e);
-        h[e] = H[e];
-        gu[e] = Gu[e];
-        gv[e] = Gv[e];
-        if (par >= 0) {
-            const Vec2 dx = local[e] - local[par];
-            h[e] += h[par] + dx.x * gu[par] + dx.y * gv[par];
-            gu[e] += gu[par];
-            gv[e] += gv[par];
-        }
+        down[e] = Basis::own(*this, e);
+        if (par >= 0) down[e] = Basis::inherit(down[e], down[par], local[e] - local[par]);
     }
     std::vector<Color> sum(sol.vertices.size(), Color(0.0));
     std::vector<double> w(sol.vertices.size(), 0.0);
@@ -200,7 +202,7 @@ std::vector<Color> HierarchyState::linearVertexRadiosity(const MeshSolution& sol
         for (std::uint32_t k = sol.cornerOffset[li]; k < sol.cornerOffset[li + 1]; ++k) {
             const std::uint32_t v = sol.corners[k];
             const Vec2 dx = f.toLocal(sol.vertices[v]) - local[e];
-            const Color hv = glm::max(h[e] + dx.x * gu[e] + dx.y * gv[e], Color(0.0));
+            const Color hv = glm::max(Basis::at(down[e], dx), Color(0.0));
             sum[v] += a * (emission(e) + reflectance(e) * hv);
             w[v] += a;
         }

@@ -13,6 +13,7 @@
 #include <hrad/hierarchy/hierarchy_state.h>
 #include <hrad/hierarchy/kernel_bounds.h>
 
+#include "bases/bases.h"
 #include "oracles/oracles.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -96,9 +97,10 @@ Vec3 nearestPoint(std::span<const Vec3> p, Vec3 n, Vec3 q) {
     return best;
 }
 
-/// Evaluates interactions for oracle O: geometry, ranges and visibility in
-/// stages, asking O after each whether the link must be refined.
-template <class O>
+/// Evaluates interactions for oracle O in basis Basis: geometry, ranges and
+/// visibility in stages, asking O after each whether the link must be
+/// refined; an accepted link gets its coupling from the basis.
+template <class O, class Basis>
 struct Evaluator {
     const HierarchyState& st;
     Scratch& sc;
@@ -292,13 +294,7 @@ struct Evaluator {
         c.loQ = float(loQ);
         c.hiQ = float(hiQ);
         c.vis = cls;
-        if (cls == std::uint8_t(LinkVisibility::Full) && o.linearPush) {
-            // The kernel's linear part over each receiver (visibility is 1).
-            c.gPu = float(glm::dot(bp.gradient, PP.u));
-            c.gPv = float(glm::dot(bp.gradient, PP.v));
-            c.gQu = float(glm::dot(bq.gradient, PQ.u));
-            c.gQv = float(glm::dot(bq.gradient, PQ.v));
-        }
+        Basis::couple(c, LinkGeometry{bp.gradient, bq.gradient, PP, PQ});
         d = LinkDecision::Accept;
     }
 };
@@ -332,17 +328,14 @@ void HierarchyState::expandLinks() {
     std::size_t n = 0;
     for (const Interaction& c : pairs) n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
     L.reserve(n);
-    for (const Interaction& c : pairs) {
-        const double apq = tree.area(c.p) / tree.area(c.q);
-        if (gathers(c.p))
-            L.push(c.p, c.q, c.F, c.loP, c.hiP, c.vis, c.gPu, c.gPv, float(c.gQu / apq),
-                   float(c.gQv / apq));
-        if (gathers(c.q)) {
-            const float fqp = float(double(c.F) * apq);
-            L.push(c.q, c.p, fqp, c.loQ, c.hiQ, c.vis, c.gQu, c.gQv, float(c.gPu * apq),
-                   float(c.gPv * apq));
+    withBasis(opts, [&](auto basis) {
+        using Basis = decltype(basis);
+        for (const Interaction& c : pairs) {
+            const double apq = tree.area(c.p) / tree.area(c.q);
+            if (gathers(c.p)) Basis::expand(L, c, true, apq);
+            if (gathers(c.q)) Basis::expand(L, c, false, apq);
         }
-    }
+    });
     L.sortByReceiver(tree.size());
     links = std::move(L);
 }
@@ -391,13 +384,15 @@ std::size_t HierarchyState::refinePass() {
         dec.assign(n, LinkDecision::Accept);
         nrays.assign(n, 0);
         withOracle(opts.oracle, [&](auto oracle) {
-            using O = decltype(oracle);
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16),
-                              [&](const tbb::blocked_range<std::size_t>& range) {
-                                  Evaluator<O> ev{*this, scratch.local()};
-                                  for (std::size_t i = range.begin(); i != range.end(); ++i)
-                                      ev(active[i], dec[i], nrays[i]);
-                              });
+            withBasis(opts, [&](auto basis) {
+                using E = Evaluator<decltype(oracle), decltype(basis)>;
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16),
+                                  [&](const tbb::blocked_range<std::size_t>& range) {
+                                      E ev{*this, scratch.local()};
+                                      for (std::size_t i = range.begin(); i != range.end(); ++i)
+                                          ev(active[i], dec[i], nrays[i]);
+                                  });
+            });
         });
         for (std::size_t i = 0; i < n; ++i) rays += nrays[i];
 

@@ -1,8 +1,11 @@
 // Solving over the hierarchy (Hanrahan et al. 1991, sec. 4): gather over
 // links, then push-pull (irradiance pushed down to the leaves, radiosity
-// pulled up area-weighted), as Jacobi or Gauss-Seidel sweeps. The bounds
+// pulled up area-weighted), as Jacobi or Gauss-Seidel sweeps, in the basis
+// the options choose (bases/). The bounds
 // solve is in bounds_solve.cpp.
 #include <hrad/hierarchy/hierarchy_state.h>
+
+#include "bases/bases.h"
 
 #include <tbb/parallel_for.h>
 
@@ -57,42 +60,16 @@ void HierarchyState::buildPatchElements() {
 
 namespace {
 
+/// Jacobi or Gauss-Seidel sweeps in basis `Basis` (bases/basis.h).
+template <class Basis>
 struct Sweeper {
     explicit Sweeper(HierarchyState& s) : st(s) {}
     HierarchyState& st;
+    using Down = typename Basis::Down;
 
-    void gather(int e) {
-        const LinkSet& L = st.links;
-        Color h(0.0), gu(0.0), gv(0.0);
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
-            const int s = L.source[l];
-            const Color& b = st.B[s];
-            h += double(L.formFactor[l]) * b + double(L.srcGradU[l]) * st.Mu[s] +
-                 double(L.srcGradV[l]) * st.Mv[s];
-            gu += double(L.gradU[l]) * b;
-            gv += double(L.gradV[l]) * b;
-        }
-        st.H[e] = h;
-        st.Gu[e] = gu;
-        st.Gv[e] = gv;
-    }
-
-    /// The irradiance pushed down to element e as a linear function in its
-    /// patch frame: value `h` at e's centroid, gradient (gu, gv).
-    struct Down {
-        Color h{0.0}, gu{0.0}, gv{0.0};
-    };
-    /// `down` is given at the parent's centroid: move it to e's and add e's own.
+    void gather(int e) { Basis::gather(st, e); }
     Down descend(int e, const Down& down, int parent) const {
-        Down d = down;
-        if (parent >= 0) {
-            const Vec2 dx = st.local[e] - st.local[parent];
-            d.h += dx.x * down.gu + dx.y * down.gv;
-        }
-        d.h += st.H[e];
-        d.gu += st.Gu[e];
-        d.gv += st.Gv[e];
-        return d;
+        return Basis::descend(st, e, down, parent);
     }
 
     /// Push irradiance down, pull radiosity up; returns the element's new B
@@ -118,15 +95,7 @@ struct Sweeper {
         st.Bmin[e] = mn;
         st.Bmax[e] = mx;
         st.B[e] = sum / area;
-        // First moment about e's centroid, from the children's (same frame).
-        Color mu(0.0), mv(0.0);
-        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
-            const Vec2 d = st.local[c] - st.local[e];
-            mu += t.area(c) * (st.Mu[c] + d.x * st.B[c]);
-            mv += t.area(c) * (st.Mv[c] + d.y * st.B[c]);
-        }
-        st.Mu[e] = mu / area;
-        st.Mv[e] = mv / area;
+        Basis::pull(st, e);
         return st.B[e];
     }
 };
@@ -134,9 +103,16 @@ struct Sweeper {
 }  // namespace
 
 int HierarchyState::solveRadiosity() {
+    int it = 0;
+    withBasis(opts, [&](auto basis) { it = solveRadiosity(basis); });
+    return it;
+}
+
+template <class Basis>
+int HierarchyState::solveRadiosity(Basis) {
     const int np = tree.patchCount();
     const int n = tree.size();
-    Sweeper sw(*this);
+    Sweeper<Basis> sw(*this);
     std::vector<double> change(std::size_t(np), 0.0);
     int it = 0;
     lastChange = 0.0;
@@ -177,9 +153,14 @@ int HierarchyState::solveRadiosity() {
 }
 
 void HierarchyState::diagnose() {
+    withBasis(opts, [&](auto basis) { diagnose(basis); });
+}
+
+template <class Basis>
+void HierarchyState::diagnose(Basis) {
     const int np = tree.patchCount();
     const int n = tree.size();
-    Sweeper sw(*this);
+    Sweeper<Basis> sw(*this);
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
         for (int e = r.begin(); e != r.end(); ++e) sw.gather(e);
     });
@@ -190,29 +171,17 @@ void HierarchyState::diagnose() {
     std::vector<PatchSums> sums(static_cast<std::size_t>(np));
     tbb::parallel_for(0, np, [&](int p) {
         PatchSums& ps = sums[p];
-        // Depth-first with the irradiance and form-factor sum pushed down.
-        // The form-factor sum is pushed down like the irradiance.
+        // Depth-first with the irradiance pushed down.
         struct Item {
             int e;
-            Sweeper::Down d;
-            double f, fu, fv;
+            typename Basis::Down d;
         };
-        std::vector<Item> stack{{tree.root(p), {}, 0.0, 0.0, 0.0}};
+        std::vector<Item> stack{{tree.root(p), {}}};
         while (!stack.empty()) {
             const Item it = stack.back();
             stack.pop_back();
             const int par = tree.parent(it.e);
-            const Sweeper::Down d = sw.descend(it.e, it.d, par);
-            double f = it.f, fu = it.fu, fv = it.fv;
-            if (par >= 0) {
-                const Vec2 dx = local[it.e] - local[par];
-                f += dx.x * fu + dx.y * fv;
-            }
-            for (std::uint32_t l = links.offset[it.e]; l < links.offset[it.e + 1]; ++l) {
-                f += double(links.formFactor[l]);
-                fu += double(links.gradU[l]);
-                fv += double(links.gradV[l]);
-            }
+            const typename Basis::Down d = sw.descend(it.e, it.d, par);
             const Color h = glm::max(d.h, Color(0.0));
             if (tree.isLeaf(it.e)) {
                 const double a = tree.area(it.e);
@@ -223,12 +192,11 @@ void HierarchyState::diagnose() {
                 // leaves send minus what they receive (for a uniform mesh
                 // this is sum_i A_i B_i (1 - sum_j F_ij), by reciprocity).
                 ps.escaped += a * (B[it.e] - h);
-                (void)f;
                 continue;
             }
             for (int c = tree.firstChild(it.e) + tree.childCount(it.e) - 1;
                  c >= tree.firstChild(it.e); --c)
-                stack.push_back({c, d, f, fu, fv});
+                stack.push_back({c, d});
         }
     });
     double res = 0.0;

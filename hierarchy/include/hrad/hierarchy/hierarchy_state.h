@@ -88,11 +88,10 @@ struct HierarchyState {
     const Frame& frame(int e) const { return scene.patches[tree.patch(e)].frame; }
     // Per element (all levels).
     std::vector<Color> B, H, Blo, Bhi;
-    /// Per element: gradient of the gathered irradiance in its patch frame
-    /// (linear push, see HierarchicalOptions::linearPush).
+    /// Per element, the linear push's coefficients (bases/linear_push_basis.h):
+    /// gradient of the gathered irradiance in its frame, and first moment of
+    /// its radiosity about its centroid, pulled up with B.
     std::vector<Color> Gu, Gv;
-    /// Per element: first moment of its radiosity about its centroid, in its
-    /// patch frame, (1/A) int (B - ...)(x - c) dA, pulled up with B.
     std::vector<Color> Mu, Mv;
     /// Per element: centroid in its patch frame.
     std::vector<Vec2> local;
@@ -138,21 +137,29 @@ struct HierarchyState {
     void growElementArrays();
     void buildPatchElements();
     int solveRadiosity();
+    template <class Basis>
+    int solveRadiosity(Basis);
     int solveRadiosityBounds();
     /// Residual and energy balance of the current solution (sets
     /// residualValue and energyValue; overwrites H).
     void diagnose();
+    template <class Basis>
+    void diagnose(Basis);
 
     // output.cpp
     MeshSolution leafSolution(bool withStats) const;
     /// Radiosity at the vertices of `sol` (the leaf mesh of `leaves`): the
-    /// area-weighted mean over the leaves at a vertex of each leaf's linear
-    /// radiosity E + rho (h + g . (x - c)), from the irradiance and gradient
-    /// pushed down to it (linear push), not of its constant value; so a
-    /// vertex at a patch's edge or a crease is extrapolated, not averaged
-    /// towards the element centres. Needs H, Gu, Gv of the current B.
+    /// area-weighted mean over the leaves at a vertex of each leaf's
+    /// radiosity E + rho h(x), from the irradiance pushed down to it in the
+    /// solve's basis (with the linear push h + g . (x - c)), not of its
+    /// constant value; so a vertex at a patch's edge or a crease is
+    /// extrapolated, not averaged towards the element centres. Needs the
+    /// gathered irradiance of the current B.
     std::vector<Color> linearVertexRadiosity(const MeshSolution& sol,
                                              const std::vector<int>& leaves) const;
+    template <class Basis>
+    std::vector<Color> vertexRadiosity(const MeshSolution& sol,
+                                       const std::vector<int>& leaves) const;
     PolyData linksPolyData() const;
     nlohmann::json statsJson() const;
 };

@@ -1,0 +1,21 @@
+// Internal: the bases the hierarchy can solve in (see basis.h).
+#pragma once
+
+#include "constant_basis.h"
+#include "linear_push_basis.h"
+
+#include <utility>
+
+namespace hrad {
+
+/// Calls fn(B{}) with the basis the options choose: the linear push
+/// (HierarchicalOptions::linearPush) or the constant basis.
+template <class Fn>
+void withBasis(const HierarchicalOptions& o, Fn&& fn) {
+    if (o.linearPush)
+        std::forward<Fn>(fn)(LinearPushBasis{});
+    else
+        std::forward<Fn>(fn)(ConstantBasis{});
+}
+
+}  // namespace hrad
