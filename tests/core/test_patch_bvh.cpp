@@ -52,7 +52,8 @@ TEST(PatchBvh, VisitReturningTrueStopsTheQuery) {
 }
 
 TEST(RegularSplit, ChildrenTileTheParent) {
-    const std::vector<Vec3> quad{{0, 0, 0}, {4, 0, 0.5}, {3.5, 2, 1}, {0.5, 3, 0.5}};
+    // A planar quad that is not a parallelogram, in a tilted plane.
+    const std::vector<Vec3> quad{{0, 0, 0}, {4, 0, 0}, {3.5, 1.6, 1.2}, {0.5, 2.4, 1.8}};
     const std::vector<Vec3> tri{{0, 0, 2}, {2, 1, 2.5}, {0.5, 2, 3}};
     for (const auto* poly : {&quad, &tri}) {
         const RegularSplit<Vec3> split = regularSplit<Vec3>(*poly);

@@ -5,8 +5,6 @@
 
 #include "oracle.h"
 
-#include <hrad/core/error.h>
-
 #include <algorithm>
 
 namespace hrad {
@@ -15,11 +13,7 @@ struct BFOracle : OracleDefaults {
     static constexpr Oracle kId = Oracle::BF;
     static constexpr std::string_view kName = "bf";
 
-    static void check(const HierarchicalOptions& o) {
-        if (!(o.bfEpsilon > 0.0))
-            throw Error(fmt::format("hierarchical radiosity: BF epsilon must be positive (got {})",
-                                    o.bfEpsilon));
-    }
+    static void check(const HierarchicalOptions& o) { requirePositive(o.bfEpsilon, "BF epsilon"); }
     /// The larger radiosity a gathering side receives from the other.
     static double sourceRadiosity(const HierarchyState& st, int p, int q, bool gp, bool gq) {
         return std::max(gp ? maxComponent(st.B[q]) : 0.0, gq ? maxComponent(st.B[p]) : 0.0);

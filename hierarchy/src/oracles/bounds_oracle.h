@@ -6,8 +6,6 @@
 
 #include "oracle.h"
 
-#include <hrad/core/error.h>
-
 #include <algorithm>
 
 namespace hrad {
@@ -18,10 +16,7 @@ struct BoundsOracle : OracleDefaults {
     static constexpr bool kSolvesBounds = true;
 
     static void check(const HierarchicalOptions& o) {
-        if (!(o.boundsEpsilon > 0.0))
-            throw Error(
-                fmt::format("hierarchical radiosity: bounds epsilon must be positive (got {})",
-                            o.boundsEpsilon));
+        requirePositive(o.boundsEpsilon, "bounds epsilon");
     }
     static bool readsBoundsBetweenPasses(const HierarchicalOptions& o) {
         return o.oracleUsesUpperBound;

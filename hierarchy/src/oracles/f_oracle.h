@@ -4,8 +4,6 @@
 
 #include "oracle.h"
 
-#include <hrad/core/error.h>
-
 #include <algorithm>
 
 namespace hrad {
@@ -15,11 +13,7 @@ struct FOracle : OracleDefaults {
     static constexpr std::string_view kName = "f";
     static constexpr bool kSinglePass = true;
 
-    static void check(const HierarchicalOptions& o) {
-        if (!(o.fEpsilon > 0.0))
-            throw Error(fmt::format("hierarchical radiosity: F epsilon must be positive (got {})",
-                                    o.fEpsilon));
-    }
+    static void check(const HierarchicalOptions& o) { requirePositive(o.fEpsilon, "F epsilon"); }
     /// F_pq or F_qp = F_pq A_p / A_q above fEpsilon.
     static bool refineOnEstimate(const LinkContext& c) {
         return std::max(c.Fest, c.Fest * c.Ap / c.Aq) > c.st.opts.fEpsilon;

@@ -6,7 +6,10 @@
 // plus a line in oracles.h and a value of the Oracle enum.
 #pragma once
 
+#include <hrad/core/error.h>
 #include <hrad/hierarchy/hierarchy_state.h>
+
+#include <string_view>
 
 namespace hrad {
 
@@ -29,6 +32,13 @@ struct LinkContext {
     double frac = 0.0;
     double loP = 0.0, hiP = 0.0, loQ = 0.0, hiQ = 0.0;
 };
+
+/// For an oracle's check(): throws Error unless `value` is positive.
+inline void requirePositive(double value, std::string_view what) {
+    if (!(value > 0.0))
+        throw Error(
+            fmt::format("hierarchical radiosity: {} must be positive (got {})", what, value));
+}
 
 /// Defaults of every hook; an oracle derives from it and hides what it
 /// needs. A `refine*` hook returns true when the link is too coarse, and the

@@ -28,7 +28,8 @@ struct Interaction {
     float F = 0.f;               ///< F_pq; F_qp = F_pq A_p / A_q
     float loP = 0.f, hiP = 0.f;  ///< range of the point factor to q over p
     float loQ = 0.f, hiQ = 0.f;  ///< range of the point factor to p over q
-    /// Gradient of the point factor over p (in p's patch frame) and over q.
+    /// Gradient of the point factor over p (in p's frame) and over q: the
+    /// linear push's coupling (bases/linear_push_basis.h).
     float gPu = 0.f, gPv = 0.f, gQu = 0.f, gQv = 0.f;
     std::uint8_t vis = 0;
     std::uint8_t evaluated = 0;

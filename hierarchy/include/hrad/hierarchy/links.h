@@ -22,8 +22,10 @@ struct LinkSet {
     /// receiver, visibility included (bounds oracle; else lower = upper = F).
     std::vector<float> lower, upper;
     std::vector<std::uint8_t> visibility;  ///< LinkVisibility
-    /// Gradient of the point-to-source form factor over the receiver, in the
-    /// receiver patch's frame (u, v); zero unless fully visible.
+    /// The linear push's coupling (hierarchy/src/bases/linear_push_basis.h;
+    /// zero in the constant basis). Gradient of the point-to-source form
+    /// factor over the receiver, in the receiver patch's frame (u, v); zero
+    /// unless fully visible.
     std::vector<float> gradU, gradV;
     /// Gradient of the source's point factor to the receiver over the source,
     /// in the source patch's frame, times A_s / A_r: with the first moment
