@@ -28,7 +28,8 @@ struct Interaction {
     float F = 0.f;               ///< F_pq; F_qp = F_pq A_p / A_q
     float loP = 0.f, hiP = 0.f;  ///< range of the point factor to q over p
     float loQ = 0.f, hiQ = 0.f;  ///< range of the point factor to p over q
-    /// Gradient of the point factor over p (in p's patch frame) and over q.
+    /// Gradient of the point factor over p (in p's frame) and over q: the
+    /// linear push's coupling (bases/linear_push_basis.h).
     float gPu = 0.f, gPv = 0.f, gQu = 0.f, gQv = 0.f;
     std::uint8_t vis = 0;
     std::uint8_t evaluated = 0;
@@ -67,17 +68,31 @@ struct HierarchyState {
     bool solveBounds = false;   ///< radiosity bounds are part of the solve
     bool boundsSolved = false;  ///< Blo / Bhi hold a solution
     bool linkRanges = false;    ///< links carry [lo, hi] ranges
+    /// Of the oracle: one pass suffices; it reads bounds between passes.
+    bool singlePass = false, boundsBetweenPasses = false;
 
     // Per patch.
     std::vector<Color> rho, emit;
     std::vector<std::uint8_t> twoSided;
+
+    /// What the solve and the oracles read of a node's surface. Code outside
+    /// these accessors does not go from a node to its patch for material or
+    /// orientation, so that a node over many patches (a cluster, Smits, Arvo
+    /// and Greenberg 1994; Sillion 1995) needs its own answers here and
+    /// nowhere else. Every node is a surface element today
+    /// (ElementTree::kind), and answers with its patch's values.
+    const Color& reflectance(int e) const { return rho[tree.patch(e)]; }
+    const Color& emission(int e) const { return emit[tree.patch(e)]; }
+    bool isTwoSided(int e) const { return twoSided[tree.patch(e)] != 0; }
+    /// The plane frame of a surface node (its patch's); local coordinates,
+    /// the linear push and the links' gradients are in it.
+    const Frame& frame(int e) const { return scene.patches[tree.patch(e)].frame; }
     // Per element (all levels).
     std::vector<Color> B, H, Blo, Bhi;
-    /// Per element: gradient of the gathered irradiance in its patch frame
-    /// (linear push, see HierarchicalOptions::linearPush).
+    /// Per element, the linear push's coefficients (bases/linear_push_basis.h):
+    /// gradient of the gathered irradiance in its frame, and first moment of
+    /// its radiosity about its centroid, pulled up with B.
     std::vector<Color> Gu, Gv;
-    /// Per element: first moment of its radiosity about its centroid, in its
-    /// patch frame, (1/A) int (B - ...)(x - c) dA, pulled up with B.
     std::vector<Color> Mu, Mv;
     /// Per element: centroid in its patch frame.
     std::vector<Vec2> local;
@@ -107,50 +122,45 @@ struct HierarchyState {
 
     // refinement.cpp
     std::size_t refinePass();
-    /// The oracle's verdict on an evaluated interaction with the current solution.
-    LinkDecision judge(const Interaction& c) const;
-    /// Does element e gather (non-black, or an emitter, kept for the energy
+    /// Does node e gather (non-black, or an emitter, kept for the energy
     /// balance)?
     bool gathers(int e) const {
-        const int p = tree.patch(e);
-        return maxComponent(rho[p]) > 0.0 || maxComponent(emit[p]) > 0.0;
+        return maxComponent(reflectance(e)) > 0.0 || maxComponent(emission(e)) > 0.0;
     }
     void expandLinks();
-    /// Radiosity of a source as the oracle sees it: B (BF) or B_hi (bounds).
-    const Color& oracleSourceRadiosity(int s) const {
-        return (boundsSolved && opts.oracleUsesUpperBound) ? Bhi[s] : B[s];
-    }
     bool boundsCurrent = false;  ///< Blo / Bhi solved over the current links
     bool canSplit(int e) const { return tree.area(e) > minArea && tree.level(e) < 250; }
     /// Split the larger of p and q that may still be split (Hanrahan et al.:
     /// the one with the larger form factor); Accept if neither may.
     LinkDecision chooseSplit(int p, int q) const;
-    /// Bounds oracle: the error of receiver r gathering from s with range
-    /// [lo, hi] and form factor F, as power:
-    ///   max_c rho_r,c A_r ((hi - lo) B_s,c + F (B_s,c^max - B_s,c^min)),
-    /// the second term the error of gathering the source's average where its
-    /// radiosity varies.
-    double boundsError(int r, int s, double lo, double hi, double F) const;
 
     // solve.cpp
     void growElementArrays();
     void buildPatchElements();
     int solveRadiosity();
+    template <class Basis>
+    int solveRadiosity(Basis);
     int solveRadiosityBounds();
     /// Residual and energy balance of the current solution (sets
     /// residualValue and energyValue; overwrites H).
     void diagnose();
+    template <class Basis>
+    void diagnose(Basis);
 
     // hierarchy_output.cpp
     MeshSolution leafSolution(bool withStats) const;
     /// Radiosity at the vertices of `sol` (the leaf mesh of `leaves`): the
-    /// area-weighted mean over the leaves at a vertex of each leaf's linear
-    /// radiosity E + rho (h + g . (x - c)), from the irradiance and gradient
-    /// pushed down to it (linear push), not of its constant value; so a
-    /// vertex at a patch's edge or a crease is extrapolated, not averaged
-    /// towards the element centres. Needs H, Gu, Gv of the current B.
+    /// area-weighted mean over the leaves at a vertex of each leaf's
+    /// radiosity E + rho h(x), from the irradiance pushed down to it in the
+    /// solve's basis (with the linear push h + g . (x - c)), not of its
+    /// constant value; so a vertex at a patch's edge or a crease is
+    /// extrapolated, not averaged towards the element centres. Needs the
+    /// gathered irradiance of the current B.
     std::vector<Color> linearVertexRadiosity(const MeshSolution& sol,
                                              const std::vector<int>& leaves) const;
+    template <class Basis>
+    std::vector<Color> vertexRadiosity(const MeshSolution& sol,
+                                       const std::vector<int>& leaves) const;
     PolyData linksPolyData() const;
     nlohmann::json statsJson() const;
 };
