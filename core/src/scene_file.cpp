@@ -176,6 +176,7 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
                     file, lineOf(v),
                     fmt::format("option '{}' must be a string, number or boolean", k.str()));
             src.options[std::string(k.str())] = value;
+            src.optionLines[std::string(k.str())] = lineOf(v);
         }
     }
     validateScene(scene);
@@ -183,7 +184,7 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
 }
 
 SceneSource loadSceneSource(const std::string& nameOrPath) {
-    if (isBuiltinScene(nameOrPath)) return {builtinScene(nameOrPath), {}};
+    if (isBuiltinScene(nameOrPath)) return {builtinScene(nameOrPath), {}, {}};
     const std::filesystem::path p(nameOrPath);
     const std::string ext = p.extension().string();
     if (ext == ".toml") return loadSceneFile(p);

@@ -15,6 +15,8 @@
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/solvers/progress.h>
 
+#include "method_options.h"
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -27,87 +29,6 @@
 
 namespace hrad::cli {
 
-/// The hierarchical method's defaults, which the hierarchical options below
-/// take so that the command line cannot drift from the library.
-inline const HierarchicalOptions kHierarchicalDefaults{};
-/// The defaults of the discontinuity-meshing options of `hierarchical-dm`.
-inline const HierarchicalDMOptions kDMDefaults{};
-
-/// Every option that selects or tunes a method. Defaults are documented where
-/// the options are declared (addMethodOptions) and shown by `--help`.
-struct MethodOptions {
-    std::string method = "hierarchical-dm";
-
-    int elementsPerPatch = 0;  ///< 0: the method's default (16; adaptive coarse mesh 4)
-    double maxEdge = 0.0;
-    double maxEdgeRelative = 0.0;
-
-    std::string formFactor = "quadrature";
-    int quadratureOrder = 3;
-    int shadowRays = 16;
-    int hemicubeResolution = 64;
-    double memoryLimitGiB = 8.0;
-
-    std::string solver = "gauss-seidel";
-    double tolerance = 0.0;  ///< 0: the method's default
-    int maxIterations = 1000;
-    std::size_t directLimit = 6000;
-
-    std::uint64_t maxShots = 100000;
-    bool noAmbient = false;
-
-    int initialLevels = 1;
-    int maxLevels = 5;
-    double threshold = 0.1;
-    double minEdgeRelative = 0.0;
-    std::size_t maxElements = 4000;
-    int maxPasses = 0;  ///< 0: the method's default (adaptive 8, hierarchical: HierarchicalOptions)
-
-    std::string oracle{toString(kHierarchicalDefaults.oracle)};
-    std::string boundVariant{toString(kHierarchicalDefaults.bounds)};
-    double fEpsilon = kHierarchicalDefaults.fEpsilon;
-    double bfEpsilon = kHierarchicalDefaults.bfEpsilon;
-    double boundsEpsilon = kHierarchicalDefaults.boundsEpsilon;
-    bool oracleUpperBound = kHierarchicalDefaults.oracleUsesUpperBound;
-    double minAreaRelative = kHierarchicalDefaults.minAreaRelative;
-    bool noShaftCulling = !kHierarchicalDefaults.shaftCulling;
-    int quadratureDepth = kHierarchicalDefaults.quadratureDepth;
-    double quadratureTolerance = kHierarchicalDefaults.quadratureTolerance;
-    std::size_t maxInitialLinks = kHierarchicalDefaults.maxInitialLinks;
-    std::size_t maxLinks = kHierarchicalDefaults.maxLinks;
-    bool linearPush = kHierarchicalDefaults.linearPush;
-    bool finalGather = kHierarchicalDefaults.finalGather;
-    int finalGatherRays = kHierarchicalDefaults.finalGatherRays;
-    std::string hierarchySolver{toString(kHierarchicalDefaults.solver)};
-    bool solveBounds = kHierarchicalDefaults.alwaysSolveBounds;
-    std::uint64_t seed = kHierarchicalDefaults.seed;
-
-    // hierarchical-dm
-    double dmMeshSize = kDMDefaults.displayMesh.refineSize;
-    int gatherRays = kDMDefaults.gatherRays;
-    int indirectRays = kDMDefaults.indirectRays;
-    bool noDmSplit = !kDMDefaults.splitElements;
-    int dmMaxEmitters = kDMDefaults.discontinuities.maxEmitters;
-    double dmMinOccluderEdge = kDMDefaults.discontinuities.minOccluderEdge;
-    int dmMaxSegmentsPerPatch = kDMDefaults.discontinuities.maxSegmentsPerPatch;
-
-    int threads = 0;                  ///< copied from --threads
-    std::uint64_t snapshotEvery = 0;  ///< copied from --pvd-every
-};
-
-/// Names accepted by --method, in the order shown by --help.
-const std::vector<std::string>& methodNames();
-
-/// Declare the method options on a subcommand (groups "Method", "Mesh", ...).
-void addMethodOptions(CLI::App& app, MethodOptions& o);
-
-/// Options shared by every subcommand that runs a method.
-struct RunOptions {
-    int threads = 0;  ///< 0: all cores
-    bool quiet = false;
-};
-void addRunOptions(CLI::App& app, RunOptions& o);
-
 /// Apply a scene file's [options] table to the options of `app` that the
 /// command line did not give (count() == 0). Unknown keys and bad values are
 /// input errors of the scene file. Returns the names applied.
@@ -115,8 +36,12 @@ std::vector<std::string> applySceneOptions(CLI::App& app, const SceneSource& src
                                            const std::string& sceneArg);
 
 /// Every option of `app` with its value and where it came from
-/// ("command line", "scene file" or "default"), for stats.json.
-nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string>& fromScene);
+/// ("command line", "scene file" or "default"), for stats.json. The value of
+/// a declared field is taken from `values` (fieldValues of its options struct).
+nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string>& fromScene,
+                              const nlohmann::json& values);
+/// The values of every method and run option by long name.
+nlohmann::json optionValues(MethodOptions& method, RunOptions& run);
 
 /// Progress of long phases through hrad::log() (info), every 10 percent.
 ProgressCallback logProgress();

@@ -44,6 +44,7 @@ int runCompare(CLI::App& app, CompareState& st) {
     const SceneSource src = loadSceneSource(st.scene);
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
     setQuiet(st.run.quiet);
+    st.run.threads = capThreads(st.run.threads, "--threads");
     if (st.run.threads > 0)
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
     const Scene& scene = src.scene;
@@ -134,7 +135,7 @@ int runCompare(CLI::App& app, CompareState& st) {
         {"differences", {{"relative_l1", m.l1}, {"relative_l2", m.l2}, {"relative_max", m.max}}},
         {"phases", timer.toJson()},
         {"peak_memory_bytes", peakMemoryBytes()},
-        {"options", parametersJson(app, fromScene)},
+        {"options", parametersJson(app, fromScene, optionValues(st.method, st.run))},
     };
     writeTextFile(out.file("compare.json"), j.dump(2) + "\n");
     out.commit();

@@ -33,7 +33,7 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     h.maxInitialLinks = o.maxInitialLinks;
     h.minAreaRelative = o.minAreaRelative;
     h.shadowRays = o.shadowRays;
-    h.shaftCulling = !o.noShaftCulling;
+    h.shaftCulling = o.shaftCulling;
     h.quadratureDepth = o.quadratureDepth;
     h.quadratureTolerance = o.quadratureTolerance;
     h.maxLinks = o.maxLinks;
@@ -55,7 +55,7 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
         d.displayMesh.refineSize = o.dmMeshSize;
         d.gatherRays = o.gatherRays;
         d.indirectRays = o.indirectRays;
-        d.splitElements = !o.noDmSplit;
+        d.splitElements = o.dmSplit;
         d.discontinuities.maxEmitters = o.dmMaxEmitters;
         d.discontinuities.minOccluderEdge = o.dmMinOccluderEdge;
         d.discontinuities.maxSegmentsPerPatch = o.dmMaxSegmentsPerPatch;

@@ -58,6 +58,17 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
+        // A misspelt option: name the closest one.
+        for (const Command& c : commands)
+            if (c.app->parsed())
+                for (const std::string& arg : c.app->remaining())
+                    if (arg.rfind("--", 0) == 0) {
+                        const std::string hint = hrad::cli::suggestOption(*c.app, arg);
+                        if (hint.empty()) continue;
+                        std::fprintf(stderr, "hrad %s: unknown option %s%s\n",
+                                     c.app->get_name().c_str(), arg.c_str(), hint.c_str());
+                        return 2;
+                    }
         const int rc = app.exit(e);
         return rc == 0 ? 0 : 2;
     }

@@ -146,23 +146,9 @@ MethodReference parseMethodReference(const std::string& spec, const std::string&
     if (r.options.method != method)
         throw Error(fmt::format("{} {}: the method is given before ':'", what, spec));
 
-    r.parameters = nlohmann::json::object();
-    for (const CLI::Option* opt : parser.get_options()) {
-        const std::string name = opt->get_lnames().empty() ? "" : opt->get_lnames().front();
-        if (name.empty() || name == "help") continue;
-        // As given, else the bound variable's value now (a flag has no default
-        // string: "unset"). Two spellings of one value only cost a miss.
-        std::string value;
-        if (opt->count() > 0) {
-            for (const std::string& v : opt->results()) value += (value.empty() ? "" : ",") + v;
-            if (value.empty()) value = "set";
-        } else {
-            CLI::Option* o = const_cast<CLI::Option*>(opt);
-            o->capture_default_str();
-            value = o->get_default_str().empty() ? "unset" : o->get_default_str();
-        }
-        r.parameters[name] = value;
-    }
+    // Every method option by its long name with its value (as given, else
+    // its default): two spellings of one value give one key.
+    r.parameters = fieldValues(r.options);
     return r;
 }
 

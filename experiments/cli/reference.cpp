@@ -111,6 +111,7 @@ std::string csvWithColumns(const Csv& csv, const std::string& header,
 int runReference(ReferenceArgs& a) {
     setQuiet(a.run.quiet);
     std::unique_ptr<tbb::global_control> gc;
+    a.run.threads = capThreads(a.run.threads, "--threads");
     if (a.run.threads > 0)
         gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                    a.run.threads);
@@ -197,14 +198,17 @@ Command addReferenceCommand(CLI::App& app) {
         ->capture_default_str();
     const std::string pg = "Path tracing";
     sub->add_option("--min-paths", a->opts.minPaths, "Paths per point before the target is checked")
+        ->check(positiveNumber())
         ->capture_default_str()
         ->group(pg);
     sub->add_option("--max-paths", a->opts.maxPaths, "Most paths per point")
+        ->check(positiveNumber())
         ->capture_default_str()
         ->group(pg);
     sub->add_option("--target-error", a->opts.targetRelError,
                     "Stop a point when its standard error falls below this fraction of its "
                     "radiosity (luminance); 0 = exactly --min-paths paths")
+        ->check(nonNegativeNumber())
         ->capture_default_str()
         ->group(pg);
     sub->add_option("--seed", a->opts.seed, "Random seed")->capture_default_str()->group(pg);
@@ -224,7 +228,7 @@ Command addSamplePointsCommand(CLI::App& app) {
         "sample-points", "Write a reproducible set of stratified points on every patch (CSV)");
     sub->add_option("scene", a->scene, "Built-in scene name, .obj or .toml file")->required();
     sub->add_option("--per-patch", a->perPatch, "Points per patch")
-        ->check(CLI::PositiveNumber)
+        ->check(positiveNumber())
         ->capture_default_str();
     sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     sub->add_option("--out", a->out, "Output CSV (x,y,z,nx,ny,nz,patch_id)")->required();

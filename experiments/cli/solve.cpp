@@ -152,6 +152,7 @@ int runSolve(CLI::App& app, SolveState& st) {
     const SceneSource src = loadSceneSource(st.scene);
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
     setQuiet(st.run.quiet);
+    st.run.threads = capThreads(st.run.threads, "--threads");
     if (st.run.threads > 0)
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
     const std::size_t nThreads =
@@ -272,7 +273,7 @@ int runSolve(CLI::App& app, SolveState& st) {
         {"phases", timer.toJson()},
         {"peak_memory_bytes", peakMemoryBytes()},
         {"threads", nThreads},
-        {"options", parametersJson(app, fromScene)},
+        {"options", parametersJson(app, fromScene, optionValues(st.method, st.run))},
         {"output", std::filesystem::absolute(target).lexically_normal().string()},
     };
     if (series) mine["pvd_steps"] = series->size();
@@ -350,19 +351,19 @@ Command addSolveCommand(CLI::App& app) {
         ->group(og);
     sub->add_option("--spp", st->output.spp,
                     "Rays per pixel: the centre plus spp-1 jittered (deterministic)")
-        ->check(CLI::Range(1, 4096))
+        ->check(finiteNumber(1, 4096))
         ->capture_default_str()
         ->group(og);
     sub->add_option("--exposure", st->output.exposure,
                     "PNG exposure scale; 0 = automatic (99th percentile luminance to 0.9)")
-        ->check(CLI::NonNegativeNumber)
+        ->check(nonNegativeNumber())
         ->capture_default_str()
         ->group(og);
     sub->add_flag("--pfm", st->output.pfm, "Also write image.pfm (linear, float32)")->group(og);
     sub->add_option("--pvd-every", st->output.pvdEvery,
                     "Write steps/step_NNNN.vtp every K shots (progressive) or passes "
                     "(adaptive), and progressive.pvd listing them; 0 = off")
-        ->check(CLI::NonNegativeNumber)
+        ->check(nonNegativeNumber())
         ->capture_default_str()
         ->group(og);
     const std::string rg = "Reference";
@@ -380,7 +381,7 @@ Command addSolveCommand(CLI::App& app) {
                     "Points within this fraction of the scene diameter of a discontinuity "
                     "segment (D0, D1, D2) count as near a shadow boundary "
                     "(reference_error.*_near_boundaries); 0 = not computed")
-        ->check(CLI::NonNegativeNumber)
+        ->check(nonNegativeNumber())
         ->capture_default_str()
         ->group(rg);
     sub->add_option("--reference-image", st->output.referenceImage,

@@ -29,6 +29,8 @@ struct SceneSource {
     /// The [options] table as strings, keyed by long option name; the CLI
     /// applies them where the command line does not give the option.
     std::map<std::string, std::string> options;
+    /// The line of each [options] key in the scene file, for its errors.
+    std::map<std::string, int> optionLines;
 };
 
 /// Load a scene from a name: a built-in scene name, an .obj file, or a

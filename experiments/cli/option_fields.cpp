@@ -1,0 +1,170 @@
+#include "option_fields.h"
+
+#include <hrad/core/log.h>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <thread>
+
+namespace hrad::cli {
+
+namespace {
+
+// The shortest decimal that reads back as x ("1e+20", "0.5", "1048576").
+std::string number(double x) {
+    if (x == std::floor(x) && std::abs(x) < 1e15) return fmt::format("{}", std::int64_t(x));
+    return fmt::format("{}", x);
+}
+
+bool hasMin(const FieldSpec& s) {
+    return std::isfinite(s.min);
+}
+bool hasMax(const FieldSpec& s) {
+    return std::isfinite(s.max);
+}
+
+std::string checkName(const FieldSpec& s) {
+    if (s.min == 0 && !hasMax(s)) return s.minExclusive ? "POSITIVE" : "NONNEGATIVE";
+    if (!hasMin(s) && !hasMax(s)) return "";
+    return "in " + detail::rangeText(s);
+}
+
+}  // namespace
+
+namespace detail {
+
+std::string rangeText(const FieldSpec& s) {
+    if (!s.choices.empty()) return fmt::format("{}", fmt::join(s.choices, ", "));
+    if (hasMin(s) && hasMax(s))
+        return fmt::format("{}{}, {}]", s.minExclusive ? "(" : "[", number(s.min), number(s.max));
+    if (hasMin(s)) return fmt::format("{} {}", s.minExclusive ? ">" : ">=", number(s.min));
+    if (hasMax(s)) return fmt::format("<= {}", number(s.max));
+    return "";
+}
+
+void addBool(CLI::App& app, bool& member, const FieldSpec& s) {
+    const std::string name = std::string("--") + s.name;
+    bool* target = &member;
+    app.add_option(
+           name,
+           [target, name](const CLI::results_t& r) {
+               bool ok = true;
+               const bool v = parseBool(r.empty() ? std::string() : r.back(), ok);
+               if (ok) *target = v;
+               return ok;
+           },
+           s.doc + fmt::format(" (--no-{} for false)", s.name))
+        ->expected(0, 1)
+        ->option_text(fmt::format("BOOLEAN={}", member ? "true" : "false"))
+        ->group(s.group);
+    // Hidden from --help: the doc above names it.
+    app.add_flag_callback(std::string("--no-") + s.name, [target] { *target = false; })->group("");
+}
+
+void addText(CLI::App& app, std::string& member, const FieldSpec& s) {
+    CLI::Option* opt = app.add_option(std::string("--") + s.name, member, s.doc)
+                           ->capture_default_str()
+                           ->group(s.group);
+    if (!s.choices.empty()) {
+        if (s.ignoreCase)
+            opt->check(CLI::IsMember(s.choices, CLI::ignore_case));
+        else
+            opt->check(CLI::IsMember(s.choices));
+    }
+}
+
+}  // namespace detail
+
+bool parseBool(const std::string& s, bool& ok) {
+    std::string l = s;
+    std::transform(l.begin(), l.end(), l.begin(), [](unsigned char c) { return std::tolower(c); });
+    ok = true;
+    if (l.empty() || l == "true" || l == "1" || l == "yes" || l == "on") return true;
+    if (l == "false" || l == "0" || l == "no" || l == "off") return false;
+    ok = false;
+    return false;
+}
+
+CLI::Validator numberCheck(const FieldSpec& s) {
+    const FieldSpec range = s;
+    return CLI::Validator(
+        [range](std::string& text) -> std::string {
+            char* end = nullptr;
+            const double x = std::strtod(text.c_str(), &end);
+            if (text.empty() || end == nullptr || *end != '\0')
+                return fmt::format("'{}' is not a number", text);
+            if (!std::isfinite(x)) return fmt::format("'{}' is not a finite number", text);
+            const bool low = range.minExclusive ? x <= range.min : x < range.min;
+            if (low || x > range.max)
+                return fmt::format("must be {}, not {}",
+                                   hasMin(range) && hasMax(range)
+                                       ? "within " + detail::rangeText(range)
+                                       : detail::rangeText(range),
+                                   text);
+            return {};
+        },
+        checkName(s));
+}
+
+CLI::Validator finiteNumber(double min, double max, bool minExclusive) {
+    FieldSpec s;
+    s.min = min;
+    s.max = max;
+    s.minExclusive = minExclusive;
+    return numberCheck(s);
+}
+
+std::string closestName(const std::string& given, const std::vector<std::string>& names) {
+    // Levenshtein distance; a name within a third of its length (at least 2)
+    // is a likely misspelling.
+    const auto distance = [](const std::string& a, const std::string& b) {
+        std::vector<std::size_t> row(b.size() + 1);
+        for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+        for (std::size_t i = 1; i <= a.size(); ++i) {
+            std::size_t diag = row[0];
+            row[0] = i;
+            for (std::size_t j = 1; j <= b.size(); ++j) {
+                const std::size_t up = row[j];
+                row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+                diag = up;
+            }
+        }
+        return row[b.size()];
+    };
+    std::string best;
+    std::size_t bestD = std::numeric_limits<std::size_t>::max();
+    for (const std::string& n : names) {
+        const std::size_t d = distance(given, n);
+        if (d < bestD) {
+            bestD = d;
+            best = n;
+        }
+    }
+    const std::size_t allowed = std::max<std::size_t>(2, given.size() / 3);
+    return bestD <= allowed ? best : std::string();
+}
+
+std::string suggestOption(const CLI::App& app, std::string given) {
+    given = given.substr(0, given.find('='));
+    while (!given.empty() && given.front() == '-') given.erase(0, 1);
+    std::vector<std::string> names;
+    for (const CLI::Option* opt : app.get_options())
+        for (const std::string& n : opt->get_lnames()) names.push_back(n);
+    const std::string best = closestName(given, names);
+    return best.empty() ? std::string() : fmt::format(" (did you mean --{}?)", best);
+}
+
+int capThreads(int requested, const std::string& what) {
+    const int cores = std::max(1, int(std::thread::hardware_concurrency()));
+    const int most = 4 * cores;
+    if (requested <= most) return requested;
+    log().warn("{} {} capped at {} (4x the {} cores)", what, requested, most, cores);
+    return most;
+}
+
+}  // namespace hrad::cli
