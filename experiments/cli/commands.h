@@ -6,11 +6,6 @@
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
-// The CLI also includes solvers/adaptive.h, whose PassCallback the hierarchy's
-// old alias would clash with.
-#ifndef HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
-#define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
-#endif
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/solvers/progress.h>
@@ -63,15 +58,24 @@ struct MethodResult {
     MeshSolution& evaluated() { return display ? *display : solution; }
 };
 
-/// Run one method end to end. The single dispatch point: a new method is
-/// added here and in methodNames().
+/// One method as `hrad` runs it: the library call behind `--method NAME`,
+/// with the options mapped onto the library's. `snapshot`, when set, sees the
+/// solution every --pvd-every steps (shots or passes).
+using MethodRunner = MethodResult (*)(const MethodOptions& o, const Scene& scene,
+                                      const Visibility& vis, const Snapshot& snapshot,
+                                      const ProgressCallback& progress);
+struct Method {
+    std::string name;  ///< the --method name
+    MethodRunner run;
+};
+/// Every method, in the order --help lists them (method_registry.cpp).
+const std::vector<Method>& methods();
+/// The method called `name`, or nullptr.
+const Method* findMethod(const std::string& name);
+
+/// Run one method end to end by its name o.method; Error for an unknown name.
 MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                        const Snapshot& snapshot, const ProgressCallback& progress);
-
-/// The hierarchical methods (hierarchical.cpp: hierarchy/ is included there
-/// only, its PassCallback clashes with the solvers' adaptive PassCallback).
-MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
-                             const Snapshot& snapshot, const ProgressCallback& progress);
 
 /// First number found under any of `keys`, searched depth-first through
 /// nested objects of `j`; NaN if none.

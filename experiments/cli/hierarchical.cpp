@@ -1,25 +1,16 @@
-// Dispatch of the hierarchical methods to hierarchy/, in its own translation
-// unit so that the hierarchy's headers stay out of the other commands.
-//
-// HRAD_CLI_HIERARCHY: 1 once hierarchy/src implements hierarchical_method.h
-// (solveHierarchicalWithLinks and the parse functions); 0 refuses the methods.
-#define HRAD_CLI_HIERARCHY 1
-
+// The hierarchical methods (registered in method_registry.cpp): the method
+// options mapped onto hierarchy/'s.
 #include "commands.h"
 
 #include <hrad/core/error.h>
-#if HRAD_CLI_HIERARCHY
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
-#endif
 
 namespace hrad::cli {
 
-MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
-                             const Snapshot& snapshot, const ProgressCallback& progress) {
-#if !HRAD_CLI_HIERARCHY
-    throw Error(fmt::format("method '{}' is not available in this build yet", o.method));
-#else
+namespace {
+
+HierarchicalOptions hierarchicalOptions(const MethodOptions& o) {
     HierarchicalOptions h;
     h.oracle = parseOracle(o.oracle);
     h.bounds = parseBoundVariant(o.boundVariant);
@@ -44,29 +35,39 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     h.alwaysSolveBounds = o.solveBounds;
     h.threads = o.threads;
     h.seed = o.seed;
-    (void)progress;  // solveHierarchical reports no progress
+    return h;
+}
 
-    HierarchicalPassCallback onPass;
-    if (snapshot)
-        onPass = [&](const MeshSolution& s, int pass) { snapshot(s, std::uint64_t(pass)); };
-    if (o.method == "hierarchical-dm") {
-        HierarchicalDMOptions d;
-        d.hierarchy = h;
-        d.displayMesh.refineSize = o.dmMeshSize;
-        d.gatherRays = o.gatherRays;
-        d.indirectRays = o.indirectRays;
-        d.splitElements = o.dmSplit;
-        d.discontinuities.maxEmitters = o.dmMaxEmitters;
-        d.discontinuities.minOccluderEdge = o.dmMinOccluderEdge;
-        d.discontinuities.maxSegmentsPerPatch = o.dmMaxSegmentsPerPatch;
-        HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, onPass);
-        MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}};
-        m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));
-        return m;
-    }
-    HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, h, onPass);
+HierarchicalPassCallback passCallback(const Snapshot& snapshot) {
+    if (!snapshot) return {};
+    return [&snapshot](const MeshSolution& s, int pass) { snapshot(s, std::uint64_t(pass)); };
+}
+
+}  // namespace
+
+// solveHierarchical reports no progress.
+MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                             const Snapshot& snapshot, const ProgressCallback&) {
+    HierarchicalResult r =
+        solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o), passCallback(snapshot));
     return {std::move(r.solution), std::move(r.links), {}, {}};
-#endif
+}
+
+MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                               const Snapshot& snapshot, const ProgressCallback&) {
+    HierarchicalDMOptions d;
+    d.hierarchy = hierarchicalOptions(o);
+    d.displayMesh.refineSize = o.dmMeshSize;
+    d.gatherRays = o.gatherRays;
+    d.indirectRays = o.indirectRays;
+    d.splitElements = o.dmSplit;
+    d.discontinuities.maxEmitters = o.dmMaxEmitters;
+    d.discontinuities.minOccluderEdge = o.dmMinOccluderEdge;
+    d.discontinuities.maxSegmentsPerPatch = o.dmMaxSegmentsPerPatch;
+    HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));
+    MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}};
+    m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));
+    return m;
 }
 
 }  // namespace hrad::cli

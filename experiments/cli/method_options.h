@@ -106,6 +106,11 @@ struct RunOptions {
 };
 void addRunOptions(CLI::App& app, RunOptions& o);
 
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+
 template <class V>
 void MethodOptions::fields(V&& v) {
     v(method, {.name = "method",
@@ -335,5 +340,7 @@ void RunOptions::fields(V&& v) {
                             .group = "Run",
                             .doc = "Worker threads; 0 = all cores (at most 4x the cores)"}));
 }
+
+#pragma GCC diagnostic pop
 
 }  // namespace hrad::cli

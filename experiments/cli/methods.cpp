@@ -1,5 +1,5 @@
-// Method options, the [options] table of scene files, and the one dispatch
-// from a method name to the library call that runs it.
+// Method options, the [options] table of scene files, and the runners of the
+// uniform-mesh methods (registered in method_registry.cpp).
 #include "commands.h"
 
 #include <hrad/core/error.h>
@@ -15,12 +15,6 @@
 #include <mutex>
 
 namespace hrad::cli {
-
-const std::vector<std::string>& methodNames() {
-    static const std::vector<std::string> names = {"uniform", "progressive", "adaptive",
-                                                   "hierarchical", "hierarchical-dm"};
-    return names;
-}
 
 void addMethodOptions(CLI::App& app, MethodOptions& o) {
     registerFields(app, o);
@@ -182,53 +176,51 @@ std::size_t memoryLimitBytes(const MethodOptions& o) {
 
 }  // namespace
 
-MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibility& vis,
-                       const Snapshot& snapshot, const ProgressCallback& progress) {
-    if (o.method == "uniform") {
-        UniformMethodOptions u;
-        u.mesh = meshOptions(o, 16);
-        u.formFactors.method = parseFormFactorMethod(o.formFactor);
-        u.formFactors.quadratureOrder = o.quadratureOrder;
-        u.formFactors.shadowRays = o.shadowRays;
-        u.formFactors.hemicubeResolution = o.hemicubeResolution;
-        u.formFactors.memoryLimit = memoryLimitBytes(o);
-        u.solver.kind = parseSolverKind(o.solver);
-        if (o.tolerance > 0) u.solver.tolerance = o.tolerance;
-        u.solver.maxIterations = o.maxIterations;
-        u.solver.directLimit = o.directLimit;
-        return {solveUniform(scene, vis, u, progress), {}, {}, {}};
-    }
-    if (o.method == "progressive") {
-        ProgressiveMethodOptions p;
-        p.mesh = meshOptions(o, 16);
-        if (o.tolerance > 0) p.shooting.tolerance = o.tolerance;
-        p.shooting.maxShots = o.maxShots;
-        p.shooting.ambient = o.ambient;
-        p.shooting.quadratureOrder = o.quadratureOrder;
-        p.shooting.shadowRays = o.shadowRays;
-        p.shooting.callbackEvery = snapshot ? o.snapshotEvery : 0;
-        return {solveProgressive(scene, vis, p, snapshot, progress), {}, {}, {}};
-    }
-    if (o.method == "adaptive") {
-        AdaptiveOptions a;
-        a.coarse = meshOptions(o, 4);
-        a.initialLevels = o.initialLevels;
-        a.maxLevels = o.maxLevels;
-        a.threshold = o.threshold;
-        a.minEdgeRelative = o.minEdgeRelative;
-        a.maxElements = o.maxElements;
-        if (o.maxPasses > 0) a.maxPasses = o.maxPasses;
-        a.quadratureOrder = o.quadratureOrder;
-        a.shadowRays = o.shadowRays;
-        if (o.tolerance > 0) a.tolerance = o.tolerance;
-        a.maxIterations = o.maxIterations;
-        a.memoryLimit = memoryLimitBytes(o);
-        return {solveAdaptive(scene, vis, a, snapshot, progress), {}, {}, {}};
-    }
-    if (o.method == "hierarchical" || o.method == "hierarchical-dm")
-        return runHierarchical(o, scene, vis, snapshot, progress);
-    throw Error(fmt::format("unknown method '{}' (choose from {})", o.method,
-                            fmt::join(methodNames(), ", ")));
+MethodResult runUniform(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                        const Snapshot&, const ProgressCallback& progress) {
+    UniformMethodOptions u;
+    u.mesh = meshOptions(o, 16);
+    u.formFactors.method = parseFormFactorMethod(o.formFactor);
+    u.formFactors.quadratureOrder = o.quadratureOrder;
+    u.formFactors.shadowRays = o.shadowRays;
+    u.formFactors.hemicubeResolution = o.hemicubeResolution;
+    u.formFactors.memoryLimit = memoryLimitBytes(o);
+    u.solver.kind = parseSolverKind(o.solver);
+    if (o.tolerance > 0) u.solver.tolerance = o.tolerance;
+    u.solver.maxIterations = o.maxIterations;
+    u.solver.directLimit = o.directLimit;
+    return {solveUniform(scene, vis, u, progress), {}, {}, {}};
+}
+
+MethodResult runProgressive(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                            const Snapshot& snapshot, const ProgressCallback& progress) {
+    ProgressiveMethodOptions p;
+    p.mesh = meshOptions(o, 16);
+    if (o.tolerance > 0) p.shooting.tolerance = o.tolerance;
+    p.shooting.maxShots = o.maxShots;
+    p.shooting.ambient = o.ambient;
+    p.shooting.quadratureOrder = o.quadratureOrder;
+    p.shooting.shadowRays = o.shadowRays;
+    p.shooting.callbackEvery = snapshot ? o.snapshotEvery : 0;
+    return {solveProgressive(scene, vis, p, snapshot, progress), {}, {}, {}};
+}
+
+MethodResult runAdaptive(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                         const Snapshot& snapshot, const ProgressCallback& progress) {
+    AdaptiveOptions a;
+    a.coarse = meshOptions(o, 4);
+    a.initialLevels = o.initialLevels;
+    a.maxLevels = o.maxLevels;
+    a.threshold = o.threshold;
+    a.minEdgeRelative = o.minEdgeRelative;
+    a.maxElements = o.maxElements;
+    if (o.maxPasses > 0) a.maxPasses = o.maxPasses;
+    a.quadratureOrder = o.quadratureOrder;
+    a.shadowRays = o.shadowRays;
+    if (o.tolerance > 0) a.tolerance = o.tolerance;
+    a.maxIterations = o.maxIterations;
+    a.memoryLimit = memoryLimitBytes(o);
+    return {solveAdaptive(scene, vis, a, snapshot, progress), {}, {}, {}};
 }
 
 double findNumber(const nlohmann::json& j, const std::vector<std::string>& keys) {

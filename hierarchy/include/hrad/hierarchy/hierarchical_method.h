@@ -164,11 +164,6 @@ struct HierarchicalOptions {
 /// Called after every refine-solve pass with the leaf solution of that pass
 /// (for a .pvd series) and the pass number (0 = first).
 using HierarchicalPassCallback = std::function<void(const MeshSolution& solution, int pass)>;
-#ifndef HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
-/// Old name, which clashes with solvers/adaptive.h's PassCallback in a
-/// translation unit that includes both (define the macro above there).
-using PassCallback = HierarchicalPassCallback;
-#endif
 
 struct HierarchicalResult {
     /// Leaf elements (crack-free: vertices welded within smoothing groups,
