@@ -7,14 +7,11 @@
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
 #include <hrad/evaluation/csv.h>
-// The CLI also includes solvers/adaptive.h, whose PassCallback the hierarchy's
-// old alias would clash with.
-#ifndef HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
-#define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
-#endif
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/solvers/progress.h>
+
+#include "method_options.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -28,87 +25,6 @@
 
 namespace hrad::cli {
 
-/// The hierarchical method's defaults, which the hierarchical options below
-/// take so that the command line cannot drift from the library.
-inline const HierarchicalOptions kHierarchicalDefaults{};
-/// The defaults of the discontinuity-meshing options of `hierarchical-dm`.
-inline const HierarchicalDMOptions kDMDefaults{};
-
-/// Every option that selects or tunes a method. Defaults are documented where
-/// the options are declared (addMethodOptions) and shown by `--help`.
-struct MethodOptions {
-    std::string method = "hierarchical-dm";
-
-    int elementsPerPatch = 0;  ///< 0: the method's default (16; adaptive coarse mesh 4)
-    double maxEdge = 0.0;
-    double maxEdgeRelative = 0.0;
-
-    std::string formFactor = "quadrature";
-    int quadratureOrder = 3;
-    int shadowRays = 16;
-    int hemicubeResolution = 64;
-    double memoryLimitGiB = 8.0;
-
-    std::string solver = "gauss-seidel";
-    double tolerance = 0.0;  ///< 0: the method's default
-    int maxIterations = 1000;
-    std::size_t directLimit = 6000;
-
-    std::uint64_t maxShots = 100000;
-    bool noAmbient = false;
-
-    int initialLevels = 1;
-    int maxLevels = 5;
-    double threshold = 0.1;
-    double minEdgeRelative = 0.0;
-    std::size_t maxElements = 4000;
-    int maxPasses = 0;  ///< 0: the method's default (adaptive 8, hierarchical: HierarchicalOptions)
-
-    std::string oracle{toString(kHierarchicalDefaults.oracle)};
-    std::string boundVariant{toString(kHierarchicalDefaults.bounds)};
-    double fEpsilon = kHierarchicalDefaults.fEpsilon;
-    double bfEpsilon = kHierarchicalDefaults.bfEpsilon;
-    double boundsEpsilon = kHierarchicalDefaults.boundsEpsilon;
-    bool oracleUpperBound = kHierarchicalDefaults.oracleUsesUpperBound;
-    double minAreaRelative = kHierarchicalDefaults.minAreaRelative;
-    bool noShaftCulling = !kHierarchicalDefaults.shaftCulling;
-    int quadratureDepth = kHierarchicalDefaults.quadratureDepth;
-    double quadratureTolerance = kHierarchicalDefaults.quadratureTolerance;
-    std::size_t maxInitialLinks = kHierarchicalDefaults.maxInitialLinks;
-    std::size_t maxLinks = kHierarchicalDefaults.maxLinks;
-    bool linearPush = kHierarchicalDefaults.linearPush;
-    bool finalGather = kHierarchicalDefaults.finalGather;
-    int finalGatherRays = kHierarchicalDefaults.finalGatherRays;
-    std::string hierarchySolver{toString(kHierarchicalDefaults.solver)};
-    bool solveBounds = kHierarchicalDefaults.alwaysSolveBounds;
-    std::uint64_t seed = kHierarchicalDefaults.seed;
-
-    // hierarchical-dm
-    double dmMeshSize = kDMDefaults.displayMesh.refineSize;
-    int gatherRays = kDMDefaults.gatherRays;
-    int indirectRays = kDMDefaults.indirectRays;
-    bool noDmSplit = !kDMDefaults.splitElements;
-    int dmMaxEmitters = kDMDefaults.discontinuities.maxEmitters;
-    double dmMinOccluderEdge = kDMDefaults.discontinuities.minOccluderEdge;
-    int dmMaxSegmentsPerPatch = kDMDefaults.discontinuities.maxSegmentsPerPatch;
-
-    int threads = 0;                  ///< copied from --threads
-    std::uint64_t snapshotEvery = 0;  ///< copied from --pvd-every
-};
-
-/// Names accepted by --method, in the order shown by --help.
-const std::vector<std::string>& methodNames();
-
-/// Declare the method options on a subcommand (groups "Method", "Mesh", ...).
-void addMethodOptions(CLI::App& app, MethodOptions& o);
-
-/// Options shared by every subcommand that runs a method.
-struct RunOptions {
-    int threads = 0;  ///< 0: all cores
-    bool quiet = false;
-};
-void addRunOptions(CLI::App& app, RunOptions& o);
-
 /// Apply a scene file's [options] table to the options of `app` that the
 /// command line did not give (count() == 0). Unknown keys and bad values are
 /// input errors of the scene file. Returns the names applied.
@@ -116,8 +32,12 @@ std::vector<std::string> applySceneOptions(CLI::App& app, const SceneSource& src
                                            const std::string& sceneArg);
 
 /// Every option of `app` with its value and where it came from
-/// ("command line", "scene file" or "default"), for stats.json.
-nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string>& fromScene);
+/// ("command line", "scene file" or "default"), for stats.json. The value of
+/// a declared field is taken from `values` (fieldValues of its options struct).
+nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string>& fromScene,
+                              const nlohmann::json& values);
+/// The values of every method and run option by long name.
+nlohmann::json optionValues(MethodOptions& method, RunOptions& run);
 
 /// Progress of long phases through hrad::log() (info), every 10 percent.
 ProgressCallback logProgress();
@@ -139,15 +59,24 @@ struct MethodResult {
     MeshSolution& evaluated() { return display ? *display : solution; }
 };
 
-/// Run one method end to end. The single dispatch point: a new method is
-/// added here and in methodNames().
+/// One method as `hrad` runs it: the library call behind `--method NAME`,
+/// with the options mapped onto the library's. `snapshot`, when set, sees the
+/// solution every --pvd-every steps (shots or passes).
+using MethodRunner = MethodResult (*)(const MethodOptions& o, const Scene& scene,
+                                      const Visibility& vis, const Snapshot& snapshot,
+                                      const ProgressCallback& progress);
+struct Method {
+    std::string name;  ///< the --method name
+    MethodRunner run;
+};
+/// Every method, in the order --help lists them (method_registry.cpp).
+const std::vector<Method>& methods();
+/// The method called `name`, or nullptr.
+const Method* findMethod(const std::string& name);
+
+/// Run one method end to end by its name o.method; Error for an unknown name.
 MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                        const Snapshot& snapshot, const ProgressCallback& progress);
-
-/// The hierarchical methods (hierarchical.cpp: hierarchy/ is included there
-/// only, its PassCallback clashes with the solvers' adaptive PassCallback).
-MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
-                             const Snapshot& snapshot, const ProgressCallback& progress);
 
 /// First number found under any of `keys`, searched depth-first through
 /// nested objects of `j`; NaN if none.
