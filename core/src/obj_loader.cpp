@@ -3,6 +3,8 @@
 #include <hrad/core/obj_loader.h>
 #include <hrad/core/scene_checks.h>
 
+#include "polygon_input.h"
+
 #include <charconv>
 #include <fstream>
 #include <map>
@@ -112,8 +114,7 @@ int findMaterial(const Scene& scene, std::string_view name) {
 }
 
 void warn(Scene& scene, const std::string& msg) {
-    log().warn("{}", msg);
-    scene.warnings.push_back(msg);
+    warnInput(scene, msg);
 }
 
 /// Remove consecutive duplicates (and a closing repeat of the first vertex).
@@ -242,43 +243,8 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
                 throw InputError(name, r.line(), "polygon has fewer than 3 distinct vertices");
             std::vector<Vec3> poly;
             for (int i : idx) poly.push_back(v[i]);
-            const double diam = polygonDiameter(poly);
-            const double area = polygonArea(poly);
-            if (!std::isfinite(area) || !std::isfinite(diam))
-                throw InputError(name, r.line(), "polygon too large: its area overflows");
-            if (!(area > opts.minRelativeArea * diam * diam))
-                throw InputError(name, r.line(),
-                                 fmt::format("polygon has zero or near-zero area ({:g}, diameter "
-                                             "{:g}): degenerate or collinear vertices",
-                                             area, diam));
-            const bool planar = planarityDeviation(poly) <= opts.planarityTolerance * diam;
-            // Work in the plane of the Newell normal.
-            const Vec3 n = glm::normalize(newellNormal(poly));
-            const Frame f = Frame::fromNormal(poly[0], n, poly[1] - poly[0]);
-            std::vector<Vec2> loc;
-            for (const Vec3& p : poly) loc.push_back(f.toLocal(p));
-            if (planar && isConvex2d(loc)) {
-                const int id = scene.addPatch(poly, material, group);
-                scene.patches[id].sourceLine = r.line();
-                scene.patches[id].sourceFile = fileIndex;
-                continue;
-            }
-            if (!planar && !warnedSplit) {
-                warn(scene, fmt::format("{}:{}: polygon is not planar (deviation {:g} of its size, "
-                                        "tolerance {:g}): split into triangles",
-                                        name, r.line(), planarityDeviation(poly) / diam,
-                                        opts.planarityTolerance));
-                warnedSplit = true;
-            }
-            // Concave or non-planar: triangles with the original vertices.
-            for (const auto& tri : triangulate2d(loc)) {
-                std::vector<Vec3> tp{poly[tri[0]], poly[tri[1]], poly[tri[2]]};
-                const double ta = polygonArea(tp);
-                if (!(ta > opts.minRelativeArea * diam * diam)) continue;  // sliver of a fan
-                const int id = scene.addPatch(std::move(tp), material, group);
-                scene.patches[id].sourceLine = r.line();
-                scene.patches[id].sourceFile = fileIndex;
-            }
+            addInputPolygon(scene, poly, material, group, name, r.line(), fileIndex,
+                            {opts.planarityTolerance, opts.minRelativeArea}, warnedSplit);
         } else if (key == "usemtl") {
             if (t.size() < 2) throw InputError(name, r.line(), "'usemtl' needs a material name");
             material = findMaterial(scene, t[1]);

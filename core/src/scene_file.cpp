@@ -1,5 +1,6 @@
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/error.h>
+#include <hrad/core/mgf_loader.h>
 #include <hrad/core/obj_loader.h>
 #include <hrad/core/scene_file.h>
 
@@ -54,7 +55,23 @@ const toml::node& required(const toml::table& t, const char* key, const std::str
 
 }  // namespace
 
-SceneSource loadSceneFile(const std::filesystem::path& path) {
+static bool isMgfPath(const std::filesystem::path& p) {
+    std::string ext = p.extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext == ".mgf";
+}
+
+void loadMeshFile(const std::filesystem::path& path, Scene& scene, const SceneLoadOptions& load) {
+    if (isMgfPath(path)) {
+        MgfOptions mo;
+        if (load.mgfDivisions) mo.quarterDivisions = *load.mgfDivisions;
+        loadMgf(path, scene, mo);
+    } else {
+        loadObj(path, scene);
+    }
+}
+
+SceneSource loadSceneFile(const std::filesystem::path& path, const SceneLoadOptions& load) {
     const std::string file = path.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
@@ -74,6 +91,17 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
     const toml::array* meshes = root["mesh"].as_array();
     if (!meshes || meshes->empty())
         throw InputError(file, 0, "the scene file names no [[mesh]] (at least one is needed)");
+    // The one option that concerns reading the meshes applies before they
+    // are read; the command line's value wins.
+    SceneLoadOptions meshLoad = load;
+    if (const toml::node* d = root["options"]["mgf-divisions"].node();
+        d && !meshLoad.mgfDivisions) {
+        const auto v = d->value_exact<int64_t>();
+        if (!v || *v < 1 || *v > 1000)
+            throw InputError(file, lineOf(*d),
+                             "option 'mgf-divisions' must be an integer in 1..1000");
+        meshLoad.mgfDivisions = int(*v);
+    }
     for (const toml::node& m : *meshes) {
         const toml::table* mt = m.as_table();
         if (!mt) throw InputError(file, lineOf(m), "[[mesh]] must be a table");
@@ -85,7 +113,7 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
             std::filesystem::path(*name).is_absolute() ? std::filesystem::path(*name) : dir / *name;
         if (!std::filesystem::is_regular_file(mp, ec))
             throw InputError(file, lineOf(f), fmt::format("mesh file '{}' not found", mp.string()));
-        loadObj(mp, scene);
+        loadMeshFile(mp, scene, meshLoad);
     }
 
     if (const toml::table* mats = root["materials"].as_table()) {
@@ -182,14 +210,14 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
     return src;
 }
 
-SceneSource loadSceneSource(const std::string& nameOrPath) {
+SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOptions& load) {
     if (isBuiltinScene(nameOrPath)) return {builtinScene(nameOrPath), {}};
     const std::filesystem::path p(nameOrPath);
     const std::string ext = p.extension().string();
-    if (ext == ".toml") return loadSceneFile(p);
-    if (ext == ".obj" || ext == ".OBJ") {
+    if (ext == ".toml") return loadSceneFile(p, load);
+    if (ext == ".obj" || ext == ".OBJ" || isMgfPath(p)) {
         SceneSource src;
-        loadObj(p, src.scene);
+        loadMeshFile(p, src.scene, load);
         validateScene(src.scene);
         return src;
     }
@@ -198,7 +226,7 @@ SceneSource loadSceneSource(const std::string& nameOrPath) {
         throw InputError(nameOrPath, 0,
                          fmt::format("no such file, and not a built-in scene (built-in: {})",
                                      fmt::join(builtinSceneNames(), ", ")));
-    throw InputError(nameOrPath, 0, "unknown scene format: expected .obj or .toml");
+    throw InputError(nameOrPath, 0, "unknown scene format: expected .obj, .mgf or .toml");
 }
 
 }  // namespace hrad

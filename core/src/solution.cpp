@@ -406,9 +406,12 @@ PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
     pd.connectivity = sol.corners;
 
     std::vector<Color> emission(n), reflectance(n);
-    std::vector<double> patchId(n), level(n, 0.0), area(n);
+    std::vector<double> patchId(n), level(n, 0.0), area(n), objectId(n);
+    std::vector<std::string> object(n);
     for (std::size_t e = 0; e < n; ++e) {
         const int p = sol.patch[e];
+        objectId[e] = scene.patches[p].group;
+        if (scene.patches[p].group >= 0) object[e] = scene.groups[scene.patches[p].group];
         const Material& m = scene.material(scene.patches[p]);
         emission[e] = m.exitance();
         reflectance[e] = m.reflectance;
@@ -422,6 +425,10 @@ PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
     pd.cellData.push_back(DataArray::scalar("patch_id", std::move(patchId)));
     pd.cellData.push_back(DataArray::scalar("level", std::move(level)));
     pd.cellData.push_back(DataArray::scalar("area", std::move(area)));
+    // The object (OBJ o/g, MGF o path "desk/drawer") of each cell; -1 and ""
+    // for none.
+    pd.cellData.push_back(DataArray::scalar("object_id", std::move(objectId)));
+    pd.cellStrings.emplace_back("object", std::move(object));
     for (const DataArray& a : sol.extraCellData) pd.cellData.push_back(a);
     pd.pointData.push_back(
         DataArray::colors("radiosity", sol.vertexRadiosity.size() == sol.vertices.size()

@@ -14,6 +14,7 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -158,6 +159,16 @@ void writeVtp(const std::filesystem::path& path, const PolyData& data) {
         pd->GetCellData()->AddArray(toVtk(a, nCells, path.string() + ": cell"));
     for (const DataArray& a : data.pointData)
         pd->GetPointData()->AddArray(toVtk(a, data.points.size(), path.string() + ": point"));
+    for (const auto& [name, values] : data.cellStrings) {
+        if (values.size() != nCells)
+            throw Error(fmt::format("{}: cell string array '{}' has {} values, expected {}",
+                                    path.string(), name, values.size(), nCells));
+        vtkNew<vtkStringArray> sa;
+        sa->SetName(name.c_str());
+        sa->SetNumberOfValues(vtkIdType(nCells));
+        for (std::size_t c = 0; c < nCells; ++c) sa->SetValue(vtkIdType(c), values[c]);
+        pd->GetCellData()->AddArray(sa);
+    }
 
     vtkNew<vtkXMLPolyDataWriter> writer;
     writer->SetFileName(path.string().c_str());
@@ -198,7 +209,15 @@ PolyData readVtp(const std::filesystem::path& path) {
         }
     }
     for (int i = 0; i < pd->GetCellData()->GetNumberOfArrays(); ++i)
-        if (vtkDataArray* a = pd->GetCellData()->GetArray(i)) out.cellData.push_back(fromVtk(a));
+        if (vtkDataArray* a = pd->GetCellData()->GetArray(i)) {
+            out.cellData.push_back(fromVtk(a));
+        } else if (auto* sa =
+                       vtkStringArray::SafeDownCast(pd->GetCellData()->GetAbstractArray(i))) {
+            std::vector<std::string> v(std::size_t(sa->GetNumberOfValues()));
+            for (vtkIdType c = 0; c < sa->GetNumberOfValues(); ++c)
+                v[std::size_t(c)] = sa->GetValue(c);
+            out.cellStrings.emplace_back(sa->GetName() ? sa->GetName() : "", std::move(v));
+        }
     for (int i = 0; i < pd->GetPointData()->GetNumberOfArrays(); ++i)
         if (vtkDataArray* a = pd->GetPointData()->GetArray(i)) out.pointData.push_back(fromVtk(a));
     return out;

@@ -101,6 +101,10 @@ const std::vector<std::string>& methodNames();
 /// Declare the method options on a subcommand (groups "Method", "Mesh", ...).
 void addMethodOptions(CLI::App& app, MethodOptions& o);
 
+/// How scene files are read (--mgf-divisions), for every subcommand that
+/// loads a scene.
+void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o);
+
 /// Options shared by every subcommand that runs a method.
 struct RunOptions {
     int threads = 0;  ///< 0: all cores
@@ -180,5 +184,6 @@ double csvNumber(const std::string& cell, const std::string& file, int line,
                  const std::string& column);
 Command addSamplePointsCommand(CLI::App& app);
 Command addImageErrorCommand(CLI::App& app);
+Command addConvertCommand(CLI::App& app);
 
 }  // namespace hrad::cli

@@ -28,6 +28,7 @@ namespace {
 
 struct CompareState {
     std::string scene;
+    SceneLoadOptions load;
     std::string reference = "uniform:256";
     std::string sample = "flat";
     std::string out;
@@ -41,7 +42,7 @@ int runCompare(CLI::App& app, CompareState& st) {
     PhaseTimer timer;
     timer.start("load");
     setQuiet(st.run.quiet);
-    const SceneSource src = loadSceneSource(st.scene);
+    const SceneSource src = loadSceneSource(st.scene, st.load);
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
     setQuiet(st.run.quiet);
     if (st.run.threads > 0)
@@ -156,8 +157,10 @@ Command addCompareCommand(CLI::App& app) {
         "compare",
         "Solve a scene with a reference and a method; write both meshes with a `difference` "
         "field (compare.vtm) and relative L1/L2/max differences (compare.json, stdout)");
-    sub->add_option("scene", st->scene, "Built-in scene name, .obj file or .toml scene file")
+    sub->add_option("scene", st->scene,
+                    "Built-in scene name, .obj or .mgf file, or .toml scene file")
         ->required();
+    addSceneLoadOptions(*sub, st->load);
     sub->add_option("--reference", st->reference,
                     "Reference as METHOD, METHOD:N (N elements per patch) or "
                     "METHOD:KEY=VALUE,... with method options by their long names; options "

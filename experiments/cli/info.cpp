@@ -12,11 +12,12 @@ namespace {
 
 struct InfoState {
     std::string scene;
+    SceneLoadOptions load;
     bool json = false;
 };
 
 int runInfo(const InfoState& st) {
-    const SceneSource src = loadSceneSource(st.scene);
+    const SceneSource src = loadSceneSource(st.scene, st.load);
     const Scene& s = src.scene;
 
     std::vector<int> patchesPerMaterial(s.materials.size(), 0);
@@ -73,7 +74,11 @@ int runInfo(const InfoState& st) {
                 power.y, power.z);
     std::printf("bounds     (%.6g, %.6g, %.6g) - (%.6g, %.6g, %.6g), diameter %.6g\n", b.lo.x,
                 b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z, s.diameter());
-    std::printf("groups     %zu\n", s.groups.size());
+    std::printf("objects    %zu (OBJ o/g, MGF o paths)\n", s.groups.size());
+    constexpr std::size_t kShown = 12;
+    for (std::size_t g = 0; g < std::min(s.groups.size(), kShown); ++g)
+        std::printf("  %s\n", s.groups[g].c_str());
+    if (s.groups.size() > kShown) std::printf("  ... (--json lists all)\n");
     std::printf("materials  %zu\n", s.materials.size());
     for (std::size_t m = 0; m < s.materials.size(); ++m) {
         const Material& mat = s.materials[m];
@@ -102,8 +107,10 @@ Command addInfoCommand(CLI::App& app) {
     auto st = std::make_shared<InfoState>();
     CLI::App* sub = app.add_subcommand(
         "info", "Describe a scene: patches, materials, emitters, bounds, camera, warnings");
-    sub->add_option("scene", st->scene, "Built-in scene name, .obj file or .toml scene file")
+    sub->add_option("scene", st->scene,
+                    "Built-in scene name, .obj or .mgf file, or .toml scene file")
         ->required();
+    addSceneLoadOptions(*sub, st->load);
     sub->add_flag("--json", st->json, "Print JSON instead of text");
     sub->add_flag(
         "-q,--quiet", [](std::int64_t) { setQuiet(true); }, "No warnings on stderr, errors only");

@@ -1,5 +1,5 @@
 // The `hrad` command line: solve, compare, reference, sample-points, info,
-// image-error.
+// image-error, convert.
 //
 // Exit codes: 0 success, 1 a runtime or input error (the message names the
 // file and line where there is one), 2 a usage error, 130 / 143 interrupted
@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
 
     std::vector<Command> commands = {addSolveCommand(app),     addCompareCommand(app),
                                      addReferenceCommand(app), addSamplePointsCommand(app),
-                                     addInfoCommand(app),      addImageErrorCommand(app)};
+                                     addInfoCommand(app),      addImageErrorCommand(app),
+                                     addConvertCommand(app)};
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

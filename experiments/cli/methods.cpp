@@ -21,6 +21,16 @@ const std::vector<std::string>& methodNames() {
     return names;
 }
 
+void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o) {
+    app.add_option_function<int>(
+           "--mgf-divisions", [&o](int v) { o.mgfDivisions = v; },
+           "MGF input: divisions per quarter circle of sph, cyl, cone, ring and torus (as "
+           "Radiance's mgflib; default 5, 20 segments around; also the scene file's [options] "
+           "key)")
+        ->check(CLI::Range(1, 1000))
+        ->group("Scene");
+}
+
 void addMethodOptions(CLI::App& app, MethodOptions& o) {
     app.add_option("--method", o.method,
                    "Radiosity method: uniform (stored form-factor matrix and a gathering "

@@ -86,6 +86,7 @@ namespace {
 
 struct ReferenceArgs {
     std::string scene, points, out;
+    SceneLoadOptions load;
     std::string method = "path";
     std::string sample = "smooth";
     PathReferenceOptions opts;
@@ -114,7 +115,7 @@ int runReference(ReferenceArgs& a) {
     if (a.run.threads > 0)
         gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                    a.run.threads);
-    const SceneSource src = loadSceneSource(a.scene);
+    const SceneSource src = loadSceneSource(a.scene, a.load);
     std::optional<MethodReference> spec;
     if (a.method != "path") spec = parseMethodReference(a.method, "--method");
     const Csv csv = readCsv(a.points);
@@ -176,7 +177,8 @@ Command addReferenceCommand(CLI::App& app) {
         "Radiosity at surface points by Monte Carlo path tracing (diffuse, next-event estimation, "
         "Russian roulette): a mesh-independent reference with a standard error per point; or "
         "the values of a fine meshed solution (--method uniform:...), cached on disk");
-    sub->add_option("scene", a->scene, "Built-in scene name, .obj or .toml file")->required();
+    sub->add_option("scene", a->scene, "Built-in scene name, .obj, .mgf or .toml file")->required();
+    addSceneLoadOptions(*sub, a->load);
     sub->add_option("--points", a->points,
                     "CSV with a header and columns x,y,z,nx,ny,nz (extra columns are carried "
                     "through)")
@@ -216,20 +218,22 @@ Command addReferenceCommand(CLI::App& app) {
 Command addSamplePointsCommand(CLI::App& app) {
     struct Args {
         std::string scene, out;
+        SceneLoadOptions load;
         int perPatch = 16;
         std::uint64_t seed = 1;
     };
     auto a = std::make_shared<Args>();
     CLI::App* sub = app.add_subcommand(
         "sample-points", "Write a reproducible set of stratified points on every patch (CSV)");
-    sub->add_option("scene", a->scene, "Built-in scene name, .obj or .toml file")->required();
+    sub->add_option("scene", a->scene, "Built-in scene name, .obj, .mgf or .toml file")->required();
+    addSceneLoadOptions(*sub, a->load);
     sub->add_option("--per-patch", a->perPatch, "Points per patch")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     sub->add_option("--out", a->out, "Output CSV (x,y,z,nx,ny,nz,patch_id)")->required();
     return {sub, [a] {
-                const SceneSource src = loadSceneSource(a->scene);
+                const SceneSource src = loadSceneSource(a->scene, a->load);
                 const auto pts = samplePatchPoints(src.scene, a->perPatch, a->seed);
                 std::ostringstream out;
                 out.precision(12);

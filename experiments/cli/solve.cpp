@@ -49,6 +49,7 @@ struct OutputOptions {
 
 struct SolveState {
     std::string scene;
+    SceneLoadOptions load;
     MethodOptions method;
     RunOptions run;
     OutputOptions output;
@@ -104,6 +105,7 @@ nlohmann::json sceneJson(const Scene& s, const std::string& source) {
             {"diameter", s.diameter()},
             {"bounds", {{"min", colorJson(b.lo)}, {"max", colorJson(b.hi)}}},
             {"emitted_power", colorJson(s.emittedPower())},
+            {"objects", s.groups},
             {"warnings", s.warnings}};
 }
 
@@ -149,7 +151,7 @@ int runSolve(CLI::App& app, SolveState& st) {
 
     timer.start("load");
     setQuiet(st.run.quiet);
-    const SceneSource src = loadSceneSource(st.scene);
+    const SceneSource src = loadSceneSource(st.scene, st.load);
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
     setQuiet(st.run.quiet);
     if (st.run.threads > 0)
@@ -326,10 +328,12 @@ Command addSolveCommand(CLI::App& app) {
         "Solve a scene with one method and write mesh.vtp, image.png, image.exr, "
         "stats.json (links.vtp for the hierarchical methods; dm_mesh.vtp and "
         "discontinuities.vtp for hierarchical-dm) into the output folder");
-    sub->add_option("scene", st->scene,
-                    "Built-in scene name (cornell, furnace), an .obj file, or a .toml scene "
-                    "file (its [options] table sets defaults for the options below)")
+    sub->add_option(
+           "scene", st->scene,
+           "Built-in scene name (cornell, furnace), an .obj or .mgf file, or a .toml scene "
+           "file (its [options] table sets defaults for the options below)")
         ->required();
+    addSceneLoadOptions(*sub, st->load);
     addMethodOptions(*sub, st->method);
 
     const std::string og = "Output";

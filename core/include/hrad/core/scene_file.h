@@ -1,7 +1,7 @@
 // Scene description files (TOML): meshes, material overrides, camera, options.
 //
 //   [[mesh]]                    # one or more
-//   file = "room.obj"           # relative to the scene file
+//   file = "room.obj"           # relative to the scene file: .obj or .mgf
 //   [materials.white]           # override or add a material by name
 //   reflectance = [0.7, 0.7, 0.7]
 //   emission = [0, 0, 0]        # radiance, like MTL Ke
@@ -14,12 +14,15 @@
 //   [options]                   # any `hrad solve` option by its long name
 //   method = "uniform"
 //   max-edge = 50.0
+//   mgf-divisions = 5           # read before the meshes: MGF sph, cyl, cone,
+//                               # ring, torus divisions per quarter circle
 #pragma once
 
 #include <hrad/core/scene.h>
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 
 namespace hrad {
@@ -31,10 +34,22 @@ struct SceneSource {
     std::map<std::string, std::string> options;
 };
 
-/// Load a scene from a name: a built-in scene name, an .obj file, or a
-/// .toml scene file.
-SceneSource loadSceneSource(const std::string& nameOrPath);
+/// How mesh files are read, where the command line sets it.
+struct SceneLoadOptions {
+    /// MGF curved primitives: divisions per quarter circle (MgfOptions);
+    /// unset: the scene file's [options] mgf-divisions, else MgfOptions'
+    /// default.
+    std::optional<int> mgfDivisions;
+};
 
-SceneSource loadSceneFile(const std::filesystem::path& path);
+/// Load a scene from a name: a built-in scene name, an .obj or .mgf file, or
+/// a .toml scene file.
+SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOptions& load = {});
+
+SceneSource loadSceneFile(const std::filesystem::path& path, const SceneLoadOptions& load = {});
+
+/// Read one mesh file (.obj or .mgf, by its extension) into `scene`.
+void loadMeshFile(const std::filesystem::path& path, Scene& scene,
+                  const SceneLoadOptions& load = {});
 
 }  // namespace hrad

@@ -69,7 +69,9 @@ class SolutionField {
 Color meanValueInterpolate(std::span<const Vec2> poly, std::span<const Color> values, Vec2 q);
 
 /// mesh.vtp content: leaf polygons, cell data radiosity, emission,
-/// reflectance, patch_id, level, area and every extra array; point data radiosity.
+/// reflectance, patch_id, level, area, object_id (index into Scene::groups, -1 for
+/// none), the string array object (the object path) and every extra array;
+/// point data radiosity.
 PolyData toPolyData(const Scene& scene, const MeshSolution& sol);
 
 }  // namespace hrad

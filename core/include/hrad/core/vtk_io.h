@@ -32,6 +32,9 @@ struct PolyData {
     bool lines = false;  ///< cells are polylines instead of polygons
     std::vector<DataArray> cellData;
     std::vector<DataArray> pointData;
+    /// Cell arrays of strings (vtkStringArray), one string per cell: names
+    /// ParaView can select by (the MGF/OBJ object path).
+    std::vector<std::pair<std::string, std::vector<std::string>>> cellStrings;
 
     std::size_t cellCount() const { return offsets.size() - 1; }
     void addCell(std::initializer_list<std::uint32_t> ids);

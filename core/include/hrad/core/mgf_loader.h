@@ -1,0 +1,75 @@
+// Materials and Geometry Format (MGF 2.0, Ward 1995) input: the format of the
+// classic radiosity test scenes, read into the same Scene as OBJ.
+//
+// Every entity of the specification is read:
+//   #, line continuation with '\' ........ comments, long entities
+//   v / p / n ............................ named vertices (faces use their
+//                                          position when the face is read)
+//   f v1 v2 ..., fh v1 .. - v4 .. ........ faces; holes through seam edges
+//                                          (repeated vertices) or fh contours
+//   sph cyl cone ring torus prism ........ tessellated into polygons with
+//                                          MgfOptions::quarterDivisions per
+//                                          quarter circle (as mgflib's
+//                                          mg_nqcdivs, default 5)
+//   xf -t -rx -ry -rz -s -mx -my -mz -i -a  transforms, nested, `xf` alone
+//                                          closes one; -a N makes arrays
+//   i file [xform] ....................... includes, relative to the file
+//   o [name] ............................. objects, nested: each patch keeps
+//                                          the path "desk/drawer/handle" as
+//                                          its Scene::groups entry
+//   m [id [= [base]]] .................... materials, inheritance, and the
+//                                          unnamed material (a two-sided
+//                                          black absorber, as the spec says)
+//   c cxy cspec cct cmix ................. colours, converted to linear RGB
+//                                          (mgf_color.h)
+//   rd ................................... diffuse reflectance rho_d (its
+//                                          luminance) in the current colour:
+//                                          Kd = rho_d * rgb(colour), each
+//                                          channel must stay in [0,1)
+//   ed ................................... diffuse emittance in lm/m^2
+//                                          (photometric, emitted exitance);
+//                                          hrad's emission is radiance in
+//                                          W/sr/m^2, with Radiance's white
+//                                          efficacy of 179 lm/W:
+//                                          Ke = ed / (179 pi) * rgb(colour)
+//   sides 1|2 ............................ one- or two-sided (MGF default 2)
+//   td rs ts ir .......................... not modelled by a diffuse solver:
+//                                          dropped with one warning per
+//                                          material naming the fraction of
+//                                          the energy dropped
+//   ies .................................. unsupported, warned and skipped
+// Unknown entities are warned about (once each) and skipped, as the
+// specification asks. MGF lengths are metres.
+#pragma once
+
+#include <hrad/core/scene.h>
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace hrad {
+
+struct MgfOptions {
+    /// Divisions of a quarter circle for sph, cyl, cone, ring and torus
+    /// (mgflib's default, 5: 20 segments around). At least 1.
+    int quarterDivisions = 5;
+    /// As ObjOptions: planarity tolerance and degenerate-area threshold.
+    double planarityTolerance = 1e-4;
+    double minRelativeArea = 1e-10;
+};
+
+/// Read an MGF file and the files it includes into `scene`, appending.
+/// Throws InputError naming file and line, and the chain of includes that led
+/// there ("a.mgf:12: ... (included from b.mgf:3)").
+void loadMgf(const std::filesystem::path& path, Scene& scene, const MgfOptions& opts = {});
+
+/// Parse MGF text; `name` is used in messages and `dir` to find includes.
+void parseMgf(std::string_view text, const std::string& name, const std::filesystem::path& dir,
+              Scene& scene, const MgfOptions& opts = {});
+
+/// White luminous efficacy (lm/W) that converts MGF's photometric `ed` to
+/// hrad's radiometric emission (Radiance's WHTEFFICACY).
+inline constexpr double kMgfWhiteEfficacy = 179.0;
+
+}  // namespace hrad

@@ -1,0 +1,562 @@
+// The MGF reader: every entity, transforms and their nesting, includes,
+// objects, materials and colours, and the error messages; and the writers
+// behind `hrad convert`.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
+#include <hrad/core/mgf_color.h>
+#include <hrad/core/mgf_loader.h>
+#include <hrad/core/obj_loader.h>
+#include <hrad/core/scene_file.h>
+#include <hrad/core/scene_writer.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include <unistd.h>
+
+using namespace hrad;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A fresh folder per test with MGF files written into it.
+class MgfFiles : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               fmt::format("hrad_mgf_{}_{}",
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name(),
+                           ::getpid());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    fs::path write(const std::string& name, const std::string& text) {
+        const fs::path p = dir_ / name;
+        fs::create_directories(p.parent_path());
+        std::ofstream(p, std::ios::binary) << text;
+        return p;
+    }
+    Scene load(const std::string& name, const std::string& text, MgfOptions o = {}) {
+        Scene s;
+        loadMgf(write(name, text), s, o);
+        return s;
+    }
+    /// The message of the InputError that loading throws ("" if none).
+    std::string error(const std::string& name, const std::string& text) {
+        try {
+            load(name, text);
+        } catch (const InputError& e) {
+            return e.what();
+        }
+        return "";
+    }
+    std::string error(const fs::path& p) {
+        try {
+            Scene s;
+            loadMgf(p, s);
+        } catch (const InputError& e) {
+            return e.what();
+        }
+        return "";
+    }
+    fs::path dir_;
+};
+
+constexpr const char* kSquare = R"(
+v a =
+	p 0 0 0
+v b =
+	p 1 0 0
+v c =
+	p 1 1 0
+v d =
+	p 0 1 0
+)";
+
+double totalArea(const Scene& s) {
+    double a = 0;
+    for (const Patch& p : s.patches) a += p.area;
+    return a;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& what) {
+    for (const std::string& s : v)
+        if (s.find(what) != std::string::npos) return true;
+    return false;
+}
+
+int countContaining(const std::vector<std::string>& v, const std::string& what) {
+    int n = 0;
+    for (const std::string& s : v) n += s.find(what) != std::string::npos;
+    return n;
+}
+
+}  // namespace
+
+// ---- colour ---------------------------------------------------------------
+
+TEST(MgfColor, FlatSpectrumIsEqualEnergyWhite) {
+    // Checks the colour-matching table: a flat spectrum has x = y = 1/3.
+    const std::vector<double> flat{1.0, 1.0};
+    const Vec3 xyz = spectrumToXyz(380, 780, flat);
+    const double s = xyz.x + xyz.y + xyz.z;
+    EXPECT_NEAR(xyz.x / s, 1.0 / 3, 1e-3);
+    EXPECT_NEAR(xyz.y / s, 1.0 / 3, 1e-3);
+}
+
+TEST(MgfColor, NeutralIsGreyAndPrimariesArePure) {
+    const Color w = xyzToLinearRgb(cieXyToXyz(1.0 / 3, 1.0 / 3));
+    EXPECT_NEAR(w.x, 1, 1e-12);
+    EXPECT_NEAR(w.y, 1, 1e-12);
+    EXPECT_NEAR(w.z, 1, 1e-12);
+    const Color r = xyzToLinearRgb(cieXyToXyz(0.64, 0.33));
+    EXPECT_GT(r.x, 0);
+    EXPECT_NEAR(r.y, 0, 1e-12);
+    EXPECT_NEAR(r.z, 0, 1e-12);
+    const Color g = xyzToLinearRgb(cieXyToXyz(0.30, 0.60));
+    EXPECT_NEAR(g.x, 0, 1e-12);
+    EXPECT_NEAR(g.z, 0, 1e-12);
+    const Color any(0.2, 0.5, 0.7);
+    const Color back = xyzToLinearRgb(linearRgbToXyz(any));
+    EXPECT_NEAR(glm::length(back - any), 0, 1e-14);
+}
+
+TEST(MgfColor, BlackbodyFollowsThePlanckianLocus) {
+    // CIE 1931 chromaticities of the Planckian locus (Wyszecki and Stiles).
+    const std::map<double, std::pair<double, double>> locus{
+        {2856, {0.4476, 0.4074}}, {6504, {0.3135, 0.3236}}, {10000, {0.2807, 0.2884}}};
+    for (const auto& [t, xy] : locus) {
+        const Vec3 xyz = blackbodyXyz(t);
+        const double s = xyz.x + xyz.y + xyz.z;
+        EXPECT_NEAR(xyz.x / s, xy.first, 2e-3) << t;
+        EXPECT_NEAR(xyz.y / s, xy.second, 2e-3) << t;
+        EXPECT_DOUBLE_EQ(xyz.y, 1.0);
+    }
+}
+
+// ---- syntax and geometry --------------------------------------------------
+
+TEST_F(MgfFiles, CommentsContinuationAndLineEndings) {
+    const Scene s = load("a.mgf", std::string("# a comment \\\n still the comment\r\n") + kSquare +
+                                      "\rf a b \\\n c d\n");
+    ASSERT_EQ(s.patches.size(), 1u);
+    EXPECT_NEAR(s.patches[0].area, 1.0, 1e-12);
+    // A comment continued onto line 2, kSquare on lines 3-11, an empty line
+    // 12 ended by the lone \r, the face continued from line 13 onto 14.
+    EXPECT_EQ(s.patches[0].sourceLine, 13);
+}
+
+TEST_F(MgfFiles, VerticesAreReadWhenTheFaceIs) {
+    const Scene s = load("a.mgf", std::string(kSquare) +
+                                      "f a b c d\n"
+                                      "v a\n p 0 0 5\n"  // moves a for later faces only
+                                      "v e = b\n"        // e starts as a copy of b
+                                      "f e c d\n");
+    ASSERT_EQ(s.patches.size(), 2u);
+    EXPECT_NEAR(s.patches[0].area, 1.0, 1e-12);
+    EXPECT_NEAR(s.patches[1].area, 0.5, 1e-12);
+    EXPECT_EQ(s.patches[0].normal(), Vec3(0, 0, 1));  // counter-clockwise seen from +z
+}
+
+TEST_F(MgfFiles, HolesThroughSeamsAndFh) {
+    // A 4 x 4 square with a 2 x 2 hole, once with seam edges (a concave
+    // polygon that visits the hole through a repeated edge), once with fh.
+    const std::string v = R"(
+v o1 =
+	p 0 0 0
+v o2 =
+	p 4 0 0
+v o3 =
+	p 4 4 0
+v o4 =
+	p 0 4 0
+v h1 =
+	p 1 1 0
+v h2 =
+	p 3 1 0
+v h3 =
+	p 3 3 0
+v h4 =
+	p 1 3 0
+)";
+    const Scene seam = load("seam.mgf", v + "f o1 o2 o3 o4 o1 h1 h4 h3 h2 h1\n");
+    EXPECT_NEAR(totalArea(seam), 12.0, 1e-9);
+    for (const Patch& p : seam.patches) {
+        EXPECT_GT(p.normal().z, 0.99);
+        const Vec3 c = p.centroid;
+        EXPECT_FALSE(c.x > 1 && c.x < 3 && c.y > 1 && c.y < 3) << "a patch inside the hole";
+    }
+    // fh with the hole in either orientation.
+    for (const char* hole : {"h1 h2 h3 h4", "h1 h4 h3 h2"}) {
+        const Scene fh = load("fh.mgf", v + "fh o1 o2 o3 o4 - " + hole + "\n");
+        EXPECT_NEAR(totalArea(fh), 12.0, 1e-9) << hole;
+    }
+}
+
+TEST_F(MgfFiles, CurvedPrimitivesAreTessellatedOutward) {
+    const std::string c = "v c =\n\tp 1 2 3\n\tn 0 0 1\nv top =\n\tp 1 2 5\n";
+    struct Case {
+        std::string entity;
+        double area;  // of the exact surface
+    };
+    const std::vector<Case> cases{
+        {"sph c 2", 4 * kPi * 4},
+        {"cyl c 1 top", 2 * kPi * 1 * 2},
+        {"cone c 1 top 0.5", kPi * 1.5 * std::sqrt(0.25 + 4)},
+        {"ring c 0.5 1", kPi * (1 - 0.25)},
+        {"ring c 0 1", kPi},
+        {"torus c 1 3", 4 * kPi * kPi * 2 * 1},
+    };
+    const Vec3 centre(1, 2, 3);
+    for (const Case& k : cases) {
+        for (int q : {2, 8}) {
+            MgfOptions o;
+            o.quarterDivisions = q;
+            const Scene s = load("p.mgf", c + k.entity + "\n", o);
+            const double a = totalArea(s);
+            // An inscribed tessellation: below the exact area, converging as
+            // 1 - O(1/n^2) with n = 4q segments around.
+            const double n = 4.0 * q;
+            EXPECT_LE(a, k.area * (1 + 1e-9)) << k.entity;
+            EXPECT_GE(a, k.area * (1 - 2.5 * (kPi / n) * (kPi / n))) << k.entity << " q " << q;
+            for (const Patch& p : s.patches) {
+                const Vec3 d = p.centroid - centre;
+                if (k.entity.rfind("ring", 0) == 0) {
+                    EXPECT_GT(p.normal().z, 0.99) << k.entity;
+                } else if (k.entity.rfind("sph", 0) == 0) {
+                    EXPECT_GT(glm::dot(p.normal(), d), 0) << k.entity;
+                } else if (k.entity.rfind("torus", 0) == 0) {
+                    const Vec3 r = glm::normalize(Vec3(d.x, d.y, 0));
+                    EXPECT_GT(glm::dot(p.normal(), d - 2.0 * r), 0) << k.entity;
+                } else {
+                    EXPECT_GT(glm::dot(p.normal(), Vec3(d.x, d.y, 0)), 0) << k.entity;
+                }
+            }
+        }
+    }
+    // More divisions, more patches: the resolution is the option's.
+    MgfOptions coarse, fine;
+    coarse.quarterDivisions = 2;
+    fine.quarterDivisions = 4;
+    EXPECT_EQ(load("s.mgf", c + "sph c 1\n", coarse).patches.size(), 4u * 8u);
+    EXPECT_EQ(load("s.mgf", c + "sph c 1\n", fine).patches.size(), 8u * 16u);
+    EXPECT_EQ(load("s.mgf", c + "cyl c 1 top\n", MgfOptions{}).patches.size(), 20u);
+    // Negative radii face inward.
+    for (const Patch& p : load("n.mgf", c + "sph c -2\n").patches)
+        EXPECT_LT(glm::dot(p.normal(), p.centroid - centre), 0);
+    for (const Patch& p : load("n.mgf", c + "cyl c -1 top\n").patches)
+        EXPECT_LT(glm::dot(p.normal(), p.centroid - Vec3(1, 2, p.centroid.z)), 0);
+}
+
+TEST_F(MgfFiles, PrismIsAClosedSolid) {
+    for (double len : {2.0, -2.0}) {
+        const Scene s =
+            load("p.mgf", std::string(kSquare) + fmt::format("prism a b c d {}\n", len));
+        ASSERT_EQ(s.patches.size(), 6u);
+        Vec3 sum(0.0);
+        double volume = 0;  // divergence theorem: V = 1/3 sum (c . n) A
+        for (const Patch& p : s.patches) {
+            sum += p.area * p.normal();
+            volume += glm::dot(p.centroid, p.normal()) * p.area / 3;
+        }
+        EXPECT_NEAR(glm::length(sum), 0, 1e-12);
+        // Outward normals give +volume; a negative length turns them inward.
+        EXPECT_NEAR(volume, len > 0 ? 2.0 : -2.0, 1e-12) << len;
+        // Positive length extrudes behind the given face (which faces +z).
+        for (const Patch& p : s.patches) EXPECT_LE(p.centroid.z, len > 0 ? 1e-12 : 2 + 1e-12);
+    }
+}
+
+// ---- transforms -----------------------------------------------------------
+
+TEST_F(MgfFiles, TransformsComposeAndNest) {
+    // -t then -rz 90: the square moves by (1,0,0) then rotates about z.
+    Scene s = load("t.mgf", std::string(kSquare) + "xf -t 1 0 0 -rz 90\nf a b c d\nxf\n");
+    ASSERT_EQ(s.patches.size(), 1u);
+    Bounds3 b;
+    for (const Vec3& v : s.patches[0].vertices) b.extend(v);
+    EXPECT_NEAR(b.lo.x, -1, 1e-12);
+    EXPECT_NEAR(b.hi.x, 0, 1e-12);
+    EXPECT_NEAR(b.lo.y, 1, 1e-12);
+    EXPECT_NEAR(b.hi.y, 2, 1e-12);
+
+    // Nested: the inner transform applies first; the empty xf closes one.
+    s = load("n.mgf", std::string(kSquare) +
+                          "xf -t 10 0 0\n"
+                          "xf -s 2\nf a b c d\nxf\n"
+                          "f a b c d\n"
+                          "xf\n"
+                          "f a b c d\n");
+    ASSERT_EQ(s.patches.size(), 3u);
+    EXPECT_NEAR(s.patches[0].area, 4, 1e-12);
+    EXPECT_NEAR(s.patches[0].centroid.x, 11, 1e-12);
+    EXPECT_NEAR(s.patches[1].centroid.x, 10.5, 1e-12);
+    EXPECT_NEAR(s.patches[2].centroid.x, 0.5, 1e-12);
+
+    // Rotations about x and y, counter-clockwise about the axis.
+    s = load("r.mgf",
+             std::string(kSquare) + "xf -rx 90\nf a b c d\nxf\nxf -ry 90\nf a b c d\nxf\n");
+    EXPECT_NEAR(glm::length(s.patches[0].normal() - Vec3(0, -1, 0)), 0, 1e-12);
+    EXPECT_NEAR(glm::length(s.patches[1].normal() - Vec3(1, 0, 0)), 0, 1e-12);
+
+    // A mirror keeps the mirror image of the front side.
+    for (const auto& [flag, n] : std::vector<std::pair<std::string, Vec3>>{
+             {"-mz", Vec3(0, 0, -1)}, {"-mx", Vec3(0, 0, 1)}, {"-my", Vec3(0, 0, 1)}}) {
+        s = load("m.mgf", std::string(kSquare) + "xf " + flag + "\nf a b c d\nxf\n");
+        EXPECT_NEAR(glm::length(s.patches[0].normal() - n), 0, 1e-12) << flag;
+    }
+}
+
+TEST_F(MgfFiles, TransformArrays) {
+    Scene s = load("a.mgf", std::string(kSquare) + "xf -a 3 -t 2 0 0\nf a b c d\nxf\n");
+    ASSERT_EQ(s.patches.size(), 3u);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.patches[i].centroid.x, 0.5 + 2 * i, 1e-12);
+    // Two dimensions and a final transform after -i 1.
+    s = load("b.mgf", std::string(kSquare) +
+                          "xf -a 2 -t 2 0 0 -a 3 -t 0 2 0 -i 1 -t 0 0 7\nf a b c d\nxf\n");
+    ASSERT_EQ(s.patches.size(), 6u);
+    std::set<std::pair<int, int>> cells;
+    for (const Patch& p : s.patches) {
+        EXPECT_NEAR(p.centroid.z, 7, 1e-12);
+        cells.insert({int(std::lround(p.centroid.x - 0.5)), int(std::lround(p.centroid.y - 0.5))});
+    }
+    EXPECT_EQ(cells.size(), 6u);
+    EXPECT_TRUE(cells.count({2, 4}));
+    // -i N repeats.
+    s = load("c.mgf", std::string(kSquare) + "xf -i 3 -t 1 0 0\nf a b c d\nxf\n");
+    EXPECT_NEAR(s.patches[0].centroid.x, 3.5, 1e-12);
+}
+
+TEST_F(MgfFiles, UnbalancedTransformsAreErrors) {
+    EXPECT_NE(error("u.mgf", std::string(kSquare) + "xf -t 1 0 0\nf a b c d\n")
+                  .find("u.mgf:10: transform 'xf' is not closed"),
+              std::string::npos);
+    EXPECT_NE(error("e.mgf", std::string(kSquare) + "f a b c d\nxf\n")
+                  .find("e.mgf:11: 'xf' closes no transform"),
+              std::string::npos);
+    EXPECT_NE(error("x.mgf", std::string(kSquare) + "xf -q 1\nf a b c d\nxf\n")
+                  .find("unknown transform argument '-q'"),
+              std::string::npos);
+}
+
+// ---- includes -------------------------------------------------------------
+
+TEST_F(MgfFiles, IncludesAreRelativeAndTransformed) {
+    write("parts/leaf.mgf", std::string(kSquare) + "f a b c d\n");
+    write("parts/mid.mgf", "i leaf.mgf -t 0 0 1\n");  // relative to parts/
+    const Scene s = load("top.mgf", "i parts/mid.mgf -a 2 -t 5 0 0\n");
+    ASSERT_EQ(s.patches.size(), 2u);
+    EXPECT_NEAR(s.patches[0].centroid.z, 1, 1e-12);
+    EXPECT_NEAR(s.patches[1].centroid.x, 5.5, 1e-12);
+    EXPECT_EQ(s.files.size(), 3u);
+}
+
+TEST_F(MgfFiles, ErrorsNameTheIncludeChain) {
+    write("inner.mgf", "v a =\n\tp 0 0 0\nf a b c\n");
+    write("mid.mgf", "# mid\ni inner.mgf\n");
+    const std::string e = error(write("top.mgf", "\n\ni mid.mgf\n"));
+    EXPECT_NE(e.find("inner.mgf:3: vertex 'b' is not defined (included from "), std::string::npos)
+        << e;
+    EXPECT_NE(e.find("mid.mgf:2, from "), std::string::npos) << e;
+    EXPECT_NE(e.find("top.mgf:3)"), std::string::npos) << e;
+
+    EXPECT_NE(error("m.mgf", "i nowhere.mgf\n").find("m.mgf:1: included file"), std::string::npos);
+    EXPECT_NE(error("m.mgf", "i nowhere.mgf\n").find("not found"), std::string::npos);
+    write("loop_b.mgf", "i loop_a.mgf\n");
+    const std::string loop = error(write("loop_a.mgf", "i loop_b.mgf\n"));
+    EXPECT_NE(loop.find("loop_b.mgf:1: include loop"), std::string::npos) << loop;
+    EXPECT_NE(loop.find("included from "), std::string::npos) << loop;
+    EXPECT_NE(error("self.mgf", "i self.mgf\n").find("include loop"), std::string::npos);
+}
+
+// ---- objects, materials, colours ------------------------------------------
+
+TEST_F(MgfFiles, ObjectsKeepTheirPath) {
+    const Scene s = load("o.mgf", std::string(kSquare) +
+                                      "f a b c d\n"
+                                      "o desk\nf a b c d\n"
+                                      "o drawer\no handle\nf a b c d\no\no\n"
+                                      "f a b c d\no\nf a b c d\n");
+    ASSERT_EQ(s.patches.size(), 5u);
+    auto path = [&](int i) {
+        return s.patches[i].group < 0 ? std::string() : s.groups[s.patches[i].group];
+    };
+    EXPECT_EQ(path(0), "");
+    EXPECT_EQ(path(1), "desk");
+    EXPECT_EQ(path(2), "desk/drawer/handle");
+    EXPECT_EQ(path(3), "desk");
+    EXPECT_EQ(path(4), "");
+    EXPECT_NE(error("c.mgf", "o\n").find("c.mgf:1: 'o' closes no object"), std::string::npos);
+}
+
+TEST_F(MgfFiles, MaterialsInheritAndTheUnnamedOneAbsorbs) {
+    const Scene s = load("m.mgf", std::string(kSquare) +
+                                      "f a b c d\n"  // the unnamed material
+                                      "m grey =\n\trd 0.5\n\tsides 1\n"
+                                      "m red = grey\n\tc\n\tcxy 0.64 0.33\n\trd 0.1\n"
+                                      "m lamp =\n\tc\n\tcct 2856\n\ted 100\n"
+                                      "m grey\nf a b c d\n"
+                                      "m red\nf a b c d\n"
+                                      "m lamp\nf a b c d\n"
+                                      "m grey\n\tc\n\trd 0.25\nf a b c d\n"
+                                      "m\n\trd 0.3\nf a b c d\n");
+    ASSERT_EQ(s.patches.size(), 6u);
+    const Material& unnamed = s.material(s.patches[0]);
+    EXPECT_EQ(unnamed.name, "unnamed");
+    EXPECT_EQ(unnamed.reflectance, Color(0.0));
+    EXPECT_TRUE(unnamed.twoSided);  // MGF surfaces are two-sided by default
+    const Material& grey = s.material(s.patches[1]);
+    EXPECT_EQ(grey.name, "grey");
+    EXPECT_NEAR(grey.reflectance.x, 0.5, 1e-12);
+    EXPECT_NEAR(grey.reflectance.z, 0.5, 1e-12);
+    EXPECT_FALSE(grey.twoSided);
+    const Material& red = s.material(s.patches[2]);
+    EXPECT_FALSE(red.twoSided);  // inherited from grey
+    EXPECT_NEAR(glm::dot(linearRgbToXyz(red.reflectance), Vec3(0, 1, 0)), 0.1, 1e-12);
+    EXPECT_NEAR(red.reflectance.y, 0, 1e-12);
+    const Material& lamp = s.material(s.patches[3]);
+    // ed is lm/m^2: radiance = ed / (179 pi) at luminance 1.
+    EXPECT_NEAR(linearRgbToXyz(lamp.emission).y, 100 / (179 * kPi), 1e-12);
+    EXPECT_GT(lamp.emission.x, lamp.emission.z);  // 2856 K is reddish
+    // A changed material is a new one; earlier faces keep the old values.
+    const Material& grey2 = s.material(s.patches[4]);
+    EXPECT_EQ(grey2.name, "grey.2");
+    EXPECT_NEAR(grey2.reflectance.y, 0.25, 1e-12);
+    EXPECT_NEAR(s.material(s.patches[1]).reflectance.y, 0.5, 1e-12);
+    EXPECT_EQ(s.material(s.patches[5]).name, "unnamed.2");
+}
+
+TEST_F(MgfFiles, ColourMixAndSpectrum) {
+    const Scene s = load("c.mgf", std::string(kSquare) +
+                                      "c r =\n\tcxy 0.64 0.33\nc g =\n\tcxy 0.30 0.60\n"
+                                      "c y =\n\tcmix 1 r 1 g\n"
+                                      "c flat =\n\tcspec 400 700 1 1 1 1\n"
+                                      "m a =\n\tc y\n\trd 0.4\nm b =\n\tc flat\n\trd 0.4\n"
+                                      "m a\nf a b c d\nm b\nf a b c d\n");
+    const Color a = s.material(s.patches[0]).reflectance;
+    // Equal luminances of red and green: the mix has no blue, luminance 0.4.
+    EXPECT_NEAR(a.z, 0, 1e-12);
+    EXPECT_NEAR(linearRgbToXyz(a).y, 0.4, 1e-12);
+    const Color b = s.material(s.patches[1]).reflectance;
+    EXPECT_NEAR(linearRgbToXyz(b).y, 0.4, 1e-12);
+    EXPECT_LT(std::abs(b.x - b.z), 0.15);  // a flat visible band is near neutral
+}
+
+TEST_F(MgfFiles, DroppedPropertiesAndUnknownEntitiesWarnOnce) {
+    const Scene s = load("w.mgf", std::string(kSquare) +
+                                      "m glass =\n\trd 0.1\n\trs 0.04 0\n\tts 0.8 0\n\tir 1.5 0\n"
+                                      "m glass\nf a b c d\nf a b c d\n"
+                                      "ies lamp.ies\nies lamp2.ies\n"
+                                      "frob 1 2\nfrob 3\n"
+                                      "f a b c d\n");
+    EXPECT_EQ(countContaining(s.warnings, "material 'glass'"), 1);
+    EXPECT_TRUE(contains(s.warnings,
+                         "specular reflectance rs 0.04, specular transmittance ts 0.8 "
+                         "dropped"));
+    EXPECT_TRUE(contains(s.warnings, "0.84 of the incident energy"));
+    EXPECT_TRUE(contains(s.warnings, "index of refraction ir ignored"));
+    EXPECT_EQ(countContaining(s.warnings, "'ies' is not supported"), 1);
+    EXPECT_EQ(countContaining(s.warnings, "unknown MGF entity 'frob'"), 1);
+    EXPECT_TRUE(contains(s.warnings, "w.mgf:20: unknown MGF entity 'frob'"));
+}
+
+TEST_F(MgfFiles, BadInputNamesFileAndLine) {
+    const std::string sq(kSquare);  // 9 lines
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {"v a =\n\tp nan 0 0\n", "b.mgf:2: coordinate 'nan' is not finite"},
+        {"v a =\n\tp 1 2\n", "b.mgf:2: 'p' takes 3 numbers"},
+        {"v a =\n\tp 1e999 0 0\n", "b.mgf:2: coordinate '1e999' is out of range"},
+        {sq + "v e =\n\tp 2 0 0\nf a b e\n", "b.mgf:12: polygon has zero or near-zero area"},
+        {sq + "f a a b\n", "b.mgf:10: polygon has fewer than 3 distinct vertices"},
+        {sq + "f a b\n", "b.mgf:10: face with 2 vertices"},
+        {sq + "f a b q\n", "b.mgf:10: vertex 'q' is not defined"},
+        {"m x\n", "b.mgf:1: material 'x' is not defined"},
+        {"m x = y\n", "b.mgf:1: material 'y' (the base of 'x') is not defined"},
+        {"m x =\n\trd 1\n", "b.mgf:2: material 'x': reflectance rd 1 is not below 1"},
+        {"m x =\n\tc\n\tcxy 0.64 0.33\n\trd 0.5\n",
+         "b.mgf:4: material 'x': reflectance rd 0.5 "
+         "in this colour is"},
+        {"m x =\n\ted -1\n", "b.mgf:2: 'ed' -1 is negative"},
+        {"c x =\n\tcxy 0.8 0.5\n", "b.mgf:2: chromaticity (0.8, 0.5) is not a colour"},
+        {"c x =\n\tcspec 300 350 1 1\n", "no luminance within 380..780 nm"},
+        {"m x =\n\tsides 3\n", "b.mgf:2: 'sides' must be 1 or 2"},
+        {sq + "sph a 0\n", "b.mgf:10: sphere radius is zero"},
+        {sq + "ring a 0 1\n", "b.mgf:10: the centre vertex 'a' of 'ring' needs a normal"},
+        {sq + "cone a 1 b -1\n", "b.mgf:10: cone radii of opposite signs"},
+        {sq + "xf -s 0\nf a b c\nxf\n", "b.mgf:10: scale factor 0 must be positive"},
+        {"# only a comment\n", "no surfaces"},
+    };
+    for (const auto& [text, want] : cases) {
+        const std::string e = error("b.mgf", text);
+        EXPECT_NE(e.find(want), std::string::npos) << "want '" << want << "', got '" << e << "'";
+    }
+    std::ofstream(dir_ / "bin.mgf", std::ios::binary) << std::string("f a\0b", 5);
+    EXPECT_NE(error(dir_ / "bin.mgf").find("binary data"), std::string::npos);
+    EXPECT_NE(error(dir_ / "none.mgf").find("not found"), std::string::npos);
+}
+
+TEST_F(MgfFiles, SceneFilesAndTheDivisionsOption) {
+    write("s.mgf", "v c =\n\tp 0 0 0\n\tn 0 0 1\nm l =\n\ted 10\nring c 0 1\n");
+    write("s.toml", "[[mesh]]\nfile = \"s.mgf\"\n[options]\nmgf-divisions = 3\n");
+    EXPECT_EQ(loadSceneSource((dir_ / "s.mgf").string()).scene.patches.size(), 1u);
+    const SceneSource t = loadSceneSource((dir_ / "s.toml").string());
+    ASSERT_EQ(t.scene.patches.size(), 1u);
+    EXPECT_EQ(t.scene.patches[0].vertices.size(), 12u);  // 4 x 3 segments
+    SceneLoadOptions cli;
+    cli.mgfDivisions = 2;
+    EXPECT_EQ(loadSceneSource((dir_ / "s.toml").string(), cli).scene.patches[0].vertices.size(),
+              8u);
+    EXPECT_EQ(loadSceneSource((dir_ / "s.mgf").string(), cli).scene.patches[0].vertices.size(), 8u);
+}
+
+// ---- writers --------------------------------------------------------------
+
+TEST_F(MgfFiles, ConvertRoundTripsKeepObjectsAndMaterials) {
+    const Scene cornell = builtinScene("cornell");
+    writeMgf(cornell, dir_ / "c.mgf");
+    Scene m;
+    loadMgf(dir_ / "c.mgf", m);
+    writeObj(m, dir_ / "c.obj");
+    Scene o;
+    loadObj(dir_ / "c.obj", o);
+    for (const Scene* s : {&m, &o}) {
+        ASSERT_EQ(s->patches.size(), cornell.patches.size());
+        ASSERT_EQ(s->materials.size(), cornell.materials.size());
+        for (std::size_t i = 0; i < cornell.patches.size(); ++i) {
+            const Patch& a = cornell.patches[i];
+            const Patch& b = s->patches[i];
+            ASSERT_EQ(a.vertices.size(), b.vertices.size());
+            for (std::size_t k = 0; k < a.vertices.size(); ++k)
+                EXPECT_NEAR(glm::length(a.vertices[k] - b.vertices[k]), 0, 1e-9);
+            const Material& ma = cornell.material(a);
+            const Material& mb = s->material(b);
+            EXPECT_EQ(ma.name, mb.name);
+            EXPECT_NEAR(glm::length(ma.reflectance - mb.reflectance), 0, 1e-12);
+            EXPECT_NEAR(glm::length(ma.emission - mb.emission), 0,
+                        1e-12 * glm::length(ma.emission));
+            EXPECT_EQ(ma.twoSided, mb.twoSided);
+            const std::string ga = a.group < 0 ? "" : cornell.groups[a.group];
+            const std::string gb = b.group < 0 ? "" : s->groups[b.group];
+            EXPECT_EQ(ga, gb);
+        }
+    }
+    // Nested MGF objects survive OBJ and come back as the same paths.
+    const Scene nested =
+        load("n.mgf", std::string(kSquare) + "o desk\no drawer\nf a b c d\no\nf a b c d\no\n");
+    writeObj(nested, dir_ / "n.obj");
+    writeMgf(nested, dir_ / "n2.mgf");
+    Scene back;
+    loadMgf(dir_ / "n2.mgf", back);
+    ASSERT_EQ(back.patches.size(), 2u);
+    EXPECT_EQ(back.groups[back.patches[0].group], "desk/drawer");
+    EXPECT_EQ(back.groups[back.patches[1].group], "desk");
+    Scene fromObj;
+    loadObj(dir_ / "n.obj", fromObj);
+    EXPECT_EQ(fromObj.groups[fromObj.patches[0].group], "desk/drawer");
+}
