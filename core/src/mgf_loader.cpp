@@ -15,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -67,6 +68,15 @@ std::vector<Entity> splitEntities(std::string_view text) {
         cur.push_back(text[i]);
     }
     return out;
+}
+
+/// The whole file, or nothing if it cannot be opened.
+std::optional<std::string> readText(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return std::nullopt;
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
 }
 
 struct Vertex {
@@ -631,12 +641,10 @@ class Reader {
         const std::vector<Mat4> inst = transforms(src, e, 2);
         auto it = cache_.find(canonical);
         if (it == cache_.end()) {
-            std::ifstream in(path, std::ios::binary);
-            if (!in)
+            const std::optional<std::string> read = readText(path);
+            if (!read)
                 fail(src, e.line, fmt::format("cannot read included file '{}'", path.string()));
-            std::ostringstream ss;
-            ss << in.rdbuf();
-            const std::string text = ss.str();
+            const std::string& text = *read;
             if (text.find('\0') != std::string::npos)
                 fail(src, e.line,
                      fmt::format("included file '{}' holds binary data, not MGF text",
@@ -870,11 +878,9 @@ void loadMgf(const std::filesystem::path& path, Scene& scene, const MgfOptions& 
         throw InputError(path.string(), 0, "scene file not found");
     if (std::filesystem::is_directory(path, ec))
         throw InputError(path.string(), 0, "scene file is a directory, not a file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string(), 0, "cannot read scene file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    const std::string text = ss.str();
+    const std::optional<std::string> read = readText(path);
+    if (!read) throw InputError(path.string(), 0, "cannot read scene file");
+    const std::string& text = *read;
     if (text.find('\0') != std::string::npos)
         throw InputError(path.string(), 0, "binary data: not an MGF text file");
     std::filesystem::path dir = path.parent_path();
