@@ -301,8 +301,9 @@ def read_polydata(path):
             cells.append(conn[offs[i]:offs[i + 1]])
     data = {}
     for kind, fd in (("cell", d.GetCellData()), ("point", d.GetPointData())):
+        # Numeric arrays only (GetArray is None for the string array "object").
         data[kind] = {fd.GetArrayName(i): vtk_to_numpy(fd.GetArray(i))
-                      for i in range(fd.GetNumberOfArrays())}
+                      for i in range(fd.GetNumberOfArrays()) if fd.GetArray(i) is not None}
     return {"points": pts, "cells": cells, "cell": data["cell"], "point": data["point"]}
 
 
