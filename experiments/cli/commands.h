@@ -25,6 +25,10 @@
 
 namespace hrad::cli {
 
+/// How scene files are read (--mgf-divisions), for every subcommand that
+/// loads a scene.
+void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o);
+
 /// Apply a scene file's [options] table to the options of `app` that the
 /// command line did not give (count() == 0). Unknown keys and bad values are
 /// input errors of the scene file. Returns the names applied.
@@ -99,5 +103,6 @@ Command addReferenceCommand(CLI::App& app);
 
 Command addSamplePointsCommand(CLI::App& app);
 Command addImageErrorCommand(CLI::App& app);
+Command addConvertCommand(CLI::App& app);
 
 }  // namespace hrad::cli
