@@ -246,7 +246,13 @@ SceneGeometryReport warnGeometryDefects(Scene& scene, const SceneCheckOptions& o
             ex.push_back(fmt::format("{} at ({:.6g}, {:.6g}, {:.6g}) on an edge of {}",
                                      patchSource(scene, d.patchA), d.where.x, d.where.y, d.where.z,
                                      patchSource(scene, d.patchB)));
-        emit(fmt::format(
+        // The log gets one short line (the built-in Cornell box has 8, known
+        // and harmless); stats.json and `hrad info` keep the examples.
+        log().warn(
+            "{} T-junction(s){}: uniform, progressive and adaptive vertex values may "
+            "crack there (`hrad info` lists examples)",
+            r.tJunctions, ex.empty() ? std::string() : ", e.g. " + ex.front());
+        scene.warnings.push_back(fmt::format(
             "{} T-junction(s), vertices inside another polygon's edge (e.g. {}): the hierarchical "
             "mesh splits such edges, uniform, progressive and adaptive vertex values may crack "
             "there",
