@@ -397,6 +397,17 @@ Color SolutionField::smooth(int patch, Vec3 p) const {
 // ---------------------------------------------------------------------------
 // mesh.vtp
 
+namespace {
+
+// Rec. 709 luminance of radiosity, the scalar ParaView colours by.
+std::vector<double> luminances(const std::vector<Color>& c) {
+    std::vector<double> l(c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) l[i] = luminance(c[i]);
+    return l;
+}
+
+}  // namespace
+
 PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
     const std::size_t n = sol.size();
     PolyData pd;
@@ -417,16 +428,18 @@ PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
         area[e] = e < sol.area.size() ? sol.area[e] : polygonArea(sol.polygon(e));
     }
     pd.cellData.push_back(DataArray::colors("radiosity", sol.radiosity));
+    pd.cellData.push_back(DataArray::scalar("luminance", luminances(sol.radiosity)));
     pd.cellData.push_back(DataArray::colors("emission", emission));
     pd.cellData.push_back(DataArray::colors("reflectance", reflectance));
     pd.cellData.push_back(DataArray::scalar("patch_id", std::move(patchId)));
     pd.cellData.push_back(DataArray::scalar("level", std::move(level)));
     pd.cellData.push_back(DataArray::scalar("area", std::move(area)));
     for (const DataArray& a : sol.extraCellData) pd.cellData.push_back(a);
-    pd.pointData.push_back(
-        DataArray::colors("radiosity", sol.vertexRadiosity.size() == sol.vertices.size()
-                                           ? sol.vertexRadiosity
-                                           : areaWeightedVertexValues(sol)));
+    const std::vector<Color> vertexRadiosity = sol.vertexRadiosity.size() == sol.vertices.size()
+                                                   ? sol.vertexRadiosity
+                                                   : areaWeightedVertexValues(sol);
+    pd.pointData.push_back(DataArray::colors("radiosity", vertexRadiosity));
+    pd.pointData.push_back(DataArray::scalar("luminance", luminances(vertexRadiosity)));
     return pd;
 }
 

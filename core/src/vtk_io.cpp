@@ -8,12 +8,14 @@
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -158,6 +160,12 @@ void writeVtp(const std::filesystem::path& path, const PolyData& data) {
         pd->GetCellData()->AddArray(toVtk(a, nCells, path.string() + ": cell"));
     for (const DataArray& a : data.pointData)
         pd->GetPointData()->AddArray(toVtk(a, data.points.size(), path.string() + ": point"));
+    for (const auto& [name, text] : data.fieldData) {
+        vtkNew<vtkStringArray> a;
+        a->SetName(name.c_str());
+        a->InsertNextValue(text);
+        pd->GetFieldData()->AddArray(a);
+    }
 
     vtkNew<vtkXMLPolyDataWriter> writer;
     writer->SetFileName(path.string().c_str());
@@ -201,6 +209,11 @@ PolyData readVtp(const std::filesystem::path& path) {
         if (vtkDataArray* a = pd->GetCellData()->GetArray(i)) out.cellData.push_back(fromVtk(a));
     for (int i = 0; i < pd->GetPointData()->GetNumberOfArrays(); ++i)
         if (vtkDataArray* a = pd->GetPointData()->GetArray(i)) out.pointData.push_back(fromVtk(a));
+    if (vtkFieldData* fd = pd->GetFieldData())
+        for (int i = 0; i < fd->GetNumberOfArrays(); ++i)
+            if (auto* a = vtkStringArray::SafeDownCast(fd->GetAbstractArray(i));
+                a && a->GetNumberOfValues() > 0 && a->GetName())
+                out.fieldData.emplace_back(a->GetName(), a->GetValue(0));
     return out;
 }
 

@@ -262,6 +262,8 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
         gathered[li] = n;
     }
     sol.extraCellData.push_back(DataArray::scalar("links_gathered", std::move(gathered)));
+    std::vector<double> ids(leaves.begin(), leaves.end());
+    sol.extraCellData.push_back(DataArray::scalar("element_id", std::move(ids)));
     if (boundsSolved) {
         std::vector<Color> lo, hi;
         for (int e : leaves) {
@@ -281,7 +283,7 @@ PolyData HierarchyState::linksPolyData() const {
     pd.lines = true;
     const std::size_t n = links.size();
     pd.points.reserve(2 * n);
-    std::vector<double> ff(n), rl(n), sl(n), vis(n);
+    std::vector<double> ff(n), rl(n), sl(n), vis(n), rid(n), sid(n);
     std::vector<Color> transport(n);
     for (std::size_t i = 0; i < n; ++i) {
         const int r = links.receiver[i], s = links.source[i];
@@ -292,6 +294,8 @@ PolyData HierarchyState::linksPolyData() const {
         transport[i] = double(links.formFactor[i]) * B[s];
         rl[i] = tree.level(r);
         sl[i] = tree.level(s);
+        rid[i] = r;
+        sid[i] = s;
         vis[i] = links.visibility[i];
     }
     pd.cellData.push_back(DataArray::scalar("form_factor", std::move(ff)));
@@ -299,6 +303,10 @@ PolyData HierarchyState::linksPolyData() const {
     pd.cellData.push_back(DataArray::scalar("receiver_level", std::move(rl)));
     pd.cellData.push_back(DataArray::scalar("source_level", std::move(sl)));
     pd.cellData.push_back(DataArray::scalar("visibility", std::move(vis)));
+    // Element ids of the hierarchy, as `element_id` of mesh.vtp's leaves:
+    // threshold receiver_id to one leaf's id to see its links.
+    pd.cellData.push_back(DataArray::scalar("receiver_id", std::move(rid)));
+    pd.cellData.push_back(DataArray::scalar("source_id", std::move(sid)));
     return pd;
 }
 

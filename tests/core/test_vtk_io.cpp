@@ -97,6 +97,23 @@ TEST(VtkIo, MeshVtpHasDocumentedArrays) {
     EXPECT_EQ(pr->values.size(), 21u);
     // Vertex 0 is shared by the two equal-area elements of patch 0.
     EXPECT_NEAR(pr->values[0], 2.5, 1e-12);
+    // Luminance beside radiosity, in cells and at vertices.
+    const DataArray* cl = find(pd.cellData, "luminance");
+    ASSERT_NE(cl, nullptr);
+    EXPECT_NEAR(cl->values[2], luminance(Color(7, 8, 9)), 1e-12);
+    const DataArray* pl = find(pd.pointData, "luminance");
+    ASSERT_NE(pl, nullptr);
+    EXPECT_NEAR(pl->values[0], luminance(Color(2.5, 3.5, 4.5)), 1e-12);
+}
+
+TEST(VtkIo, FieldDataStringsRoundTrip) {
+    PolyData pd;
+    pd.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    pd.addCell({0, 1, 2});
+    pd.fieldData = {{"method", "hierarchical"}, {"options", R"({"spp": 4})"}};
+    TempDir dir("field");
+    writeVtp(dir.path / "f.vtp", pd);
+    EXPECT_EQ(readVtp(dir.path / "f.vtp").fieldData, pd.fieldData);
 }
 
 TEST(VtkIo, PolylinesRoundTrip) {

@@ -298,6 +298,7 @@ TEST(Hierarchical, LeafMeshIsCrackFree) {
         EXPECT_EQ(a.values.size(), std::size_t(a.components) * m.size()) << a.name;
     }
     EXPECT_TRUE(names.count("links_gathered"));
+    EXPECT_TRUE(names.count("element_id"));
     EXPECT_TRUE(names.count("radiosity_lower"));
     EXPECT_TRUE(names.count("radiosity_upper"));
     EXPECT_EQ(m.method, "hierarchical");
@@ -314,9 +315,20 @@ TEST(Hierarchical, LeafMeshIsCrackFree) {
         lnames.insert(a.name);
         EXPECT_EQ(a.values.size(), std::size_t(a.components) * L.cellCount()) << a.name;
     }
-    for (const char* n :
-         {"form_factor", "transport", "receiver_level", "source_level", "visibility"})
+    for (const char* n : {"form_factor", "transport", "receiver_level", "source_level",
+                          "visibility", "receiver_id", "source_id"})
         EXPECT_TRUE(lnames.count(n)) << n;
+    // Element ids of links and leaves are ids of the tree; leaves' are distinct.
+    const double total = m.stats["elements"]["total"].get<double>();
+    for (const DataArray& a : L.cellData)
+        if (a.name == "receiver_id" || a.name == "source_id")
+            for (double id : a.values) EXPECT_TRUE(id >= 0 && id < total) << a.name;
+    for (const DataArray& a : m.extraCellData)
+        if (a.name == "element_id") {
+            const std::set<double> distinct(a.values.begin(), a.values.end());
+            EXPECT_EQ(distinct.size(), m.size());
+            EXPECT_LT(*distinct.rbegin(), total);
+        }
 }
 
 TEST(Hierarchical, PassCallbackSeesEveryPass) {

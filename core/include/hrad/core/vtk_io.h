@@ -32,6 +32,8 @@ struct PolyData {
     bool lines = false;  ///< cells are polylines instead of polygons
     std::vector<DataArray> cellData;
     std::vector<DataArray> pointData;
+    /// Field data: one string per name (run metadata: method, options, version, scene).
+    std::vector<std::pair<std::string, std::string>> fieldData;
 
     std::size_t cellCount() const { return offsets.size() - 1; }
     void addCell(std::initializer_list<std::uint32_t> ids);
