@@ -11,9 +11,9 @@
 #ifndef HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
 #define HRAD_NO_HIERARCHY_PASS_CALLBACK_ALIAS
 #endif
+#include <hrad/core/progress.h>
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
-#include <hrad/solvers/progress.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -118,7 +118,8 @@ std::vector<std::string> applySceneOptions(CLI::App& app, const SceneSource& src
 /// ("command line", "scene file" or "default"), for stats.json.
 nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string>& fromScene);
 
-/// Progress of long phases through hrad::log() (info), every 10 percent.
+/// Progress of phases longer than 2 s on stderr (core/progress.h: a bar on a
+/// terminal, log lines otherwise; silent under --quiet).
 ProgressCallback logProgress();
 
 /// A snapshot of a running method for a .pvd series: the shot count

@@ -44,7 +44,7 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
     h.alwaysSolveBounds = o.solveBounds;
     h.threads = o.threads;
     h.seed = o.seed;
-    (void)progress;  // solveHierarchical reports no progress
+    h.progress = progress;
 
     HierarchicalPassCallback onPass;
     if (snapshot)

@@ -358,26 +358,7 @@ nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string
 }
 
 ProgressCallback logProgress() {
-    struct State {
-        std::string phase;
-        int decile = -1;
-        std::chrono::steady_clock::time_point start;
-    };
-    auto state = std::make_shared<State>();
-    return [state](std::string_view phase, double fraction) {
-        const int d = int(std::floor(fraction * 10.0 + 1e-9));
-        const auto now = std::chrono::steady_clock::now();
-        if (phase != state->phase) {
-            state->phase = std::string(phase);
-            state->decile = -1;
-            state->start = now;
-        }
-        // Phases that end within a second are not worth a progress line.
-        if (now - state->start < std::chrono::seconds(1)) return;
-        if (d <= state->decile) return;
-        state->decile = d;
-        log().info("{}: {:3d}%", phase, d * 10);
-    };
+    return progressDisplay();
 }
 
 namespace {

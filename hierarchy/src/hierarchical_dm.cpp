@@ -313,6 +313,8 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     const std::uint64_t seed = hashSeed(options.hierarchy.seed, 0x646d67ULL);
     tbb::task_arena arena(options.hierarchy.threads > 0 ? options.hierarchy.threads
                                                         : tbb::task_arena::automatic);
+    ProgressReporter report(options.hierarchy.progress, "final gather (display mesh)",
+                            points.size(), "points");
     arena.execute([&] {
         tbb::parallel_for(
             tbb::blocked_range<std::size_t>(0, points.size(), 64), [&](const auto& r) {
@@ -325,8 +327,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                                                     hashSeed(key, 1), rays[i]);
                     value[i] = m.exitance() + m.reflectance * h;
                 }
+                report.advance(r.size());
             });
     });
+    report.finish();
     std::uint64_t gatherRays = 0;
     for (const std::uint64_t r : rays) gatherRays += r;
     const double gatherSeconds = secondsSince(tGather);
@@ -339,12 +343,19 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     MeshSolution& d = out.display;
     d.method = "hierarchical-dm";
     d.vertices = mesh.vertices;
+    // A triangle's level and element_id are those of the hierarchy leaf that
+    // holds its centroid.
+    const ElementTree& tree = solver.elements();
+    std::vector<double> leafId(nt);
     for (std::size_t t = 0; t < nt; ++t) {
         const auto& tri = mesh.triangles[t];
         const std::uint32_t c[3] = {std::uint32_t(tri[0]), std::uint32_t(tri[1]),
                                     std::uint32_t(tri[2])};
-        d.addElement(c, dm.trianglePatch[t], 0, value[nv + t]);
+        const int leaf = tree.locate(dm.trianglePatch[t], points[nv + t].x);
+        leafId[t] = leaf;
+        d.addElement(c, dm.trianglePatch[t], tree.level(leaf), value[nv + t]);
     }
+    d.extraCellData.push_back(DataArray::scalar("element_id", std::move(leafId)));
     d.vertexRadiosity.assign(value.begin(), value.begin() + std::ptrdiff_t(nv));
 
     nlohmann::json stats = out.leaves.stats;

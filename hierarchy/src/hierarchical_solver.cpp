@@ -263,6 +263,8 @@ MeshSolution HierarchicalSolver::meshSolution() const {
     std::vector<std::uint64_t> rays(leaves.size(), 0);
     std::vector<Color> source;  // empty: the solve's B
     for (int pass = 0; pass < 2; ++pass) {
+        ProgressReporter report(st.opts.progress, fmt::format("final gather ({} of 2)", pass + 1),
+                                leaves.size(), "leaves");
         s_->arena.execute([&] {
             tbb::parallel_for(
                 tbb::blocked_range<std::size_t>(0, leaves.size(), 32), [&](const auto& r) {
@@ -274,8 +276,10 @@ MeshSolution HierarchicalSolver::meshSolution() const {
                         rays[i] += n;
                         m.radiosity[i] = st.emit[p] + st.rho[p] * h;
                     }
+                    report.advance(r.size());
                 });
         });
+        report.finish();
         if (pass == 1) break;
         // Children have larger ids than their parents: pull up in reverse.
         source.assign(std::size_t(t.size()), Color(0.0));

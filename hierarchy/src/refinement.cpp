@@ -428,6 +428,9 @@ std::size_t HierarchyState::refinePass() {
     std::vector<std::size_t> childStart;
     std::vector<Interaction> children;
     bool firstRound = true;
+    // The number of interactions a pass evaluates is known only at its end.
+    ProgressReporter report(opts.progress, fmt::format("refinement (pass {})", passes), 0,
+                            "interactions");
     while (!active.empty()) {
         const std::size_t n = active.size();
         dec.assign(n, LinkDecision::Accept);
@@ -437,6 +440,7 @@ std::size_t HierarchyState::refinePass() {
                               Evaluator ev{*this, scratch.local()};
                               for (std::size_t i = range.begin(); i != range.end(); ++i)
                                   ev(active[i], dec[i], nrays[i]);
+                              report.advance(range.size());
                           });
         for (std::size_t i = 0; i < n; ++i) rays += nrays[i];
 

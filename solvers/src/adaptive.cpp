@@ -212,8 +212,8 @@ AdaptiveResult solveSubstructured(const Scene& scene, const Visibility& vis,
             if (tree.rowBegin[e] == kNoRow) fresh.push_back(e);
         std::vector<Row> rows(fresh.size());
         std::vector<std::uint64_t> evaluated(fresh.size(), 0);
-        ProgressReporter report(progress, fmt::format("form factors (pass {})", pass),
-                                fresh.size());
+        ProgressReporter report(progress, fmt::format("form factors (pass {})", pass), fresh.size(),
+                                "elements");
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, fresh.size(), 1), [&](const auto& r) {
             for (std::size_t k = r.begin(); k != r.end(); ++k) {
                 const std::size_t e = fresh[k];
@@ -236,6 +236,7 @@ AdaptiveResult solveSubstructured(const Scene& scene, const Visibility& vis,
                 report.advance(1);
             }
         });
+        report.finish();
         for (std::size_t k = 0; k < fresh.size(); ++k) {
             const std::size_t e = fresh[k];
             tree.rowBegin[e] = poolCol.size();

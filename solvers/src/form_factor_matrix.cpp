@@ -158,7 +158,7 @@ FormFactorMatrix assembleQuadrature(const Scene& scene, const Visibility& vis,
 
     std::vector<std::uint32_t> upCol(pairs);
     std::vector<double> upFij(pairs), upFji(pairs);
-    ProgressReporter report(progress, "form factors", pairs);
+    ProgressReporter report(progress, "form factors", pairs, "pairs");
     const std::uint64_t rays0 = vis.raysCast();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const auto& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -183,6 +183,7 @@ FormFactorMatrix assembleQuadrature(const Scene& scene, const Visibility& vis,
             report.advance(upOffset[i + 1] - upOffset[i]);
         }
     });
+    report.finish();
 
     // Full rows: row r holds (i, F_ri) for i < r (the lower part, from the
     // pair lists of earlier rows) and then (j, F_rj) for j > r; zeros dropped.
@@ -236,7 +237,7 @@ FormFactorMatrix assembleHemicube(const Scene& scene, const Visibility& vis,
         return Scratch{std::vector<double>(n, 0.0), {}};
     });
     std::vector<std::vector<std::pair<std::uint32_t, double>>> rows(n);
-    ProgressReporter report(progress, "form factors", n);
+    ProgressReporter report(progress, "form factors (hemicubes)", n, "elements");
     const std::uint64_t rays0 = vis.raysCast();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const auto& r) {
         Scratch& s = scratch.local();
@@ -269,6 +270,7 @@ FormFactorMatrix assembleHemicube(const Scene& scene, const Visibility& vis,
             report.advance(1);
         }
     });
+    report.finish();
 
     FormFactorMatrix f;
     f.n = n;

@@ -62,7 +62,9 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
     std::vector<double> ff(n);
     std::vector<std::uint8_t> evaluated(n);
     const std::uint64_t rays0 = vis.raysCast();
-    int reportedPercent = -1;
+    int reportedPercent = 0;
+    // Percent of the way from all power unshot to the tolerance, on a log scale.
+    ProgressReporter report(progress, "shooting (unshot power to tolerance)", 100, "%");
 
     auto state = [&](double frac) {
         ShotState s;
@@ -88,8 +90,8 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
             const int percent =
                 int(100.0 * std::clamp(std::log(frac) / std::log(opts.tolerance), 0.0, 1.0));
             if (percent > reportedPercent) {
+                report.advance(std::uint64_t(percent - reportedPercent));
                 reportedPercent = percent;
-                progress("shooting", percent / 100.0);
             }
         }
         if (frac < opts.tolerance || unshotPower[j] <= 0.0) {

@@ -67,9 +67,7 @@ MeshSolution solveUniform(const Scene& scene, const Visibility& vis,
     const RadiositySystem sys = radiositySystem(scene, mesh);
 
     timer.start("solve");
-    if (progress) progress("solve", 0.0);
     const SolveResult res = solveRadiosity(f, sys, opts.solver);
-    if (progress) progress("solve", 1.0);
     timer.start("energy balance");
     const EnergyBalance eb = energyBalance(f, sys, res.radiosity);
     timer.stop();

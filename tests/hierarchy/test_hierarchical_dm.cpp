@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <set>
 #include <cstdio>
 
 #include <cmath>
@@ -126,6 +127,21 @@ TEST(HierarchicalDM, FinalGatherMatchesTheExactVisibleLight) {
     ASSERT_EQ(d.vertexRadiosity.size(), d.vertices.size());
     // Parallel edges of light and occluder: the wedges are D1 (Heckbert 1992).
     EXPECT_GT(r.display.stats["discontinuity"]["segments_d1"].get<int>(), 0);
+    // Each triangle carries the level and id of the leaf under its centroid.
+    ASSERT_EQ(d.level.size(), d.size());
+    EXPECT_GT(*std::max_element(d.level.begin(), d.level.end()), 0);
+    std::set<double> leafSet;
+    for (const DataArray& a : r.leaves.extraCellData)
+        if (a.name == "element_id") leafSet.insert(a.values.begin(), a.values.end());
+    ASSERT_FALSE(leafSet.empty());
+    int withId = 0;
+    for (const DataArray& a : d.extraCellData)
+        if (a.name == "element_id") {
+            ++withId;
+            ASSERT_EQ(a.values.size(), d.size());
+            for (double id : a.values) EXPECT_TRUE(leafSet.count(id)) << id;
+        }
+    EXPECT_EQ(withId, 1);
     const double rhoE = 0.5 * 1.0;  // rho * exitance (pi * 1/pi)
     double worstLit = 0.0, sumPen = 0.0, sumRef = 0.0;
     int penumbra = 0, lit = 0, umbra = 0;

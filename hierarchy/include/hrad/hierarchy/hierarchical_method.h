@@ -4,6 +4,7 @@
 // bounds (Lischinski, Smits and Greenberg 1994).
 #pragma once
 
+#include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/vtk_io.h>
@@ -157,6 +158,9 @@ struct HierarchicalOptions {
     int threads = 0;
     /// Seed of the shadow-ray sampling. Default 1.
     std::uint64_t seed = 1;
+    /// Progress of the refinement passes (interactions evaluated) and the
+    /// final gathers (points); not part of the results. Default none.
+    ProgressCallback progress;
 
     nlohmann::json toJson() const;
 };

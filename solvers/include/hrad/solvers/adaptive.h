@@ -17,7 +17,7 @@
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/solvers/element_geometry.h>
-#include <hrad/solvers/progress.h>
+#include <hrad/core/progress.h>
 #include <hrad/solvers/radiosity_solvers.h>
 
 #include <nlohmann/json.hpp>

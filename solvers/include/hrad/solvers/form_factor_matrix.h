@@ -5,7 +5,7 @@
 
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
-#include <hrad/solvers/progress.h>
+#include <hrad/core/progress.h>
 
 #include <nlohmann/json.hpp>
 

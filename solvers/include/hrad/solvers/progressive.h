@@ -7,7 +7,7 @@
 #include <hrad/core/math.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
-#include <hrad/solvers/progress.h>
+#include <hrad/core/progress.h>
 #include <hrad/solvers/radiosity_solvers.h>
 
 #include <nlohmann/json.hpp>

@@ -9,7 +9,7 @@
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/solvers/adaptive.h>
 #include <hrad/solvers/form_factor_matrix.h>
-#include <hrad/solvers/progress.h>
+#include <hrad/core/progress.h>
 #include <hrad/solvers/progressive.h>
 #include <hrad/solvers/radiosity_solvers.h>
 
