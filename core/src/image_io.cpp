@@ -9,8 +9,10 @@
 #include <stb_image_write.h>
 #pragma GCC diagnostic pop
 
+#include <ImfHeader.h>
 #include <ImfRgba.h>
 #include <ImfRgbaFile.h>
+#include <ImfStringAttribute.h>
 
 #include <algorithm>
 #include <bit>
@@ -39,41 +41,31 @@ double srgbEncode(double c) {
 
 }  // namespace
 
-void writePng(const std::filesystem::path& path, const Image& img, double exposure) {
-    checkImage(path, img);
-    double scale = exposure;
-    if (scale <= 0.0) {
-        // Automatic exposure: the 99th percentile of luminance maps to 0.9,
-        // so a few bright pixels (the light) saturate and the rest is visible.
-        std::vector<double> lum;
-        lum.reserve(img.pixels.size());
-        for (const Color& c : img.pixels) {
-            const double l = luminance(c);
-            if (std::isfinite(l)) lum.push_back(std::max(l, 0.0));
-        }
-        double p99 = 0.0;
-        if (!lum.empty()) {
-            const std::size_t k = std::min(lum.size() - 1, std::size_t(0.99 * lum.size()));
-            std::nth_element(lum.begin(), lum.begin() + std::ptrdiff_t(k), lum.end());
-            p99 = lum[k];
-        }
-        scale = p99 > 0.0 ? 0.9 / p99 : 1.0;
-    }
-    std::vector<std::uint8_t> bytes(std::size_t(img.width) * img.height * 3);
-    for (std::size_t i = 0; i < img.pixels.size(); ++i) {
+void writeDisplayPng(const std::filesystem::path& path, const Image& display) {
+    checkImage(path, display);
+    std::vector<std::uint8_t> bytes(std::size_t(display.width) * display.height * 3);
+    for (std::size_t i = 0; i < display.pixels.size(); ++i) {
         for (int c = 0; c < 3; ++c) {
-            double v = img.pixels[i][c] * scale;
+            double v = display.pixels[i][c];
             if (!std::isfinite(v)) v = 0.0;
             v = srgbEncode(std::clamp(v, 0.0, 1.0));
             bytes[3 * i + c] = std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
         }
     }
-    if (!stbi_write_png(path.string().c_str(), img.width, img.height, 3, bytes.data(),
-                        img.width * 3))
+    if (!stbi_write_png(path.string().c_str(), display.width, display.height, 3, bytes.data(),
+                        display.width * 3))
         throw Error(fmt::format("{}: cannot write PNG", path.string()));
 }
 
-void writeExr(const std::filesystem::path& path, const Image& img) {
+void writePng(const std::filesystem::path& path, const Image& img, const ToneMapping& tm) {
+    checkImage(path, img);
+    Image display(img.width, img.height);
+    for (std::size_t i = 0; i < img.pixels.size(); ++i) display.pixels[i] = tm.apply(img.pixels[i]);
+    writeDisplayPng(path, display);
+}
+
+void writeExr(const std::filesystem::path& path, const Image& img,
+              const ImageAttributes& attributes) {
     checkImage(path, img);
     std::vector<Imf::Rgba> px(img.pixels.size());
     for (std::size_t i = 0; i < px.size(); ++i) {
@@ -81,7 +73,9 @@ void writeExr(const std::filesystem::path& path, const Image& img) {
         px[i] = Imf::Rgba(half(float(c.x)), half(float(c.y)), half(float(c.z)), half(1.0f));
     }
     try {
-        Imf::RgbaOutputFile file(path.string().c_str(), img.width, img.height, Imf::WRITE_RGB);
+        Imf::Header header(img.width, img.height);
+        for (const auto& [name, text] : attributes) header.insert(name, Imf::StringAttribute(text));
+        Imf::RgbaOutputFile file(path.string().c_str(), header, Imf::WRITE_RGB);
         file.setFrameBuffer(px.data(), 1, std::size_t(img.width));
         file.writePixels(img.height);
     } catch (const std::exception& e) {

@@ -1,12 +1,15 @@
 // Camera images of a solution: a pinhole camera, primary rays through Embree
-// (via Visibility::intersect), rows in parallel with TBB.
+// (via Visibility::intersect), rows in parallel with TBB, stratified samples
+// and more of them on edges.
 #include <hrad/core/render.h>
 #include <hrad/core/sampling.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace hrad {
 
@@ -34,10 +37,14 @@ Color trace(const Visibility& vis, Vec3 origin, Vec3 dir, const ShadeFn& shade) 
 
 }  // namespace
 
-Image renderImage(const Visibility& vis, const Camera& cam, const ShadeFn& shade, int spp) {
+Rendering render(const Visibility& vis, const Camera& cam, const ShadeFn& shade,
+                 const RenderSettings& settings) {
     const int w = std::max(cam.width, 1), h = std::max(cam.height, 1);
-    spp = std::max(spp, 1);
-    Image img(w, h);
+    const int spp = std::max(settings.spp, 1);
+    const int edgeSpp = std::max(settings.edgeSpp, spp);
+    Rendering out;
+    out.radiance = Image(w, h);
+    out.display = Image(w, h);
 
     // Pinhole: vertical field of view, aspect ratio from the resolution.
     const Vec3 forward = glm::normalize(cam.target - cam.position);
@@ -55,23 +62,61 @@ Image renderImage(const Visibility& vis, const Camera& cam, const ShadeFn& shade
         return glm::normalize(forward + sx * right + sy * up);
     };
 
+    // n stratified samples of pixel (x, y): radiance and tone-mapped sums,
+    // and the per-channel range of the tone-mapped samples.
+    struct Samples {
+        Color radiance{0.0}, display{0.0}, lo{1.0}, hi{0.0};
+    };
+    auto sample = [&](int x, int y, int n, std::uint64_t pass) {
+        Samples s;
+        Rng rng(hashSeed(std::uint64_t(x), std::uint64_t(y), pass));
+        const int k = n == 1 ? 0 : int(std::sqrt(double(n)));
+        for (int i = 0; i < n; ++i) {
+            double jx = 0.5, jy = 0.5;
+            if (i < k * k) {
+                jx = ((i % k) + rng.uniform()) / k;
+                jy = ((i / k) + rng.uniform()) / k;
+            } else if (n > 1) {
+                jx = rng.uniform();
+                jy = rng.uniform();
+            }
+            const Color l = trace(vis, cam.position, ray(x + jx, y + jy), shade);
+            const Color d = settings.toneMapping.apply(l);
+            s.radiance += l;
+            s.display += d;
+            s.lo = glm::min(s.lo, d);
+            s.hi = glm::max(s.hi, d);
+        }
+        s.radiance /= double(n);
+        s.display /= double(n);
+        return s;
+    };
+
+    std::vector<unsigned char> edge(std::size_t(w) * h, 0);
     tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
             for (int x = 0; x < w; ++x) {
-                // The first sample is the pixel centre; the others jittered
-                // uniformly, from a generator seeded by the pixel, so the
-                // image does not depend on the thread count.
-                Color sum = trace(vis, cam.position, ray(x + 0.5, y + 0.5), shade);
-                Rng rng(hashSeed(std::uint64_t(x), std::uint64_t(y)));
-                for (int s = 1; s < spp; ++s) {
-                    const double jx = rng.uniform(), jy = rng.uniform();
-                    sum += trace(vis, cam.position, ray(x + jx, y + jy), shade);
+                Samples s = sample(x, y, spp, 0);
+                const Color range = s.hi - s.lo;
+                if (edgeSpp > spp && spp > 1 &&
+                    std::max({range.x, range.y, range.z}) > settings.edgeContrast) {
+                    s = sample(x, y, edgeSpp, 1);
+                    edge[std::size_t(y) * w + x] = 1;
                 }
-                img.at(x, y) = sum / double(spp);
+                out.radiance.at(x, y) = s.radiance;
+                out.display.at(x, y) = s.display;
             }
         }
     });
-    return img;
+    for (unsigned char e : edge) out.edgePixels += e;
+    return out;
+}
+
+Image renderImage(const Visibility& vis, const Camera& cam, const ShadeFn& shade, int spp) {
+    RenderSettings s;
+    s.spp = spp;
+    s.edgeSpp = spp;
+    return render(vis, cam, shade, s).radiance;
 }
 
 }  // namespace hrad

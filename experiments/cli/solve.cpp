@@ -4,6 +4,7 @@
 #include "method_reference.h"
 #include "reference_error.h"
 
+#include <hrad/core/difference_image.h>
 #include <hrad/core/error.h>
 #include <hrad/core/error_metrics.h>
 #include <hrad/core/image_error.h>
@@ -37,7 +38,9 @@ struct OutputOptions {
     std::string render = "smooth";
     std::string resolution;  ///< "WxH" or "N"; empty: the camera's
     int spp = 4;
-    double exposure = 0.0;
+    int edgeSpp = 64;
+    double exposure = 1.0;
+    std::string toneMap = "clamp";
     bool pfm = false;
     std::uint64_t pvdEvery = 0;
     std::string reference;        ///< CSV from `hrad reference` or METHOD:...; empty: none
@@ -211,13 +214,26 @@ int runSolve(CLI::App& app, SolveState& st) {
     const std::uint64_t solveRays = vis.raysCast();
 
     timer.start("output");
-    writeVtp(out.file("mesh.vtp"), toPolyData(scene, leaves));
-    if (result.links) writeVtp(out.file("links.vtp"), *result.links);
-    if (result.display) writeVtp(out.file("dm_mesh.vtp"), toPolyData(scene, *result.display));
-    for (const auto& [name, data] : result.extraFiles) writeVtp(out.file(name), data);
+    // The run's metadata in every file's FieldData, for ParaView's
+    // spreadsheet view and for scripts that meet a file alone.
+    const std::vector<std::pair<std::string, std::string>> runInfo = {
+        {"hrad_version", std::string(HRAD_VERSION)},
+        {"method", st.method.method},
+        {"scene", st.scene},
+        {"command", nlohmann::json(commandLine()).dump()},
+        {"options", parametersJson(app, fromScene).dump()}};
+    auto withInfo = [&](PolyData pd) {
+        pd.fieldData.insert(pd.fieldData.end(), runInfo.begin(), runInfo.end());
+        return pd;
+    };
+    writeVtp(out.file("mesh.vtp"), withInfo(toPolyData(scene, leaves)));
+    if (result.links) writeVtp(out.file("links.vtp"), withInfo(*result.links));
+    if (result.display)
+        writeVtp(out.file("dm_mesh.vtp"), withInfo(toPolyData(scene, *result.display)));
+    for (const auto& [name, data] : result.extraFiles) writeVtp(out.file(name), withInfo(data));
     if (series) series->finish(leaves);
 
-    nlohmann::json referenceError, imageErrorJson;
+    nlohmann::json referenceError, imageErrorJson, imageJson;
     if (!st.output.reference.empty()) {
         timer.start("reference");
         const ReferenceInput in =
@@ -246,14 +262,43 @@ int runSolve(CLI::App& app, SolveState& st) {
         const ShadeFn shade = [&](int patch, Vec3 p) {
             return (smooth ? field.smooth(patch, p) : field.flat(patch, p)) * kInvPi;
         };
-        const Image img = renderImage(vis, cam, shade, st.output.spp);
+        RenderSettings settings;
+        settings.spp = st.output.spp;
+        settings.edgeSpp = st.output.edgeSpp;
+        settings.toneMapping.op = *parseToneMap(st.output.toneMap);
+        settings.toneMapping.exposure = st.output.exposure > 0.0
+                                            ? st.output.exposure
+                                            : automaticExposure(renderImage(vis, cam, shade, 1));
+        const Rendering r = render(vis, cam, shade, settings);
+        const Image& img = r.radiance;
         if (referenceImage) {
             imageErrorJson = imageError(img, *referenceImage).toJson();
             imageErrorJson["reference"] = st.output.referenceImage;
+            imageErrorJson["difference_image"] = {
+                {"file", "image_diff.png"},
+                {"range",
+                 writeRelativeDifferencePng(out.file("image_diff.png"), img, *referenceImage)}};
         }
+        imageJson = {{"width", img.width},
+                     {"height", img.height},
+                     {"render", st.output.render},
+                     {"spp", settings.spp},
+                     {"edge_spp", std::max(settings.edgeSpp, settings.spp)},
+                     {"edge_pixels", r.edgePixels},
+                     {"tone_map", std::string(toneMapName(settings.toneMapping.op))},
+                     {"exposure", settings.toneMapping.exposure},
+                     {"exposure_automatic", st.output.exposure <= 0.0},
+                     {"png_encoding", "sRGB (IEC 61966-2-1), 8 bits"}};
         timer.start("output");
-        writePng(out.file("image.png"), img, st.output.exposure);
-        writeExr(out.file("image.exr"), img);
+        writeDisplayPng(out.file("image.png"), r.display);
+        writeExr(out.file("image.exr"), img,
+                 {{"hrad:version", HRAD_VERSION},
+                  {"hrad:method", st.method.method},
+                  {"hrad:units", "radiance (linear RGB, B/pi)"},
+                  {"hrad:pngToneMap", std::string(toneMapName(settings.toneMapping.op))},
+                  {"hrad:pngExposure", fmt::format("{}", settings.toneMapping.exposure)},
+                  {"hrad:spp", fmt::format("{} ({} on edges)", settings.spp,
+                                           std::max(settings.edgeSpp, settings.spp))}});
         if (st.output.pfm) writePfm(out.file("image.pfm"), img);
     }
     timer.stop();
@@ -281,6 +326,7 @@ int runSolve(CLI::App& app, SolveState& st) {
         mine["display_vertices"] = result.display->vertices.size();
     }
     if (!referenceError.is_null()) mine["reference_error"] = referenceError;
+    if (!imageJson.is_null()) mine["image"] = imageJson;
     if (!imageErrorJson.is_null()) mine["image_error"] = imageErrorJson;
     stats.merge_patch(mine);
     writeTextFile(out.file("stats.json"), stats.dump(2) + "\n");
@@ -349,13 +395,27 @@ Command addSolveCommand(CLI::App& app) {
         ->check(kResolution)
         ->group(og);
     sub->add_option("--spp", st->output.spp,
-                    "Rays per pixel: the centre plus spp-1 jittered (deterministic)")
+                    "Rays per pixel, stratified (1 = the pixel centre; deterministic)")
+        ->check(CLI::Range(1, 4096))
+        ->capture_default_str()
+        ->group(og);
+    sub->add_option("--edge-spp", st->output.edgeSpp,
+                    "Rays per pixel where the first spp rays differ by more than 2/255 after "
+                    "tone mapping (edges, e.g. of the light); <= spp = off")
         ->check(CLI::Range(1, 4096))
         ->capture_default_str()
         ->group(og);
     sub->add_option("--exposure", st->output.exposure,
-                    "PNG exposure scale; 0 = automatic (99th percentile luminance to 0.9)")
+                    "PNG exposure: a scale on radiance before the tone map (1 shows radiance 1 "
+                    "as white); 0 = automatic (99th percentile luminance to 0.9). Recorded in "
+                    "stats.json (image) and the EXR header; the EXR itself is never scaled")
         ->check(CLI::NonNegativeNumber)
+        ->capture_default_str()
+        ->group(og);
+    sub->add_option("--tone-map", st->output.toneMap,
+                    "PNG tone map: clamp (linear, clipped at 1), reinhard (L/(1+L) on "
+                    "luminance, Reinhard et al. 2002), aces (filmic, Narkowicz 2015's ACES fit)")
+        ->check(CLI::IsMember({"clamp", "reinhard", "aces"}))
         ->capture_default_str()
         ->group(og);
     sub->add_flag("--pfm", st->output.pfm, "Also write image.pfm (linear, float32)")->group(og);
@@ -385,7 +445,8 @@ Command addSolveCommand(CLI::App& app) {
         ->group(rg);
     sub->add_option("--reference-image", st->output.referenceImage,
                     "Reference image (.exr or .pfm, linear) of the same size as the rendering: "
-                    "write its relative RMSE and norms into stats.json (image_error)")
+                    "write its relative RMSE and norms into stats.json (image_error) and the "
+                    "relative difference as a false-colour image_diff.png")
         ->group(rg);
     addCacheOptions(*sub, st->output.cache);
     addRunOptions(*sub, st->run);
@@ -395,11 +456,13 @@ Command addSolveCommand(CLI::App& app) {
         "materials, emitters, diameter, bounds, emitted_power, warnings}, elements, vertices, "
         "rays_total, rays_solve, phases {load, visibility, solve, output, render, total: "
         "seconds}, peak_memory_bytes, threads, options {option: {value, source}}, output; "
+        "unless --render none: image {width, height, render, spp, edge_spp, edge_pixels, "
+        "tone_map, exposure, exposure_automatic, png_encoding}; "
         "with --reference: reference_error {file, cell, vertex, cell_non_emitting, "
         "vertex_non_emitting, near_boundaries {distance, distance_relative, segments, "
         "segments_by_order, points}, cell_near_boundaries, vertex_near_boundaries, "
         "method_reference}; with --reference-image: image_error {width, height, rmse, "
-        "relative_rmse, norms, reference}.");
+        "relative_rmse, norms, reference, difference_image {file, range}}.");
 
     return {sub, [st, sub] { return runSolve(*sub, *st); }};
 }

@@ -15,6 +15,13 @@
 #include <fstream>
 #include <sstream>
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
+#pragma GCC diagnostic pop
+
 namespace hrad {
 namespace {
 
@@ -249,6 +256,22 @@ TEST_F(MetricsCli, ImageErrorOfKnownImages) {
     const auto j = nlohmann::json::parse(readText(dir / "e.json"));
     EXPECT_NEAR(j["relative_rmse"].get<double>(), 0.25, 1e-12);
     EXPECT_NEAR(j["rmse"].get<double>(), 0.5, 1e-12);
+    // The false-colour difference beside the JSON: the 2x2 image above a
+    // colour bar, the changed pixel (+50%) red and the others the map's
+    // neutral grey.
+    ASSERT_TRUE(fs::exists(dir / "e_diff.png"));
+    EXPECT_EQ(j["difference_image"]["range"].get<double>(), 0.5);
+    int w = 0, h = 0, n = 0;
+    unsigned char* px = stbi_load((dir / "e_diff.png").string().c_str(), &w, &h, &n, 3);
+    ASSERT_NE(px, nullptr);
+    EXPECT_EQ(w, 2);
+    EXPECT_GT(h, 2);
+    const unsigned char* changed = px + 3 * (1 * w + 0);
+    EXPECT_GT(changed[0], 150);  // red
+    EXPECT_LT(changed[2], 60);
+    EXPECT_EQ(px[0], px[1]);  // unchanged: grey
+    EXPECT_EQ(px[1], px[2]);
+    stbi_image_free(px);
     writePfm(dir / "small.pfm", Image(1, 2));
     r = run("image-error small.pfm ref.exr");
     EXPECT_EQ(r.rc, 1);
@@ -271,6 +294,20 @@ TEST_F(MetricsCli, SolveReportsImageError) {
     EXPECT_LT(b["relative_rmse"].get<double>(), 1.0 / 2048);
     EXPECT_NEAR(c["relative_rmse"].get<double>(), 0.5, 1.0 / 2048);
     EXPECT_EQ(c["width"], 16);
+    EXPECT_TRUE(fs::exists(dir / "c" / "image_diff.png"));
+    // The display transform is recorded: fixed exposure 1, clamp, by default.
+    const auto im = nlohmann::json::parse(readText(dir / "a" / "stats.json"))["image"];
+    EXPECT_EQ(im["exposure"].get<double>(), 1.0);
+    EXPECT_EQ(im["exposure_automatic"], false);
+    EXPECT_EQ(im["tone_map"], "clamp");
+    EXPECT_EQ(im["spp"], 4);
+    const std::string exr = readText(dir / "a" / "image.exr");
+    EXPECT_NE(exr.find("hrad:pngToneMap"), std::string::npos);
+    ASSERT_EQ(run(solve + "--resolution 16 --tone-map aces --exposure 0 --out e").rc, 0);
+    const auto ie = nlohmann::json::parse(readText(dir / "e" / "stats.json"))["image"];
+    EXPECT_EQ(ie["tone_map"], "aces");
+    EXPECT_EQ(ie["exposure_automatic"], true);
+    EXPECT_GT(ie["exposure"].get<double>(), 0.0);
     // A reference of another size stops before solving, naming the fix.
     const Result r = run(solve + "--resolution 8 --reference-image a/image.exr --out d");
     EXPECT_EQ(r.rc, 1);

@@ -141,7 +141,7 @@ TEST(Images, PngIsWrittenAndToneMapped) {
     img.at(0, 0) = Color(1.0);    // reference white
     img.at(1, 0) = Color(0.25);   // darker
     img.at(2, 0) = Color(100.0);  // saturates
-    writePng(tmp.path / "fixed.png", img, 1.0);
+    writePng(tmp.path / "fixed.png", img, ToneMapping{ToneMap::Clamp, 1.0});
     int w = 0, h = 0, n = 0;
     unsigned char* px = stbi_load((tmp.path / "fixed.png").string().c_str(), &w, &h, &n, 3);
     ASSERT_NE(px, nullptr);
@@ -153,10 +153,47 @@ TEST(Images, PngIsWrittenAndToneMapped) {
     EXPECT_EQ(px[3 * 4], 0);     // black stays black
     stbi_image_free(px);
 
-    writePng(tmp.path / "auto.png", img);  // automatic exposure
-    px = stbi_load((tmp.path / "auto.png").string().c_str(), &w, &h, &n, 3);
-    ASSERT_NE(px, nullptr);
-    stbi_image_free(px);
+    // The 99th percentile of the 8 pixels is the saturating one: 100 -> 0.9.
+    EXPECT_NEAR(automaticExposure(img), 0.009, 1e-15);
+}
+
+TEST(ToneMap, OperatorsMapRadianceIntoTheUnitRange) {
+    const ToneMapping clamp{ToneMap::Clamp, 2.0};
+    EXPECT_EQ(clamp.apply(Color(0.25)), Color(0.5));
+    EXPECT_EQ(clamp.apply(Color(3.0)), Color(1.0));
+    EXPECT_EQ(clamp.apply(Color(-1.0, std::nan(""), 0.0)), Color(0.0));
+    // Reinhard et al. 2002: L / (1 + L) on luminance, so grey 1 maps to 1/2
+    // and the hue of a colour is kept.
+    const ToneMapping reinhard{ToneMap::Reinhard, 1.0};
+    EXPECT_NEAR(reinhard.apply(Color(1.0)).x, 0.5, 1e-12);
+    const Color c = reinhard.apply(Color(0.4, 0.2, 0.1));
+    EXPECT_NEAR(c.x / c.y, 2.0, 1e-12);
+    EXPECT_NEAR(c.y / c.z, 2.0, 1e-12);
+    // Narkowicz's ACES fit: 0 -> 0, increasing, at 1 from about 10 on.
+    const ToneMapping aces{ToneMap::Aces, 1.0};
+    EXPECT_EQ(aces.apply(Color(0.0)), Color(0.0));
+    double last = 0.0;
+    for (double x = 0.01; x < 100.0; x *= 1.5) {
+        const double v = aces.apply(Color(x)).x;
+        if (x < 2.0)
+            EXPECT_GT(v, last);
+        else
+            EXPECT_GE(v, last);
+        EXPECT_LE(v, 1.0);
+        last = v;
+    }
+    EXPECT_EQ(last, 1.0);
+    for (ToneMap op : {ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Aces})
+        EXPECT_EQ(parseToneMap(toneMapName(op)), op);
+    EXPECT_FALSE(parseToneMap("filmic").has_value());
+}
+
+TEST(Images, ExrHeaderKeepsAttributes) {
+    TempDir tmp("exrattr");
+    writeExr(tmp.path / "a.exr", testImage(), {{"hrad:pngExposure", "1.5"}});
+    const std::string bytes = readText(tmp.path / "a.exr");
+    EXPECT_NE(bytes.find("hrad:pngExposure"), std::string::npos);
+    EXPECT_NE(bytes.find("1.5"), std::string::npos);
 }
 
 TEST(Images, ExrIsWritten) {
@@ -239,10 +276,55 @@ TEST(Render, PixelsOnEmittingQuadEqualLe) {
             }
         }
     EXPECT_GT(lit, 100);
-    // Jittered supersampling keeps the interior exact and is deterministic.
+    // Stratified supersampling keeps the interior exact and is deterministic.
     const Image a = renderImage(vis, cam, shade, 4), b = renderImage(vis, cam, shade, 4);
     EXPECT_NEAR(a.at(24, 16).x, q.le.x, 1e-12);
     EXPECT_EQ(a.pixels, b.pixels);
+}
+
+// A saturating emitter (radiance 20 at exposure 1): with 4 samples a pixel
+// on its edge is white or black in the display image, never between;
+// adaptive edge sampling averages the tone-mapped samples of 64 rays, so
+// the edge shows intermediate greys, and the pixel's radiance stays the
+// mean of its samples.
+TEST(Render, EdgesOfASaturatingEmitterAreAntiAliased) {
+    QuadScene q;
+    q.scene.materials[0].emission = Color(20.0);  // radiance Ke
+    Visibility vis(q.scene);
+    Camera cam;
+    cam.position = {0.3, 0.2, 4};
+    cam.target = {0.3, 0.2, 0};
+    cam.up = {0.2, 1, 0};  // edges not aligned with the pixel grid
+    cam.verticalFovDeg = 40.0;
+    cam.width = cam.height = 40;
+    const ShadeFn shade = [&](int p, Vec3) { return q.scene.exitance(p) * kInvPi; };
+    auto greys = [](const Image& display) {
+        int n = 0;
+        for (const Color& c : display.pixels) n += c.x > 0.05 && c.x < 0.95;
+        return n;
+    };
+    RenderSettings s;
+    s.spp = 4;
+    s.edgeSpp = 4;
+    const Rendering plain = render(vis, cam, shade, s);
+    s.edgeSpp = 64;
+    const Rendering aa = render(vis, cam, shade, s), again = render(vis, cam, shade, s);
+    EXPECT_EQ(plain.edgePixels, 0u);
+    EXPECT_GT(aa.edgePixels, 40u);
+    EXPECT_LT(aa.edgePixels, 200u);
+    // Tone-mapping the mean radiance saturates every partly covered pixel
+    // (a quarter of 20 is still 5): the notched edge of a plain renderer.
+    Image meanThenToneMap(plain.radiance.width, plain.radiance.height);
+    for (std::size_t i = 0; i < meanThenToneMap.pixels.size(); ++i)
+        meanThenToneMap.pixels[i] = s.toneMapping.apply(plain.radiance.pixels[i]);
+    EXPECT_EQ(greys(meanThenToneMap), 0);
+    EXPECT_GT(greys(aa.display), 40);
+    // A 4-sample pixel has a display value of 0, 1/4, 1/2, 3/4 or 1 only.
+    for (const Color& c : plain.display.pixels)
+        EXPECT_NEAR(c.x * 4.0, std::round(c.x * 4.0), 1e-12);
+    EXPECT_EQ(aa.radiance.pixels, again.radiance.pixels);
+    EXPECT_EQ(aa.display.pixels, again.display.pixels);
+    for (const Color& c : aa.radiance.pixels) EXPECT_LE(c.x, 20.0 + 1e-12);
 }
 
 TEST(Render, BackFacesOfOneSidedPatchesAreSkipped) {

@@ -2,12 +2,14 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/tone_map.h>
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hrad {
@@ -60,11 +62,17 @@ struct Image {
     const Color& at(int x, int y) const { return pixels[std::size_t(y) * width + x]; }
 };
 
-/// Tone-mapped sRGB PNG: pixels scaled by `exposure` (0 = automatic, mapping
-/// the 99th percentile of luminance to 0.9), clamped, sRGB-encoded.
-void writePng(const std::filesystem::path& path, const Image& img, double exposure = 0.0);
-/// Linear HDR OpenEXR (half float RGB).
-void writeExr(const std::filesystem::path& path, const Image& img);
+/// Tone-mapped sRGB PNG: each pixel through `tm` (exposure, operator), then
+/// the sRGB transfer function (IEC 61966-2-1), 8 bits.
+void writePng(const std::filesystem::path& path, const Image& img, const ToneMapping& tm = {});
+/// sRGB PNG of display-referred linear values in [0,1] (already tone-mapped).
+void writeDisplayPng(const std::filesystem::path& path, const Image& display);
+/// Header attributes of an EXR file, as (name, text) pairs.
+using ImageAttributes = std::vector<std::pair<std::string, std::string>>;
+/// Linear HDR OpenEXR (half float RGB), with `attributes` as string
+/// attributes of its header (shown by `exrheader`).
+void writeExr(const std::filesystem::path& path, const Image& img,
+              const ImageAttributes& attributes = {});
 /// Linear HDR portable float map.
 void writePfm(const std::filesystem::path& path, const Image& img);
 Image readPfm(const std::filesystem::path& path);
