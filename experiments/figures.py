@@ -36,6 +36,8 @@ import hradlib  # noqa: E402
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
+# TrueType fonts in the PDFs (type 42), as journals ask, not Type 3.
+matplotlib.rcParams["pdf.fonttype"] = 42
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -64,8 +66,10 @@ class Figure:
         return p
 
     def save(self, fig, name):
+        """NAME.png at 300 dpi and NAME.pdf (vector, fonts embedded) beside it."""
         p = self.path(name)
-        fig.savefig(p, dpi=110)
+        fig.savefig(p, dpi=300)
+        fig.savefig(self.path(Path(name).with_suffix(".pdf").name))
         plt.close(fig)
 
     def csv(self, name, rows, header=None):
@@ -469,18 +473,29 @@ def fig9(f):
     fig, ax = plt.subplots(figsize=(6.5, 5.5))
     lo = max(min(w[w > 0].min(initial=1), err[err > 0].min(initial=1)), 1e-9)
     hi = max(w.max(), err.max())
-    sc = ax.scatter(np.maximum(w, lo), np.maximum(err, lo), c=[r["level"] for r in rows], s=8,
-                    cmap="viridis")
+    # Bounds that are true but 100x the error say little: the share of
+    # elements whose bound width is within 2x of the true error.
+    tight = float(np.mean((w <= 2 * err) & (err > 0))) if len(w) else 0.0
+    levels = np.array([r["level"] for r in rows])
+    # Levels are integers: a discrete colour bar, one colour per level.
+    lv = np.arange(levels.min(initial=0), levels.max(initial=0) + 2) - 0.5
+    norm = matplotlib.colors.BoundaryNorm(lv, plt.get_cmap("viridis").N)
+    sc = ax.scatter(np.maximum(w, lo), np.maximum(err, lo), c=levels, s=8, cmap="viridis",
+                    norm=norm)
     ax.plot([lo, hi], [lo, hi], "k:", label="error = width")
+    ax.plot([lo, hi], [lo / 2, hi / 2], "k--", lw=0.8,
+            label=f"error = width / 2 ({100 * tight:.0f}% of elements above)")
     ax.axhline(np.median(se), color="r", lw=0.8, ls="--", label="median reference std. error")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("width of [B_lo, B_hi] (luminance)")
     ax.set_ylabel("|B - reference| (luminance)")
-    fig.colorbar(sc, label="element level")
+    fig.colorbar(sc, label="element level", ticks=np.arange(levels.min(initial=0),
+                                                            levels.max(initial=0) + 1))
     ax.legend(fontsize=8)
-    ax.set_title(f"Error bounds, {len(rows)} elements: reference inside the bounds "
-                 f"for {100 * inside:.0f}%", fontsize=10)
+    ax.set_title(f"Error bounds, {len(rows)} elements: reference inside for "
+                 f"{100 * inside:.0f}%, width within 2x of the error for {100 * tight:.0f}%",
+                 fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     f.save(fig, "bounds.png")

@@ -311,3 +311,25 @@ def luminance(rgb):
     import numpy as np
     rgb = np.asarray(rgb, dtype=float)
     return 0.2126 * rgb[..., 0] + 0.7152 * rgb[..., 1] + 0.0722 * rgb[..., 2]
+
+
+_NORMS = {"l1": "relative L1 error", "l2": "relative L2 error", "max": "relative max. error",
+          "rmse": "RMSE", "relative_rmse": "relative RMSE"}
+_SETS = {"cell": "element values", "vertex": "vertex values",
+         "cell_non_emitting": "element values, non-emitting surfaces",
+         "vertex_non_emitting": "vertex values, non-emitting surfaces",
+         "cell_near_boundaries": "element values near shadow boundaries",
+         "vertex_near_boundaries": "vertex values near shadow boundaries"}
+
+
+def metric_label(key):
+    """Words for a flattened stats.json metric key, for an axis label:
+    reference_error.vertex_non_emitting.luminance.l2 ->
+    "relative L2 error of luminance (vertex values, non-emitting surfaces)"."""
+    parts = key.split(".")
+    if len(parts) == 4 and parts[0] == "reference_error" and parts[3] in _NORMS:
+        what = {"luminance": "luminance", "rgb": "RGB"}.get(parts[2], parts[2])
+        return f"{_NORMS[parts[3]]} of {what} ({_SETS.get(parts[1], parts[1])})"
+    if parts[0] == "image_error" and parts[-1] in _NORMS:
+        return f"{_NORMS[parts[-1]]} of the image"
+    return key.replace("_", " ")

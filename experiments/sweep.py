@@ -167,16 +167,17 @@ def plot(csv_path, out_dir, metric=DEFAULT_METRIC, scene=None):
                 if pts:
                     ax.loglog(*zip(*pts), "o-", label=curve, markersize=4, color=colour[curve])
             ax.set_xlabel(xlabel)
-            ax.set_ylabel(metric.replace("reference_error.", "error: "))
+            ax.set_ylabel(hradlib.metric_label(metric))
             ax.grid(True, which="both", alpha=0.3)
         axes[0].legend(fontsize=8)
         fig.suptitle(f"{sc}: error against cost")
         fig.tight_layout()
         stem = sc.replace(":", "").replace("/", "_").replace(".", "_")
         f = out_dir / f"error_vs_cost_{stem}.png"
-        fig.savefig(f, dpi=110)
+        fig.savefig(f, dpi=300)
+        fig.savefig(f.with_suffix(".pdf"))
         plt.close(fig)
-        written.append(f)
+        written += [f, f.with_suffix(".pdf")]
     return written
 
 

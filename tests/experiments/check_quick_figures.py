@@ -61,6 +61,9 @@ def main():
             ok = p.exists() and p.stat().st_size > 0
             if ok and x.endswith(".png"):
                 ok = p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+                pdf = p.with_suffix(".pdf")
+                check(pdf.name in names and pdf.exists() and pdf.read_bytes()[:5] == b"%PDF-",
+                      f"{x} has its vector PDF")
             check(ok, f"{x} written")
     if failures:
         return
