@@ -25,6 +25,7 @@ folder to recompute). Figures 5 and 6 need `--method hierarchical-dm`.
 import argparse
 import json
 import math
+import shutil
 import sys
 import time
 import traceback
@@ -403,6 +404,10 @@ def fig8(f):
     sweep_file = Path(__file__).resolve().parent / "sweeps" / f.q("quick.toml", "cornell.toml")
     spec = sweep.load_sweep(sweep_file)
     data = f.out / "fig8_error_vs_cost.csv"
+    if f.args.sweep_csv and not data.exists():
+        # The runs of a completed sweep of the same file are not repeated:
+        # run_sweep skips every run already in the CSV.
+        shutil.copyfile(f.args.sweep_csv, data)
     sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
     f.files.append(data)
     for p in sweep.plot(data, f.work / "plots", spec.get("metric", ERROR)):
@@ -511,6 +516,9 @@ def main():
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
     ap.add_argument("--quick", action="store_true", help="small settings (the CI set)")
     ap.add_argument("--threads", type=int, help="--threads of every hrad run")
+    ap.add_argument("--sweep-csv",
+                    help="figure 8 starts from this results CSV of its sweep (cornell.toml, "
+                         "quick.toml with --quick) and runs only what it lacks")
     ap.add_argument("--dm-method", default="hierarchical-dm",
                     help="method name of hierarchical radiosity with discontinuity meshing")
     a = ap.parse_args()

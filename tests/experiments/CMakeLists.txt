@@ -9,3 +9,15 @@ set_tests_properties(experiments.quick_figures PROPERTIES
   LABELS experiments
   ENVIRONMENT "HRAD_BUILD=${PROJECT_BINARY_DIR};MPLBACKEND=Agg"
   TIMEOUT 900)
+
+# The Snakemake workflow as a dry run (the DAG and the jobs it would run),
+# where snakemake is installed; skipped otherwise (exit code 77).
+add_test(NAME experiments.snakemake_dry_run
+  COMMAND sh -c "command -v snakemake >/dev/null || exit 77; \
+cd '${PROJECT_SOURCE_DIR}' && snakemake -s experiments/Snakefile -n --cores 2 \
+--directory '${PROJECT_BINARY_DIR}/snakemake-dry' \
+--config quick=1 build='${PROJECT_BINARY_DIR}' out=figures results=results")
+set_tests_properties(experiments.snakemake_dry_run PROPERTIES
+  LABELS experiments
+  SKIP_RETURN_CODE 77
+  TIMEOUT 120)

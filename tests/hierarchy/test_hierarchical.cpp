@@ -319,16 +319,17 @@ TEST(Hierarchical, LeafMeshIsCrackFree) {
                           "visibility", "receiver_id", "source_id"})
         EXPECT_TRUE(lnames.count(n)) << n;
     // Element ids of links and leaves are ids of the tree; leaves' are distinct.
-    const double total = m.stats["elements"]["total"].get<double>();
-    for (const DataArray& a : L.cellData)
-        if (a.name == "receiver_id" || a.name == "source_id")
-            for (double id : a.values) EXPECT_TRUE(id >= 0 && id < total) << a.name;
-    for (const DataArray& a : m.extraCellData)
-        if (a.name == "element_id") {
-            const std::set<double> distinct(a.values.begin(), a.values.end());
-            EXPECT_EQ(distinct.size(), m.size());
-            EXPECT_LT(*distinct.rbegin(), total);
-        }
+    const double elements = m.stats["elements"]["total"].get<double>();
+    for (const DataArray& a : L.cellData) {
+        if (a.name != "receiver_id" && a.name != "source_id") continue;
+        for (double id : a.values) EXPECT_TRUE(id >= 0 && id < elements) << a.name;
+    }
+    for (const DataArray& a : m.extraCellData) {
+        if (a.name != "element_id") continue;
+        const std::set<double> distinct(a.values.begin(), a.values.end());
+        EXPECT_EQ(distinct.size(), m.size());
+        EXPECT_LT(*distinct.rbegin(), elements);
+    }
 }
 
 TEST(Hierarchical, PassCallbackSeesEveryPass) {
