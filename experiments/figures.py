@@ -25,6 +25,7 @@ folder to recompute). Figures 5 and 6 need `--method hierarchical-dm`.
 import argparse
 import json
 import math
+import shutil
 import sys
 import time
 import traceback
@@ -36,6 +37,8 @@ import hradlib  # noqa: E402
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
+# TrueType fonts in the PDFs (type 42), as journals ask, not Type 3.
+matplotlib.rcParams["pdf.fonttype"] = 42
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -64,8 +67,10 @@ class Figure:
         return p
 
     def save(self, fig, name):
+        """NAME.png at 300 dpi and NAME.pdf (vector, fonts embedded) beside it."""
         p = self.path(name)
-        fig.savefig(p, dpi=110)
+        fig.savefig(p, dpi=300)
+        fig.savefig(self.path(Path(name).with_suffix(".pdf").name))
         plt.close(fig)
 
     def csv(self, name, rows, header=None):
@@ -399,6 +404,10 @@ def fig8(f):
     sweep_file = Path(__file__).resolve().parent / "sweeps" / f.q("quick.toml", "cornell.toml")
     spec = sweep.load_sweep(sweep_file)
     data = f.out / "fig8_error_vs_cost.csv"
+    if f.args.sweep_csv and not data.exists():
+        # The runs of a completed sweep of the same file are not repeated:
+        # run_sweep skips every run already in the CSV.
+        shutil.copyfile(f.args.sweep_csv, data)
     sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
     f.files.append(data)
     for p in sweep.plot(data, f.work / "plots", spec.get("metric", ERROR)):
@@ -469,18 +478,29 @@ def fig9(f):
     fig, ax = plt.subplots(figsize=(6.5, 5.5))
     lo = max(min(w[w > 0].min(initial=1), err[err > 0].min(initial=1)), 1e-9)
     hi = max(w.max(), err.max())
-    sc = ax.scatter(np.maximum(w, lo), np.maximum(err, lo), c=[r["level"] for r in rows], s=8,
-                    cmap="viridis")
+    # Bounds that are true but 100x the error say little: the share of
+    # elements whose bound width is within 2x of the true error.
+    tight = float(np.mean((w <= 2 * err) & (err > 0))) if len(w) else 0.0
+    levels = np.array([r["level"] for r in rows])
+    # Levels are integers: a discrete colour bar, one colour per level.
+    lv = np.arange(levels.min(initial=0), levels.max(initial=0) + 2) - 0.5
+    norm = matplotlib.colors.BoundaryNorm(lv, plt.get_cmap("viridis").N)
+    sc = ax.scatter(np.maximum(w, lo), np.maximum(err, lo), c=levels, s=8, cmap="viridis",
+                    norm=norm)
     ax.plot([lo, hi], [lo, hi], "k:", label="error = width")
+    ax.plot([lo, hi], [lo / 2, hi / 2], "k--", lw=0.8,
+            label=f"error = width / 2 ({100 * tight:.0f}% of elements above)")
     ax.axhline(np.median(se), color="r", lw=0.8, ls="--", label="median reference std. error")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("width of [B_lo, B_hi] (luminance)")
     ax.set_ylabel("|B - reference| (luminance)")
-    fig.colorbar(sc, label="element level")
+    fig.colorbar(sc, label="element level", ticks=np.arange(levels.min(initial=0),
+                                                            levels.max(initial=0) + 1))
     ax.legend(fontsize=8)
-    ax.set_title(f"Error bounds, {len(rows)} elements: reference inside the bounds "
-                 f"for {100 * inside:.0f}%", fontsize=10)
+    ax.set_title(f"Error bounds, {len(rows)} elements: reference inside for "
+                 f"{100 * inside:.0f}%, width within 2x of the error for {100 * tight:.0f}%",
+                 fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     f.save(fig, "bounds.png")
@@ -496,6 +516,9 @@ def main():
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
     ap.add_argument("--quick", action="store_true", help="small settings (the CI set)")
     ap.add_argument("--threads", type=int, help="--threads of every hrad run")
+    ap.add_argument("--sweep-csv",
+                    help="figure 8 starts from this results CSV of its sweep (cornell.toml, "
+                         "quick.toml with --quick) and runs only what it lacks")
     ap.add_argument("--dm-method", default="hierarchical-dm",
                     help="method name of hierarchical radiosity with discontinuity meshing")
     a = ap.parse_args()

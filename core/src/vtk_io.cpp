@@ -8,6 +8,7 @@
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -169,6 +170,12 @@ void writeVtp(const std::filesystem::path& path, const PolyData& data) {
         for (std::size_t c = 0; c < nCells; ++c) sa->SetValue(vtkIdType(c), values[c]);
         pd->GetCellData()->AddArray(sa);
     }
+    for (const auto& [name, text] : data.fieldData) {
+        vtkNew<vtkStringArray> a;
+        a->SetName(name.c_str());
+        a->InsertNextValue(text);
+        pd->GetFieldData()->AddArray(a);
+    }
 
     vtkNew<vtkXMLPolyDataWriter> writer;
     writer->SetFileName(path.string().c_str());
@@ -220,6 +227,11 @@ PolyData readVtp(const std::filesystem::path& path) {
         }
     for (int i = 0; i < pd->GetPointData()->GetNumberOfArrays(); ++i)
         if (vtkDataArray* a = pd->GetPointData()->GetArray(i)) out.pointData.push_back(fromVtk(a));
+    if (vtkFieldData* fd = pd->GetFieldData())
+        for (int i = 0; i < fd->GetNumberOfArrays(); ++i)
+            if (auto* a = vtkStringArray::SafeDownCast(fd->GetAbstractArray(i));
+                a && a->GetNumberOfValues() > 0 && a->GetName())
+                out.fieldData.emplace_back(a->GetName(), a->GetValue(0));
     return out;
 }
 

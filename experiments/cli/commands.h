@@ -6,10 +6,10 @@
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
+#include <hrad/core/progress.h>
 #include <hrad/evaluation/csv.h>
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
-#include <hrad/solvers/progress.h>
 
 #include "method_options.h"
 
@@ -43,7 +43,8 @@ nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string
 /// The values of every method and run option by long name.
 nlohmann::json optionValues(MethodOptions& method, RunOptions& run);
 
-/// Progress of long phases through hrad::log() (info), every 10 percent.
+/// Progress of phases longer than 2 s on stderr (core/progress.h: a bar on a
+/// terminal, log lines otherwise; silent under --quiet).
 ProgressCallback logProgress();
 
 /// A snapshot of a running method for a .pvd series: the shot count

@@ -10,7 +10,7 @@ namespace hrad::cli {
 
 namespace {
 
-HierarchicalOptions hierarchicalOptions(const MethodOptions& o) {
+HierarchicalOptions hierarchicalOptions(const MethodOptions& o, const ProgressCallback& progress) {
     HierarchicalOptions h;
     h.oracle = parseOracle(o.oracle);
     h.bounds = parseBoundVariant(o.boundVariant);
@@ -35,6 +35,7 @@ HierarchicalOptions hierarchicalOptions(const MethodOptions& o) {
     h.alwaysSolveBounds = o.solveBounds;
     h.threads = o.threads;
     h.seed = o.seed;
+    h.progress = progress;
     return h;
 }
 
@@ -45,18 +46,17 @@ HierarchicalPassCallback passCallback(const Snapshot& snapshot) {
 
 }  // namespace
 
-// solveHierarchical reports no progress.
 MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
-                             const Snapshot& snapshot, const ProgressCallback&) {
+                             const Snapshot& snapshot, const ProgressCallback& progress) {
     HierarchicalResult r =
-        solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o), passCallback(snapshot));
+        solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress), passCallback(snapshot));
     return {std::move(r.solution), std::move(r.links), {}, {}};
 }
 
 MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
-                               const Snapshot& snapshot, const ProgressCallback&) {
+                               const Snapshot& snapshot, const ProgressCallback& progress) {
     HierarchicalDMOptions d;
-    d.hierarchy = hierarchicalOptions(o);
+    d.hierarchy = hierarchicalOptions(o, progress);
     d.displayMesh.refineSize = o.dmMeshSize;
     d.gatherRays = o.gatherRays;
     d.indirectRays = o.indirectRays;

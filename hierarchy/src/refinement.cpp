@@ -377,6 +377,9 @@ std::size_t HierarchyState::refinePass() {
     std::vector<std::size_t> childStart;
     std::vector<Interaction> children;
     bool firstRound = true;
+    // The number of interactions a pass evaluates is known only at its end.
+    ProgressReporter report(opts.progress, fmt::format("refinement (pass {})", passes), 0,
+                            "interactions");
     while (!active.empty()) {
         const std::size_t n = active.size();
         dec.assign(n, LinkDecision::Accept);
@@ -389,6 +392,7 @@ std::size_t HierarchyState::refinePass() {
                                       E ev{*this, scratch.local()};
                                       for (std::size_t i = range.begin(); i != range.end(); ++i)
                                           ev(active[i], dec[i], nrays[i]);
+                                      report.advance(range.size());
                                   });
             });
         });

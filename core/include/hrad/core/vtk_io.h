@@ -35,6 +35,8 @@ struct PolyData {
     /// Cell arrays of strings (vtkStringArray), one string per cell: names
     /// ParaView can select by (the MGF/OBJ object path).
     std::vector<std::pair<std::string, std::vector<std::string>>> cellStrings;
+    /// Field data: one string per name (run metadata: method, options, version, scene).
+    std::vector<std::pair<std::string, std::string>> fieldData;
 
     std::size_t cellCount() const { return offsets.size() - 1; }
     void addCell(std::initializer_list<std::uint32_t> ids);
