@@ -3,6 +3,8 @@
 #include <hrad/core/obj_loader.h>
 #include <hrad/core/scene_checks.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <fstream>
 #include <map>
@@ -13,31 +15,42 @@ namespace hrad {
 
 namespace {
 
-std::string readFile(const std::filesystem::path& path, const std::string& what) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec))
-        throw InputError(path.string(), 0, fmt::format("{} not found", what));
-    if (std::filesystem::is_directory(path, ec))
-        throw InputError(path.string(), 0, fmt::format("{} is a directory, not a file", what));
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string(), 0, fmt::format("cannot read {}", what));
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-/// Splits text into lines and lines into whitespace-separated tokens, keeping
-/// the line number for messages.
+/// Splits text into logical lines (a line ending in '\\' continues on the
+/// next) and lines into whitespace-separated tokens, keeping the number of
+/// the first physical line for messages. '#' starts a comment.
 class LineReader {
   public:
-    explicit LineReader(std::string_view text) : text_(text) {}
+    LineReader(std::string_view text, const std::string& name) : text_(text), name_(name) {
+        // A UTF-8 byte order mark is allowed before the first statement.
+        if (text_.substr(0, 3) == "\xEF\xBB\xBF") text_.remove_prefix(3);
+    }
     bool next() {
         if (pos_ >= text_.size()) return false;
-        std::size_t end = text_.find('\n', pos_);
-        if (end == std::string_view::npos) end = text_.size();
-        std::string_view l = text_.substr(pos_, end - pos_);
-        pos_ = end + 1;
-        ++line_;
+        line_ = physical_ + 1;
+        joined_.clear();
+        std::string_view l;
+        bool continued = false;
+        do {
+            std::size_t end = text_.find('\n', pos_);
+            if (end == std::string_view::npos) end = text_.size();
+            std::string_view part = text_.substr(pos_, end - pos_);
+            pos_ = end + 1;
+            ++physical_;
+            if (part.size() + joined_.size() > kMaxLineBytes)
+                throw InputError(name_, line_,
+                                 fmt::format("line longer than {} bytes", kMaxLineBytes));
+            while (!part.empty() && part.back() == '\r') part.remove_suffix(1);
+            continued = !part.empty() && part.back() == '\\';
+            if (continued) part.remove_suffix(1);
+            if (pos_ >= text_.size()) continued = false;  // a '\\' on the last line
+            if (continued || !joined_.empty()) {
+                joined_.append(part);
+                joined_.push_back(' ');
+                l = joined_;
+            } else {
+                l = part;
+            }
+        } while (continued);
         const std::size_t hash = l.find('#');
         if (hash != std::string_view::npos) l = l.substr(0, hash);
         tokens_.clear();
@@ -59,8 +72,10 @@ class LineReader {
         return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
     }
     std::string_view text_;
+    const std::string& name_;
     std::size_t pos_ = 0;
-    int line_ = 0;
+    int line_ = 0, physical_ = 0;
+    std::string joined_;
     std::vector<std::string_view> tokens_;
 };
 
@@ -125,10 +140,74 @@ std::vector<int> distinctLoop(std::vector<int> idx, const std::vector<Vec3>& v) 
     return out;
 }
 
+/// Read the MTL file an OBJ's `mtllib` names, relative to the OBJ's folder
+/// `dir`. It must lie within opts.mtlRoot (default `dir`) unless
+/// opts.mtlAnywhere: a scene from elsewhere must not make hrad read any file
+/// on the machine. The same library named again is not read again.
+void loadMtlLibrary(const std::string& lib, const std::filesystem::path& dir,
+                    const std::string& name, int line, Scene& scene, const ObjOptions& opts) {
+    namespace fs = std::filesystem;
+    const fs::path mp = dir / lib;
+    std::error_code ec;
+    const fs::path real = fs::weakly_canonical(mp, ec);
+    if (!opts.mtlAnywhere) {
+        const fs::path root = fs::weakly_canonical(opts.mtlRoot.empty() ? dir : opts.mtlRoot, ec);
+        const fs::path rel = real.lexically_relative(root);
+        if (ec || rel.empty() || *rel.begin() == "..")
+            throw InputError(name, line,
+                             fmt::format("material library '{}' lies outside the scene's folder "
+                                         "'{}' (a scene file's [[mesh]] mtllib_anywhere = true "
+                                         "allows it)",
+                                         lib, root.string()));
+    }
+    if (!fs::is_regular_file(mp, ec))
+        throw InputError(name, line, fmt::format("material library '{}' not found", mp.string()));
+    const std::string key = real.string();
+    if (std::find(scene.materialFiles.begin(), scene.materialFiles.end(), key) !=
+        scene.materialFiles.end())
+        return;
+    scene.materialFiles.push_back(key);
+    parseMtl(readTextFile(mp, "material library"), mp.string(), scene);
+}
+
 }  // namespace
 
+void requireRegularFile(const std::filesystem::path& path, const std::string& what) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (ec && ec.value() == ELOOP)
+        throw InputError(path.string(), 0, fmt::format("{}: symlink loop", what));
+    if (ec || !fs::exists(st))
+        throw InputError(path.string(), 0, fmt::format("{} not found", what));
+    if (fs::is_directory(st))
+        throw InputError(path.string(), 0, fmt::format("{} is a directory, not a file", what));
+}
+
+std::string readTextFile(const std::filesystem::path& path, const std::string& what) {
+    requireRegularFile(path, what);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path.string(), 0, fmt::format("cannot read {}", what));
+    // In chunks, so that binary data (a device, an image under the wrong
+    // name) is refused within the first one rather than after reading it all.
+    constexpr std::size_t kChunk = 1 << 16;
+    std::string text;
+    while (in) {
+        const std::size_t at = text.size();
+        text.resize(at + kChunk);
+        in.read(text.data() + at, std::streamsize(kChunk));
+        text.resize(at + std::size_t(in.gcount()));
+        if (text.find('\0', at) != std::string::npos)
+            throw InputError(path.string(), 0, fmt::format("binary data: not a text {}", what));
+        if (text.size() > kMaxInputFileBytes)
+            throw InputError(path.string(), 0,
+                             fmt::format("{} larger than {} GiB", what, kMaxInputFileBytes >> 30));
+    }
+    return text;
+}
+
 void parseMtl(std::string_view text, const std::string& name, Scene& scene) {
-    LineReader r(text);
+    LineReader r(text, name);
     int current = -1, currentLine = 0;
     auto finish = [&] {
         if (current >= 0) checkMaterial(scene.materials[current], name, currentLine);
@@ -163,12 +242,13 @@ void parseMtl(std::string_view text, const std::string& name, Scene& scene) {
 
 void parseObj(std::string_view text, const std::string& name, const std::filesystem::path& dir,
               Scene& scene, const ObjOptions& opts) {
-    LineReader r(text);
+    LineReader r(text, name);
     std::vector<Vec3> v;
     std::vector<int> vLine;
     int material = -1;
     int group = -1;
     bool warnedNoMaterial = false, warnedSplit = false;
+    int concaveCount = 0, concaveLine = 0;
     std::set<std::string> warnedKeys;
     const int fileIndex = int(scene.files.size());
     scene.files.push_back(name);
@@ -191,11 +271,11 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
             const Vec3 p(parseNumber(t[1], name, r.line(), "coordinate"),
                          parseNumber(t[2], name, r.line(), "coordinate"),
                          parseNumber(t[3], name, r.line(), "coordinate"));
-            // Beyond this, areas and squared distances overflow double precision.
-            constexpr double kMaxCoordinate = 1e100;
             if (std::abs(p.x) > kMaxCoordinate || std::abs(p.y) > kMaxCoordinate ||
                 std::abs(p.z) > kMaxCoordinate)
-                throw InputError(name, r.line(), "vertex coordinate beyond 1e100: out of range");
+                throw InputError(
+                    name, r.line(),
+                    fmt::format("vertex coordinate beyond {:g}: out of range", kMaxCoordinate));
             v.push_back(p);
             vLine.push_back(r.line());
         } else if (key == "f") {
@@ -203,6 +283,11 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
                 throw InputError(
                     name, r.line(),
                     fmt::format("face with {} vertices: a polygon needs at least 3", t.size() - 1));
+            if (t.size() - 1 > kMaxPolygonVertices)
+                throw InputError(name, r.line(),
+                                 fmt::format("face with {} vertices: at most {} per polygon (split "
+                                             "it into smaller faces)",
+                                             t.size() - 1, kMaxPolygonVertices));
             std::vector<int> idx;
             for (std::size_t k = 1; k < t.size(); ++k) {
                 std::string_view tok = t[k].substr(0, t[k].find('/'));
@@ -257,6 +342,19 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
             const Frame f = Frame::fromNormal(poly[0], n, poly[1] - poly[0]);
             std::vector<Vec2> loc;
             for (const Vec3& p : poly) loc.push_back(f.toLocal(p));
+            if (const auto x = selfIntersection2d(loc)) {
+                const int k = int(idx.size());
+                if (x->first == x->second)
+                    throw InputError(name, r.line(),
+                                     "polygon winds around more than once (self-intersecting): "
+                                     "split it into simple polygons");
+                throw InputError(
+                    name, r.line(),
+                    fmt::format("polygon intersects itself (edges {}-{} and {}-{} cross or "
+                                "touch): split it into simple polygons",
+                                x->first + 1, (x->first + 1) % k + 1, x->second + 1,
+                                (x->second + 1) % k + 1));
+            }
             if (planar && isConvex2d(loc)) {
                 const int id = scene.addPatch(poly, material, group);
                 scene.patches[id].sourceLine = r.line();
@@ -270,6 +368,7 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
                                         opts.planarityTolerance));
                 warnedSplit = true;
             }
+            if (planar && concaveCount++ == 0) concaveLine = r.line();
             // Concave or non-planar: triangles with the original vertices.
             for (const auto& tri : triangulate2d(loc)) {
                 std::vector<Vec3> tp{poly[tri[0]], poly[tri[1]], poly[tri[2]]};
@@ -290,14 +389,8 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
         } else if (key == "mtllib") {
             if (t.size() < 2) throw InputError(name, r.line(), "'mtllib' needs a file name");
             if (dir.empty()) continue;  // built-in scenes load their materials first
-            for (std::size_t k = 1; k < t.size(); ++k) {
-                const std::filesystem::path mp = dir / std::string(t[k]);
-                std::error_code ec;
-                if (!std::filesystem::is_regular_file(mp, ec))
-                    throw InputError(name, r.line(),
-                                     fmt::format("material library '{}' not found", mp.string()));
-                parseMtl(readFile(mp, "material library"), mp.string(), scene);
-            }
+            for (std::size_t k = 1; k < t.size(); ++k)
+                loadMtlLibrary(std::string(t[k]), dir, name, r.line(), scene, opts);
         } else if (key == "o" || key == "g") {
             group = groupIndex(t.size() > 1 ? t[1] : std::string_view("default"));
         } else if (key == "vt" || key == "vn" || key == "vp" || key == "s" || key == "l" ||
@@ -311,12 +404,15 @@ void parseObj(std::string_view text, const std::string& name, const std::filesys
     }
     if (scene.patches.size() == patchesBefore)
         throw InputError(name, 0, "no polygons (faces) in the file: the scene is empty");
+    if (concaveCount > 0)
+        warn(scene, fmt::format("{}:{}: concave polygon split into triangles{}", name, concaveLine,
+                                concaveCount > 1 ? fmt::format(" ({} concave polygons in the file)",
+                                                               concaveCount)
+                                                 : std::string()));
 }
 
 void loadObj(const std::filesystem::path& path, Scene& scene, const ObjOptions& opts) {
-    const std::string text = readFile(path, "scene file");
-    if (text.find('\0') != std::string::npos)
-        throw InputError(path.string(), 0, "binary data: not an OBJ text file");
+    const std::string text = readTextFile(path, "scene file");
     std::filesystem::path dir = path.parent_path();
     if (dir.empty()) dir = ".";
     parseObj(text, path.string(), dir, scene, opts);
@@ -329,6 +425,12 @@ void validateScene(Scene& scene) {
         warn(scene, "no emitter in the scene (no material with Ke > 0): the solution is zero");
     const double d = scene.diameter();
     if (!(d > 0) || !std::isfinite(d)) throw Error("the scene has no extent");
+    if (d < kMinSceneDiameter)
+        throw InputError(
+            scene.files.empty() ? std::string("scene") : scene.files.front(), 0,
+            fmt::format("the scene's diameter {:g} is below {:g}: products of its areas "
+                        "would underflow double precision (scale it up)",
+                        d, kMinSceneDiameter));
     warnGeometryDefects(scene);
 }
 

@@ -1,6 +1,7 @@
 #include <hrad/core/error.h>
 #include <hrad/core/polygon.h>
 
+#include <cmath>
 #include <numeric>
 
 namespace hrad {
@@ -97,6 +98,55 @@ bool isConvex2d(std::span<const Vec2> poly) {
         if (sign * cross2(b - a, c - b) < -tol) return false;
     }
     return true;
+}
+
+std::optional<std::pair<int, int>> selfIntersection2d(std::span<const Vec2> poly) {
+    const int k = int(poly.size());
+    if (k < 3) return std::nullopt;
+    double scale = 0.0;
+    for (const Vec2& p : poly) scale = std::max(scale, glm::length(p - poly[0]));
+    const double tol = 1e-12 * scale * scale;
+    auto orient = [](Vec2 a, Vec2 b, Vec2 c) { return cross2(b - a, c - a); };
+    // Turning number: a polygon that winds around more than once (a
+    // pentagram, a square traversed twice) may turn one way throughout.
+    double turning = 0.0;
+    bool left = false, right = false;
+    for (int i = 0; i < k; ++i) {
+        const Vec2 a = poly[i], b = poly[(i + 1) % k], c = poly[(i + 2) % k];
+        const double cr = cross2(b - a, c - b), dt = glm::dot(b - a, c - b);
+        turning += std::atan2(cr, dt);
+        left = left || cr > tol;
+        right = right || cr < -tol;
+        // A spike: the next edge runs back along this one.
+        if (std::abs(cr) <= tol && dt < 0) return std::pair{i, (i + 1) % k};
+    }
+    if (std::abs(turning) > 3.0 * kPi) return std::pair{0, 0};
+    if (!(left && right)) return std::nullopt;  // convex and winding once: simple
+    auto onSegment = [&](Vec2 a, Vec2 b, Vec2 p) {
+        const double len2 = glm::dot(b - a, b - a);
+        const double t = glm::dot(p - a, b - a);
+        return std::abs(orient(a, b, p)) <= tol && t >= -tol && t <= len2 + tol;
+    };
+    for (int i = 0; i < k; ++i) {
+        const Vec2 a = poly[i], b = poly[(i + 1) % k];
+        const Vec2 lo = glm::min(a, b), hi = glm::max(a, b);
+        for (int j = i + 2; j < k; ++j) {
+            if (i == 0 && j == k - 1) continue;  // adjacent through the closing edge
+            const Vec2 c = poly[j], d = poly[(j + 1) % k];
+            const double m = 1e-12 * scale;
+            if (std::max(c.x, d.x) < lo.x - m || std::min(c.x, d.x) > hi.x + m ||
+                std::max(c.y, d.y) < lo.y - m || std::min(c.y, d.y) > hi.y + m)
+                continue;
+            const double d1 = orient(c, d, a), d2 = orient(c, d, b);
+            const double d3 = orient(a, b, c), d4 = orient(a, b, d);
+            const bool cross = ((d1 > tol && d2 < -tol) || (d1 < -tol && d2 > tol)) &&
+                               ((d3 > tol && d4 < -tol) || (d3 < -tol && d4 > tol));
+            if (cross || onSegment(a, b, c) || onSegment(a, b, d) || onSegment(c, d, a) ||
+                onSegment(c, d, b))
+                return std::pair{i, j};
+        }
+    }
+    return std::nullopt;
 }
 
 bool pointInConvex2d(std::span<const Vec2> poly, Vec2 p, double eps) {

@@ -57,11 +57,10 @@ const toml::node& required(const toml::table& t, const char* key, const std::str
 SceneSource loadSceneFile(const std::filesystem::path& path) {
     const std::string file = path.string();
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw InputError(file, 0, "scene file not found");
+    const std::string text = readTextFile(path, "scene file");
     toml::table root;
     try {
-        root = toml::parse_file(file);
+        root = toml::parse(text, file);
     } catch (const toml::parse_error& e) {
         throw InputError(file, int(e.source().begin.line),
                          fmt::format("syntax error: {}", e.description()));
@@ -77,7 +76,14 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
     for (const toml::node& m : *meshes) {
         const toml::table* mt = m.as_table();
         if (!mt) throw InputError(file, lineOf(m), "[[mesh]] must be a table");
-        checkKeys(*mt, {"file"}, file, "[[mesh]]");
+        checkKeys(*mt, {"file", "mtllib_anywhere"}, file, "[[mesh]]");
+        ObjOptions objOptions;
+        objOptions.mtlRoot = dir.empty() ? std::filesystem::path(".") : dir;
+        if (const toml::node* any = mt->get("mtllib_anywhere")) {
+            const auto b = any->value_exact<bool>();
+            if (!b) throw InputError(file, lineOf(*any), "'mtllib_anywhere' must be true or false");
+            objOptions.mtlAnywhere = *b;
+        }
         const toml::node& f = required(*mt, "file", file, "[[mesh]]", lineOf(m));
         const auto name = f.value<std::string>();
         if (!name) throw InputError(file, lineOf(f), "'file' must be a string");
@@ -85,7 +91,7 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
             std::filesystem::path(*name).is_absolute() ? std::filesystem::path(*name) : dir / *name;
         if (!std::filesystem::is_regular_file(mp, ec))
             throw InputError(file, lineOf(f), fmt::format("mesh file '{}' not found", mp.string()));
-        loadObj(mp, scene);
+        loadObj(mp, scene, objOptions);
     }
 
     if (const toml::table* mats = root["materials"].as_table()) {
@@ -151,6 +157,17 @@ SceneSource loadSceneFile(const std::filesystem::path& path) {
             if (cam.width < 1 || cam.height < 1 || cam.width > 16384 || cam.height > 16384)
                 throw InputError(file, lineOf(*r), "camera resolution must be within 1..16384");
         }
+        // Rays from farther away cannot resolve the scene in double precision
+        // once they are moved to it (see Visibility::intersect).
+        constexpr double kMaxCameraDiameters = 1e6;
+        const double diam = scene.diameter();
+        const double away = glm::length(cam.position - scene.bounds().center());
+        if (!(away <= kMaxCameraDiameters * diam))
+            throw InputError(file, lineOf(*cn),
+                             fmt::format("camera position is {:.3g} scene diameters from the "
+                                         "scene (diameter {:g}): hrad resolves cameras within {:g} "
+                                         "diameters",
+                                         away / diam, diam, kMaxCameraDiameters));
         if (glm::length(cam.target - cam.position) == 0)
             throw InputError(file, lineOf(*cn), "camera position and target coincide");
         if (glm::length(glm::cross(cam.target - cam.position, cam.up)) == 0)
@@ -194,6 +211,7 @@ SceneSource loadSceneSource(const std::string& nameOrPath) {
         return src;
     }
     std::error_code ec;
+    if (std::filesystem::is_symlink(p, ec)) requireRegularFile(p, "scene file");  // a loop
     if (!std::filesystem::exists(p, ec))
         throw InputError(nameOrPath, 0,
                          fmt::format("no such file, and not a built-in scene (built-in: {})",

@@ -4,7 +4,9 @@
 #include <hrad/core/math.h>
 
 #include <array>
+#include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace hrad {
@@ -40,6 +42,11 @@ double planarityDeviation(std::span<const Vec3> poly);
 
 double signedArea2d(std::span<const Vec2> poly);
 bool isConvex2d(std::span<const Vec2> poly);
+/// A pair of edges (edge i runs from vertex i to i + 1) that cross, touch or
+/// fold back on each other, or {0, 0} for a polygon that winds around more
+/// than once; nothing for a simple polygon. Quadratic in the vertex count
+/// for a concave polygon, linear for a convex one.
+std::optional<std::pair<int, int>> selfIntersection2d(std::span<const Vec2> poly);
 bool pointInConvex2d(std::span<const Vec2> poly, Vec2 p, double eps = 0.0);
 /// Ear-clipping triangulation of a simple polygon (either orientation).
 /// Returns triangles as vertex-index triples in the input's orientation.

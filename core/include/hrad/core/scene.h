@@ -54,6 +54,9 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<std::string> groups;
     std::vector<std::string> files;  ///< files the scene was read from
+    /// MTL files read so far (canonical paths): a library named by several
+    /// meshes is read once.
+    std::vector<std::string> materialFiles;
     std::optional<Camera> camera;
     std::vector<std::string> warnings;  ///< legal but odd input, already logged
 
