@@ -41,10 +41,56 @@ struct Visibility::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     std::vector<int> triPatch;
+    // Embree works in single precision, whose products overflow near 1e19
+    // and underflow near 1e-19: every point is handed to it as
+    // (p - centre) * scale, which maps the scene into the unit ball whatever
+    // its units. The scale is a power of two, so the mapping is exact in
+    // double and a scene scaled by 2^k casts bit-identical rays.
+    Vec3 centre{0.0};
+    double scale = 1.0;
+    Vec3 toUnit(Vec3 p) const { return (p - centre) * scale; }
 };
+
+namespace {
+
+/// Farthest ray origin, in scene radii from the scene's centre, whose ray
+/// still lands within 1e-8 radii after it is moved to the scene in double.
+constexpr double kMaxOriginRadii = 1e8;
+
+/// Refuse a ray Embree cannot trace (its ray.valid() check aborts the
+/// process on non-finite values) or cannot resolve (an origin so far away
+/// that double rounding moves the ray by more than the ray offset).
+void checkRay(const Vec3& org, const Vec3& dir, double tnear, double tfar) {
+    const bool finite = std::isfinite(org.x) && std::isfinite(org.y) && std::isfinite(org.z) &&
+                        std::isfinite(dir.x) && std::isfinite(dir.y) && std::isfinite(dir.z) &&
+                        glm::length(dir) > 0.0 && !std::isnan(tnear) && !std::isnan(tfar);
+    if (!finite)
+        throw Error(
+            fmt::format("a ray with origin ({:g}, {:g}, {:g}) and direction ({:g}, {:g}, "
+                        "{:g}) (scene radii from the scene's centre) is not finite",
+                        org.x, org.y, org.z, dir.x, dir.y, dir.z));
+    const double far = std::max({std::abs(org.x), std::abs(org.y), std::abs(org.z)});
+    if (far > kMaxOriginRadii)
+        throw Error(
+            fmt::format("a ray starts {:.3g} scene radii from the scene's centre: beyond "
+                        "{:g}, rays cannot resolve the scene",
+                        far, kMaxOriginRadii));
+}
+
+}  // namespace
 
 Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()), scene_(scene) {
     epsilon_ = 1e-6 * std::max(scene.diameter(), 1e-300);
+    {
+        const Bounds3 b = scene.bounds();
+        const double r = 0.5 * b.diagonal();
+        if (scene.patches.size() && std::isfinite(r) && r > 0) {
+            impl_->centre = b.center();
+            int e = 0;
+            std::frexp(r, &e);  // r < 2^e
+            impl_->scale = std::ldexp(1.0, -e);
+        }
+    }
     impl_->device = rtcNewDevice("threads=0");
     if (!impl_->device) throw Error("could not create the Embree device");
     rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
@@ -52,9 +98,7 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()), sc
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
-    // Patches are convex: a fan of triangles each. Vertices are stored
-    // relative to nothing (Embree is single precision; scenes far from the
-    // origin should be centred by the loader's user).
+    // Patches are convex: a fan of triangles each, in the unit-ball frame.
     std::size_t nv = 0, nt = 0;
     for (const Patch& p : scene.patches) {
         nv += p.vertices.size();
@@ -73,9 +117,10 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()), sc
     for (std::size_t pi = 0; pi < scene.patches.size(); ++pi) {
         const Patch& p = scene.patches[pi];
         for (std::size_t k = 0; k < p.vertices.size(); ++k) {
-            vb[3 * (base + k) + 0] = float(p.vertices[k].x);
-            vb[3 * (base + k) + 1] = float(p.vertices[k].y);
-            vb[3 * (base + k) + 2] = float(p.vertices[k].z);
+            const Vec3 u = impl_->toUnit(p.vertices[k]);
+            vb[3 * (base + k) + 0] = float(u.x);
+            vb[3 * (base + k) + 1] = float(u.y);
+            vb[3 * (base + k) + 2] = float(u.z);
         }
         for (std::size_t k = 1; k + 1 < p.vertices.size(); ++k, ++t) {
             ib[3 * t + 0] = base;
@@ -105,18 +150,25 @@ Visibility::~Visibility() {
 
 namespace {
 
-inline void setupSegment(RTCRay& r, const SegmentQuery& q, double eps, unsigned id) {
-    const Vec3 d = q.to - q.from;
+/// A segment query as an Embree ray in the unit-ball frame: unit direction,
+/// tnear and tfar in those units, both ends moved inwards by `eps` (scene
+/// units).
+inline void setupSegment(RTCRay& r, Vec3 centre, double scale, const SegmentQuery& q, double eps,
+                         unsigned id) {
+    const Vec3 from = (q.from - centre) * scale;
+    const Vec3 d = (q.to - centre) * scale - from;
     const double len = glm::length(d);
-    r.org_x = float(q.from.x);
-    r.org_y = float(q.from.y);
-    r.org_z = float(q.from.z);
-    r.dir_x = float(d.x);
-    r.dir_y = float(d.y);
-    r.dir_z = float(d.z);
-    const double e = len > 0 ? eps / len : 1.0;
+    const Vec3 dir = len > 0 ? d / len : Vec3(0, 0, 1);
+    const double e = eps * scale;
+    checkRay(from, dir, e, len - e);
+    r.org_x = float(from.x);
+    r.org_y = float(from.y);
+    r.org_z = float(from.z);
+    r.dir_x = float(dir.x);
+    r.dir_y = float(dir.y);
+    r.dir_z = float(dir.z);
     r.tnear = float(e);
-    r.tfar = float(1.0 - e);
+    r.tfar = float(std::max(len - e, e));
     r.time = 0.f;
     r.mask = 0xFFFFFFFFu;
     r.id = id;
@@ -142,7 +194,7 @@ void Visibility::occluded(std::span<const SegmentQuery> queries,
         const std::size_t m = std::min(kChunk, queries.size() - start);
         for (std::size_t i = 0; i < m; ++i) {
             const SegmentQuery& q = queries[start + i];
-            setupSegment(rays[i], q, epsilon_, unsigned(i));
+            setupSegment(rays[i], impl_->centre, impl_->scale, q, epsilon_, unsigned(i));
             // Shorter than both offsets together: nothing can lie between.
             degenerate[i] = glm::length(q.to - q.from) <= 2 * epsilon_;
             if (degenerate[i]) rays[i].tnear = rays[i].tfar = 0.5f;
@@ -162,15 +214,36 @@ void Visibility::occluded(std::span<const SegmentQuery> queries,
 }
 
 RayHit Visibility::intersect(Vec3 origin, Vec3 dir, int ignore, double tMax) const {
+    // In the unit-ball frame with a unit direction; t converts back by
+    // toScene. An origin outside the ball starts where the ray enters it
+    // (computed in double), so a distant camera stays within float range.
+    const double dirLen = glm::length(dir);
+    Vec3 o = impl_->toUnit(origin);
+    const Vec3 d = dirLen > 0 ? dir / dirLen : dir;
+    checkRay(o, d, 0.0, tMax);
+    const double toScene = 1.0 / (impl_->scale * dirLen);
+    double tStart = 0.0;
+    constexpr double kBall = 2.0;  // the scene lies within radius 1
+    if (glm::dot(o, o) > kBall * kBall) {
+        const double b = glm::dot(o, d);
+        const double disc = b * b - (glm::dot(o, o) - kBall * kBall);
+        if (b >= 0 || disc < 0) return RayHit{};  // leaves or misses the ball
+        tStart = -b - std::sqrt(disc);
+        o += tStart * d;
+    }
+    const double tFarUnit = tMax / toScene - tStart;
+    if (!(tFarUnit > 0)) return RayHit{};
     RTCRayHit rh;
-    rh.ray.org_x = float(origin.x);
-    rh.ray.org_y = float(origin.y);
-    rh.ray.org_z = float(origin.z);
-    rh.ray.dir_x = float(dir.x);
-    rh.ray.dir_y = float(dir.y);
-    rh.ray.dir_z = float(dir.z);
+    rh.ray.org_x = float(o.x);
+    rh.ray.org_y = float(o.y);
+    rh.ray.org_z = float(o.z);
+    rh.ray.dir_x = float(d.x);
+    rh.ray.dir_y = float(d.y);
+    rh.ray.dir_z = float(d.z);
     rh.ray.tnear = 0.f;
-    rh.ray.tfar = std::isfinite(tMax) ? float(tMax) : std::numeric_limits<float>::infinity();
+    rh.ray.tfar = std::isfinite(tFarUnit) && tFarUnit < 1e30
+                      ? float(tFarUnit)
+                      : std::numeric_limits<float>::infinity();
     rh.ray.time = 0.f;
     rh.ray.mask = 0xFFFFFFFFu;
     rh.ray.id = 0;
@@ -189,7 +262,7 @@ RayHit Visibility::intersect(Vec3 origin, Vec3 dir, int ignore, double tMax) con
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
     h.patch = impl_->triPatch[rh.hit.primID];
     if (h.patch < 0) return RayHit{};
-    h.t = rh.ray.tfar;
+    h.t = (tStart + double(rh.ray.tfar)) * toScene;
     // Re-project the hit onto the patch plane in double precision.
     const Patch& p = scene_.patches[h.patch];
     const Vec3 n = p.frame.n;

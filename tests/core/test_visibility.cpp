@@ -1,7 +1,10 @@
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
 #include <hrad/core/visibility.h>
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 using namespace hrad;
 
@@ -75,6 +78,47 @@ TEST(Visibility, ScaleInvariant) {
         EXPECT_FALSE(
             vis.occluded({Vec3(0.501, 0.5, 0) * scale, Vec3(0.501, 0.5, 2) * scale, 0, 1}));
     }
+}
+
+TEST(Visibility, ScaleInvariantAtEveryScaleTheLoaderAccepts) {
+    // Float rays overflow near 1e19 and underflow near 1e-19 in scene units;
+    // Embree sees the scene in a unit ball instead, so every scale casts the
+    // same rays. The pairs below pass 1e-3 from the blocker's edge.
+    for (double scale : {1e-40, 1e-19, 1e-6, 1e6, 1e15, 1e19, 1e40}) {
+        const Scene s = blockerScene(scale);
+        const Visibility vis(s);
+        std::vector<SegmentQuery> q;
+        std::vector<std::uint8_t> want;
+        for (int i = 0; i < 200; ++i) {
+            const double x = 0.05 + 0.9 * (i + 0.5) / 200.0;
+            if (std::abs(x - 0.5) < 2e-3) continue;
+            q.push_back({Vec3(x, 0.3, 0) * scale, Vec3(x, 0.7, 2) * scale, 0, 1});
+            want.push_back(x < 0.5);
+        }
+        std::vector<std::uint8_t> b(q.size());
+        vis.occluded(q, b);
+        EXPECT_EQ(b, want) << "scale " << scale;
+        const RayHit h = vis.intersect(Vec3(0.25, 0.5, 0) * scale, Vec3(0, 0, 3) * scale, 0);
+        EXPECT_EQ(h.patch, 2) << "scale " << scale;
+        EXPECT_NEAR(h.t, 1.0 / 3.0, 1e-9) << "scale " << scale;
+        EXPECT_NEAR(h.point.z / scale, 1.0, 1e-9) << "scale " << scale;
+    }
+}
+
+TEST(Visibility, DistantOriginsAreMovedToTheSceneOrRefused) {
+    const Scene s = blockerScene();
+    const Visibility vis(s);
+    // 1e7 scene sizes away, looking at the blocker: found, at the right distance.
+    const RayHit h = vis.intersect({0.25, 0.5, -1e7}, {0, 0, 1});
+    EXPECT_EQ(h.patch, 0);
+    EXPECT_NEAR(h.t, 1e7, 1e-3);
+    EXPECT_EQ(vis.intersect({0.25, 0.5, -1e7}, {0, 0, -1}).patch, -1);  // looking away
+    EXPECT_EQ(vis.intersect({5, 0.5, -1e7}, {0, 0, 1}).patch, -1);      // missing the scene
+    // Beyond what double precision can aim, and not finite: an Error, not an abort.
+    EXPECT_THROW(vis.intersect({0.25, 1e300, 0.5}, {0, -1, 0}), Error);
+    EXPECT_THROW(vis.intersect({0.25, 0.5, kInf}, {0, 0, 1}), Error);
+    EXPECT_THROW(vis.intersect({0.25, 0.5, 0}, {0, std::nan(""), 1}), Error);
+    EXPECT_THROW(vis.occluded({{0.25, 0.5, 0}, {0.25, std::nan(""), 2}, 0, 1}), Error);
 }
 
 TEST(Visibility, IntersectFindsNearestAndIgnoresOwnPatch) {

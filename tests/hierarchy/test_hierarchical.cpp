@@ -350,6 +350,30 @@ TEST(Hierarchical, UnitsDoNotChangeTheMesh) {
     EXPECT_LE(std::abs(dl), 0.01 * double(a.links().size()));
 }
 
+TEST(Hierarchical, ExtremeUnitsKeepTheShadows) {
+    // Scaled far beyond float range: the same refinement and the same light.
+    const Scene ref = closedRoom();
+    const Visibility vref(ref);
+    HierarchicalSolver a(ref, vref, HierarchicalOptions{});
+    a.run();
+    const MeshSolution ma = a.meshSolution();
+    for (double scale : {1e-30, 1e-19, 1e15, 1e19, 1e30}) {
+        Scene s = closedRoom();
+        scaleScene(s, scale);
+        const Visibility vis(s);
+        HierarchicalSolver b(s, vis, HierarchicalOptions{});
+        b.run();
+        const double de = double(a.elements().size()) - double(b.elements().size());
+        EXPECT_LE(std::abs(de), 0.01 * double(a.elements().size())) << "scale " << scale;
+        // Radiosity is exitance: the same for every unit of length.
+        const MeshSolution mb = b.meshSolution();
+        double ea = 0, eb = 0;
+        for (std::size_t i = 0; i < ma.size(); ++i) ea += ma.area[i] * ma.radiosity[i].y;
+        for (std::size_t i = 0; i < mb.size(); ++i) eb += mb.area[i] * mb.radiosity[i].y;
+        EXPECT_NEAR(eb / (scale * scale), ea, 1e-3 * ea) << "scale " << scale;
+    }
+}
+
 TEST(Hierarchical, RefusesTooManyInitialLinks) {
     const Scene scene = builtinScene("cornell");
     const Visibility vis(scene);
