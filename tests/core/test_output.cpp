@@ -4,6 +4,7 @@
 #include <hrad/core/render.h>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -99,6 +100,54 @@ TEST(OutputDir, CommitReplacesFilesOfTheSameName) {
     EXPECT_EQ(tmp.entries(), 1u);  // only `run`, no staging folder
 }
 
+TEST(OutputDir, CommitRemovesThePreviousRunsOtherOutputs) {
+    TempDir tmp("stale");
+    const fs::path target = tmp.path / "run";
+    {
+        OutputDir out(target);
+        writeRaw(out.file("dm_mesh.vtp"), "dm");
+        writeRaw(out.file("links.vtp"), "links");
+        writeRaw(out.file("steps/pass_1.vtp"), "p");
+        writeRaw(out.file("stats.json"), "1");
+        out.commit();
+    }
+    writeRaw(target / "notes.txt", "mine");
+    {
+        OutputDir out(target);
+        writeRaw(out.file("mesh.vtp"), "mesh");
+        writeRaw(out.file("stats.json"), "2");
+        out.commit();
+    }
+    EXPECT_EQ(readText(target / "stats.json"), "2");
+    EXPECT_EQ(readText(target / "mesh.vtp"), "mesh");
+    EXPECT_FALSE(fs::exists(target / "dm_mesh.vtp"));
+    EXPECT_FALSE(fs::exists(target / "links.vtp"));
+    EXPECT_FALSE(fs::exists(target / "steps"));
+    EXPECT_EQ(readText(target / "notes.txt"), "mine");  // not an output of hrad
+}
+
+TEST(OutputDir, StagingFoldersOfDeadProcessesAreRemoved) {
+    TempDir tmp("dead");
+    // The pid of a process that has exited (and been reaped).
+    const pid_t child = fork();
+    if (child == 0) _exit(0);
+    ASSERT_GT(child, 0);
+    int status = 0;
+    waitpid(child, &status, 0);
+    const fs::path dead = tmp.path / (".run.tmp-" + std::to_string(child));
+    const fs::path alive = tmp.path / (".run.tmp-1");  // init never dies
+    fs::create_directories(dead / "sub");
+    fs::create_directories(alive);
+    writeRaw(dead / "sub" / "x.vtp", "x");
+    {
+        OutputDir out(tmp.path / "run");
+        writeRaw(out.file("a.txt"), "a");
+        out.commit();
+    }
+    EXPECT_FALSE(fs::exists(dead));
+    EXPECT_TRUE(fs::exists(alive));
+}
+
 TEST(OutputDir, RejectsEscapingNames) {
     TempDir tmp("escape");
     OutputDir out(tmp.path / "run");
@@ -133,6 +182,27 @@ TEST(Images, PfmRoundTrip) {
         for (int c = 0; c < 3; ++c)
             EXPECT_FLOAT_EQ(float(back.pixels[i][c]), float(img.pixels[i][c]));
     EXPECT_EQ(readText(tmp.path / "i.pfm").substr(0, 3), "PF\n");
+}
+
+TEST(Images, PfmWithAHugeClaimedSizeNamesTheFile) {
+    TempDir tmp("pfmhuge");
+    const fs::path p = tmp.path / "huge.pfm";
+    writeRaw(p, "PF\n2000000000 2000000000\n-1\n" + std::string(48, '\0'));
+    try {
+        readPfm(p);
+        FAIL() << "accepted";
+    } catch (const Error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("huge.pfm: the PFM header claims 2000000000 x 2000000000"),
+                  std::string::npos)
+            << msg;
+    }
+    // One pixel short of its header.
+    const Image img = testImage();
+    writePfm(tmp.path / "i.pfm", img);
+    std::string text = readText(tmp.path / "i.pfm");
+    writeRaw(p, text.substr(0, text.size() - 12));
+    EXPECT_THROW(readPfm(p), Error);
 }
 
 TEST(Images, PngIsWrittenAndToneMapped) {
