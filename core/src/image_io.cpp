@@ -118,6 +118,16 @@ Image readPfm(const std::filesystem::path& path) {
         throw Error(fmt::format("{}: not a PFM file", path.string()));
     f.get();  // the single whitespace after the header
     const int channels = magic == "PF" ? 3 : 1;
+    // The header's size against the bytes that follow it, before allocating.
+    std::error_code ec;
+    const std::uintmax_t fileBytes = std::filesystem::file_size(path, ec);
+    const std::streamoff at = f.tellg();
+    const double needed = double(w) * double(h) * channels * 4.0;
+    if (ec || at < 0 || needed > double(fileBytes) - double(at))
+        throw Error(fmt::format(
+            "{}: the PFM header claims {} x {} pixels ({:.4g} bytes), but the "
+            "file holds {} bytes after it",
+            path.string(), w, h, needed, ec || at < 0 ? 0 : fileBytes - std::uintmax_t(at)));
     const bool fileLittle = scale < 0.0;
     const bool swap = fileLittle != (std::endian::native == std::endian::little);
     Image img(w, h);
