@@ -79,10 +79,45 @@ Vec3 bilinear(std::span<const Vec3> q, double s, double t) {
 }
 
 /// Count of pieces along an edge of length `len` so that none exceeds `maxEdge`.
-int piecesFor(double len, double maxEdge) {
-    const double k = std::ceil(len / maxEdge * (1.0 - 1e-12));
-    HRAD_ASSERT(k < 1e6, "uniform mesh: {} pieces along one edge (max edge {})", k, maxEdge);
-    return std::max(1, int(k));
+double piecesFor(double len, double maxEdge) {
+    return std::max(1.0, std::ceil(len / maxEdge * (1.0 - 1e-12)));
+}
+
+/// Grid size (quads) or split levels (fan triangles) of one patch, in double
+/// so that an absurd budget is measured rather than overflowed.
+struct LayoutEstimate {
+    double gridU = 1, gridV = 1;
+    int levels = 0;
+    double elements = 1;
+};
+
+LayoutEstimate estimateLayout(const std::vector<Vec3>& v, double maxEdge, int target) {
+    LayoutEstimate L;
+    if (v.size() == 4) {
+        if (maxEdge > 0.0) {
+            L.gridU =
+                piecesFor(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3])), maxEdge);
+            L.gridV =
+                piecesFor(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])), maxEdge);
+        } else {
+            L.gridU = L.gridV = std::max(1.0, std::round(std::sqrt(double(target))));
+        }
+        L.elements = L.gridU * L.gridV;
+        return L;
+    }
+    const double triangles = double(v.size()) - 2;
+    if (maxEdge > 0.0) {
+        double longest = 0.0;
+        for (std::size_t t = 1; t + 1 < v.size(); ++t)
+            longest = std::max({longest, glm::length(v[t] - v[0]), glm::length(v[t + 1] - v[t]),
+                                glm::length(v[t + 1] - v[0])});
+        while (L.levels < 64 && longest / std::ldexp(1.0, L.levels) > maxEdge * (1.0 + 1e-12))
+            ++L.levels;
+    } else {
+        while (L.levels < 64 && triangles * std::ldexp(1.0, 2 * L.levels) < target) ++L.levels;
+    }
+    L.elements = triangles * std::ldexp(1.0, 2 * L.levels);
+    return L;
 }
 
 void addElement(UniformMesh& m, int patch, std::initializer_list<std::uint32_t> ids) {
@@ -299,6 +334,27 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
                                                         : 0.0;
     const int target = std::max(1, opts.elementsPerPatch);
 
+    // The whole budget up front, before any work or allocation.
+    std::vector<LayoutEstimate> layouts;
+    layouts.reserve(scene.patches.size());
+    double total = 0.0, largest = 0.0;
+    int largestPatch = 0;
+    for (std::size_t pi = 0; pi < scene.patches.size(); ++pi) {
+        layouts.push_back(estimateLayout(scene.patches[pi].vertices, maxEdge, target));
+        total += layouts.back().elements;
+        if (layouts.back().elements > largest) {
+            largest = layouts.back().elements;
+            largestPatch = int(pi);
+        }
+    }
+    if (total > double(opts.maxElements))
+        throw Error(fmt::format(
+            "uniform mesh: {} would need {:.4g} elements ({:.4g} on patch {} alone), above the "
+            "limit of {}: use a larger max edge or fewer elements per patch",
+            maxEdge > 0.0 ? fmt::format("max edge {:g}", maxEdge)
+                          : fmt::format("{} elements per patch", target),
+            total, largest, largestPatch, opts.maxElements));
+
     for (std::size_t pi = 0; pi < scene.patches.size(); ++pi) {
         const Patch& patch = scene.patches[pi];
         const std::vector<Vec3>& v = patch.vertices;
@@ -307,18 +363,8 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
         UniformMesh::PatchLayout L;
         if (v.size() == 4) {
             L.kind = 0;
-            if (maxEdge > 0.0) {
-                L.gridU = piecesFor(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3])),
-                                    maxEdge);
-                L.gridV = piecesFor(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])),
-                                    maxEdge);
-            } else {
-                L.gridU = L.gridV = std::max(1, int(std::lround(std::sqrt(double(target)))));
-            }
-            HRAD_ASSERT(double(L.gridU) * L.gridV < 1e8,
-                        "uniform mesh: patch {} would have {}x{} "
-                        "elements",
-                        p, L.gridU, L.gridV);
+            L.gridU = int(layouts[pi].gridU);
+            L.gridV = int(layouts[pi].gridV);
             std::vector<std::uint32_t> ids(std::size_t(L.gridU + 1) * (L.gridV + 1));
             for (int j = 0; j <= L.gridV; ++j)
                 for (int i = 0; i <= L.gridU; ++i)
@@ -331,18 +377,7 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
         } else {
             L.kind = 1;
             L.triangles = int(v.size()) - 2;
-            if (maxEdge > 0.0) {
-                double longest = 0.0;
-                for (std::size_t t = 1; t + 1 < v.size(); ++t)
-                    longest =
-                        std::max({longest, glm::length(v[t] - v[0]), glm::length(v[t + 1] - v[t]),
-                                  glm::length(v[t + 1] - v[0])});
-                while (longest / double(1 << L.levels) > maxEdge * (1.0 + 1e-12)) ++L.levels;
-            } else {
-                while (double(L.triangles) * double(1 << (2 * L.levels)) < target) ++L.levels;
-            }
-            HRAD_ASSERT(L.levels <= 12, "uniform mesh: patch {} needs {} levels of splits", p,
-                        L.levels);
+            L.levels = layouts[pi].levels;
             const int N = 1 << L.levels;
             for (int t = 0; t < L.triangles; ++t) {
                 TriangleSplitter ts{

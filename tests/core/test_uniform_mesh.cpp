@@ -1,6 +1,7 @@
 // Uniform meshing: exact tiling of patches, O(1) location, welded vertices
 // and crack-free vertex reconstruction.
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/sampling.h>
@@ -9,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <vector>
 
@@ -287,6 +289,32 @@ TEST(UniformMesh, FurnaceElementRowsSumToOne) {
             if (m.patch[j] != m.patch[i]) sum += polygonFormFactor(polys[i], n, polys[j]);
         EXPECT_NEAR(sum, 1.0, 1e-5) << "element " << i;
     }
+}
+
+TEST(UniformMesh, ImpossibleBudgetsAreRefusedWithTheCountNeeded) {
+    const Scene scene = builtinScene("cornell");
+    UniformMeshOptions o;
+    o.maxEdge = 1e-4;  // the Cornell box is in mm: about 1.6e14 elements
+    try {
+        buildUniformMesh(scene, o);
+        FAIL() << "accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("max edge 0.0001 would need"), std::string::npos)
+            << e.what();
+    }
+    o = {};
+    o.elementsPerPatch = std::numeric_limits<int>::max();
+    EXPECT_THROW(buildUniformMesh(scene, o), Error);
+    // Triangles too, where 4^levels once overflowed an int.
+    Scene tri;
+    tri.materials.push_back(Material{"m", Color(0.5), Color(1.0)});
+    tri.addPatch({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 0);
+    o = {};
+    o.maxEdge = 1e-9;
+    EXPECT_THROW(buildUniformMesh(tri, o), Error);
+    o.maxEdge = 0.01;
+    // The longest edge, sqrt(2), in 256 pieces: 4^8 triangles.
+    EXPECT_EQ(buildUniformMesh(tri, o).size(), std::size_t(1) << 16);
 }
 
 }  // namespace

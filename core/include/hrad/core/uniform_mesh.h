@@ -20,6 +20,9 @@ struct UniformMeshOptions {
     /// Target element count per patch when no edge length is given: quads get
     /// a k x k grid with k = round(sqrt(n)), triangles 4^l >= n pieces.
     int elementsPerPatch = 16;
+    /// The mesh is refused up front, with the count it would need, beyond
+    /// this many elements (every method on it stores per-element arrays).
+    std::size_t maxElements = 10'000'000;
 };
 
 /// A flat-array mesh of elements (triangles or quads), each a planar convex
