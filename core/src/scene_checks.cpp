@@ -129,11 +129,19 @@ void findTJunctions(const Scene& scene, double tol, int maxExamples, SceneGeomet
         for (const Vec3& v : scene.patches[i].vertices) verts.push_back({v, i});
     if (verts.empty()) return;
 
-    // A uniform grid of about one vertex per cell.
+    // A uniform grid of about one vertex per cell for vertices spread through
+    // the volume, and no coarser than the mean edge where they lie on a few
+    // surfaces (a flat grid of 200,000 quads would otherwise put thousands
+    // of vertices in the cells around each edge).
     const Bounds3 box = scene.bounds();
     const double extent = std::max(box.diagonal(), 1e-300);
-    const double cell =
-        std::max(extent / std::cbrt(double(verts.size())), 4.0 * tol + 1e-12 * extent);
+    double edgeSum = 0.0;
+    for (const Patch& p : scene.patches)
+        for (std::size_t s = 0; s < p.vertices.size(); ++s)
+            edgeSum += glm::length(p.vertices[(s + 1) % p.vertices.size()] - p.vertices[s]);
+    const double meanEdge = edgeSum / double(verts.size());
+    const double cell = std::max(std::min(extent / std::cbrt(double(verts.size())), meanEdge),
+                                 4.0 * tol + 1e-12 * extent);
     auto coord = [&](double x, double lo) { return std::int64_t(std::floor((x - lo) / cell)); };
     auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) {
         return (std::uint64_t(i) * 73856093u) ^ (std::uint64_t(j) * 19349663u) ^
