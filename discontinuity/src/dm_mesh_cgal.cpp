@@ -14,6 +14,7 @@
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <hrad/core/error.h>
 #include <hrad/core/log.h>
 
 #include <algorithm>
@@ -416,8 +417,28 @@ class PatchMesher {
 
 }  // namespace
 
+double estimateRefinedTriangles(const Scene& scene, const DisplayMeshOptions& options) {
+    if (!(options.refineSize > 0)) return 0.0;
+    const double edge = options.refineSize * scene.diameter();
+    double area = 0.0;
+    for (const Patch& p : scene.patches) area += p.area;
+    return area / (std::sqrt(3.0) / 4.0 * edge * edge);
+}
+
+void checkDisplayMeshBudget(const Scene& scene, const DisplayMeshOptions& options) {
+    const double n = estimateRefinedTriangles(scene, options);
+    if (n > options.maxRefinedTriangles)
+        throw Error(
+            fmt::format("display mesh: a refinement size of {:g} of the scene diameter "
+                        "gives at least {:.3g} triangles, above the limit of {:.3g}: use "
+                        "a size of {:.3g} or more",
+                        options.refineSize, n, options.maxRefinedTriangles,
+                        options.refineSize * std::sqrt(n / options.maxRefinedTriangles)));
+}
+
 DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
                              const DisplayMeshOptions& options) {
+    checkDisplayMeshBudget(scene, options);
     const auto start = std::chrono::steady_clock::now();
     DisplayMesh mesh;
     const int n = int(scene.patches.size());

@@ -5,6 +5,7 @@
 
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
+#include <hrad/core/obj_loader.h>
 #include <hrad/core/output.h>
 #include <hrad/solvers/path_reference.h>
 
@@ -43,8 +44,7 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
 }  // namespace
 
 Csv readCsv(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path, 0, "cannot read the points file");
+    std::istringstream in(readTextFile(path, "points file"));
     Csv csv;
     std::string line;
     int n = 0;

@@ -270,6 +270,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     if (!(options.displayMesh.refineSize >= 0.0))
         throw Error(fmt::format("hierarchical-dm: display-mesh size must be >= 0 (got {})",
                                 options.displayMesh.refineSize));
+    checkDisplayMeshBudget(scene, options.displayMesh);
 
     // 1. Discontinuities.
     const DiscontinuitySet set = computeDiscontinuities(scene, options.discontinuities);

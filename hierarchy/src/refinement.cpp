@@ -396,6 +396,14 @@ std::size_t HierarchyState::refinePass() {
     if (initial) {
         const int np = tree.patchCount();
         const double tol = 1e-9 * diameter;
+        // Quadratic: said before it starts, so that a large scene does not
+        // look like a hang (about 1e8 pairs a second on one core).
+        const double pairCount = 0.5 * double(np) * double(np - 1);
+        if (pairCount > 1e9)
+            log().warn(
+                "hierarchical radiosity: the initial linking tests {:.3g} pairs of the {} "
+                "patches (quadratic in the patch count): expect about {:.0f} s",
+                pairCount, np, pairCount / 1e8);
         for (int p = 0; p < np; ++p) {
             for (int q = p + 1; q < np; ++q) {
                 // Useless if neither side gathers.

@@ -375,5 +375,46 @@ TEST_F(Cli, CompareWorksWithTheDiscontinuityMethod) {
     }
 }
 
+TEST_F(Cli, ARunReplacesThePreviousRunsOutputsAsAWhole) {
+    Result r = run("solve furnace --method hierarchical-dm --dm-mesh-size 0.2 --out o -q");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    ASSERT_TRUE(fs::exists(dir / "o" / "dm_mesh.vtp"));
+    ASSERT_TRUE(fs::exists(dir / "o" / "links.vtp"));
+    std::ofstream(dir / "o" / "notes.txt") << "mine";
+    r = run("solve furnace --method uniform --out o -q");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_TRUE(fs::exists(dir / "o" / "mesh.vtp"));
+    EXPECT_FALSE(fs::exists(dir / "o" / "dm_mesh.vtp"));
+    EXPECT_FALSE(fs::exists(dir / "o" / "links.vtp"));
+    EXPECT_FALSE(fs::exists(dir / "o" / "discontinuities.vtp"));
+    EXPECT_TRUE(fs::exists(dir / "o" / "notes.txt"));
+}
+
+TEST_F(Cli, ImpossibleMeshBudgetsAreRefusedWithTheNumberNeeded) {
+    Result r = run("solve cornell --method uniform --max-edge 1e-6 --out o -q");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("uniform mesh: max edge 1e-06 would need"), std::string::npos) << r.err;
+    r = run("solve cornell --method uniform --elements-per-patch 2000000000 --out o -q");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("elements per patch would need"), std::string::npos) << r.err;
+    r = run("solve cornell --method hierarchical-dm --dm-mesh-size 1e-6 --out o -q");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("display mesh: a refinement size of 1e-06"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
+TEST_F(Cli, BinaryPointsFileAndHugePfmNameTheFile) {
+    fs::create_symlink("/dev/zero", dir / "zero.csv");
+    Result r = run("reference cornell --points zero.csv --out ref.csv -q");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("zero.csv: binary data"), std::string::npos) << r.err;
+    std::ofstream(dir / "huge.pfm", std::ios::binary) << "PF\n1000000 1000000\n-1\n"
+                                                      << std::string(12, '\0');
+    std::ofstream(dir / "small.pfm", std::ios::binary) << "PF\n1 1\n-1\n" << std::string(12, '\0');
+    r = run("image-error huge.pfm small.pfm");
+    EXPECT_EQ(r.rc, 1);
+    EXPECT_NE(r.err.find("huge.pfm: the PFM header claims"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace hrad

@@ -2,6 +2,7 @@
 // edges, no vertex lies inside another triangle's edge, and each patch's
 // triangles cover exactly the patch.
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
 #include <hrad/discontinuity/discontinuity.h>
 #include <hrad/discontinuity/dm_mesh.h>
 #include <hrad/discontinuity/dm_output.h>
@@ -132,4 +133,21 @@ TEST(DisplayMesh, CornellBox) {
     std::printf("cornell DM refined (size 0.05 diameter): %lld triangles, %.1f ms\n",
                 (long long)fine.stats.triangles, 1e3 * fine.stats.seconds);
     expectConforming(scene, set, fine, 1e-7 * scene.diameter());
+}
+
+TEST(DisplayMesh, TinyRefinementSizeIsRefusedUpFront) {
+    const Scene scene = builtinScene("cornell");
+    DisplayMeshOptions o;
+    o.refineSize = 0.03;
+    const double n = estimateRefinedTriangles(scene, o);
+    // The Cornell box gives 12,922 triangles at 0.03, discontinuities included.
+    EXPECT_GT(n, 3000.0);
+    EXPECT_LT(n, 12922.0);
+    o.refineSize = 1e-5;
+    try {
+        buildDisplayMesh(scene, DiscontinuitySet{}, o);
+        FAIL() << "accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("above the limit"), std::string::npos) << e.what();
+    }
 }

@@ -30,7 +30,21 @@ struct DisplayMeshOptions {
     /// Tolerance relative to the scene diameter: snapping end points onto the
     /// patch boundary, welding end points, shortest segment kept.
     double relTolerance = 1e-7;
+    /// Refused up front (before any discontinuity or hierarchy work when
+    /// called through hierarchical-dm) when estimateRefinedTriangles() is
+    /// above this: every display vertex gets a final gather.
+    double maxRefinedTriangles = 5e6;
 };
+
+/// Triangles that Delaunay refinement to options.refineSize gives at least:
+/// the patches' area over that of an equilateral triangle with edges of the
+/// bound (0 without refinement). The Cornell box at 0.03 gives about half
+/// its 12,922 triangles, the discontinuities adding the rest.
+double estimateRefinedTriangles(const Scene& scene, const DisplayMeshOptions& options);
+
+/// Throws hrad::Error naming the estimate when it is above
+/// options.maxRefinedTriangles.
+void checkDisplayMeshBudget(const Scene& scene, const DisplayMeshOptions& options);
 
 struct DisplayMeshStats {
     std::int64_t segmentsInserted = 0;
