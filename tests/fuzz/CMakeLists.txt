@@ -1,5 +1,5 @@
 # libFuzzer targets (clang only): cmake -DHRAD_FUZZ=ON with CXX=clang++.
-foreach(target fuzz_obj fuzz_scene_file)
+foreach(target fuzz_obj fuzz_scene_file fuzz_pfm)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE hrad::core)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
@@ -7,4 +7,21 @@ foreach(target fuzz_obj fuzz_scene_file)
   target_compile_definitions(${target} PRIVATE
     HRAD_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     HRAD_SCENES="${PROJECT_SOURCE_DIR}/experiments/scenes")
+endforeach()
+
+# The readers of the command line (scene-file options, point CSVs) live in
+# experiments/cli: its sources without main() as a library for the targets.
+file(GLOB HRAD_FUZZ_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/experiments/cli/*.cpp)
+list(FILTER HRAD_FUZZ_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+add_library(hrad_fuzz_cli STATIC ${HRAD_FUZZ_CLI_SOURCES})
+target_include_directories(hrad_fuzz_cli PUBLIC ${PROJECT_SOURCE_DIR}/experiments/cli)
+target_link_libraries(hrad_fuzz_cli PUBLIC hrad::core hrad::solvers hrad::hierarchy
+  hrad::discontinuity CLI11::CLI11 OpenSSL::Crypto)
+target_compile_definitions(hrad_fuzz_cli PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
+foreach(target fuzz_points_csv fuzz_scene_options)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE hrad_fuzz_cli)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
