@@ -31,9 +31,15 @@ namespace {
 
 // Phase A, exact: the constraints go into a Constrained_triangulation_plus_2
 // with exact constructions, which computes every crossing exactly.
+// Its vertices and faces carry time stamps (the bases of Delaunay_mesh_2
+// do), so that handles compare by creation order, not by heap address: the
+// constraint hierarchy orders its maps by vertex handle, and with addresses
+// the mesh differed from run to run with the heap's layout.
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using ETds = CGAL::Triangulation_data_structure_2<CGAL::Delaunay_mesh_vertex_base_2<EK>,
+                                                  CGAL::Delaunay_mesh_face_base_2<EK>>;
 using ECDT = CGAL::Constrained_triangulation_plus_2<
-    CGAL::Constrained_Delaunay_triangulation_2<EK, CGAL::Default, CGAL::Exact_intersections_tag>>;
+    CGAL::Constrained_Delaunay_triangulation_2<EK, ETds, CGAL::Exact_intersections_tag>>;
 // Phase B, doubles: the noded result (no crossings left) is rebuilt over exact
 // predicates with double points for Delaunay refinement and conformity
 // insertion. Refining over lazy exact numbers would chain constructions on

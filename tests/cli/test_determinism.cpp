@@ -1,11 +1,14 @@
 // Every method gives the same answer with 1 and 2 threads and across runs:
 // the radiosity arrays of mesh.vtp are identical bit for bit, and so is
 // every value of stats.json except times, memory and the command line.
+#include <hrad/core/builtin_scenes.h>
 #include <hrad/core/vtk_io.h>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <cstring>
+#include <fstream>
 
 #include "cli_process.h"
 
@@ -40,8 +43,8 @@ struct RunResult {
 };
 
 RunResult solveOnce(const fs::path& dir, const std::vector<std::string>& options, int threads,
-                    const std::string& out) {
-    std::vector<std::string> args = {"solve", "cornell",   "--out",
+                    const std::string& out, const std::string& scene = "cornell") {
+    std::vector<std::string> args = {"solve", scene,       "--out",
                                      out,     "-q",        "--render",
                                      "none",  "--threads", std::to_string(threads)};
     args.insert(args.end(), options.begin(), options.end());
@@ -150,6 +153,54 @@ INSTANTIATE_TEST_SUITE_P(
                    with(kHierarchical, {"--oracle", "bounds", "--bound-variant", "conservative",
                                         "--hierarchy-solver", "jacobi"})}),
     [](const ::testing::TestParamInfo<MethodCase>& info) { return info.param.name; });
+
+/// `scene` as an OBJ file with one material per scene material.
+void writeObj(const Scene& scene, const fs::path& dir, const std::string& name) {
+    std::ofstream mtl(dir / (name + ".mtl"));
+    for (const Material& m : scene.materials)
+        mtl << fmt::format("newmtl {}\nKd {} {} {}\nKe {} {} {}\n", m.name, m.reflectance.x,
+                           m.reflectance.y, m.reflectance.z, m.emission.x, m.emission.y,
+                           m.emission.z);
+    std::ofstream obj(dir / (name + ".obj"));
+    obj << "mtllib " << name << ".mtl\n";
+    std::size_t base = 1;
+    for (const Patch& p : scene.patches) {
+        for (const Vec3& v : p.vertices) obj << fmt::format("v {} {} {}\n", v.x, v.y, v.z);
+        obj << "usemtl " << scene.materials[p.material].name << "\nf";
+        for (std::size_t k = 0; k < p.vertices.size(); ++k) obj << ' ' << base + k;
+        obj << '\n';
+        base += p.vertices.size();
+    }
+}
+
+TEST(Determinism, DisplayMeshOfAFurnishedRoom) {
+    // Many boxes on one floor: segments of several emitter edges cross on
+    // each receiver, and the display mesh is refined around them.
+    const fs::path dir = scratchFolder("hrad-test-determinism");
+    writeObj(roomWithBoxes(12), dir, "room");
+    const std::vector<std::string> o = {"--method",
+                                        "hierarchical-dm",
+                                        "--min-area-relative",
+                                        "5e-3",
+                                        "--max-passes",
+                                        "2",
+                                        "--shadow-rays",
+                                        "4",
+                                        "--bounds-epsilon",
+                                        "1e-2",
+                                        "--dm-mesh-size",
+                                        "0.05",
+                                        "--gather-rays",
+                                        "4"};
+    const RunResult first = solveOnce(dir, o, 2, "a", "room.obj");
+    const RunResult again = solveOnce(dir, o, 2, "b", "room.obj");
+    const RunResult third = solveOnce(dir, o, 2, "c", "room.obj");
+    const RunResult one = solveOnce(dir, o, 1, "d", "room.obj");
+    expectIdentical(first, again, "room, two runs with 2 threads");
+    expectIdentical(first, third, "room, three runs with 2 threads");
+    expectIdentical(first, one, "room, 2 vs 1 threads");
+    fs::remove_all(dir);
+}
 
 TEST(Determinism, ReferencePointsWithOneAndTwoThreadsAndAcrossRuns) {
     const fs::path dir = scratchFolder("hrad-test-determinism");
