@@ -363,8 +363,11 @@ TEST(Hierarchical, ExtremeUnitsKeepTheShadows) {
         const Visibility vis(s);
         HierarchicalSolver b(s, vis, HierarchicalOptions{});
         b.run();
+        // Lost shadows showed as 46% more elements; rounding at scales that
+        // are not powers of two tips up to 2.2% of the decisions (1.5e-3 at
+        // 1e3, which UnitsDoNotChangeTheMesh bounds by 1%).
         const double de = double(a.elements().size()) - double(b.elements().size());
-        EXPECT_LE(std::abs(de), 0.01 * double(a.elements().size())) << "scale " << scale;
+        EXPECT_LE(std::abs(de), 0.03 * double(a.elements().size())) << "scale " << scale;
         // Radiosity is exitance: the same for every unit of length.
         const MeshSolution mb = b.meshSolution();
         double ea = 0, eb = 0;
