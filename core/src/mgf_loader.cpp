@@ -331,7 +331,7 @@ class Reader {
         }
         const int mat = material(src, e);
         addInputPolygon(scene_, loop, mat, group(), src.name, e.line, src.fileIndex,
-                        {opts_.planarityTolerance, opts_.minRelativeArea}, warnedSplit_, chain());
+                        {opts_.planarityTolerance, opts_.minRelativeArea, false}, split_, chain());
     }
 
     void face(const Source& src, const Entity& e) {
@@ -861,7 +861,8 @@ class Reader {
     std::unordered_map<std::string, int> groupIndex_;
     int group_ = -1;
     bool groupValid_ = false;
-    bool warnedSplit_ = false, warnedIes_ = false;
+    PolygonSplitLog split_;
+    bool warnedIes_ = false;
     std::set<std::string> warnedKeys_;
 };
 

@@ -14,6 +14,7 @@
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <hrad/core/error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/segment_distance.h>
 
@@ -31,9 +32,15 @@ namespace {
 
 // Phase A, exact: the constraints go into a Constrained_triangulation_plus_2
 // with exact constructions, which computes every crossing exactly.
+// Its vertices and faces carry time stamps (the bases of Delaunay_mesh_2
+// do), so that handles compare by creation order, not by heap address: the
+// constraint hierarchy orders its maps by vertex handle, and with addresses
+// the mesh differed from run to run with the heap's layout.
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using ETds = CGAL::Triangulation_data_structure_2<CGAL::Delaunay_mesh_vertex_base_2<EK>,
+                                                  CGAL::Delaunay_mesh_face_base_2<EK>>;
 using ECDT = CGAL::Constrained_triangulation_plus_2<
-    CGAL::Constrained_Delaunay_triangulation_2<EK, CGAL::Default, CGAL::Exact_intersections_tag>>;
+    CGAL::Constrained_Delaunay_triangulation_2<EK, ETds, CGAL::Exact_intersections_tag>>;
 // Phase B, doubles: the noded result (no crossings left) is rebuilt over exact
 // predicates with double points for Delaunay refinement and conformity
 // insertion. Refining over lazy exact numbers would chain constructions on
@@ -414,8 +421,28 @@ class PatchMesher {
 
 }  // namespace
 
+double estimateRefinedTriangles(const Scene& scene, const DisplayMeshOptions& options) {
+    if (!(options.refineSize > 0)) return 0.0;
+    const double edge = options.refineSize * scene.diameter();
+    double area = 0.0;
+    for (const Patch& p : scene.patches) area += p.area;
+    return area / (std::sqrt(3.0) / 4.0 * edge * edge);
+}
+
+void checkDisplayMeshBudget(const Scene& scene, const DisplayMeshOptions& options) {
+    const double n = estimateRefinedTriangles(scene, options);
+    if (n > options.maxRefinedTriangles)
+        throw Error(
+            fmt::format("display mesh: a refinement size of {:g} of the scene diameter "
+                        "gives at least {:.3g} triangles, above the limit of {:.3g}: use "
+                        "a size of {:.3g} or more",
+                        options.refineSize, n, options.maxRefinedTriangles,
+                        options.refineSize * std::sqrt(n / options.maxRefinedTriangles)));
+}
+
 DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
                              const DisplayMeshOptions& options) {
+    checkDisplayMeshBudget(scene, options);
     const auto start = std::chrono::steady_clock::now();
     DisplayMesh mesh;
     const int n = int(scene.patches.size());

@@ -5,6 +5,7 @@
 
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
+#include <hrad/core/obj_loader.h>
 #include <hrad/core/output.h>
 #include <hrad/solvers/path_reference.h>
 

@@ -87,9 +87,11 @@ TEST_F(CsvFile, FolderAndBinaryDataAreNamed) {
     EXPECT_NE(msg.find("is a directory"), std::string::npos) << msg;
     const std::string bin = write("bin.csv", std::string("x,y\n1,\0", 7) + "2\n");
     msg = inputError([&] { readCsv(bin); });
-    EXPECT_NE(msg.find("bin.csv:2: binary data"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("bin.csv"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("binary data"), std::string::npos) << msg;
     msg = inputError([&] { readCsv((dir / "missing.csv").string()); });
-    EXPECT_NE(msg.find("cannot read"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("missing.csv"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("not found"), std::string::npos) << msg;
 }
 
 TEST_F(CsvFile, NumbersMustBeFinite) {

@@ -1,10 +1,12 @@
 #include <hrad/core/error.h>
+#include <hrad/core/obj_loader.h>
 #include <hrad/evaluation/csv.h>
 
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace hrad {
 
@@ -32,11 +34,8 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
 }  // namespace
 
 Csv readCsv(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-        throw InputError(path, 0, "is a directory, not a points file");
-    std::ifstream in(path);
-    if (!in) throw InputError(path, 0, "cannot read the points file");
+    // Bounded and checked for binary data before any line is split.
+    std::istringstream in(readTextFile(path, "points file"));
     Csv csv;
     std::string line;
     int n = 0;

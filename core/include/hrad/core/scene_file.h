@@ -51,7 +51,8 @@ SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOption
 SceneSource loadSceneFile(const std::filesystem::path& path, const SceneLoadOptions& load = {});
 
 /// Read one mesh file (.obj or .mgf, by its extension) into `scene`.
+/// OBJ files follow `obj` (where their material libraries may lie).
 void loadMeshFile(const std::filesystem::path& path, Scene& scene,
-                  const SceneLoadOptions& load = {});
+                  const SceneLoadOptions& load = {}, const ObjOptions& obj = {});
 
 }  // namespace hrad
