@@ -142,7 +142,7 @@ std::vector<int> distinctLoop(std::vector<int> idx, const std::vector<Vec3>& v) 
 }
 
 /// Read the MTL file an OBJ's `mtllib` names, relative to the OBJ's folder
-/// `dir`. It must lie within opts.mtlRoot (default `dir`) unless
+/// `dir`. It must lie within `dir` or opts.mtlRoot unless
 /// opts.mtlAnywhere: a scene from elsewhere must not make hrad read any file
 /// on the machine. The same library named again is not read again.
 void loadMtlLibrary(const std::string& lib, const std::filesystem::path& dir,
@@ -152,14 +152,21 @@ void loadMtlLibrary(const std::string& lib, const std::filesystem::path& dir,
     std::error_code ec;
     const fs::path real = fs::weakly_canonical(mp, ec);
     if (!opts.mtlAnywhere) {
-        const fs::path root = fs::weakly_canonical(opts.mtlRoot.empty() ? dir : opts.mtlRoot, ec);
-        const fs::path rel = real.lexically_relative(root);
-        if (ec || rel.empty() || *rel.begin() == "..")
-            throw InputError(name, line,
-                             fmt::format("material library '{}' lies outside the scene's folder "
-                                         "'{}' (a scene file's [[mesh]] mtllib_anywhere = true "
-                                         "allows it)",
-                                         lib, root.string()));
+        const auto inside = [&](const fs::path& folder) {
+            std::error_code e;
+            const fs::path rel = real.lexically_relative(fs::weakly_canonical(folder, e));
+            return !e && !rel.empty() && *rel.begin() != "..";
+        };
+        if (ec || !(inside(dir) || (!opts.mtlRoot.empty() && inside(opts.mtlRoot))))
+            throw InputError(
+                name, line,
+                fmt::format("material library '{}' lies outside the scene's folder ('{}'{}; a "
+                            "scene file's [[mesh]] mtllib_anywhere = true allows it)",
+                            lib, fs::weakly_canonical(dir, ec).string(),
+                            opts.mtlRoot.empty()
+                                ? std::string()
+                                : fmt::format(" or the scene file's '{}'",
+                                              fs::weakly_canonical(opts.mtlRoot, ec).string())));
     }
     if (!fs::is_regular_file(mp, ec))
         throw InputError(name, line, fmt::format("material library '{}' not found", mp.string()));

@@ -237,12 +237,13 @@ int runSolve(CLI::App& app, SolveState& st) {
     timer.start("output");
     // The run's metadata in every file's FieldData, for ParaView's
     // spreadsheet view and for scripts that meet a file alone.
+    const nlohmann::json options = parametersJson(app, fromScene, optionValues(st.method, st.run));
     const std::vector<std::pair<std::string, std::string>> runInfo = {
         {"hrad_version", std::string(HRAD_VERSION)},
         {"method", st.method.method},
         {"scene", st.scene},
         {"command", nlohmann::json(commandLine()).dump()},
-        {"options", parametersJson(app, fromScene).dump()}};
+        {"options", options.dump()}};
     auto withInfo = [&](PolyData pd) {
         pd.fieldData.insert(pd.fieldData.end(), runInfo.begin(), runInfo.end());
         return pd;
@@ -338,7 +339,7 @@ int runSolve(CLI::App& app, SolveState& st) {
         {"phases", timer.toJson()},
         {"peak_memory_bytes", peakMemoryBytes()},
         {"threads", nThreads},
-        {"options", parametersJson(app, fromScene, optionValues(st.method, st.run))},
+        {"options", options},
         {"output", std::filesystem::absolute(target).lexically_normal().string()},
     };
     if (series) mine["pvd_steps"] = series->size();

@@ -62,7 +62,7 @@ TEST_F(ReferenceInputs, PointsFolderIsNamedAsAFolder) {
     fs::create_directories(dir / "ptsdir");
     const Result r = run("reference furnace --points ptsdir --out ref.csv");
     EXPECT_EQ(r.rc, 1);
-    EXPECT_NE(r.err.find("ptsdir: is a directory"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("ptsdir: points file is a directory"), std::string::npos) << r.err;
 }
 
 TEST_F(ReferenceInputs, SceneFileReferenceIsRelativeToTheSceneFile) {

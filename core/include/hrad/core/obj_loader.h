@@ -16,9 +16,9 @@ struct ObjOptions {
     /// A polygon whose area is below this fraction of its diameter squared is
     /// rejected as degenerate.
     double minRelativeArea = 1e-10;
-    /// Folder that `mtllib` files must lie in (after resolving "..", and
-    /// symlinks): empty means the OBJ file's own folder. A scene file sets
-    /// its own folder.
+    /// `mtllib` files must lie in the OBJ file's own folder or, when this is
+    /// set, in this one (after resolving ".." and symlinks). A scene file
+    /// sets its own folder.
     std::filesystem::path mtlRoot;
     /// Follow `mtllib` paths wherever they point (a scene file's
     /// `mtllib_anywhere = true`).

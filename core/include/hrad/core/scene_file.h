@@ -18,6 +18,7 @@
 //                               # ring, torus divisions per quarter circle
 #pragma once
 
+#include <hrad/core/obj_loader.h>
 #include <hrad/core/scene.h>
 
 #include <filesystem>
