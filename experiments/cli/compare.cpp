@@ -45,7 +45,7 @@ int runCompare(CLI::App& app, CompareState& st) {
     const SceneSource src = loadSceneSource(st.scene, st.load);
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
     setQuiet(st.run.quiet);
-    st.run.threads = capThreads(st.run.threads, "--threads");
+    st.run.threads = capThreads(st.run.threads, threadsSource(fromScene));
     if (st.run.threads > 0)
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
     const Scene& scene = src.scene;

@@ -167,4 +167,10 @@ int capThreads(int requested, const std::string& what) {
     return most;
 }
 
+std::string threadsSource(const std::vector<std::string>& fromScene) {
+    return std::find(fromScene.begin(), fromScene.end(), "threads") != fromScene.end()
+               ? "the scene file's threads ="
+               : "--threads";
+}
+
 }  // namespace hrad::cli

@@ -154,5 +154,8 @@ std::string suggestOption(const CLI::App& app, std::string given);
 /// The thread count to use for `requested` (0 = all cores): at most four
 /// times the cores, with a warning naming `what` when capped.
 int capThreads(int requested, const std::string& what);
+/// How a warning names the thread count: the scene file's `[options]
+/// threads` when the scene file gave it (`fromScene`), else `--threads`.
+std::string threadsSource(const std::vector<std::string>& fromScene);
 
 }  // namespace hrad::cli

@@ -175,7 +175,7 @@ int runSolve(CLI::App& app, SolveState& st) {
     resolveFromScene(st.output.referencePoints, "reference-points", fromScene, st.scene);
     resolveFromScene(st.output.referenceImage, "reference-image", fromScene, st.scene);
     setQuiet(st.run.quiet);
-    st.run.threads = capThreads(st.run.threads, "--threads");
+    st.run.threads = capThreads(st.run.threads, threadsSource(fromScene));
     if (st.run.threads > 0)
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
     const std::size_t nThreads =

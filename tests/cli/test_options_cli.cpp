@@ -127,7 +127,8 @@ TEST_F(Options, ThreadsAreCappedAtFourTimesTheCores) {
     writeScene("method = \"uniform\"\nrender = \"none\"\nthreads = 1000000\n");
     r = run("solve room.toml --out b");
     ASSERT_EQ(r.rc, 0) << r.err;
-    EXPECT_NE(r.err.find("capped at"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("the scene file's threads = 1000000 capped at"), std::string::npos)
+        << r.err;
     stats = nlohmann::json::parse(readText(dir / "b" / "stats.json"));
     EXPECT_LE(stats["threads"].get<int>(), most);
     EXPECT_EQ(stats["options"]["threads"]["source"], "scene file");
