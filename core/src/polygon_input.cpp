@@ -12,7 +12,8 @@ void warnInput(Scene& scene, const std::string& msg) {
 
 void addInputPolygon(Scene& scene, const std::vector<Vec3>& poly, int material, int group,
                      const std::string& file, int line, int fileIndex,
-                     const PolygonInputOptions& opts, PolygonSplitLog& split, const std::string& where) {
+                     const PolygonInputOptions& opts, PolygonSplitLog& split,
+                     const std::string& where) {
     const double diam = polygonDiameter(poly);
     const double area = polygonArea(poly);
     if (!std::isfinite(area) || !std::isfinite(diam))
@@ -69,12 +70,11 @@ void addInputPolygon(Scene& scene, const std::vector<Vec3>& poly, int material, 
 
 void warnConcaveSplits(Scene& scene, const std::string& file, const PolygonSplitLog& split) {
     if (split.concaveCount == 0) return;
-    warnInput(scene, fmt::format("{}:{}: concave polygon split into triangles{}", file,
-                                 split.concaveLine,
-                                 split.concaveCount > 1
-                                     ? fmt::format(" ({} concave polygons in the file)",
-                                                   split.concaveCount)
-                                     : std::string()));
+    warnInput(scene, fmt::format(
+                         "{}:{}: concave polygon split into triangles{}", file, split.concaveLine,
+                         split.concaveCount > 1
+                             ? fmt::format(" ({} concave polygons in the file)", split.concaveCount)
+                             : std::string()));
 }
 
 }  // namespace hrad

@@ -2,11 +2,11 @@
 // options, the [options] table of scene files, the method dispatch.
 #pragma once
 
+#include <hrad/core/progress.h>
 #include <hrad/core/scene_file.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
-#include <hrad/core/progress.h>
 #include <hrad/evaluation/csv.h>
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>

@@ -48,8 +48,8 @@ HierarchicalPassCallback passCallback(const Snapshot& snapshot) {
 
 MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                              const Snapshot& snapshot, const ProgressCallback& progress) {
-    HierarchicalResult r =
-        solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress), passCallback(snapshot));
+    HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress),
+                                                      passCallback(snapshot));
     return {std::move(r.solution), std::move(r.links), {}, {}};
 }
 

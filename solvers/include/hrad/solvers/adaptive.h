@@ -14,10 +14,10 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/solvers/element_geometry.h>
-#include <hrad/core/progress.h>
 #include <hrad/solvers/radiosity_solvers.h>
 
 #include <nlohmann/json.hpp>

@@ -3,9 +3,9 @@
 // j, stored sparse by rows (CSR) so that gathering is a cache-friendly loop.
 #pragma once
 
+#include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
-#include <hrad/core/progress.h>
 
 #include <nlohmann/json.hpp>
 

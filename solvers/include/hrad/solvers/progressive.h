@@ -5,9 +5,9 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
-#include <hrad/core/progress.h>
 #include <hrad/solvers/radiosity_solvers.h>
 
 #include <nlohmann/json.hpp>

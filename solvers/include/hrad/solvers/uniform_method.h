@@ -4,12 +4,12 @@
 // timings and every parameter.
 #pragma once
 
+#include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/solvers/adaptive.h>
 #include <hrad/solvers/form_factor_matrix.h>
-#include <hrad/core/progress.h>
 #include <hrad/solvers/progressive.h>
 #include <hrad/solvers/radiosity_solvers.h>
 
