@@ -1,9 +1,10 @@
 add_subdirectory(evaluation)
+add_subdirectory(methods)
 
 file(GLOB HRAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(hrad ${HRAD_CLI_SOURCES})
-target_link_libraries(hrad PRIVATE hrad::core hrad::solvers hrad::hierarchy hrad::discontinuity
-  hrad::evaluation CLI11::CLI11 hrad_warnings)
+target_link_libraries(hrad PRIVATE hrad::core hrad::methods hrad::evaluation CLI11::CLI11
+  hrad_warnings)
 target_compile_definitions(hrad PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
 
 if(HRAD_BUILD_BENCHMARKS)
@@ -12,7 +13,7 @@ if(HRAD_BUILD_BENCHMARKS)
   if(HRAD_BENCH_SOURCES)
     add_executable(hrad_bench ${HRAD_BENCH_SOURCES})
     target_link_libraries(hrad_bench PRIVATE hrad::core hrad::solvers hrad::hierarchy
-      hrad::discontinuity benchmark::benchmark hrad_warnings)
+      hrad::discontinuity hrad::methods benchmark::benchmark hrad_warnings)
   endif()
 endif()
 

@@ -1,5 +1,5 @@
 // Discontinuity meshing (discontinuity/) and hierarchical radiosity on the
-// discontinuity mesh (hierarchy/hierarchical_dm.h):
+// discontinuity mesh (methods/hierarchical_dm.h):
 //   - segments and the CGAL display mesh of the Cornell box;
 //   - the same for a room of about 10,000 polygons (boxes on a floor under
 //     one area light);
@@ -13,7 +13,7 @@
 #include <hrad/core/visibility.h>
 #include <hrad/discontinuity/discontinuity.h>
 #include <hrad/discontinuity/dm_mesh.h>
-#include <hrad/hierarchy/hierarchical_dm.h>
+#include <hrad/methods/hierarchical_dm.h>
 
 #include <benchmark/benchmark.h>
 

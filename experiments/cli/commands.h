@@ -1,5 +1,5 @@
 // The subcommands of the `hrad` executable and what they share: the method
-// options, the [options] table of scene files, the method dispatch.
+// options on the command line, the [options] table of scene files.
 #pragma once
 
 #include <hrad/core/progress.h>
@@ -8,10 +8,12 @@
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
 #include <hrad/evaluation/csv.h>
-#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/methods/hierarchical_dm.h>
+#include <hrad/methods/method.h>
+#include <hrad/methods/method_options.h>
 
-#include "method_options.h"
+#include "option_fields.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -24,6 +26,22 @@
 #include <vector>
 
 namespace hrad::cli {
+
+// The methods and their options live in hrad::methods (experiments/methods);
+// the CLI parses and prints them.
+using methods::findMethod;
+using methods::Method;
+using methods::methodNames;
+using methods::MethodOptions;
+using methods::MethodResult;
+using methods::runMethod;
+using methods::RunOptions;
+using methods::Snapshot;
+
+/// Declare the method options on a subcommand (groups "Method", "Mesh", ...).
+void addMethodOptions(CLI::App& app, MethodOptions& o);
+/// Declare the run options (--threads, -q) on a subcommand.
+void addRunOptions(CLI::App& app, RunOptions& o);
 
 /// How scene files are read (--mgf-divisions), for every subcommand that
 /// loads a scene.
@@ -46,42 +64,6 @@ nlohmann::json optionValues(MethodOptions& method, RunOptions& run);
 /// Progress of phases longer than 2 s on stderr (core/progress.h: a bar on a
 /// terminal, log lines otherwise; silent under --quiet).
 ProgressCallback logProgress();
-
-/// A snapshot of a running method for a .pvd series: the shot count
-/// (progressive) or the pass (adaptive, hierarchical). The same type as
-/// hrad::SnapshotCallback of solvers/uniform_method.h.
-using Snapshot = std::function<void(const MeshSolution& snapshot, std::uint64_t step)>;
-
-struct MethodResult {
-    MeshSolution solution;          ///< mesh.vtp
-    std::optional<PolyData> links;  ///< links.vtp, for the hierarchical methods
-    /// The mesh that images and errors are taken from when it is not
-    /// `solution` (hierarchical-dm: the display mesh, dm_mesh.vtp).
-    std::optional<MeshSolution> display;
-    /// Further files of the method (discontinuities.vtp), by file name.
-    std::vector<std::pair<std::string, PolyData>> extraFiles;
-
-    MeshSolution& evaluated() { return display ? *display : solution; }
-};
-
-/// One method as `hrad` runs it: the library call behind `--method NAME`,
-/// with the options mapped onto the library's. `snapshot`, when set, sees the
-/// solution every --pvd-every steps (shots or passes).
-using MethodRunner = MethodResult (*)(const MethodOptions& o, const Scene& scene,
-                                      const Visibility& vis, const Snapshot& snapshot,
-                                      const ProgressCallback& progress);
-struct Method {
-    std::string name;  ///< the --method name
-    MethodRunner run;
-};
-/// Every method, in the order --help lists them (method_registry.cpp).
-const std::vector<Method>& methods();
-/// The method called `name`, or nullptr.
-const Method* findMethod(const std::string& name);
-
-/// Run one method end to end by its name o.method; Error for an unknown name.
-MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibility& vis,
-                       const Snapshot& snapshot, const ProgressCallback& progress);
 
 /// First number found under any of `keys`, searched depth-first through
 /// nested objects of `j`; NaN if none.

@@ -15,12 +15,6 @@ namespace hrad::cli {
 
 namespace {
 
-// The shortest decimal that reads back as x ("1e+20", "0.5", "1048576").
-std::string number(double x) {
-    if (x == std::floor(x) && std::abs(x) < 1e15) return fmt::format("{}", std::int64_t(x));
-    return fmt::format("{}", x);
-}
-
 bool hasMin(const FieldSpec& s) {
     return std::isfinite(s.min);
 }
@@ -31,21 +25,12 @@ bool hasMax(const FieldSpec& s) {
 std::string checkName(const FieldSpec& s) {
     if (s.min == 0 && !hasMax(s)) return s.minExclusive ? "POSITIVE" : "NONNEGATIVE";
     if (!hasMin(s) && !hasMax(s)) return "";
-    return "in " + detail::rangeText(s);
+    return "in " + rangeText(s);
 }
 
 }  // namespace
 
 namespace detail {
-
-std::string rangeText(const FieldSpec& s) {
-    if (!s.choices.empty()) return fmt::format("{}", fmt::join(s.choices, ", "));
-    if (hasMin(s) && hasMax(s))
-        return fmt::format("{}{}, {}]", s.minExclusive ? "(" : "[", number(s.min), number(s.max));
-    if (hasMin(s)) return fmt::format("{} {}", s.minExclusive ? ">" : ">=", number(s.min));
-    if (hasMax(s)) return fmt::format("<= {}", number(s.max));
-    return "";
-}
 
 void addBool(CLI::App& app, bool& member, const FieldSpec& s) {
     const std::string name = std::string("--") + s.name;
@@ -102,9 +87,8 @@ CLI::Validator numberCheck(const FieldSpec& s) {
             const bool low = range.minExclusive ? x <= range.min : x < range.min;
             if (low || x > range.max)
                 return fmt::format("must be {}, not {}",
-                                   hasMin(range) && hasMax(range)
-                                       ? "within " + detail::rangeText(range)
-                                       : detail::rangeText(range),
+                                   hasMin(range) && hasMax(range) ? "within " + rangeText(range)
+                                                                  : rangeText(range),
                                    text);
             return {};
         },
@@ -117,36 +101,6 @@ CLI::Validator finiteNumber(double min, double max, bool minExclusive) {
     s.max = max;
     s.minExclusive = minExclusive;
     return numberCheck(s);
-}
-
-std::string closestName(const std::string& given, const std::vector<std::string>& names) {
-    // Levenshtein distance; a name within a third of its length (at least 2)
-    // is a likely misspelling.
-    const auto distance = [](const std::string& a, const std::string& b) {
-        std::vector<std::size_t> row(b.size() + 1);
-        for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-        for (std::size_t i = 1; i <= a.size(); ++i) {
-            std::size_t diag = row[0];
-            row[0] = i;
-            for (std::size_t j = 1; j <= b.size(); ++j) {
-                const std::size_t up = row[j];
-                row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
-                diag = up;
-            }
-        }
-        return row[b.size()];
-    };
-    std::string best;
-    std::size_t bestD = std::numeric_limits<std::size_t>::max();
-    for (const std::string& n : names) {
-        const std::size_t d = distance(given, n);
-        if (d < bestD) {
-            bestD = d;
-            best = n;
-        }
-    }
-    const std::size_t allowed = std::max<std::size_t>(2, given.size() / 3);
-    return bestD <= allowed ? best : std::string();
 }
 
 std::string suggestOption(const CLI::App& app, std::string given) {

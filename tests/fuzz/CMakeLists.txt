@@ -16,8 +16,8 @@ list(FILTER HRAD_FUZZ_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(hrad_fuzz_cli STATIC ${HRAD_FUZZ_CLI_SOURCES})
 target_include_directories(hrad_fuzz_cli PUBLIC ${PROJECT_SOURCE_DIR}/experiments/cli)
-target_link_libraries(hrad_fuzz_cli PUBLIC hrad::core hrad::evaluation hrad::solvers hrad::hierarchy
-  hrad::discontinuity CLI11::CLI11 OpenSSL::Crypto)
+target_link_libraries(hrad_fuzz_cli PUBLIC hrad::core hrad::evaluation hrad::methods CLI11::CLI11
+  OpenSSL::Crypto)
 target_compile_definitions(hrad_fuzz_cli PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
 foreach(target fuzz_points_csv fuzz_scene_options)
   add_executable(${target} ${target}.cpp)

@@ -9,8 +9,8 @@
 #include <hrad/core/visibility.h>
 #include <hrad/discontinuity/discontinuity.h>
 #include <hrad/discontinuity/dm_mesh.h>
-#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/methods/hierarchical_dm.h>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "dm_checks.h"
+#include "../discontinuity/dm_checks.h"
 
 namespace hrad {
 namespace {

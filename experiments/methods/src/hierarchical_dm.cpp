@@ -5,8 +5,8 @@
 #include <hrad/core/visibility.h>
 #include <hrad/discontinuity/contact_split.h>
 #include <hrad/discontinuity/dm_output.h>
-#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/methods/hierarchical_dm.h>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>

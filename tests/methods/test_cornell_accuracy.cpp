@@ -14,9 +14,9 @@
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/evaluation/error_metrics.h>
-#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/methods/hierarchical_dm.h>
 
 #if __has_include(<hrad/solvers/uniform_method.h>)
 #include <hrad/solvers/uniform_method.h>

@@ -1,12 +1,12 @@
 // The hierarchical methods (registered in method_registry.cpp): the method
 // options mapped onto hierarchy/'s.
-#include "commands.h"
+#include "runners.h"
 
 #include <hrad/core/error.h>
-#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/methods/hierarchical_dm.h>
 
-namespace hrad::cli {
+namespace hrad::methods {
 
 namespace {
 
@@ -70,4 +70,4 @@ MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const
     return m;
 }
 
-}  // namespace hrad::cli
+}  // namespace hrad::methods

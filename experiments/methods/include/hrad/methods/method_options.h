@@ -1,11 +1,11 @@
-// The options of `hrad solve`'s methods and of every command that runs one,
-// each declared once with its long name, default, unit, range and meaning.
+// The options of the methods of method.h and of every command that runs one,
+// each declared once with its long name, default, unit, range and meaning
+// (hrad/core/option_fields.h).
 #pragma once
 
-#include "option_fields.h"
-
-#include <hrad/hierarchy/hierarchical_dm.h>
+#include <hrad/core/option_fields.h>
 #include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/methods/hierarchical_dm.h>
 
 #include <fmt/format.h>
 
@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace hrad::cli {
+namespace hrad::methods {
 
 /// The hierarchical method's defaults, which the hierarchical options below
 /// take so that the command line cannot drift from the library.
@@ -93,18 +93,14 @@ struct MethodOptions {
     void fields(V&& v);
 };
 
-/// Declare the method options on a subcommand (groups "Method", "Mesh", ...).
-void addMethodOptions(CLI::App& app, MethodOptions& o);
-
 /// Options shared by every subcommand that runs a method.
 struct RunOptions {
     int threads = 0;     ///< 0: all cores
-    bool quiet = false;  ///< -q,--quiet (a short name: declared by addRunOptions)
+    bool quiet = false;  ///< -q,--quiet (a short name: declared by the CLI's addRunOptions)
 
     template <class V>
     void fields(V&& v);
 };
-void addRunOptions(CLI::App& app, RunOptions& o);
 
 // A FieldSpec names only what differs from its defaults (designated
 // initialisers), which -Wmissing-field-initializers would flag on every line.
@@ -343,4 +339,4 @@ void RunOptions::fields(V&& v) {
 
 #pragma GCC diagnostic pop
 
-}  // namespace hrad::cli
+}  // namespace hrad::methods

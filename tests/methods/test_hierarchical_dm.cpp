@@ -9,9 +9,9 @@
 #include <hrad/core/visibility.h>
 #include <hrad/discontinuity/discontinuity.h>
 #include <hrad/hierarchy/element_tree.h>
-#include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/methods/hierarchical_dm.h>
 
 #include <gtest/gtest.h>
 

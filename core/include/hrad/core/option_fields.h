@@ -1,0 +1,105 @@
+// Options declared once. An options struct lists its fields in a member
+//
+//   template <class V> void fields(V&& v) { v(member, FieldSpec{...}); ... }
+//
+// and everything that needs the list derives from it: the command line's
+// registration with its help text and range checks (experiments/cli), the
+// values for stats.json and the reference-cache key (fieldValues), and the
+// option table of the README (fieldsMarkdown, printed by `hrad solve
+// --help-options-markdown`). A library declares the fields of its own options
+// struct in its header; this header keeps it free of any command-line parser.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace hrad {
+
+/// One option: its long name on the command line and in scene files, where
+/// --help shows it, what it does, its unit and its valid range. The default
+/// is the member's initial value.
+struct FieldSpec {
+    const char* name = "";  ///< long name without "--"
+    std::string group;      ///< --help section
+    std::string doc;        ///< what it does, with the papers it follows
+    const char* unit = "";  ///< "" for dimensionless values and counts
+    double min = -std::numeric_limits<double>::infinity();
+    double max = std::numeric_limits<double>::infinity();
+    bool minExclusive = false;         ///< (min, max] instead of [min, max]
+    std::vector<std::string> choices;  ///< the accepted words of a text option
+    bool ignoreCase = false;           ///< choices compared case-insensitively
+};
+
+/// Range shorthands for FieldSpec initialisers.
+inline FieldSpec positive(FieldSpec s) {
+    s.min = 0;
+    s.minExclusive = true;
+    return s;
+}
+inline FieldSpec nonNegative(FieldSpec s) {
+    s.min = 0;
+    return s;
+}
+inline FieldSpec within(FieldSpec s, double lo, double hi) {
+    s.min = lo;
+    s.max = hi;
+    return s;
+}
+
+/// The valid values of `s` in words: its choices ("a, b"), or its range as
+/// short numbers ("[1, 16]", "> 0", ">= 0"); "" when anything goes.
+std::string rangeText(const FieldSpec& s);
+
+/// The shortest decimal that reads back as x ("1e+20", "0.5", "1048576").
+std::string shortNumber(double x);
+
+/// Every field's current value by long name (numbers as numbers, booleans as
+/// booleans): what stats.json records and the reference cache is keyed by.
+template <class Options>
+nlohmann::json fieldValues(Options& opts) {
+    nlohmann::json j = nlohmann::json::object();
+    opts.fields([&j]<class T>(T& member, const FieldSpec& s) { j[s.name] = member; });
+    return j;
+}
+
+/// The long names of every field.
+template <class Options>
+std::vector<std::string> fieldNames(Options& opts) {
+    std::vector<std::string> names;
+    opts.fields([&names]<class T>(T&, const FieldSpec& s) { names.push_back(s.name); });
+    return names;
+}
+
+/// A Markdown table of the fields: option, default, unit, range, meaning,
+/// one row per field, grouped as in --help.
+template <class Options>
+std::string fieldsMarkdown(Options opts) {
+    std::string out = "| option | default | unit | range | what |\n|---|---|---|---|---|\n";
+    opts.fields([&out]<class T>(T& member, const FieldSpec& s) {
+        std::string def;
+        if constexpr (std::is_same_v<T, bool>)
+            def = member ? "true" : "false";
+        else if constexpr (std::is_same_v<T, std::string>)
+            def = member;
+        else
+            def = nlohmann::json(member).dump();
+        std::string doc = s.doc;
+        for (char& c : doc)
+            if (c == '|') c = '/';
+        std::string name = std::string("`--") + s.name + "`";
+        if constexpr (std::is_same_v<T, bool>) name += " / `--no-" + std::string(s.name) + "`";
+        out += "| " + name + " | " + def + " | " + s.unit + " | " + rangeText(s) + " | " + doc +
+               " |\n";
+    });
+    return out;
+}
+
+/// The name among `names` closest to `given` by edit distance, if it is
+/// close enough to be a likely misspelling; else "".
+std::string closestName(const std::string& given, const std::vector<std::string>& names);
+
+}  // namespace hrad

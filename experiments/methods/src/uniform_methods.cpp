@@ -1,0 +1,76 @@
+// The uniform-mesh methods (registered in registry.cpp): the method options
+// mapped onto solvers/'s.
+#include "runners.h"
+
+#include <hrad/solvers/uniform_method.h>
+
+#include <limits>
+
+namespace hrad::methods {
+
+namespace {
+
+UniformMeshOptions meshOptions(const MethodOptions& o, int defaultPerPatch) {
+    UniformMeshOptions m;
+    m.elementsPerPatch = o.elementsPerPatch > 0 ? o.elementsPerPatch : defaultPerPatch;
+    m.maxEdge = o.maxEdge;
+    m.maxEdgeRelative = o.maxEdgeRelative;
+    return m;
+}
+
+std::size_t memoryLimitBytes(const MethodOptions& o) {
+    const double b = o.memoryLimitGiB * double(std::size_t(1) << 30);
+    return b >= double(std::numeric_limits<std::size_t>::max())
+               ? std::numeric_limits<std::size_t>::max()
+               : std::size_t(b);
+}
+
+}  // namespace
+MethodResult runUniform(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                        const Snapshot&, const ProgressCallback& progress) {
+    UniformMethodOptions u;
+    u.mesh = meshOptions(o, 16);
+    u.formFactors.method = parseFormFactorMethod(o.formFactor);
+    u.formFactors.quadratureOrder = o.quadratureOrder;
+    u.formFactors.shadowRays = o.shadowRays;
+    u.formFactors.hemicubeResolution = o.hemicubeResolution;
+    u.formFactors.memoryLimit = memoryLimitBytes(o);
+    u.solver.kind = parseSolverKind(o.solver);
+    if (o.tolerance > 0) u.solver.tolerance = o.tolerance;
+    u.solver.maxIterations = o.maxIterations;
+    u.solver.directLimit = o.directLimit;
+    return {solveUniform(scene, vis, u, progress), {}, {}, {}};
+}
+
+MethodResult runProgressive(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                            const Snapshot& snapshot, const ProgressCallback& progress) {
+    ProgressiveMethodOptions p;
+    p.mesh = meshOptions(o, 16);
+    if (o.tolerance > 0) p.shooting.tolerance = o.tolerance;
+    p.shooting.maxShots = o.maxShots;
+    p.shooting.ambient = o.ambient;
+    p.shooting.quadratureOrder = o.quadratureOrder;
+    p.shooting.shadowRays = o.shadowRays;
+    p.shooting.callbackEvery = snapshot ? o.snapshotEvery : 0;
+    return {solveProgressive(scene, vis, p, snapshot, progress), {}, {}, {}};
+}
+
+MethodResult runAdaptive(const MethodOptions& o, const Scene& scene, const Visibility& vis,
+                         const Snapshot& snapshot, const ProgressCallback& progress) {
+    AdaptiveOptions a;
+    a.coarse = meshOptions(o, 4);
+    a.initialLevels = o.initialLevels;
+    a.maxLevels = o.maxLevels;
+    a.threshold = o.threshold;
+    a.minEdgeRelative = o.minEdgeRelative;
+    a.maxElements = o.maxElements;
+    if (o.maxPasses > 0) a.maxPasses = o.maxPasses;
+    a.quadratureOrder = o.quadratureOrder;
+    a.shadowRays = o.shadowRays;
+    if (o.tolerance > 0) a.tolerance = o.tolerance;
+    a.maxIterations = o.maxIterations;
+    a.memoryLimit = memoryLimitBytes(o);
+    return {solveAdaptive(scene, vis, a, snapshot, progress), {}, {}, {}};
+}
+
+}  // namespace hrad::methods
