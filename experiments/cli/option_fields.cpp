@@ -63,6 +63,18 @@ void addText(CLI::App& app, std::string& member, const FieldSpec& s) {
     }
 }
 
+void addChoice(CLI::App& app, const FieldSpec& s, const std::string& defaultName,
+               std::function<void(const std::string&)> set) {
+    CLI::Option* opt =
+        app.add_option_function<std::string>(std::string("--") + s.name, std::move(set), s.doc)
+            ->default_str(defaultName)
+            ->group(s.group);
+    if (s.ignoreCase)
+        opt->check(CLI::IsMember(s.choices, CLI::ignore_case));
+    else
+        opt->check(CLI::IsMember(s.choices));
+}
+
 }  // namespace detail
 
 bool parseBool(const std::string& s, bool& ok) {

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -42,6 +43,9 @@ constexpr bool isNumber = std::is_arithmetic_v<T> && !std::is_same_v<T, bool>;
 
 void addBool(CLI::App& app, bool& member, const FieldSpec& s);
 void addText(CLI::App& app, std::string& member, const FieldSpec& s);
+/// An enumeration: one of s.choices, stored by `set`.
+void addChoice(CLI::App& app, const FieldSpec& s, const std::string& defaultName,
+               std::function<void(const std::string&)> set);
 
 }  // namespace detail
 
@@ -56,6 +60,10 @@ void registerFields(CLI::App& app, Options& opts) {
             detail::addBool(app, member, s);
         } else if constexpr (std::is_same_v<T, std::string>) {
             detail::addText(app, member, s);
+        } else if constexpr (NamedEnum<T>) {
+            T* target = &member;
+            detail::addChoice(app, s, std::string(toString(member)),
+                              [target](const std::string& text) { fromString(text, *target); });
         } else {
             static_assert(detail::isNumber<T>, "a field is a number, a boolean or a string");
             app.add_option(std::string("--") + s.name, member, s.doc)

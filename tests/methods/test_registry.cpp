@@ -26,8 +26,8 @@ MethodOptions cheap(const std::string& method) {
     o.elementsPerPatch = 4;
     o.shadowRays = 4;
     o.maxPasses = 3;
-    o.gatherRays = 4;
-    o.boundsEpsilon = 1e-3;  // coarse hierarchies: a few hundred leaves
+    o.dm.gatherRays = 4;
+    o.hierarchy.boundsEpsilon = 1e-3;  // coarse hierarchies: a few hundred leaves
     o.threads = 1;
     return o;
 }

@@ -11,30 +11,12 @@ namespace hrad::methods {
 namespace {
 
 HierarchicalOptions hierarchicalOptions(const MethodOptions& o, const ProgressCallback& progress) {
-    HierarchicalOptions h;
-    h.oracle = parseOracle(o.oracle);
-    h.bounds = parseBoundVariant(o.boundVariant);
-    h.fEpsilon = o.fEpsilon;
-    h.bfEpsilon = o.bfEpsilon;
-    h.boundsEpsilon = o.boundsEpsilon;
-    h.oracleUsesUpperBound = o.oracleUpperBound;
-    h.linearPush = o.linearPush;
-    h.finalGather = o.finalGather;
-    h.finalGatherRays = o.finalGatherRays;
-    h.maxInitialLinks = o.maxInitialLinks;
-    h.minAreaRelative = o.minAreaRelative;
+    HierarchicalOptions h = o.hierarchy;
     h.shadowRays = o.shadowRays;
-    h.shaftCulling = o.shaftCulling;
-    h.quadratureDepth = o.quadratureDepth;
-    h.quadratureTolerance = o.quadratureTolerance;
-    h.maxLinks = o.maxLinks;
     if (o.maxPasses > 0) h.maxPasses = o.maxPasses;
-    h.solver = parseHierarchySolver(o.hierarchySolver);
     if (o.tolerance > 0) h.solveTolerance = o.tolerance;
     h.maxIterations = o.maxIterations;
-    h.alwaysSolveBounds = o.solveBounds;
     h.threads = o.threads;
-    h.seed = o.seed;
     h.progress = progress;
     return h;
 }
@@ -55,15 +37,8 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
 
 MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                                const Snapshot& snapshot, const ProgressCallback& progress) {
-    HierarchicalDMOptions d;
+    HierarchicalDMOptions d = o.dm;
     d.hierarchy = hierarchicalOptions(o, progress);
-    d.displayMesh.refineSize = o.dmMeshSize;
-    d.gatherRays = o.gatherRays;
-    d.indirectRays = o.indirectRays;
-    d.splitElements = o.dmSplit;
-    d.discontinuities.maxEmitters = o.dmMaxEmitters;
-    d.discontinuities.minOccluderEdge = o.dmMinOccluderEdge;
-    d.discontinuities.maxSegmentsPerPatch = o.dmMaxSegmentsPerPatch;
     HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));
     MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}};
     m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));

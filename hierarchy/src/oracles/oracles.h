@@ -1,6 +1,6 @@
 // Internal: the registry of refinement oracles. Register a new oracle here
 // (its header and its entry in OracleList) and give it a value of the
-// Oracle enum (hierarchical_method.h); names, option checks and dispatch
+// Oracle enum (hierarchical_options.h); names, option checks and dispatch
 // follow from the list.
 #pragma once
 

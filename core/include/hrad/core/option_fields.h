@@ -12,8 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <concepts>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -57,12 +59,40 @@ std::string rangeText(const FieldSpec& s);
 /// The shortest decimal that reads back as x ("1e+20", "0.5", "1048576").
 std::string shortNumber(double x);
 
+/// A field is a number, a boolean, a string or an enumeration with
+/// `toString(e)` and `fromString(text, e)` found by argument-dependent lookup
+/// (its FieldSpec lists the names as choices).
+template <class T>
+concept NamedEnum = std::is_enum_v<T> && requires(T e, std::string_view s) {
+    { toString(e) } -> std::convertible_to<std::string_view>;
+    fromString(s, e);
+};
+
+/// A field's value as text ("true", "0.5", "bounds").
+template <class T>
+std::string fieldText(const T& member) {
+    if constexpr (std::is_same_v<T, bool>)
+        return member ? "true" : "false";
+    else if constexpr (std::is_same_v<T, std::string>)
+        return member;
+    else if constexpr (NamedEnum<T>)
+        return std::string(toString(member));
+    else
+        return nlohmann::json(member).dump();
+}
+
 /// Every field's current value by long name (numbers as numbers, booleans as
-/// booleans): what stats.json records and the reference cache is keyed by.
+/// booleans, enumerations by name): what stats.json records and the
+/// reference cache is keyed by.
 template <class Options>
 nlohmann::json fieldValues(Options& opts) {
     nlohmann::json j = nlohmann::json::object();
-    opts.fields([&j]<class T>(T& member, const FieldSpec& s) { j[s.name] = member; });
+    opts.fields([&j]<class T>(T& member, const FieldSpec& s) {
+        if constexpr (NamedEnum<T>)
+            j[s.name] = std::string(toString(member));
+        else
+            j[s.name] = member;
+    });
     return j;
 }
 
@@ -80,13 +110,7 @@ template <class Options>
 std::string fieldsMarkdown(Options opts) {
     std::string out = "| option | default | unit | range | what |\n|---|---|---|---|---|\n";
     opts.fields([&out]<class T>(T& member, const FieldSpec& s) {
-        std::string def;
-        if constexpr (std::is_same_v<T, bool>)
-            def = member ? "true" : "false";
-        else if constexpr (std::is_same_v<T, std::string>)
-            def = member;
-        else
-            def = nlohmann::json(member).dump();
+        const std::string def = fieldText(member);
         std::string doc = s.doc;
         for (char& c : doc)
             if (c == '|') c = '/';

@@ -7,7 +7,7 @@
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/hierarchy/element_tree.h>
-#include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/hierarchy/hierarchical_options.h>
 #include <hrad/hierarchy/links.h>
 #include <hrad/hierarchy/shaft.h>
 

@@ -16,12 +16,15 @@
 //      inside regions.
 #pragma once
 
+#include <hrad/core/option_fields.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/vtk_io.h>
 #include <hrad/discontinuity/discontinuity.h>
 #include <hrad/discontinuity/dm_mesh.h>
 #include <hrad/hierarchy/hierarchical_method.h>
+
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -49,7 +52,58 @@ struct HierarchicalDMOptions {
     /// Shadow rays from a gather point to the source of every partially
     /// visible link of the indirect gather. Default 4.
     int indirectRays = 4;
+
+    /// The options of the discontinuity meshing and the final gather, each
+    /// declared once (core/option_fields.h); those of `hierarchy` are
+    /// HierarchicalOptions::fields().
+    template <class V>
+    void fields(V&& v);
 };
+
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+
+template <class V>
+void HierarchicalDMOptions::fields(V&& v) {
+    const std::string dm = "Discontinuity meshing (hierarchical-dm)";
+    v(displayMesh.refineSize,
+      nonNegative({.name = "dm-mesh-size",
+                   .group = dm,
+                   .doc = "Longest display-mesh edge after Delaunay refinement; 0 = only the "
+                          "constrained triangulation of the segments",
+                   .unit = "scene diameter"}));
+    v(gatherRays, positive({.name = "gather-rays",
+                            .group = dm,
+                            .doc = "Shadow rays per emitter at every display-mesh vertex in the "
+                                   "final gather"}));
+    v(indirectRays,
+      positive({.name = "indirect-rays",
+                .group = dm,
+                .doc = "Shadow rays from a display-mesh vertex to the source of each partially "
+                       "visible link in the final gather of indirect light"}));
+    v(splitElements, {.name = "dm-split",
+                      .group = dm,
+                      .doc = "Split the element trees along the discontinuities (false: final "
+                             "gather on the display mesh only)"});
+    v(discontinuities.maxEmitters,
+      nonNegative({.name = "dm-max-emitters",
+                   .group = dm,
+                   .doc = "Compute wedges for the k most powerful emitters only; 0 = all"}));
+    v(discontinuities.minOccluderEdge,
+      nonNegative({.name = "dm-min-occluder-edge",
+                   .group = dm,
+                   .doc = "Occluder edges shorter than this cast no wedges",
+                   .unit = "scene diameter"}));
+    v(discontinuities.maxSegmentsPerPatch,
+      nonNegative({.name = "dm-max-segments-per-patch",
+                   .group = dm,
+                   .doc = "Keep at most this many D1/D2 segments per patch, the most "
+                          "significant first; 0 = no limit"}));
+}
+
+#pragma GCC diagnostic pop
 
 struct HierarchicalDMResult {
     /// Leaf elements of the hierarchy (mesh.vtp), as solveHierarchicalWithLinks.

@@ -15,11 +15,8 @@
 
 namespace hrad::methods {
 
-/// The hierarchical method's defaults, which the hierarchical options below
-/// take so that the command line cannot drift from the library.
+/// The hierarchical method's defaults (for the shared options' help text).
 inline const HierarchicalOptions kHierarchicalDefaults{};
-/// The defaults of the discontinuity-meshing options of `hierarchical-dm`.
-inline const HierarchicalDMOptions kDMDefaults{};
 
 /// Names accepted by --method, in the order shown by --help.
 const std::vector<std::string>& methodNames();
@@ -56,39 +53,21 @@ struct MethodOptions {
     std::size_t maxElements = 4000;
     int maxPasses = 0;  ///< 0: the method's default (adaptive 8, hierarchical: HierarchicalOptions)
 
-    std::string oracle{toString(kHierarchicalDefaults.oracle)};
-    std::string boundVariant{toString(kHierarchicalDefaults.bounds)};
-    double fEpsilon = kHierarchicalDefaults.fEpsilon;
-    double bfEpsilon = kHierarchicalDefaults.bfEpsilon;
-    double boundsEpsilon = kHierarchicalDefaults.boundsEpsilon;
-    bool oracleUpperBound = kHierarchicalDefaults.oracleUsesUpperBound;
-    double minAreaRelative = kHierarchicalDefaults.minAreaRelative;
-    bool shaftCulling = kHierarchicalDefaults.shaftCulling;
-    int quadratureDepth = kHierarchicalDefaults.quadratureDepth;
-    double quadratureTolerance = kHierarchicalDefaults.quadratureTolerance;
-    std::size_t maxInitialLinks = kHierarchicalDefaults.maxInitialLinks;
-    std::size_t maxLinks = kHierarchicalDefaults.maxLinks;
-    bool linearPush = kHierarchicalDefaults.linearPush;
-    bool finalGather = kHierarchicalDefaults.finalGather;
-    int finalGatherRays = kHierarchicalDefaults.finalGatherRays;
-    std::string hierarchySolver{toString(kHierarchicalDefaults.solver)};
-    bool solveBounds = kHierarchicalDefaults.alwaysSolveBounds;
-    std::uint64_t seed = kHierarchicalDefaults.seed;
-
-    // hierarchical-dm
-    double dmMeshSize = kDMDefaults.displayMesh.refineSize;
-    int gatherRays = kDMDefaults.gatherRays;
-    int indirectRays = kDMDefaults.indirectRays;
-    bool dmSplit = kDMDefaults.splitElements;
-    int dmMaxEmitters = kDMDefaults.discontinuities.maxEmitters;
-    double dmMinOccluderEdge = kDMDefaults.discontinuities.minOccluderEdge;
-    int dmMaxSegmentsPerPatch = kDMDefaults.discontinuities.maxSegmentsPerPatch;
+    /// The hierarchy's own options, declared by HierarchicalOptions::fields();
+    /// its shared ones (shadow rays, passes, tolerance, iterations, threads)
+    /// come from the fields above.
+    HierarchicalOptions hierarchy;
+    /// The discontinuity meshing and final gather of hierarchical-dm,
+    /// declared by HierarchicalDMOptions::fields() (its `hierarchy` is the
+    /// member above).
+    HierarchicalDMOptions dm;
 
     int threads = 0;                  ///< copied from --threads
     std::uint64_t snapshotEvery = 0;  ///< copied from --pvd-every
 
     /// The option list: v(member, FieldSpec) for every field above but the
-    /// two copied from the run options.
+    /// two copied from the run options, the library structs' own fields
+    /// included.
     template <class V>
     void fields(V&& v);
 };
@@ -218,116 +197,8 @@ void MethodOptions::fields(V&& v) {
                                                  "(adaptive 8, hierarchical {})",
                                                  kHierarchicalDefaults.maxPasses)}));
 
-    const std::string hi = "Hierarchical (Hanrahan, Salzman, Aupperle 1991)";
-    v(oracle, {.name = "oracle",
-               .group = hi,
-               .doc = "Link refinement oracle: f (form factor), bf (transported power), bounds "
-                      "(error bounds, Lischinski et al. 1994)",
-               .choices = oracleNames(),
-               .ignoreCase = true});
-    v(boundVariant, {.name = "bound-variant",
-                     .group = hi,
-                     .doc = "Form-factor range of a link for the bounds oracle: estimated "
-                            "(tight) or conservative (provable)",
-                     .choices = {"estimated", "conservative"}});
-    v(fEpsilon,
-      positive({.name = "f-epsilon", .group = hi, .doc = "F oracle threshold on the form factor"}));
-    v(bfEpsilon, positive({.name = "bf-epsilon",
-                           .group = hi,
-                           .doc = "BF oracle threshold",
-                           .unit = "emitted power"}));
-    v(boundsEpsilon, positive({.name = "bounds-epsilon",
-                               .group = hi,
-                               .doc = "Bounds oracle threshold",
-                               .unit = "emitted power"}));
-    v(oracleUpperBound,
-      {.name = "oracle-upper-bound",
-       .group = hi,
-       .doc = "Weigh the bounds oracle's kernel range by the source's radiosity upper bound, as "
-              "Lischinski et al. 1994 do, instead of its radiosity (refines more; costs a bounds "
-              "solve per pass)"});
-    v(minAreaRelative, nonNegative({.name = "min-area-relative",
-                                    .group = hi,
-                                    .doc = "Smallest element that may be split",
-                                    .unit = "squared scene diameter"}));
-    v(shaftCulling, {.name = "shaft-culling",
-                     .group = hi,
-                     .doc = "Cast no shadow rays for links whose shaft no patch enters (Haines "
-                            "and Wallace 1994)"});
-    v(quadratureDepth,
-      within({.name = "quadrature-depth",
-              .group = hi,
-              .doc = "Most levels of adaptive receiver splitting in a link's form-factor "
-                     "quadrature"},
-             0, 20));
-    v(quadratureTolerance,
-      positive({.name = "quadrature-tolerance",
-                .group = hi,
-                .doc = "Relative tolerance of a link's adaptive form-factor quadrature"}));
-    v(linearPush, {.name = "linear-push",
-                   .group = hi,
-                   .doc = "Push irradiance down the hierarchy as a linear function (gradient of "
-                          "each fully visible link's form factor), not a constant"});
-    v(finalGather, {.name = "final-gather",
-                    .group = hi,
-                    .doc = "Leaf radiosity of mesh.vtp from a final gather at each leaf's "
-                           "centroid (two passes of exact point factors over the leaf's and its "
-                           "ancestors' links)"});
-    v(finalGatherRays, positive({.name = "final-gather-rays",
-                                 .group = hi,
-                                 .doc = "Shadow rays per partially visible link in that final "
-                                        "gather"}));
-    v(maxInitialLinks,
-      positive({.name = "max-initial-links",
-                .group = hi,
-                .doc = "Refuse scenes with more candidate initial links (pairs of facing "
-                       "patches): the initial linking is quadratic in the patch count"}));
-    v(maxLinks,
-      positive(
-          {.name = "max-links", .group = hi, .doc = "Stop with an error above this many links"}));
-    v(hierarchySolver, {.name = "hierarchy-solver",
-                        .group = hi,
-                        .doc = "Iteration between refinement passes: jacobi or gauss-seidel",
-                        .choices = {"jacobi", "gauss-seidel"}});
-    v(solveBounds, {.name = "solve-bounds",
-                    .group = hi,
-                    .doc = "Also solve for radiosity bounds with the f and bf oracles (always "
-                           "with bounds)"});
-    v(seed, {.name = "seed", .group = hi, .doc = "Seed of the hierarchical shadow-ray sampling"});
-
-    const std::string dm = "Discontinuity meshing (hierarchical-dm)";
-    v(dmMeshSize,
-      nonNegative({.name = "dm-mesh-size",
-                   .group = dm,
-                   .doc = "Longest display-mesh edge after Delaunay refinement; 0 = only the "
-                          "constrained triangulation of the segments",
-                   .unit = "scene diameter"}));
-    v(gatherRays, positive({.name = "gather-rays",
-                            .group = dm,
-                            .doc = "Shadow rays per emitter at every display-mesh vertex in the "
-                                   "final gather"}));
-    v(indirectRays,
-      positive({.name = "indirect-rays",
-                .group = dm,
-                .doc = "Shadow rays from a display-mesh vertex to the source of each partially "
-                       "visible link in the final gather of indirect light"}));
-    v(dmSplit, {.name = "dm-split",
-                .group = dm,
-                .doc = "Split the element trees along the discontinuities (false: final gather "
-                       "on the display mesh only)"});
-    v(dmMaxEmitters,
-      nonNegative({.name = "dm-max-emitters",
-                   .group = dm,
-                   .doc = "Compute wedges for the k most powerful emitters only; 0 = all"}));
-    v(dmMinOccluderEdge, nonNegative({.name = "dm-min-occluder-edge",
-                                      .group = dm,
-                                      .doc = "Occluder edges shorter than this cast no wedges",
-                                      .unit = "scene diameter"}));
-    v(dmMaxSegmentsPerPatch,
-      nonNegative({.name = "dm-max-segments-per-patch",
-                   .group = dm,
-                   .doc = "Keep at most this many D1/D2 segments per patch, the most "
-                          "significant first; 0 = no limit"}));
+    hierarchy.fields(v);
+    dm.fields(v);
 }
 
 template <class V>

@@ -1,0 +1,282 @@
+// The options of hierarchical radiosity (Hanrahan, Salzman and Aupperle
+// 1991): the refinement oracles F (Hanrahan and Salzman 1990), BF (Hanrahan
+// et al. 1991) and error bounds (Lischinski, Smits and Greenberg 1994), the
+// bound variants, the iteration, and the declaration of the options that the
+// command line, scene files and stats.json take from them (fields()). The
+// one-shot entry point is hierarchical_method.h; the step-by-step solver is
+// hierarchical_solver.h.
+#pragma once
+
+#include <hrad/core/option_fields.h>
+#include <hrad/core/progress.h>
+#include <hrad/core/solution.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hrad {
+
+/// What decides that a link is accurate enough (Hanrahan et al. 1991, sec. 3;
+/// Lischinski et al. 1994, sec. 4).
+enum class Oracle {
+    /// Refine while F_rs or F_sr, estimated at the receiver's centroid by
+    /// Lambert's formula, exceeds fEpsilon. Geometry only: one pass.
+    F,
+    /// Refine while max_c B_s,c * F_rs * A_r (the power the link carries)
+    /// exceeds bfEpsilon times the emitted power; re-run after every solve.
+    BF,
+    /// Refine while max_c rho_r,c A_r ((F_hi - F_lo) B_s,c + F (B_s,c^max -
+    /// B_s,c^min)) exceeds boundsEpsilon times the emitted power: [F_lo, F_hi]
+    /// is the range of the point-to-element form factor over the receiver
+    /// (see BoundVariant), the second term the error of gathering the
+    /// source's average where its radiosity varies (B^max, B^min over its
+    /// leaves). With oracleUsesUpperBound, B_s^hi replaces B_s (Lischinski et
+    /// al. 1994). Radiosity bounds B_lo <= B <= B_hi are solved for too.
+    Bounds,
+};
+
+/// How [F_lo, F_hi] of a link is obtained for the bounds oracle.
+enum class BoundVariant {
+    /// Lambert's exact unoccluded value at the receiver's corners, centroid
+    /// and (with the quadrature value) average; visibility from shadow rays:
+    /// full keeps the range, partial sets F_lo = 0, none drops the link.
+    /// Tight, but an estimate: the true range can exceed it slightly.
+    Estimated,
+    /// From the minimum and maximum distance between the elements and the
+    /// extreme heights of each above the other's plane, so that the true
+    /// kernel provably lies inside; F_lo = 0 unless a shaft test (Haines and
+    /// Wallace 1994) finds no blocker between the elements. Loose: F_hi = 1
+    /// for touching elements, and with F_lo = 0 wherever a shaft is not empty
+    /// the budget sum F <= 1 of the bounds solve goes to the light, so B_hi
+    /// is many times B (about 20 times, area-weighted, in the Cornell box).
+    /// The oracle weighs by B by default and refines about twice as much as
+    /// with the estimated variant; with oracleUsesUpperBound it refines
+    /// about twenty times more.
+    Conservative,
+};
+
+/// Iteration over the hierarchy between refinement passes.
+enum class HierarchySolver {
+    Jacobi,       ///< gather all links, then push-pull every patch
+    GaussSeidel,  ///< gather and push-pull patch by patch, in patch order
+};
+
+std::string_view toString(Oracle o);
+std::string_view toString(BoundVariant v);
+std::string_view toString(HierarchySolver s);
+/// "f", "bf" or "bounds" (case-insensitive); throws Error naming the choices.
+Oracle parseOracle(std::string_view name);
+/// The names parseOracle accepts, in registration order.
+std::vector<std::string> oracleNames();
+/// "estimated" or "conservative"; throws Error naming the choices.
+BoundVariant parseBoundVariant(std::string_view name);
+/// "jacobi" or "gauss-seidel"; throws Error naming the choices.
+HierarchySolver parseHierarchySolver(std::string_view name);
+/// The parsers as option fields read them (core/option_fields.h).
+inline void fromString(std::string_view s, Oracle& o) {
+    o = parseOracle(s);
+}
+inline void fromString(std::string_view s, BoundVariant& v) {
+    v = parseBoundVariant(s);
+}
+inline void fromString(std::string_view s, HierarchySolver& h) {
+    h = parseHierarchySolver(s);
+}
+
+struct HierarchicalOptions {
+    /// Refinement oracle. Default: bounds.
+    Oracle oracle = Oracle::Bounds;
+    /// Bound variant of the bounds oracle (and of the radiosity bounds it
+    /// solves for). Default: estimated.
+    BoundVariant bounds = BoundVariant::Estimated;
+    /// F oracle threshold on the (dimensionless) form factor. Default 0.02.
+    double fEpsilon = 0.02;
+    /// BF oracle threshold, as a fraction of the scene's emitted power (the
+    /// largest channel). Default 2e-5.
+    double bfEpsilon = 2e-5;
+    /// Bounds oracle threshold, as a fraction of the scene's emitted power
+    /// (the largest channel). Default 2e-5.
+    double boundsEpsilon = 2e-5;
+    /// Weigh the bounds oracle's kernel range by the source's upper bound
+    /// B_s^hi, as Lischinski et al. do, instead of its current radiosity B_s.
+    /// The upper bounds of the first passes come from coarse links and are
+    /// loose (about twice B in the Cornell box), and links never coarsen, so
+    /// this refines two to three times more links for the same accuracy; it
+    /// also costs a bounds solve per pass. Default off.
+    bool oracleUsesUpperBound = false;
+    /// Smallest element that may still be split, as a fraction of the square
+    /// of the scene diameter (A_eps of Hanrahan et al.). Default 2e-6 (about
+    /// 1.4 mm squares in the 960 mm Cornell box).
+    double minAreaRelative = 2e-6;
+    /// Stratified, jittered shadow rays per link, paired between the two
+    /// elements. Default 16.
+    int shadowRays = 16;
+    /// Skip the shadow rays of a link whose shaft (the convex hull of its two
+    /// elements) no other patch enters: visibility is then provably full.
+    /// Default on.
+    bool shaftCulling = true;
+    /// Most levels of adaptive splitting of the receiver in the quadrature of
+    /// a link's form factor (see element_form_factor.h). Default 6.
+    int quadratureDepth = 6;
+    /// Relative tolerance of that adaptive quadrature. Default 1e-4.
+    double quadratureTolerance = 1e-4;
+    /// Refuse scenes with more candidate initial interactions (unordered
+    /// pairs of patches that face each other; each becomes a link both ways)
+    /// than this: the initial linking is quadratic in the patch count.
+    /// Default 4,000,000.
+    std::size_t maxInitialLinks = 4'000'000;
+    /// Stop with an Error once refinement would hold more links than this.
+    /// Default 100,000,000 (a few GB).
+    std::size_t maxLinks = 100'000'000;
+    /// Push irradiance down the hierarchy as a linear function instead of a
+    /// constant: each fully visible link also keeps the gradient of its form
+    /// factor over the receiver (least squares through the corner samples),
+    /// so a sub-element gathers its own share rather than its ancestor's
+    /// average. Leaves next to creases, which gather much of their light at
+    /// coarser levels, then come out right; power is unchanged, as the linear
+    /// part averages to zero over the receiver. Default on.
+    bool linearPush = true;
+    /// Most refine-solve passes (Hanrahan et al. 1991, fig. 6). Default 12.
+    int maxPasses = 12;
+    /// Iteration between passes. Default Gauss-Seidel.
+    HierarchySolver solver = HierarchySolver::GaussSeidel;
+    /// Stop iterating when the change of one sweep, as unbalanced power
+    /// sum_leaves A sum_c |dB| over the emitted power, falls below this.
+    /// Default 1e-6.
+    double solveTolerance = 1e-6;
+    /// Most sweeps per solve. Default 1000.
+    int maxIterations = 1000;
+    /// Also solve for radiosity bounds B_lo <= B <= B_hi when the oracle is
+    /// not `bounds` (they then come from the estimated or conservative link
+    /// ranges of the chosen variant, computed for every link). Default off.
+    bool alwaysSolveBounds = false;
+    /// Output each leaf's radiosity from a final gather at its centroid
+    /// (HierarchicalSolver::gatherAt: exact point-to-element factors over the
+    /// links of the leaf and its ancestors) instead of the value pushed down
+    /// to it, in two passes, the second gathering from the first's values. A
+    /// leaf that gathers at coarse levels, next to a crease, gets what its
+    /// own position sees (furnace crease leaves: 11% -> 0.6% with the bounds
+    /// oracle); the solve, its energy balance, the bounds and the vertex
+    /// values are unchanged. Default on.
+    bool finalGather = true;
+    /// Shadow rays from a leaf's centroid to the source of each partially
+    /// visible link in the final gather. Default 4.
+    int finalGatherRays = 4;
+    /// Worker threads for refinement and gathering; 0 = all cores. Results
+    /// are identical for any value. Default 0.
+    int threads = 0;
+    /// Seed of the shadow-ray sampling. Default 1.
+    std::uint64_t seed = 1;
+    /// Progress of the refinement passes (interactions evaluated) and the
+    /// final gathers (points); not part of the results. Default none.
+    ProgressCallback progress;
+
+    nlohmann::json toJson() const;
+
+    /// The options of the hierarchy alone, each declared once (name, range,
+    /// meaning; the default is the member's initial value) for the command
+    /// line, scene files, stats.json and the README
+    /// (core/option_fields.h). Shadow rays, passes, tolerance, iterations,
+    /// threads and progress are shared with other methods under one name and
+    /// declared by the caller.
+    template <class V>
+    void fields(V&& v);
+};
+
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+
+template <class V>
+void HierarchicalOptions::fields(V&& v) {
+    const std::string hi = "Hierarchical (Hanrahan, Salzman, Aupperle 1991)";
+    v(oracle, {.name = "oracle",
+               .group = hi,
+               .doc = "Link refinement oracle: f (form factor), bf (transported power), bounds "
+                      "(error bounds, Lischinski et al. 1994)",
+               .choices = oracleNames(),
+               .ignoreCase = true});
+    v(bounds, {.name = "bound-variant",
+               .group = hi,
+               .doc = "Form-factor range of a link for the bounds oracle: estimated "
+                      "(tight) or conservative (provable)",
+               .choices = {"estimated", "conservative"}});
+    v(fEpsilon,
+      positive({.name = "f-epsilon", .group = hi, .doc = "F oracle threshold on the form factor"}));
+    v(bfEpsilon, positive({.name = "bf-epsilon",
+                           .group = hi,
+                           .doc = "BF oracle threshold",
+                           .unit = "emitted power"}));
+    v(boundsEpsilon, positive({.name = "bounds-epsilon",
+                               .group = hi,
+                               .doc = "Bounds oracle threshold",
+                               .unit = "emitted power"}));
+    v(oracleUsesUpperBound,
+      {.name = "oracle-upper-bound",
+       .group = hi,
+       .doc = "Weigh the bounds oracle's kernel range by the source's radiosity upper bound, as "
+              "Lischinski et al. 1994 do, instead of its radiosity (refines more; costs a bounds "
+              "solve per pass)"});
+    v(minAreaRelative, nonNegative({.name = "min-area-relative",
+                                    .group = hi,
+                                    .doc = "Smallest element that may be split",
+                                    .unit = "squared scene diameter"}));
+    v(shaftCulling, {.name = "shaft-culling",
+                     .group = hi,
+                     .doc = "Cast no shadow rays for links whose shaft no patch enters (Haines "
+                            "and Wallace 1994)"});
+    v(quadratureDepth,
+      within({.name = "quadrature-depth",
+              .group = hi,
+              .doc = "Most levels of adaptive receiver splitting in a link's form-factor "
+                     "quadrature"},
+             0, 20));
+    v(quadratureTolerance,
+      positive({.name = "quadrature-tolerance",
+                .group = hi,
+                .doc = "Relative tolerance of a link's adaptive form-factor quadrature"}));
+    v(linearPush, {.name = "linear-push",
+                   .group = hi,
+                   .doc = "Push irradiance down the hierarchy as a linear function (gradient of "
+                          "each fully visible link's form factor), not a constant"});
+    v(finalGather, {.name = "final-gather",
+                    .group = hi,
+                    .doc = "Leaf radiosity of mesh.vtp from a final gather at each leaf's "
+                           "centroid (two passes of exact point factors over the leaf's and its "
+                           "ancestors' links)"});
+    v(finalGatherRays, positive({.name = "final-gather-rays",
+                                 .group = hi,
+                                 .doc = "Shadow rays per partially visible link in that final "
+                                        "gather"}));
+    v(maxInitialLinks,
+      positive({.name = "max-initial-links",
+                .group = hi,
+                .doc = "Refuse scenes with more candidate initial links (pairs of facing "
+                       "patches): the initial linking is quadratic in the patch count"}));
+    v(maxLinks,
+      positive(
+          {.name = "max-links", .group = hi, .doc = "Stop with an error above this many links"}));
+    v(solver, {.name = "hierarchy-solver",
+               .group = hi,
+               .doc = "Iteration between refinement passes: jacobi or gauss-seidel",
+               .choices = {"jacobi", "gauss-seidel"}});
+    v(alwaysSolveBounds, {.name = "solve-bounds",
+                          .group = hi,
+                          .doc = "Also solve for radiosity bounds with the f and bf oracles "
+                                 "(always with bounds)"});
+    v(seed, {.name = "seed", .group = hi, .doc = "Seed of the hierarchical shadow-ray sampling"});
+}
+
+#pragma GCC diagnostic pop
+
+/// Called after every refine-solve pass with the leaf solution of that pass
+/// (for a .pvd series) and the pass number (0 = first).
+using HierarchicalPassCallback = std::function<void(const MeshSolution& solution, int pass)>;
+
+}  // namespace hrad
