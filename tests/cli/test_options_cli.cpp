@@ -1,4 +1,5 @@
-// The option declarations (experiments/cli/method_options.h) as a user meets
+// The option declarations (the fields() of
+// experiments/methods/include/hrad/methods/method_options.h) as a user meets
 // them: range checks on the command line and in scene files, the boolean
 // convention, suggestions for misspelt names, the thread cap, stats.json and
 // the README's option table.

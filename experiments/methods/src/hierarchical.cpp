@@ -1,4 +1,4 @@
-// The hierarchical methods (registered in method_registry.cpp): the method
+// The hierarchical methods (registered in registry.cpp): the method
 // options mapped onto hierarchy/'s.
 #include "runners.h"
 
