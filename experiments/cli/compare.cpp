@@ -1,15 +1,18 @@
 // `hrad compare`: solve a scene with a reference and a method, resample both
 // on common points (the element centroids of both meshes) and report their
-// relative differences.
+// relative differences; render both and picture their relative difference.
 #include "commands.h"
 #include "method_reference.h"
+#include "solution_image.h"
 
+#include <hrad/core/difference_image.h>
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/output.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
 #include <hrad/evaluation/error_metrics.h>
+#include <hrad/evaluation/image_error.h>
 
 #include <tbb/global_control.h>
 
@@ -26,12 +29,17 @@ namespace hrad::cli {
 
 namespace {
 
+/// Stratified samples per pixel of the two images (deterministic per pixel,
+/// so the two differ by the solutions alone, not by sampling).
+constexpr int kImageSpp = 4;
+
 struct CompareState {
     std::string scene;
     SceneLoadOptions load;
     std::string reference = "uniform:256";
     std::string sample = "flat";
     std::string out;
+    std::string resolution;  ///< of the images; empty: the camera's
     MethodOptions method;
     RunOptions run;
     CacheOptions cache;
@@ -111,7 +119,18 @@ int runCompare(CLI::App& app, CompareState& st) {
         DataArray::colors("difference", differences(sol, fSol, fRef, false)));
     const RelativeErrors m = relativeErrors(values, reference, weights).rgb;
 
+    // Both solutions seen by the scene's camera, sampled as --sample says, and
+    // their relative difference as a false-colour picture (as image-error's).
+    timer.start("render");
+    const Camera cam = solutionCamera(scene, st.resolution);
+    const Image refImage = renderImage(vis, cam, solutionShade(fRef, smooth), kImageSpp);
+    const Image solImage = renderImage(vis, cam, solutionShade(fSol, smooth), kImageSpp);
+    const double diffRange =
+        writeRelativeDifferencePng(out.file("compare_diff.png"), solImage, refImage);
+
     timer.start("output");
+    writeExr(out.file("reference.exr"), refImage);
+    writeExr(out.file("method.exr"), solImage);
     writeVtp(out.file("reference.vtp"), toPolyData(scene, ref));
     writeVtp(out.file("method.vtp"), toPolyData(scene, sol));
     writeVtm(out.file("compare.vtm"), {{"reference", "reference.vtp"}, {"method", "method.vtp"}});
@@ -134,6 +153,14 @@ int runCompare(CLI::App& app, CompareState& st) {
         {"sample", st.sample},
         {"points", ref.size() + sol.size()},
         {"differences", {{"relative_l1", m.l1}, {"relative_l2", m.l2}, {"relative_max", m.max}}},
+        {"images",
+         {{"width", cam.width},
+          {"height", cam.height},
+          {"spp", kImageSpp},
+          {"method", "method.exr"},
+          {"reference", "reference.exr"},
+          {"difference_image", {{"file", "compare_diff.png"}, {"range", diffRange}}},
+          {"image_error", imageError(solImage, refImage).toJson()}}},
         {"phases", timer.toJson()},
         {"peak_memory_bytes", peakMemoryBytes()},
         {"options", parametersJson(app, fromScene, optionValues(st.method, st.run))},
@@ -146,6 +173,8 @@ int runCompare(CLI::App& app, CompareState& st) {
     if (cached.fromCache)
         std::printf("  reference loaded from the cache %s\n", cached.file.c_str());
     std::printf("  relative L1 %.6g, L2 %.6g, max %.6g\n", m.l1, m.l2, m.max);
+    std::printf("  relative difference image (colour bar +-%g%%): %s\n", 100.0 * diffRange,
+                (std::filesystem::path(target) / "compare_diff.png").string().c_str());
     std::printf("  output: %s\n", target.c_str());
     return 0;
 }
@@ -157,7 +186,9 @@ Command addCompareCommand(CLI::App& app) {
     CLI::App* sub = app.add_subcommand(
         "compare",
         "Solve a scene with a reference and a method; write both meshes with a `difference` "
-        "field (compare.vtm) and relative L1/L2/max differences (compare.json, stdout)");
+        "field (compare.vtm), both camera images (reference.exr, method.exr) with their "
+        "relative difference as a false-colour compare_diff.png, and relative L1/L2/max "
+        "differences (compare.json, stdout)");
     sub->add_option("scene", st->scene,
                     "Built-in scene name, .obj or .mgf file, or .toml scene file")
         ->required();
@@ -174,6 +205,11 @@ Command addCompareCommand(CLI::App& app) {
         ->capture_default_str();
     sub->add_option("-o,--out", st->out,
                     "Output folder, written atomically; default out/<scene name>-compare");
+    sub->add_option("--resolution", st->resolution,
+                    "Size WIDTHxHEIGHT or N of the images reference.exr and method.exr and of "
+                    "their relative difference compare_diff.png; default the scene camera's, "
+                    "else 512x512")
+        ->check(kResolution);
     addMethodOptions(*sub, st->method);
     addRunOptions(*sub, st->run);
     addCacheOptions(*sub, st->cache);

@@ -3,6 +3,7 @@
 #include <hrad/evaluation/reference_error.h>
 #include "commands.h"
 #include "method_reference.h"
+#include "solution_image.h"
 
 #include <hrad/core/difference_image.h>
 #include <hrad/core/error.h>
@@ -57,34 +58,6 @@ struct SolveState {
     RunOptions run;
     OutputOptions output;
 };
-
-bool parseResolution(const std::string& s, int& w, int& h) {
-    if (s.empty()) return false;
-    const auto x = s.find_first_of("xX");
-    try {
-        std::size_t used = 0;
-        if (x == std::string::npos) {
-            w = h = std::stoi(s, &used);
-            if (used != s.size()) return false;
-        } else {
-            w = std::stoi(s.substr(0, x), &used);
-            if (used != x) return false;
-            h = std::stoi(s.substr(x + 1), &used);
-            if (used != s.size() - x - 1) return false;
-        }
-    } catch (const std::exception&) {
-        return false;
-    }
-    return w >= 1 && h >= 1 && w <= 16384 && h <= 16384;
-}
-
-const CLI::Validator kResolution(
-    [](std::string& s) {
-        int w, h;
-        return parseResolution(s, w, h) ? std::string()
-                                        : "expected WIDTHxHEIGHT or N, each within 1..16384";
-    },
-    "WxH");
 
 std::string defaultOutName(const std::string& scene, const std::string& method) {
     std::string stem = std::filesystem::path(scene).stem().string();
@@ -191,9 +164,8 @@ int runSolve(CLI::App& app, SolveState& st) {
         if (st.output.render == "none")
             throw Error("--reference-image needs a rendered image (not --render none)");
         referenceImage = readImage(st.output.referenceImage);
-        Camera cam = scene.camera ? *scene.camera : scene.defaultCamera();
-        int w = cam.width, h = cam.height;
-        parseResolution(st.output.resolution, w, h);
+        const Camera cam = solutionCamera(scene, st.output.resolution);
+        const int w = cam.width, h = cam.height;
         if (w != referenceImage->width || h != referenceImage->height)
             throw Error(
                 fmt::format("--reference-image {}: {} x {} pixels, the image would be {} x {} (set "
@@ -272,18 +244,10 @@ int runSolve(CLI::App& app, SolveState& st) {
 
     if (st.output.render != "none") {
         timer.start("render");
-        Camera cam = scene.camera ? *scene.camera : scene.defaultCamera();
-        int w, h;
-        if (parseResolution(st.output.resolution, w, h)) {
-            cam.width = w;
-            cam.height = h;
-        }
+        const Camera cam = solutionCamera(scene, st.output.resolution);
         log().info("rendering {} x {}, {} samples per pixel", cam.width, cam.height, st.output.spp);
         const SolutionField field(scene, sol);
-        const bool smooth = st.output.render == "smooth";
-        const ShadeFn shade = [&](int patch, Vec3 p) {
-            return (smooth ? field.smooth(patch, p) : field.flat(patch, p)) * kInvPi;
-        };
+        const ShadeFn shade = solutionShade(field, st.output.render == "smooth");
         RenderSettings settings;
         settings.spp = st.output.spp;
         settings.edgeSpp = st.output.edgeSpp;

@@ -339,7 +339,7 @@ TEST_F(Cli, Info) {
 TEST_F(Cli, CompareFurnaceSolutionsAgree) {
     const Result r =
         run("compare furnace --reference uniform:4 --method uniform --elements-per-patch 16 "
-            "--cache-dir cache --out c -q");
+            "--resolution 24x16 --cache-dir cache --out c -q");
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_NE(r.out.find("relative L1"), std::string::npos) << r.out;
     const auto j = nlohmann::json::parse(readText(dir / "c" / "compare.json"));
@@ -356,6 +356,16 @@ TEST_F(Cli, CompareFurnaceSolutionsAgree) {
         ASSERT_NE(d, nullptr) << f;
         EXPECT_EQ(d->values.size(), 3 * pd.cellCount());
     }
+    // The two camera images agree as the meshes do, and their relative
+    // difference is pictured with a colour bar below the 24 x 16 image.
+    const auto& im = j["images"];
+    EXPECT_EQ(im["width"], 24);
+    EXPECT_EQ(im["height"], 16);
+    EXPECT_LT(im["image_error"]["relative_rmse"].get<double>(), 1e-3);
+    EXPECT_EQ(im["difference_image"]["file"], "compare_diff.png");
+    EXPECT_EQ(readImage(dir / "c" / "method.exr").width, 24);
+    EXPECT_EQ(readImage(dir / "c" / "reference.exr").height, 16);
+    EXPECT_TRUE(fs::exists(dir / "c" / "compare_diff.png"));
 }
 
 TEST_F(Cli, CompareWorksWithTheDiscontinuityMethod) {
