@@ -6,11 +6,13 @@ Writes into OUT_FOLDER/screenshots/ whatever the folder holds:
   mesh_luminance.png      mesh.vtp coloured by radiosity luminance (cell data)
   mesh_rgb.png            mesh.vtp with radiosity as RGB colour (point data, tone-mapped, clamped)
   mesh_edges.png          mesh.vtp with element edges
-  links.png               links.vtp coloured by transport over the mesh: the strongest links
-                          by transport (--links N, default 500), or the links received by
-                          element --element ID (receiver_id = mesh.vtp's element_id)
-  discontinuities.png     discontinuities.vtp coloured by order over the mesh
-  compare_difference.png  compare.vtm: the difference field of the comparison
+  links.png               links.vtp: the links received by element --element ID (receiver_id
+                          = mesh.vtp's element_id; default the leaf receiving the most),
+                          coloured by transport luminance (log scale) over the mesh
+  links_strongest.png     the --links N (default 500) links of largest transport
+  discontinuities.png     discontinuities.vtp coloured by order (D0, D1, D2) over the mesh
+  compare_difference.png  compare.vtm: the luminance of the difference field
+Every colour map has a legend with its title, unit and numbers.
 and OUT_FOLDER/hrad.pvsm, a ParaView state that opens mesh, links and
 discontinuities coloured as in the screenshots (paraview --state=OUT_FOLDER/hrad.pvsm).
 Every view has the same camera, framed on mesh.vtp.
@@ -23,9 +25,9 @@ import os
 import sys
 
 from paraview.simple import (  # noqa: F401 (pvbatch's module)
-    Calculator, ColorBy, CreateView, Delete, GetColorTransferFunction, GetDisplayProperties,
-    Hide, OpenDataFile, Render, ResetCamera, SaveScreenshot, SaveState, SetActiveView, Show,
-    Threshold, XMLMultiBlockDataReader, XMLPolyDataReader)
+    Calculator, ColorBy, CreateView, Delete, GetColorTransferFunction, GetScalarBar, Render,
+    SaveScreenshot, SaveState, SetActiveView, Show, Threshold, XMLMultiBlockDataReader,
+    XMLPolyDataReader)
 
 
 def parse():
@@ -95,25 +97,66 @@ def unlit(display):
     display.Diffuse = 0.0
 
 
-def color(display, view, array, kind, title, log=False):
-    ColorBy(display, (kind, array))
-    lut = GetColorTransferFunction(array)
-    lut.ApplyPreset("Inferno (matplotlib)", True)
-    display.RescaleTransferFunctionToDataRange(True, False)
-    display.SetScalarBarVisibility(view, True)
-    bar = display.GetScalarBar(view) if hasattr(display, "GetScalarBar") else None
-    if bar is not None:
-        bar.Title = title
-        bar.ComponentTitle = ""
-        bar.TitleColor = bar.LabelColor = [0, 0, 0]
-        bar.TitleFontSize = 18
-        bar.LabelFontSize = 16
+def legend(lut, view, title, discrete=False, at=(0.86, 0.12, 0.76)):
+    """A colour legend with a title and numbered ticks, black on the white
+    background (ParaView's default palette draws it white)."""
+    bar = GetScalarBar(lut, view)
+    bar.Title = title
+    bar.ComponentTitle = ""
+    bar.TitleColor = [0, 0, 0]
+    bar.LabelColor = [0, 0, 0]
+    bar.TitleFontSize = 20
+    bar.LabelFontSize = 18
+    bar.TitleBold = 0
+    bar.WindowLocation = "Any Location"
+    bar.Orientation = "Vertical"
+    bar.Position = [at[0], at[1]]
+    bar.ScalarBarLength = at[2]
+    bar.ScalarBarThickness = 20
+    bar.HorizontalTitle = 0
+    if discrete:
+        bar.DrawTickLabels = 0
+        bar.AddRangeLabels = 0
+        bar.DrawAnnotations = 1
+        bar.TextPosition = "Ticks left/bottom, annotations right/top"
+    else:
         bar.DrawTickLabels = 1
+        bar.DrawTickMarks = 1
+        bar.AutomaticLabelFormat = 0
+        bar.LabelFormat = "%-#.3g"
         bar.AddRangeLabels = 1
         bar.RangeLabelFormat = "%-#.3g"
-        bar.ScalarBarLength = 0.5
-    if log:
-        lut.UseLogScale = 1
+    bar.Visibility = 1
+    return bar
+
+
+def color(display, view, array, kind, title, log=False, preset="Inferno (matplotlib)",
+          categories=None, value_range=None, at=(0.86, 0.12, 0.76)):
+    """Colour `display` by `array` with a legend at `at` (x, y, length as
+    fractions of the view). `categories` ((value, label) pairs) makes the map
+    discrete, one colour per integer value."""
+    ColorBy(display, (kind, array))
+    lut = GetColorTransferFunction(array)
+    # One colour map per array name, shared by every view: start afresh (a
+    # second log mapping of the control points would distort the first).
+    lut.UseLogScale = 0
+    lut.ApplyPreset(preset, True)
+    if categories:
+        lut.InterpretValuesAsCategories = 1
+        lut.Annotations = [x for v, label in categories for x in (str(v), label)]
+        cmap = [(0.85, 0.37, 0.0), (0.0, 0.45, 0.70), (0.80, 0.47, 0.65), (0.0, 0.62, 0.45)]
+        lut.IndexedColors = [c for i in range(len(categories)) for c in cmap[i % len(cmap)]]
+    else:
+        lut.AutomaticRescaleRangeMode = "Never"
+        if value_range is None:
+            display.RescaleTransferFunctionToDataRange(True, False)
+        else:
+            lut.RescaleTransferFunction(*value_range)
+        if log:
+            lut.MapControlPointsToLogSpace()
+            lut.UseLogScale = 1
+    display.SetScalarBarVisibility(view, True)
+    legend(lut, view, title, discrete=bool(categories), at=at)
     return lut
 
 
@@ -137,22 +180,68 @@ def luminance_of(source, array, name):
                       Function=f"0.2126*{array}_X+0.7152*{array}_Y+0.0722*{array}_Z")
 
 
-def chosen_links(links, count, element):
-    """The links of one receiving element, or the `count` of largest
-    transport luminance: 151k lines of a Cornell box are a black hairball."""
+def most_linked_leaf(links, mesh):
+    """The leaf element (a mesh.vtp element_id) that receives the most links
+    itself: its fan of links to sources at several levels is the picture of
+    Hanrahan et al. 1991."""
+    import numpy as np
+    rid = fetch_cells(links, "receiver_id")
+    leaves = fetch_cells(mesh, "element_id") if mesh is not None else None
+    if rid is None or len(rid) == 0:
+        return None
+    ids, counts = np.unique(rid, return_counts=True)
+    if leaves is not None and np.isin(ids, leaves).any():
+        keep = np.isin(ids, leaves)
+        ids, counts = ids[keep], counts[keep]
+    return int(ids[np.argmax(counts)])
+
+
+def element_links(links, element):
+    """The links received by `element` (receiver_id), with their count."""
     lum = luminance_of(links, "transport", "transport_luminance")
-    if element is not None:
-        return Threshold(Input=lum, Scalars=["CELLS", "receiver_id"],
-                         LowerThreshold=element, UpperThreshold=element,
-                         ThresholdMethod="Between"), f"links received by element {element}"
+    t = Threshold(Input=lum, Scalars=["CELLS", "receiver_id"], LowerThreshold=element,
+                  UpperThreshold=element, ThresholdMethod="Between")
+    t.UpdatePipeline()
+    return t, t.GetDataInformation().GetNumberOfCells()
+
+
+def strongest_links(links, count):
+    """The `count` links of largest transport luminance (0 = all): 151k
+    lines of a Cornell box are a black hairball."""
+    import numpy as np
+    lum = luminance_of(links, "transport", "transport_luminance")
     v = fetch_cells(lum, "transport_luminance")
     if v is None or count <= 0 or len(v) <= count:
-        return lum, "all links"
-    import numpy as np
+        return lum, f"all {0 if v is None else len(v)} links"
     cut = float(np.sort(v)[-count])
     return Threshold(Input=lum, Scalars=["CELLS", "transport_luminance"], LowerThreshold=cut,
                      UpperThreshold=float(v.max()), ThresholdMethod="Between"), \
-        f"the {count} links of largest transport"
+        f"the {count} of {len(v)} links of largest transport"
+
+
+def positive_range(source, array):
+    """(smallest positive, largest) of cell array `array`, for a log scale."""
+    import numpy as np
+    source.UpdatePipeline()
+    v = fetch_cells(source, array)
+    v = v[v > 0] if v is not None else v
+    if v is None or len(v) == 0:
+        return (1e-6, 1.0)
+    return (float(v.min()), float(max(v.max(), v.min() * 10)))
+
+
+def context_mesh(mesh, view):
+    """The scene as a light, half-transparent backdrop for lines."""
+    md = Show(mesh, view)
+    md.ColorArrayName = ["POINTS", ""]
+    md.DiffuseColor = [0.85, 0.85, 0.85]
+    md.Opacity = 0.35
+    return md
+
+
+DISCONTINUITY_ORDERS = [(0, "D0 (contact)"), (1, "D1"), (2, "D2")]
+LUMINANCE_TITLE = "radiosity luminance (W/m^2)"
+TRANSPORT_TITLE = "transport luminance B_s F (W/m^2)"
 
 
 def main():
@@ -162,7 +251,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     mesh_file = os.path.join(a.folder, "mesh.vtp")
     written = 0
-    mesh = None
+    mesh = lum = None
     frame = None  # one camera for every view
     if os.path.exists(mesh_file):
         mesh = XMLPolyDataReader(FileName=[mesh_file])
@@ -170,12 +259,12 @@ def main():
         # hrad writes `luminance` (Rec. 709); older folders get it computed.
         lum = mesh if fetch_cells(mesh, "luminance") is not None else \
             luminance_of(mesh, "radiosity", "luminance")
+        lum_range = (0.0, reflector_max(lum, "luminance"))
         v = new_view(size)
         d = Show(lum, v)
         unlit(d)
-        lut = color(d, v, "luminance", "CELLS", "radiosity luminance (W/m^2)")
-        lut.AutomaticRescaleRangeMode = "Never"
-        lut.RescaleTransferFunction(0.0, reflector_max(lum, "luminance"))
+        color(d, v, "luminance", "CELLS", LUMINANCE_TITLE + ", lamp above range",
+              value_range=lum_range)
         camera_from_front(v, frame)
         shot(v, os.path.join(out, "mesh_luminance.png"), size)
         d.SetRepresentationType("Surface With Edges")
@@ -202,47 +291,76 @@ def main():
         Delete(v)
         written += 3
 
-    state = new_view(size)  # the view saved as hrad.pvsm
-    if mesh is not None:
+    # The views saved as hrad.pvsm show what the screenshots show.
+    state = new_view(size)
+    if lum is not None:
         sd = Show(lum, state)
         unlit(sd)
-        color(sd, state, "luminance", "CELLS", "radiosity luminance (W/m^2)")
-    for name, array, title, log in (("links", "transport_luminance", "transport B_s F", True),
-                                    ("discontinuities", "order", "discontinuity order", False)):
-        f = os.path.join(a.folder, name + ".vtp")
-        if not os.path.exists(f):
-            continue
-        src = XMLPolyDataReader(FileName=[f])
-        if frame is None:
-            frame = src
-        label = ""
-        if name == "links":
-            src, label = chosen_links(src, a.links, a.element)
+        color(sd, state, "luminance", "CELLS", LUMINANCE_TITLE, value_range=lum_range)
+
+    links_file = os.path.join(a.folder, "links.vtp")
+    if os.path.exists(links_file):
+        links = XMLPolyDataReader(FileName=[links_file])
+        frame = frame or links
+        element = a.element if a.element is not None else most_linked_leaf(links, mesh)
+        shown = []
+        if element is not None:
+            sel, n = element_links(links, element)
+            shown.append(("links.png", sel, f"{n} links received by element {element}", 2.5))
+        sel, label = strongest_links(links, a.links)
+        shown.append(("links_strongest.png", sel, label, 1.5))
+        for name, sel, label, width in shown:
+            v = new_view(size)
+            if mesh is not None:
+                context_mesh(mesh, v)
+            d = Show(sel, v)
+            color(d, v, "transport_luminance", "CELLS", f"{TRANSPORT_TITLE}\n{label}", log=True,
+                  preset="Viridis (matplotlib)",
+                  value_range=positive_range(sel, "transport_luminance"))
+            d.LineWidth = width
+            camera_from_front(v, frame)
+            shot(v, os.path.join(out, name), size)
+            Delete(v)
+            written += 1
+        sd = Show(shown[0][1], state)
+        color(sd, state, "transport_luminance", "CELLS", TRANSPORT_TITLE, log=True,
+              preset="Viridis (matplotlib)",
+              value_range=positive_range(shown[0][1], "transport_luminance"),
+              at=(0.02, 0.45, 0.43))
+        sd.LineWidth = 2.5
+
+    disc_file = os.path.join(a.folder, "discontinuities.vtp")
+    if os.path.exists(disc_file):
+        src = XMLPolyDataReader(FileName=[disc_file])
+        frame = frame or src
         v = new_view(size)
         if mesh is not None:
-            md = Show(mesh, v)
-            md.ColorArrayName = ["POINTS", ""]
-            md.DiffuseColor = [0.85, 0.85, 0.85]
-            md.Opacity = 0.35
+            context_mesh(mesh, v)
         d = Show(src, v)
-        color(d, v, array, "CELLS", title + (f" ({label})" if label else ""), log=log)
-        d.LineWidth = 1.5 if name == "discontinuities" else 1.0
+        color(d, v, "order", "CELLS", "discontinuity order", categories=DISCONTINUITY_ORDERS)
+        d.LineWidth = 2.5
         camera_from_front(v, frame)
-        shot(v, os.path.join(out, name + ".png"), size)
+        shot(v, os.path.join(out, "discontinuities.png"), size)
         Delete(v)
         sd = Show(src, state)
-        color(sd, state, array, "CELLS", title, log=log)
-        sd.LineWidth = 1.5
+        color(sd, state, "order", "CELLS", "discontinuity order", categories=DISCONTINUITY_ORDERS,
+              at=(0.02, 0.08, 0.3))
+        sd.LineWidth = 2.5
         written += 1
 
     vtm = os.path.join(a.folder, "compare.vtm")
     if os.path.exists(vtm):
         src = XMLMultiBlockDataReader(FileName=[vtm])
+        diff = luminance_of(src, "difference", "difference_luminance")
+        diff.UpdatePipeline()
+        lo, hi = diff.CellData["difference_luminance"].GetRange()
+        m = max(abs(lo), abs(hi), 1e-30)
         v = new_view(size)
-        d = Show(src, v)
-        src.UpdatePipeline()
-        lut = color(d, v, "difference", "CELLS", "difference (method - reference)")
-        lut.ApplyPreset("Cool to Warm", True)
+        d = Show(diff, v)
+        unlit(d)
+        color(d, v, "difference_luminance", "CELLS",
+              "luminance difference, method - reference (W/m^2)", preset="Cool to Warm",
+              value_range=(-m, m))
         camera_from_front(v, frame or src)
         shot(v, os.path.join(out, "compare_difference.png"), size)
         Delete(v)
