@@ -37,10 +37,12 @@ import hradlib  # noqa: E402
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
-# TrueType fonts in the PDFs (type 42), as journals ask, not Type 3.
-matplotlib.rcParams["pdf.fonttype"] = 42
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import plotstyle  # noqa: E402
+from plotstyle import bare, discrete_colorbar, log_ticks  # noqa: E402
+
+plotstyle.apply()
 
 SCENES = Path(__file__).resolve().parent / "scenes"
 ERROR = "reference_error.vertex_non_emitting.luminance.l2"
@@ -118,33 +120,29 @@ def mesh_patches_facing(mesh, normal, lowest=True):
     return [i for i, y in zip(keep, heights) if abs(y - h) < 1e-6 * scale]
 
 
-def draw_floor(ax, mesh, title, edges=True, vmax=None):
-    """The floor's elements seen from above, coloured by radiosity luminance,
-    with their edges: how a method subdivided the floor."""
+def draw_floor(ax, mesh, title):
+    """The floor's elements seen from above as a line drawing, black edges on
+    white, as Lischinski et al. 1993 show their meshes: how a method
+    subdivided the floor (the shading is in the images beside it)."""
     from matplotlib.collections import PolyCollection
     cells = mesh_patches_facing(mesh, [0, 1, 0])
     polys = [mesh["points"][mesh["cells"][i]][:, [0, 2]] for i in cells]
-    lum = hradlib.luminance(mesh["cell"]["radiosity"][cells])
-    pc = PolyCollection(polys, array=lum, cmap="inferno", edgecolors="k" if edges else "face",
-                        linewidths=0.15 if edges else 0)
-    if vmax is not None:
-        pc.set_clim(0, vmax)
+    pc = PolyCollection(polys, facecolors="white", edgecolors="black",
+                        linewidths=max(0.08, min(0.4, 40.0 / math.sqrt(max(len(polys), 1)))))
     ax.add_collection(pc)
     ax.autoscale()
     ax.invert_xaxis()  # as seen from above with the camera's left and right (camera along +z)
     ax.set_aspect("equal")
-    ax.set_title(title, fontsize=9)
-    ax.set_xticks([])
-    ax.set_yticks([])
+    ax.set_title(title)
+    bare(ax)
     return len(cells)
 
 
 def show_image(ax, png, title=None):
     ax.imshow(plt.imread(png))
-    ax.set_xticks([])
-    ax.set_yticks([])
+    bare(ax)
     if title:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title)
 
 
 def error_of(stats, key=ERROR):
@@ -174,20 +172,28 @@ def fig1(f):
             for s, ff, rl, sl in zip(seg, links["cell"]["form_factor"],
                                      links["cell"]["receiver_level"], links["cell"]["source_level"])]
     f.csv("links.csv", rows)
-    fig = plt.figure(figsize=(7, 6))
-    ax = fig.add_subplot(projection="3d")
+    # As Hanrahan et al. 1991 draw them: the element quadtrees as a line
+    # drawing and every link as a line between the centres of its two
+    # elements, here coloured by how deep in the trees it sits.
+    fig = plt.figure(figsize=(6, 5.2))
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)
     polys = [mesh["points"][c] for c in mesh["cells"]]
-    lum = hradlib.luminance(mesh["cell"]["radiosity"])
-    colors = plt.cm.gray(0.25 + 0.6 * lum / max(lum.max(), 1e-12))
-    ax.add_collection3d(Poly3DCollection(polys, facecolors=colors, edgecolors="k",
-                                         linewidths=0.3, alpha=0.5))
-    lc = Line3DCollection(seg, array=lvl, cmap="viridis", linewidths=0.5)
-    ax.add_collection3d(lc)
+    ax.add_collection3d(Poly3DCollection(polys, facecolors=(0.96, 0.96, 0.96, 1.0),
+                                         edgecolors="black", linewidths=0.4))
+
+    def lines(cmap, norm):
+        lc = Line3DCollection(seg, array=lvl, cmap=cmap, norm=norm, linewidths=0.45)
+        ax.add_collection3d(lc)
+        return lc
+
+    discrete_colorbar(fig, lines, lvl, "receiver level + source level", cmap="tab10",
+                      ax=ax, shrink=0.55, pad=0.02)
     ax.set_xlim(0, 1), ax.set_ylim(0, 1), ax.set_zlim(0, 1)
-    ax.set_xlabel("x"), ax.set_ylabel("z"), ax.set_zlabel("y")
-    ax.view_init(elev=25, azim=-60)
-    fig.colorbar(lc, ax=ax, shrink=0.6, label="receiver level + source level")
-    ax.set_title(f"{len(seg)} links between {len(polys)} elements (BF oracle, eps {eps:g})")
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_axis_off()
+    ax.view_init(elev=22, azim=-58)
+    ax.set_title(f"{len(seg)} links between {len(polys)} elements "
+                 f"(BF oracle, $\\varepsilon$ = {eps:g})")
     f.save(fig, "links.png")
 
 
@@ -211,21 +217,22 @@ def fig2(f):
                          "elements": s["elements"], "links": s["form_factor_nonzeros"],
                          "initial_links": "", "seconds": s["phases"]["total"]})
     f.csv("links.csv", rows)
-    fig, ax = plt.subplots(figsize=(6.5, 5))
+    fig, ax = plt.subplots(figsize=(5, 3.8))
     for method, style in (("hierarchical", "o-"), ("uniform", "s-")):
         r = [x for x in rows if x["method"] == method]
         p = np.array([x["patches"] for x in r], float)
         n = np.array([x["links"] for x in r], float)
         slope = np.polyfit(np.log(p), np.log(n), 1)[0] if len(r) > 1 else math.nan
-        label = (f"{method} (eps {eps:g})" if method == "hierarchical"
+        label = (f"{method} ($\\varepsilon$ = {eps:g})" if method == "hierarchical"
                  else f"uniform ({per_patch} elements per patch)")
         ax.loglog(p, n, style, label=f"{label}: slope {slope:.2f}")
     p = np.array(sorted({x["patches"] for x in rows}), float)
-    ax.loglog(p, p ** 2 * (per_patch ** 2) / 2, "k:", label="n^2 / 2 (n elements, uniform)")
-    ax.set_xlabel("patches")
-    ax.set_ylabel("links")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.loglog(p, p ** 2 * (per_patch ** 2) / 2, "k:", label="$n^2/2$ ($n$ elements, uniform)")
+    ax.set_xlabel("patches in the scene")
+    ax.set_ylabel("links (uniform: non-zero form factors)")
+    ax.grid(True, which="major")
+    log_ticks(ax)
+    ax.legend()
     ax.set_title("Links against scene size (rooms with k boxes)")
     fig.tight_layout()
     f.save(fig, "links_vs_patches.png")
@@ -249,7 +256,7 @@ def fig3(f):
                          if int(r["patch_id"]) not in emitting]) / math.pi
     exposure = 0.9 / np.percentile(radiance, 99)
     rows = []
-    fig, axes = plt.subplots(2, 4, figsize=(12, 6.4))
+    fig, axes = plt.subplots(2, 4, figsize=(10, 5.6))
     for i, ambient in enumerate((True, False)):
         for j, k in enumerate(shots):
             opts = {"elements-per-patch": per_patch, "max-shots": k, "tolerance": 1e-12,
@@ -261,10 +268,16 @@ def fig3(f):
             rows.append({"shots": k, "ambient": int(ambient), "elements": s["elements"],
                          "unshot_fraction": unshot, "error_l2": error_of(s),
                          "image": str(folder / "image.png")})
-            show_image(axes[i, j], folder / "image.png",
-                       f"{k} shot{'s' if k > 1 else ''}, {'ambient' if ambient else 'no ambient'}"
-                       f"\nL2 error {error_of(s):.3f}")
-    fig.suptitle("Progressive refinement (Cohen et al. 1988): shots with and without ambient")
+            # A sequence as Cohen et al. 1988 show it: one row per variant,
+            # the shot count above each column, the error below each image.
+            ax = axes[i, j]
+            show_image(ax, folder / "image.png", f"{k} shot{'s' if k > 1 else ''}" if i == 0
+                       else None)
+            ax.set_xlabel(f"L2 error {error_of(s):.3f}, unshot power {100 * unshot:.0f}%")
+            if j == 0:
+                ax.set_ylabel("with ambient term" if ambient else "without ambient term")
+    fig.suptitle("Progressive refinement (Cohen et al. 1988), "
+                 f"{rows[0]['elements']} elements")
     fig.tight_layout()
     f.save(fig, "progressive.png")
     f.csv("progressive.csv", rows)
@@ -278,23 +291,24 @@ def fig4(f):
                  "--elements-per-patch", f.q(4, 64), "--max-iterations", f.q(30, 80),
                  "--shadow-rays", f.q(4, 16)])
     rows = hradlib.read_csv(data)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for solver in ("jacobi", "gauss-seidel", "southwell"):
         r = [x for x in rows if x["solver"] == solver]
         it = np.array([float(x["iterations"]) for x in r])
         err = np.array([float(x["l2"]) for x in r])
         res = np.array([float(x["residual"]) for x in r])
         sec = np.array([float(x["seconds"]) for x in r])
-        line, = axes[0].semilogy(it, err, "o-", markersize=3, label=f"{solver}: error")
+        line, = axes[0].semilogy(it, err, "o-", label=f"{solver}: error")
         axes[0].semilogy(it, res, "--", color=line.get_color(), label=f"{solver}: residual")
-        axes[1].loglog(np.maximum(sec, 1e-6), err, "o-", markersize=3, label=solver)
+        axes[1].loglog(np.maximum(sec, 1e-6), err, "o-", label=solver)
     axes[0].set_xlabel("iterations (Southwell: relaxations / n)")
     axes[0].set_ylabel("relative L2 error (luminance) / relative residual")
-    axes[1].set_xlabel("time (s)")
+    axes[1].set_xlabel("solve time (s)")
     axes[1].set_ylabel("relative L2 error (luminance)")
     for ax in axes:
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.grid(True, which="major")
+        log_ticks(ax)
+        ax.legend()
     fig.suptitle(f"Convergence on the Cornell box, {rows[0]['elements']} elements, "
                  "against the direct solution")
     fig.tight_layout()
@@ -323,7 +337,7 @@ def fig5(f):
                      "links": hradlib.summary_columns(s)["links"], "error_l2": error_of(s),
                      "seconds": s["phases"]["total"]})
     fig.suptitle("Uniform, regular (hierarchical) and irregular (discontinuity) subdivision")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     f.save(fig, "meshes.png")
     f.csv("meshes.csv", rows)
 
@@ -360,9 +374,10 @@ def fig6(f):
             axes[0].loglog([x["elements"] for x in r], [x.get(k, math.nan) for x in r], "s--",
                            label=f"{method}: near shadow boundaries")
     axes[0].set_xlabel("elements")
-    axes[0].set_ylabel("relative L2 error (luminance)")
-    axes[0].grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=8)
+    axes[0].set_ylabel("relative L2 error (luminance, vertex values)")
+    axes[0].grid(True, which="major")
+    log_ticks(axes[0])
+    axes[0].legend()
     # The pair of runs with the closest element counts.
     pairs = [(abs(math.log(a["elements"] / b["elements"])), a, b)
              for a in rows if a["method"] == "hierarchical"
@@ -370,7 +385,8 @@ def fig6(f):
     _, a, b = min(pairs, key=lambda t: t[0])
     for ax, r in zip(axes[1:], (a, b)):
         draw_floor(ax, hradlib.read_polydata(Path(r["folder"]) / "mesh.vtp"),
-                   f"{r['method']}: {r['elements']} elements, eps {r['bounds_epsilon']:g}")
+                   f"{r['method']}: {r['elements']} elements, "
+                   f"$\\varepsilon$ = {r['bounds_epsilon']:g}")
     fig.suptitle("Discontinuity meshing against regular subdivision")
     fig.tight_layout()
     f.save(fig, "dm_vs_regular.png")
@@ -382,17 +398,18 @@ def fig7(f):
     res = f.q([4, 8, 16, 32, 64, 128], [4, 8, 16, 32, 64, 128, 256, 512, 1024])
     hradlib.run([hradlib.tool("hrad_hemicube_error"), "--out", data, "--resolutions"] + res)
     rows = hradlib.read_csv(data)
-    fig, ax = plt.subplots(figsize=(6.5, 5))
+    fig, ax = plt.subplots(figsize=(5, 3.8))
     for pl in dict.fromkeys(r["placement"] for r in rows):
         r = [x for x in rows if x["placement"] == pl]
         ax.loglog([float(x["resolution"]) for x in r],
                   [max(float(x["relative_error"]), 1e-12) for x in r], "o-", label=pl)
     x = np.array([float(v) for v in res])
     ax.loglog(x, 1.0 / x, "k:", label="1 / resolution")
-    ax.set_xlabel("hemicube resolution (top face pixels)")
-    ax.set_ylabel("relative error of F (point to square)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.set_xlabel("hemicube resolution (pixels along the top face)")
+    ax.set_ylabel("relative error of the form factor (point to square)")
+    ax.grid(True, which="major")
+    log_ticks(ax)
+    ax.legend()
     ax.set_title("Hemicube (Cohen and Greenberg 1985) against Lambert's formula")
     fig.tight_layout()
     f.save(fig, "hemicube_error.png")
@@ -475,33 +492,54 @@ def fig9(f):
     err = np.array([r["true_error"] for r in rows])
     se = np.array([r["reference_se"] for r in rows])
     inside = np.mean([r["inside"] for r in rows])
-    fig, ax = plt.subplots(figsize=(6.5, 5.5))
-    lo = max(min(w[w > 0].min(initial=1), err[err > 0].min(initial=1)), 1e-9)
-    hi = max(w.max(), err.max())
-    # Bounds that are true but 100x the error say little: the share of
-    # elements whose bound width is within 2x of the true error.
+    # Bounds that are true but 100x the error say little: the bound width
+    # against the error per element, and the share of elements whose width is
+    # within 2x of the error (width <= 2 |B - reference|).
     tight = float(np.mean((w <= 2 * err) & (err > 0))) if len(w) else 0.0
     levels = np.array([r["level"] for r in rows])
-    # Levels are integers: a discrete colour bar, one colour per level.
-    lv = np.arange(levels.min(initial=0), levels.max(initial=0) + 2) - 0.5
-    norm = matplotlib.colors.BoundaryNorm(lv, plt.get_cmap("viridis").N)
-    sc = ax.scatter(np.maximum(w, lo), np.maximum(err, lo), c=levels, s=8, cmap="viridis",
-                    norm=norm)
-    ax.plot([lo, hi], [lo, hi], "k:", label="error = width")
-    ax.plot([lo, hi], [lo / 2, hi / 2], "k--", lw=0.8,
-            label=f"error = width / 2 ({100 * tight:.0f}% of elements above)")
-    ax.axhline(np.median(se), color="r", lw=0.8, ls="--", label="median reference std. error")
+    fig, (ax, hx) = plt.subplots(1, 2, figsize=(10, 4.2),
+                                 gridspec_kw={"width_ratios": [1.15, 1]})
+    lo = max(min(w[w > 0].min(initial=1), err[err > 0].min(initial=1)), 1e-9)
+    hi = max(w.max(), err.max())
+
+    def points(cmap, norm):
+        return ax.scatter(np.maximum(w, lo), np.maximum(err, lo), c=levels, s=7, cmap=cmap,
+                          norm=norm, linewidths=0)
+
+    discrete_colorbar(fig, points, levels, "element level", ax=ax, pad=0.02)
+    ax.plot([lo, hi], [lo, hi], "k-", lw=0.6, label="error = width")
+    ax.plot([lo, hi], [lo / 2, hi / 2], "k--", lw=0.6,
+            label="error = width / 2 (bound within 2x above it)")
+    ax.axhline(np.median(se), color="0.4", lw=0.6, ls=":",
+               label="median standard error of the reference")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("width of [B_lo, B_hi] (luminance)")
-    ax.set_ylabel("|B - reference| (luminance)")
-    fig.colorbar(sc, label="element level", ticks=np.arange(levels.min(initial=0),
-                                                            levels.max(initial=0) + 1))
-    ax.legend(fontsize=8)
-    ax.set_title(f"Error bounds, {len(rows)} elements: reference inside for "
-                 f"{100 * inside:.0f}%, width within 2x of the error for {100 * tight:.0f}%",
-                 fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
+    ax.set_xlabel(r"bound width $B_{hi} - B_{lo}$ (luminance, W/m$^2$)")
+    ax.set_ylabel(r"true error $|B - B_{ref}|$ (luminance, W/m$^2$)")
+    ax.grid(True, which="major")
+    log_ticks(ax)
+    ax.legend(loc="upper left")
+    ax.set_title(f"{len(rows)} elements: reference inside the bounds for {100 * inside:.0f}%")
+
+    # How many times wider than the error each bound is.
+    ratio = w[err > 0] / err[err > 0]
+    if len(ratio):
+        edges = np.logspace(math.floor(math.log10(max(ratio.min(), 1e-3))),
+                            math.ceil(math.log10(max(ratio.max(), 10))), 40)
+        hx.hist(ratio, bins=edges, color="0.55", edgecolor="black", linewidth=0.3)
+        hx.axvline(2.0, color="black", lw=0.8, ls="--")
+        hx.text(2.0, hx.get_ylim()[1] * 0.95, f"  within 2x: {100 * tight:.0f}%", va="top",
+                ha="left")
+        hx.axvline(float(np.median(ratio)), color="black", lw=0.8, ls=":")
+        hx.text(float(np.median(ratio)), hx.get_ylim()[1] * 0.85,
+                f"  median {np.median(ratio):.3g}x", va="top", ha="left")
+    hx.set_xscale("log")
+    log_ticks(hx, "x")
+    hx.set_xlabel("bound width / true error")
+    hx.set_ylabel("elements")
+    hx.set_title("Width of the bound in units of the error")
+    fig.suptitle("Error bounds of the hierarchy (Lischinski et al. 1994) against "
+                 "path-traced element means")
     fig.tight_layout()
     f.save(fig, "bounds.png")
 

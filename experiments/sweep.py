@@ -184,6 +184,8 @@ def plot(csv_path, out_dir, metric=DEFAULT_METRIC, scene=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import plotstyle
+    plotstyle.apply()
 
     rows = [r for r in hradlib.read_csv(csv_path) if r.get("status") == "ok"]
     out_dir = Path(out_dir)
@@ -195,7 +197,7 @@ def plot(csv_path, out_dir, metric=DEFAULT_METRIC, scene=None):
     axes_def = [("time_solve", "solve time (s)"), ("links", "links"), ("elements", "elements")]
     for sc in scenes:
         mine = [r for r in rows if r["scene"] == sc]
-        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+        fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
         curves = sorted({r["curve"] for r in mine})
         # One colour per curve in every panel (methods without links, such as
         # progressive, leave the links panel without their curve).
@@ -206,11 +208,12 @@ def plot(csv_path, out_dir, metric=DEFAULT_METRIC, scene=None):
                              for r in mine if r["curve"] == curve)
                 pts = [(x, y) for x, y in pts if x > 0 and y > 0]
                 if pts:
-                    ax.loglog(*zip(*pts), "o-", label=curve, markersize=4, color=colour[curve])
+                    ax.loglog(*zip(*pts), "o-", label=curve, color=colour[curve])
             ax.set_xlabel(xlabel)
-            ax.set_ylabel(hradlib.metric_label(metric))
-            ax.grid(True, which="both", alpha=0.3)
-        axes[0].legend(fontsize=8)
+            ax.grid(True, which="major")
+            plotstyle.log_ticks(ax)
+        axes[0].set_ylabel(hradlib.metric_label(metric).replace(" (", "\n(", 1))
+        axes[0].legend()
         fig.suptitle(f"{sc}: error against cost")
         fig.tight_layout()
         stem = sc.replace(":", "").replace("/", "_").replace(".", "_")
