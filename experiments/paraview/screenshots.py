@@ -11,7 +11,7 @@ Writes into OUT_FOLDER/screenshots/ whatever the folder holds:
                           coloured by transport luminance (log scale) over the mesh
   links_strongest.png     the --links N (default 500) links of largest transport
   discontinuities.png     discontinuities.vtp coloured by order (D0, D1, D2) over the mesh
-  compare_difference.png  compare.vtm: the luminance of the difference field
+  compare_difference.png  compare.vtm: the luminance of the difference field on the method's mesh
 Every colour map has a legend with its title, unit and numbers.
 and OUT_FOLDER/hrad.pvsm, a ParaView state that opens mesh, links and
 discontinuities coloured as in the screenshots (paraview --state=OUT_FOLDER/hrad.pvsm).
@@ -351,7 +351,14 @@ def main():
     vtm = os.path.join(a.folder, "compare.vtm")
     if os.path.exists(vtm):
         src = XMLMultiBlockDataReader(FileName=[vtm])
-        diff = luminance_of(src, "difference", "difference_luminance")
+        # The method's mesh alone: both meshes cover the same surfaces and
+        # would fight for the same pixels.
+        from paraview.simple import ExtractBlock
+        method = ExtractBlock(Input=src, Selectors=["/Root/method"])
+        method.UpdatePipeline()
+        if method.GetDataInformation().GetNumberOfCells() == 0:
+            method = src
+        diff = luminance_of(method, "difference", "difference_luminance")
         diff.UpdatePipeline()
         lo, hi = diff.CellData["difference_luminance"].GetRange()
         m = max(abs(lo), abs(hi), 1e-30)
