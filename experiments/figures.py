@@ -5,6 +5,7 @@ writing PNG and the CSV behind it into the output folder:
     experiments/figures.py 3 --out figures/          # one figure
     experiments/figures.py all --out figures/        # 1-9
     experiments/figures.py quick --quick --out f/    # the CI set
+    experiments/figures.py references --out figures/ # only the references 3, 5, 6 share
 
  1 link structure of a hierarchical solution (Hanrahan et al. 1991)
  2 links against patches at fixed epsilon, against n^2 for the uniform mesh
@@ -544,13 +545,28 @@ def fig9(f):
     f.save(fig, "bounds.png")
 
 
+# The path-traced references that several figures share (3, 5 and 6 judge
+# their Cornell box runs against one), made once before them:
+# `figures.py references` is a job of its own in the Snakemake workflow.
+SHARED_REFERENCES = ["cornell"]
+
+
+def references(f):
+    lines = [f"{scene}\t{f.reference(scene)}\n" for scene in SHARED_REFERENCES]
+    listing = f.out / "references.txt"
+    listing.write_text("".join(lines))
+    f.files.append(listing)
+
+
 FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9}
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__)
     ap.add_argument("figures", nargs="+",
-                    help="figure numbers 1-9, `all`, or `quick` (the same as all)")
+                    help="figure numbers 1-9, `all`, `quick` (the same as all), or "
+                         "`references` (only the shared references, listed in "
+                         "OUT/references.txt)")
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
     ap.add_argument("--quick", action="store_true", help="small settings (the CI set)")
     ap.add_argument("--threads", type=int, help="--threads of every hrad run")
@@ -560,6 +576,11 @@ def main():
     ap.add_argument("--dm-method", default="hierarchical-dm",
                     help="method name of hierarchical radiosity with discontinuity meshing")
     a = ap.parse_args()
+    if a.figures == ["references"]:
+        f = Figure("refs", a.out, a.quick, a)
+        references(f)
+        print("references: " + ", ".join(str(p) for p in f.files), flush=True)
+        return
     numbers = []
     for x in a.figures:
         if x == "all":

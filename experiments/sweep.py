@@ -128,6 +128,32 @@ def runs_of(sweep):
                 yield scene, block["method"], block.get("label", block["method"]), params
 
 
+def scene_reference(sweep, scene, path, work):
+    """The cached path-traced reference of one sweep scene (None with
+    `reference = false`): shared by every run on the scene."""
+    ref_opts = sweep.get("reference", {})
+    if ref_opts is False:
+        return None
+    return hradlib.reference(path, Path(work) / "references",
+                             per_patch=ref_opts.get("per_patch", 8),
+                             min_paths=ref_opts.get("min_paths", 1024),
+                             target_error=ref_opts.get("target_error", 0.0),
+                             seed=ref_opts.get("seed", 1))
+
+
+def make_references(sweep, work, listing):
+    """Every scene's reference, a job of its own before the runs (the
+    Snakemake workflow's sweep_references); their paths listed in `listing`."""
+    work = Path(work)
+    work.mkdir(parents=True, exist_ok=True)
+    lines = []
+    for scene in sweep["scenes"]:
+        ref = scene_reference(sweep, scene, hradlib.resolve_scene(scene, work), work)
+        lines.append(f"{scene}\t{ref or ''}\n")
+        print(f"reference of {scene}: {ref}", flush=True)
+    Path(listing).write_text("".join(lines))
+
+
 def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False, work=None):
     """Run what is not yet in `out_csv`. Generated scenes, references and
     the runs' temporary folders go to `work` (default: the CSV's path without
@@ -139,7 +165,6 @@ def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False, w
     if retry_failed:
         table.rows = [r for r in table.rows if r.get("status") != "failed"]
         table.ids = {r["run_id"] for r in table.rows}
-    ref_opts = sweep.get("reference", {})
     common = sweep.get("options", {})
     threads = threads or sweep.get("threads")
     todo = [r for r in runs_of(sweep) if run_id(r[0], r[1], r[3]) not in table]
@@ -151,12 +176,8 @@ def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False, w
         if dry_run:
             continue
         path = hradlib.resolve_scene(scene, work)
-        if ref_opts is not False and scene not in refs:  # `reference = false`: no errors
-            refs[scene] = hradlib.reference(path, work / "references",
-                                            per_patch=ref_opts.get("per_patch", 8),
-                                            min_paths=ref_opts.get("min_paths", 1024),
-                                            target_error=ref_opts.get("target_error", 0.0),
-                                            seed=ref_opts.get("seed", 1))
+        if scene not in refs:  # `reference = false`: None, no errors
+            refs[scene] = scene_reference(sweep, scene, path, work)
         row = {"run_id": rid, "curve": label, "scene": scene, "method": method}
         row.update({"param_" + k: v for k, v in params.items()})
         options = dict(common)
@@ -237,14 +258,24 @@ def main():
     ap.add_argument("--threads", type=int, help="--threads of every hrad run")
     ap.add_argument("--retry-failed", action="store_true", help="run failed runs again")
     ap.add_argument("--dry-run", action="store_true", help="list the runs to do, run none")
+    ap.add_argument("--references", metavar="LIST",
+                    help="only compute the reference of every scene (into --work) and list "
+                         "them in this file")
     a = ap.parse_args()
     if a.plot:
         for f in plot(a.plot, a.plots or Path(a.plot).with_suffix(""),
                       a.metric or DEFAULT_METRIC):
             print(f"wrote {f}")
         return
+    if a.sweep and a.references:
+        sweep = load_sweep(a.sweep)
+        try:
+            make_references(sweep, a.work or Path(a.references).parent / "work", a.references)
+        except (RuntimeError, OSError, ValueError) as e:
+            fail(" ".join(str(e).split()) or type(e).__name__)
+        return
     if not a.sweep or not a.out:
-        ap.error("give a sweep file and --out (or --plot CSV)")
+        ap.error("give a sweep file and --out (or --plot CSV, or --references LIST)")
     sweep = load_sweep(a.sweep)
     try:
         table = run_sweep(sweep, a.out, a.retry_failed, a.threads, a.dry_run, a.work)

@@ -19,14 +19,14 @@ set_tests_properties(experiments.sweep_inputs PROPERTIES
   ENVIRONMENT "HRAD_BUILD=${PROJECT_BINARY_DIR}"
   TIMEOUT 300)
 
-# The Snakemake workflow as a dry run (the DAG and the jobs it would run),
-# where snakemake is installed; skipped otherwise (exit code 77).
+# The Snakemake workflow by dry runs, where snakemake is installed (skipped
+# otherwise, exit code 77): the quick set from --config quick=1 alone, the
+# references as jobs of their own, and the reruns after touching the binary,
+# a script or a source (on a copy of the workflow with stand-in files).
 add_test(NAME experiments.snakemake_dry_run
-  COMMAND sh -c "command -v snakemake >/dev/null || exit 77; \
-cd '${PROJECT_SOURCE_DIR}' && snakemake -s experiments/Snakefile -n --cores 2 \
---directory '${PROJECT_BINARY_DIR}/snakemake-dry' \
---config quick=1 build='${PROJECT_BINARY_DIR}' out=figures results=results")
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_snakemake.py
+          ${PROJECT_BINARY_DIR}/snakemake-dry ${PROJECT_BINARY_DIR})
 set_tests_properties(experiments.snakemake_dry_run PROPERTIES
   LABELS experiments
   SKIP_RETURN_CODE 77
-  TIMEOUT 120)
+  TIMEOUT 300)
