@@ -36,9 +36,10 @@ def parse():
     ap.add_argument("--out", help="screenshot folder (default FOLDER/screenshots)")
     ap.add_argument("--size", default="1200x900", help="image size WIDTHxHEIGHT")
     ap.add_argument("--links", type=int, default=500,
-                    help="links.png shows the N links of largest transport (0 = all)")
+                    help="links_strongest.png shows the N links of largest transport (0 = all)")
     ap.add_argument("--element", type=int, default=None,
-                    help="links.png shows the links received by element ID (receiver_id = mesh.vtp element_id)")
+                    help="links.png shows the links received by element ID (receiver_id = mesh.vtp "
+                         "element_id); default the leaf that receives the most")
     return ap.parse_args()
 
 
