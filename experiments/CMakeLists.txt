@@ -1,9 +1,20 @@
 add_subdirectory(evaluation)
 
+# `hrad solve` with the method registry, the runners and the option
+# declarations: shared by the `hrad` executable and the Python module.
+set(HRAD_SOLVE_SOURCES hierarchical.cpp method_reference.cpp method_registry.cpp methods.cpp
+  option_fields.cpp solve.cpp)
+list(TRANSFORM HRAD_SOLVE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cli/)
+add_library(hrad_solve STATIC ${HRAD_SOLVE_SOURCES})
+target_include_directories(hrad_solve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(hrad_solve PUBLIC hrad::core hrad::solvers hrad::hierarchy
+  hrad::discontinuity hrad::evaluation CLI11::CLI11 PRIVATE hrad_warnings)
+target_compile_definitions(hrad_solve PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
+
 file(GLOB HRAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+list(REMOVE_ITEM HRAD_CLI_SOURCES ${HRAD_SOLVE_SOURCES})
 add_executable(hrad ${HRAD_CLI_SOURCES})
-target_link_libraries(hrad PRIVATE hrad::core hrad::solvers hrad::hierarchy hrad::discontinuity
-  hrad::evaluation CLI11::CLI11 hrad_warnings)
+target_link_libraries(hrad PRIVATE hrad_solve hrad_warnings)
 target_compile_definitions(hrad PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
 
 if(HRAD_BUILD_BENCHMARKS)

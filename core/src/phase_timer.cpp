@@ -12,14 +12,17 @@ void PhaseTimer::start(const std::string& phase) {
 
 void PhaseTimer::stop() {
     if (current_.empty()) return;
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    auto it = std::find_if(phases_.begin(), phases_.end(),
-                           [&](const auto& p) { return p.first == current_; });
-    if (it == phases_.end())
-        phases_.emplace_back(current_, s);
-    else
-        it->second += s;
+    add(current_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
     current_.clear();
+}
+
+void PhaseTimer::add(const std::string& phase, double seconds) {
+    auto it = std::find_if(phases_.begin(), phases_.end(),
+                           [&](const auto& p) { return p.first == phase; });
+    if (it == phases_.end())
+        phases_.emplace_back(phase, seconds);
+    else
+        it->second += seconds;
 }
 
 nlohmann::json PhaseTimer::toJson() const {

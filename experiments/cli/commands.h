@@ -10,6 +10,7 @@
 #include <hrad/evaluation/csv.h>
 #include <hrad/hierarchy/hierarchical_dm.h>
 #include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/solvers/path_reference.h>
 
 #include "method_options.h"
 
@@ -20,6 +21,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,10 @@ namespace hrad::cli {
 /// How scene files are read (--mgf-divisions), for every subcommand that
 /// loads a scene.
 void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o);
+
+/// The options of the path-traced point reference (`hrad reference`):
+/// --min-paths, --max-paths, --target-error, --seed.
+void addPathReferenceOptions(CLI::App& app, PathReferenceOptions& o);
 
 /// Apply a scene file's [options] table to the options of `app` that the
 /// command line did not give (count() == 0). Unknown keys and bad values are
@@ -83,6 +89,40 @@ const Method* findMethod(const std::string& name);
 MethodResult runMethod(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                        const Snapshot& snapshot, const ProgressCallback& progress);
 
+/// A method's result with what `hrad solve` records of its solve.
+struct SolvedMethod {
+    MethodResult result;
+    std::uint64_t rays = 0;  ///< shadow rays cast by the solve
+    double seconds = 0.0;    ///< wall time of the solve
+    nlohmann::json options;  ///< every option with its value and source, as in stats.json
+};
+
+/// How a program other than `hrad` drives `hrad solve` (the Python module,
+/// experiments/python/): it may hand in the loaded scene and a progress
+/// callback, and either stop after the solve or have a solve written.
+struct SolveHooks {
+    const SceneSource* source = nullptr;  ///< the scene, instead of loading the scene argument
+    ProgressCallback progress;            ///< instead of logProgress()
+    /// Called with the solve instead of writing the output folder.
+    std::function<void(SolvedMethod&&)> onSolved;
+    /// Written into the output folder instead of running the method.
+    const SolvedMethod* solved = nullptr;
+};
+
+/// A bad command line: the message main() prints for it.
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+/// `hrad solve ARGS` as main() runs it (`args` without "hrad solve"), with
+/// `hooks`. A bad argument throws UsageError; a bad input hrad::Error.
+int runSolveCommand(std::vector<std::string> args, const SolveHooks& hooks);
+
+/// main()'s line for an unknown option among the arguments `app` left over
+/// ("hrad solve: unknown option --x (did you mean --y?)"); "" when no
+/// option is close to one of them.
+std::string unknownOptionMessage(const CLI::App& app);
+
 /// First number found under any of `keys`, searched depth-first through
 /// nested objects of `j`; NaN if none.
 double findNumber(const nlohmann::json& j, const std::vector<std::string>& keys);
@@ -90,6 +130,7 @@ double findNumber(const nlohmann::json& j, const std::vector<std::string>& keys)
 /// The command line as given (for stats.json); set once by main().
 const std::vector<std::string>& commandLine();
 void setCommandLine(int argc, char** argv);
+void setCommandLine(std::vector<std::string> args);
 
 /// Subcommand registration: each adds itself to `app` and returns the action
 /// to run when it was selected.

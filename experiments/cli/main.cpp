@@ -16,24 +16,6 @@
 #define HRAD_VERSION "unknown"
 #endif
 
-namespace hrad::cli {
-
-namespace {
-std::vector<std::string>& args() {
-    static std::vector<std::string> a;
-    return a;
-}
-}  // namespace
-
-const std::vector<std::string>& commandLine() {
-    return args();
-}
-void setCommandLine(int argc, char** argv) {
-    args().assign(argv, argv + argc);
-}
-
-}  // namespace hrad::cli
-
 int main(int argc, char** argv) {
     using namespace hrad::cli;
     // Before any thread starts, so that only the watcher takes the signals.
@@ -61,15 +43,12 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         // A misspelt option: name the closest one.
         for (const Command& c : commands)
-            if (c.app->parsed())
-                for (const std::string& arg : c.app->remaining())
-                    if (arg.rfind("--", 0) == 0) {
-                        const std::string hint = hrad::cli::suggestOption(*c.app, arg);
-                        if (hint.empty()) continue;
-                        std::fprintf(stderr, "hrad %s: unknown option %s%s\n",
-                                     c.app->get_name().c_str(), arg.c_str(), hint.c_str());
-                        return 2;
-                    }
+            if (c.app->parsed()) {
+                const std::string unknown = unknownOptionMessage(*c.app);
+                if (unknown.empty()) continue;
+                std::fprintf(stderr, "%s\n", unknown.c_str());
+                return 2;
+            }
         const int rc = app.exit(e);
         return rc == 0 ? 0 : 2;
     }

@@ -5,6 +5,7 @@
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/visibility.h>
+#include <hrad/solvers/path_reference.h>
 #include <hrad/solvers/uniform_method.h>
 
 #include <algorithm>
@@ -37,6 +38,25 @@ void addMethodOptions(CLI::App& app, MethodOptions& o) {
            },
            "Print the method and run options as a Markdown table (the README's) and exit")
         ->group("Method");
+}
+
+void addPathReferenceOptions(CLI::App& app, PathReferenceOptions& o) {
+    const std::string pg = "Path tracing";
+    app.add_option("--min-paths", o.minPaths, "Paths per point before the target is checked")
+        ->check(positiveNumber())
+        ->capture_default_str()
+        ->group(pg);
+    app.add_option("--max-paths", o.maxPaths, "Most paths per point")
+        ->check(positiveNumber())
+        ->capture_default_str()
+        ->group(pg);
+    app.add_option("--target-error", o.targetRelError,
+                   "Stop a point when its standard error falls below this fraction of its "
+                   "radiosity (luminance); 0 = exactly --min-paths paths")
+        ->check(nonNegativeNumber())
+        ->capture_default_str()
+        ->group(pg);
+    app.add_option("--seed", o.seed, "Random seed")->capture_default_str()->group(pg);
 }
 
 void addRunOptions(CLI::App& app, RunOptions& o) {
@@ -142,6 +162,34 @@ nlohmann::json optionValues(MethodOptions& method, RunOptions& run) {
     nlohmann::json j = fieldValues(method);
     j.update(fieldValues(run));
     return j;
+}
+
+namespace {
+std::vector<std::string>& args() {
+    static std::vector<std::string> a;
+    return a;
+}
+}  // namespace
+
+const std::vector<std::string>& commandLine() {
+    return args();
+}
+void setCommandLine(int argc, char** argv) {
+    args().assign(argv, argv + argc);
+}
+void setCommandLine(std::vector<std::string> a) {
+    args() = std::move(a);
+}
+
+std::string unknownOptionMessage(const CLI::App& app) {
+    for (const std::string& arg : app.remaining())
+        if (arg.rfind("--", 0) == 0) {
+            const std::string hint = suggestOption(app, arg);
+            if (!hint.empty())
+                return fmt::format("hrad {}: unknown option {}{}", app.get_name(),
+                                   arg.substr(0, arg.find('=')), hint);
+        }
+    return {};
 }
 
 ProgressCallback logProgress() {

@@ -136,22 +136,7 @@ Command addReferenceCommand(CLI::App& app) {
                     "value (flat)")
         ->check(CLI::IsMember({"smooth", "flat"}))
         ->capture_default_str();
-    const std::string pg = "Path tracing";
-    sub->add_option("--min-paths", a->opts.minPaths, "Paths per point before the target is checked")
-        ->check(positiveNumber())
-        ->capture_default_str()
-        ->group(pg);
-    sub->add_option("--max-paths", a->opts.maxPaths, "Most paths per point")
-        ->check(positiveNumber())
-        ->capture_default_str()
-        ->group(pg);
-    sub->add_option("--target-error", a->opts.targetRelError,
-                    "Stop a point when its standard error falls below this fraction of its "
-                    "radiosity (luminance); 0 = exactly --min-paths paths")
-        ->check(nonNegativeNumber())
-        ->capture_default_str()
-        ->group(pg);
-    sub->add_option("--seed", a->opts.seed, "Random seed")->capture_default_str()->group(pg);
+    addPathReferenceOptions(*sub, a->opts);
     addRunOptions(*sub, a->run);
     addCacheOptions(*sub, a->cache);
     return {sub, [a] { return runReference(*a); }};

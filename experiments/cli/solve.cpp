@@ -163,13 +163,14 @@ void resolveFromScene(std::string& value, const std::string& key,
     value = inScene.lexically_normal().string();
 }
 
-int runSolve(CLI::App& app, SolveState& st) {
+int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     std::optional<tbb::global_control> threads;
     PhaseTimer timer;
 
     timer.start("load");
     setQuiet(st.run.quiet);
-    const SceneSource src = loadSceneSource(st.scene, st.load);
+    const SceneSource loaded = hooks.source ? SceneSource{} : loadSceneSource(st.scene, st.load);
+    const SceneSource& src = hooks.source ? *hooks.source : loaded;
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
     resolveFromScene(st.output.reference, "reference", fromScene, st.scene);
     resolveFromScene(st.output.referencePoints, "reference-points", fromScene, st.scene);
@@ -204,7 +205,10 @@ int runSolve(CLI::App& app, SolveState& st) {
 
     const std::string target =
         st.output.out.empty() ? defaultOutName(st.scene, st.method.method) : st.output.out;
-    OutputDir out(target);
+    if ((hooks.onSolved || hooks.solved) && st.output.pvdEvery > 0)
+        throw Error("--pvd-every: a snapshot series is written by `hrad solve` alone");
+    std::optional<OutputDir> out;
+    if (!hooks.onSolved) out.emplace(target);
 
     timer.start("visibility");
     const Visibility vis(scene);
@@ -212,7 +216,7 @@ int runSolve(CLI::App& app, SolveState& st) {
     std::optional<Series> series;
     Snapshot snapshot;
     if (st.output.pvdEvery > 0) {
-        series.emplace(out, scene, st.output.pvdEvery);
+        series.emplace(*out, scene, st.output.pvdEvery);
         if (st.method.method == "uniform")
             log().warn(
                 "--pvd-every: method uniform has no intermediate states; the series "
@@ -223,21 +227,35 @@ int runSolve(CLI::App& app, SolveState& st) {
             };
     }
 
-    timer.start("solve");
-    log().info("solving with method {}", st.method.method);
-    st.method.threads = st.run.threads;
-    st.method.snapshotEvery = st.output.pvdEvery;
-    MethodResult result = runMethod(st.method, scene, vis, snapshot, logProgress());
+    MethodResult result;
+    if (hooks.solved) {
+        timer.add("solve", hooks.solved->seconds);
+        timer.start("output");
+        result = hooks.solved->result;
+    } else {
+        timer.start("solve");
+        log().info("solving with method {}", st.method.method);
+        st.method.threads = st.run.threads;
+        st.method.snapshotEvery = st.output.pvdEvery;
+        result = runMethod(st.method, scene, vis, snapshot,
+                           hooks.progress ? hooks.progress : logProgress());
+    }
     MeshSolution& leaves = result.solution;
     if (leaves.vertexRadiosity.size() != leaves.vertices.size())
         leaves.reconstructVertexRadiosity();
     MeshSolution& sol = result.evaluated();
-    const std::uint64_t solveRays = vis.raysCast();
+    const std::uint64_t priorRays = hooks.solved ? hooks.solved->rays : 0;
+    const std::uint64_t solveRays = hooks.solved ? priorRays : vis.raysCast();
+    const nlohmann::json options = parametersJson(app, fromScene, optionValues(st.method, st.run));
+    if (hooks.onSolved) {
+        timer.stop();
+        hooks.onSolved({std::move(result), solveRays, timer.seconds("solve"), options});
+        return 0;
+    }
 
     timer.start("output");
     // The run's metadata in every file's FieldData, for ParaView's
     // spreadsheet view and for scripts that meet a file alone.
-    const nlohmann::json options = parametersJson(app, fromScene, optionValues(st.method, st.run));
     const std::vector<std::pair<std::string, std::string>> runInfo = {
         {"hrad_version", std::string(HRAD_VERSION)},
         {"method", st.method.method},
@@ -248,11 +266,11 @@ int runSolve(CLI::App& app, SolveState& st) {
         pd.fieldData.insert(pd.fieldData.end(), runInfo.begin(), runInfo.end());
         return pd;
     };
-    writeVtp(out.file("mesh.vtp"), withInfo(toPolyData(scene, leaves)));
-    if (result.links) writeVtp(out.file("links.vtp"), withInfo(*result.links));
+    writeVtp(out->file("mesh.vtp"), withInfo(toPolyData(scene, leaves)));
+    if (result.links) writeVtp(out->file("links.vtp"), withInfo(*result.links));
     if (result.display)
-        writeVtp(out.file("dm_mesh.vtp"), withInfo(toPolyData(scene, *result.display)));
-    for (const auto& [name, data] : result.extraFiles) writeVtp(out.file(name), withInfo(data));
+        writeVtp(out->file("dm_mesh.vtp"), withInfo(toPolyData(scene, *result.display)));
+    for (const auto& [name, data] : result.extraFiles) writeVtp(out->file(name), withInfo(data));
     if (series) series->finish(leaves);
 
     nlohmann::json referenceError, imageErrorJson, imageJson;
@@ -266,7 +284,7 @@ int runSolve(CLI::App& app, SolveState& st) {
         if (!isMethodReference(st.output.reference) && !st.output.referencePoints.empty())
             log().warn("--reference-points is for a meshed reference; the points of {} are used",
                        st.output.reference);
-        referenceError = compareWithReference(scene, sol, in, st.output.boundaryDistance, out);
+        referenceError = compareWithReference(scene, sol, in, st.output.boundaryDistance, *out);
         timer.start("output");
     }
 
@@ -299,7 +317,7 @@ int runSolve(CLI::App& app, SolveState& st) {
             imageErrorJson["difference_image"] = {
                 {"file", "image_diff.png"},
                 {"range",
-                 writeRelativeDifferencePng(out.file("image_diff.png"), img, *referenceImage)}};
+                 writeRelativeDifferencePng(out->file("image_diff.png"), img, *referenceImage)}};
         }
         imageJson = {{"width", img.width},
                      {"height", img.height},
@@ -312,8 +330,8 @@ int runSolve(CLI::App& app, SolveState& st) {
                      {"exposure_automatic", st.output.exposure <= 0.0},
                      {"png_encoding", "sRGB (IEC 61966-2-1), 8 bits"}};
         timer.start("output");
-        writeDisplayPng(out.file("image.png"), r.display);
-        writeExr(out.file("image.exr"), img,
+        writeDisplayPng(out->file("image.png"), r.display);
+        writeExr(out->file("image.exr"), img,
                  {{"hrad:version", HRAD_VERSION},
                   {"hrad:method", st.method.method},
                   {"hrad:units", "radiance (linear RGB, B/pi)"},
@@ -321,7 +339,7 @@ int runSolve(CLI::App& app, SolveState& st) {
                   {"hrad:pngExposure", fmt::format("{}", settings.toneMapping.exposure)},
                   {"hrad:spp", fmt::format("{} ({} on edges)", settings.spp,
                                            std::max(settings.edgeSpp, settings.spp))}});
-        if (st.output.pfm) writePfm(out.file("image.pfm"), img);
+        if (st.output.pfm) writePfm(out->file("image.pfm"), img);
     }
     timer.stop();
 
@@ -334,7 +352,7 @@ int runSolve(CLI::App& app, SolveState& st) {
         {"scene", sceneJson(scene, st.scene)},
         {"elements", leaves.size()},
         {"vertices", leaves.vertices.size()},
-        {"rays_total", vis.raysCast()},
+        {"rays_total", vis.raysCast() + priorRays},
         {"rays_solve", solveRays},
         {"phases", timer.toJson()},
         {"peak_memory_bytes", peakMemoryBytes()},
@@ -351,9 +369,10 @@ int runSolve(CLI::App& app, SolveState& st) {
     if (!imageJson.is_null()) mine["image"] = imageJson;
     if (!imageErrorJson.is_null()) mine["image_error"] = imageErrorJson;
     stats.merge_patch(mine);
-    writeTextFile(out.file("stats.json"), stats.dump(2) + "\n");
+    writeTextFile(out->file("stats.json"), stats.dump(2) + "\n");
 
-    out.commit();
+    out->commit();
+    if (hooks.solved) return 0;  // the caller holds the numbers of the summary
 
     // The summary on stdout.
     const double residual = findNumber(sol.stats, {"residual", "relative_residual"});
@@ -389,10 +408,8 @@ int runSolve(CLI::App& app, SolveState& st) {
     return 0;
 }
 
-}  // namespace
-
-Command addSolveCommand(CLI::App& app) {
-    auto st = std::make_shared<SolveState>();
+/// The `solve` subcommand of `app`, its options stored in `st`.
+CLI::App* declareSolve(CLI::App& app, SolveState* st) {
     CLI::App* sub = app.add_subcommand(
         "solve",
         "Solve a scene with one method and write mesh.vtp, image.png, image.exr, "
@@ -491,8 +508,30 @@ Command addSolveCommand(CLI::App& app) {
         "segments_by_order, points}, cell_near_boundaries, vertex_near_boundaries, "
         "method_reference}; with --reference-image: image_error {width, height, rmse, "
         "relative_rmse, norms, reference, difference_image {file, range}}.");
+    return sub;
+}
 
-    return {sub, [st, sub] { return runSolve(*sub, *st); }};
+}  // namespace
+
+Command addSolveCommand(CLI::App& app) {
+    auto st = std::make_shared<SolveState>();
+    CLI::App* sub = declareSolve(app, st.get());
+    return {sub, [st, sub] { return runSolve(*sub, *st, SolveHooks{}); }};
+}
+
+int runSolveCommand(std::vector<std::string> args, const SolveHooks& hooks) {
+    CLI::App app{"", "hrad"};
+    SolveState st;
+    CLI::App* sub = declareSolve(app, &st);
+    args.insert(args.begin(), "solve");
+    std::reverse(args.begin(), args.end());  // CLI11 takes a vector last argument first
+    try {
+        app.parse(args);
+    } catch (const CLI::ParseError& e) {
+        const std::string unknown = unknownOptionMessage(*sub);
+        throw UsageError(unknown.empty() ? e.what() : unknown);
+    }
+    return runSolve(*sub, st, hooks);
 }
 
 }  // namespace hrad::cli

@@ -284,7 +284,7 @@ PolyData HierarchyState::linksPolyData() const {
     pd.lines = true;
     const std::size_t n = links.size();
     pd.points.reserve(2 * n);
-    std::vector<double> ff(n), rl(n), sl(n), vis(n), rid(n), sid(n);
+    std::vector<double> ff(n), rl(n), sl(n), vis(n), rid(n), sid(n), ra(n), sa(n);
     std::vector<Color> transport(n);
     for (std::size_t i = 0; i < n; ++i) {
         const int r = links.receiver[i], s = links.source[i];
@@ -297,6 +297,8 @@ PolyData HierarchyState::linksPolyData() const {
         sl[i] = tree.level(s);
         rid[i] = r;
         sid[i] = s;
+        ra[i] = tree.area(r);
+        sa[i] = tree.area(s);
         vis[i] = links.visibility[i];
     }
     pd.cellData.push_back(DataArray::scalar("form_factor", std::move(ff)));
@@ -308,6 +310,9 @@ PolyData HierarchyState::linksPolyData() const {
     // threshold receiver_id to one leaf's id to see its links.
     pd.cellData.push_back(DataArray::scalar("receiver_id", std::move(rid)));
     pd.cellData.push_back(DataArray::scalar("source_id", std::move(sid)));
+    // Element areas: reciprocity A_r F_rs = A_s F_sr can be checked from the file.
+    pd.cellData.push_back(DataArray::scalar("receiver_area", std::move(ra)));
+    pd.cellData.push_back(DataArray::scalar("source_area", std::move(sa)));
     return pd;
 }
 

@@ -316,7 +316,7 @@ TEST(Hierarchical, LeafMeshIsCrackFree) {
         EXPECT_EQ(a.values.size(), std::size_t(a.components) * L.cellCount()) << a.name;
     }
     for (const char* n : {"form_factor", "transport", "receiver_level", "source_level",
-                          "visibility", "receiver_id", "source_id"})
+                          "visibility", "receiver_id", "source_id", "receiver_area", "source_area"})
         EXPECT_TRUE(lnames.count(n)) << n;
     // Element ids of links and leaves are ids of the tree; leaves' are distinct.
     const double elements = m.stats["elements"]["total"].get<double>();

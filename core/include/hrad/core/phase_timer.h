@@ -15,6 +15,8 @@ class PhaseTimer {
   public:
     void start(const std::string& phase);
     void stop();
+    /// Add `seconds` to `phase`, timed elsewhere (a solve handed in to be written).
+    void add(const std::string& phase, double seconds);
     nlohmann::json toJson() const;
     double seconds(const std::string& phase) const;
 
