@@ -34,3 +34,9 @@ target_link_libraries(hrad_convergence PRIVATE hrad::core hrad::solvers hrad::ev
   hrad_warnings)
 add_executable(hrad_hemicube_error ${CMAKE_CURRENT_SOURCE_DIR}/tools/hemicube_error.cpp)
 target_link_libraries(hrad_hemicube_error PRIVATE hrad::core CLI11::CLI11 hrad_warnings)
+
+# The Python module `hrad` (build/python/hrad), unless sanitised or fuzzed:
+# an instrumented extension does not load into an uninstrumented python3.
+if(NOT HRAD_SANITIZE AND NOT HRAD_FUZZ)
+  add_subdirectory(python)
+endif()

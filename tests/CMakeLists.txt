@@ -42,6 +42,11 @@ if(TARGET test_cli AND TARGET hrad)
   add_dependencies(test_cli hrad)
 endif()
 
+# The Python module's tests (experiments/python).
+if(TARGET hrad_python AND TARGET hrad)
+  add_subdirectory(python)
+endif()
+
 # The experiments' quick figure set runs the CLI and the figure-data tools.
 if(TARGET hrad AND TARGET hrad_convergence AND TARGET hrad_hemicube_error)
   add_subdirectory(experiments)
