@@ -116,6 +116,26 @@ class Options(unittest.TestCase):
             hrad.solve("furnace", quadratur_order=2)
         self.assertIn("did you mean --quadrature-order?", str(e.exception))
 
+    def test_scene_file_options_apply_as_on_the_command_line(self):
+        d = tempfile.mkdtemp(prefix="hrad-py-")
+        self.addCleanup(shutil.rmtree, d, ignore_errors=True)
+        obj = os.path.join(os.environ["HRAD_SOURCE"], "experiments", "scenes", "cornell_box.obj")
+        toml = os.path.join(d, "box.toml")
+        with open(toml, "w") as f:
+            f.write(f'[[mesh]]\nfile = "{obj}"\n[options]\nmethod = "uniform"\n'
+                    'elements-per-patch = 2\nresolution = "8x8"\n')
+        sol = hrad.solve(toml, quiet=True)
+        self.assertEqual(sol.method, "uniform")
+        self.assertEqual(sol.options["elements-per-patch"], {"value": 2, "source": "scene file"})
+        self.assertEqual(hrad.solve(toml, method="progressive", quiet=True).method, "progressive")
+        with open(os.path.join(sol.write(os.path.join(d, "out")), "stats.json")) as f:
+            self.assertEqual(json.load(f)["image"]["width"], 8)
+        with open(toml, "a") as f:
+            f.write("quadrature-order = 99\n")
+        with self.assertRaises(hrad.InputError) as e:
+            hrad.solve(toml, quiet=True)
+        self.assertIn(f"{toml}:7: [options]: quadrature-order", str(e.exception))
+
     def test_output_options_belong_to_write(self):
         with self.assertRaises(hrad.OptionError) as e:
             hrad.solve("furnace", method="uniform", exposure=2.0)

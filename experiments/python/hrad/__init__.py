@@ -187,9 +187,11 @@ def triangles(mesh):
     return mesh._triangles()
 
 
-def solve(scene, method="hierarchical-dm", **options):
+def solve(scene, method=None, **options):
     """Solve `scene` (a Scene or what load_scene takes) with `method` and the
-    options of `hrad solve` by long name ("_" or "-"). Runs without the GIL;
+    options of `hrad solve` by long name ("_" or "-"). An option left out (or
+    None) takes the scene file's [options] value, else the command line's
+    default (method: "hierarchical-dm"). Runs without the GIL;
     Ctrl-C stops the method and raises KeyboardInterrupt. Bad option names or
     values raise OptionError with the command line's message."""
     _check_names(options, _METHOD_OPTIONS, "hrad.solve()", "Solution.write()")
