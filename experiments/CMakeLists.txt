@@ -1,10 +1,20 @@
 add_subdirectory(evaluation)
 add_subdirectory(methods)
 
+# `hrad solve` with the method registry, the runners and the option
+# declarations: shared by the `hrad` executable and the Python module.
+set(HRAD_SOLVE_SOURCES method_reference.cpp options.cpp option_fields.cpp solve.cpp)
+list(TRANSFORM HRAD_SOLVE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cli/)
+add_library(hrad_solve STATIC ${HRAD_SOLVE_SOURCES})
+target_include_directories(hrad_solve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(hrad_solve PUBLIC hrad::core hrad::solvers hrad::methods hrad::evaluation
+  CLI11::CLI11 PRIVATE hrad_warnings)
+target_compile_definitions(hrad_solve PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
+
 file(GLOB HRAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+list(REMOVE_ITEM HRAD_CLI_SOURCES ${HRAD_SOLVE_SOURCES})
 add_executable(hrad ${HRAD_CLI_SOURCES})
-target_link_libraries(hrad PRIVATE hrad::core hrad::methods hrad::evaluation CLI11::CLI11
-  hrad_warnings)
+target_link_libraries(hrad PRIVATE hrad_solve hrad_warnings)
 target_compile_definitions(hrad PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
 
 if(HRAD_BUILD_BENCHMARKS)
@@ -24,3 +34,9 @@ target_link_libraries(hrad_convergence PRIVATE hrad::core hrad::solvers hrad::ev
   hrad_warnings)
 add_executable(hrad_hemicube_error ${CMAKE_CURRENT_SOURCE_DIR}/tools/hemicube_error.cpp)
 target_link_libraries(hrad_hemicube_error PRIVATE hrad::core CLI11::CLI11 hrad_warnings)
+
+# The Python module `hrad` (build/python/hrad), unless sanitised or fuzzed:
+# an instrumented extension does not load into an uninstrumented python3.
+if(NOT HRAD_SANITIZE AND NOT HRAD_FUZZ)
+  add_subdirectory(python)
+endif()
