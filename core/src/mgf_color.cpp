@@ -1,8 +1,10 @@
 #include <hrad/core/mgf_color.h>
 
+#include <glm/common.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
 
+#include <algorithm>
 #include <array>
 
 namespace hrad {
@@ -70,6 +72,19 @@ Color xyzToLinearRgb(Vec3 xyz) {
 
 Vec3 linearRgbToXyz(Color rgb) {
     return toXyz() * rgb;
+}
+
+Color desaturateIntoGamut(Color rgb, double maxChannel) {
+    const double y = std::max(linearRgbToXyz(rgb).y, 0.0);
+    const double cap = std::max(maxChannel, y);
+    double t = 1;  // the share of the original colour kept
+    for (int c = 0; c < 3; ++c) {
+        if (rgb[c] < 0) t = std::min(t, y / (y - rgb[c]));
+        if (rgb[c] > cap) t = std::min(t, (cap - y) / (rgb[c] - y));
+    }
+    if (t == 1) return rgb;
+    const Color grey(y);
+    return glm::clamp(grey + t * (rgb - grey), Color(0.0), Color(cap));
 }
 
 Vec3 spectrumToXyz(double lambdaMin, double lambdaMax, std::span<const double> values) {

@@ -10,9 +10,11 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/mat4x4.hpp>
+#include <glm/vector_relational.hpp>
 
 #include <charconv>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -97,9 +99,15 @@ struct MgfMaterial {
     Vec3 rdXyz{1.0}, edXyz{1.0};
     bool ir = false;
     int sides = 2;
-    bool warnedDropped = false;
-    bool warnedGamut = false;
+    bool notedDropped = false;
+    bool notedGamut = false;
 };
+
+/// The brightest linear RGB channel a reflectance colour is mapped to (below
+/// 1, with a margin so that the solvers' convergence rate stays bounded).
+constexpr double kMaxChannelReflectance = 0.99;
+/// How many materials a summary warning names before "and N more".
+constexpr std::size_t kNamedInSummary = 4;
 
 class Reader {
   public:
@@ -114,6 +122,14 @@ class Reader {
         const std::size_t before = scene_.patches.size();
         Source src = makeSource(text, name, dir);
         run(src, 0, src.entities.size());
+        summarise(gamutNotes_,
+                  "material colour(s) outside the Rec. 709 gamut, desaturated toward the grey "
+                  "of equal luminance (luminance and hue kept)");
+        summarise(droppedNotes_,
+                  "material(s) with specular or transmitted light, dropped (a diffuse "
+                  "radiosity solution has none: that energy is absorbed instead)");
+        for (std::size_t f = 0; f < splits_.size(); ++f)
+            warnConcaveSplits(scene_, scene_.files[f], splits_[f]);
         if (scene_.patches.size() == before)
             throw InputError(name, 0,
                              "no surfaces (f, fh, sph, cyl, ...) in the file: the scene "
@@ -157,6 +173,29 @@ class Reader {
     }
     void warn(const Source& src, int line, const std::string& what) {
         warnInput(scene_, fmt::format("{}:{}: {}{}", src.name, line, what, chain()));
+    }
+
+    /// A material property that one warning per kind reports for the whole
+    /// scene: where it was first met and what it is.
+    struct Note {
+        std::string where;
+        std::string what;
+    };
+    void note(std::vector<Note>& notes, const Source& src, int line, std::string what) {
+        notes.push_back({fmt::format("{}:{}{}", src.name, line, chain()), std::move(what)});
+    }
+    /// One warning for `notes`: the count, the first place and the first
+    /// kNamedInSummary entries.
+    void summarise(const std::vector<Note>& notes, const char* kind) {
+        if (notes.empty()) return;
+        std::vector<std::string> named;
+        for (std::size_t k = 0; k < notes.size() && k < kNamedInSummary; ++k)
+            named.push_back(notes[k].what);
+        std::string more;
+        if (notes.size() > kNamedInSummary)
+            more = fmt::format(" and {} more", notes.size() - kNamedInSummary);
+        warnInput(scene_, fmt::format("{}: {} {}: {}{}", notes[0].where, notes.size(), kind,
+                                      fmt::join(named, "; "), more));
     }
 
     double number(const Source& src, const Entity& e, std::size_t k, const char* what) const {
@@ -227,19 +266,24 @@ class Reader {
         return it->second;
     }
 
-    Color rgbOf(Vec3 xyz, double intensity, const Source& src, const Entity& e, bool& warned) {
-        Color c = intensity * xyzToLinearRgb(xyz);
-        // Rounding leaves the pure primaries a few ulps below zero.
-        const double eps = -1e-12 * std::max(intensity, 1e-300);
-        if (c.x < eps || c.y < eps || c.z < eps) {
-            if (!warned)
-                warn(src, e.line,
-                     fmt::format("material '{}': colour outside the Rec. 709 gamut (linear RGB "
-                                 "{:.4g} {:.4g} {:.4g}): negative channels clamped to 0",
-                                 matName_.empty() ? "unnamed" : matName_, c.x, c.y, c.z));
-            warned = true;
+    double tidy(double v) const { return std::abs(v) < 1e-9 ? 0.0 : v; }
+
+    /// Linear RGB of `intensity` times the colour `xyz`, desaturated into
+    /// [0, maxChannel] where it lies outside (noted once per material).
+    Color rgbOf(Vec3 xyz, double intensity, double maxChannel, const Source& src, int line,
+                bool& noted) {
+        const Color c = intensity * xyzToLinearRgb(xyz);
+        const Color mapped = desaturateIntoGamut(c, maxChannel);
+        // Rounding leaves the pure primaries a few ulps outside.
+        const double tol = 1e-12 * std::max(intensity, 1e-300);
+        if (!noted && glm::any(glm::greaterThan(glm::abs(mapped - c), Color(tol)))) {
+            noted = true;
+            note(gamutNotes_, src, line,
+                 fmt::format("'{}' ({:.3g}, {:.3g}, {:.3g}) -> ({:.3g}, {:.3g}, {:.3g})",
+                             matName_.empty() ? "unnamed" : matName_, tidy(c.x), tidy(c.y),
+                             tidy(c.z), tidy(mapped.x), tidy(mapped.y), tidy(mapped.z)));
         }
-        return glm::max(c, Color(0.0));
+        return mapped;
     }
 
     /// The hrad material of the current MGF material, created on first use
@@ -249,27 +293,25 @@ class Reader {
         MgfMaterial& m = *mat_;
         const std::string base = matName_.empty() ? "unnamed" : matName_;
         Material out{base};
-        out.reflectance = m.rd * xyzToLinearRgb(m.rdXyz);
-        out.reflectance = glm::max(out.reflectance, Color(0.0));
+        out.reflectance =
+            desaturateIntoGamut(m.rd * xyzToLinearRgb(m.rdXyz), kMaxChannelReflectance);
         out.emission =
-            glm::max(m.ed / (kMgfWhiteEfficacy * kPi) * xyzToLinearRgb(m.edXyz), Color(0.0));
+            desaturateIntoGamut(m.ed / (kMgfWhiteEfficacy * kPi) * xyzToLinearRgb(m.edXyz),
+                                std::numeric_limits<double>::infinity());
         out.twoSided = m.sides == 2;
-        if (!m.warnedDropped && (m.td > 0 || m.rs > 0 || m.ts > 0 || m.ir)) {
-            m.warnedDropped = true;
+        if (!m.notedDropped && (m.td > 0 || m.rs > 0 || m.ts > 0 || m.ir)) {
+            m.notedDropped = true;
             std::vector<std::string> parts;
-            if (m.rs > 0) parts.push_back(fmt::format("specular reflectance rs {:g}", m.rs));
-            if (m.td > 0) parts.push_back(fmt::format("diffuse transmittance td {:g}", m.td));
-            if (m.ts > 0) parts.push_back(fmt::format("specular transmittance ts {:g}", m.ts));
-            std::string what = fmt::format("material '{}': ", base);
-            if (!parts.empty())
-                what += fmt::format(
-                    "{} dropped (a diffuse radiosity solution has no specular or "
-                    "transmitted light): {:g} of the incident energy is absorbed "
-                    "instead",
-                    fmt::join(parts, ", "), m.rs + m.td + m.ts);
+            if (m.rs > 0) parts.push_back(fmt::format("rs {:g}", m.rs));
+            if (m.td > 0) parts.push_back(fmt::format("td {:g}", m.td));
+            if (m.ts > 0) parts.push_back(fmt::format("ts {:g}", m.ts));
+            std::string what = fmt::format("'{}' {}", base, fmt::join(parts, " "));
+            if (parts.size() > 1)
+                what += fmt::format(" ({:g} of the incident energy)", m.rs + m.td + m.ts);
             if (m.ir)
-                what += fmt::format("{}index of refraction ir ignored", parts.empty() ? "" : "; ");
-            warn(src, e.line, what);
+                what += parts.empty() ? " index of refraction ir ignored"
+                                      : ", index of refraction ir ignored";
+            note(droppedNotes_, src, e.line, what);
         }
         auto& ids = created_[base];
         for (int id : ids) {
@@ -331,7 +373,13 @@ class Reader {
         }
         const int mat = material(src, e);
         addInputPolygon(scene_, loop, mat, group(), src.name, e.line, src.fileIndex,
-                        {opts_.planarityTolerance, opts_.minRelativeArea, false}, split_, chain());
+                        {opts_.planarityTolerance, opts_.minRelativeArea, false}, splitLog(src),
+                        chain());
+    }
+
+    PolygonSplitLog& splitLog(const Source& src) {
+        if (splits_.size() <= std::size_t(src.fileIndex)) splits_.resize(src.fileIndex + 1);
+        return splits_[src.fileIndex];
     }
 
     void face(const Source& src, const Entity& e) {
@@ -770,18 +818,12 @@ class Reader {
                          fmt::format("material '{}': reflectance rd {:g} is not below 1 (a "
                                      "reflectance of 1 or more creates energy)",
                                      matName_.empty() ? "unnamed" : matName_, v));
-                const Color rgb = rgbOf(col_->xyz, v, src, e, mat_->warnedGamut);
-                for (int c = 0; c < 3; ++c)
-                    if (!(rgb[c] < 1))
-                        fail(src, e.line,
-                             fmt::format("material '{}': reflectance rd {:g} in this colour is "
-                                         "{:.4g} in linear RGB channel {}: not below 1 (a "
-                                         "reflectance of 1 or more creates energy)",
-                                         matName_.empty() ? "unnamed" : matName_, v, rgb[c], c));
+                rgbOf(col_->xyz, v, kMaxChannelReflectance, src, e.line, mat_->notedGamut);
                 mat_->rd = v;
                 mat_->rdXyz = col_->xyz;
             } else if (key == "ed") {
-                rgbOf(col_->xyz, v, src, e, mat_->warnedGamut);
+                rgbOf(col_->xyz, v, std::numeric_limits<double>::infinity(), src, e.line,
+                      mat_->notedGamut);
                 mat_->ed = v;
                 mat_->edXyz = col_->xyz;
             } else {
@@ -861,7 +903,8 @@ class Reader {
     std::unordered_map<std::string, int> groupIndex_;
     int group_ = -1;
     bool groupValid_ = false;
-    PolygonSplitLog split_;
+    std::vector<PolygonSplitLog> splits_;  ///< by file index, for warnConcaveSplits
+    std::vector<Note> gamutNotes_, droppedNotes_;
     bool warnedIes_ = false;
     std::set<std::string> warnedKeys_;
 };

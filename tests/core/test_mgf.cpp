@@ -455,15 +455,61 @@ TEST_F(MgfFiles, DroppedPropertiesAndUnknownEntitiesWarnOnce) {
                                       "ies lamp.ies\nies lamp2.ies\n"
                                       "frob 1 2\nfrob 3\n"
                                       "f a b c d\n");
-    EXPECT_EQ(countContaining(s.warnings, "material 'glass'"), 1);
+    EXPECT_EQ(countContaining(s.warnings, "'glass'"), 1);
     EXPECT_TRUE(contains(s.warnings,
-                         "specular reflectance rs 0.04, specular transmittance ts 0.8 "
+                         "w.mgf:16: 1 material(s) with specular or transmitted light, "
                          "dropped"));
-    EXPECT_TRUE(contains(s.warnings, "0.84 of the incident energy"));
+    EXPECT_TRUE(contains(s.warnings, "'glass' rs 0.04 ts 0.8 (0.84 of the incident energy), index of refraction"));
     EXPECT_TRUE(contains(s.warnings, "index of refraction ir ignored"));
     EXPECT_EQ(countContaining(s.warnings, "'ies' is not supported"), 1);
     EXPECT_EQ(countContaining(s.warnings, "unknown MGF entity 'frob'"), 1);
     EXPECT_TRUE(contains(s.warnings, "w.mgf:20: unknown MGF entity 'frob'"));
+}
+
+// Saturated MGF colours that leave the Rec. 709 gamut (RenderPark's scenes
+// have several) are desaturated toward their grey: luminance and hue stay.
+TEST_F(MgfFiles, OutOfGamutColoursKeepLuminanceAndHue) {
+    const Scene s = load("g.mgf", std::string(kSquare) +
+                                      "m red =\n\tc\n\t\tcxy 0.75 0.1\n\trd 0.29\n"
+                                      "m green =\n\tc\n\t\tcxy 0.0 0.38\n\trd 0.12\n"
+                                      "m lamp =\n\tc\n\t\tcxy 0.0 0.38\n\ted 100\n"
+                                      "m red\nf a b c d\nm green\nf a b c d\nm lamp\nf a b c d\n");
+    for (int k = 0; k < 3; ++k) {
+        const Material& m = s.material(s.patches[k]);
+        const Color c = k < 2 ? m.reflectance : m.emission;
+        const Vec3 xyz = k == 0 ? cieXyToXyz(0.75, 0.1) : cieXyToXyz(0.0, 0.38);
+        const Color raw = xyzToLinearRgb(xyz);
+        const double y = k == 0 ? 0.29 : k == 1 ? 0.12 : 100 / (179 * kPi);
+        EXPECT_NEAR(linearRgbToXyz(c).y, y, 1e-12) << m.name;
+        EXPECT_GE(glm::min(c.x, glm::min(c.y, c.z)), 0.0) << m.name;
+        if (k < 2) EXPECT_LE(glm::max(c.x, glm::max(c.y, c.z)), 0.99) << m.name;
+        // Hue kept: the offsets from the grey are proportional to the raw ones.
+        const Color d = c - Color(y), r = raw - Color(1.0);
+        EXPECT_NEAR(d.x * r.y, d.y * r.x, 1e-9 * y) << m.name;
+        EXPECT_NEAR(d.z * r.y, d.y * r.z, 1e-9 * y) << m.name;
+    }
+    ASSERT_EQ(countContaining(s.warnings, "outside the Rec. 709 gamut"), 1);
+    EXPECT_TRUE(contains(s.warnings, "g.mgf:13: 3 material colour(s) outside the Rec. 709 gamut"));
+    // In gamut: unchanged.
+    EXPECT_EQ(desaturateIntoGamut(Color(0.2, 0.5, 0.7), 0.99), Color(0.2, 0.5, 0.7));
+}
+
+// One concave-split warning per file, with the file's count, as for OBJ.
+TEST_F(MgfFiles, ConcaveSplitsWarnOncePerFile) {
+    const std::string ell =
+        "v p0 =\n\tp 0 0 0\nv p1 =\n\tp 2 0 0\nv p2 =\n\tp 2 1 0\n"
+        "v p3 =\n\tp 1 1 0\nv p4 =\n\tp 1 2 0\nv p5 =\n\tp 0 2 0\n";
+    write("inner.mgf", ell + "f p0 p1 p2 p3 p4 p5\n");
+    const Scene s = load("top.mgf", ell +
+                                        "f p0 p1 p2 p3 p4 p5\nf p0 p1 p2 p3 p4 p5\n"
+                                        "i inner.mgf -t 0 0 1\ni inner.mgf -t 0 0 2\n");
+    EXPECT_EQ(countContaining(s.warnings, "concave polygon split"), 2);
+    EXPECT_TRUE(contains(s.warnings,
+                         "top.mgf:13: concave polygon split into triangles (2 concave "
+                         "polygons in the file)"));
+    EXPECT_TRUE(contains(s.warnings,
+                         "inner.mgf:13: concave polygon split into triangles (2 concave "
+                         "polygons in the file)"));
 }
 
 TEST_F(MgfFiles, BadInputNamesFileAndLine) {
@@ -479,9 +525,6 @@ TEST_F(MgfFiles, BadInputNamesFileAndLine) {
         {"m x\n", "b.mgf:1: material 'x' is not defined"},
         {"m x = y\n", "b.mgf:1: material 'y' (the base of 'x') is not defined"},
         {"m x =\n\trd 1\n", "b.mgf:2: material 'x': reflectance rd 1 is not below 1"},
-        {"m x =\n\tc\n\tcxy 0.64 0.33\n\trd 0.5\n",
-         "b.mgf:4: material 'x': reflectance rd 0.5 "
-         "in this colour is"},
         {"m x =\n\ted -1\n", "b.mgf:2: 'ed' -1 is negative"},
         {"c x =\n\tcxy 0.8 0.5\n", "b.mgf:2: chromaticity (0.8, 0.5) is not a colour"},
         {"c x =\n\tcspec 300 350 1 1\n", "no luminance within 380..780 nm"},

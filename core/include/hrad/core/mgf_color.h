@@ -26,6 +26,13 @@ Color xyzToLinearRgb(Vec3 xyz);
 /// The inverse of xyzToLinearRgb.
 Vec3 linearRgbToXyz(Color rgb);
 
+/// `rgb` brought into [0, max(maxChannel, Y)]^3, where Y >= 0 is its
+/// luminance, by mixing it with the grey (Y, Y, Y) as little as needed:
+/// luminance and hue are kept, saturation is lost. Inside, it is returned
+/// unchanged. MGF colours (xy chromaticities, spectra) often lie outside the
+/// Rec. 709 gamut; clipping the channels instead would change luminance.
+Color desaturateIntoGamut(Color rgb, double maxChannel);
+
 /// CIE 1931 2-degree XYZ of a spectrum given at `values.size()` (>= 2)
 /// evenly spaced wavelengths from lambdaMin to lambdaMax nm (linear in
 /// between, zero outside), integrated against the colour-matching functions

@@ -24,8 +24,11 @@
 //                                          (mgf_color.h)
 //   rd ................................... diffuse reflectance rho_d (its
 //                                          luminance) in the current colour:
-//                                          Kd = rho_d * rgb(colour), each
-//                                          channel must stay in [0,1)
+//                                          Kd = rho_d * rgb(colour); a colour
+//                                          outside the Rec. 709 gamut (or a
+//                                          channel above 0.99) is desaturated
+//                                          toward its grey, keeping luminance
+//                                          and hue (desaturateIntoGamut)
 //   ed ................................... diffuse emittance in lm/m^2
 //                                          (photometric, emitted exitance);
 //                                          hrad's emission is radiance in
@@ -34,11 +37,15 @@
 //                                          Ke = ed / (179 pi) * rgb(colour)
 //   sides 1|2 ............................ one- or two-sided (MGF default 2)
 //   td rs ts ir .......................... not modelled by a diffuse solver:
-//                                          dropped with one warning per
-//                                          material naming the fraction of
-//                                          the energy dropped
+//                                          dropped; one warning for the
+//                                          scene counts the materials and
+//                                          names the first with the energy
+//                                          dropped (out-of-gamut colours
+//                                          likewise)
 //   ies .................................. unsupported, warned and skipped
-// Unknown entities are warned about (once each) and skipped, as the
+// Concave faces (and faces with holes) are split into triangles with one
+// warning per file. Unknown entities are warned about (once each) and
+// skipped, as the
 // specification asks. MGF lengths are metres.
 #pragma once
 
