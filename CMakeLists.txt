@@ -40,6 +40,7 @@ find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(tomlplusplus REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(OpenEXR REQUIRED CONFIG)
+find_package(assimp 5 REQUIRED CONFIG)
 find_package(CGAL REQUIRED CONFIG)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
 

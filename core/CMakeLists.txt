@@ -7,7 +7,7 @@ target_compile_definitions(hrad_core PUBLIC GLM_FORCE_XYZW_ONLY
 target_link_libraries(hrad_core
   PUBLIC glm::glm fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json TBB::tbb
   PRIVATE hrad_warnings embree OpenMeshCore tomlplusplus::tomlplusplus
-          OpenEXR::OpenEXR ${VTK_LIBRARIES})
+          OpenEXR::OpenEXR assimp::assimp ${VTK_LIBRARIES})
 target_include_directories(hrad_core PRIVATE /usr/include/stb)
 set_target_properties(hrad_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -1,3 +1,4 @@
+#include <hrad/core/assimp_loader.h>
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/error.h>
 #include <hrad/core/mgf_loader.h>
@@ -67,6 +68,8 @@ void loadMeshFile(const std::filesystem::path& path, Scene& scene, const SceneLo
         MgfOptions mo;
         if (load.mgfDivisions) mo.quarterDivisions = *load.mgfDivisions;
         loadMgf(path, scene, mo);
+    } else if (isAssimpPath(path)) {
+        loadAssimp(path, scene, obj);
     } else {
         loadObj(path, scene, obj);
     }
@@ -234,7 +237,7 @@ SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOption
     const std::filesystem::path p(nameOrPath);
     const std::string ext = p.extension().string();
     if (ext == ".toml") return loadSceneFile(p, load);
-    if (ext == ".obj" || ext == ".OBJ" || isMgfPath(p)) {
+    if (ext == ".obj" || ext == ".OBJ" || isMgfPath(p) || isAssimpPath(p)) {
         SceneSource src;
         loadMeshFile(p, src.scene, load);
         validateScene(src.scene);
@@ -246,7 +249,10 @@ SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOption
         throw InputError(nameOrPath, 0,
                          fmt::format("no such file, and not a built-in scene (built-in: {})",
                                      fmt::join(builtinSceneNames(), ", ")));
-    throw InputError(nameOrPath, 0, "unknown scene format: expected .obj, .mgf or .toml");
+    throw InputError(nameOrPath, 0,
+                     fmt::format("unknown scene format: expected .obj, .mgf, .toml or one "
+                                 "read through Assimp ({})",
+                                 fmt::join(assimpExtensions(), ", ")));
 }
 
 }  // namespace hrad

@@ -110,8 +110,9 @@ Command addInfoCommand(CLI::App& app) {
     auto st = std::make_shared<InfoState>();
     CLI::App* sub = app.add_subcommand(
         "info", "Describe a scene: patches, materials, emitters, bounds, camera, warnings");
-    sub->add_option("scene", st->scene,
-                    "Built-in scene name, .obj or .mgf file, or .toml scene file")
+    sub->add_option(
+           "scene", st->scene,
+           "Built-in scene name, .obj, .mgf or Assimp (.ply, ...) file, or .toml scene file")
         ->required();
     addSceneLoadOptions(*sub, st->load);
     sub->add_flag("--json", st->json, "Print JSON instead of text");

@@ -398,10 +398,10 @@ Command addSolveCommand(CLI::App& app) {
         "Solve a scene with one method and write mesh.vtp, image.png, image.exr, "
         "stats.json (links.vtp for the hierarchical methods; dm_mesh.vtp and "
         "discontinuities.vtp for hierarchical-dm) into the output folder");
-    sub->add_option(
-           "scene", st->scene,
-           "Built-in scene name (cornell, furnace), an .obj or .mgf file, or a .toml scene "
-           "file (its [options] table sets defaults for the options below)")
+    sub->add_option("scene", st->scene,
+                    "Built-in scene name (cornell, furnace), an .obj, .mgf or Assimp (.ply, ...) "
+                    "file, or a .toml scene file (its [options] table sets defaults for the "
+                    "options below)")
         ->required();
     addSceneLoadOptions(*sub, st->load);
     addMethodOptions(*sub, st->method);

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "temp_files.h"
+
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,29 +21,15 @@
 #include <unistd.h>
 
 using namespace hrad;
+using hrad::test_files::contains;
+using hrad::test_files::countContaining;
 namespace fs = std::filesystem;
 
 namespace {
 
 /// A fresh folder per test with MGF files written into it.
-class MgfFiles : public ::testing::Test {
+class MgfFiles : public hrad::test_files::TempFiles {
   protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               fmt::format("hrad_mgf_{}_{}",
-                           ::testing::UnitTest::GetInstance()->current_test_info()->name(),
-                           ::getpid());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-
-    fs::path write(const std::string& name, const std::string& text) {
-        const fs::path p = dir_ / name;
-        fs::create_directories(p.parent_path());
-        std::ofstream(p, std::ios::binary) << text;
-        return p;
-    }
     Scene load(const std::string& name, const std::string& text, MgfOptions o = {}) {
         Scene s;
         loadMgf(write(name, text), s, o);
@@ -65,7 +53,6 @@ class MgfFiles : public ::testing::Test {
         }
         return "";
     }
-    fs::path dir_;
 };
 
 constexpr const char* kSquare = R"(
@@ -83,18 +70,6 @@ double totalArea(const Scene& s) {
     double a = 0;
     for (const Patch& p : s.patches) a += p.area;
     return a;
-}
-
-bool contains(const std::vector<std::string>& v, const std::string& what) {
-    for (const std::string& s : v)
-        if (s.find(what) != std::string::npos) return true;
-    return false;
-}
-
-int countContaining(const std::vector<std::string>& v, const std::string& what) {
-    int n = 0;
-    for (const std::string& s : v) n += s.find(what) != std::string::npos;
-    return n;
 }
 
 }  // namespace
@@ -459,7 +434,8 @@ TEST_F(MgfFiles, DroppedPropertiesAndUnknownEntitiesWarnOnce) {
     EXPECT_TRUE(contains(s.warnings,
                          "w.mgf:16: 1 material(s) with specular or transmitted light, "
                          "dropped"));
-    EXPECT_TRUE(contains(s.warnings, "'glass' rs 0.04 ts 0.8 (0.84 of the incident energy), index of refraction"));
+    EXPECT_TRUE(contains(
+        s.warnings, "'glass' rs 0.04 ts 0.8 (0.84 of the incident energy), index of refraction"));
     EXPECT_TRUE(contains(s.warnings, "index of refraction ir ignored"));
     EXPECT_EQ(countContaining(s.warnings, "'ies' is not supported"), 1);
     EXPECT_EQ(countContaining(s.warnings, "unknown MGF entity 'frob'"), 1);

@@ -1,7 +1,7 @@
 // Scene description files (TOML): meshes, material overrides, camera, options.
 //
 //   [[mesh]]                    # one or more
-//   file = "room.obj"           # relative to the scene file: .obj or .mgf
+//   file = "room.obj"           # relative to the scene file: .obj, .mgf, .ply, ...
 //   [materials.white]           # override or add a material by name
 //   reflectance = [0.7, 0.7, 0.7]
 //   emission = [0, 0, 0]        # radiance, like MTL Ke
@@ -45,13 +45,14 @@ struct SceneLoadOptions {
     std::optional<int> mgfDivisions;
 };
 
-/// Load a scene from a name: a built-in scene name, an .obj or .mgf file, or
-/// a .toml scene file.
+/// Load a scene from a name: a built-in scene name, an .obj, .mgf or Assimp
+/// (.ply, ...) file, or a .toml scene file.
 SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOptions& load = {});
 
 SceneSource loadSceneFile(const std::filesystem::path& path, const SceneLoadOptions& load = {});
 
-/// Read one mesh file (.obj or .mgf, by its extension) into `scene`.
+/// Read one mesh file (.obj, .mgf or an Assimp format, by its extension) into
+/// `scene`.
 /// OBJ files follow `obj` (where their material libraries may lie).
 void loadMeshFile(const std::filesystem::path& path, Scene& scene,
                   const SceneLoadOptions& load = {}, const ObjOptions& obj = {});
