@@ -379,10 +379,10 @@ CLI::App* declareSolve(CLI::App& app, SolveState* st) {
         "Solve a scene with one method and write mesh.vtp, image.png, image.exr, "
         "stats.json (links.vtp for the hierarchical methods; dm_mesh.vtp and "
         "discontinuities.vtp for hierarchical-dm) into the output folder");
-    sub->add_option(
-           "scene", st->scene,
-           "Built-in scene name (cornell, furnace), an .obj or .mgf file, or a .toml scene "
-           "file (its [options] table sets defaults for the options below)")
+    sub->add_option("scene", st->scene,
+                    "Built-in scene name (cornell, furnace), an .obj, .mgf or Assimp (.ply, ...) "
+                    "file, or a .toml scene file (its [options] table sets defaults for the "
+                    "options below)")
         ->required();
     addSceneLoadOptions(*sub, st->load);
     addMethodOptions(*sub, st->method);
