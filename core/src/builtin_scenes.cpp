@@ -13,10 +13,28 @@ std::vector<std::string> builtinSceneNames() {
     return {"cornell", "furnace"};
 }
 
+namespace {
+
+/// k of "room-boxes-K" (1 <= K <= 10^6), or -1.
+int roomBoxesCount(const std::string& name) {
+    const std::string prefix = "room-boxes-";
+    if (name.rfind(prefix, 0) != 0 || name.size() == prefix.size() ||
+        name.size() > prefix.size() + 7)
+        return -1;
+    int k = 0;
+    for (std::size_t i = prefix.size(); i < name.size(); ++i) {
+        if (name[i] < '0' || name[i] > '9') return -1;
+        k = 10 * k + (name[i] - '0');
+    }
+    return k >= 1 && k <= 1'000'000 ? k : -1;
+}
+
+}  // namespace
+
 bool isBuiltinScene(const std::string& name) {
     for (const auto& n : builtinSceneNames())
         if (n == name) return true;
-    return false;
+    return roomBoxesCount(name) > 0;
 }
 
 Scene furnaceScene(double size, Color rho, Color emission) {
@@ -55,6 +73,11 @@ Scene builtinScene(const std::string& name) {
         return s;
     }
     if (name == "furnace") return furnaceScene();
+    if (const int k = roomBoxesCount(name); k > 0) {
+        Scene s = roomWithBoxGrid(k);
+        validateScene(s);
+        return s;
+    }
     throw Error(fmt::format("unknown built-in scene '{}'", name));
 }
 
@@ -103,6 +126,40 @@ Scene roomWithBoxes(int k) {
         addRoomQuad(s, {x0, 0, z0}, {0, 0, a}, {0, a, 0}, 2);  // x = x0, -x
         addRoomQuad(s, {x1, 0, z0}, {0, a, 0}, {0, 0, a}, 2);  // x = x1, +x
     }
+    return s;
+}
+
+Scene roomWithBoxGrid(int k) {
+    HRAD_ASSERT(k >= 1, "roomWithBoxGrid: k = {} < 1", k);
+    int g = 1;
+    while (g * g < k) ++g;
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.7), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(2.0)});
+    s.materials.push_back(Material{"box", Color(0.5, 0.6, 0.7), Color(0.0)});
+    const double a = 0.4, pitch = 0.9, margin = 0.8;
+    const double w = 2.0 * margin + (g - 1) * pitch + a, h = 3.0;
+    addRoomQuad(s, {0, 0, 0}, {0, 0, w}, {w, 0, 0}, 0);  // floor
+    addRoomQuad(s, {0, 0, 0}, {w, 0, 0}, {0, h, 0}, 0);
+    addRoomQuad(s, {0, 0, w}, {0, h, 0}, {w, 0, 0}, 0);
+    addRoomQuad(s, {0, 0, 0}, {0, h, 0}, {0, 0, w}, 0);
+    addRoomQuad(s, {w, 0, 0}, {0, 0, w}, {0, h, 0}, 0);
+    const double l0 = 0.25 * w, l1 = 0.75 * w;
+    addRoomQuad(s, {0, h, 0}, {w, 0, 0}, {0, 0, l0}, 0);
+    addRoomQuad(s, {0, h, l1}, {w, 0, 0}, {0, 0, w - l1}, 0);
+    addRoomQuad(s, {0, h, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
+    addRoomQuad(s, {l1, h, l0}, {w - l1, 0, 0}, {0, 0, l1 - l0}, 0);
+    addRoomQuad(s, {l0, h, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);
+    for (int i = 0; i < k; ++i) {
+        const double x0 = margin + (i % g) * pitch, z0 = margin + (i / g) * pitch;
+        const double x1 = x0 + a, z1 = z0 + a;
+        addRoomQuad(s, {x0, a, z0}, {0, 0, a}, {a, 0, 0}, 2);  // top
+        addRoomQuad(s, {x0, 0, z0}, {0, a, 0}, {a, 0, 0}, 2);  // z = z0, -z
+        addRoomQuad(s, {x0, 0, z1}, {a, 0, 0}, {0, a, 0}, 2);  // z = z1, +z
+        addRoomQuad(s, {x0, 0, z0}, {0, 0, a}, {0, a, 0}, 2);  // x = x0, -x
+        addRoomQuad(s, {x1, 0, z0}, {0, a, 0}, {0, 0, a}, 2);  // x = x1, +x
+    }
+    s.files.push_back(fmt::format("room-boxes-{} (built-in)", k));
     return s;
 }
 

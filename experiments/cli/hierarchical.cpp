@@ -22,6 +22,7 @@ HierarchicalOptions hierarchicalOptions(const MethodOptions& o, const ProgressCa
     h.finalGather = o.finalGather;
     h.finalGatherRays = o.finalGatherRays;
     h.maxInitialLinks = o.maxInitialLinks;
+    h.clustering = o.clustering;
     h.minAreaRelative = o.minAreaRelative;
     h.shadowRays = o.shadowRays;
     h.shaftCulling = o.shaftCulling;
@@ -50,11 +51,18 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
                              const Snapshot& snapshot, const ProgressCallback& progress) {
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress),
                                                       passCallback(snapshot));
-    return {std::move(r.solution), std::move(r.links), {}, {}};
+    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}};
+    if (r.clusters.cellCount() > 0)
+        m.extraFiles.emplace_back("clusters.vtp", std::move(r.clusters));
+    return m;
 }
 
 MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                                const Snapshot& snapshot, const ProgressCallback& progress) {
+    if (o.clustering)
+        throw Error(
+            "--clustering on is not yet available with --method hierarchical-dm; use "
+            "--method hierarchical");
     HierarchicalDMOptions d;
     d.hierarchy = hierarchicalOptions(o, progress);
     d.displayMesh.refineSize = o.dmMeshSize;

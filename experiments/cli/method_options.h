@@ -69,6 +69,7 @@ struct MethodOptions {
     std::size_t maxInitialLinks = kHierarchicalDefaults.maxInitialLinks;
     std::size_t maxLinks = kHierarchicalDefaults.maxLinks;
     bool linearPush = kHierarchicalDefaults.linearPush;
+    bool clustering = kHierarchicalDefaults.clustering;
     bool finalGather = kHierarchicalDefaults.finalGather;
     int finalGatherRays = kHierarchicalDefaults.finalGatherRays;
     std::string hierarchySolver{toString(kHierarchicalDefaults.solver)};
@@ -281,6 +282,11 @@ void MethodOptions::fields(V&& v) {
                                  .group = hi,
                                  .doc = "Shadow rays per partially visible link in that final "
                                         "gather"}));
+    v(clustering, {.name = "clustering",
+                   .group = hi,
+                   .doc = "Cluster the patches (Smits et al. 1994, Sillion 1995): one initial "
+                          "link between the root clusters instead of one per pair of facing "
+                          "patches; with the f or bf oracle, no final gather"});
     v(maxInitialLinks,
       positive({.name = "max-initial-links",
                 .group = hi,

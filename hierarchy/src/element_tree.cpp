@@ -98,6 +98,71 @@ ElementTree::ElementTree(const Scene& scene) : scene_(&scene) {
     }
 }
 
+ElementTree::ElementTree(const Scene& scene, const ClusterBvh& bvh) : scene_(&scene) {
+    patchCount_ = int(scene.patches.size());
+    tol_ = 1e-9 * std::max(scene.diameter(), 1e-300);
+    const std::size_t n = scene.patches.size();
+    patch_.reserve(4 * n);
+    root_.assign(n, -1);
+    clusterOf_.assign(n, -1);
+    memberOrder_ = bvh.order;
+    if (bvh.nodes.empty()) return;
+    // Breadth first: (bvh node, parent cluster, level); children of one
+    // node are appended together.
+    struct Item {
+        int node, parent, level;
+    };
+    std::vector<Item> queue{{0, -1, 0}};
+    auto addNode = [&](const Item& it) {
+        const ClusterBvh::Node& nd = bvh.nodes[it.node];
+        const int id = size();
+        if (nd.patch >= 0) {
+            root_[nd.patch] = id;
+            clusterOf_[nd.patch] = it.parent;
+            std::vector<Vec2> poly = scene.patches[nd.patch].local;
+            if (signedArea2d(poly) < 0.0) std::reverse(poly.begin(), poly.end());
+            add(nd.patch, -1, 0, hashSeed(0x68726164ULL, std::uint64_t(nd.patch)), poly);
+            return;
+        }
+        ++clusterCount_;
+        patch_.push_back(-1);
+        parent_.push_back(it.parent);
+        firstChild_.push_back(-1);
+        childCount_.push_back(0);
+        // Only informative for a cluster (which always opens): capped.
+        level_.push_back(std::uint8_t(std::min(it.level, 200)));
+        key_.push_back(hashSeed(0x636c7573ULL, std::uint64_t(it.node)));
+        polyOffset_.push_back(std::uint32_t(poly_.size()));
+        double a = 0.0;
+        for (int i = nd.begin; i < nd.end; ++i) a += scene.patches[bvh.order[i]].area;
+        area_.push_back(a);
+        centroid_.push_back(0.5 * (nd.lo + nd.hi));
+        boxLo_.resize(std::size_t(id) + 1);
+        boxHi_.resize(std::size_t(id) + 1);
+        memberBegin_.resize(std::size_t(id) + 1);
+        memberEnd_.resize(std::size_t(id) + 1);
+        boxLo_[id] = nd.lo;
+        boxHi_[id] = nd.hi;
+        memberBegin_[id] = nd.begin;
+        memberEnd_[id] = nd.end;
+    };
+    std::vector<int> ids{size()};  // element id of queue[i]
+    addNode(queue[0]);
+    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+        const ClusterBvh::Node& nd = bvh.nodes[queue[qi].node];
+        if (nd.patch >= 0) continue;
+        const int self = ids[qi];
+        firstChild_[self] = size();
+        childCount_[self] = 2;
+        for (int k = 0; k < 2; ++k) {
+            const Item child{nd.child[k], self, queue[qi].level + 1};
+            ids.push_back(size());
+            addNode(child);
+            queue.push_back(child);
+        }
+    }
+}
+
 void ElementTree::add(int patch, int parent, int level, std::uint64_t key,
                       std::span<const Vec2> poly) {
     HRAD_ASSERT(poly.size() >= 3, "element with {} corners", poly.size());
@@ -285,7 +350,8 @@ std::vector<int> ElementTree::leaves() const {
 
 int ElementTree::maxLevel() const {
     int m = 0;
-    for (std::uint8_t l : level_) m = std::max(m, int(l));
+    for (std::size_t e = 0; e < level_.size(); ++e)
+        if (patch_[e] >= 0) m = std::max(m, int(level_[e]));
     return m;
 }
 

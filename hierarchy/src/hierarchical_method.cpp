@@ -85,6 +85,7 @@ nlohmann::json HierarchicalOptions::toJson() const {
             {"quadrature_tolerance", quadratureTolerance},
             {"max_initial_links", maxInitialLinks},
             {"max_links", maxLinks},
+            {"clustering", clustering},
             {"linear_push", linearPush},
             {"max_passes", maxPasses},
             {"solver", std::string(toString(solver))},
@@ -110,7 +111,7 @@ HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibili
                                               const HierarchicalPassCallback& onPass) {
     HierarchicalSolver solver(scene, vis, options);
     solver.run(onPass);
-    return {solver.meshSolution(), solver.linksPolyData()};
+    return {solver.meshSolution(), solver.linksPolyData(), solver.clustersPolyData()};
 }
 
 }  // namespace hrad

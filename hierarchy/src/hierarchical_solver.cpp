@@ -35,6 +35,10 @@ void checkOptions(const HierarchicalOptions& o) {
     if (o.maxIterations < 1)
         fail(fmt::format("max iterations must be >= 1 (got {})", o.maxIterations));
     if (o.threads < 0) fail(fmt::format("threads must be >= 0 (got {})", o.threads));
+    if (o.clustering && (o.oracle == Oracle::Bounds || o.alwaysSolveBounds))
+        fail(
+            "clustering needs the f or bf oracle (the error-bounds oracle and the radiosity "
+            "bounds do not cover cluster links)");
     if (o.finalGatherRays < 1)
         fail(fmt::format("final gather rays must be >= 1 (got {})", o.finalGatherRays));
 }
@@ -47,7 +51,15 @@ int arenaThreads(const HierarchicalOptions& o) {
 }  // namespace
 
 HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const HierarchicalOptions& o)
-    : scene(sc), vis(v), opts(o), arena(arenaThreads(o)), tree(sc), bvh(sc) {
+    : scene(sc),
+      vis(v),
+      opts(o),
+      arena(arenaThreads(o)),
+      tree(o.clustering ? ElementTree(sc, buildClusterBvh(sc)) : ElementTree(sc)),
+      bvh(sc) {
+    // The final gather re-evaluates links to their source's polygon; cluster
+    // sources have none.
+    if (opts.clustering) opts.finalGather = false;
     diameter = std::max(scene.diameter(), 1e-300);
     minArea = opts.minAreaRelative * diameter * diameter;
     shaftBuildTol = 1e-9 * diameter;
@@ -72,18 +84,25 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
         emit[p] = m.exitance();
         twoSided[p] = m.twoSided ? 1 : 0;
     }
-    B.assign(emit.begin(), emit.end());
+    initClusters();
+    const std::size_t n = std::size_t(tree.size());
+    B.resize(n);
+    local.resize(n, Vec2(0.0));
+    for (int e = 0; e < int(n); ++e) {
+        B[e] = emission(e);
+        if (tree.kind(e) == ElementTree::Kind::Surface)
+            local[e] = frame(e).toLocal(tree.centroid(e));
+    }
     Blo = B;
     Bhi = B;
     Bmin = B;
     Bmax = B;
-    H.assign(std::size_t(np), Color(0.0));
+    H.assign(n, Color(0.0));
     Gu = H;
     Gv = H;
     Mu = H;
     Mv = H;
-    for (int p = 0; p < np; ++p) local.push_back(frame(tree.root(p)).toLocal(tree.centroid(p)));
-    links.offset.assign(std::size_t(np) + 1, 0);
+    links.offset.assign(n + 1, 0);
     buildPatchElements();
 }
 
@@ -206,6 +225,10 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                                    std::span<const Color> sourceB) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
+    if (t.clusterCount() > 0)
+        throw Error(
+            "hierarchical radiosity: no final gather with clustering (a cluster source "
+            "has no polygon to gather from)");
     const LinkSet& L = st.links;
     const Vec3 n = st.scene.patches[patch].normal();
     std::vector<Vec3> poly, pts;
@@ -307,6 +330,10 @@ MeshSolution HierarchicalSolver::meshSolution() const {
 }
 PolyData HierarchicalSolver::linksPolyData() const {
     return s_->linksPolyData();
+}
+
+PolyData HierarchicalSolver::clustersPolyData() const {
+    return s_->clustersPolyData();
 }
 nlohmann::json HierarchicalSolver::stats() const {
     return s_->statsJson();

@@ -304,6 +304,15 @@ PolyData HierarchyState::linksPolyData() const {
     pd.cellData.push_back(DataArray::scalar("receiver_level", std::move(rl)));
     pd.cellData.push_back(DataArray::scalar("source_level", std::move(sl)));
     pd.cellData.push_back(DataArray::scalar("visibility", std::move(vis)));
+    if (tree.clusterCount() > 0) {
+        std::vector<double> rc(n), sc(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            rc[i] = tree.kind(links.receiver[i]) == ElementTree::Kind::Cluster;
+            sc[i] = tree.kind(links.source[i]) == ElementTree::Kind::Cluster;
+        }
+        pd.cellData.push_back(DataArray::scalar("receiver_cluster", std::move(rc)));
+        pd.cellData.push_back(DataArray::scalar("source_cluster", std::move(sc)));
+    }
     // Element ids of the hierarchy, as `element_id` of mesh.vtp's leaves:
     // threshold receiver_id to one leaf's id to see its links.
     pd.cellData.push_back(DataArray::scalar("receiver_id", std::move(rid)));
@@ -323,9 +332,17 @@ nlohmann::json HierarchyState::statsJson() const {
     const int ml = tree.maxLevel();
     std::vector<std::size_t> byR(std::size_t(ml) + 1, 0), byS(std::size_t(ml) + 1, 0);
     std::size_t byVis[3] = {0, 0, 0};
+    // Links at a cluster end, by that cluster's level (clusters.h).
+    std::vector<std::size_t> cR, cS;
+    auto count = [&](std::vector<std::size_t>& surface, std::vector<std::size_t>& cluster, int e) {
+        std::vector<std::size_t>& v =
+            tree.kind(e) == ElementTree::Kind::Cluster ? cluster : surface;
+        if (std::size_t(tree.level(e)) >= v.size()) v.resize(std::size_t(tree.level(e)) + 1, 0);
+        ++v[tree.level(e)];
+    };
     for (std::size_t i = 0; i < links.size(); ++i) {
-        ++byR[tree.level(links.receiver[i])];
-        ++byS[tree.level(links.source[i])];
+        count(byR, cR, links.receiver[i]);
+        count(byS, cS, links.source[i]);
         ++byVis[std::min<int>(links.visibility[i], 2)];
     }
     j["links"] = {
@@ -339,6 +356,20 @@ nlohmann::json HierarchyState::statsJson() const {
         {"evaluated", evaluations},
         {"shaft_tests", shaftTests},
         {"shaft_culled", shaftCulled}};
+    if (tree.clusterCount() > 0) {
+        std::size_t clusterLinks = 0;
+        for (std::size_t i = 0; i < links.size(); ++i)
+            clusterLinks += tree.kind(links.receiver[i]) == ElementTree::Kind::Cluster ||
+                            tree.kind(links.source[i]) == ElementTree::Kind::Cluster;
+        int depth = 0;
+        for (int e = 0; e < tree.size(); ++e)
+            if (tree.kind(e) == ElementTree::Kind::Cluster) depth = std::max(depth, tree.level(e));
+        j["clusters"] = {{"count", tree.clusterCount()},
+                         {"max_level", depth},
+                         {"links", clusterLinks},
+                         {"links_by_receiver_cluster_level", cR},
+                         {"links_by_source_cluster_level", cS}};
+    }
     j["rays"] = rays;
     // The interactions (kept for the next pass) and the directed links.
     const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(Interaction);

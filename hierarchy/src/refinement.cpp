@@ -15,6 +15,7 @@
 #include <hrad/hierarchy/kernel_bounds.h>
 
 #include "bases/bases.h"
+#include "cluster_links.h"
 #include "oracles/oracles.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -42,6 +43,7 @@ struct Scratch {
     std::vector<int> perm;
     std::vector<SegmentQuery> queries;
     std::vector<std::uint8_t> blocked;
+    ClusterScratch cluster;
     double embreeSeconds = 0.0, evalSeconds = 0.0;
     std::uint64_t shaftTests = 0, shaftCulled = 0, evaluations = 0;
 };
@@ -146,13 +148,20 @@ struct Evaluator {
 
     void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
         nrays = 0;
+        const bool cluster = c.p == c.q || st.tree.kind(c.p) == ElementTree::Kind::Cluster ||
+                             st.tree.kind(c.q) == ElementTree::Kind::Cluster;
         if (c.evaluated) {
-            d = O::refineEvaluated(st, c) ? st.chooseSplit(c.p, c.q) : LinkDecision::Accept;
+            d = !O::refineEvaluated(st, c) ? LinkDecision::Accept
+                : cluster ? clusterSplit(st, c.p, c.q, st.nodeRadius(c.p), st.nodeRadius(c.q))
+                          : st.chooseSplit(c.p, c.q);
             return;
         }
         const auto t0 = Clock::now();
         ++sc.evaluations;
-        evaluateNew(c, d, nrays);
+        if (cluster)
+            evaluateClusterLink<O>(st, sc.cluster, c, d, nrays, sc.embreeSeconds);
+        else
+            evaluateNew(c, d, nrays);
         sc.evalSeconds += seconds(t0, Clock::now());
     }
 
@@ -342,7 +351,10 @@ std::size_t HierarchyState::refinePass() {
     const auto t0 = Clock::now();
     std::vector<Interaction> active;
     const bool initial = !linked;
-    if (initial) {
+    if (initial && tree.clusterCount() > 0) {
+        active = clusterInitialLinks();
+        initialCandidates = active.size();
+    } else if (initial) {
         const int np = tree.patchCount();
         const double tol = 1e-9 * diameter;
         // Quadratic: said before it starts, so that a large scene does not
@@ -409,7 +421,8 @@ std::size_t HierarchyState::refinePass() {
         // Split the chosen elements serially, in id order.
         std::vector<std::uint8_t> mark(std::size_t(tree.size()), 0);
         for (std::size_t i = 0; i < n; ++i) {
-            if (dec[i] == LinkDecision::SplitP) mark[active[i].p] = 1;
+            if (dec[i] == LinkDecision::SplitP || dec[i] == LinkDecision::SplitBoth)
+                mark[active[i].p] = 1;
             if (dec[i] == LinkDecision::SplitQ) mark[active[i].q] = 1;
         }
         for (int e = 0; e < int(mark.size()); ++e)
@@ -425,6 +438,9 @@ std::size_t HierarchyState::refinePass() {
                 k = std::size_t(tree.childCount(c.p));
             } else if (dec[i] == LinkDecision::SplitQ) {
                 k = std::size_t(tree.childCount(c.q));
+            } else if (dec[i] == LinkDecision::SplitBoth) {
+                const std::size_t m = std::size_t(tree.childCount(c.p));
+                k = m * (m + 1) / 2;
             } else if (dec[i] == LinkDecision::Accept) {
                 next.push_back(c);
             }
@@ -455,6 +471,15 @@ std::size_t HierarchyState::refinePass() {
                                           children[o].p = c.p;
                                           children[o].q = f + k;
                                       }
+                                  } else if (dec[i] == LinkDecision::SplitBoth) {
+                                      // Each pair of children once, and each
+                                      // child with itself.
+                                      const int f = tree.firstChild(c.p);
+                                      for (int a = 0; a < tree.childCount(c.p); ++a)
+                                          for (int b = a; b < tree.childCount(c.p); ++b, ++o) {
+                                              children[o].p = f + a;
+                                              children[o].q = f + b;
+                                          }
                                   }
                               }
                           });
@@ -475,6 +500,7 @@ std::size_t HierarchyState::refinePass() {
     pairs = std::move(next);
     pairs.shrink_to_fit();
     expandLinks();
+    prepareClusterLinks();
     buildPatchElements();
     linked = true;
     boundsCurrent = false;

@@ -51,11 +51,15 @@ void HierarchyState::growElementArrays() {
 void HierarchyState::buildPatchElements() {
     const int np = tree.patchCount();
     patchElemOffset.assign(std::size_t(np) + 1, 0);
-    for (int e = 0; e < tree.size(); ++e) ++patchElemOffset[tree.patch(e) + 1];
+    // Clusters (patch -1) belong to no patch.
+    for (int e = 0; e < tree.size(); ++e)
+        if (tree.patch(e) >= 0) ++patchElemOffset[tree.patch(e) + 1];
     for (int p = 0; p < np; ++p) patchElemOffset[p + 1] += patchElemOffset[p];
     patchElems.resize(std::size_t(tree.size()));
     std::vector<std::uint32_t> pos(patchElemOffset.begin(), patchElemOffset.end() - 1);
-    for (int e = 0; e < tree.size(); ++e) patchElems[pos[tree.patch(e)]++] = std::uint32_t(e);
+    patchElems.resize(patchElemOffset[np]);
+    for (int e = 0; e < tree.size(); ++e)
+        if (tree.patch(e) >= 0) patchElems[pos[tree.patch(e)]++] = std::uint32_t(e);
 }
 
 namespace {
@@ -116,6 +120,7 @@ int HierarchyState::solveRadiosity(Basis) {
     std::vector<double> change(std::size_t(np), 0.0);
     int it = 0;
     lastChange = 0.0;
+    std::vector<Color> Hc;  // what the patches receive through clusters
     if (!(emittedSum > 0.0)) {
         std::fill(B.begin(), B.end(), Color(0.0));
         return 0;
@@ -127,8 +132,13 @@ int HierarchyState::solveRadiosity(Basis) {
                               [&](const tbb::blocked_range<int>& r) {
                                   for (int e = r.begin(); e != r.end(); ++e) sw.gather(e);
                               });
-            tbb::parallel_for(0, np, [&](int p) { sw.pushPull(tree.root(p), {}, change[p]); });
+            clusterIrradiance(Hc);
+            tbb::parallel_for(0, np, [&](int p) {
+                if (!Hc.empty()) H[tree.root(p)] += Hc[p];
+                sw.pushPull(tree.root(p), {}, change[p]);
+            });
         } else {
+            clusterIrradiance(Hc);
             for (int p = 0; p < np; ++p) {
                 const std::uint32_t b = patchElemOffset[p], e = patchElemOffset[p + 1];
                 if (e - b > 512) {
@@ -140,9 +150,11 @@ int HierarchyState::solveRadiosity(Basis) {
                 } else {
                     for (std::uint32_t i = b; i < e; ++i) sw.gather(int(patchElems[i]));
                 }
+                if (!Hc.empty()) H[tree.root(p)] += Hc[p];
                 sw.pushPull(tree.root(p), {}, change[p]);
             }
         }
+        clusterPull();
         ++it;
         double total = 0.0;
         for (double c : change) total += c;
@@ -164,6 +176,10 @@ void HierarchyState::diagnose(Basis) {
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
         for (int e = r.begin(); e != r.end(); ++e) sw.gather(e);
     });
+    std::vector<Color> Hc;
+    clusterIrradiance(Hc);
+    if (!Hc.empty())
+        for (int p = 0; p < np; ++p) H[tree.root(p)] += Hc[p];
     struct PatchSums {
         double residual = 0.0;
         Color absorbed{0.0}, escaped{0.0};

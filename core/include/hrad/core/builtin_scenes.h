@@ -10,7 +10,7 @@ namespace hrad {
 
 /// Names accepted by builtinScene(): "cornell" (the published Cornell box,
 /// mm, light in a hole in the ceiling), "furnace" (closed unit cube, every
-/// face emitting and reflecting 0.5).
+/// face emitting and reflecting 0.5), "room-boxes-K" (roomWithBoxGrid(K)).
 std::vector<std::string> builtinSceneNames();
 bool isBuiltinScene(const std::string& name);
 Scene builtinScene(const std::string& name);
@@ -26,5 +26,12 @@ Scene furnaceScene(double size = 1.0, Color rho = Color(0.5), Color emission = C
 /// evenly: 10 + 5k patches. The scene of the link-scaling test and the
 /// hierarchy's large benchmark.
 Scene roomWithBoxes(int k);
+
+/// A room sized to hold k boxes like roomWithBoxes' (0.4 on a side, open at
+/// the bottom) on a g x g grid of pitch 0.9 (g = ceil(sqrt(k))), 3 high,
+/// with a light of half the room's width in a hole of the ceiling: 10 + 5k
+/// patches, any k >= 1. Built-in scene "room-boxes-K" (the scaling scenes of
+/// clustering).
+Scene roomWithBoxGrid(int k);
 
 }  // namespace hrad

@@ -5,6 +5,7 @@
 
 #include <hrad/core/math.h>
 #include <hrad/core/scene.h>
+#include <hrad/hierarchy/cluster_bvh.h>
 
 #include <array>
 #include <cstdint>
@@ -25,19 +26,38 @@ namespace hrad {
 class ElementTree {
   public:
     explicit ElementTree(const Scene& scene);
+    /// With cluster nodes over the patches (clusters.h): the nodes of `bvh`
+    /// in breadth-first order, so that a cluster's two children (clusters or
+    /// patch roots) are contiguous; node 0 is the root cluster when the scene
+    /// has more than one patch. A patch root's parent() stays -1 (parent()
+    /// walks within a patch); the cluster above it is clusterOf(patch).
+    ElementTree(const Scene& scene, const ClusterBvh& bvh);
 
     int size() const { return int(patch_.size()); }
     int patchCount() const { return patchCount_; }
     /// The root element of patch `patch`'s tree.
     int root(int patch) const { return root_[patch]; }
 
-    /// What a node is. Every node is a Surface element today; a Cluster
-    /// (Smits, Arvo and Greenberg 1994) stands for a volume over several
-    /// patches and has no patch of its own (patch() is then -1). Solvers read
+    /// What a node is: a Surface element or a Cluster (Smits, Arvo and
+    /// Greenberg 1994), a volume over several patches with no patch of its
+    /// own (patch() is then -1). A cluster's area is its members' total, its
+    /// centroid the centre of its box; it has no polygon. Solvers read
     /// a node's material and frame through accessors that ask the kind
     /// (HierarchyState::reflectance and the like), never rho[patch(e)].
     enum class Kind : std::uint8_t { Surface, Cluster };
     Kind kind(int e) const { return patch_[e] >= 0 ? Kind::Surface : Kind::Cluster; }
+    /// The root cluster, or -1 without clusters.
+    int rootCluster() const { return clusterCount_ ? 0 : -1; }
+    int clusterCount() const { return clusterCount_; }
+    /// The cluster whose child patch `p`'s root is (-1 without clusters).
+    int clusterOf(int p) const { return clusterOf_.empty() ? -1 : clusterOf_[p]; }
+    /// Of a cluster: its bounding box and its patches.
+    Vec3 boxLo(int e) const { return boxLo_[e]; }
+    Vec3 boxHi(int e) const { return boxHi_[e]; }
+    std::span<const int> members(int e) const {
+        return {memberOrder_.data() + memberBegin_[e],
+                std::size_t(memberEnd_[e] - memberBegin_[e])};
+    }
     /// The patch a surface node lies on.
     int patch(int e) const { return patch_[e]; }
     int parent(int e) const { return parent_[e]; }
@@ -96,6 +116,11 @@ class ElementTree {
 
     const Scene* scene_;
     int patchCount_ = 0;
+    int clusterCount_ = 0;
+    std::vector<int> clusterOf_;  ///< per patch
+    /// Per cluster (indexed by element id, clusters come first).
+    std::vector<Vec3> boxLo_, boxHi_;
+    std::vector<int> memberBegin_, memberEnd_, memberOrder_;
     std::vector<int> root_;  ///< per patch
     double tol_ = 0.0;       ///< length tolerance of the 2D clipping, relative to the scene
     std::vector<int> patch_, parent_, firstChild_;

@@ -120,6 +120,22 @@ struct HierarchicalOptions {
     /// than this: the initial linking is quadratic in the patch count.
     /// Default 4,000,000.
     std::size_t maxInitialLinks = 4'000'000;
+    /// Cluster the patches (Smits, Arvo and Greenberg 1994; Sillion 1995): a
+    /// bounding-volume hierarchy of clusters over the patches (binned SAH)
+    /// and one initial link, the root cluster with itself, instead of a link
+    /// between every pair of facing patches, so that the initial linking is
+    /// no longer quadratic in the patch count (maxInitialLinks does not
+    /// apply). Links join clusters and elements in any combination and are
+    /// refined by opening the larger end. A cluster transfers isotropically:
+    /// it shows a fixed fraction of its members' area in every direction
+    /// (1/4 of a one-sided member, 1/2 of a two-sided one), its radiosity is
+    /// its members' area-weighted mean, and what it receives over a link is
+    /// handed to its members in proportion to their projected area toward
+    /// the source (power is kept per link). Visibility between clusters from
+    /// shadow rays between points sampled on their members. Not with the
+    /// bounds oracle or alwaysSolveBounds (the cluster transfer has no
+    /// conservative range), and without the final gather. Default off.
+    bool clustering = false;
     /// Stop with an Error once refinement would hold more links than this.
     /// Default 100,000,000 (a few GB).
     std::size_t maxLinks = 100'000'000;
@@ -184,8 +200,13 @@ struct HierarchicalResult {
     MeshSolution solution;
     /// links.vtp: one line per link from receiver centroid to source centroid,
     /// cell data form_factor, transport (B_s F, RGB), receiver_level,
-    /// source_level, visibility (0 none, 1 partial, 2 full).
+    /// source_level, visibility (0 none, 1 partial, 2 full), receiver_cluster
+    /// and source_cluster (1 where that end is a cluster; its level is then
+    /// the cluster's depth in the cluster hierarchy).
     PolyData links;
+    /// clusters.vtp with clustering (HierarchicalSolver::clustersPolyData),
+    /// else empty.
+    PolyData clusters;
 };
 
 /// The refine-solve loop to convergence (no link refined in a pass, solve

@@ -80,6 +80,9 @@ class HierarchicalSolver {
     MeshSolution meshSolution() const;
     /// links.vtp content (see HierarchicalResult::links).
     PolyData linksPolyData() const;
+    /// clusters.vtp content (HierarchyState::clustersPolyData); empty
+    /// without clustering.
+    PolyData clustersPolyData() const;
     /// Counts, rays, timings, memory, passes, residual, energy balance,
     /// oracle and parameters.
     nlohmann::json stats() const;

@@ -35,7 +35,9 @@ struct Interaction {
     std::uint8_t evaluated = 0;
 };
 
-enum class LinkDecision : std::uint8_t { Accept, Drop, SplitP, SplitQ };
+/// SplitBoth: a cluster's link with itself opens into the links among its
+/// children (each unordered pair once, and each child with itself).
+enum class LinkDecision : std::uint8_t { Accept, Drop, SplitP, SplitQ, SplitBoth };
 
 struct PassRecord {
     int pass = 0;
@@ -79,14 +81,34 @@ struct HierarchyState {
     /// these accessors does not go from a node to its patch for material or
     /// orientation, so that a node over many patches (a cluster, Smits, Arvo
     /// and Greenberg 1994; Sillion 1995) needs its own answers here and
-    /// nowhere else. Every node is a surface element today
-    /// (ElementTree::kind), and answers with its patch's values.
-    const Color& reflectance(int e) const { return rho[tree.patch(e)]; }
-    const Color& emission(int e) const { return emit[tree.patch(e)]; }
-    bool isTwoSided(int e) const { return twoSided[tree.patch(e)] != 0; }
+    /// nowhere else. A surface node answers with its patch's values, a
+    /// cluster with its members' area-weighted means (clusters.cpp).
+    const Color& reflectance(int e) const {
+        const int p = tree.patch(e);
+        return p >= 0 ? rho[p] : clusterRho[e];
+    }
+    const Color& emission(int e) const {
+        const int p = tree.patch(e);
+        return p >= 0 ? emit[p] : clusterEmit[e];
+    }
+    /// A cluster is not a surface: it has no side (false).
+    bool isTwoSided(int e) const {
+        const int p = tree.patch(e);
+        return p >= 0 && twoSided[p] != 0;
+    }
     /// The plane frame of a surface node (its patch's); local coordinates,
-    /// the linear push and the links' gradients are in it.
+    /// the linear push and the links' gradients are in it. Not of a cluster.
     const Frame& frame(int e) const { return scene.patches[tree.patch(e)].frame; }
+    /// Of a cluster, by element id (clusters come first): its members' mean
+    /// reflectance and emission, and the fraction of its area it shows in
+    /// the mean over all directions (1/4 of a one-sided member, 1/2 of a
+    /// two-sided one; Sillion 1995's isotropic cluster).
+    std::vector<Color> clusterRho, clusterEmit;
+    std::vector<double> clusterCosine;
+    /// Per directed link received by a cluster: A_r / sum_m A_m cos+(n_m, w),
+    /// the share a member m of receiver r gets per unit of its projected area
+    /// toward the source (0 for links received by surfaces). clusters.cpp.
+    std::vector<float> clusterShare;
     // Per element (all levels).
     std::vector<Color> B, H, Blo, Bhi;
     /// Per element, the linear push's coefficients (bases/linear_push_basis.h):
@@ -134,6 +156,24 @@ struct HierarchyState {
     /// the one with the larger form factor); Accept if neither may.
     LinkDecision chooseSplit(int p, int q) const;
 
+    // clusters.cpp (Smits, Arvo and Greenberg 1994; Sillion 1995)
+    void initClusters();
+    /// Bounding sphere of node e (centre, radius).
+    double nodeRadius(int e) const;
+    /// After expandLinks: clusterShare of the links clusters receive.
+    void prepareClusterLinks();
+    /// Per patch, the irradiance its cluster ancestors gathered, handed to it
+    /// by its orientation toward each source: over a link from source s
+    /// received by cluster a, member m gets F B_s A_a cos+(n_m, w) /
+    /// sum_m' A_m' cos+(n_m', w), w toward s, so that the members receive
+    /// exactly the power the link carries. The solve adds it to H[root(p)].
+    void clusterIrradiance(std::vector<Color>& Hc) const;
+    /// Every cluster's B (and bounds) as the area-weighted mean of its
+    /// children's, children first.
+    void clusterPull();
+    /// The initial links with clusters: the root cluster with itself.
+    std::vector<Interaction> clusterInitialLinks() const;
+
     // solve.cpp
     void growElementArrays();
     void buildPatchElements();
@@ -162,6 +202,10 @@ struct HierarchyState {
     std::vector<Color> vertexRadiosity(const MeshSolution& sol,
                                        const std::vector<int>& leaves) const;
     PolyData linksPolyData() const;
+    /// clusters.vtp: every cluster as its box (six quads), cell data level,
+    /// members, area, links (directed links at it, either end), element_id
+    /// and radiosity (its members' mean). Empty without clusters.
+    PolyData clustersPolyData() const;
     nlohmann::json statsJson() const;
 };
 

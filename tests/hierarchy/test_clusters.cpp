@@ -1,0 +1,289 @@
+// Clustering (Smits, Arvo and Greenberg 1994; Sillion 1995): the cluster
+// hierarchy, the element tree's cluster nodes, and the clustered solve
+// against analytic answers, the unclustered solve and the link limit.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/cluster_bvh.h>
+#include <hrad/hierarchy/element_tree.h>
+#include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+using namespace hrad;
+
+namespace {
+
+/// An axis-aligned cube [lo, lo + a]^3 as six quads, normals outward
+/// (inward when `inward`).
+void addCube(Scene& s, Vec3 lo, double a, int material, bool inward) {
+    const Vec3 c[8] = {lo + Vec3(0, 0, 0), lo + Vec3(a, 0, 0), lo + Vec3(a, a, 0),
+                       lo + Vec3(0, a, 0), lo + Vec3(0, 0, a), lo + Vec3(a, 0, a),
+                       lo + Vec3(a, a, a), lo + Vec3(0, a, a)};
+    // Counter-clockwise seen from inside (as furnaceScene).
+    const int faces[6][4] = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1},
+                             {3, 2, 6, 7}, {0, 3, 7, 4}, {1, 5, 6, 2}};
+    for (const auto& f : faces) {
+        std::vector<Vec3> v{c[f[0]], c[f[1]], c[f[2]], c[f[3]]};
+        if (!inward) std::reverse(v.begin(), v.end());
+        s.addPatch(v, material);
+    }
+}
+
+/// A furnace with clutter: the unit cube, normals in, and an n x n x n grid
+/// of small closed cubes floating inside, normals out; every face emits and
+/// reflects alike, so B = E / (1 - rho) everywhere (every front face sees
+/// only front faces).
+Scene clutteredFurnace(int n, Color rho, Color emission) {
+    Scene s;
+    s.materials.push_back(Material{"furnace", rho, emission});
+    addCube(s, Vec3(0.0), 1.0, 0, true);
+    const double pitch = 1.0 / n, a = 0.4 * pitch;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k)
+                addCube(s, Vec3((i + 0.3) * pitch, (j + 0.3) * pitch, (k + 0.3) * pitch), a, 0,
+                        false);
+    return s;
+}
+
+HierarchicalOptions clustered(double bfEpsilon) {
+    HierarchicalOptions o;
+    o.oracle = Oracle::BF;
+    o.bfEpsilon = bfEpsilon;
+    o.clustering = true;
+    o.finalGather = false;
+    o.minAreaRelative = 1e-4;
+    return o;
+}
+
+}  // namespace
+
+TEST(ClusterBvh, EveryPatchInOneLeafAndBoxesNest) {
+    const Scene scene = roomWithBoxGrid(300);
+    const ClusterBvh bvh = buildClusterBvh(scene);
+    const int n = int(scene.patches.size());
+    ASSERT_EQ(int(bvh.order.size()), n);
+    std::vector<int> seen(std::size_t(n), 0);
+    for (const int p : bvh.order) ++seen[p];
+    for (int p = 0; p < n; ++p) EXPECT_EQ(seen[p], 1) << p;
+    int leaves = 0, depth = 0;
+    std::vector<std::pair<int, int>> stack{{0, 0}};
+    while (!stack.empty()) {
+        const auto [id, d] = stack.back();
+        stack.pop_back();
+        depth = std::max(depth, d);
+        const ClusterBvh::Node& nd = bvh.nodes[id];
+        if (nd.patch >= 0) {
+            ++leaves;
+            EXPECT_EQ(nd.end - nd.begin, 1);
+            EXPECT_EQ(bvh.order[nd.begin], nd.patch);
+            for (const Vec3& v : scene.patches[nd.patch].vertices)
+                for (int k = 0; k < 3; ++k) {
+                    EXPECT_LE(nd.lo[k], v[k]);
+                    EXPECT_GE(nd.hi[k], v[k]);
+                }
+            continue;
+        }
+        for (const int c : nd.child) {
+            const ClusterBvh::Node& ch = bvh.nodes[c];
+            for (int k = 0; k < 3; ++k) {
+                EXPECT_LE(nd.lo[k], ch.lo[k]);
+                EXPECT_GE(nd.hi[k], ch.hi[k]);
+            }
+            stack.push_back({c, d + 1});
+        }
+        EXPECT_EQ(bvh.nodes[nd.child[0]].begin, nd.begin);
+        EXPECT_EQ(bvh.nodes[nd.child[0]].end, bvh.nodes[nd.child[1]].begin);
+        EXPECT_EQ(bvh.nodes[nd.child[1]].end, nd.end);
+    }
+    EXPECT_EQ(leaves, n);
+    // SAH on a spread-out scene: close to balanced, far from a list.
+    EXPECT_LT(depth, 4 * int(std::log2(double(n))));
+}
+
+TEST(ClusterBvh, ElementTreeClusterNodes) {
+    const Scene scene = roomWithBoxGrid(20);
+    const ElementTree t(scene, buildClusterBvh(scene));
+    const int np = int(scene.patches.size());
+    EXPECT_EQ(t.clusterCount(), np - 1);  // a binary tree over np leaves
+    EXPECT_EQ(t.size(), 2 * np - 1);
+    EXPECT_EQ(t.rootCluster(), 0);
+    EXPECT_EQ(t.kind(0), ElementTree::Kind::Cluster);
+    EXPECT_EQ(t.patch(0), -1);
+    EXPECT_EQ(int(t.members(0).size()), np);
+    for (int p = 0; p < np; ++p) {
+        const int r = t.root(p);
+        EXPECT_EQ(t.kind(r), ElementTree::Kind::Surface);
+        EXPECT_EQ(t.patch(r), p);
+        EXPECT_EQ(t.parent(r), -1);
+        const int c = t.clusterOf(p);
+        ASSERT_GE(c, 0);
+        EXPECT_TRUE(r == t.firstChild(c) || r == t.firstChild(c) + 1);
+        EXPECT_NEAR(t.area(r), scene.patches[p].area, 1e-12);
+    }
+    for (int e = 0; e < t.size(); ++e) {
+        if (t.kind(e) != ElementTree::Kind::Cluster) continue;
+        EXPECT_EQ(t.childCount(e), 2);
+        EXPECT_GT(t.firstChild(e), e);  // breadth first: children after parents
+        const int a = t.firstChild(e), b = a + 1;
+        EXPECT_NEAR(t.area(e), t.area(a) + t.area(b), 1e-9 * t.area(e));
+        EXPECT_EQ(t.members(e).size(),
+                  (t.kind(a) == ElementTree::Kind::Cluster ? t.members(a).size() : 1) +
+                      (t.kind(b) == ElementTree::Kind::Cluster ? t.members(b).size() : 1));
+    }
+    // Leaves are surface elements only.
+    for (const int e : t.leaves()) EXPECT_EQ(t.kind(e), ElementTree::Kind::Surface);
+}
+
+TEST(Clustering, ClutteredFurnaceIsUniform) {
+    // B = E / (1 - rho) everywhere. Without a final gather the hierarchy's
+    // leaves gather at coarse levels, and the unclustered method falls
+    // short of the analytic value by a few percent in this scene at this
+    // epsilon (row sums of F below 1 between small cubes); the clustered
+    // solve, whose cluster links are isotropic and point to point, must be
+    // as close, and its power balance exact.
+    const Color rho(0.5, 0.3, 0.8);
+    const Scene scene = clutteredFurnace(3, rho, Color(1.0 / kPi));
+    const Visibility vis(scene);
+    const Color exact = Color(1.0) / (Color(1.0) - rho);
+    struct Result {
+        Color meanError{0.0};
+        double worst = 0.0, imbalance = 0.0;
+        std::size_t links = 0, clusterLinks = 0;
+    };
+    auto run = [&](bool clustering) {
+        HierarchicalOptions o = clustered(2e-4);
+        o.clustering = clustering;
+        HierarchicalSolver solver(scene, vis, o);
+        solver.run();
+        const ElementTree& t = solver.elements();
+        Result r;
+        Color mean(0.0);
+        double area = 0.0;
+        for (const int e : t.leaves()) {
+            mean += t.area(e) * solver.radiosity()[e];
+            area += t.area(e);
+            for (int ch = 0; ch < 3; ++ch)
+                r.worst = std::max(r.worst, std::abs(solver.radiosity()[e][ch] / exact[ch] - 1.0));
+        }
+        r.meanError = mean / area / exact - Color(1.0);
+        const LinkSet& L = solver.links();
+        r.links = L.size();
+        for (std::size_t l = 0; l < L.size(); ++l)
+            r.clusterLinks += t.kind(L.receiver[l]) == ElementTree::Kind::Cluster ||
+                              t.kind(L.source[l]) == ElementTree::Kind::Cluster;
+        r.imbalance = solver.stats()["energy_balance"]["relative_imbalance"].get<double>();
+        std::printf(
+            "[ cluttered furnace, clustering %s ] %d patches, %zu links (%zu at "
+            "clusters), worst leaf %.4f, mean %.2e %.2e %.2e\n",
+            clustering ? "on" : "off", int(scene.patches.size()), r.links, r.clusterLinks, r.worst,
+            r.meanError[0], r.meanError[1], r.meanError[2]);
+        return r;
+    };
+    const Result off = run(false), on = run(true);
+    EXPECT_GT(on.clusterLinks, 1000u);  // clusters carry light
+    for (int ch = 0; ch < 3; ++ch) {
+        EXPECT_LT(std::abs(on.meanError[ch]), std::abs(off.meanError[ch]) + 0.01) << ch;
+        EXPECT_LT(std::abs(on.meanError[ch]), 0.1) << ch;
+    }
+    EXPECT_LT(on.worst, off.worst + 0.02);
+    EXPECT_LT(on.imbalance, 1e-4);
+}
+
+TEST(Clustering, BitIdenticalAcrossThreads) {
+    const Scene scene = roomWithBoxGrid(30);
+    const Visibility vis(scene);
+    std::vector<std::vector<Color>> out;
+    std::vector<std::size_t> links;
+    for (const int threads : {1, 2}) {
+        HierarchicalOptions o = clustered(1e-3);
+        o.threads = threads;
+        HierarchicalSolver solver(scene, vis, o);
+        solver.run();
+        out.emplace_back(solver.radiosity().begin(), solver.radiosity().end());
+        links.push_back(solver.links().size());
+    }
+    EXPECT_EQ(links[0], links[1]);
+    ASSERT_EQ(out[0].size(), out[1].size());
+    for (std::size_t e = 0; e < out[0].size(); ++e)
+        for (int c = 0; c < 3; ++c) ASSERT_EQ(out[0][e][c], out[1][e][c]) << e;
+}
+
+TEST(Clustering, ConvergesToTheUnclusteredSolution) {
+    // Per-patch mean radiosity of the Cornell box, clustered against
+    // unclustered at the same epsilon: the difference shrinks with epsilon.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    auto patchMeans = [&](bool clustering, double eps) {
+        HierarchicalOptions o = clustered(eps);
+        o.clustering = clustering;
+        o.minAreaRelative = 2e-5;
+        HierarchicalSolver solver(scene, vis, o);
+        solver.run();
+        const ElementTree& t = solver.elements();
+        std::vector<Color> m(scene.patches.size(), Color(0.0));
+        for (const int e : t.leaves())
+            m[t.patch(e)] += t.area(e) / scene.patches[t.patch(e)].area * solver.radiosity()[e];
+        return m;
+    };
+    auto difference = [&](double eps) {
+        const std::vector<Color> a = patchMeans(true, eps), b = patchMeans(false, eps);
+        double num = 0.0, den = 0.0;
+        for (std::size_t p = 0; p < a.size(); ++p) {
+            const double w = scene.patches[p].area;
+            for (int c = 0; c < 3; ++c) {
+                num += w * (a[p][c] - b[p][c]) * (a[p][c] - b[p][c]);
+                den += w * b[p][c] * b[p][c];
+            }
+        }
+        return std::sqrt(num / den);
+    };
+    const double coarse = difference(2e-3), fine = difference(1e-4);
+    std::printf(
+        "[ cornell clustered vs unclustered ] relative L2 of patch means: %.4f at "
+        "bf 2e-3, %.4f at bf 1e-4\n",
+        coarse, fine);
+    EXPECT_LT(fine, coarse);
+    EXPECT_LT(fine, 0.01);
+}
+
+TEST(Clustering, SolvesWhatTheInitialLinkLimitRefuses) {
+    const Scene scene = roomWithBoxGrid(200);  // 1,010 patches
+    const Visibility vis(scene);
+    HierarchicalOptions o = clustered(1e-3);
+    o.maxInitialLinks = 10'000;
+    o.clustering = false;
+    EXPECT_THROW(HierarchicalSolver(scene, vis, o).run(), Error);
+    o.clustering = true;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    const nlohmann::json st = solver.stats();
+    EXPECT_EQ(st["links"]["initial_candidates"].get<std::size_t>(), 1u);
+    EXPECT_GT(st["clusters"]["count"].get<int>(), 1000);
+    EXPECT_LT(st["residual"].get<double>(), 1e-4);
+    // Lit: the floor's mean radiosity is positive and below the light's.
+    const ElementTree& t = solver.elements();
+    double floor = 0.0, a = 0.0;
+    for (const int e : t.leaves())
+        if (t.patch(e) == 0) {
+            floor += t.area(e) * solver.radiosity()[e].x;
+            a += t.area(e);
+        }
+    EXPECT_GT(floor / a, 0.01);
+    EXPECT_LT(floor / a, 2.0);
+}
+
+TEST(Clustering, RefusedWithTheBoundsOracle) {
+    const Scene scene = roomWithBoxGrid(4);
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.clustering = true;
+    EXPECT_THROW(HierarchicalSolver(scene, vis, o), Error);
+}
