@@ -5,7 +5,8 @@
 // a cluster's box, a surface element's corners). A link is only evaluated
 // between nodes whose spheres are apart, |c_q - c_p| > kClusterSeparation
 // (r_p + r_q), and never across a surface's plane (the other sphere must lie
-// wholly in front of it); otherwise the larger end is opened. Then, with w
+// wholly in front of it); otherwise the cluster end is opened (the larger if
+// both are clusters; a surface is split only by the oracle). Then, with w
 // the unit vector from c_p to c_q and d the distance,
 //     F_pq = A_q k_p k_q / (pi d^2) * V,     F_qp = F_pq A_p / A_q,
 // the point-to-point kernel between the centres, where k of a surface is
@@ -53,6 +54,17 @@ struct ClusterScratch {
     std::vector<SegmentQuery> queries;
     std::vector<std::uint8_t> blocked;
 };
+
+/// Where a cluster link is geometrically invalid (overlapping spheres, a
+/// plane crossing the other end): open its cluster end (the larger by radius
+/// if both are), never a surface, so that proximity alone brings the link
+/// down to the patches' own element links and no further.
+inline LinkDecision clusterOpen(const HierarchyState& st, int p, int q, double rp, double rq) {
+    const bool cp = st.tree.kind(p) == ElementTree::Kind::Cluster;
+    const bool cq = st.tree.kind(q) == ElementTree::Kind::Cluster;
+    if (cp && cq) return rp >= rq ? LinkDecision::SplitP : LinkDecision::SplitQ;
+    return cp ? LinkDecision::SplitP : LinkDecision::SplitQ;
+}
 
 /// Open the larger end of a cluster link (by bounding radius): a cluster
 /// always opens, a surface element if it may split; Accept if neither.
@@ -150,8 +162,8 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
     const double rp = st.nodeRadius(p), rq = st.nodeRadius(q);
     const double dist = glm::length(cq - cp);
     if (!(dist > kClusterSeparation * (rp + rq))) {
-        d = clusterSplit(st, p, q, rp, rq);
-        if (d != LinkDecision::Accept) return;
+        d = clusterOpen(st, p, q, rp, rq);
+        return;
     }
     const Vec3 w = (cq - cp) / std::max(dist, 1e-300);
     const double tol = 1e-9 * st.diameter;
@@ -178,8 +190,8 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
         return;
     }
     if (straddles) {
-        d = clusterSplit(st, p, q, rp, rq);
-        if (d != LinkDecision::Accept) return;
+        d = clusterOpen(st, p, q, rp, rq);
+        return;
     }
     const double Ap = t.area(p), Aq = t.area(q);
     double F = Aq * kp * kq / (kPi * dist * dist);
