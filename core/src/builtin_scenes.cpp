@@ -87,6 +87,16 @@ void addRoomQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
     s.addPatch({o, o + u, o + u + v, o + v}, material);
 }
 
+/// A box of side a on the floor at (x0, z0), open at the bottom, material 2.
+void addOpenBox(Scene& s, double x0, double z0, double a) {
+    const double x1 = x0 + a, z1 = z0 + a;
+    addRoomQuad(s, {x0, a, z0}, {0, 0, a}, {a, 0, 0}, 2);  // top
+    addRoomQuad(s, {x0, 0, z0}, {0, a, 0}, {a, 0, 0}, 2);  // z = z0, -z
+    addRoomQuad(s, {x0, 0, z1}, {a, 0, 0}, {0, a, 0}, 2);  // z = z1, +z
+    addRoomQuad(s, {x0, 0, z0}, {0, 0, a}, {0, a, 0}, 2);  // x = x0, -x
+    addRoomQuad(s, {x1, 0, z0}, {0, a, 0}, {0, 0, a}, 2);  // x = x1, +x
+}
+
 }  // namespace
 
 /// A room 8 x 3 x 8 with a 4 x 4 light in a hole of the ceiling and k
@@ -119,12 +129,7 @@ Scene roomWithBoxes(int k) {
     for (int i = 0; i < k; ++i) {
         const int cell = reverse6(i);
         const double x0 = 0.8 + (cell % 8) * 0.9, z0 = 0.8 + (cell / 8) * 0.9;
-        const double x1 = x0 + a, z1 = z0 + a;
-        addRoomQuad(s, {x0, a, z0}, {0, 0, a}, {a, 0, 0}, 2);  // top
-        addRoomQuad(s, {x0, 0, z0}, {0, a, 0}, {a, 0, 0}, 2);  // z = z0, -z
-        addRoomQuad(s, {x0, 0, z1}, {a, 0, 0}, {0, a, 0}, 2);  // z = z1, +z
-        addRoomQuad(s, {x0, 0, z0}, {0, 0, a}, {0, a, 0}, 2);  // x = x0, -x
-        addRoomQuad(s, {x1, 0, z0}, {0, a, 0}, {0, 0, a}, 2);  // x = x1, +x
+        addOpenBox(s, x0, z0, a);
     }
     return s;
 }
@@ -152,12 +157,7 @@ Scene roomWithBoxGrid(int k) {
     addRoomQuad(s, {l0, h, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);
     for (int i = 0; i < k; ++i) {
         const double x0 = margin + (i % g) * pitch, z0 = margin + (i / g) * pitch;
-        const double x1 = x0 + a, z1 = z0 + a;
-        addRoomQuad(s, {x0, a, z0}, {0, 0, a}, {a, 0, 0}, 2);  // top
-        addRoomQuad(s, {x0, 0, z0}, {0, a, 0}, {a, 0, 0}, 2);  // z = z0, -z
-        addRoomQuad(s, {x0, 0, z1}, {a, 0, 0}, {0, a, 0}, 2);  // z = z1, +z
-        addRoomQuad(s, {x0, 0, z0}, {0, 0, a}, {0, a, 0}, 2);  // x = x0, -x
-        addRoomQuad(s, {x1, 0, z0}, {0, a, 0}, {0, 0, a}, 2);  // x = x1, +x
+        addOpenBox(s, x0, z0, a);
     }
     s.files.push_back(fmt::format("room-boxes-{} (built-in)", k));
     return s;
