@@ -32,11 +32,18 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
                              const Snapshot& snapshot, const ProgressCallback& progress) {
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress),
                                                       passCallback(snapshot));
-    return {std::move(r.solution), std::move(r.links), {}, {}};
+    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}};
+    if (r.clusters.cellCount() > 0)
+        m.extraFiles.emplace_back("clusters.vtp", std::move(r.clusters));
+    return m;
 }
 
 MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                                const Snapshot& snapshot, const ProgressCallback& progress) {
+    if (o.hierarchy.clustering)
+        throw Error(
+            "--clustering on is not yet available with --method hierarchical-dm; use "
+            "--method hierarchical");
     HierarchicalDMOptions d = o.dm;
     d.hierarchy = hierarchicalOptions(o, progress);
     HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));

@@ -23,8 +23,13 @@ struct HierarchicalResult {
     MeshSolution solution;
     /// links.vtp: one line per link from receiver centroid to source centroid,
     /// cell data form_factor, transport (B_s F, RGB), receiver_level,
-    /// source_level, visibility (0 none, 1 partial, 2 full).
+    /// source_level, visibility (0 none, 1 partial, 2 full), receiver_cluster
+    /// and source_cluster (1 where that end is a cluster; its level is then
+    /// the cluster's depth in the cluster hierarchy).
     PolyData links;
+    /// clusters.vtp with clustering (HierarchicalSolver::clustersPolyData),
+    /// else empty.
+    PolyData clusters;
 };
 
 /// The refine-solve loop to convergence (no link refined in a pass, solve
