@@ -41,6 +41,7 @@ find_package(tomlplusplus REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(OpenEXR REQUIRED CONFIG)
 find_package(CGAL REQUIRED CONFIG)
+find_package(xsimd REQUIRED CONFIG)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
 
 add_library(hrad_warnings INTERFACE)

@@ -9,6 +9,19 @@ target_link_libraries(hrad_core
   PRIVATE hrad_warnings embree OpenMeshCore tomlplusplus::tomlplusplus
           OpenEXR::OpenEXR ${VTK_LIBRARIES})
 target_include_directories(hrad_core PRIVATE /usr/include/stb)
+# xsimd is header-only; Debian's target also asks for xtl, which it does not need.
+get_target_property(HRAD_XSIMD_INCLUDE xsimd INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(hrad_core SYSTEM PRIVATE ${HRAD_XSIMD_INCLUDE})
+# Lambert's SIMD kernel: an AVX2 build of it beside the SSE2 one, chosen at
+# run time. No FMA contraction, so both round alike (lambert_kernel.h).
+set_source_files_properties(src/lambert_kernel.cpp src/lambert_kernel_avx2.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set_source_files_properties(src/lambert_kernel_avx2.cpp
+    PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-mavx2")
+  set_source_files_properties(src/lambert_kernel.cpp
+    PROPERTIES COMPILE_DEFINITIONS HRAD_LAMBERT_AVX2)
+endif()
 set_target_properties(hrad_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The built-in Cornell box is the shipped OBJ+MTL, embedded at build time so

@@ -1,3 +1,4 @@
+#include <hrad/core/lambert_kernel.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/segment_distance.h>
 #include <hrad/hierarchy/element_form_factor.h>
@@ -17,6 +18,7 @@ inline Vec3 unitOrZero(Vec3 v) {
 
 struct Integrator {
     std::span<const Vec3> S;
+    LambertSource src;
     Vec3 ns, nr, s0;
     Vec3 away;       ///< in the receiver's plane, towards the front of the source
     double awayDot;  ///< dot(away, ns)
@@ -26,14 +28,27 @@ struct Integrator {
     int maxDepth;
     double lo = kInf, hi = -kInf;
     int evals = 0;
+    Vec3 sc{0.0};     ///< the source's vertex mean
+    double sr = 0.0;  ///< the source's radius about sc
 
+    /// F at points p[0..m) into out, the points nudged off the source's plane.
+    void f(const Vec3* p, int m, double* out) {
+        Vec3 q[16];
+        for (int i = 0; i < m; ++i) {
+            q[i] = p[i];
+            const double h = glm::dot(p[i] - s0, ns);
+            if (std::abs(h) < nudge && awayDot > 0.0) q[i] += ((nudge - h) / awayDot) * away;
+        }
+        lambertFormFactors(src, q, std::size_t(m), nr, out);
+        for (int i = 0; i < m; ++i) {
+            lo = std::min(lo, out[i]);
+            hi = std::max(hi, out[i]);
+        }
+        evals += m;
+    }
     double f(Vec3 p) {
-        const double h = glm::dot(p - s0, ns);
-        if (std::abs(h) < nudge && awayDot > 0.0) p += ((nudge - h) / awayDot) * away;
-        const double v = lambertFormFactor(p, nr, S, ns);
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-        ++evals;
+        double v;
+        f(&p, 1, &v);
         return v;
     }
 
@@ -51,6 +66,9 @@ struct Integrator {
             hh = std::max(hh, h);
         }
         if (hl < 0.0 && hh > 0.0) return false;
+        // The source's bounding sphere first: a lower bound on the distance,
+        // so a cell it finds far is far by the exact test too.
+        if (glm::length(c - sc) - sr > farRatio * radius) return true;
         // Distance from c to the source polygon.
         const double h = glm::dot(c - s0, ns);
         const Vec3 q = c - h * ns;
@@ -79,20 +97,25 @@ struct Integrator {
     double quad(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
         if (depth >= maxDepth || isFar(v, 4)) return est;
         const Vec3 c = 0.25 * (v[0] + v[1] + v[2] + v[3]);
-        const Vec3 m[4] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[3]),
-                           0.5 * (v[3] + v[0])};
-        const double fm[4] = {f(m[0]), f(m[1]), f(m[2]), f(m[3])};
+        // The four edge midpoints and the four quarters' centres, in one batch.
+        Vec3 pts[8] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[3]),
+                       0.5 * (v[3] + v[0])};
+        const Vec3* m = pts;
         const Vec3 kv[4][4] = {{v[0], m[0], c, m[3]},
                                {m[0], v[1], m[1], c},
                                {c, m[1], v[2], m[2]},
                                {m[3], c, m[2], v[3]}};
+        for (int i = 0; i < 4; ++i) pts[4 + i] = 0.25 * (kv[i][0] + kv[i][1] + kv[i][2] + kv[i][3]);
+        double fp[8];
+        f(pts, 8, fp);
+        const double* fm = fp;
+        const double* kc = fp + 4;
         const double kf[4][4] = {{fv[0], fm[0], fc, fm[3]},
                                  {fm[0], fv[1], fm[1], fc},
                                  {fc, fm[1], fv[2], fm[2]},
                                  {fm[3], fc, fm[2], fv[3]}};
-        double kc[4], ka[4], ke[4], sum = 0.0;
+        double ka[4], ke[4], sum = 0.0;
         for (int i = 0; i < 4; ++i) {
-            kc[i] = f(0.25 * (kv[i][0] + kv[i][1] + kv[i][2] + kv[i][3]));
             ka[i] = area4(kv[i]);
             sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
         }
@@ -104,20 +127,23 @@ struct Integrator {
 
     double tri(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
         if (depth >= maxDepth || isFar(v, 3)) return est;
-        const Vec3 m[3] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[0])};
-        const double fm[3] = {f(m[0]), f(m[1]), f(m[2])};
+        // The three edge midpoints and the four children's centres, in one batch.
+        Vec3 pts[7] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[0])};
+        const Vec3* m = pts;
         const Vec3 kv[4][3] = {
             {v[0], m[0], m[2]}, {m[0], v[1], m[1]}, {m[2], m[1], v[2]}, {m[1], m[2], m[0]}};
+        for (int i = 0; i < 4; ++i) pts[3 + i] = (kv[i][0] + kv[i][1] + kv[i][2]) / 3.0;
+        double fp[7];
+        f(pts, 7, fp);
+        const double* fm = fp;
+        const double* kc = fp + 3;
         const double kf[4][3] = {{fv[0], fm[0], fm[2]},
                                  {fm[0], fv[1], fm[1]},
                                  {fm[2], fm[1], fv[2]},
                                  {fm[1], fm[2], fm[0]}};
-        double kc[4], ke[4], sum = 0.0;
+        double ke[4], sum = 0.0;
         const double ka = 0.25 * area;
-        for (int i = 0; i < 4; ++i) {
-            kc[i] = f((kv[i][0] + kv[i][1] + kv[i][2]) / 3.0);
-            sum += ke[i] = triRule(ka, kf[i], kc[i]);
-        }
+        for (int i = 0; i < 4; ++i) sum += ke[i] = triRule(ka, kf[i], kc[i]);
         if (std::abs(sum - est) <= tolPerSqrtArea * std::sqrt(area)) return sum;
         double total = 0.0;
         for (int i = 0; i < 4; ++i) total += tri(kv[i], kf[i], kc[i], ka, ke[i], depth + 1);
@@ -133,7 +159,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     ElementFormFactor out;
     const std::size_t k = r.size();
     if (k < 3 || s.size() < 3) return out;
-    Integrator in{s, ns, nr, s[0], Vec3(0.0), 0.0, 0.0, 0.0, 0.0, maxDepth};
+    Integrator in{s, LambertSource(s, ns), ns, nr, s[0], Vec3(0.0), 0.0, 0.0, 0.0, 0.0, maxDepth};
     const Vec3 away = ns - glm::dot(ns, nr) * nr;
     in.away = unitOrZero(away);
     in.awayDot = glm::dot(in.away, ns);
@@ -141,6 +167,9 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     for (std::size_t i = 1; i < k; ++i) size = std::max(size, glm::length(r[i] - r[0]));
     in.nudge = 1e-6 * size;
     in.farRatio = std::max(3.0, std::pow(std::max(relTol, 1e-12), -0.25));
+    for (const Vec3& v : s) in.sc += v;
+    in.sc /= double(s.size());
+    for (const Vec3& v : s) in.sr = std::max(in.sr, glm::length(v - in.sc));
 
     double total = 0.0, area = 0.0;
     // Least-squares plane f = a + g . (x - c) through the corner and centre
@@ -177,10 +206,19 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         in.lo = base->lo;
         in.hi = base->hi;
     }
-    auto sample = [&](int i, Vec3 p) { return reuse ? base->samples[i] : in.f(p); };
+    // The corners and the centre, in one batch.
+    auto baseSamples = [&](const Vec3* pts, int m, double* out) {
+        if (reuse)
+            std::copy(base->samples, base->samples + m, out);
+        else
+            in.f(pts, m, out);
+    };
     if (k == 4) {
-        const double fv[4] = {sample(0, r[0]), sample(1, r[1]), sample(2, r[2]), sample(3, r[3])};
-        const double fc = sample(4, 0.25 * (r[0] + r[1] + r[2] + r[3]));
+        const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], 0.25 * (r[0] + r[1] + r[2] + r[3])};
+        double bf[5];
+        baseSamples(bpts, 5, bf);
+        const double fv[4] = {bf[0], bf[1], bf[2], bf[3]};
+        const double fc = bf[4];
         std::copy(fv, fv + 4, out.samples);
         out.samples[4] = fc;
         out.sampleCount = 5;
@@ -194,8 +232,11 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
         total = in.quad(r.data(), fv, fc, area, est, 0);
     } else if (k == 3) {
-        const double fv[3] = {sample(0, r[0]), sample(1, r[1]), sample(2, r[2])};
-        const double fc = sample(3, (r[0] + r[1] + r[2]) / 3.0);
+        const Vec3 bpts[4] = {r[0], r[1], r[2], (r[0] + r[1] + r[2]) / 3.0};
+        double bf[4];
+        baseSamples(bpts, 4, bf);
+        const double fv[3] = {bf[0], bf[1], bf[2]};
+        const double fc = bf[3];
         std::copy(fv, fv + 3, out.samples);
         out.samples[3] = fc;
         out.sampleCount = 4;

@@ -13,6 +13,7 @@
 #include <hrad/core/math.h>
 
 #include <hrad/core/form_factor.h>
+#include <hrad/core/lambert_kernel.h>
 
 #include <span>
 
@@ -21,9 +22,9 @@ namespace hrad {
 /// Lambert's formula for the unoccluded factor from a point `p` with unit
 /// normal `n` to convex polygon `poly`, counter-clockwise about its unit
 /// emitting normal `sn` (one-sided: 0 behind it); the polygon is clipped to
-/// p's upper hemisphere. Allocation-free: core's kernel, one-sided.
+/// p's upper hemisphere. Allocation-free: core's SIMD kernel, one-sided.
 inline double lambertFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn) {
-    return pointPolygonFormFactor(p, n, poly, sn, false);
+    return lambertFormFactor(LambertSource(poly, sn), p, n);
 }
 
 struct ElementFormFactor {
