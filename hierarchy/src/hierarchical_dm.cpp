@@ -3,6 +3,7 @@
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/visibility.h>
+#include <hrad/core/weighted_visibility.h>
 #include <hrad/discontinuity/contact_split.h>
 #include <hrad/discontinuity/dm_output.h>
 #include <hrad/hierarchy/hierarchical_dm.h>
@@ -59,7 +60,6 @@ struct DirectLight {
         std::vector<Vec3> pts;
         std::vector<SegmentQuery> q;
         std::vector<std::uint8_t> blocked;
-        std::vector<double> w;
         for (const Emitter& em : emitters) {
             if (em.patch == patch) continue;
             const double F = pointPolygonFormFactor(x, n, em.polygon, em.normal, em.twoSided);
@@ -67,32 +67,12 @@ struct DirectLight {
             Rng rng(hashSeed(seed, std::uint64_t(em.patch)));
             stratifiedPoints(em.sampler, rays, rng, pts);
             q.clear();
-            w.clear();
-            for (const Vec3& y : pts) {
-                const Vec3 d = y - x;
-                const double r2 = glm::dot(d, d);
-                const double cx = glm::dot(n, d), cy = -glm::dot(em.normal, d);
-                const double k = std::max(cx, 0.0) *
-                                 (em.twoSided ? std::abs(cy) : std::max(cy, 0.0)) /
-                                 std::max(r2 * r2, 1e-300);
-                w.push_back(k);
-                q.push_back({x, y, patch, em.patch});
-            }
+            for (const Vec3& y : pts) q.push_back({x, y, patch, em.patch});
             blocked.assign(q.size(), 0);
             vis.occluded(q, blocked);
             rayCount += q.size();
-            double seen = 0.0, all = 0.0;
-            int seenCount = 0;
-            for (std::size_t i = 0; i < q.size(); ++i) {
-                all += w[i];
-                if (!blocked[i]) {
-                    seen += w[i];
-                    ++seenCount;
-                }
-            }
             const double visible =
-                all > 0.0 ? seen / all
-                          : double(seenCount) / double(std::max<std::size_t>(q.size(), 1));
+                kernelWeightedVisibleFraction(q, blocked, n, em.normal, em.twoSided);
             e += em.exitance * (F * visible);
         }
         return e;

@@ -2,6 +2,7 @@
 #include <hrad/core/form_factor.h>
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
+#include <hrad/core/weighted_visibility.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
@@ -239,9 +240,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             blocked.assign(q.size(), 0);
             st.vis.occluded(q, blocked);
             rays += q.size();
-            int open = 0;
-            for (const std::uint8_t k : blocked) open += k == 0;
-            visible = double(open) / double(q.size());
+            visible = kernelWeightedVisibleFraction(q, blocked, n, sn, st.isTwoSided(s));
         }
         h += (F * visible) * b;
     };

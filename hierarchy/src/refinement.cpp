@@ -10,6 +10,7 @@
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/segment_distance.h>
+#include <hrad/core/weighted_visibility.h>
 #include <hrad/hierarchy/element_form_factor.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 #include <hrad/hierarchy/kernel_bounds.h>
@@ -105,7 +106,8 @@ struct Evaluator {
 
     /// Shadow-ray visibility of the pair: the visible fraction, its class
     /// and whether the shaft proved it unoccluded.
-    double visibility(int p, int q, std::uint8_t& cls, std::uint32_t& nrays, bool& shaftEmpty) {
+    double visibility(int p, int q, Vec3 np, Vec3 nq, std::uint8_t& cls, std::uint32_t& nrays,
+                      bool& shaftEmpty) {
         const int pp = st.tree.patch(p), pq = st.tree.patch(q);
         shaftEmpty = false;
         if (st.opts.shaftCulling || st.opts.bounds == BoundVariant::Conservative) {
@@ -141,7 +143,10 @@ struct Evaluator {
         cls = std::uint8_t(open == 0   ? LinkVisibility::None
                            : open == n ? LinkVisibility::Full
                                        : LinkVisibility::Partial);
-        return double(open) / double(n);
+        if (open == 0 || open == n) return double(open) / double(n);
+        // Partly visible: the fraction of the transport, not of the rays
+        // (weighted_visibility.h).
+        return kernelWeightedVisibleFraction(sc.queries, sc.blocked, np, nq);
     }
 
     void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
@@ -234,7 +239,7 @@ struct Evaluator {
 
         std::uint8_t cls = 0;
         bool shaftEmpty = false;
-        x.frac = visibility(p, q, cls, nrays, shaftEmpty);
+        x.frac = visibility(p, q, np, nq, cls, nrays, shaftEmpty);
         const double frac = x.frac;
         double& loP = x.loP;
         double& hiP = x.hiP;
