@@ -71,35 +71,8 @@ Kernel widest() {
     return k;
 }
 
-/// A point whose tangent plane cuts the source: the source clipped to
-/// dot(x - p, n) >= 1e-10 h (Sutherland-Hodgman, as pointPolygonFormFactor
-/// does), then the kernel on what is left.
-double clipped(const LambertSource& s, Vec3 p, Vec3 n) {
-    const std::size_t k = std::size_t(s.k);
-    if (k + 1 > std::size_t(LambertSource::kMaxVertices))
-        return pointPolygonFormFactor(p, n, s.poly, s.normal, false);
-    const double h = glm::dot(p - s.poly[0], s.normal);
-    const double offset = 1e-10 * std::abs(h);
-    Vec3 buf[LambertSource::kMaxVertices];
-    std::size_t m = 0;
-    for (std::size_t i = 0; i < k; ++i) {
-        const Vec3 a = s.poly[i], b = s.poly[(i + 1) % k];
-        const double da = glm::dot(a - p, n) - offset, db = glm::dot(b - p, n) - offset;
-        if (da >= 0.0) buf[m++] = a;
-        if ((da >= 0.0) != (db >= 0.0)) buf[m++] = a + (da / (da - db)) * (b - a);
-    }
-    if (m < 3) return 0.0;
-    const LambertSource c(std::span<const Vec3>(buf, m), s.normal);
-    double vn[LambertSource::kMaxVertices];
-    for (int j = 0; j < c.k; ++j) vn[j] = c.x[j] * n.x + c.y[j] * n.y + c.z[j] * n.z;
-    double f = 0.0;
-    unsigned char cut = 0;
-    // The clipped polygon lies above the tangent plane: its own cut flag
-    // can only be rounding, and is ignored.
-    lambert_simd::evaluate<xsimd::sse2>(input(c, vn, n, &p.x, &p.y, &p.z, 1, &f, &cut));
-    return f;
-}
-
+/// Points whose tangent plane cuts the source take the reference form,
+/// which clips the source first.
 void run(Kernel kernel, const LambertSource& s, const Vec3* p, std::size_t count, Vec3 n,
          double* out) {
     if (s.k == 0) {

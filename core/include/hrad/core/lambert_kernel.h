@@ -15,8 +15,8 @@
 // the term's 1/|R_i x R_i+1| (lambert_kernel_impl.h), and a source whose vertices
 // lie within the clip offset of the receiver's tangent plane is not clipped
 // (the slice it would remove subtends less than 1e-10 of the angle). Points
-// whose hemisphere really cuts the source get it clipped as the reference
-// form clips it, then the kernel on the rest.
+// whose hemisphere really cuts the source are handed to the reference form,
+// which clips it first.
 #pragma once
 
 #include <hrad/core/math.h>
