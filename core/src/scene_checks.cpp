@@ -180,20 +180,34 @@ void findTJunctions(const Scene& scene, double tol, int maxExamples, SceneGeomet
             const Vec3 d = b - a;
             const double len = glm::length(d);
             if (len <= 2.0 * tol) continue;
-            // The cells within one cell of points spaced half a cell along the edge.
             cells.clear();
+            // The cells of the edge's box grown by the tolerance when there are
+            // few (an edge of about a cell, as in a mesh: a handful of cells);
+            // else, for long slanted edges, the cells within one cell of
+            // points spaced half a cell along the edge.
+            const Vec3 blo = glm::min(a, b) - Vec3(tol), bhi = glm::max(a, b) + Vec3(tol);
+            const std::int64_t i0 = coord(blo.x, box.lo.x), i1 = coord(bhi.x, box.lo.x);
+            const std::int64_t j0 = coord(blo.y, box.lo.y), j1 = coord(bhi.y, box.lo.y);
+            const std::int64_t k0 = coord(blo.z, box.lo.z), k1 = coord(bhi.z, box.lo.z);
+            const double boxCells = double(i1 - i0 + 1) * double(j1 - j0 + 1) * double(k1 - k0 + 1);
             const int steps = 1 + int(std::ceil(2.0 * len / cell));
-            for (int t = 0; t <= steps; ++t) {
-                const Vec3 x = a + (double(t) / steps) * d;
-                const std::int64_t ci = coord(x.x, box.lo.x), cj = coord(x.y, box.lo.y),
-                                   ck = coord(x.z, box.lo.z);
-                for (int di = -1; di <= 1; ++di)
-                    for (int dj = -1; dj <= 1; ++dj)
-                        for (int dk = -1; dk <= 1; ++dk)
-                            cells.emplace_back(ci + di, cj + dj, ck + dk);
+            if (boxCells <= 27.0 * double(steps + 1)) {
+                for (std::int64_t ci = i0; ci <= i1; ++ci)
+                    for (std::int64_t cj = j0; cj <= j1; ++cj)
+                        for (std::int64_t ck = k0; ck <= k1; ++ck) cells.emplace_back(ci, cj, ck);
+            } else {
+                for (int t = 0; t <= steps; ++t) {
+                    const Vec3 x = a + (double(t) / steps) * d;
+                    const std::int64_t ci = coord(x.x, box.lo.x), cj = coord(x.y, box.lo.y),
+                                       ck = coord(x.z, box.lo.z);
+                    for (int di = -1; di <= 1; ++di)
+                        for (int dj = -1; dj <= 1; ++dj)
+                            for (int dk = -1; dk <= 1; ++dk)
+                                cells.emplace_back(ci + di, cj + dj, ck + dk);
+                }
+                std::sort(cells.begin(), cells.end());
+                cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
             }
-            std::sort(cells.begin(), cells.end());
-            cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
             for (const auto& [ci, cj, ck] : cells) {
                 const Cell* c = cellOf(ci, cj, ck);
                 if (!c) continue;
