@@ -106,4 +106,16 @@ Scene roomWithBoxes(int k) {
     return s;
 }
 
+Scene flatGrid(int n) {
+    HRAD_ASSERT(n >= 1 && n <= 4096, "flatGrid: n = {} outside [1, 4096]", n);
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.7), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(5.0)});
+    const double d = 1.0 / n;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) addRoomQuad(s, {i * d, 0, j * d}, {0, 0, d}, {d, 0, 0}, 0);
+    addRoomQuad(s, {0.4, 1, 0.4}, {0.2, 0, 0}, {0, 0, 0.2}, 1);  // lamp, facing down
+    return s;
+}
+
 }  // namespace hrad

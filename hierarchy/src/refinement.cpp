@@ -21,6 +21,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <numeric>
 
@@ -321,6 +322,62 @@ LinkDecision HierarchyState::chooseSplit(int p, int q) const {
     return cp ? LinkDecision::SplitP : LinkDecision::SplitQ;
 }
 
+std::vector<Interaction> HierarchyState::initialCandidatePairs() const {
+    // Every pair {p, q}, p < q, of facing patches of which one gathers. The
+    // patches in front of p's plane are found in the patch BVH (a box wholly
+    // behind or on the plane holds none), so the work follows the number of
+    // candidates rather than the number of pairs: a flat grid of n quads
+    // under a lamp costs O(n log n), not n^2 / 2 tests. Each p's candidates
+    // are sorted by q and the lists joined in p order, the order of the
+    // plain double loop, for any thread count.
+    const int np = tree.patchCount();
+    const double tol = 1e-9 * diameter;
+    const double boxTol = 0.5 * tol;  // boxes conservatively: rounding of the box centre
+    std::vector<std::vector<int>> front(static_cast<std::size_t>(np));
+    std::atomic<std::size_t> total{0};
+    std::atomic<bool> tooMany{false};
+    ProgressReporter report(opts.progress, "initial linking", std::uint64_t(np), "patches");
+    tbb::parallel_for(tbb::blocked_range<int>(0, np, 64), [&](const tbb::blocked_range<int>& r) {
+        for (int p = r.begin(); p != r.end() && !tooMany.load(std::memory_order_relaxed); ++p) {
+            const Frame& f = scene.patches[p].frame;
+            const bool two = twoSided[p] != 0;
+            const bool pg = gathers(tree.root(p));
+            std::vector<int>& out = front[std::size_t(p)];
+            bvh.query(
+                [&](const Bounds3& b) {
+                    const double h = f.height(b.center());
+                    const double reach = glm::dot(glm::abs(f.n), 0.5 * (b.hi - b.lo));
+                    return h + reach > boxTol || (two && h - reach < -boxTol);
+                },
+                [&](int q) {
+                    if (q <= p || (!pg && !gathers(tree.root(q)))) return;
+                    if (patchesFace(*this, p, q, tol)) out.push_back(q);
+                });
+            std::sort(out.begin(), out.end());
+            if (total.fetch_add(out.size(), std::memory_order_relaxed) + out.size() >
+                opts.maxInitialLinks)
+                tooMany.store(true, std::memory_order_relaxed);
+        }
+        report.advance(std::uint64_t(r.size()));
+    });
+    if (tooMany.load())
+        throw Error(fmt::format(
+            "hierarchical radiosity: more than {} candidate initial links (pairs of facing "
+            "patches) among {} patches; the refinement is quadratic in the facing pairs. "
+            "Merge small patches, or raise the limit (--max-initial-links)",
+            opts.maxInitialLinks, np));
+    std::vector<Interaction> pairs0;
+    pairs0.reserve(total.load());
+    for (int p = 0; p < np; ++p)
+        for (int q : front[std::size_t(p)]) {
+            Interaction c;
+            c.p = tree.root(p);
+            c.q = tree.root(q);
+            pairs0.push_back(c);
+        }
+    return pairs0;
+}
+
 void HierarchyState::expandLinks() {
     LinkSet L;
     std::size_t n = 0;
@@ -343,34 +400,7 @@ std::size_t HierarchyState::refinePass() {
     std::vector<Interaction> active;
     const bool initial = !linked;
     if (initial) {
-        const int np = tree.patchCount();
-        const double tol = 1e-9 * diameter;
-        // Quadratic: said before it starts, so that a large scene does not
-        // look like a hang (about 1e8 pairs a second on one core).
-        const double pairCount = 0.5 * double(np) * double(np - 1);
-        if (pairCount > 1e9)
-            log().warn(
-                "hierarchical radiosity: the initial linking tests {:.3g} pairs of the {} "
-                "patches (quadratic in the patch count): expect about {:.0f} s",
-                pairCount, np, pairCount / 1e8);
-        for (int p = 0; p < np; ++p) {
-            for (int q = p + 1; q < np; ++q) {
-                // Useless if neither side gathers.
-                if (!gathers(tree.root(p)) && !gathers(tree.root(q))) continue;
-                if (!patchesFace(*this, p, q, tol)) continue;
-                if (active.size() >= opts.maxInitialLinks)
-                    throw Error(fmt::format(
-                        "hierarchical radiosity: more than {} candidate initial links (pairs "
-                        "of facing patches) among {} patches; the initial linking is "
-                        "quadratic in the patch count. Merge small patches, or raise the "
-                        "limit (--max-initial-links)",
-                        opts.maxInitialLinks, np));
-                Interaction c;
-                c.p = tree.root(p);
-                c.q = tree.root(q);
-                active.push_back(c);
-            }
-        }
+        active = initialCandidatePairs();
         initialCandidates = active.size();
     } else {
         active = pairs;

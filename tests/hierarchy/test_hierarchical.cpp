@@ -444,3 +444,51 @@ TEST(Hierarchical, JacobiAndGaussSeidelAgree) {
             EXPECT_NEAR(gs.radiosity()[e][c], j.radiosity()[e][c],
                         1e-6 * (1 + j.radiosity()[e][c]));
 }
+
+namespace {
+
+/// Facing patch pairs {p, q} by the plain double loop: some vertex of each
+/// strictly in front of the other's plane.
+std::size_t facingPairsByBruteForce(const Scene& s) {
+    const double tol = 1e-9 * s.diameter();
+    auto front = [&](const Patch& r, const Patch& o) {
+        for (const Vec3& v : o.vertices)
+            if (r.frame.height(v) > tol) return true;
+        return false;
+    };
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < s.patches.size(); ++p)
+        for (std::size_t q = p + 1; q < s.patches.size(); ++q)
+            n += front(s.patches[p], s.patches[q]) && front(s.patches[q], s.patches[p]);
+    return n;
+}
+
+}  // namespace
+
+TEST(Hierarchical, InitialLinkingFindsTheFacingPairsWithProgress) {
+    // A flat grid under a lamp: n^2 quads, none facing another, each facing
+    // the lamp. The initial linking finds the pairs in the patch BVH (not by
+    // testing all n^4 / 2) and reports its progress over the patches, which
+    // `hrad solve` shows with a rate and an ETA when it lasts.
+    for (const Scene& s : {flatGrid(24), closedRoom()}) {
+        const Visibility vis(s);
+        HierarchicalOptions o;
+        std::uint64_t total = 0, done = 0;
+        int finished = 0;
+        o.progress = [&](const Progress& p) {
+            if (p.phase != "initial linking") return;
+            EXPECT_EQ(p.unit, "patches");
+            total = p.total;
+            done = p.done;
+            finished += p.finished;
+        };
+        HierarchicalSolver h(s, vis, o);
+        h.run();
+        EXPECT_EQ(total, s.patches.size());
+        EXPECT_EQ(done, s.patches.size());
+        EXPECT_EQ(finished, 1);
+        const std::size_t want = facingPairsByBruteForce(s);
+        EXPECT_EQ(h.stats()["links"]["initial_candidates"].get<std::size_t>(), want);
+        if (s.patches.size() == 24 * 24 + 1) EXPECT_EQ(want, 24u * 24u);
+    }
+}

@@ -27,4 +27,10 @@ Scene furnaceScene(double size = 1.0, Color rho = Color(0.5), Color emission = C
 /// hierarchy's large benchmark.
 Scene roomWithBoxes(int k);
 
+/// A flat unit square of n x n quads (y = 0, facing up, 1 <= n <= 4096)
+/// under a 0.2 x 0.2 lamp at height 1 facing down: n^2 + 1 patches of which
+/// no two quads face each other. The large flat input of the scaling checks
+/// (n = 447 gives 200,000 quads).
+Scene flatGrid(int n);
+
 }  // namespace hrad

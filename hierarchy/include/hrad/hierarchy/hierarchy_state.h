@@ -122,6 +122,8 @@ struct HierarchyState {
 
     // refinement.cpp
     std::size_t refinePass();
+    /// The initial interactions: facing patch pairs, in (p, q) order.
+    std::vector<Interaction> initialCandidatePairs() const;
     /// Does node e gather (non-black, or an emitter, kept for the energy
     /// balance)?
     bool gathers(int e) const {
