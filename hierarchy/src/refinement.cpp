@@ -318,7 +318,13 @@ bool patchesFace(const HierarchyState& st, int r, int s, double tol) {
 LinkDecision HierarchyState::chooseSplit(int p, int q) const {
     const bool cp = canSplit(p), cq = canSplit(q);
     if (!cp && !cq) return LinkDecision::Accept;
-    if (cp && cq) return tree.area(p) >= tree.area(q) ? LinkDecision::SplitP : LinkDecision::SplitQ;
+    // Congruent elements (the halves of a symmetric room, siblings) have
+    // areas that differ by rounding alone, and differently at every scale
+    // of the input: within 1e-9 of each other they count as equal and p is
+    // split, so that rounding never decides which side refines.
+    if (cp && cq)
+        return tree.area(p) >= (1.0 - 1e-9) * tree.area(q) ? LinkDecision::SplitP
+                                                           : LinkDecision::SplitQ;
     return cp ? LinkDecision::SplitP : LinkDecision::SplitQ;
 }
 

@@ -349,44 +349,55 @@ TEST(Hierarchical, PassCallbackSeesEveryPass) {
 }
 
 TEST(Hierarchical, UnitsDoNotChangeTheMesh) {
-    // Every threshold is relative: the same scene in mm and in m refines alike.
+    // Every threshold is relative, and no decision is left to rounding: the
+    // same scene in mm and in m refines into the same tree.
     Scene m = closedRoom(), mm = closedRoom();
     scaleScene(mm, 1000.0);
     const Visibility vm(m), vmm(mm);
     HierarchicalSolver a(m, vm, HierarchicalOptions{}), b(mm, vmm, HierarchicalOptions{});
     a.run();
     b.run();
-    // Equal up to decisions that rounding tips one way or the other.
-    const double de = double(a.elements().size()) - double(b.elements().size());
-    EXPECT_LE(std::abs(de), 0.01 * double(a.elements().size()));
-    const double dl = double(a.links().size()) - double(b.links().size());
-    EXPECT_LE(std::abs(dl), 0.01 * double(a.links().size()));
+    EXPECT_EQ(a.elements().size(), b.elements().size());
+    EXPECT_EQ(a.links().size(), b.links().size());
 }
 
-TEST(Hierarchical, ExtremeUnitsKeepTheShadows) {
-    // Scaled far beyond float range: the same refinement and the same light.
+TEST(Hierarchical, EveryScaleTheLoaderAcceptsGivesTheSameSolution) {
+    // Scaled far beyond float range and by factors that are not powers of
+    // two (so every coordinate rounds differently): the same tree, links and
+    // radiosity. Congruent elements split by rounding once gave 2% more or
+    // fewer elements at 1e-3 as at 1e30; lost shadows gave 46%.
     const Scene ref = closedRoom();
     const Visibility vref(ref);
     HierarchicalSolver a(ref, vref, HierarchicalOptions{});
     a.run();
     const MeshSolution ma = a.meshSolution();
-    for (double scale : {1e-30, 1e-19, 1e15, 1e19, 1e30}) {
+    double top = 0.0;
+    for (const Color& c : ma.radiosity) top = std::max(top, maxComponent(c));
+    for (double scale : {1e-30, 1e-6, 1e-3, 1e15, 1e30}) {
         Scene s = closedRoom();
         scaleScene(s, scale);
         const Visibility vis(s);
         HierarchicalSolver b(s, vis, HierarchicalOptions{});
         b.run();
-        // Lost shadows showed as 46% more elements; rounding at scales that
-        // are not powers of two tips up to 2.2% of the decisions (1.5e-3 at
-        // 1e3, which UnitsDoNotChangeTheMesh bounds by 1%).
-        const double de = double(a.elements().size()) - double(b.elements().size());
-        EXPECT_LE(std::abs(de), 0.03 * double(a.elements().size())) << "scale " << scale;
-        // Radiosity is exitance: the same for every unit of length.
+        ASSERT_EQ(b.elements().size(), a.elements().size()) << "scale " << scale;
+        EXPECT_EQ(b.links().size(), a.links().size()) << "scale " << scale;
+        // Radiosity is exitance: the same for every unit of length. Float
+        // rays (Embree) round differently at every scale, so a ray that
+        // grazes an edge may change sides and one partly visible link gathers
+        // a sixteenth more or less (4.2e-4 on one leaf at 1e-6 and 1e15);
+        // the whole solution moves by 1.6e-7 at most.
         const MeshSolution mb = b.meshSolution();
-        double ea = 0, eb = 0;
-        for (std::size_t i = 0; i < ma.size(); ++i) ea += ma.area[i] * ma.radiosity[i].y;
-        for (std::size_t i = 0; i < mb.size(); ++i) eb += mb.area[i] * mb.radiosity[i].y;
-        EXPECT_NEAR(eb / (scale * scale), ea, 1e-3 * ea) << "scale " << scale;
+        ASSERT_EQ(mb.size(), ma.size());
+        double worst = 0.0, d2 = 0.0, r2 = 0.0;
+        for (std::size_t i = 0; i < ma.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                const double d = mb.radiosity[i][c] - ma.radiosity[i][c];
+                worst = std::max(worst, std::abs(d) / std::max(ma.radiosity[i][c], 1e-3 * top));
+                d2 += ma.area[i] * d * d;
+                r2 += ma.area[i] * ma.radiosity[i][c] * ma.radiosity[i][c];
+            }
+        EXPECT_LE(std::sqrt(d2 / r2), 1e-6) << "scale " << scale;  // the solve's tolerance
+        EXPECT_LE(worst, 1e-3) << "scale " << scale;
     }
 }
 
