@@ -4,6 +4,12 @@
 
 #include "cli_process.h"
 
+#include "../bad_input.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -66,6 +72,40 @@ class CliFixture : public ::testing::Test {
         fs::remove(o);
         fs::remove(e);
         return r;
+    }
+
+    /// Entries of the scratch folder (hidden staging folders included).
+    std::vector<std::string> entries() const {
+        std::vector<std::string> names;
+        for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename());
+        return names;
+    }
+
+    /// Every file of corpus folder tests/data/FOLDER whose extension is one
+    /// of `exts` (but `skip`): `hrad solve FILE` fails with exit code 1, one
+    /// "hrad: error:" naming FOLDER/ and holding the file's expected message
+    /// (bad_input.h), and writes nothing. Returns the number of files tried.
+    std::size_t expectCorpusFails(const std::string& folder, const std::vector<std::string>& exts,
+                                  const std::string& skip = "") {
+        std::vector<fs::path> files;
+        for (const auto& e : fs::directory_iterator(std::string(HRAD_TEST_DATA) + "/" + folder))
+            if (std::find(exts.begin(), exts.end(), e.path().extension().string()) != exts.end() &&
+                e.path().filename() != skip)
+                files.push_back(e.path());
+        std::sort(files.begin(), files.end());
+        for (const fs::path& p : files) {
+            const std::string want = expectedMessage(p);
+            EXPECT_FALSE(want.empty()) << p << " has no '# expect:' line";
+            if (want.empty()) continue;
+            const Result r = run("solve " + quote(p.string()) + " --out out --render none");
+            EXPECT_EQ(r.rc, 1) << p << "\n" << r.err;
+            EXPECT_EQ(r.err.rfind("hrad: error: ", 0), 0u) << p << "\n" << r.err;
+            EXPECT_NE(r.err.find(want), std::string::npos) << p << ": " << r.err;
+            EXPECT_NE(r.err.find(folder + "/"), std::string::npos) << p << ": " << r.err;
+            EXPECT_TRUE(r.out.empty()) << p;
+            EXPECT_TRUE(entries().empty()) << p << ": output or staging folder left behind";
+        }
+        return files.size();
     }
 };
 

@@ -26,15 +26,7 @@ using hrad::testing::quote;
 using hrad::testing::readText;
 
 /// A scratch folder per test; `run` executes hrad inside it.
-class Cli : public hrad::testing::CliFixture {
-  protected:
-    /// Entries of the scratch folder (hidden staging folders included).
-    std::vector<std::string> entries() const {
-        std::vector<std::string> names;
-        for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename());
-        return names;
-    }
-};
+class Cli : public hrad::testing::CliFixture {};
 
 std::string bad(const std::string& name) {
     return std::string(HRAD_TEST_DATA) + "/bad/" + name;
@@ -94,25 +86,7 @@ TEST_F(Cli, UsageErrorsExitWithTwo) {
 }
 
 TEST_F(Cli, EveryBadInputFailsWithItsMessageAndWritesNothing) {
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(std::string(HRAD_TEST_DATA) + "/bad")) {
-        const auto ext = e.path().extension();
-        if ((ext == ".obj" || ext == ".toml") && e.path().filename() != "ok_scene.obj")
-            files.push_back(e.path());
-    }
-    std::sort(files.begin(), files.end());
-    ASSERT_GE(files.size(), 10u);
-    for (const fs::path& p : files) {
-        const std::string want = expectedMessage(p);
-        ASSERT_FALSE(want.empty()) << p << " has no '# expect:' line";
-        const Result r = run("solve " + quote(p.string()) + " --out out --render none");
-        EXPECT_EQ(r.rc, 1) << p << "\n" << r.err;
-        EXPECT_EQ(r.err.rfind("hrad: error: ", 0), 0u) << p << "\n" << r.err;
-        EXPECT_NE(r.err.find(want), std::string::npos) << p << ": " << r.err;
-        EXPECT_NE(r.err.find("bad/"), std::string::npos) << p << ": " << r.err;
-        EXPECT_TRUE(r.out.empty()) << p;
-        EXPECT_TRUE(entries().empty()) << p << ": output or staging folder left behind";
-    }
+    EXPECT_GE(expectCorpusFails("bad", {".obj", ".toml"}, "ok_scene.obj"), 10u);
 }
 
 TEST_F(Cli, ErrorNamesFileAndLine) {

@@ -21,11 +21,6 @@ namespace {
 
 class Options : public CliFixture {
   protected:
-    std::vector<std::string> entries() const {
-        std::vector<std::string> names;
-        for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename());
-        return names;
-    }
     /// room.toml: the corpus' valid one-quad scene with an [options] table.
     void writeScene(const std::string& options) const {
         std::ofstream(dir / "room.toml")
@@ -82,20 +77,7 @@ TEST_F(Options, NumbersAreRangeCheckedAndTheErrorNamesTheOption) {
 }
 
 TEST_F(Options, SceneFileOptionErrorsNameFileAndLine) {
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(std::string(HRAD_TEST_DATA) + "/bad_options"))
-        if (e.path().extension() == ".toml") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    ASSERT_GE(files.size(), 8u);
-    for (const fs::path& p : files) {
-        const std::string want = expectedMessage(p);
-        ASSERT_FALSE(want.empty()) << p << " has no '# expect:' line";
-        const Result r = run("solve " + quote(p.string()) + " --out out --render none");
-        EXPECT_EQ(r.rc, 1) << p << "\n" << r.err;
-        EXPECT_EQ(r.err.rfind("hrad: error: ", 0), 0u) << p << "\n" << r.err;
-        EXPECT_NE(r.err.find("bad_options/" + want), std::string::npos) << p << ": " << r.err;
-        EXPECT_TRUE(entries().empty()) << p;
-    }
+    EXPECT_GE(expectCorpusFails("bad_options", {".toml"}), 8u);
 }
 
 TEST_F(Options, MisspeltOptionSuggestsTheClosest) {

@@ -1,13 +1,5 @@
 # libFuzzer targets (clang only): cmake -DHRAD_FUZZ=ON with CXX=clang++.
-foreach(target fuzz_obj fuzz_scene_file fuzz_pfm)
-  add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE hrad::core)
-  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
-  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
-  target_compile_definitions(${target} PRIVATE
-    HRAD_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
-    HRAD_SCENES="${PROJECT_SOURCE_DIR}/experiments/scenes")
-endforeach()
+# How to build, seed and run them: tests/fuzz/README.md.
 
 # The readers of the command line (scene-file options, point CSVs) live in
 # experiments/cli: its sources without main() as a library for the targets.
@@ -19,9 +11,21 @@ target_include_directories(hrad_fuzz_cli PUBLIC ${PROJECT_SOURCE_DIR}/experiment
 target_link_libraries(hrad_fuzz_cli PUBLIC hrad::core hrad::evaluation hrad::solvers hrad::hierarchy
   hrad::discontinuity CLI11::CLI11 OpenSSL::Crypto)
 target_compile_definitions(hrad_fuzz_cli PRIVATE HRAD_VERSION="${PROJECT_VERSION}")
-foreach(target fuzz_points_csv fuzz_scene_options)
+
+# hrad_fuzz_target(NAME LIBRARY): NAME.cpp with the libFuzzer driver.
+function(hrad_fuzz_target target library)
   add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE hrad_fuzz_cli)
+  target_link_libraries(${target} PRIVATE ${library})
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(${target} PRIVATE
+    HRAD_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+    HRAD_SCENES="${PROJECT_SOURCE_DIR}/experiments/scenes")
+endfunction()
+
+foreach(target fuzz_obj fuzz_scene_file fuzz_pfm)
+  hrad_fuzz_target(${target} hrad::core)
+endforeach()
+foreach(target fuzz_points_csv fuzz_scene_options)
+  hrad_fuzz_target(${target} hrad_fuzz_cli)
 endforeach()
