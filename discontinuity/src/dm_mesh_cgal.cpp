@@ -170,7 +170,7 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
     std::vector<std::pair<Vec2, Vec2>> out;
     std::vector<int> seen(welded.size(), -1);
     for (std::size_t i = 0; i < in.size(); ++i) {
-        const auto [a, b] = in[i];
+        const Vec2 a = in[i].first, b = in[i].second;  // not a binding: clang 14 cannot capture one
         const double len = glm::length(b - a);
         std::vector<std::pair<double, Vec2>> cuts{{0.0, a}, {1.0, b}};
         // Samples along the segment no further apart than a cell: a point
