@@ -34,4 +34,10 @@ Scene roomWithBoxes(int k);
 /// clustering).
 Scene roomWithBoxGrid(int k);
 
+/// A flat unit square of n x n quads (y = 0, facing up, 1 <= n <= 4096)
+/// under a 0.2 x 0.2 lamp at height 1 facing down: n^2 + 1 patches of which
+/// no two quads face each other. The large flat input of the scaling checks
+/// (n = 447 gives 200,000 quads).
+Scene flatGrid(int n);
+
 }  // namespace hrad
