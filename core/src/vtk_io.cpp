@@ -4,6 +4,7 @@
 #include <hrad/core/output_dir.h>
 #include <hrad/core/vtk_io.h>
 
+#include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -19,6 +20,7 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -126,7 +128,7 @@ std::string xmlEscape(const std::string& s) {
 
 }  // namespace
 
-void writeVtp(const std::filesystem::path& path, const PolyData& data) {
+void writeVtp(const std::filesystem::path& path, const PolyData& data, ProgressReporter* progress) {
     const std::size_t nCells = data.cellCount();
     if (data.offsets.empty() || data.offsets.back() != data.connectivity.size())
         throw Error(fmt::format("{}: inconsistent cell offsets", path.string()));
@@ -183,8 +185,26 @@ void writeVtp(const std::filesystem::path& path, const PolyData& data) {
     writer->SetDataModeToAppended();
     writer->EncodeAppendedDataOff();  // raw binary, not base64
     writer->SetCompressorTypeToZLib();
+    // The writer's progress (a fraction of the file) as cells written.
+    struct Counted {
+        ProgressReporter* report;
+        std::uint64_t cells, reported = 0;
+        void to(double fraction) {
+            const auto now = std::uint64_t(std::clamp(fraction, 0.0, 1.0) * double(cells));
+            if (now > reported) report->advance(now - reported), reported = now;
+        }
+    } counted{progress, nCells};
+    vtkNew<vtkCallbackCommand> onProgress;
+    if (progress) {
+        onProgress->SetClientData(&counted);
+        onProgress->SetCallback([](vtkObject*, unsigned long, void* self, void* fraction) {
+            static_cast<Counted*>(self)->to(*static_cast<double*>(fraction));
+        });
+        writer->AddObserver(vtkCommand::ProgressEvent, onProgress);
+    }
     if (writer->Write() != 1 || writer->GetErrorCode() != 0)
         throw Error(fmt::format("{}: cannot write VTK file", path.string()));
+    if (progress) counted.to(1.0);
 }
 
 PolyData readVtp(const std::filesystem::path& path) {

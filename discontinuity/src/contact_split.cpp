@@ -9,7 +9,7 @@
 namespace hrad {
 
 ContactSplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm,
-                                 const DiscontinuitySet& set) {
+                                 const DiscontinuitySet& set, const ProgressCallback& progress) {
     ContactSplitMesh out;
     out.vertices = dm.vertices;
     out.vertexPatch = dm.vertexPatch;
@@ -21,7 +21,9 @@ ContactSplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm,
     const double tol = 1e-7 * diameter;
     const double nudge = 1e-4 * diameter;
     const int np = int(scene.patches.size());
+    ProgressReporter report(progress, "display mesh (contact split)", std::uint64_t(np), "patches");
     for (int p = 0; p < np; ++p) {
+        report.advance(1);
         std::vector<const DiscontinuitySegment*> d0;
         if (p < int(set.perPatch.size()))
             for (const auto& s : set.perPatch[p])

@@ -40,9 +40,10 @@ bool addClipped(const Scene& scene, int receiver, Vec3 a3, Vec3 b3, double tol,
 
 void findContacts(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh, double tol,
                   std::vector<std::vector<DiscontinuitySegment>>& perPatch,
-                  DiscontinuityStats& stats) {
+                  DiscontinuityStats& stats, ProgressReporter& report) {
     const int n = int(scene.patches.size());
     for (int i = 0; i < n; ++i) {
+        if (i % 256 == 255) report.advance(256);
         const Patch& pi = scene.patches[i];
         Bounds3 box = bvh.patchBounds(i);
         box.lo -= Vec3(tol);
@@ -110,6 +111,7 @@ void findContacts(const Scene& scene, const SceneTopology& topo, const PatchBvh&
             }
         }
     }
+    report.advance(std::uint64_t(n % 256));
 }
 
 }  // namespace hrad::dm

@@ -30,10 +30,18 @@ DiscontinuitySet compute(const Scene& scene, const DiscontinuityOptions& options
     set.perPatch.resize(scene.patches.size());
     if (scene.patches.empty()) return set;
     const double tol = options.relTolerance * scene.diameter();
-    const dm::SceneTopology topo = dm::buildTopology(scene, tol);
+    const dm::SceneTopology topo = [&] {
+        ProgressReporter report(options.progress, "discontinuities (topology)",
+                                scene.patches.size(), "patches");
+        return dm::buildTopology(scene, tol, report);
+    }();
     const PatchBvh bvh(scene);
     auto& stats = set.stats;
-    if (options.contacts) dm::findContacts(scene, topo, bvh, tol, set.perPatch, stats);
+    if (options.contacts) {
+        ProgressReporter report(options.progress, "discontinuities (contacts)",
+                                scene.patches.size(), "patches");
+        dm::findContacts(scene, topo, bvh, tol, set.perPatch, stats, report);
+    }
     if (wedges) {
         std::vector<int> emitters;
         for (int p = 0; p < int(scene.patches.size()); ++p)
@@ -43,9 +51,16 @@ DiscontinuitySet compute(const Scene& scene, const DiscontinuityOptions& options
                          [&](int a, int b) { return power(a) > power(b); });
         if (options.maxEmitters > 0 && int(emitters.size()) > options.maxEmitters)
             emitters.resize(std::size_t(options.maxEmitters));
+        // Each emitter vertex meets every occluder edge (VE wedges), each
+        // emitter edge every occluder vertex (EV wedges).
+        std::uint64_t features = 0;
+        for (int e : emitters)
+            features +=
+                scene.patches[e].vertices.size() * (topo.edges.size() + topo.position.size());
+        ProgressReporter report(options.progress, "discontinuities (wedges)", features, "features");
         for (int e : emitters) {
             ++stats.emitters;
-            dm::traceEmitterWedges(scene, topo, bvh, e, options, tol, set.perPatch, stats);
+            dm::traceEmitterWedges(scene, topo, bvh, e, options, tol, set.perPatch, stats, report);
         }
     }
     for (auto& segs : set.perPatch) {

@@ -455,7 +455,10 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
     std::vector<std::unique_ptr<PatchMesher>> meshers(static_cast<std::size_t>(n));
     std::vector<DisplayMeshStats> perPatch(static_cast<std::size_t>(n));
     std::vector<std::string> failures(static_cast<std::size_t>(n));
+    ProgressReporter triangulation(options.progress, "display mesh (triangulation)",
+                                   std::uint64_t(n), "patches");
     for (int p = 0; p < n; ++p) {
+        triangulation.advance(1);
         meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
         const auto& segs = p < int(set.perPatch.size()) ? set.perPatch[p] : kNone;
         DisplayMeshStats& st = perPatch[p];
@@ -470,6 +473,7 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
             meshers[p]->build(kNone, DisplayMeshOptions{}, diameter, st);
         }
     }
+    triangulation.finish();
     for (int p = 0; p < n; ++p) {
         if (!failures[p].empty())
             log().warn("discontinuity mesh of patch {} failed ({}); using its boundary only", p,
@@ -490,7 +494,10 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
         }
         const PatchBvh bvh(scene);
         std::vector<std::int64_t> added(static_cast<std::size_t>(n), 0);
+        ProgressReporter conforming(options.progress, "display mesh (conforming)", std::uint64_t(n),
+                                    "patches");
         for (int p = 0; p < n; ++p) {
+            conforming.advance(1);
             Bounds3 box = bvh.patchBounds(p);
             box.lo -= Vec3(tol);
             box.hi += Vec3(tol);
@@ -515,12 +522,16 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
         }
         for (const std::int64_t a : added) mesh.stats.conformingPoints += a;
     }
+    ProgressReporter extraction(options.progress, "display mesh (extraction)", std::uint64_t(n),
+                                "patches");
     for (int p = 0; p < n; ++p) {
+        extraction.advance(1);
         meshers[p]->extract(p, mesh);
         meshers[p].reset();
         mesh.patchVertexBegin.push_back(int(mesh.vertices.size()));
         mesh.patchTriangleBegin.push_back(int(mesh.triangles.size()));
     }
+    extraction.finish();
     mesh.stats.vertices = std::int64_t(mesh.vertices.size());
     mesh.stats.triangles = std::int64_t(mesh.triangles.size());
     mesh.stats.seconds =

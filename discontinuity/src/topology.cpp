@@ -19,7 +19,7 @@ struct CellHash {
 
 }  // namespace
 
-SceneTopology buildTopology(const Scene& scene, double tol) {
+SceneTopology buildTopology(const Scene& scene, double tol, ProgressReporter& report) {
     SceneTopology t;
     const double cell = std::max(tol, 1e-300) * 4.0;
     std::unordered_map<std::array<std::int64_t, 3>, std::vector<int>, CellHash> grid;
@@ -48,6 +48,7 @@ SceneTopology buildTopology(const Scene& scene, double tol) {
     t.patchVertex.resize(scene.patches.size());
     t.patchEdge.resize(scene.patches.size());
     for (std::size_t p = 0; p < scene.patches.size(); ++p) {
+        report.advance(1);
         const auto& verts = scene.patches[p].vertices;
         for (const Vec3& v : verts) {
             const int id = weld(v);

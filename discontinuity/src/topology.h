@@ -6,6 +6,7 @@
 
 #include <hrad/core/math.h>
 #include <hrad/core/patch_bvh.h>
+#include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 
 #include <vector>
@@ -27,7 +28,7 @@ struct SceneTopology {
     std::vector<Edge> edges;
 };
 
-SceneTopology buildTopology(const Scene& scene, double tol);
+SceneTopology buildTopology(const Scene& scene, double tol, ProgressReporter& report);
 
 /// Box-plane test: does the plane dot(n, x - p) = 0 (thickened by `tol`) meet the box?
 inline bool boxTouchesPlane(const Bounds3& b, Vec3 p, Vec3 n, double tol) {

@@ -322,7 +322,7 @@ class WedgeTracer {
 void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh,
                         int emitter, const DiscontinuityOptions& options, double tol,
                         std::vector<std::vector<DiscontinuitySegment>>& perPatch,
-                        DiscontinuityStats& stats) {
+                        DiscontinuityStats& stats, ProgressReporter& report) {
     const Patch& L = scene.patches[emitter];
     const std::size_t nl = L.vertices.size();
     const double power = luminance(scene.exitance(emitter)) * L.area;
@@ -342,6 +342,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
         const Vec3 v = L.vertices[k];
         const Vec3 vPrev = L.vertices[(k + nl - 1) % nl], vNext = L.vertices[(k + 1) % nl];
         for (std::size_t e = 0; e < topo.edges.size(); ++e) {
+            if (e % 256 == 255) report.advance(256);
             const auto& edge = topo.edges[e];
             if (onEmitter(edge.faces)) continue;
             Vec3 a = topo.position[edge.v0], b = topo.position[edge.v1];
@@ -401,6 +402,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             w.hull = {v, a, b, a + far * glm::normalize(a - v), b + far * glm::normalize(b - v)};
             tracer.trace(w);
         }
+        report.advance(topo.edges.size() % 256);
     }
 
     // EV wedges: emitter edge pq, occluder vertex w where the plane (p, q, w)
@@ -408,6 +410,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
     for (std::size_t k = 0; k < nl; ++k) {
         const Vec3 p = L.vertices[k], q = L.vertices[(k + 1) % nl];
         for (std::size_t vi = 0; vi < topo.position.size(); ++vi) {
+            if (vi % 256 == 255) report.advance(256);
             const auto& faces = topo.vertexFaces[vi];
             if (onEmitter(faces)) continue;
             const Vec3 x = topo.position[vi];
@@ -466,6 +469,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             w.hull = {p, q, x, x + far * glm::normalize(x - p), x + far * glm::normalize(x - q)};
             tracer.trace(w);
         }
+        report.advance(topo.position.size() % 256);
     }
 }
 

@@ -248,11 +248,21 @@ int runSolve(CLI::App& app, SolveState& st) {
         pd.fieldData.insert(pd.fieldData.end(), runInfo.begin(), runInfo.end());
         return pd;
     };
-    writeVtp(out.file("mesh.vtp"), withInfo(toPolyData(scene, leaves)));
-    if (result.links) writeVtp(out.file("links.vtp"), withInfo(*result.links));
-    if (result.display)
-        writeVtp(out.file("dm_mesh.vtp"), withInfo(toPolyData(scene, *result.display)));
-    for (const auto& [name, data] : result.extraFiles) writeVtp(out.file(name), withInfo(data));
+    {
+        const ProgressCallback progress = logProgress();
+        std::uint64_t cells = leaves.size();
+        if (result.links) cells += result.links->cellCount();
+        if (result.display) cells += result.display->size();
+        for (const auto& [name, data] : result.extraFiles) cells += data.cellCount();
+        ProgressReporter report(progress, "writing output", cells, "cells");
+        writeVtp(out.file("mesh.vtp"), withInfo(toPolyData(scene, leaves)), &report);
+        if (result.links) writeVtp(out.file("links.vtp"), withInfo(*result.links), &report);
+        if (result.display)
+            writeVtp(out.file("dm_mesh.vtp"), withInfo(toPolyData(scene, *result.display)),
+                     &report);
+        for (const auto& [name, data] : result.extraFiles)
+            writeVtp(out.file(name), withInfo(data), &report);
+    }
     if (series) series->finish(leaves);
 
     nlohmann::json referenceError, imageErrorJson, imageJson;

@@ -147,7 +147,9 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     checkDisplayMeshBudget(scene, options.displayMesh);
 
     // 1. Discontinuities.
-    const DiscontinuitySet set = computeDiscontinuities(scene, options.discontinuities);
+    DiscontinuityOptions discontinuityOptions = options.discontinuities;
+    if (!discontinuityOptions.progress) discontinuityOptions.progress = options.hierarchy.progress;
+    const DiscontinuitySet set = computeDiscontinuities(scene, discontinuityOptions);
     log().info("discontinuities: {} segments (D0 {}, D1 {}, D2 {}) in {:.3f} s", set.segmentCount(),
                set.stats.segmentsByOrder[0], set.stats.segmentsByOrder[1],
                set.stats.segmentsByOrder[2], set.stats.seconds);
@@ -168,8 +170,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     solver.run(onPass);
 
     // 3. The display mesh.
-    const DisplayMesh dm = buildDisplayMesh(scene, set, options.displayMesh);
-    const ContactSplitMesh mesh = splitAtContacts(scene, dm, set);
+    DisplayMeshOptions displayOptions = options.displayMesh;
+    if (!displayOptions.progress) displayOptions.progress = options.hierarchy.progress;
+    const DisplayMesh dm = buildDisplayMesh(scene, set, displayOptions);
+    const ContactSplitMesh mesh = splitAtContacts(scene, dm, set, displayOptions.progress);
 
     // 4. Final gather at vertices and triangle centroids.
     const auto tGather = Clock::now();

@@ -17,7 +17,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <set>
+#include <string>
 
 #include <cmath>
 
@@ -295,4 +297,51 @@ TEST(HierarchicalDM, CornellFloorBeatsRegularSubdivision) {
     EXPECT_NEAR(leavesDM / leavesRegular, 1.0, 0.1);
     EXPECT_LT(dmAll, regAll);
     EXPECT_LT(dmNear, regNear);
+}
+
+TEST(HierarchicalDM, EveryPhaseReportsProgressAndLeavesTheResultAlone) {
+    // The phases that last on large scenes (a 200,000-quad grid spends about
+    // a minute in them) report through the progress observer that `hrad
+    // solve` shows with a rate and an ETA: each ends once, with all its work
+    // counted. Observing changes nothing in the result.
+    const Scene s = shadowScene();
+    const Visibility vis(s);
+    HierarchicalDMOptions o;
+    o.displayMesh.refineSize = 0.1;
+    const HierarchicalDMResult quiet = solveHierarchicalDM(s, vis, o);
+
+    struct Seen {
+        std::uint64_t total = 0, done = 0;
+        int finished = 0;
+    };
+    std::map<std::string, Seen> seen;
+    o.hierarchy.progress = [&](const Progress& p) {
+        Seen& x = seen[std::string(p.phase)];
+        EXPECT_EQ(x.finished, 0) << p.phase << " reported after its end";
+        x.total = p.total;
+        x.done = p.done;
+        x.finished += p.finished;
+    };
+    const HierarchicalDMResult observed = solveHierarchicalDM(s, vis, o);
+    const std::size_t n = s.patches.size();
+    const std::map<std::string, std::uint64_t> want = {
+        {"discontinuities (topology)", n},
+        {"discontinuities (contacts)", n},
+        {"display mesh (triangulation)", n},
+        {"display mesh (conforming)", n},
+        {"display mesh (extraction)", n},
+        {"display mesh (contact split)", n},
+        // 4 light vertices meet 12 edges (VE), 4 light edges 12 vertices (EV).
+        {"discontinuities (wedges)", 4 * (12 + 12)},
+        {"final gather (display mesh)", quiet.display.vertices.size() + quiet.display.size()}};
+    for (const auto& [phase, total] : want) {
+        ASSERT_TRUE(seen.count(phase)) << phase;
+        EXPECT_EQ(seen[phase].finished, 1) << phase;
+        EXPECT_EQ(seen[phase].total, total) << phase;
+        EXPECT_EQ(seen[phase].done, total) << phase;
+    }
+    EXPECT_EQ(observed.display.vertices, quiet.display.vertices);
+    EXPECT_EQ(observed.display.corners, quiet.display.corners);
+    EXPECT_EQ(observed.display.radiosity, quiet.display.radiosity);
+    EXPECT_EQ(observed.leaves.radiosity, quiet.leaves.radiosity);
 }

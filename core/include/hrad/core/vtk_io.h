@@ -3,6 +3,7 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/progress.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -47,8 +48,10 @@ struct PolyData {
     }
 };
 
-/// Write .vtp (binary appended, zlib-compressed).
-void writeVtp(const std::filesystem::path& path, const PolyData& data);
+/// Write .vtp (binary appended, zlib-compressed). `progress`, when given,
+/// advances by the file's cell count over the write.
+void writeVtp(const std::filesystem::path& path, const PolyData& data,
+              ProgressReporter* progress = nullptr);
 PolyData readVtp(const std::filesystem::path& path);
 
 /// A multiblock file listing .vtp files by block name (paths relative to the .vtm).

@@ -35,8 +35,9 @@ struct ContactSplitMesh {
 
 /// `dm` with every vertex on a D0 segment of `set` split into one copy per
 /// side of the lines through it; vertices on a patch's boundary gather just
-/// inside the patch.
+/// inside the patch. `progress` hears of the patches done.
 ContactSplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm,
-                                 const DiscontinuitySet& set);
+                                 const DiscontinuitySet& set,
+                                 const ProgressCallback& progress = {});
 
 }  // namespace hrad

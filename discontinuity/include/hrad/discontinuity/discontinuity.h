@@ -10,6 +10,7 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 
 #include <cstdint>
@@ -94,6 +95,9 @@ struct DiscontinuityOptions {
     /// Geometric tolerance relative to the scene diameter: welding, "lies on a
     /// plane", shortest segment kept.
     double relTolerance = 1e-7;
+    /// Progress of the contact search (patches) and the wedge tracing
+    /// (candidate occluder features, over all emitters).
+    ProgressCallback progress = {};
 };
 
 /// Computes D0, D1 and D2 segments of `scene` (Heckbert 1992, sections 3-4).

@@ -34,6 +34,9 @@ struct DisplayMeshOptions {
     /// called through hierarchical-dm) when estimateRefinedTriangles() is
     /// above this: every display vertex gets a final gather.
     double maxRefinedTriangles = 5e6;
+    /// Progress of the triangulation, the conforming pass and the extraction
+    /// of the triangles (patches).
+    ProgressCallback progress = {};
 };
 
 /// Triangles that Delaunay refinement to options.refineSize gives at least:
