@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "uniform_difference.h"
+
 #include <unistd.h>
 #include <cstdint>
 #include <filesystem>
@@ -60,19 +62,7 @@ TEST(PlyCornell, SameSolutionAsTheObjBox) {
     const Scene ply = loadSceneSource((dir / "box.toml").string()).scene;
     fs::remove_all(dir);
     ASSERT_EQ(ply.patches.size(), obj.patches.size());
-    UniformMethodOptions o;
-    o.mesh.elementsPerPatch = 4;
-    const MeshSolution a = solveUniform(obj, Visibility(obj), o);
-    const MeshSolution b = solveUniform(ply, Visibility(ply), o);
-    ASSERT_EQ(a.size(), b.size());
-    double diff = 0, norm = 0;
-    for (std::size_t e = 0; e < a.size(); ++e) {
-        const Color d = a.radiosity[e] - b.radiosity[e];
-        diff += a.area[e] * glm::dot(d, d);
-        norm += a.area[e] * glm::dot(a.radiosity[e], a.radiosity[e]);
-    }
-    ASSERT_GT(norm, 0);
     // Assimp keeps coordinates in float (ai_real): the vertices move by up to
     // 6e-8 relative, the radiosities by as much.
-    EXPECT_LE(std::sqrt(diff / norm), 1e-6);
+    EXPECT_LE(test::uniformRelativeDifference(obj, ply), 1e-6);
 }
