@@ -199,6 +199,7 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
             };
     }
 
+    const ProgressCallback progress = hooks.progress ? hooks.progress : logProgress();
     MethodResult result;
     if (hooks.solved) {
         timer.add("solve", hooks.solved->seconds);
@@ -209,8 +210,7 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         log().info("solving with method {}", st.method.method);
         st.method.threads = st.run.threads;
         st.method.snapshotEvery = st.output.pvdEvery;
-        result = runMethod(st.method, scene, vis, snapshot,
-                           hooks.progress ? hooks.progress : logProgress());
+        result = runMethod(st.method, scene, vis, snapshot, progress);
     }
     MeshSolution& leaves = result.solution;
     if (leaves.vertexRadiosity.size() != leaves.vertices.size())
@@ -239,7 +239,6 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         return pd;
     };
     {
-        const ProgressCallback progress = hooks.progress ? hooks.progress : logProgress();
         std::uint64_t cells = leaves.size();
         if (result.links) cells += result.links->cellCount();
         if (result.display) cells += result.display->size();
