@@ -7,7 +7,7 @@ target_compile_definitions(hrad_core PUBLIC GLM_FORCE_XYZW_ONLY
 target_link_libraries(hrad_core
   PUBLIC glm::glm fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json TBB::tbb
   PRIVATE hrad_warnings embree OpenMeshCore tomlplusplus::tomlplusplus
-          OpenEXR::OpenEXR assimp::assimp ${VTK_LIBRARIES})
+          OpenEXR::OpenEXR assimp::assimp TinyGLTF::TinyGLTF ${VTK_LIBRARIES})
 target_include_directories(hrad_core PRIVATE /usr/include/stb)
 # xsimd is header-only; Debian's target also asks for xtl, which it does not need.
 get_target_property(HRAD_XSIMD_INCLUDE xsimd INTERFACE_INCLUDE_DIRECTORIES)

@@ -34,6 +34,7 @@ endfunction()
 
 hrad_module_tests(core hrad::core)
 target_link_libraries(test_core PRIVATE assimp::assimp)  # test_assimp.cpp asks Assimp what it reads
+target_link_libraries(test_core PRIVATE TinyGLTF::TinyGLTF)  # test_textured_export.cpp reloads the glTF
 hrad_module_tests(solvers hrad::solvers hrad::core)
 hrad_module_tests(hierarchy hrad::hierarchy hrad::solvers hrad::evaluation hrad::core)
 hrad_module_tests(discontinuity hrad::discontinuity hrad::hierarchy hrad::core)
