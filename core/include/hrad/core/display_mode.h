@@ -1,0 +1,109 @@
+// The display mode of each patch: vertex colours on the solution's mesh, a
+// radiosity texture, or higher-order cells, whichever meets an error
+// tolerance at the lowest rendering cost.
+//
+// Cost model (in triangles): a patch shown with vertex colours costs the
+// triangles of its elements (an element with k corners is k - 2); a
+// textured patch costs the triangles of its polygon plus `texelCost` per
+// texel of its chart, gutter included; higher-order cells cost what their
+// provider says. The default texelCost = 1/8 weighs memory: a triangle of
+// an indexed mesh with float positions and RGB float colours takes about
+// 24 bytes (half a 24-byte vertex and three 4-byte indices), an RGB8 texel
+// 3 bytes.
+//
+// Error: the largest difference of luminance between a mode's
+// reconstruction and the solution shown (`field`), at the corners and
+// centroids of the patch's elements, relative to the patch's mean
+// luminance there (at least 1% of the scene's). Vertex colours are the
+// solution shown, so their error is 0 and a patch falls back to them when
+// nothing cheaper meets the tolerance.
+#pragma once
+
+#include <hrad/core/radiosity_texture.h>
+#include <hrad/core/render.h>
+#include <hrad/core/scene.h>
+#include <hrad/core/solution.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+namespace hrad {
+
+enum class DisplayMode { Vertex, Texture, HigherOrder };
+std::string_view displayModeName(DisplayMode m);
+
+/// One way to show one patch.
+struct DisplayCandidate {
+    DisplayMode mode = DisplayMode::Vertex;
+    std::size_t triangles = 0;
+    std::size_t texels = 0;
+    double cost = 0.0;   ///< triangles + texelCost * texels, or the provider's
+    double error = 0.0;  ///< relative, as above
+    int level = -1;      ///< texture: the texel size is texelSize * 2^level
+};
+
+/// Where a basis that displays its own field (VTK Lagrange cells of
+/// degree = basis order) plugs in: its candidate for a patch (cost in
+/// triangles by its own count, error as above), or nothing.
+using HigherOrderCandidateFn = std::function<std::optional<DisplayCandidate>(int patch)>;
+
+struct DisplayChoiceOptions {
+    double tolerance = 0.02;   ///< largest relative error a cheaper mode may have
+    double texelCost = 0.125;  ///< cost of one texel, in triangles
+    /// Texel sizes tried for a texture: atlas.texelSize * 2^k, k < levels
+    /// (fewer where a chart reaches 2 x 2 texels).
+    int levels = 10;
+};
+
+/// The modes chosen for every patch and the textures they need.
+struct DisplayPlan {
+    std::vector<DisplayCandidate> chosen;  ///< per patch
+    /// Atlases at texel size atlas.texelSize * 2^k (one per level, empty
+    /// where no patch uses it), for the patches shown as textures.
+    std::vector<TextureAtlas> levels;
+    double texelCost = 0.125;
+
+    double cost() const;
+    std::size_t triangles() const;
+    std::size_t texels() const;
+    std::size_t count(DisplayMode m) const;
+    /// Shading for render(): each patch by its mode; `vertexShade` for
+    /// vertex colours (and, until a basis provides its own shading, for
+    /// higher-order cells). Must not outlive the plan or the scene.
+    ShadeFn shade(const Scene& scene, ShadeFn vertexShade) const;
+    /// {patches {vertex, texture, higher_order}, triangles, texels, cost,
+    /// texel_cost, modes: [per patch name], texture_levels: [per patch]}.
+    nlohmann::json toJson() const;
+};
+
+/// The radiance B / pi of a solution at (patch, u, v): `field`'s mean value
+/// interpolation of vertex values (smooth) or element values (flat). Outside
+/// the patch's polygon (a chart's corners and gutter) the value at the
+/// nearest point c is continued linearly, 2 f(c) - f(2c - uv) (the mirror
+/// point clamped to the polygon), so a linear field is reproduced there
+/// too. `scene` and `field` must outlive it.
+PatchFieldFn solutionRadiance(const Scene& scene, const SolutionField& field, bool smooth);
+
+/// Triangles of each patch's elements in `shown` (k - 2 per k-gon).
+std::vector<std::size_t> trianglesPerPatch(const Scene& scene, const MeshSolution& shown);
+
+/// Every patch with vertex colours: the cost of showing `shown` as it is.
+DisplayPlan vertexDisplay(const Scene& scene, const MeshSolution& shown, double texelCost);
+/// Every patch as a texture at the atlas's texel size (one level), its
+/// error measured as for the choice.
+DisplayPlan textureDisplay(const Scene& scene, const MeshSolution& shown, const PatchFieldFn& field,
+                           const TextureAtlasOptions& atlas, double texelCost);
+/// Each patch in the cheapest mode whose error is within the tolerance:
+/// textures at every level, vertex colours, and `higherOrder`'s candidate
+/// if given. Throws Error naming the option for a bad tolerance or cost.
+DisplayPlan chooseDisplayModes(const Scene& scene, const MeshSolution& shown,
+                               const PatchFieldFn& field, const TextureAtlasOptions& atlas,
+                               const DisplayChoiceOptions& options,
+                               const HigherOrderCandidateFn& higherOrder = {});
+
+}  // namespace hrad

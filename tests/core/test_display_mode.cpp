@@ -1,0 +1,137 @@
+// The display mode per patch: cost model, error, choice, the hook for
+// higher-order cells.
+#include <hrad/core/display_mode.h>
+#include <hrad/core/error.h>
+
+#include <gtest/gtest.h>
+
+namespace hrad {
+namespace {
+
+// Two unit squares side by side, each meshed as n x n quads with vertex
+// radiosity f(x, y): patch 0 carries a linear ramp, patch 1 a sharp step
+// across x = 1.5 (one element wide).
+struct Fixture {
+    Scene scene;
+    MeshSolution sol;
+    explicit Fixture(int n) {
+        scene.materials.push_back(Material{"white", Color(0.5), Color(0.0), false});
+        scene.addPatch({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0);
+        scene.addPatch({{1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}}, 0);
+        for (int p = 0; p < 2; ++p) {
+            const auto base = std::uint32_t(sol.vertices.size());
+            for (int j = 0; j <= n; ++j)
+                for (int i = 0; i <= n; ++i) {
+                    const Vec3 v(p + double(i) / n, double(j) / n, 0.0);
+                    sol.vertices.push_back(v);
+                    const double b = p == 0 ? 1.0 + v.x + 0.5 * v.y : (v.x < 1.5 ? 1.0 : 10.0);
+                    sol.vertexRadiosity.push_back(Color(b * kPi));
+                }
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const std::uint32_t a = base + std::uint32_t(j * (n + 1) + i);
+                    const std::array<std::uint32_t, 4> q{a, a + 1, a + std::uint32_t(n) + 2,
+                                                         a + std::uint32_t(n) + 1};
+                    sol.addElement(q, p, 0, Color(1.0));
+                }
+        }
+    }
+};
+
+TEST(DisplayMode, VertexCostIsTheTrianglesOfTheMesh) {
+    const Fixture f(8);
+    const DisplayPlan plan = vertexDisplay(f.scene, f.sol, 0.125);
+    EXPECT_EQ(plan.triangles(), 2u * 8 * 8 * 2);
+    EXPECT_DOUBLE_EQ(plan.cost(), double(plan.triangles()));
+    EXPECT_EQ(plan.count(DisplayMode::Vertex), 2u);
+    EXPECT_EQ(plan.texels(), 0u);
+}
+
+TEST(DisplayMode, TextureCostIsPolygonTrianglesPlusWeightedTexels) {
+    const Fixture f(8);
+    const SolutionField field(f.scene, f.sol);
+    const TextureAtlasOptions atlas{0.1 / std::sqrt(5.0), 2, 256};  // texel 0.1: 11 + 4 a side
+    const DisplayPlan plan =
+        textureDisplay(f.scene, f.sol, solutionRadiance(f.scene, field, true), atlas, 0.125);
+    ASSERT_EQ(plan.count(DisplayMode::Texture), 2u);
+    EXPECT_EQ(plan.triangles(), 4u);
+    EXPECT_EQ(plan.texels(), 2u * 15 * 15);
+    EXPECT_DOUBLE_EQ(plan.cost(), 4.0 + 0.125 * 2 * 15 * 15);
+    // The ramp is linear: the texture reproduces it; the step it cannot.
+    EXPECT_LT(plan.chosen[0].error, 1e-9);
+    EXPECT_GT(plan.chosen[1].error, 0.05);
+}
+
+TEST(DisplayMode, ChoiceMeetsTheToleranceAtTheLowestCost) {
+    const Fixture f(16);
+    const SolutionField field(f.scene, f.sol);
+    const PatchFieldFn radiance = solutionRadiance(f.scene, field, true);
+    const TextureAtlasOptions atlas{0.02 / std::sqrt(5.0), 2, 256};
+    DisplayChoiceOptions o;
+    o.tolerance = 0.01;
+    const DisplayPlan plan = chooseDisplayModes(f.scene, f.sol, radiance, atlas, o);
+    // The ramp: the coarsest texture (2 x 2 texels reproduce a linear field).
+    EXPECT_EQ(plan.chosen[0].mode, DisplayMode::Texture);
+    EXPECT_EQ(plan.chosen[0].texels, 6u * 6);
+    // The step needs the fine mesh at 1%.
+    EXPECT_EQ(plan.chosen[1].mode, DisplayMode::Vertex);
+    EXPECT_EQ(plan.chosen[1].triangles, 16u * 16 * 2);
+    for (const DisplayCandidate& c : plan.chosen) EXPECT_LE(c.error, o.tolerance);
+    EXPECT_LT(plan.cost(), vertexDisplay(f.scene, f.sol, o.texelCost).cost());
+    // The shading follows the plan: the ramp from its texture, exactly.
+    const ShadeFn shade = plan.shade(f.scene, [](int, Vec3) { return Color(-1.0); });
+    EXPECT_NEAR(shade(0, Vec3(0.3, 0.7, 0)).x, 1.0 + 0.3 + 0.35, 1e-9);
+    EXPECT_EQ(shade(1, Vec3(1.3, 0.7, 0)).x, -1.0);
+    // A loose tolerance lets the step go to a texture too.
+    o.tolerance = 10.0;
+    const DisplayPlan loose = chooseDisplayModes(f.scene, f.sol, radiance, atlas, o);
+    EXPECT_EQ(loose.count(DisplayMode::Texture), 2u);
+    const nlohmann::json j = loose.toJson();
+    EXPECT_EQ(j["patches"]["texture"], 2);
+    EXPECT_EQ(j["modes"][1], "texture");
+    EXPECT_DOUBLE_EQ(j["cost"].get<double>(), loose.cost());
+}
+
+TEST(DisplayMode, HigherOrderCandidatesPlugIn) {
+    const Fixture f(16);
+    const SolutionField field(f.scene, f.sol);
+    const PatchFieldFn radiance = solutionRadiance(f.scene, field, true);
+    const TextureAtlasOptions atlas{0.02 / std::sqrt(5.0), 2, 256};
+    DisplayChoiceOptions o;
+    o.tolerance = 0.01;
+    // Cells that meet the tolerance on the step patch for 20 triangles' cost,
+    // and miss it on the ramp.
+    const HigherOrderCandidateFn cells = [](int patch) -> std::optional<DisplayCandidate> {
+        DisplayCandidate c;
+        c.mode = DisplayMode::HigherOrder;
+        c.triangles = 20;
+        c.cost = 20.0;
+        c.error = patch == 1 ? 0.005 : 0.5;
+        return c;
+    };
+    const DisplayPlan plan = chooseDisplayModes(f.scene, f.sol, radiance, atlas, o, cells);
+    EXPECT_EQ(plan.chosen[0].mode, DisplayMode::Texture);
+    EXPECT_EQ(plan.chosen[1].mode, DisplayMode::HigherOrder);
+    EXPECT_EQ(plan.toJson()["patches"]["higher_order"], 1);
+}
+
+TEST(DisplayMode, BadOptionsNameTheOption) {
+    const Fixture f(4);
+    const SolutionField field(f.scene, f.sol);
+    const PatchFieldFn radiance = solutionRadiance(f.scene, field, true);
+    auto message = [&](DisplayChoiceOptions o) {
+        try {
+            chooseDisplayModes(f.scene, f.sol, radiance, {}, o);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_NE(message({-0.1, 0.125, 10}).find("--display-tolerance"), std::string::npos);
+    EXPECT_NE(message({std::nan(""), 0.125, 10}).find("--display-tolerance"), std::string::npos);
+    EXPECT_NE(message({0.02, -1.0, 10}).find("--texel-cost"), std::string::npos);
+    EXPECT_NE(message({0.02, kInf, 10}).find("--texel-cost"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hrad
