@@ -4,7 +4,7 @@ add_subdirectory(methods)
 # `hrad solve` with the method registry, the runners and the option
 # declarations: shared by the `hrad` executable and the Python module.
 set(HRAD_SOLVE_SOURCES method_reference.cpp options.cpp option_fields.cpp solution_image.cpp
-  solve.cpp)
+  solve.cpp texture_output.cpp)
 list(TRANSFORM HRAD_SOLVE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cli/)
 add_library(hrad_solve STATIC ${HRAD_SOLVE_SOURCES})
 target_include_directories(hrad_solve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)

@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "method_reference.h"
 #include "solution_image.h"
+#include "texture_output.h"
 
 #include <hrad/core/difference_image.h>
 #include <hrad/core/error.h>
@@ -49,6 +50,7 @@ struct OutputOptions {
     double boundaryDistance = 0.01;
     CacheOptions cache;
     std::string referenceImage;  ///< EXR/PFM to compare the rendered image with
+    TextureOutputOptions texture;
 };
 
 struct SolveState {
@@ -160,6 +162,9 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     log().info("scene {}: {} patches, {} emitters, diameter {:.6g}", st.scene, scene.patches.size(),
                emitters, scene.diameter());
 
+    if (st.output.render == "none" && st.output.texture.display != "vertex")
+        throw Error(fmt::format("--display {} needs a rendered image (not --render none)",
+                                st.output.texture.display));
     std::optional<Image> referenceImage;
     if (!st.output.referenceImage.empty()) {
         if (st.output.render == "none")
@@ -269,12 +274,22 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         timer.start("output");
     }
 
+    // The display per patch (vertex colours, textures) and textured/.
+    std::optional<SolutionField> field;
+    std::optional<TextureOutput> textures;
+    std::optional<ToneMapping> shownToneMapping;
+    if (st.output.render != "none" || st.output.texture.textures) {
+        timer.start("textures");
+        field.emplace(scene, sol);
+        textures.emplace(scene, sol, *field, st.output.render != "flat", st.output.texture);
+        timer.start("output");
+    }
+
     if (st.output.render != "none") {
         timer.start("render");
         const Camera cam = solutionCamera(scene, st.output.resolution);
         log().info("rendering {} x {}, {} samples per pixel", cam.width, cam.height, st.output.spp);
-        const SolutionField field(scene, sol);
-        const ShadeFn shade = solutionShade(field, st.output.render == "smooth");
+        const ShadeFn shade = textures->shade(solutionShade(*field, st.output.render == "smooth"));
         RenderSettings settings;
         settings.spp = st.output.spp;
         settings.edgeSpp = st.output.edgeSpp;
@@ -282,6 +297,7 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         settings.toneMapping.exposure = st.output.exposure > 0.0
                                             ? st.output.exposure
                                             : automaticExposure(renderImage(vis, cam, shade, 1));
+        shownToneMapping = settings.toneMapping;
         const Rendering r = render(vis, cam, shade, settings);
         const Image& img = r.radiance;
         if (referenceImage) {
@@ -295,6 +311,7 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         imageJson = {{"width", img.width},
                      {"height", img.height},
                      {"render", st.output.render},
+                     {"display", st.output.texture.display},
                      {"spp", settings.spp},
                      {"edge_spp", std::max(settings.edgeSpp, settings.spp)},
                      {"edge_pixels", r.edgePixels},
@@ -313,6 +330,15 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
                   {"hrad:spp", fmt::format("{} ({} on edges)", settings.spp,
                                            std::max(settings.edgeSpp, settings.spp))}});
         if (st.output.pfm) writePfm(out->file("image.pfm"), img);
+    }
+    if (textures && st.output.texture.textures) {
+        // The pages' PNGs through image.png's tone map.
+        ToneMapping tm{*parseToneMap(st.output.toneMap), st.output.exposure};
+        if (shownToneMapping)
+            tm = *shownToneMapping;
+        else if (st.output.exposure <= 0.0)
+            tm.exposure = textures->automaticExposure();
+        textures->write(*out, tm);
     }
     timer.stop();
 
@@ -340,6 +366,10 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     }
     if (!referenceError.is_null()) mine["reference_error"] = referenceError;
     if (!imageJson.is_null()) mine["image"] = imageJson;
+    if (textures) {
+        mine["display"] = textures->displayJson();
+        if (const nlohmann::json t = textures->texturesJson(); !t.is_null()) mine["textures"] = t;
+    }
     if (!imageErrorJson.is_null()) mine["image_error"] = imageErrorJson;
     stats.merge_patch(mine);
     writeTextFile(out->file("stats.json"), stats.dump(2) + "\n");
@@ -437,6 +467,7 @@ CLI::App* declareSolve(CLI::App& app, SolveState* st) {
         ->capture_default_str()
         ->group(og);
     sub->add_flag("--pfm", st->output.pfm, "Also write image.pfm (linear, float32)")->group(og);
+    addTextureOptions(*sub, st->output.texture);
     sub->add_option("--pvd-every", st->output.pvdEvery,
                     "Write steps/step_NNNN.vtp every K shots (progressive) or passes "
                     "(adaptive), and progressive.pvd listing them; 0 = off")
@@ -474,8 +505,12 @@ CLI::App* declareSolve(CLI::App& app, SolveState* st) {
         "materials, emitters, diameter, bounds, emitted_power, warnings}, elements, vertices, "
         "rays_total, rays_solve, phases {load, visibility, solve, output, render, total: "
         "seconds}, peak_memory_bytes, threads, options {option: {value, source}}, output; "
-        "unless --render none: image {width, height, render, spp, edge_spp, edge_pixels, "
-        "tone_map, exposure, exposure_automatic, png_encoding}; "
+        "unless --render none: image {width, height, render, display, spp, edge_spp, "
+        "edge_pixels, tone_map, exposure, exposure_automatic, png_encoding}, display {mode, "
+        "cost_model, patches {vertex, texture, higher_order}, triangles, texels, texel_cost, "
+        "cost, max_error, modes, texture_levels, tolerance, texel_size, texture_gutter}; "
+        "with --textures: textures {folder, pages, page_width, page_heights, texels, "
+        "texel_size, texel_size_absolute, gutter, files}; "
         "with --reference: reference_error {file, cell, vertex, cell_non_emitting, "
         "vertex_non_emitting, near_boundaries {distance, distance_relative, segments, "
         "segments_by_order, points}, cell_near_boundaries, vertex_near_boundaries, "

@@ -1,0 +1,57 @@
+// The texture side of `hrad solve`: --display (vertex colours, textures, or
+// the choice per patch), the atlas options, and --textures (textured/ with
+// the atlas pages, OBJ + MTL and glTF).
+#pragma once
+
+#include <hrad/core/display_mode.h>
+#include <hrad/core/image.h>
+#include <hrad/core/output_dir.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+
+namespace hrad::cli {
+
+struct TextureOutputOptions {
+    std::string display = "vertex";  ///< vertex, texture or auto
+    bool textures = false;           ///< write textured/
+    TextureAtlasOptions atlas;
+    DisplayChoiceOptions choice;
+};
+
+/// --display, --textures, --texel-size, --texture-gutter, --texture-page,
+/// --display-tolerance, --texel-cost in group "Output".
+void addTextureOptions(CLI::App& app, TextureOutputOptions& o);
+
+/// What the options ask for, made from the solution shown.
+class TextureOutput {
+  public:
+    /// Nothing unless --display is not vertex or --textures is set; `field`
+    /// must outlive this. Throws Error for bad option values.
+    TextureOutput(const Scene& scene, const MeshSolution& shown, const SolutionField& field,
+                  bool smooth, const TextureOutputOptions& options);
+    /// The image's shading: `vertexShade` for --display vertex, else the
+    /// plan's (textures with bicubic reconstruction where it chose them).
+    ShadeFn shade(ShadeFn vertexShade) const;
+    /// textured/page_N.exr (linear radiance), page_N.png (through `tm`, as
+    /// image.png), scene.obj + scene.mtl, scene.gltf + scene.bin, if --textures.
+    void write(OutputDir& out, const ToneMapping& tm) const;
+    /// stats.json's display {mode, cost model, counts, cost} and textures
+    /// {pages, texels, ...}.
+    nlohmann::json displayJson() const;
+    nlohmann::json texturesJson() const;
+    /// The exposure at which the 99th luminance percentile of all pages is 0.9
+    /// (for --exposure 0 when no image is rendered).
+    double automaticExposure() const;
+
+  private:
+    const Scene& scene_;
+    TextureOutputOptions options_;
+    std::optional<DisplayPlan> plan_;
+    std::optional<TextureAtlas> atlas_;  ///< the exported atlas, --textures
+};
+
+}  // namespace hrad::cli

@@ -1,0 +1,155 @@
+// `hrad solve --display texture|auto --textures`: the texture-rendered image
+// against the vertex-colour one, textured/ files, stats.json, bad values.
+#include "cli_fixture.h"
+
+#include <hrad/core/image.h>
+#include <hrad/core/obj_loader.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+namespace fs = std::filesystem;
+using namespace hrad::testing;
+
+namespace {
+
+class Textures : public CliFixture {
+  protected:
+    // A quick solution of the Cornell box: 16 elements per patch, the same
+    // every run (deterministic), shown by `display`.
+    Result solve(const std::string& out, const std::string& extra) {
+        return run(
+            "solve cornell --method uniform --elements-per-patch 16 --resolution 96 -q "
+            "--out " +
+            out + " " + extra);
+    }
+    nlohmann::json stats(const std::string& out) const {
+        return nlohmann::json::parse(readText(dir / out / "stats.json"));
+    }
+    // sqrt(sum (a - r)^2 / sum r^2) over pixels and channels.
+    double relativeRmse(const std::string& a, const std::string& r) const {
+        const hrad::Image x = hrad::readExr(dir / a / "image.exr");
+        const hrad::Image y = hrad::readExr(dir / r / "image.exr");
+        double num = 0.0, den = 0.0;
+        for (std::size_t k = 0; k < x.pixels.size(); ++k)
+            for (int c = 0; c < 3; ++c) {
+                num += std::pow(x.pixels[k][c] - y.pixels[k][c], 2);
+                den += std::pow(y.pixels[k][c], 2);
+            }
+        return std::sqrt(num / den);
+    }
+};
+
+TEST_F(Textures, TextureImageMatchesTheVertexImageWithinTheTexelSize) {
+    ASSERT_EQ(solve("v", "").rc, 0);
+    const Result coarse = solve("t1", "--display texture --texel-size 0.02");
+    ASSERT_EQ(coarse.rc, 0) << coarse.err;
+    const Result fine = solve("t2", "--display texture --texel-size 0.005");
+    ASSERT_EQ(fine.rc, 0) << fine.err;
+    // The bicubic reconstruction differs from the interpolated vertex values
+    // by a fraction of the field's change over a texel. Over the image that
+    // stays below a tenth of the texel size (a fraction of the diameter):
+    // radiosity changes by less than its own value across a wall, so a
+    // texture shifted by half a texel would already miss the bound. And it
+    // shrinks with the texel size.
+    const double eCoarse = relativeRmse("t1", "v"), eFine = relativeRmse("t2", "v");
+    RecordProperty("relative_rmse_texel_0.02", std::to_string(eCoarse));
+    RecordProperty("relative_rmse_texel_0.005", std::to_string(eFine));
+    EXPECT_LT(eCoarse, 0.1 * 0.02);
+    EXPECT_LT(eFine, 0.1 * 0.005);
+    EXPECT_LT(eFine, 0.5 * eCoarse);
+    EXPECT_GT(eCoarse, 0.0);  // the texture was used
+    const nlohmann::json s = stats("t2");
+    EXPECT_EQ(s["image"]["display"], "texture");
+    EXPECT_EQ(s["display"]["mode"], "texture");
+    EXPECT_EQ(s["display"]["patches"]["texture"], s["scene"]["patches"]);
+    EXPECT_EQ(s["display"]["triangles"], 38);  // the Cornell box's patches as triangles
+    EXPECT_DOUBLE_EQ(s["display"]["cost"].get<double>(),
+                     38.0 + 0.125 * s["display"]["texels"].get<double>());
+    // The vertex display costs its mesh's triangles.
+    const nlohmann::json sv = stats("v");
+    EXPECT_EQ(sv["display"]["mode"], "vertex");
+    EXPECT_GE(sv["display"]["triangles"].get<int>(), 16 * 20);
+}
+
+TEST_F(Textures, AutoMeetsTheToleranceBelowTheVertexCost) {
+    ASSERT_EQ(solve("v", "").rc, 0);
+    const Result r = solve("a", "--display auto --display-tolerance 0.05");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const nlohmann::json s = stats("a"), sv = stats("v");
+    const nlohmann::json& d = s["display"];
+    EXPECT_EQ(d["mode"], "auto");
+    EXPECT_EQ(d["tolerance"], 0.05);
+    EXPECT_LE(d["max_error"].get<double>(), 0.05);
+    EXPECT_GT(d["patches"]["texture"].get<int>(), 0);
+    EXPECT_EQ(d["patches"]["texture"].get<int>() + d["patches"]["vertex"].get<int>(),
+              s["scene"]["patches"].get<int>());
+    EXPECT_EQ(d["modes"].size(), s["scene"]["patches"].get<std::size_t>());
+    EXPECT_LT(d["cost"].get<double>(), sv["display"]["cost"].get<double>());
+    EXPECT_LT(relativeRmse("a", "v"), 0.05);
+}
+
+TEST_F(Textures, TexturedFilesAreWrittenAndReload) {
+    const Result r = solve("o", "--textures --texture-page 256 --texel-size 0.005");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const nlohmann::json s = stats("o");
+    const int pages = s["textures"]["pages"].get<int>();
+    ASSERT_GT(pages, 1);  // 256 texels wide: the Cornell box needs more than one page
+    for (const char* f : {"scene.obj", "scene.mtl", "scene.gltf", "scene.bin"})
+        EXPECT_TRUE(fs::is_regular_file(dir / "o" / "textured" / f)) << f;
+    for (int k = 0; k < pages; ++k) {
+        for (const char* ext : {"png", "exr"})
+            EXPECT_TRUE(fs::is_regular_file(dir / "o" / "textured" /
+                                            ("page_" + std::to_string(k) + "." + ext)));
+        const hrad::Image page =
+            hrad::readExr(dir / "o" / "textured" / ("page_" + std::to_string(k) + ".exr"));
+        EXPECT_EQ(page.width, 256);
+        EXPECT_EQ(page.height, s["textures"]["page_heights"][std::size_t(k)].get<int>());
+    }
+    // hrad reads the OBJ back as the scene it came from.
+    hrad::Scene back;
+    hrad::loadObj(dir / "o" / "textured" / "scene.obj", back);
+    EXPECT_EQ(back.patches.size(), s["scene"]["patches"].get<std::size_t>());
+    const nlohmann::json& power = s["scene"]["emitted_power"];
+    for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(back.emittedPower()[c], power[std::size_t(c)].get<double>(),
+                    1e-9 * power[std::size_t(c)].get<double>());
+    // Without --textures there is no textured/ folder; a second run removes it.
+    ASSERT_EQ(solve("o", "").rc, 0);
+    EXPECT_FALSE(fs::exists(dir / "o" / "textured"));
+    EXPECT_FALSE(stats("o").contains("textures"));
+}
+
+TEST_F(Textures, BadValuesNameTheOption) {
+    const std::vector<std::pair<std::string, std::string>> usage = {
+        {"--display texels", "--display"},
+        {"--texel-size 0", "--texel-size"},
+        {"--texel-size 2", "--texel-size"},
+        {"--texel-size nan", "--texel-size"},
+        {"--texture-gutter 0", "--texture-gutter"},
+        {"--texture-page 8", "--texture-page"},
+        {"--display-tolerance -1", "--display-tolerance"},
+        {"--texel-cost inf", "--texel-cost"},
+    };
+    for (const auto& [args, name] : usage) {
+        const Result r = run("solve furnace --out x " + args);
+        EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
+        EXPECT_NE(r.err.find(name), std::string::npos) << args << "\n" << r.err;
+        EXPECT_FALSE(fs::exists(dir / "x")) << args;
+    }
+    // Values each in range that do not fit together: exit code 1, one line.
+    Result r = run("solve furnace --out x --display texture --render none");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("--display texture needs a rendered image"), std::string::npos) << r.err;
+    r =
+        run("solve cornell --method uniform --elements-per-patch 1 --out x --textures "
+            "--texel-size 0.0005 --texture-page 64 --render none -q");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("--texture-page"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
+}  // namespace
