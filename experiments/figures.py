@@ -3,7 +3,7 @@
 writing PNG and the CSV behind it into the output folder:
 
     experiments/figures.py 3 --out figures/          # one figure
-    experiments/figures.py all --out figures/        # 1-9
+    experiments/figures.py all --out figures/        # 1-9 and 11
     experiments/figures.py quick --quick --out f/    # the CI set
     experiments/figures.py references --out figures/ # only the references 3, 5, 6 share
 
@@ -16,6 +16,7 @@ writing PNG and the CSV behind it into the output folder:
  7 hemicube form-factor error against resolution (against Lambert's formula)
  8 error against cost for all methods, Cornell box and a larger room
  9 error bounds: width of [B_lo, B_hi] against the true error per element
+11 radiosity textures (bicubic) against vertex colours at equal rendering cost
 
 --quick uses small meshes, few reference points and short paths (the CI
 set); without it the settings are those of the published-style figures.
@@ -551,6 +552,118 @@ def fig9(f):
 SHARED_REFERENCES = ["cornell"]
 
 
+def read_pfm(path):
+    """Linear RGB of a portable float map as an (h, w, 3) array, top row first."""
+    with open(path, "rb") as fh:
+        kind = fh.readline().strip()
+        w, h = (int(x) for x in fh.readline().split())
+        scale = float(fh.readline())
+        data = np.frombuffer(fh.read(), dtype="<f4" if scale < 0 else ">f4")
+    channels = 3 if kind == b"PF" else 1
+    return data.reshape(h, w, channels)[::-1].astype(float)
+
+
+def texture_cost(f, texel_size):
+    """Rendering cost (stats.json display.cost) of the Cornell box shown as
+    textures at `texel_size`: the layout alone decides it, so a one-element
+    solve at a tiny resolution measures it."""
+    s, _ = f.solve("cornell", "uniform", f"cost{texel_size:.6g}",
+                   {"elements-per-patch": 1, "display": "texture", "texel-size": texel_size,
+                    "resolution": 8, "spp": 1, "edge-spp": 1})
+    return s["display"]["cost"]
+
+
+def texel_size_for_cost(f, target):
+    """The texel size whose texture display costs `target` (within 2%): cost
+    is the patches' triangles plus texels / 8, texels about area / size^2."""
+    size = 0.01
+    base = texture_cost(f, 1.0)  # every chart 2 x 2 texels: the least a texture costs
+    for _ in range(8):
+        cost = texture_cost(f, size)
+        if abs(cost - target) <= 0.02 * target:
+            break
+        size *= math.sqrt(max(cost - base, 1e-9) / max(target - base, 1e-9))
+        size = float(f"{min(size, 1.0):.4g}")
+    return size
+
+
+def fig11(f):
+    """Radiosity textures with bicubic reconstruction (Bastos, Goslin and
+    Zhang 1997) against vertex colours at equal rendering cost, Cornell box.
+    Vertex colours show a coarser hierarchical solution whose mesh has the
+    cost; textures of the same cost sample the fine solution. Both against
+    the fine solution's image, with their error maps."""
+    common = {"resolution": f.q(160, 512), "spp": f.q(4, 16), "pfm": True}
+    fine_eps = f.q(2e-5, 5e-6)
+    _, ref_dir = f.solve("cornell", "hierarchical", "fine", {**common, "bounds-epsilon": fine_eps})
+    ref = read_pfm(ref_dir / "image.pfm")
+    ref_y = hradlib.luminance(ref)
+    eps_list = f.q([4e-4, 1e-4], [1e-3, 3e-4, 1e-4, 3e-5])
+
+    def judge(folder):
+        img = read_pfm(Path(folder) / "image.pfm")
+        y = hradlib.luminance(img)
+        rel = (y - ref_y) / (ref_y + 0.01 * ref_y.mean())
+        rmse = math.sqrt(((img - ref) ** 2).sum() / (ref ** 2).sum())
+        return rel, rmse
+
+    rows, maps = [], {}
+    for eps in eps_list:
+        v, vdir = f.solve("cornell", "hierarchical", f"vertex{eps:g}",
+                          {**common, "bounds-epsilon": eps})
+        cost = v["display"]["cost"]
+        size = texel_size_for_cost(f, cost)
+        t, tdir = f.solve("cornell", "hierarchical", f"texture{eps:g}",
+                          {**common, "bounds-epsilon": fine_eps, "display": "texture",
+                           "texel-size": size})
+        for mode, s, folder in (("vertex", v, vdir), ("texture", t, tdir)):
+            rel, rmse = judge(folder)
+            maps[(mode, eps)] = (rel, folder)
+            rows.append({"mode": mode, "bounds_epsilon": s["options"]["bounds-epsilon"]["value"],
+                         "vertex_bounds_epsilon": eps, "texel_size": size if mode == "texture"
+                         else "", "triangles": s["display"]["triangles"],
+                         "texels": s["display"]["texels"], "cost": s["display"]["cost"],
+                         "image_relative_rmse": rmse, "folder": str(folder)})
+    f.csv("texture_vs_vertex.csv", rows)
+
+    # Error against cost for both, and the pair at the middle cost as images.
+    eps = eps_list[len(eps_list) // 2]
+    fig = plt.figure(figsize=(15, 8.6))
+    grid = fig.add_gridspec(2, 4, width_ratios=[1.25, 1, 1, 1])
+    ax = fig.add_subplot(grid[:, 0])
+    for mode, marker in (("vertex", "o-"), ("texture", "s-")):
+        r = sorted((x for x in rows if x["mode"] == mode), key=lambda x: x["cost"])
+        ax.loglog([x["cost"] for x in r], [x["image_relative_rmse"] for x in r], marker,
+                  label="vertex colours (coarser solution)" if mode == "vertex"
+                  else "bicubic texture (fine solution)")
+    ax.set_xlabel("rendering cost (triangles + texels / 8)")
+    ax.set_ylabel("relative RMSE of the image against the fine solution")
+    ax.grid(True, which="major")
+    log_ticks(ax)
+    ax.legend()
+    show_image(fig.add_subplot(grid[0, 1]), ref_dir / "image.png",
+               f"fine solution, $\\varepsilon$ = {fine_eps:g}")
+    lim = max(np.percentile(np.abs(maps[(m, eps)][0]), 99) for m in ("vertex", "texture"))
+    lim = max(lim, 1e-4)
+    for col, mode in ((2, "vertex"), (3, "texture")):
+        rel, folder = maps[(mode, eps)]
+        r = next(x for x in rows if x["mode"] == mode and x["vertex_bounds_epsilon"] == eps)
+        what = (f"vertex colours, $\\varepsilon$ = {eps:g}" if mode == "vertex"
+                else f"texture, texel {r['texel_size']:g} of the diameter")
+        show_image(fig.add_subplot(grid[0, col]), Path(folder) / "image.png",
+                   f"{what}\ncost {r['cost']:.0f}")
+        axm = fig.add_subplot(grid[1, col])
+        im = axm.imshow(rel, cmap="RdBu_r", vmin=-lim, vmax=lim)
+        bare(axm)
+        axm.set_title(f"relative RMSE {r['image_relative_rmse']:.3g}")
+    legend = fig.add_subplot(grid[1, 1])
+    legend.axis("off")
+    fig.colorbar(im, cax=legend.inset_axes([0.7, 0.1, 0.08, 0.8]),
+                 label="(Y - Y_ref) / (Y_ref + 0.01 mean Y_ref)")
+    fig.suptitle("Radiosity textures (bicubic) against vertex colours at equal rendering cost")
+    f.save(fig, "texture_vs_vertex.png")
+
+
 def references(f):
     lines = [f"{scene}\t{f.reference(scene)}\n" for scene in SHARED_REFERENCES]
     listing = f.out / "references.txt"
@@ -558,13 +671,14 @@ def references(f):
     f.files.append(listing)
 
 
-FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9}
+FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9,
+           11: fig11}
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__)
     ap.add_argument("figures", nargs="+",
-                    help="figure numbers 1-9, `all`, `quick` (the same as all), or "
+                    help="figure numbers 1-9 and 11, `all`, `quick` (the same as all), or "
                          "`references` (only the shared references, listed in "
                          "OUT/references.txt)")
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
@@ -590,7 +704,7 @@ def main():
         elif x.isdigit() and int(x) in FIGURES:
             numbers.append(int(x))
         else:
-            ap.error(f"unknown figure '{x}' (1-9, all, quick)")
+            ap.error(f"unknown figure '{x}' (1-9, 11, all, quick)")
     failed = []
     for n in dict.fromkeys(numbers):
         fig = Figure(n, a.out, a.quick, a)

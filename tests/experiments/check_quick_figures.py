@@ -48,7 +48,7 @@ def main():
     check(r.returncode == 0, "figures.py quick --quick exits with 0")
 
     # Every figure lists its files last; every listed file exists and is not empty.
-    for n in range(1, 10):
+    for n in list(range(1, 10)) + [11]:
         manifest = out / f"fig{n}_files.txt"
         check(manifest.exists(), f"figure {n} completed ({manifest.name})")
         if not manifest.exists():
