@@ -62,29 +62,33 @@ TEST(DisplayMode, TextureCostIsPolygonTrianglesPlusWeightedTexels) {
     EXPECT_GT(plan.chosen[1].error, 0.05);
 }
 
+// The fixture's 16 x 16 meshes, textures from 0.02 texel spacing, 1%.
+struct Choice : Fixture {
+    SolutionField field{scene, sol};
+    PatchFieldFn radiance = solutionRadiance(scene, field, true);
+    TextureAtlasOptions atlas{0.02 / std::sqrt(5.0), 2, 256};
+    DisplayChoiceOptions o{0.01};
+    Choice() : Fixture(16) {}
+};
+
 TEST(DisplayMode, ChoiceMeetsTheToleranceAtTheLowestCost) {
-    const Fixture f(16);
-    const SolutionField field(f.scene, f.sol);
-    const PatchFieldFn radiance = solutionRadiance(f.scene, field, true);
-    const TextureAtlasOptions atlas{0.02 / std::sqrt(5.0), 2, 256};
-    DisplayChoiceOptions o;
-    o.tolerance = 0.01;
-    const DisplayPlan plan = chooseDisplayModes(f.scene, f.sol, radiance, atlas, o);
+    Choice c;
+    const DisplayPlan plan = chooseDisplayModes(c.scene, c.sol, c.radiance, c.atlas, c.o);
     // The ramp: the coarsest texture (2 x 2 texels reproduce a linear field).
     EXPECT_EQ(plan.chosen[0].mode, DisplayMode::Texture);
     EXPECT_EQ(plan.chosen[0].texels, 6u * 6);
     // The step needs the fine mesh at 1%.
     EXPECT_EQ(plan.chosen[1].mode, DisplayMode::Vertex);
     EXPECT_EQ(plan.chosen[1].triangles, 16u * 16 * 2);
-    for (const DisplayCandidate& c : plan.chosen) EXPECT_LE(c.error, o.tolerance);
-    EXPECT_LT(plan.cost(), vertexDisplay(f.scene, f.sol, o.texelCost).cost());
+    for (const DisplayCandidate& d : plan.chosen) EXPECT_LE(d.error, c.o.tolerance);
+    EXPECT_LT(plan.cost(), vertexDisplay(c.scene, c.sol, c.o.texelCost).cost());
     // The shading follows the plan: the ramp from its texture, exactly.
-    const ShadeFn shade = plan.shade(f.scene, [](int, Vec3) { return Color(-1.0); });
+    const ShadeFn shade = plan.shade(c.scene, [](int, Vec3) { return Color(-1.0); });
     EXPECT_NEAR(shade(0, Vec3(0.3, 0.7, 0)).x, 1.0 + 0.3 + 0.35, 1e-9);
     EXPECT_EQ(shade(1, Vec3(1.3, 0.7, 0)).x, -1.0);
     // A loose tolerance lets the step go to a texture too.
-    o.tolerance = 10.0;
-    const DisplayPlan loose = chooseDisplayModes(f.scene, f.sol, radiance, atlas, o);
+    c.o.tolerance = 10.0;
+    const DisplayPlan loose = chooseDisplayModes(c.scene, c.sol, c.radiance, c.atlas, c.o);
     EXPECT_EQ(loose.count(DisplayMode::Texture), 2u);
     const nlohmann::json j = loose.toJson();
     EXPECT_EQ(j["patches"]["texture"], 2);
@@ -93,23 +97,18 @@ TEST(DisplayMode, ChoiceMeetsTheToleranceAtTheLowestCost) {
 }
 
 TEST(DisplayMode, HigherOrderCandidatesPlugIn) {
-    const Fixture f(16);
-    const SolutionField field(f.scene, f.sol);
-    const PatchFieldFn radiance = solutionRadiance(f.scene, field, true);
-    const TextureAtlasOptions atlas{0.02 / std::sqrt(5.0), 2, 256};
-    DisplayChoiceOptions o;
-    o.tolerance = 0.01;
+    Choice c;
     // Cells that meet the tolerance on the step patch for 20 triangles' cost,
     // and miss it on the ramp.
     const HigherOrderCandidateFn cells = [](int patch) -> std::optional<DisplayCandidate> {
-        DisplayCandidate c;
-        c.mode = DisplayMode::HigherOrder;
-        c.triangles = 20;
-        c.cost = 20.0;
-        c.error = patch == 1 ? 0.005 : 0.5;
-        return c;
+        DisplayCandidate cand;
+        cand.mode = DisplayMode::HigherOrder;
+        cand.triangles = 20;
+        cand.cost = 20.0;
+        cand.error = patch == 1 ? 0.005 : 0.5;
+        return cand;
     };
-    const DisplayPlan plan = chooseDisplayModes(f.scene, f.sol, radiance, atlas, o, cells);
+    const DisplayPlan plan = chooseDisplayModes(c.scene, c.sol, c.radiance, c.atlas, c.o, cells);
     EXPECT_EQ(plan.chosen[0].mode, DisplayMode::Texture);
     EXPECT_EQ(plan.chosen[1].mode, DisplayMode::HigherOrder);
     EXPECT_EQ(plan.toJson()["patches"]["higher_order"], 1);
