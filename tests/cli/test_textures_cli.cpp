@@ -122,6 +122,18 @@ TEST_F(Textures, TexturedFilesAreWrittenAndReload) {
     EXPECT_FALSE(stats("o").contains("textures"));
 }
 
+TEST_F(Textures, SameResultForAnyThreadCount) {
+    for (const char* t : {"1", "2"}) {
+        const Result r =
+            solve(std::string("t") + t, std::string("--display auto --textures --threads ") + t);
+        ASSERT_EQ(r.rc, 0) << r.err;
+    }
+    EXPECT_EQ(stats("t1")["display"], stats("t2")["display"]);
+    for (const char* f : {"image.exr", "textured/page_0.exr", "textured/page_0.png",
+                          "textured/scene.obj", "textured/scene.gltf", "textured/scene.bin"})
+        EXPECT_EQ(readText(dir / "t1" / f), readText(dir / "t2" / f)) << f;
+}
+
 TEST_F(Textures, BadValuesNameTheOption) {
     const std::vector<std::pair<std::string, std::string>> usage = {
         {"--display texels", "--display"},
