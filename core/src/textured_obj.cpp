@@ -23,12 +23,15 @@ void writeTexturedObj(const std::filesystem::path& obj, const std::filesystem::p
     HRAD_ASSERT(pageFiles.size() == atlas.pages.size(), "one file name per page");
     // A name per scene material that MTL can hold (no blanks) and no other
     // material shares.
+    auto noBlanks = [](std::string name) {
+        for (char& ch : name)
+            if (std::isspace(static_cast<unsigned char>(ch))) ch = '_';
+        return name;
+    };
     std::vector<std::string> base;
     std::set<std::string> taken;
     for (std::size_t k = 0; k < scene.materials.size(); ++k) {
-        std::string name = scene.materials[k].name;
-        for (char& ch : name)
-            if (std::isspace(static_cast<unsigned char>(ch))) ch = '_';
+        std::string name = noBlanks(scene.materials[k].name);
         if (name.empty() || !taken.insert(name).second) name = fmt::format("{}.{}", name, k);
         taken.insert(name);
         base.push_back(name);
@@ -68,8 +71,9 @@ void writeTexturedObj(const std::filesystem::path& obj, const std::filesystem::p
         const TextureChart& c = atlas.charts[pi];
         if (p.group != group) {
             group = p.group;
-            fmt::format_to(std::back_inserter(o), "g {}\n",
-                           group >= 0 ? scene.groups[std::size_t(group)] : std::string("default"));
+            fmt::format_to(
+                std::back_inserter(o), "g {}\n",
+                group >= 0 ? noBlanks(scene.groups[std::size_t(group)]) : std::string("default"));
         }
         const std::string& name = names.at({p.material, c.page});
         if (name != material) {

@@ -503,7 +503,7 @@ CLI::App* declareSolve(CLI::App& app, SolveState* st) {
         "stats.json holds the method's statistics (rays, iterations, residual, energy "
         "balance, its timings) and: version, command, method, scene {source, files, patches, "
         "materials, emitters, diameter, bounds, emitted_power, warnings}, elements, vertices, "
-        "rays_total, rays_solve, phases {load, visibility, solve, output, render, total: "
+        "rays_total, rays_solve, phases {load, visibility, solve, output, textures, render, total: "
         "seconds}, peak_memory_bytes, threads, options {option: {value, source}}, output; "
         "unless --render none: image {width, height, render, display, spp, edge_spp, "
         "edge_pixels, tone_map, exposure, exposure_automatic, png_encoding}, display {mode, "

@@ -72,10 +72,9 @@ TextureOutput::TextureOutput(const Scene& scene, const MeshSolution& shown,
     else
         plan_ = vertexDisplay(scene, shown, options.choice.texelCost);
     if (options.textures) {
-        if (options.display == "texture")
-            atlas_ = plan_->levels.front();
-        else
-            atlas_ = bakeTextureAtlas(scene, radiance, options.atlas);
+        // The plan's finest level is the exported atlas, where it kept it.
+        const bool baked = !plan_->levels.empty() && !plan_->levels.front().charts.empty();
+        atlas_ = baked ? plan_->levels.front() : bakeTextureAtlas(scene, radiance, options.atlas);
     }
 }
 
