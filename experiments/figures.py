@@ -640,6 +640,11 @@ def fig11(f):
     ax.set_ylabel("relative RMSE of the image against the fine solution")
     ax.grid(True, which="major")
     log_ticks(ax)
+    # Costs span about a decade: 1, 2, 5 x 10^k alone keep the labels apart.
+    costs = [x["cost"] for x in rows]
+    ax.set_xticks([m * 10 ** k for k in range(2, 7) for m in (1, 2, 5)
+                   if min(costs) / 1.5 <= m * 10 ** k <= max(costs) * 1.5])
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.legend()
     show_image(fig.add_subplot(grid[0, 1]), ref_dir / "image.png",
                f"fine solution, $\\varepsilon$ = {fine_eps:g}")
