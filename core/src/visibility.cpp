@@ -44,8 +44,14 @@ struct Visibility::Impl {
     // Embree works in single precision, whose products overflow near 1e19
     // and underflow near 1e-19: every point is handed to it as
     // (p - centre) * scale, which maps the scene into the unit ball whatever
-    // its units. The scale is a power of two, so the mapping is exact in
-    // double and a scene scaled by 2^k casts bit-identical rays.
+    // its units. The scale is 1 / radius, not the nearest power of two: a
+    // scene in any unit then maps onto the same unit-ball scene up to double
+    // rounding (1e-16), far below float's, so Embree sees the same floats and
+    // a ray that grazes a silhouette edge (as rays from elements bounded by
+    // discontinuities do) falls on the same side at every scale. Such
+    // coordinates are not exact in float, so the scene is built robust
+    // (RTC_SCENE_FLAG_ROBUST): a ray through a shared edge or corner still
+    // hits one of its triangles.
     Vec3 centre{0.0};
     double scale = 1.0;
     Vec3 toUnit(Vec3 p) const { return (p - centre) * scale; }
@@ -86,16 +92,14 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()), sc
         const double r = 0.5 * b.diagonal();
         if (scene.patches.size() && std::isfinite(r) && r > 0) {
             impl_->centre = b.center();
-            int e = 0;
-            std::frexp(r, &e);  // r < 2^e
-            impl_->scale = std::ldexp(1.0, -e);
+            impl_->scale = 1.0 / r;
         }
     }
     impl_->device = rtcNewDevice("threads=0");
     if (!impl_->device) throw Error("could not create the Embree device");
     rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
     impl_->scene = rtcNewScene(impl_->device);
-    rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION | RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
     // Patches are convex: a fan of triangles each, in the unit-ball frame.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numeric>
 
 namespace hrad {
@@ -63,11 +64,27 @@ DiscontinuitySet compute(const Scene& scene, const DiscontinuityOptions& options
             dm::traceEmitterWedges(scene, topo, bvh, e, options, tol, set.perPatch, stats, report);
         }
     }
+    // Significance and length order the segments in steps of 1e-9 of the
+    // largest significance and of the scene diameter: congruent segments
+    // (translates of one shadow edge) and emitters of equal power differ by
+    // rounding alone, and differently at every scale of the input; as equals
+    // they keep the order in which they were traced, so that rounding never
+    // decides the order in which the element trees are split.
+    double topSignificance = 0.0;
+    for (const auto& segs : set.perPatch)
+        for (const auto& s : segs)
+            if (s.order > 0) topSignificance = std::max(topSignificance, s.significance);
+    const double diameter = scene.diameter();
+    auto step = [](double v, double unit) {
+        return unit > 0.0 ? std::llround(v / unit * 1e9) : 0LL;
+    };
     for (auto& segs : set.perPatch) {
-        std::stable_sort(segs.begin(), segs.end(), [](const auto& a, const auto& b) {
+        std::stable_sort(segs.begin(), segs.end(), [&](const auto& a, const auto& b) {
             if (a.order == 0 || b.order == 0) return a.order == 0 && b.order != 0;
-            if (a.significance != b.significance) return a.significance > b.significance;
-            return a.length() > b.length();
+            const auto sa = step(a.significance, topSignificance),
+                       sb = step(b.significance, topSignificance);
+            if (sa != sb) return sa > sb;
+            return step(a.length(), diameter) > step(b.length(), diameter);
         });
         if (options.maxSegmentsPerPatch > 0) {
             const auto firstWedge =

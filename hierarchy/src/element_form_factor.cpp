@@ -65,7 +65,11 @@ struct Integrator {
             hl = std::min(hl, h);
             hh = std::max(hh, h);
         }
-        if (hl < 0.0 && hh > 0.0) return false;
+        // A cell that touches the source's plane (an edge in contact with it,
+        // within rounding of the cell's size, whose sign is rounding alone)
+        // counts as straddling it: the factor falls to 0 along that edge.
+        const double touch = 1e-9 * radius;
+        if (hl < touch && hh > -touch) return false;
         // The source's bounding sphere first: a lower bound on the distance,
         // so a cell it finds far is far by the exact test too.
         if (glm::length(c - sc) - sr > farRatio * radius) return true;

@@ -52,13 +52,20 @@ void cleanPolygon(std::vector<Vec2>& p, double tol) {
     }
 }
 
-/// The part of convex `p` with dot(x - o, d) <= 0 (sign = +1) or >= 0 (sign = -1).
-std::vector<Vec2> clipHalfPlane(std::span<const Vec2> p, Vec2 o, Vec2 d, double sign) {
+/// The part of convex `p` with dot(x - o, d) <= 0 (sign = +1) or >= 0 (sign = -1),
+/// d a unit vector. A corner within `tol` of the line lies on it and is kept
+/// on both sides: its distance's sign is rounding alone (a shadow line through
+/// a box corner), and it must not decide where the child polygons start.
+std::vector<Vec2> clipHalfPlane(std::span<const Vec2> p, Vec2 o, Vec2 d, double sign, double tol) {
     std::vector<Vec2> out;
     const std::size_t k = p.size();
+    auto side = [&](Vec2 x) {
+        const double h = sign * glm::dot(x - o, d);
+        return std::abs(h) <= tol ? 0.0 : h;
+    };
     for (std::size_t i = 0; i < k; ++i) {
         const Vec2 a = p[i], b = p[(i + 1) % k];
-        const double da = sign * glm::dot(a - o, d), db = sign * glm::dot(b - o, d);
+        const double da = side(a), db = side(b);
         if (da <= 0.0) out.push_back(a);
         if ((da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0)) {
             const double t = da / (da - db);
@@ -205,18 +212,20 @@ int ElementTree::subdivide(int e) {
         if (p.size() == 3) std::rotate(kids[3].begin(), kids[3].begin() + 1, kids[3].end());
     } else {
         // Across the longest extent: the cut is perpendicular to the diameter.
+        // Diagonals within 1e-9 of each other (of a symmetric polygon) differ
+        // by rounding alone, differently at every scale: the first wins.
         double best = -1.0;
         Vec2 d(1.0, 0.0);
         for (std::size_t i = 0; i < p.size(); ++i)
             for (std::size_t j = i + 1; j < p.size(); ++j) {
                 const double l = glm::length(p[j] - p[i]);
-                if (l > best) {
+                if (l > (1.0 + 1e-9) * best) {
                     best = l;
                     d = (p[j] - p[i]) / l;
                 }
             }
         const Vec2 c = centroid2d(p);
-        kids = {clipHalfPlane(p, c, d, 1.0), clipHalfPlane(p, c, d, -1.0)};
+        kids = {clipHalfPlane(p, c, d, 1.0, tol_), clipHalfPlane(p, c, d, -1.0, tol_)};
         for (auto& k : kids) cleanPolygon(k, tol_);
     }
     const int first = size();
@@ -242,7 +251,8 @@ int ElementTree::splitByLine(int e, Vec2 normal, double offset, double minArea) 
     if (!(lo < -tol_ && hi > tol_)) return 0;
     // clipHalfPlane keeps dot(x - o, d) <= 0 for sign +1: o on the line.
     const Vec2 o = offset * normal;
-    std::vector<Vec2> a = clipHalfPlane(p, o, normal, 1.0), b = clipHalfPlane(p, o, normal, -1.0);
+    std::vector<Vec2> a = clipHalfPlane(p, o, normal, 1.0, tol_),
+                      b = clipHalfPlane(p, o, normal, -1.0, tol_);
     cleanPolygon(a, tol_);
     cleanPolygon(b, tol_);
     if (a.size() < 3 || b.size() < 3) return 0;

@@ -214,6 +214,9 @@ struct Evaluator {
         const HierarchicalOptions& o = st.opts;
         LinkContext x{st, p, q, t.area(p), t.area(q), st.gathers(p), st.gathers(q)};
         const double Ap = x.Ap, Aq = x.Aq;
+        // Integrate over the smaller side; congruent sides (areas within
+        // rounding, as in chooseSplit) take p, whatever the scale.
+        const bool overP = Ap <= (1.0 + 1e-9) * Aq;
         // Refine the link if the oracle says so, unless neither side may split.
         auto refine = [&](bool coarse) {
             if (!coarse) return false;
@@ -226,7 +229,7 @@ struct Evaluator {
         const ElementFormFactor bp = elementFormFactor(sc.R, np, sc.S, nq, 1.0, 0);
         const ElementFormFactor bq = elementFormFactor(sc.S, nq, sc.R, np, 1.0, 0);
         // F_pq estimated from the smaller side, where the rule is better.
-        x.Fest = Ap <= Aq ? bp.mean : bq.mean * Aq / Ap;
+        x.Fest = overP ? bp.mean : bq.mean * Aq / Ap;
         if (refine(O::refineOnEstimate(x))) return;
         // Unoccluded ranges over p and over q.
         sampleRange(bp, sc.R, np, t.centroid(p), sc.S, nq, t.centroid(q), x.ploLo, x.ploHi);
@@ -275,7 +278,7 @@ struct Evaluator {
         // the smaller element (the kernel is smoother over it).
         double F = 0.0;
         if (frac > 0.0) {
-            if (Ap <= Aq) {
+            if (overP) {
                 F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth,
                                       &bp)
                         .mean;

@@ -3,6 +3,7 @@
 // the visible part of the light is known in closed form.
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/form_factor.h>
+#include <hrad/core/obj_loader.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/segment_distance.h>
 #include <hrad/core/solution.h>
@@ -344,4 +345,52 @@ TEST(HierarchicalDM, EveryPhaseReportsProgressAndLeavesTheResultAlone) {
     EXPECT_EQ(observed.display.corners, quiet.display.corners);
     EXPECT_EQ(observed.display.radiosity, quiet.display.radiosity);
     EXPECT_EQ(observed.leaves.radiosity, quiet.leaves.radiosity);
+}
+
+TEST(HierarchicalDM, EveryScaleTheLoaderAcceptsGivesTheSameSolution) {
+    // The Cornell box from the smallest diameter to the largest coordinate
+    // the loader accepts, and by 3.7 (not a power of two, so every
+    // coordinate rounds differently). Rounding once decided the order of
+    // congruent shadow segments, the start corner of a clipped element, the
+    // integration side of congruent elements, whether a quadrature cell in
+    // contact with the source's plane was smooth, and (Embree's floats) on
+    // which side of a silhouette edge a grazing shadow ray fell: 7,630
+    // elements and 154,102 links at scale 1, 7,626 elements at 1e15, 154,408
+    // links at 1e-3.
+    HierarchicalDMOptions opts;  // the hierarchy's defaults; a cheap display mesh
+    opts.displayMesh.refineSize = 0.0;
+    opts.gatherRays = 1;
+    opts.indirectRays = 1;
+    const Scene ref = builtinScene("cornell");
+    const Visibility vref(ref);
+    const HierarchicalDMResult a = solveHierarchicalDM(ref, vref, opts);
+    const std::vector<Vec3> box = {ref.bounds().lo, ref.bounds().hi};
+    double far = 0.0;
+    for (const Vec3& v : box) far = std::max({far, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    const double smallest = 1.01 * kMinSceneDiameter / ref.diameter();
+    const double largest = 0.99 * kMaxCoordinate / far;
+    for (double scale : {smallest, 1e-3, 3.7, 1e15, largest}) {
+        Scene s = builtinScene("cornell");
+        scaleScene(s, scale);
+        const Visibility vis(s);
+        const HierarchicalDMResult b = solveHierarchicalDM(s, vis, opts);
+        ASSERT_EQ(b.leaves.stats["elements"]["total"], a.leaves.stats["elements"]["total"])
+            << "scale " << scale;
+        EXPECT_EQ(b.leaves.stats["links"]["total"], a.leaves.stats["links"]["total"])
+            << "scale " << scale;
+        ASSERT_EQ(b.leaves.size(), a.leaves.size());
+        // The same tree, links and shadow rays: what is left is double
+        // rounding (1e-16 an operation) through the quadratures and the
+        // iterative solve, and a float-stored form factor rounded the other
+        // way (measured: 3e-12). One shadow ray that changed sides moves the
+        // solution by about 1e-7.
+        double d2 = 0.0, r2 = 0.0;
+        for (std::size_t i = 0; i < a.leaves.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                const double d = b.leaves.radiosity[i][c] - a.leaves.radiosity[i][c];
+                d2 += a.leaves.area[i] * d * d;
+                r2 += a.leaves.area[i] * a.leaves.radiosity[i][c] * a.leaves.radiosity[i][c];
+            }
+        EXPECT_LE(std::sqrt(d2 / r2), 1e-9) << "scale " << scale;
+    }
 }
