@@ -98,8 +98,11 @@ struct MgfMaterial {
     double rd = 0, td = 0, ed = 0, rs = 0, ts = 0;
     Vec3 rdXyz{1.0}, edXyz{1.0};
     bool ir = false;
-    int sides = 2;
+    /// 1 or 2 as stated; 0 where the material never says (read one-sided,
+    /// see material()).
+    int sides = 0;
     bool notedDropped = false;
+    bool notedSides = false;
     bool notedGamut = false;
 };
 
@@ -125,6 +128,9 @@ class Reader {
         summarise(gamutNotes_,
                   "material colour(s) outside the Rec. 709 gamut, desaturated toward the grey "
                   "of equal luminance (luminance and hue kept)");
+        summarise(sidesNotes_,
+                  "material(s) without 'sides', read one-sided as RenderPark reads them "
+                  "(MGF's default is two-sided; say 'sides 2' for that)");
         summarise(droppedNotes_,
                   "material(s) with specular or transmitted light, dropped (a diffuse "
                   "radiosity solution has none: that energy is absorbed instead)");
@@ -298,7 +304,19 @@ class Reader {
         out.emission =
             desaturateIntoGamut(m.ed / (kMgfWhiteEfficacy * kPi) * xyzToLinearRgb(m.edXyz),
                                 std::numeric_limits<double>::infinity());
-        out.twoSided = m.sides == 2;
+        // A material that does not state 'sides' is one-sided, as RenderPark
+        // reads MGF by default (-force-onesided): the classic scenes are
+        // modelled for that, with consistent face orientation. Read
+        // two-sided, as the specification's default has it, every thin
+        // object and wall back is lit from both sides, and one radiosity
+        // for both sides re-emits on each side what both gathered: with
+        // reflectances above 0.5 the solution diverges (the cube scene).
+        // The unnamed material stays the specification's two-sided absorber.
+        out.twoSided = m.sides == 2 || (m.sides == 0 && &m == &unnamedMaterial_);
+        if (m.sides == 0 && &m != &unnamedMaterial_ && !m.notedSides) {
+            m.notedSides = true;
+            note(sidesNotes_, src, e.line, fmt::format("'{}'", base));
+        }
         if (!m.notedDropped && (m.td > 0 || m.rs > 0 || m.ts > 0 || m.ir)) {
             m.notedDropped = true;
             std::vector<std::string> parts;
@@ -904,7 +922,7 @@ class Reader {
     int group_ = -1;
     bool groupValid_ = false;
     std::vector<PolygonSplitLog> splits_;  ///< by file index, for warnConcaveSplits
-    std::vector<Note> gamutNotes_, droppedNotes_;
+    std::vector<Note> gamutNotes_, droppedNotes_, sidesNotes_;
     bool warnedIes_ = false;
     std::set<std::string> warnedKeys_;
 };

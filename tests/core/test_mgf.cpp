@@ -430,7 +430,7 @@ TEST_F(MgfFiles, DroppedPropertiesAndUnknownEntitiesWarnOnce) {
                                       "ies lamp.ies\nies lamp2.ies\n"
                                       "frob 1 2\nfrob 3\n"
                                       "f a b c d\n");
-    EXPECT_EQ(countContaining(s.warnings, "'glass'"), 1);
+    EXPECT_EQ(countContaining(s.warnings, "'glass' rs"), 1);
     EXPECT_TRUE(contains(s.warnings,
                          "w.mgf:16: 1 material(s) with specular or transmitted light, "
                          "dropped"));

@@ -35,7 +35,11 @@
 //                                          W/sr/m^2, with Radiance's white
 //                                          efficacy of 179 lm/W:
 //                                          Ke = ed / (179 pi) * rgb(colour)
-//   sides 1|2 ............................ one- or two-sided (MGF default 2)
+//   sides 1|2 ............................ one- or two-sided; a material
+//                                          that does not say is one-sided,
+//                                          as RenderPark reads MGF (the
+//                                          specification's default is 2;
+//                                          one warning names them)
 //   td rs ts ir .......................... not modelled by a diffuse solver:
 //                                          dropped; one warning for the
 //                                          scene counts the materials and
