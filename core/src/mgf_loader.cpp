@@ -102,7 +102,6 @@ struct MgfMaterial {
     /// see material()).
     int sides = 0;
     bool notedDropped = false;
-    bool notedSides = false;
     bool notedGamut = false;
 };
 
@@ -313,10 +312,8 @@ class Reader {
         // reflectances above 0.5 the solution diverges (the cube scene).
         // The unnamed material stays the specification's two-sided absorber.
         out.twoSided = m.sides == 2 || (m.sides == 0 && &m == &unnamedMaterial_);
-        if (m.sides == 0 && &m != &unnamedMaterial_ && !m.notedSides) {
-            m.notedSides = true;
+        if (m.sides == 0 && &m != &unnamedMaterial_ && sidesNoted_.insert(base).second)
             note(sidesNotes_, src, e.line, fmt::format("'{}'", base));
-        }
         if (!m.notedDropped && (m.td > 0 || m.rs > 0 || m.ts > 0 || m.ir)) {
             m.notedDropped = true;
             std::vector<std::string> parts;
@@ -923,6 +920,7 @@ class Reader {
     bool groupValid_ = false;
     std::vector<PolygonSplitLog> splits_;  ///< by file index, for warnConcaveSplits
     std::vector<Note> gamutNotes_, droppedNotes_, sidesNotes_;
+    std::set<std::string> sidesNoted_;  ///< material names in sidesNotes_ (redefinitions too)
     bool warnedIes_ = false;
     std::set<std::string> warnedKeys_;
 };

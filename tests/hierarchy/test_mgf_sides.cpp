@@ -115,3 +115,20 @@ TEST(MgfSides, SidesTwoStaysTwoSided) {
     EXPECT_TRUE(scene.material(scene.patches[2]).twoSided);  // the unnamed absorber
     for (const std::string& w : scene.warnings) EXPECT_EQ(w.find("'sides'"), std::string::npos);
 }
+
+TEST(MgfSides, OneWarningNamesEachMaterialOnce) {
+    // The classic scenes redefine materials under one name ("m leg =" per
+    // table leg): named once in the warning.
+    Scene scene;
+    parseMgf(
+        "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 1 1 0\n"
+        "m leg =\n\trd 0.5\nf a b c\nm leg =\n\trd 0.4\nf a b c\n",
+        "l.mgf", ".", scene);
+    int warnings = 0;
+    for (const std::string& w : scene.warnings) {
+        if (w.find("'sides'") == std::string::npos) continue;
+        ++warnings;
+        EXPECT_NE(w.find("1 material(s) without 'sides'"), std::string::npos) << w;
+    }
+    EXPECT_EQ(warnings, 1);
+}
