@@ -6,6 +6,7 @@
 #include <hrad/core/polygon.h>
 #include <hrad/core/segment_distance.h>
 #include <hrad/core/visibility.h>
+#include <hrad/core/weighted_visibility.h>
 
 #include <array>
 #include <cmath>
@@ -417,20 +418,22 @@ double polygonFormFactor(std::span<const Vec3> receiver, Vec3 receiverNormal,
     return total / areaR;
 }
 
-double visibleFraction(const Visibility& vis, std::span<const Vec3> receiver, int receiverPatch,
-                       std::span<const Vec3> source, int sourcePatch, int rays,
-                       std::uint64_t seed) {
+namespace {
+
+/// `rays` stratified, jittered shadow rays between the two polygons into
+/// `queries`, their results into `blocked`. The k-th receiver stratum is
+/// paired with a random source stratum (a random permutation), so both ends
+/// stay stratified but pairs are decorrelated.
+void castStratifiedRays(const Visibility& vis, std::span<const Vec3> receiver, int receiverPatch,
+                        std::span<const Vec3> source, int sourcePatch, int rays, std::uint64_t seed,
+                        std::vector<SegmentQuery>& queries, std::vector<std::uint8_t>& blocked) {
     HRAD_ASSERT(rays > 0, "visibleFraction needs at least one ray");
     Rng rng(seed);
     const PolygonSampler rs(receiver), ss(source);
     thread_local std::vector<Vec3> pr, ps;
     thread_local std::vector<int> perm;
-    thread_local std::vector<SegmentQuery> queries;
-    thread_local std::vector<std::uint8_t> blocked;
     stratifiedPoints(rs, rays, rng, pr);
     stratifiedPoints(ss, rays, rng, ps);
-    // Pair the k-th receiver stratum with a random source stratum (a random
-    // permutation), so both ends stay stratified but pairs are decorrelated.
     perm.resize(rays);
     std::iota(perm.begin(), perm.end(), 0);
     for (int i = rays - 1; i > 0; --i) {
@@ -442,9 +445,30 @@ double visibleFraction(const Visibility& vis, std::span<const Vec3> receiver, in
         queries[i] = SegmentQuery{pr[i], ps[perm[i]], receiverPatch, sourcePatch};
     blocked.assign(rays, 0);
     vis.occluded(queries, blocked);
+}
+
+}  // namespace
+
+double visibleFraction(const Visibility& vis, std::span<const Vec3> receiver, int receiverPatch,
+                       std::span<const Vec3> source, int sourcePatch, int rays,
+                       std::uint64_t seed) {
+    thread_local std::vector<SegmentQuery> queries;
+    thread_local std::vector<std::uint8_t> blocked;
+    castStratifiedRays(vis, receiver, receiverPatch, source, sourcePatch, rays, seed, queries,
+                       blocked);
     int open = 0;
     for (int i = 0; i < rays; ++i) open += blocked[i] ? 0 : 1;
     return double(open) / double(rays);
+}
+
+double weightedVisibleFraction(const Visibility& vis, std::span<const Vec3> receiver,
+                               Vec3 receiverNormal, int receiverPatch, std::span<const Vec3> source,
+                               Vec3 sourceNormal, int sourcePatch, int rays, std::uint64_t seed) {
+    thread_local std::vector<SegmentQuery> queries;
+    thread_local std::vector<std::uint8_t> blocked;
+    castStratifiedRays(vis, receiver, receiverPatch, source, sourcePatch, rays, seed, queries,
+                       blocked);
+    return kernelWeightedVisibleFraction(queries, blocked, receiverNormal, sourceNormal);
 }
 
 Estimate monteCarloFormFactor(std::span<const Vec3> receiver, Vec3 receiverNormal,

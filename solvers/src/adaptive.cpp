@@ -234,8 +234,9 @@ class Substructuring {
                     double f = polygonFormFactor(pe, ne, pq, opts_.quadratureOrder,
                                                  opts_.quadratureTolerance);
                     if (f > 0.0 && opts_.shadowRays > 0)
-                        f *= visibleFraction(vis_, pe, se, pq, patches_.patch[q], opts_.shadowRays,
-                                             hashSeed(tree_.key[e], q));
+                        f *= weightedVisibleFraction(vis_, pe, ne, se, pq, patches_.normal[q],
+                                                     patches_.patch[q], opts_.shadowRays,
+                                                     hashSeed(tree_.key[e], q));
                     if (f > 0.0) rows[k].emplace_back(std::uint32_t(q), f);
                 }
                 report.advance(1);

@@ -173,8 +173,9 @@ FormFactorMatrix assembleQuadrature(const Scene& scene, const Visibility& vis,
                                                      opts.quadratureTolerance);
                 double v = 1.0;
                 if (opts.shadowRays > 0 && (fij > 0.0 || fji > 0.0))
-                    v = visibleFraction(vis, pi, el.patch[i], pj, el.patch[j], opts.shadowRays,
-                                        hashSeed(i, j));
+                    v = weightedVisibleFraction(vis, pi, el.normal[i], el.patch[i], pj,
+                                                el.normal[j], el.patch[j], opts.shadowRays,
+                                                hashSeed(i, j));
                 upCol[k] = std::uint32_t(j);
                 upFij[k] = fij * v;
                 upFji[k] = fji * v;

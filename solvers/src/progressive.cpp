@@ -114,8 +114,9 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
                                              opts.quadratureTolerance);
                 if (f > 0.0 && opts.shadowRays > 0) {
                     const std::size_t lo = std::min(i, j), hi = std::max(i, j);
-                    f *= visibleFraction(vis, el.polygon(lo), el.patch[lo], el.polygon(hi),
-                                         el.patch[hi], opts.shadowRays, hashSeed(lo, hi));
+                    f *= weightedVisibleFraction(vis, el.polygon(lo), el.normal[lo], el.patch[lo],
+                                                 el.polygon(hi), el.normal[hi], el.patch[hi],
+                                                 opts.shadowRays, hashSeed(lo, hi));
                 }
                 ff[i] = f;
             }

@@ -75,6 +75,32 @@ TEST(FormFactorMatrix, HemicubeRowSumsInClosedCube) {
     }
 }
 
+TEST(FormFactorMatrix, PartlyOccludedFactorWeighsRaysByTheKernel) {
+    // Floor [0,1]^2 facing up, wall x = 0 facing +x, and a low blocker at
+    // x = 0.5 that stops the far point pairs only: the plain fraction of
+    // unblocked rays times the unoccluded factor is about 20% too dark here
+    // (weighted_visibility.h); the matrix's factors must be the occluded
+    // ones, both ways.
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+    s.addPatch({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0);
+    s.addPatch({{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}}, 0);
+    s.addPatch({{0.5, -1, 0}, {0.5, 2, 0}, {0.5, 2, 0.25}, {0.5, -1, 0.25}}, 0);
+    const Visibility vis(s);
+    const UniformMesh mesh = patchMesh(s);
+    FormFactorOptions opts;
+    opts.shadowRays = 4096;
+    const FormFactorMatrix f = assembleFormFactors(s, vis, mesh, opts);
+    const Estimate mc =
+        monteCarloFormFactor(s.patches[0].vertices, s.patches[0].normal(), s.patches[1].vertices,
+                             s.patches[1].normal(), 400000, 9, &vis, 0, 1);
+    // 4096 stratified rays give the ratio to well under 1%; the Monte Carlo
+    // estimate has its own standard error.
+    const double tol = 4 * mc.standardError + 0.01 * mc.value;
+    EXPECT_NEAR(f.at(0, 1), mc.value, tol);
+    EXPECT_NEAR(mesh.area[1] * f.at(1, 0), mesh.area[0] * mc.value, tol);
+}
+
 TEST(FormFactorMatrix, QuadratureCountsRaysAndFactors) {
     const Scene s = builtinScene("cornell");
     const Visibility vis(s);
@@ -86,8 +112,11 @@ TEST(FormFactorMatrix, QuadratureCountsRaysAndFactors) {
     EXPECT_LE(f.rays, 8 * f.pairs);  // pairs with no unoccluded exchange cast none
     EXPECT_GT(f.rays, 4 * f.pairs);
     EXPECT_LE(f.nonzeros(), 2 * f.pairs);
-    // An open box: energy escapes through the front, never more than all of it.
-    for (std::size_t i = 0; i < f.n; ++i) EXPECT_LE(f.rowSum(i), 1.0 + opts.quadratureTolerance);
+    // An open box: energy escapes through the front, never more than all of
+    // it, up to the quadrature tolerance and the spread of 8 kernel-weighted
+    // rays per pair (a ratio estimator; about 1e-3 over a row here).
+    for (std::size_t i = 0; i < f.n; ++i)
+        EXPECT_LE(f.rowSum(i), 1.0 + opts.quadratureTolerance + 5e-3);
 }
 
 TEST(FormFactorMatrix, IdenticalForAnyThreadCount) {

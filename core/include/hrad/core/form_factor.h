@@ -49,6 +49,16 @@ double polygonFormFactor(std::span<const Vec3> receiver, Vec3 receiverNormal,
 double visibleFraction(const Visibility& vis, std::span<const Vec3> receiver, int receiverPatch,
                        std::span<const Vec3> source, int sourcePatch, int rays, std::uint64_t seed);
 
+/// The visible share of the transport between the two polygons (unit
+/// normals facing each other): the same rays as visibleFraction, each
+/// weighed by the point-pair kernel cos cos / r^2 (weighted_visibility.h).
+/// Times the unoccluded form factor it estimates the occluded one, either
+/// way (F_rs and F_sr), where the plain fraction of rays darkens every partly
+/// occluded pair (issue 12). Deterministic for a given seed.
+double weightedVisibleFraction(const Visibility& vis, std::span<const Vec3> receiver,
+                               Vec3 receiverNormal, int receiverPatch, std::span<const Vec3> source,
+                               Vec3 sourceNormal, int sourcePatch, int rays, std::uint64_t seed);
+
 struct Estimate {
     double value = 0.0;
     double standardError = 0.0;

@@ -19,8 +19,9 @@ class Visibility;
 
 enum class FormFactorMethod {
     /// Unoccluded F_ij and F_ji each by Gauss quadrature of Lambert's
-    /// point-polygon formula (polygonFormFactor), times one visible fraction
-    /// from stratified shadow rays shared by both directions.
+    /// point-polygon formula (polygonFormFactor), times one kernel-weighted
+    /// visible fraction from stratified shadow rays shared by both directions
+    /// (weightedVisibleFraction).
     Quadrature,
     /// One hemicube (Cohen and Greenberg 1985) per element at its centroid;
     /// pixel hits are mapped to elements with UniformMesh::locate.

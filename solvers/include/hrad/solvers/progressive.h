@@ -76,7 +76,7 @@ Color ambientTerm(const RadiositySystem& sys, std::span<const Color> unshot);
 /// Shoot until the unshot fraction falls below opts.tolerance or
 /// opts.maxShots is reached. Each shot from j adds, to every receiver i that
 /// faces it, Delta rho_i F_ij Delta B_j with F_ij = polygonFormFactor(i, j) x
-/// visibleFraction (seeded by hashSeed(min(i,j), max(i,j)), the same factors as
+/// weightedVisibleFraction (seeded by hashSeed(min(i,j), max(i,j)), the same factors as
 /// assembleFormFactors), receivers in parallel; deterministic for any thread
 /// count. Starts from B = Delta B = E.
 ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
