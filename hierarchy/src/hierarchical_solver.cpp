@@ -7,6 +7,7 @@
 #include <hrad/hierarchy/hierarchy_state.h>
 
 #include "oracles/oracles.h"
+#include "source_moments.h"
 
 #include <tbb/parallel_for.h>
 
@@ -266,6 +267,9 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             visible = kernelWeightedVisibleFraction(q, blocked, n, sn, st.isTwoSided(s));
         }
         h += (F * visible) * b;
+        // What the source's mean misses where its radiosity varies, from
+        // the first moments of the solve's B (source_moments.h).
+        if (full) h += sourceMomentIrradiance(st, s, x, n, sn, F);
     };
     for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
         if (e + 1 >= int(L.offset.size())) continue;

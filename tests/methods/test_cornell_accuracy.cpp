@@ -164,6 +164,21 @@ std::pair<double, double> pathReferenceErrors(const Scene& scene, const MeshSolu
             relativeErrors(vertex, pts.B, weight).luminance.l2};
 }
 
+/// Mean signed error of the vertex reconstruction over the non-emitting
+/// points of the path reference, sum (B - B_ref) / sum B_ref in luminance:
+/// the global dark (or bright) bias of a solution (issue 12).
+double pathReferenceBias(const Scene& scene, const MeshSolution& m) {
+    const PathReference pts = readPathReference();
+    const SolutionField field(scene, m);
+    double diff = 0.0, sum = 0.0;
+    for (std::size_t i = 0; i < pts.x.size(); ++i) {
+        if (scene.material(scene.patches[pts.patch[i]]).isEmitter()) continue;
+        diff += luminance(field.smooth(pts.patch[i], pts.x[i])) - luminance(pts.B[i]);
+        sum += luminance(pts.B[i]);
+    }
+    return diff / sum;
+}
+
 TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
     // The reference's own error (about 0.2%) is small against the 2% asked
     // of the defaults. The scene alone: the uniform reference is not needed.
@@ -188,6 +203,12 @@ TEST(CornellAccuracy, DiscontinuityMeshDefaultsAreUnderOnePercentOfThePathRefere
         "vertices %.4f\n",
         lc, lv);
     EXPECT_LT(lv, 0.01);
+    // No global bias: within the 0.2% asked, plus the reference's own
+    // standard error of this sum (0.05%). A final gather that takes every
+    // source at its mean radiosity is 0.36% too dark here.
+    const double bias = pathReferenceBias(scene, r.display);
+    std::printf("[ cornell ] hierarchical-dm mean signed error %.4f\n", bias);
+    EXPECT_NEAR(bias, 0.0, 0.0025);
 }
 
 namespace {

@@ -51,7 +51,11 @@ class HierarchicalSolver {
     /// caller. A source that x sees at a point factor above `descendFactor`
     /// is replaced by its children where the tree has them (their factors
     /// sum to its own), so that nearby sources contribute their resolved
-    /// variation rather than their average. Returns the irradiance H
+    /// variation rather than their average; a fully visible source adds the
+    /// first moments of its radiosity against the kernel's gradient over it
+    /// (with the linear push, which keeps them; source_moments.h), so that
+    /// a source brighter where x sees it best is not taken at its mean.
+    /// Returns the irradiance H
     /// (B = E + rho H) at x. `sourceB`, when given, replaces the solve's
     /// radiosity of every element as the sources' value.
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,

@@ -1,0 +1,43 @@
+// Internal: what a point gathers from a source whose radiosity varies over
+// it, beyond F times the source's mean radiosity. With the point kernel
+// k(y) = cos_x cos_y / (pi r^2) expanded about the source's centroid c,
+//   int_s k B dA = A_s (k(c) + grad k(c) . (y - c)) (B_mean + (B - B_mean))
+//                ~ F B_mean + A_s grad k(c) . M,
+// where M = (1/A_s) int_s (B - B_mean)(y - c) dA is the first moment that
+// the linear push keeps per element (Mu, Mv; bases/linear_push_basis.h):
+// the source side of a linear Galerkin coupling (Zatz 1993). Without it a
+// final gather from a source brighter where the point sees it best (the
+// middle of a floor lit from above, as seen from the ceiling) misses that
+// covariance, and every face comes out too dark (issue 12).
+#pragma once
+
+#include <hrad/hierarchy/hierarchy_state.h>
+
+#include <algorithm>
+
+namespace hrad {
+
+/// The first-moment term A_s grad k(c) . M of source element `s` as seen
+/// from point x (unit normal n), where x sees it at point factor F; `sn` is
+/// the source's normal, turned towards x here (a two-sided source). Each
+/// channel is clamped so that F B + term stays within F [B_min, B_max] of
+/// the source, a bound the expansion cannot break however near x lies.
+inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec3 n, Vec3 sn,
+                                    double F) {
+    const Frame& f = st.frame(s);
+    const Vec3 d = f.toWorld(st.local[s]) - x;
+    const double r2 = glm::dot(d, d);
+    if (!(r2 > 0.0)) return Color(0.0);
+    if (glm::dot(sn, d) > 0.0) sn = -sn;
+    const double a = glm::dot(n, d), b = -glm::dot(sn, d);
+    // grad_y of a b / (pi r^4) with a = n . d, b = -sn . d, d = y - x.
+    const Vec3 g = (b * n - a * sn) / (kPi * r2 * r2) - (4.0 * a * b / (kPi * r2 * r2 * r2)) * d;
+    const double A = st.tree.area(s);
+    Color term = (A * glm::dot(g, f.u)) * st.Mu[s] + (A * glm::dot(g, f.v)) * st.Mv[s];
+    const Color& B = st.B[s];
+    for (int c = 0; c < 3; ++c)
+        term[c] = std::clamp(term[c], F * (st.Bmin[s][c] - B[c]), F * (st.Bmax[s][c] - B[c]));
+    return term;
+}
+
+}  // namespace hrad
