@@ -323,6 +323,20 @@ MeshSolution HierarchicalSolver::meshSolution() const {
             source[e] = sum / t.area(e);
         }
     }
+    // The vertex values keep the linear push's shape about each leaf, moved
+    // by the final gather's correction of the leaf's mean (area weighted at
+    // shared vertices), so they no longer keep the solve's darker means.
+    std::vector<Color> shift(m.vertices.size(), Color(0.0));
+    std::vector<double> weight(m.vertices.size(), 0.0);
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+        for (std::uint32_t k = m.cornerOffset[i]; k < m.cornerOffset[i + 1]; ++k) {
+            shift[m.corners[k]] += t.area(leaves[i]) * (m.radiosity[i] - st.B[leaves[i]]);
+            weight[m.corners[k]] += t.area(leaves[i]);
+        }
+    for (std::size_t v = 0; v < shift.size(); ++v)
+        if (weight[v] > 0.0)
+            m.vertexRadiosity[v] =
+                glm::max(m.vertexRadiosity[v] + shift[v] / weight[v], Color(0.0));
     std::uint64_t total = 0;
     for (const std::uint64_t r : rays) total += r;
     m.stats["final_gather"] = {

@@ -186,9 +186,16 @@ TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
     const Visibility vis(scene);
     const MeshSolution m = solveHierarchical(scene, vis, HierarchicalOptions{});
     const auto [lc, lv] = pathReferenceErrors(scene, m);
-    std::printf("[ cornell ] defaults against the path reference: cells %.4f, vertices %.4f\n", lc,
-                lv);
+    const double bias = pathReferenceBias(scene, m);
+    std::printf(
+        "[ cornell ] defaults against the path reference: cells %.4f, vertices %.4f, mean "
+        "signed error %.4f\n",
+        lc, lv, bias);
     EXPECT_LT(lv, 0.02);
+    // The vertex values follow the final gather's leaf means: -1.0% when
+    // they kept the solve's. What remains (-0.7%) is mostly the linear
+    // interpolation of a field that is concave under the light.
+    EXPECT_NEAR(bias, 0.0, 0.008);
 }
 
 TEST(CornellAccuracy, DiscontinuityMeshDefaultsAreUnderOnePercentOfThePathReference) {
