@@ -210,12 +210,12 @@ TEST(CornellAccuracy, DiscontinuityMeshDefaultsAreUnderOnePercentOfThePathRefere
         "vertices %.4f\n",
         lc, lv);
     EXPECT_LT(lv, 0.01);
-    // No global bias: within the 0.2% asked, plus the reference's own
-    // standard error of this sum (0.05%). A final gather that takes every
-    // source at its mean radiosity is 0.36% too dark here.
+    // No global bias: within the 0.2% asked (the reference's own standard
+    // error of this sum is 0.016%). A final gather that takes every source
+    // at its mean radiosity is 0.36% too dark here.
     const double bias = pathReferenceBias(scene, r.display);
     std::printf("[ cornell ] hierarchical-dm mean signed error %.4f\n", bias);
-    EXPECT_NEAR(bias, 0.0, 0.0025);
+    EXPECT_NEAR(bias, 0.0, 0.002);
 }
 
 namespace {
