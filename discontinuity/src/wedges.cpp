@@ -14,6 +14,8 @@
 // the feature.
 #include "discontinuity_impl.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -87,10 +89,9 @@ bool planeSection(const Patch& p, Vec3 c, Vec3 n, double tol, Vec3& s0, Vec3& s1
 class WedgeTracer {
   public:
     WedgeTracer(const Scene& scene, const PatchBvh& bvh, double tol,
-                std::vector<std::vector<DiscontinuitySegment>>& perPatch, DiscontinuityStats& stats)
-        : scene_(scene), bvh_(bvh), tol_(tol), perPatch_(perPatch), stats_(stats) {
+                std::vector<DiscontinuitySegment>& out, DiscontinuityStats& stats)
+        : scene_(scene), bvh_(bvh), tol_(tol), out_(out), stats_(stats) {
         sceneBox_ = scene.bounds();
-        far_ = 2.0 * sceneBox_.diagonal();
     }
 
     void trace(Wedge& w) {
@@ -299,22 +300,18 @@ class WedgeTracer {
         seg.keyB = muB >= 1.0 ? w.key1 : (muB <= 0.0 ? w.key0 : -1);
         seg.kind = w.ve ? DiscontinuitySegment::VE : DiscontinuitySegment::EV;
         seg.significance = w.significance;
-        perPatch_[t.patch].push_back(seg);
+        out_.push_back(seg);
         return 1;
     }
 
     const Scene& scene_;
     const PatchBvh& bvh_;
     double tol_;
-    std::vector<std::vector<DiscontinuitySegment>>& perPatch_;
+    std::vector<DiscontinuitySegment>& out_;
     DiscontinuityStats& stats_;
     Bounds3 sceneBox_;
-    double far_;
     Vec2 d0_{0.0}, d1_{0.0}, m_{0.0};
     double sigmaSource_ = 0, sigmaFeature_ = 0;
-
-  public:
-    double far() const { return far_; }
 };
 
 }  // namespace
@@ -327,8 +324,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
     const std::size_t nl = L.vertices.size();
     const double power = luminance(scene.exitance(emitter)) * L.area;
     const double minEdge = options.minOccluderEdge * scene.diameter();
-    WedgeTracer tracer(scene, bvh, tol, perPatch, stats);
-    const double far = tracer.far();
+    const double far = 2.0 * scene.bounds().diagonal();  // beyond every receiver
     const auto nv = std::int64_t(topo.position.size());
     auto lineKey = [nv](int emitterVertex, int occluderVertex) {
         return std::int64_t(emitterVertex) * nv + occluderVertex;
@@ -338,18 +334,18 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
     };
 
     // VE wedges: emitter vertex v, occluder edge e silhouette as seen from v.
-    for (std::size_t k = 0; k < nl; ++k) {
+    auto veWedge = [&](std::size_t k, std::size_t e, WedgeTracer& tracer,
+                       DiscontinuityStats& stats) {
         const Vec3 v = L.vertices[k];
         const Vec3 vPrev = L.vertices[(k + nl - 1) % nl], vNext = L.vertices[(k + 1) % nl];
-        for (std::size_t e = 0; e < topo.edges.size(); ++e) {
-            if (e % 256 == 255) report.advance(256);
+        {
             const auto& edge = topo.edges[e];
-            if (onEmitter(edge.faces)) continue;
+            if (onEmitter(edge.faces)) return;
             Vec3 a = topo.position[edge.v0], b = topo.position[edge.v1];
             double ha = L.frame.height(a), hb = L.frame.height(b);
             if ((ha <= tol && hb <= tol) || glm::length(b - a) < minEdge) {
                 ++stats.wedgesCulled;
-                continue;
+                return;
             }
             // Only the part in front of the emitter casts a wedge.
             const bool aClipped = ha < tol, bClipped = hb < tol;
@@ -360,7 +356,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             if (len <= 1e-12 * glm::length(a - v) * glm::length(b - v) ||
                 glm::length(b - a) <= tol) {
                 ++stats.wedgesDegenerate;
-                continue;
+                return;
             }
             const Vec3 n = nrm / len;
             bool edgeOn = false;
@@ -372,14 +368,14 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             }
             if (edgeOn) {
                 ++stats.wedgesDegenerate;
-                continue;
+                return;
             }
             // A silhouette: the plane (v, e) supports the occluder along e, i.e.
             // both faces lie on the same side of it (one faces v, one faces
             // away). If they lie on opposite sides, the plane cuts through.
             if (edge.faces.size() == 2 && pos > 0 && neg > 0) {
                 ++stats.wedgesCulled;
-                continue;
+                return;
             }
             Wedge w;
             w.ve = true;
@@ -402,27 +398,26 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             w.hull = {v, a, b, a + far * glm::normalize(a - v), b + far * glm::normalize(b - v)};
             tracer.trace(w);
         }
-        report.advance(topo.edges.size() % 256);
-    }
+    };
 
     // EV wedges: emitter edge pq, occluder vertex w where the plane (p, q, w)
     // supports the occluder locally.
-    for (std::size_t k = 0; k < nl; ++k) {
+    auto evWedge = [&](std::size_t k, std::size_t vi, WedgeTracer& tracer,
+                       DiscontinuityStats& stats) {
         const Vec3 p = L.vertices[k], q = L.vertices[(k + 1) % nl];
-        for (std::size_t vi = 0; vi < topo.position.size(); ++vi) {
-            if (vi % 256 == 255) report.advance(256);
+        {
             const auto& faces = topo.vertexFaces[vi];
-            if (onEmitter(faces)) continue;
+            if (onEmitter(faces)) return;
             const Vec3 x = topo.position[vi];
             if (L.frame.height(x) <= tol) {
                 ++stats.wedgesCulled;
-                continue;
+                return;
             }
             const Vec3 nrm = glm::cross(q - p, x - p);
             const double len = glm::length(nrm);
             if (len <= 1e-12 * glm::length(q - p) * glm::length(x - p)) {
                 ++stats.wedgesDegenerate;
-                continue;
+                return;
             }
             const Vec3 n = nrm / len;
             int pos = 0, neg = 0, on = 0;
@@ -445,11 +440,11 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             }
             if ((pos > 0 && neg > 0) || longest < minEdge) {
                 ++stats.wedgesCulled;
-                continue;
+                return;
             }
             if (pos == 0 && neg == 0) {
                 ++stats.wedgesDegenerate;
-                continue;
+                return;
             }
             Wedge w;
             w.ve = false;
@@ -469,7 +464,45 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             w.hull = {p, q, x, x + far * glm::normalize(x - p), x + far * glm::normalize(x - q)};
             tracer.trace(w);
         }
-        report.advance(topo.position.size() % 256);
+    };
+
+    // The features in chunks, traced in parallel, each chunk into its own
+    // list; the lists are then appended in feature order, so that every
+    // patch receives its segments in the order of a serial trace, for any
+    // thread count.
+    struct Chunk {
+        std::vector<DiscontinuitySegment> segments;
+        DiscontinuityStats stats;
+    };
+    const std::size_t ne = topo.edges.size(), nv3 = topo.position.size();
+    const std::size_t nve = nl * ne, nf = nve + nl * nv3;
+    constexpr std::size_t kChunk = 256;
+    std::vector<Chunk> chunks((nf + kChunk - 1) / kChunk);
+    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
+        Chunk& ch = chunks[c];
+        WedgeTracer tracer(scene, bvh, tol, ch.segments, ch.stats);
+        const std::size_t f0 = c * kChunk, f1 = std::min(nf, f0 + kChunk);
+        for (std::size_t f = f0; f < f1; ++f) {
+            if (f < nve)
+                veWedge(f / ne, f % ne, tracer, ch.stats);
+            else
+                evWedge((f - nve) / nv3, (f - nve) % nv3, tracer, ch.stats);
+        }
+        report.advance(f1 - f0);
+    });
+    for (Chunk& ch : chunks) {
+        for (DiscontinuitySegment& seg : ch.segments) perPatch[seg.patch].push_back(std::move(seg));
+        const DiscontinuityStats& a = ch.stats;
+        stats.wedgesBuilt += a.wedgesBuilt;
+        stats.wedgesVE += a.wedgesVE;
+        stats.wedgesEV += a.wedgesEV;
+        stats.wedgesCulled += a.wedgesCulled;
+        stats.wedgesDegenerate += a.wedgesDegenerate;
+        stats.wedgesEmpty += a.wedgesEmpty;
+        stats.candidatesTested += a.candidatesTested;
+        stats.candidatesCulled += a.candidatesCulled;
+        stats.segmentsSkipped += a.segmentsSkipped;
+        stats.coplanarSkipped += a.coplanarSkipped;
     }
 }
 

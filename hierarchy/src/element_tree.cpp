@@ -295,15 +295,33 @@ bool segmentCrossesInterior(std::span<const Vec2> poly, Vec2 s, Vec2 t, double t
 int ElementTree::splitAlongSegments(int p, std::span<const std::array<Vec2, 2>> segments,
                                     double minArea) {
     int splits = 0;
+    std::vector<int> crossed, stack;
     for (const auto& seg : segments) {
         const Vec2 dir = seg[1] - seg[0];
         const double len = glm::length(dir);
         if (!(len > tol_)) continue;
         const Vec2 normal(-dir.y / len, dir.x / len);
         const double offset = glm::dot(normal, seg[0]);
-        for (const int e : patchLeaves(p))
-            if (segmentCrossesInterior(polygon2d(e), seg[0], seg[1], tol_))
-                splits += splitByLine(e, normal, offset, minArea) > 0;
+        // The leaves the segment crosses, found by descending only into
+        // nodes whose polygon, grown by tol, it touches: a child lies inside
+        // its parent, so a segment missing a node misses its subtree, and a
+        // floor under thousands of shadow segments is split in time linear
+        // in the segments times the depth, not in segments times leaves.
+        crossed.clear();
+        stack.assign(1, root(p));
+        while (!stack.empty()) {
+            const int e = stack.back();
+            stack.pop_back();
+            if (childCount_[e] == 0) {
+                if (segmentCrossesInterior(polygon2d(e), seg[0], seg[1], tol_))
+                    crossed.push_back(e);
+                continue;
+            }
+            if (!segmentCrossesInterior(polygon2d(e), seg[0], seg[1], -tol_)) continue;
+            for (int c = firstChild_[e] + childCount_[e] - 1; c >= firstChild_[e]; --c)
+                stack.push_back(c);
+        }
+        for (const int e : crossed) splits += splitByLine(e, normal, offset, minArea) > 0;
     }
     return splits;
 }

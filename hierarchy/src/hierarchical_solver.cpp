@@ -6,6 +6,7 @@
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
+#include "cluster_links.h"
 #include "oracles/oracles.h"
 
 #include <tbb/parallel_for.h>
@@ -221,25 +222,79 @@ int HierarchicalSolver::splitAlongSegments(int patch,
     return n;
 }
 
+std::int64_t HierarchicalSolver::splitAlongSegments(
+    std::span<const std::vector<std::array<Vec2, 2>>> perPatch) {
+    HierarchyState& st = *s_;
+    if (st.linked)
+        throw Error(
+            "hierarchical radiosity: element trees can only be split along "
+            "discontinuities before the first refinement");
+    HRAD_ASSERT(perPatch.size() <= std::size_t(st.tree.patchCount()), "{} patches of segments",
+                perPatch.size());
+    std::int64_t n = 0;
+    for (std::size_t p = 0; p < perPatch.size(); ++p)
+        if (!perPatch[p].empty()) n += st.tree.splitAlongSegments(int(p), perPatch[p], st.minArea);
+    st.growElementArrays();
+    st.buildPatchElements();
+    return n;
+}
+
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
                                    std::uint64_t seed, std::uint64_t& rays, double descendFactor,
                                    std::span<const Color> sourceB) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
-    if (t.clusterCount() > 0)
-        throw Error(
-            "hierarchical radiosity: no final gather with clustering (a cluster source "
-            "has no polygon to gather from)");
     const LinkSet& L = st.links;
     const Vec3 n = st.scene.patches[patch].normal();
     std::vector<Vec3> poly, pts;
     std::vector<SegmentQuery> q;
     std::vector<std::uint8_t> blocked;
     Color h(0.0);
+    auto sourceValue = [&](int s) {
+        Color b = sourceB.empty() ? st.B[s] : sourceB[s];
+        if (reflectedOnly) b -= st.emission(s);
+        return b;
+    };
     // Source s as seen from x; where x sees s at a large factor and the
     // solution resolves s further, its children (whose factors sum to s's)
     // carry their own radiosity.
     auto gather = [&](auto&& self, int s, bool full) -> void {
+        if (t.kind(s) == ElementTree::Kind::Cluster) {
+            // A cluster source has no polygon: its isotropic point factor
+            // (cluster_links.h, with x as a point receiver), or its children
+            // where x sees it at a large factor.
+            const Vec3 d = t.centroid(s) - x;
+            const double r2 = glm::dot(d, d);
+            if (!(r2 > 0.0)) return;
+            const Vec3 w = d / std::sqrt(r2);
+            const double F = std::min(
+                1.0, t.area(s) * st.clusterCosine[s] * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
+            if (!(F > 0.0)) return;
+            if (F > descendFactor) {
+                for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
+                    self(self, c, full);
+                return;
+            }
+            const Color b = sourceValue(s);
+            if (maxComponent(b) <= 0.0) return;
+            double visible = 1.0;
+            if (!full) {
+                Rng rng(hashSeed(seed, std::uint64_t(s)));
+                ClusterScratch sc;
+                sampleNode(st, s, -w, std::max(shadowRays, 1), rng, sc, 0);
+                q.clear();
+                for (std::size_t i = 0; i < sc.pts[0].size(); ++i)
+                    q.push_back({x, sc.pts[0][i], patch, sc.pid[0][i]});
+                blocked.assign(q.size(), 0);
+                st.vis.occluded(q, blocked);
+                rays += q.size();
+                int open = 0;
+                for (const std::uint8_t bl : blocked) open += bl ? 0 : 1;
+                visible = q.empty() ? 0.0 : double(open) / double(q.size());
+            }
+            h += (F * visible) * b;
+            return;
+        }
         const int sp = t.patch(s);
         t.polygon(s, poly);
         const Vec3 sn = st.frame(s).n;
@@ -250,8 +305,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                 self(self, c, full);
             return;
         }
-        Color b = sourceB.empty() ? st.B[s] : sourceB[s];
-        if (reflectedOnly) b -= st.emission(s);
+        const Color b = sourceValue(s);
         if (maxComponent(b) <= 0.0) return;
         double visible = 1.0;
         if (!full) {
@@ -271,6 +325,18 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         if (e + 1 >= int(L.offset.size())) continue;
         for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
             gather(gather, L.source[l], L.visibility[l] == std::uint8_t(LinkVisibility::Full));
+    }
+    // Links received by the clusters above the patch reach x as they reach
+    // the patch in the solve (HierarchyState::clusterIrradiance): by the
+    // patch's projected area toward each source.
+    for (int a = t.clusterOf(patch); a >= 0; a = t.parent(a)) {
+        for (std::uint32_t l = L.offset[a]; l < L.offset[a + 1]; ++l) {
+            const int s = L.source[l];
+            const Vec3 w = glm::normalize(t.centroid(s) - t.centroid(a));
+            const double k =
+                double(L.formFactor[l]) * double(st.clusterShare[l]) * patchCosine(st, patch, w);
+            if (k > 0.0) h += k * sourceValue(s);
+        }
     }
     return h;
 }

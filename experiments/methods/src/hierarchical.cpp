@@ -2,7 +2,6 @@
 // options mapped onto hierarchy/'s.
 #include "runners.h"
 
-#include <hrad/core/error.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/methods/hierarchical_dm.h>
 
@@ -40,10 +39,6 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
 
 MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                                const Snapshot& snapshot, const ProgressCallback& progress) {
-    if (o.hierarchy.clustering)
-        throw Error(
-            "--clustering on is not yet available with --method hierarchical-dm; use "
-            "--method hierarchical");
     HierarchicalDMOptions d = o.dm;
     d.hierarchy = hierarchicalOptions(o, progress);
     HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));

@@ -129,7 +129,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // 1. Discontinuities.
     DiscontinuityOptions discontinuityOptions = options.discontinuities;
     if (!discontinuityOptions.progress) discontinuityOptions.progress = options.hierarchy.progress;
-    const DiscontinuitySet set = computeDiscontinuities(scene, discontinuityOptions);
+    tbb::task_arena arena(options.hierarchy.threads > 0 ? options.hierarchy.threads
+                                                        : tbb::task_arena::automatic);
+    DiscontinuitySet set;
+    arena.execute([&] { set = computeDiscontinuities(scene, discontinuityOptions); });
     log().info("discontinuities: {} segments (D0 {}, D1 {}, D2 {}) in {:.3f} s", set.segmentCount(),
                set.stats.segmentsByOrder[0], set.stats.segmentsByOrder[1],
                set.stats.segmentsByOrder[2], set.stats.seconds);
@@ -139,12 +142,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     HierarchicalSolver solver(scene, vis, options.hierarchy);
     std::int64_t splits = 0;
     if (options.splitElements) {
-        std::vector<std::array<Vec2, 2>> segs;
-        for (int p = 0; p < int(set.perPatch.size()); ++p) {
-            segs.clear();
-            for (const auto& s : set.perPatch[p]) segs.push_back({s.a, s.b});
-            if (!segs.empty()) splits += solver.splitAlongSegments(p, segs);
-        }
+        std::vector<std::vector<std::array<Vec2, 2>>> segs(set.perPatch.size());
+        for (std::size_t p = 0; p < set.perPatch.size(); ++p)
+            for (const auto& s : set.perPatch[p]) segs[p].push_back({s.a, s.b});
+        splits = solver.splitAlongSegments(segs);
     }
     const double splitSeconds = secondsSince(tSplit);
     solver.run(onPass);
@@ -170,8 +171,6 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     std::vector<Color> value(points.size(), Color(0.0));
     std::vector<std::uint64_t> rays(points.size(), 0);
     const std::uint64_t seed = hashSeed(options.hierarchy.seed, 0x646d67ULL);
-    tbb::task_arena arena(options.hierarchy.threads > 0 ? options.hierarchy.threads
-                                                        : tbb::task_arena::automatic);
     ProgressReporter report(options.hierarchy.progress, "final gather (display mesh)",
                             points.size(), "points");
     arena.execute([&] {

@@ -15,6 +15,7 @@
 #include <array>
 #include <memory>
 #include <span>
+#include <vector>
 
 namespace hrad {
 
@@ -39,6 +40,10 @@ class HierarchicalSolver {
     /// Splits leaving a child below the minimum element area are skipped.
     /// Returns the number of splits. Throws Error once refinement has begun.
     int splitAlongSegments(int patch, std::span<const std::array<Vec2, 2>> segments);
+    /// The same for every patch at once (`perPatch[p]` for patch p; it may
+    /// be shorter than the patch count), with one update of the per-element
+    /// arrays: the form for scenes of many patches. Returns the splits.
+    std::int64_t splitAlongSegments(std::span<const std::vector<std::array<Vec2, 2>>> perPatch);
 
     /// Final gather over the links at surface point `x` of `patch`
     /// (Lischinski, Tampieri and Greenberg 1993, sec. 5): every link of x's

@@ -1,0 +1,77 @@
+// Clustering in hierarchical-dm (Smits, Arvo and Greenberg 1994; Sillion
+// 1995): the discontinuity splits on the patch elements under the cluster
+// tree, the final gather through cluster links, and the same result for any
+// thread count.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/visibility.h>
+#include <hrad/methods/hierarchical_dm.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace hrad;
+
+namespace {
+
+HierarchicalDMOptions dmOptions(bool clustering, int threads = 0) {
+    HierarchicalDMOptions o;
+    o.hierarchy.oracle = Oracle::BF;
+    o.hierarchy.bfEpsilon = 5e-4;
+    o.hierarchy.clustering = clustering;
+    o.hierarchy.threads = threads;
+    o.displayMesh.refineSize = 0.2;
+    o.gatherRays = 16;
+    return o;
+}
+
+/// Relative L2 difference of the display vertices' radiosity (the display
+/// mesh depends on the discontinuities alone, so both have the same).
+double vertexDifference(const MeshSolution& a, const MeshSolution& b) {
+    EXPECT_EQ(a.vertices, b.vertices);
+    double num = 0.0, den = 0.0;
+    for (std::size_t v = 0; v < a.vertexRadiosity.size(); ++v)
+        for (int c = 0; c < 3; ++c) {
+            const double d = a.vertexRadiosity[v][c] - b.vertexRadiosity[v][c];
+            num += d * d;
+            den += b.vertexRadiosity[v][c] * b.vertexRadiosity[v][c];
+        }
+    return std::sqrt(num / den);
+}
+
+}  // namespace
+
+TEST(HierarchicalDMClustering, AgreesWithTheUnclusteredSolve) {
+    // The direct light of the final gather is the same exact computation with
+    // or without clusters, and the indirect part differs by what the cluster
+    // links' isotropic transfer gets wrong, which the BF threshold bounds.
+    const Scene scene = roomWithBoxGrid(6);  // 40 patches
+    const Visibility vis(scene);
+    const HierarchicalDMResult off = solveHierarchicalDM(scene, vis, dmOptions(false));
+    const HierarchicalDMResult on = solveHierarchicalDM(scene, vis, dmOptions(true));
+    EXPECT_GT(on.display.stats["clusters"]["count"].get<int>(), 10);
+    EXPECT_GT(on.display.stats["discontinuity"]["element_splits"].get<int>(), 50);
+    EXPECT_EQ(on.display.stats["discontinuity"]["element_splits"],
+              off.display.stats["discontinuity"]["element_splits"]);
+    EXPECT_EQ(on.display.stats["links"]["initial_candidates"].get<std::size_t>(), 1u);
+    const double diff = vertexDifference(on.display, off.display);
+    std::printf("[ dm clustering ] display vertices, relative L2 against unclustered: %.4f\n",
+                diff);
+    EXPECT_LT(diff, 0.02);
+}
+
+TEST(HierarchicalDMClustering, BitIdenticalAcrossThreads) {
+    const Scene scene = roomWithBoxGrid(6);
+    const Visibility vis(scene);
+    const HierarchicalDMResult one = solveHierarchicalDM(scene, vis, dmOptions(true, 1));
+    const HierarchicalDMResult two = solveHierarchicalDM(scene, vis, dmOptions(true, 2));
+    // The wedges are traced in parallel: same segments in the same order.
+    EXPECT_EQ(one.discontinuities.points, two.discontinuities.points);
+    EXPECT_EQ(one.display.vertices, two.display.vertices);
+    ASSERT_EQ(one.display.vertexRadiosity.size(), two.display.vertexRadiosity.size());
+    for (std::size_t v = 0; v < one.display.vertexRadiosity.size(); ++v)
+        for (int c = 0; c < 3; ++c)
+            ASSERT_EQ(one.display.vertexRadiosity[v][c], two.display.vertexRadiosity[v][c]) << v;
+    EXPECT_EQ(one.leaves.radiosity, two.leaves.radiosity);
+}
