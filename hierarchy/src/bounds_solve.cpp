@@ -235,18 +235,26 @@ int HierarchyState::solveRadiosityBounds() {
     // is brought up to date every sweep: with a stale order the knapsack is
     // filled out of order, which is not an upper bound and makes the sweeps
     // oscillate.
+    // Links received by clusters: an upper bound per patch, outside the
+    // budget (a looser but still valid bound), and no lower bound.
+    const std::vector<float> upperShare = clusterUpperShares();
+    std::vector<Color> Hc;
     const bool exact = opts.bounds == BoundVariant::Conservative;
     const double tol = std::max(opts.solveTolerance, exact ? 1e-5 : 1e-4);
     int it = 0;
     while (it < opts.maxIterations) {
         std::fill(change.begin(), change.end(), 0.0);
+        clusterIrradianceUpper(upperShare, Bhi, Hc);
         tbb::parallel_for(0, np, [&](int p) {
             BoundsSweep sw{*this, Blo,   Bhi,   order, slackOffset, sortedSweep,
                            it,    loNew, hiNew, {},    {},          {}};
-            sw.visit(tree.root(p), {}, change[p]);
+            BoundsSweep::Sums down;
+            if (!Hc.empty()) down.hbase = Hc[p];
+            sw.visit(tree.root(p), down, change[p]);
         });
         Blo.swap(loNew);
         Bhi.swap(hiNew);
+        if (!Hc.empty()) clusterPullBounds();
         ++it;
         double total = 0.0;
         for (double c : change) total += c;

@@ -29,6 +29,17 @@
 // the other end gets too little (or too much); the oracle's threshold on
 // the power a link carries bounds what such a link can get wrong, so the
 // error goes to zero with epsilon.
+//
+// The range for the error-bounds oracle and the radiosity bounds
+// (Lischinski, Smits and Greenberg 1994, with clusters): every point pair
+// of the two spheres is at least d_min = d - r_p - r_q apart, and the
+// direction between them lies within alpha = asin((r_p + r_q) / d) of w, so
+// the kernel is at most c_m c_n / (pi d_min^2) for members m, n with c their
+// largest cosine within that cone, and
+//     F_pq <= sum_m A_m c_m  sum_n A_n c_n / (A_p pi d_min^2),
+// capped at 1; the lower bound is 0 (sampled rays prove no visibility). A
+// member of a receiving cluster is bounded by its own c_m, not by the
+// cluster's mean (HierarchyState::clusterIrradianceUpper).
 #pragma once
 
 #include <hrad/core/sampling.h>
@@ -146,6 +157,34 @@ inline double projectedArea(const HierarchyState& st, int e, Vec3 w) {
     return s;
 }
 
+/// The largest cos+ between unit normal n and a direction within angle
+/// alpha of unit w (|cos| if two-sided).
+inline double coneCosineMax(Vec3 n, Vec3 w, double alpha, bool twoSided) {
+    double c = glm::dot(n, w);
+    if (twoSided) c = std::abs(c);
+    const double theta = std::acos(std::clamp(c, -1.0, 1.0));
+    return theta <= alpha ? 1.0 : std::max(std::cos(theta - alpha), 0.0);
+}
+
+/// An upper bound of node e's projected area toward any direction within
+/// alpha of w: sum of A_m coneCosineMax over its members (its own area and
+/// normal for a surface element).
+inline double projectedAreaUpper(const HierarchyState& st, int e, Vec3 w, double alpha) {
+    if (st.tree.kind(e) == ElementTree::Kind::Surface)
+        return st.tree.area(e) * coneCosineMax(st.frame(e).n, w, alpha, st.isTwoSided(e));
+    double s = 0.0;
+    for (const int p : st.tree.members(e))
+        s += st.scene.patches[p].area *
+             coneCosineMax(st.scene.patches[p].frame.n, w, alpha, st.twoSided[p] != 0);
+    return s;
+}
+
+/// Half-angle of the cone of directions between the bounding spheres of a
+/// link's ends (radii rp, rq, centres dist apart, dist > rp + rq).
+inline double linkConeAngle(double rp, double rq, double dist) {
+    return std::asin(std::min(1.0, (rp + rq) / dist));
+}
+
 /// Evaluates interaction c (a cluster at one end at least, or a node with
 /// itself) for oracle O; see the file comment.
 template <class O>
@@ -200,10 +239,24 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
         d = LinkDecision::Drop;
         return;
     }
+    // The conservative range of the error-bounds oracle and the radiosity
+    // bounds (see the file comment): 0 to the kernel's bound summed member
+    // by member.
+    double hiP = F, hiQ = F * Ap / Aq, loP = hiP, loQ = hiQ;
+    if (st.linkRanges) {
+        const double alpha = linkConeAngle(rp, rq, dist), dmin = dist - rp - rq;
+        const double pair = projectedAreaUpper(st, p, w, alpha) *
+                            projectedAreaUpper(st, q, -w, alpha) / (kPi * dmin * dmin);
+        hiP = std::min(1.0, pair / Ap);
+        hiQ = std::min(1.0, pair / Aq);
+        loP = loQ = 0.0;
+    }
     LinkContext x{st, p, q, Ap, Aq, st.gathers(p), st.gathers(q)};
     x.Fest = F;
-    x.ploLo = x.ploHi = F;
-    x.qloLo = x.qloHi = F * Ap / Aq;
+    x.ploLo = loP;
+    x.ploHi = hiP;
+    x.qloLo = loQ;
+    x.qloHi = hiQ;
     auto refine = [&](bool coarse) {
         if (!coarse) return false;
         d = clusterSplit(st, p, q, rp, rq);
@@ -237,8 +290,14 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
                                        : LinkVisibility::Partial);
     }
     x.frac = frac;
-    x.loP = x.hiP = F * frac;
-    x.loQ = x.hiQ = F * frac * Ap / Aq;
+    if (st.linkRanges) {
+        x.loP = x.loQ = 0.0;
+        x.hiP = hiP;
+        x.hiQ = hiQ;
+    } else {
+        x.loP = x.hiP = F * frac;
+        x.loQ = x.hiQ = F * frac * Ap / Aq;
+    }
     if (refine(O::refineAfterVisibility(x))) return;
     F *= frac;
     if (!(F > 0.0)) {
@@ -246,8 +305,10 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
         return;
     }
     c.F = float(F);
-    c.loP = c.hiP = float(F);
-    c.loQ = c.hiQ = float(F * Ap / Aq);
+    c.loP = float(x.loP);
+    c.hiP = float(x.hiP);
+    c.loQ = float(x.loQ);
+    c.hiQ = float(x.hiQ);
     c.vis = cls;
     d = LinkDecision::Accept;
 }

@@ -61,7 +61,13 @@ void HierarchyState::prepareClusterLinks() {
     });
 }
 
-void HierarchyState::clusterIrradiance(std::vector<Color>& Hc) const {
+namespace {
+
+/// Hc[p] = sum of term(p, a, l) over the links l received by the cluster
+/// ancestors a of patch p, in parallel over the patches.
+template <class Term>
+void sumOverAncestorClusterLinks(const HierarchyState& st, std::vector<Color>& Hc, Term&& term) {
+    const ElementTree& tree = st.tree;
     const int np = tree.patchCount();
     Hc.clear();
     if (tree.clusterCount() == 0) return;
@@ -69,18 +75,68 @@ void HierarchyState::clusterIrradiance(std::vector<Color>& Hc) const {
     tbb::parallel_for(tbb::blocked_range<int>(0, np, 64), [&](const tbb::blocked_range<int>& rg) {
         for (int p = rg.begin(); p != rg.end(); ++p) {
             Color h(0.0);
-            for (int a = tree.clusterOf(p); a >= 0; a = tree.parent(a)) {
-                for (std::uint32_t l = links.offset[a]; l < links.offset[a + 1]; ++l) {
-                    const int s = links.source[l];
-                    const Vec3 w = glm::normalize(tree.centroid(s) - tree.centroid(a));
-                    const double k = double(links.formFactor[l]) * double(clusterShare[l]) *
-                                     patchCosine(*this, p, w);
-                    h += k * B[s];
-                }
-            }
+            for (int a = tree.clusterOf(p); a >= 0; a = tree.parent(a))
+                for (std::uint32_t l = st.links.offset[a]; l < st.links.offset[a + 1]; ++l)
+                    h += term(p, a, l);
             Hc[p] = h;
         }
     });
+}
+
+}  // namespace
+
+void HierarchyState::clusterIrradiance(std::vector<Color>& Hc) const {
+    sumOverAncestorClusterLinks(*this, Hc, [&](int p, int a, std::uint32_t l) {
+        const int s = links.source[l];
+        const Vec3 w = glm::normalize(tree.centroid(s) - tree.centroid(a));
+        const double k =
+            double(links.formFactor[l]) * double(clusterShare[l]) * patchCosine(*this, p, w);
+        return k * B[s];
+    });
+}
+
+std::vector<float> HierarchyState::clusterUpperShares() const {
+    std::vector<float> share(links.size(), 0.f);
+    if (tree.clusterCount() == 0) return share;
+    tbb::parallel_for(0, tree.size(), [&](int r) {
+        if (tree.kind(r) != ElementTree::Kind::Cluster) return;
+        for (std::uint32_t l = links.offset[r]; l < links.offset[r + 1]; ++l) {
+            const int s = links.source[l];
+            const Vec3 d = tree.centroid(s) - tree.centroid(r);
+            const double dist = glm::length(d);
+            const double alpha = linkConeAngle(nodeRadius(r), nodeRadius(s), dist);
+            const double proj = projectedAreaUpper(*this, r, d / dist, alpha);
+            share[l] = proj > 0.0 ? float(tree.area(r) / proj) : 0.f;
+        }
+    });
+    return share;
+}
+
+void HierarchyState::clusterIrradianceUpper(std::span<const float> upperShare,
+                                            std::span<const Color> sourceHi,
+                                            std::vector<Color>& Hc) const {
+    sumOverAncestorClusterLinks(*this, Hc, [&](int p, int a, std::uint32_t l) {
+        const int s = links.source[l];
+        const Vec3 d = tree.centroid(s) - tree.centroid(a);
+        const double dist = glm::length(d);
+        const double alpha = linkConeAngle(nodeRadius(a), nodeRadius(s), dist);
+        const double k = double(links.upper[l]) * double(upperShare[l]) *
+                         coneCosineMax(scene.patches[p].frame.n, d / dist, alpha, twoSided[p] != 0);
+        return std::min(k, 1.0) * sourceHi[s];
+    });
+}
+
+void HierarchyState::clusterPullBounds() {
+    for (int e = tree.size() - 1; e >= 0; --e) {
+        if (tree.kind(e) != ElementTree::Kind::Cluster) continue;
+        Color lo(kInf), hi(-kInf);
+        for (int c = tree.firstChild(e); c < tree.firstChild(e) + tree.childCount(e); ++c) {
+            lo = glm::min(lo, Blo[c]);
+            hi = glm::max(hi, Bhi[c]);
+        }
+        Blo[e] = lo;
+        Bhi[e] = hi;
+    }
 }
 
 void HierarchyState::clusterPull() {

@@ -86,6 +86,7 @@ nlohmann::json HierarchicalOptions::toJson() const {
             {"max_initial_links", maxInitialLinks},
             {"max_links", maxLinks},
             {"clustering", clustering},
+            {"cluster_above_patches", clusterAbovePatches},
             {"linear_push", linearPush},
             {"max_passes", maxPasses},
             {"solver", std::string(toString(solver))},

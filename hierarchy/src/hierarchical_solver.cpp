@@ -37,10 +37,6 @@ void checkOptions(const HierarchicalOptions& o) {
     if (o.maxIterations < 1)
         fail(fmt::format("max iterations must be >= 1 (got {})", o.maxIterations));
     if (o.threads < 0) fail(fmt::format("threads must be >= 0 (got {})", o.threads));
-    if (o.clustering && (o.oracle == Oracle::Bounds || o.alwaysSolveBounds))
-        fail(
-            "clustering needs the f or bf oracle (the error-bounds oracle and the radiosity "
-            "bounds do not cover cluster links)");
     if (o.finalGatherRays < 1)
         fail(fmt::format("final gather rays must be >= 1 (got {})", o.finalGatherRays));
 }
@@ -50,14 +46,22 @@ int arenaThreads(const HierarchicalOptions& o) {
     return o.threads > 0 ? o.threads : tbb::task_arena::automatic;
 }
 
+/// The options with clustering switched on where the patch count asks for
+/// it (clusterAbovePatches).
+HierarchicalOptions withAutomaticClustering(HierarchicalOptions o, const Scene& scene) {
+    if (o.clusterAbovePatches > 0 && scene.patches.size() >= o.clusterAbovePatches)
+        o.clustering = true;
+    return o;
+}
+
 }  // namespace
 
 HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const HierarchicalOptions& o)
     : scene(sc),
       vis(v),
-      opts(o),
+      opts(withAutomaticClustering(o, sc)),
       arena(arenaThreads(o)),
-      tree(o.clustering ? ElementTree(sc, buildClusterBvh(sc)) : ElementTree(sc)),
+      tree(opts.clustering ? ElementTree(sc, buildClusterBvh(sc)) : ElementTree(sc)),
       bvh(sc) {
     // The final gather re-evaluates links to their source's polygon; cluster
     // sources have none.
@@ -259,46 +263,23 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     // solution resolves s further, its children (whose factors sum to s's)
     // carry their own radiosity.
     auto gather = [&](auto&& self, int s, bool full) -> void {
-        if (t.kind(s) == ElementTree::Kind::Cluster) {
-            // A cluster source has no polygon: its isotropic point factor
-            // (cluster_links.h, with x as a point receiver), or its children
-            // where x sees it at a large factor.
+        // A cluster source has no polygon: its isotropic point factor
+        // (cluster_links.h, with x as a point receiver).
+        const bool cluster = t.kind(s) == ElementTree::Kind::Cluster;
+        double F = 0.0;
+        Vec3 w(0.0), sn(0.0);
+        if (cluster) {
             const Vec3 d = t.centroid(s) - x;
             const double r2 = glm::dot(d, d);
             if (!(r2 > 0.0)) return;
-            const Vec3 w = d / std::sqrt(r2);
-            const double F = std::min(
+            w = d / std::sqrt(r2);
+            F = std::min(
                 1.0, t.area(s) * st.clusterCosine[s] * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
-            if (!(F > 0.0)) return;
-            if (F > descendFactor) {
-                for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
-                    self(self, c, full);
-                return;
-            }
-            const Color b = sourceValue(s);
-            if (maxComponent(b) <= 0.0) return;
-            double visible = 1.0;
-            if (!full) {
-                Rng rng(hashSeed(seed, std::uint64_t(s)));
-                ClusterScratch sc;
-                sampleNode(st, s, -w, std::max(shadowRays, 1), rng, sc, 0);
-                q.clear();
-                for (std::size_t i = 0; i < sc.pts[0].size(); ++i)
-                    q.push_back({x, sc.pts[0][i], patch, sc.pid[0][i]});
-                blocked.assign(q.size(), 0);
-                st.vis.occluded(q, blocked);
-                rays += q.size();
-                int open = 0;
-                for (const std::uint8_t bl : blocked) open += bl ? 0 : 1;
-                visible = q.empty() ? 0.0 : double(open) / double(q.size());
-            }
-            h += (F * visible) * b;
-            return;
+        } else {
+            t.polygon(s, poly);
+            sn = st.frame(s).n;
+            F = pointPolygonFormFactor(x, n, poly, sn, st.isTwoSided(s));
         }
-        const int sp = t.patch(s);
-        t.polygon(s, poly);
-        const Vec3 sn = st.frame(s).n;
-        const double F = pointPolygonFormFactor(x, n, poly, sn, st.isTwoSided(s));
         if (!(F > 0.0)) return;
         if (!t.isLeaf(s) && F > descendFactor) {
             for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
@@ -308,7 +289,21 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         const Color b = sourceValue(s);
         if (maxComponent(b) <= 0.0) return;
         double visible = 1.0;
-        if (!full) {
+        if (!full && cluster) {
+            Rng rng(hashSeed(seed, std::uint64_t(s)));
+            ClusterScratch sc;
+            sampleNode(st, s, -w, std::max(shadowRays, 1), rng, sc, 0);
+            q.clear();
+            for (std::size_t i = 0; i < sc.pts[0].size(); ++i)
+                q.push_back({x, sc.pts[0][i], patch, sc.pid[0][i]});
+            blocked.assign(q.size(), 0);
+            st.vis.occluded(q, blocked);
+            rays += q.size();
+            int open = 0;
+            for (const std::uint8_t bl : blocked) open += bl ? 0 : 1;
+            visible = q.empty() ? 0.0 : double(open) / double(q.size());
+        } else if (!full) {
+            const int sp = t.patch(s);
             const PolygonSampler sampler(poly);
             Rng rng(hashSeed(seed, std::uint64_t(s)));
             stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);

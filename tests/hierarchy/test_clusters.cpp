@@ -14,6 +14,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <utility>
 #include <vector>
 
 using namespace hrad;
@@ -282,10 +284,90 @@ TEST(Clustering, SolvesWhatTheInitialLinkLimitRefuses) {
     EXPECT_LT(floor / a, 2.0);
 }
 
-TEST(Clustering, RefusedWithTheBoundsOracle) {
-    const Scene scene = roomWithBoxGrid(4);
+namespace {
+
+/// Leaves of `solver` whose bounds miss `value(e)` by more than `slack`
+/// relative, and the number of links with a cluster end.
+std::pair<int, std::size_t> boundsMisses(const HierarchicalSolver& solver,
+                                         const std::function<Color(int)>& value, double slack) {
+    const ElementTree& t = solver.elements();
+    int outside = 0;
+    for (const int e : t.leaves()) {
+        const Color v = value(e);
+        for (int c = 0; c < 3; ++c)
+            outside += solver.radiosityLower()[e][c] > v[c] * (1 + slack) ||
+                       solver.radiosityUpper()[e][c] < v[c] * (1 - slack);
+    }
+    const LinkSet& L = solver.links();
+    std::size_t clusterLinks = 0;
+    for (std::size_t l = 0; l < L.size(); ++l)
+        clusterLinks += t.kind(L.receiver[l]) == ElementTree::Kind::Cluster ||
+                        t.kind(L.source[l]) == ElementTree::Kind::Cluster;
+    return {outside, clusterLinks};
+}
+
+HierarchicalOptions clusteredBounds(double epsilon) {
+    HierarchicalOptions o = clustered(1e-3);
+    o.oracle = Oracle::Bounds;
+    o.bounds = BoundVariant::Conservative;
+    o.boundsEpsilon = epsilon;
+    return o;
+}
+
+}  // namespace
+
+TEST(ClusterBounds, HoldTheClutteredFurnacesExactAnswer) {
+    // B = E / (1 - rho) at every point; the conservative bounds, with the
+    // cluster links' ranges (0 to the member-by-member kernel bound), must
+    // hold it at every leaf.
+    const Color rho(0.5, 0.3, 0.8);
+    const Scene scene = clutteredFurnace(3, rho, Color(1.0 / kPi));
     const Visibility vis(scene);
-    HierarchicalOptions o;
-    o.clustering = true;
-    EXPECT_THROW(HierarchicalSolver(scene, vis, o), Error);
+    const Color exact = Color(1.0) / (Color(1.0) - rho);
+    HierarchicalSolver solver(scene, vis, clusteredBounds(1e-3));
+    solver.run();
+    ASSERT_TRUE(solver.hasBounds());
+    const auto [outside, clusterLinks] = boundsMisses(
+        solver, [&](int) { return exact; }, 1e-5);
+    std::printf("[ cluttered furnace, bounds ] %zu cluster links, %d leaf bounds miss\n",
+                clusterLinks, outside);
+    EXPECT_GT(clusterLinks, 10u);
+    EXPECT_EQ(outside, 0);
+}
+
+TEST(ClusterBounds, BracketAFineSolution) {
+    // A room with boxes: the clustered, coarse bounds solve against a fine
+    // unclustered solve (BF 2e-5) at the leaves' centroids. The fine solve
+    // is within about 1% of the true field away from shadow boundaries, so
+    // the bounds must hold it to that.
+    const Scene scene = roomWithBoxGrid(8);
+    const Visibility vis(scene);
+    HierarchicalOptions fineOptions = clustered(2e-5);
+    fineOptions.clustering = false;
+    HierarchicalSolver fine(scene, vis, fineOptions);
+    fine.run();
+    HierarchicalSolver solver(scene, vis, clusteredBounds(2e-3));
+    solver.run();
+    ASSERT_TRUE(solver.hasBounds());
+    const ElementTree& t = solver.elements();
+    const auto [outside, clusterLinks] = boundsMisses(
+        solver, [&](int e) { return fine.radiosityAt(t.patch(e), t.centroid(e)); }, 0.01);
+    std::printf("[ room, bounds ] %zu leaves, %zu cluster links, %d leaf bounds miss\n",
+                t.leaves().size(), clusterLinks, outside);
+    EXPECT_GT(clusterLinks, 10u);
+    EXPECT_EQ(outside, 0);
+}
+
+TEST(Clustering, OnByItselfFromThePatchThreshold) {
+    const Scene scene = roomWithBoxGrid(30);  // 160 patches
+    const Visibility vis(scene);
+    for (const std::size_t above : {std::size_t(0), std::size_t(161), std::size_t(160)}) {
+        HierarchicalOptions o = clustered(1e-3);
+        o.clustering = false;
+        o.clusterAbovePatches = above;
+        o.maxPasses = 1;
+        HierarchicalSolver solver(scene, vis, o);
+        solver.refine();
+        EXPECT_EQ(solver.elements().clusterCount() > 0, above == 160) << above;
+    }
 }

@@ -142,10 +142,20 @@ struct HierarchicalOptions {
     /// its members' area-weighted mean, and what it receives over a link is
     /// handed to its members in proportion to their projected area toward
     /// the source (power is kept per link). Visibility between clusters from
-    /// shadow rays between points sampled on their members. Not with the
-    /// bounds oracle or alwaysSolveBounds (the cluster transfer has no
-    /// conservative range), and without the final gather. Default off.
+    /// shadow rays between points sampled on their members. For the
+    /// error-bounds oracle and the radiosity bounds a cluster link has the
+    /// conservative range 0 to the kernel's bound summed member by member
+    /// (cluster_links.h). Without the leaf final gather (finalGather); the
+    /// final gather of hierarchical-dm covers cluster links. Default off;
+    /// on by itself from clusterAbovePatches patches.
     bool clustering = false;
+    /// Cluster without being asked (as if clustering were on) from this
+    /// many patches; 0 = only when clustering is on. Below it the initial
+    /// links between facing patches are cheap and exact; from a few
+    /// thousand patches they are the refinement's largest cost and soon
+    /// above maxInitialLinks (room-boxes-K passes 4,000,000 candidates near
+    /// 3,000 patches). Default 2,000.
+    std::size_t clusterAbovePatches = 2000;
     /// Stop with an Error once refinement would hold more links than this.
     /// Default 100,000,000 (a few GB).
     std::size_t maxLinks = 100'000'000;
@@ -274,7 +284,11 @@ void HierarchicalOptions::fields(V&& v) {
                    .group = hi,
                    .doc = "Cluster the patches (Smits et al. 1994, Sillion 1995): one initial "
                           "link between the root clusters instead of one per pair of facing "
-                          "patches; with the f or bf oracle, no final gather"});
+                          "patches (on by itself from --cluster-above-patches patches)"});
+    v(clusterAbovePatches,
+      {.name = "cluster-above-patches",
+       .group = hi,
+       .doc = "Cluster as with --clustering from this many patches (0: only with --clustering)"});
     v(maxInitialLinks,
       positive({.name = "max-initial-links",
                 .group = hi,

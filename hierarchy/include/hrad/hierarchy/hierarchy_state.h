@@ -14,6 +14,7 @@
 #include <tbb/task_arena.h>
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace hrad {
@@ -173,6 +174,22 @@ struct HierarchyState {
     /// Every cluster's B (and bounds) as the area-weighted mean of its
     /// children's, children first.
     void clusterPull();
+    /// For the radiosity bounds, per directed link received by a cluster:
+    /// A_r over the upper bound of its projected area toward the source
+    /// (cluster_links.h, projectedAreaUpper; 0 for links received by
+    /// surfaces).
+    std::vector<float> clusterUpperShares() const;
+    /// Per patch, an upper bound of the irradiance its cluster ancestors'
+    /// links bring to any point of it, from the sources' upper radiosity
+    /// `sourceHi`: the link's upper form factor, times the share above,
+    /// times the patch's largest cosine toward the source's sphere, so that
+    /// a member turned toward the source gets its own bound, not the
+    /// cluster's mean (the lower bound of a cluster link is 0).
+    void clusterIrradianceUpper(std::span<const float> upperShare, std::span<const Color> sourceHi,
+                                std::vector<Color>& Hc) const;
+    /// Every cluster's B_lo and B_hi as the minimum and maximum of its
+    /// children's, children first.
+    void clusterPullBounds();
     /// The initial links with clusters: the root cluster with itself.
     std::vector<Interaction> clusterInitialLinks() const;
 
