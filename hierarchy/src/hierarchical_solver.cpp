@@ -6,6 +6,7 @@
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
+#include "bases/bases.h"
 #include "oracles/oracles.h"
 
 #include <tbb/parallel_for.h>
@@ -99,10 +100,12 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     Bmin = B;
     Bmax = B;
     H.assign(n, Color(0.0));
-    Gu = H;
-    Gv = H;
-    Mu = H;
-    Mv = H;
+    withBasis(opts, [&](auto basis) {
+        coefSize = decltype(basis)::coefficients(opts);
+        links.couplingSize = decltype(basis)::coupling(opts);
+    });
+    coefB.assign(n * std::size_t(coefSize), Color(0.0));
+    coefH.assign(n * std::size_t(coefSize), Color(0.0));
     links.offset.assign(n + 1, 0);
     buildPatchElements();
 }

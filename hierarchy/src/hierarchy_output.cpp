@@ -191,7 +191,7 @@ std::vector<Color> HierarchyState::vertexRadiosity(const MeshSolution& sol,
     for (int e = 0; e < tree.size(); ++e) {  // parents have smaller ids
         const int par = tree.parent(e);
         down[e] = Basis::own(*this, e);
-        if (par >= 0) down[e] = Basis::inherit(down[e], down[par], local[e] - local[par]);
+        if (par >= 0) down[e] = Basis::inherit(*this, e, down[e], down[par], local[e] - local[par]);
     }
     std::vector<Color> sum(sol.vertices.size(), Color(0.0));
     std::vector<double> w(sol.vertices.size(), 0.0);
@@ -201,8 +201,8 @@ std::vector<Color> HierarchyState::vertexRadiosity(const MeshSolution& sol,
         const double a = tree.area(e);
         for (std::uint32_t k = sol.cornerOffset[li]; k < sol.cornerOffset[li + 1]; ++k) {
             const std::uint32_t v = sol.corners[k];
-            const Vec2 dx = f.toLocal(sol.vertices[v]) - local[e];
-            const Color hv = glm::max(Basis::at(down[e], dx), Color(0.0));
+            const Color hv =
+                glm::max(Basis::atPoint(*this, e, down[e], f.toLocal(sol.vertices[v])), Color(0.0));
             sum[v] += a * (emission(e) + reflectance(e) * hv);
             w[v] += a;
         }

@@ -1,6 +1,8 @@
 #include <hrad/core/error.h>
 #include <hrad/hierarchy/links.h>
 
+#include <algorithm>
+
 namespace hrad {
 
 void LinkSet::clear() {
@@ -10,10 +12,7 @@ void LinkSet::clear() {
     lower.clear();
     upper.clear();
     visibility.clear();
-    gradU.clear();
-    gradV.clear();
-    srcGradU.clear();
-    srcGradV.clear();
+    coupling.clear();
     offset.assign(1, 0);
 }
 
@@ -24,10 +23,7 @@ void LinkSet::reserve(std::size_t n) {
     lower.reserve(n);
     upper.reserve(n);
     visibility.reserve(n);
-    gradU.reserve(n);
-    gradV.reserve(n);
-    srcGradU.reserve(n);
-    srcGradV.reserve(n);
+    coupling.reserve(n * std::size_t(couplingSize));
 }
 
 void LinkSet::sortByReceiver(int elements) {
@@ -51,19 +47,20 @@ void LinkSet::sortByReceiver(int elements) {
     permute(lower);
     permute(upper);
     permute(visibility);
-    permute(gradU);
-    permute(gradV);
-    permute(srcGradU);
-    permute(srcGradV);
+    if (couplingSize > 0) {
+        const std::size_t m = std::size_t(couplingSize);
+        const std::vector<float> copy = coupling;
+        for (std::size_t i = 0; i < n; ++i)
+            std::copy_n(copy.begin() + std::ptrdiff_t(order[i] * m), m,
+                        coupling.begin() + std::ptrdiff_t(i * m));
+    }
 }
 
 std::size_t LinkSet::bytes() const {
     return receiver.capacity() * sizeof(std::int32_t) + source.capacity() * sizeof(std::int32_t) +
            formFactor.capacity() * sizeof(float) + lower.capacity() * sizeof(float) +
            upper.capacity() * sizeof(float) + visibility.capacity() +
-           (gradU.capacity() + gradV.capacity() + srcGradU.capacity() + srcGradV.capacity()) *
-               sizeof(float) +
-           offset.capacity() * sizeof(std::uint32_t);
+           coupling.capacity() * sizeof(float) + offset.capacity() * sizeof(std::uint32_t);
 }
 
 }  // namespace hrad

@@ -400,15 +400,21 @@ std::vector<Interaction> HierarchyState::initialCandidatePairs() const {
 
 void HierarchyState::expandLinks() {
     LinkSet L;
+    L.couplingSize = links.couplingSize;
     std::size_t n = 0;
     for (const Interaction& c : pairs) n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
     L.reserve(n);
     withBasis(opts, [&](auto basis) {
         using Basis = decltype(basis);
-        for (const Interaction& c : pairs) {
+        std::vector<float> blocks;
+        Basis::couplePairs(*this, pairs, blocks);
+        const std::size_t m = std::size_t(L.couplingSize);
+        for (std::size_t i = 0; i < pairs.size(); ++i) {
+            const Interaction& c = pairs[i];
             const double apq = tree.area(c.p) / tree.area(c.q);
-            if (gathers(c.p)) Basis::expand(L, c, true, apq);
-            if (gathers(c.q)) Basis::expand(L, c, false, apq);
+            const float* k = blocks.empty() ? nullptr : blocks.data() + i * m;
+            if (gathers(c.p)) Basis::expand(L, c, true, apq, k);
+            if (gathers(c.q)) Basis::expand(L, c, false, apq, k);
         }
     });
     L.sortByReceiver(tree.size());

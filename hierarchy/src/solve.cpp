@@ -33,10 +33,8 @@ void HierarchyState::growElementArrays() {
     Bmin.resize(n);
     Bmax.resize(n);
     H.resize(n, Color(0.0));
-    Gu.resize(n, Color(0.0));
-    Gv.resize(n, Color(0.0));
-    Mu.resize(n, Color(0.0));
-    Mv.resize(n, Color(0.0));
+    coefB.resize(n * std::size_t(coefSize), Color(0.0));
+    coefH.resize(n * std::size_t(coefSize), Color(0.0));
     local.resize(n);
     for (std::size_t e = old; e < n; ++e) {
         local[e] = frame(int(e)).toLocal(tree.centroid(int(e)));
@@ -86,6 +84,7 @@ struct Sweeper {
             const Color b = st.emission(e) + st.reflectance(e) * glm::max(down.h, Color(0.0));
             change += t.area(e) * absSum(b - st.B[e]);
             st.B[e] = st.Bmin[e] = st.Bmax[e] = b;
+            Basis::setLeaf(st, e, down);
             return b;
         }
         Color sum(0.0), mn(kInf), mx(-kInf);

@@ -9,6 +9,10 @@
 //     child (descend) and how a parent's coefficients are pulled from its
 //     children (pull, after the parent's mean B is set);
 //   - how the pushed irradiance is evaluated at a point of the element (at).
+// Storage is generic: per element, HierarchyState::coefSize colours of
+// radiosity and of irradiance coefficients beyond the means B and H
+// (coefficients(opts)); per link, LinkSet::couplingSize floats beyond F
+// (coupling(opts)).
 // Bases: constant_basis.h, linear_push_basis.h. A Galerkin basis (Zatz
 // 1993; Gortler, Schroder, Cohen and Hanrahan 1993) is another such type,
 // with its coefficients beside B and its coupling beside F.
@@ -28,13 +32,13 @@ struct LinkGeometry {
 };
 
 /// Appends the directed link of `c` received by p (towardsP) or by q, with
-/// coupling (gu, gv, sgu, sgv); apq = A_p / A_q.
-inline void pushLink(LinkSet& L, const Interaction& c, bool towardsP, double apq, float gu = 0.f,
-                     float gv = 0.f, float sgu = 0.f, float sgv = 0.f) {
+/// coupling `block` (L.couplingSize floats, or none); apq = A_p / A_q.
+inline void pushLink(LinkSet& L, const Interaction& c, bool towardsP, double apq,
+                     const float* block = nullptr) {
     if (towardsP)
-        L.push(c.p, c.q, c.F, c.loP, c.hiP, c.vis, gu, gv, sgu, sgv);
+        L.push(c.p, c.q, c.F, c.loP, c.hiP, c.vis, block);
     else
-        L.push(c.q, c.p, float(double(c.F) * apq), c.loQ, c.hiQ, c.vis, gu, gv, sgu, sgv);
+        L.push(c.q, c.p, float(double(c.F) * apq), c.loQ, c.hiQ, c.vis, block);
 }
 
 }  // namespace hrad

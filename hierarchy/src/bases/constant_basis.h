@@ -6,6 +6,9 @@
 
 #include "basis.h"
 
+#include <span>
+#include <vector>
+
 namespace hrad {
 
 struct ConstantBasis {
@@ -14,9 +17,13 @@ struct ConstantBasis {
         Color h{0.0};
     };
 
-    /// No coupling beyond F.
+    /// No coefficients beyond the means, no coupling beyond F.
+    static int coefficients(const HierarchicalOptions&) { return 0; }
+    static int coupling(const HierarchicalOptions&) { return 0; }
     static void couple(Interaction&, const LinkGeometry&) {}
-    static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq) {
+    static void couplePairs(const HierarchyState&, std::span<const Interaction>,
+                            std::vector<float>&) {}
+    static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq, const float*) {
         pushLink(L, c, towardsP, apq);
     }
 
@@ -34,6 +41,8 @@ struct ConstantBasis {
         d.h += st.H[e];
         return d;
     }
+    /// A leaf's coefficients beyond B from what it received (none).
+    static void setLeaf(HierarchyState&, int, const Down&) {}
     /// Coefficients of inner element e from its children's (B[e] is set).
     static void pull(HierarchyState&, int) {}
     /// The pushed irradiance at offset dx from the element's centroid.
@@ -42,7 +51,13 @@ struct ConstantBasis {
     /// parent's centroid to e's): descend in the summation order of the
     /// vertex reconstruction.
     static Down own(const HierarchyState& st, int e) { return {st.H[e]}; }
-    static Down inherit(const Down& own, const Down& parent, Vec2) { return {own.h + parent.h}; }
+    static Down inherit(const HierarchyState&, int, const Down& own, const Down& parent, Vec2) {
+        return {own.h + parent.h};
+    }
+    /// The pushed irradiance at point x (patch frame) of element e.
+    static Color atPoint(const HierarchyState& st, int e, const Down& d, Vec2 x) {
+        return at(d, x - st.local[e]);
+    }
 };
 
 }  // namespace hrad

@@ -111,11 +111,21 @@ struct HierarchyState {
     std::vector<float> clusterShare;
     // Per element (all levels).
     std::vector<Color> B, H, Blo, Bhi;
-    /// Per element, the linear push's coefficients (bases/linear_push_basis.h):
-    /// gradient of the gathered irradiance in its frame, and first moment of
-    /// its radiosity about its centroid, pulled up with B.
-    std::vector<Color> Gu, Gv;
-    std::vector<Color> Mu, Mv;
+    /// Per element, the basis's coefficients beyond the means B and H
+    /// (hierarchy/src/bases/): `coefSize` colours of its radiosity (coefB)
+    /// and of its gathered irradiance (coefH), element e's from
+    /// [e * coefSize]. None in the constant basis; the linear push's are
+    /// listed in linear_push_basis.h, a Galerkin basis's in galerkin_basis.h.
+    int coefSize = 0;
+    std::vector<Color> coefB, coefH;
+    Color* bCoef(int e) { return coefB.data() + std::size_t(e) * std::size_t(coefSize); }
+    const Color* bCoef(int e) const {
+        return coefB.data() + std::size_t(e) * std::size_t(coefSize);
+    }
+    Color* hCoef(int e) { return coefH.data() + std::size_t(e) * std::size_t(coefSize); }
+    const Color* hCoef(int e) const {
+        return coefH.data() + std::size_t(e) * std::size_t(coefSize);
+    }
     /// Per element: centroid in its patch frame.
     std::vector<Vec2> local;
     /// Per element: the smallest and largest leaf radiosity below it (the

@@ -22,33 +22,34 @@ struct LinkSet {
     /// receiver, visibility included (bounds oracle; else lower = upper = F).
     std::vector<float> lower, upper;
     std::vector<std::uint8_t> visibility;  ///< LinkVisibility
-    /// The linear push's coupling (hierarchy/src/bases/linear_push_basis.h;
-    /// zero in the constant basis). Gradient of the point-to-source form
-    /// factor over the receiver, in the receiver patch's frame (u, v); zero
-    /// unless fully visible.
-    std::vector<float> gradU, gradV;
-    /// Gradient of the source's point factor to the receiver over the source,
-    /// in the source patch's frame, times A_s / A_r: with the first moment
-    /// of the source's radiosity it gives what a varying source sends.
-    std::vector<float> srcGradU, srcGradV;
+    /// The basis's coupling of each link beyond F (hierarchy/src/bases/):
+    /// `couplingSize` floats per link, link l's from coupling[l *
+    /// couplingSize]. None in the constant basis; the linear push's four are
+    /// listed in linear_push_basis.h, a Galerkin basis's n_r x n_s block in
+    /// galerkin_basis.h.
+    int couplingSize = 0;
+    std::vector<float> coupling;
     /// Links received by element e: [offset[e], offset[e+1]) (after sortByReceiver).
     std::vector<std::uint32_t> offset{0};
 
     std::size_t size() const { return receiver.size(); }
     void clear();
     void reserve(std::size_t n);
+    /// Appends a link; `block` (couplingSize floats) is its coupling, zero
+    /// if null.
     void push(std::int32_t r, std::int32_t s, float f, float lo, float hi, std::uint8_t v,
-              float gu = 0.f, float gv = 0.f, float sgu = 0.f, float sgv = 0.f) {
-        gradU.push_back(gu);
-        gradV.push_back(gv);
-        srcGradU.push_back(sgu);
-        srcGradV.push_back(sgv);
+              const float* block = nullptr) {
+        for (int k = 0; k < couplingSize; ++k) coupling.push_back(block ? block[k] : 0.f);
         receiver.push_back(r);
         source.push_back(s);
         formFactor.push_back(f);
         lower.push_back(lo);
         upper.push_back(hi);
         visibility.push_back(v);
+    }
+    /// Link l's coupling block.
+    const float* couplingOf(std::size_t l) const {
+        return coupling.data() + l * std::size_t(couplingSize);
     }
     /// Stable counting sort by receiver; builds `offset` for `elements` elements.
     void sortByReceiver(int elements);
