@@ -1,12 +1,14 @@
 // VTK XML output and read-back. This is the only translation unit that
 // includes VTK (docs/architecture.md: VTK only in vtk_io.cpp).
 #include <hrad/core/error.h>
+#include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/output_dir.h>
 #include <hrad/core/vtk_io.h>
 
 #include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkCellType.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
@@ -17,8 +19,11 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkStringArray.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridWriter.h>
 
 #include <algorithm>
 #include <cmath>
@@ -205,6 +210,70 @@ void writeVtp(const std::filesystem::path& path, const PolyData& data, ProgressR
     if (writer->Write() != 1 || writer->GetErrorCode() != 0)
         throw Error(fmt::format("{}: cannot write VTK file", path.string()));
     if (progress) counted.to(1.0);
+}
+
+int lagrangeQuadNode(int i, int j, int p) {
+    // vtkHigherOrderQuadrilateral::PointIndexFromIJK.
+    const bool ib = i == 0 || i == p, jb = j == 0 || j == p;
+    if (ib && jb) return i ? (j ? 2 : 1) : (j ? 3 : 0);
+    if (jb) return 4 + (i - 1) + (j ? 2 * (p - 1) : 0);
+    if (ib) return 4 + (j - 1) + (i ? p - 1 : 3 * (p - 1));
+    return 4 + 4 * (p - 1) + (i - 1) + (p - 1) * (j - 1);
+}
+
+int lagrangeTriangleNode(int i, int j, int p) {
+    HRAD_ASSERT(p <= 3 && i >= 0 && j >= 0 && i + j <= p, "triangle node ({}, {}) of {}", i, j, p);
+    if (i == 0 && j == 0) return 0;
+    if (i == p) return 1;
+    if (j == p) return 2;
+    if (j == 0) return 3 + (i - 1);                    // edge 0 -> 1
+    if (i + j == p) return 3 + (p - 1) + (j - 1);      // edge 1 -> 2
+    if (i == 0) return 3 + 2 * (p - 1) + (p - j - 1);  // edge 2 -> 0
+    return 3 + 3 * (p - 1);                            // the interior node of p = 3
+}
+
+void writeLagrangeVtu(const std::filesystem::path& path, const LagrangeMesh& m) {
+    const std::size_t nCells = m.cellCount();
+    if (m.offsets.empty() || m.offsets.back() != m.connectivity.size() || m.quad.size() != nCells)
+        throw Error(fmt::format("{}: inconsistent Lagrange cells", path.string()));
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(vtkIdType(m.points.size()));
+    for (std::size_t i = 0; i < m.points.size(); ++i)
+        points->SetPoint(vtkIdType(i), m.points[i].x, m.points[i].y, m.points[i].z);
+    vtkNew<vtkUnstructuredGrid> ug;
+    ug->SetPoints(points);
+    ug->Allocate(vtkIdType(nCells));
+    std::vector<vtkIdType> ids;
+    for (std::size_t c = 0; c < nCells; ++c) {
+        ids.clear();
+        for (std::uint32_t k = m.offsets[c]; k < m.offsets[c + 1]; ++k) {
+            if (m.connectivity[k] >= m.points.size())
+                throw Error(fmt::format("{}: cell references point {} of {}", path.string(),
+                                        m.connectivity[k], m.points.size()));
+            ids.push_back(vtkIdType(m.connectivity[k]));
+        }
+        ug->InsertNextCell(m.quad[c] ? VTK_LAGRANGE_QUADRILATERAL : VTK_LAGRANGE_TRIANGLE,
+                           vtkIdType(ids.size()), ids.data());
+    }
+    for (const DataArray& a : m.cellData)
+        ug->GetCellData()->AddArray(toVtk(a, nCells, path.string() + ": cell"));
+    for (const DataArray& a : m.pointData)
+        ug->GetPointData()->AddArray(toVtk(a, m.points.size(), path.string() + ": point"));
+    for (const auto& [name, text] : m.fieldData) {
+        vtkNew<vtkStringArray> a;
+        a->SetName(name.c_str());
+        a->InsertNextValue(text);
+        ug->GetFieldData()->AddArray(a);
+    }
+    vtkNew<vtkXMLUnstructuredGridWriter> writer;
+    writer->SetFileName(path.string().c_str());
+    writer->SetInputData(ug);
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();
+    writer->SetCompressorTypeToZLib();
+    if (writer->Write() != 1 || writer->GetErrorCode() != 0)
+        throw Error(fmt::format("{}: cannot write VTK file", path.string()));
 }
 
 PolyData readVtp(const std::filesystem::path& path) {

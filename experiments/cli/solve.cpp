@@ -251,6 +251,11 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
                      &report);
         for (const auto& [name, data] : result.extraFiles)
             writeVtp(out->file(name), withInfo(data), &report);
+        if (result.highOrder) {
+            LagrangeMesh ho = *result.highOrder;
+            ho.fieldData.insert(ho.fieldData.end(), runInfo.begin(), runInfo.end());
+            writeLagrangeVtu(out->file("mesh_ho.vtu"), ho);
+        }
     }
     if (series) series->finish(leaves);
 

@@ -87,6 +87,7 @@ nlohmann::json HierarchicalOptions::toJson() const {
             {"max_links", maxLinks},
             {"clustering", clustering},
             {"linear_push", linearPush},
+            {"basis", std::string(toString(basis))},
             {"max_passes", maxPasses},
             {"solver", std::string(toString(solver))},
             {"solve_tolerance", solveTolerance},
@@ -111,7 +112,8 @@ HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibili
                                               const HierarchicalPassCallback& onPass) {
     HierarchicalSolver solver(scene, vis, options);
     solver.run(onPass);
-    return {solver.meshSolution(), solver.linksPolyData(), solver.clustersPolyData()};
+    return {solver.meshSolution(), solver.linksPolyData(), solver.clustersPolyData(),
+            solver.lagrangeMesh()};
 }
 
 }  // namespace hrad

@@ -106,6 +106,7 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     });
     coefB.assign(n * std::size_t(coefSize), Color(0.0));
     coefH.assign(n * std::size_t(coefSize), Color(0.0));
+    initElementBases(0);
     links.offset.assign(n + 1, 0);
     buildPatchElements();
 }
@@ -332,6 +333,10 @@ MeshSolution HierarchicalSolver::meshSolution() const {
 }
 PolyData HierarchicalSolver::linksPolyData() const {
     return s_->linksPolyData();
+}
+
+LagrangeMesh HierarchicalSolver::lagrangeMesh() const {
+    return s_->lagrangeMesh();
 }
 
 PolyData HierarchicalSolver::clustersPolyData() const {

@@ -44,6 +44,7 @@ void HierarchyState::growElementArrays() {
         Bhi[e] = Bhi[p];
         Bmin[e] = Bmax[e] = B[p];
     }
+    initElementBases(old);
 }
 
 void HierarchyState::buildPatchElements() {

@@ -32,9 +32,10 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
                              const Snapshot& snapshot, const ProgressCallback& progress) {
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress),
                                                       passCallback(snapshot));
-    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}};
+    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}, {}};
     if (r.clusters.cellCount() > 0)
         m.extraFiles.emplace_back("clusters.vtp", std::move(r.clusters));
+    if (r.highOrder.cellCount() > 0) m.highOrder = std::move(r.highOrder);
     return m;
 }
 
@@ -44,10 +45,15 @@ MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const
         throw Error(
             "--clustering on is not yet available with --method hierarchical-dm; use "
             "--method hierarchical");
+    if (o.hierarchy.basis != ElementBasis::Constant)
+        throw Error(fmt::format(
+            "--basis {} is not yet available with --method hierarchical-dm; use --method "
+            "hierarchical",
+            toString(o.hierarchy.basis)));
     HierarchicalDMOptions d = o.dm;
     d.hierarchy = hierarchicalOptions(o, progress);
     HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));
-    MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}};
+    MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}, {}};
     m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));
     return m;
 }

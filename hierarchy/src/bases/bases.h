@@ -2,17 +2,21 @@
 #pragma once
 
 #include "constant_basis.h"
+#include "galerkin_basis.h"
 #include "linear_push_basis.h"
 
 #include <utility>
 
 namespace hrad {
 
-/// Calls fn(B{}) with the basis the options choose: the linear push
+/// Calls fn(B{}) with the basis the options choose: a Galerkin basis
+/// (HierarchicalOptions::basis not constant), the linear push
 /// (HierarchicalOptions::linearPush) or the constant basis.
 template <class Fn>
 void withBasis(const HierarchicalOptions& o, Fn&& fn) {
-    if (o.linearPush)
+    if (o.basis != ElementBasis::Constant)
+        std::forward<Fn>(fn)(GalerkinBasis{});
+    else if (o.linearPush)
         std::forward<Fn>(fn)(LinearPushBasis{});
     else
         std::forward<Fn>(fn)(ConstantBasis{});

@@ -3,6 +3,7 @@
 // hierarchical_options.h; the step-by-step solver is hierarchical_solver.h.
 #pragma once
 
+#include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/vtk_io.h>
@@ -30,6 +31,9 @@ struct HierarchicalResult {
     /// clusters.vtp with clustering (HierarchicalSolver::clustersPolyData),
     /// else empty.
     PolyData clusters;
+    /// mesh_ho.vtu with a Galerkin basis (HierarchicalSolver::lagrangeMesh),
+    /// else no cells.
+    LagrangeMesh highOrder;
 };
 
 /// The refine-solve loop to convergence (no link refined in a pass, solve

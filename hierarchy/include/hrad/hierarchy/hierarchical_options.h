@@ -10,6 +10,7 @@
 #include <hrad/core/option_fields.h>
 #include <hrad/core/progress.h>
 #include <hrad/core/solution.h>
+#include <hrad/hierarchy/polynomial_basis.h>
 
 #include <nlohmann/json.hpp>
 
@@ -157,6 +158,15 @@ struct HierarchicalOptions {
     /// coarser levels, then come out right; power is unchanged, as the linear
     /// part averages to zero over the receiver. Default on.
     bool linearPush = true;
+    /// Polynomial degree of radiosity on every element (Galerkin radiosity,
+    /// Zatz 1993; in the hierarchy, Gortler, Schroder, Cohen and Hanrahan
+    /// 1993): constant (the mean alone, with linearPush's irradiance
+    /// gradient), or an orthonormal basis of degree 1 to 3 (Legendre products
+    /// on quads, an orthonormal basis of P_k on triangles; polynomial_basis.h)
+    /// with coupling blocks by quadrature and exact two-scale push-pull
+    /// (bases/galerkin_basis.h); linearPush then does not apply. The oracles
+    /// judge a link by its mean coupling F. Default constant.
+    ElementBasis basis = ElementBasis::Constant;
     /// Most refine-solve passes (Hanrahan et al. 1991, fig. 6). Default 12.
     int maxPasses = 12;
     /// Iteration between passes. Default Gauss-Seidel.
@@ -261,6 +271,11 @@ void HierarchicalOptions::fields(V&& v) {
                    .group = hi,
                    .doc = "Push irradiance down the hierarchy as a linear function (gradient of "
                           "each fully visible link's form factor), not a constant"});
+    v(basis, {.name = "basis",
+              .group = hi,
+              .doc = "Radiosity basis on every element: constant, or the orthonormal polynomials "
+                     "of degree 1-3 of Galerkin radiosity (Zatz 1993): linear, quadratic, cubic",
+              .choices = {"constant", "linear", "quadratic", "cubic"}});
     v(finalGather, {.name = "final-gather",
                     .group = hi,
                     .doc = "Leaf radiosity of mesh.vtp from a final gather at each leaf's "

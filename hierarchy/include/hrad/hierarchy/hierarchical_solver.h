@@ -2,6 +2,7 @@
 // steps, tests and benchmarks; solveHierarchical() is the one-off call.
 #pragma once
 
+#include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/math.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/solution.h>
@@ -83,6 +84,10 @@ class HierarchicalSolver {
     /// clusters.vtp content (HierarchyState::clustersPolyData); empty
     /// without clustering.
     PolyData clustersPolyData() const;
+    /// mesh_ho.vtu content: with a Galerkin basis (HierarchicalOptions::basis)
+    /// the leaves as Lagrange cells of its degree with the basis's radiosity
+    /// at their nodes; no cells in the constant basis.
+    LagrangeMesh lagrangeMesh() const;
     /// Counts, rays, timings, memory, passes, residual, energy balance,
     /// oracle and parameters.
     nlohmann::json stats() const;

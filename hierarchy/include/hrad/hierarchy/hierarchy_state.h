@@ -3,6 +3,7 @@
 // other modules; use HierarchicalSolver.
 #pragma once
 
+#include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
@@ -126,6 +127,16 @@ struct HierarchyState {
     const Color* hCoef(int e) const {
         return coefH.data() + std::size_t(e) * std::size_t(coefSize);
     }
+    /// Per element, of a Galerkin basis (bases/galerkin_basis.h): its
+    /// orthonormalisation G and its two-scale relation T to its parent
+    /// (polynomial_basis.h), n x n each for n = coefSize + 1; empty in the
+    /// other bases. initElementBases fills them from element `first` on.
+    std::vector<double> basisG, basisT;
+    void initElementBases(std::size_t first);
+    /// A Galerkin basis's solution on the leaves as Lagrange cells of its
+    /// degree (mesh_ho.vtu; galerkin.cpp): point data radiosity, cell data
+    /// patch_id, element_id, level. Empty in the constant basis.
+    LagrangeMesh lagrangeMesh() const;
     /// Per element: centroid in its patch frame.
     std::vector<Vec2> local;
     /// Per element: the smallest and largest leaf radiosity below it (the

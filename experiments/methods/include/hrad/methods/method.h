@@ -6,6 +6,7 @@
 // table.
 #pragma once
 
+#include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/progress.h>
 #include <hrad/core/solution.h>
 #include <hrad/core/vtk_io.h>
@@ -40,6 +41,9 @@ struct MethodResult {
     std::optional<MeshSolution> display;
     /// Further files of the method (discontinuities.vtp), by file name.
     std::vector<std::pair<std::string, PolyData>> extraFiles;
+    /// mesh_ho.vtu: the solution as higher-order Lagrange cells, for a
+    /// method with a polynomial basis.
+    std::optional<LagrangeMesh> highOrder;
 
     MeshSolution& evaluated() { return display ? *display : solution; }
     const MeshSolution& evaluated() const { return display ? *display : solution; }

@@ -1,0 +1,275 @@
+// The Galerkin basis's per-element bases and per-link coupling blocks
+// (bases/galerkin_basis.h; Zatz 1993, sec. 4; Gortler et al. 1993).
+//
+// Coupling of receiver r and source s, K_ij = (1/A_r) int_r phi_i^r(x)
+// int_s k(x, y) V(x, y) phi_j^s(y) dA_y dA_x:
+//   - outer integral: (k+2) x (k+2) Gauss points on r (polynomial_basis.h);
+//   - inner integral: s cut into (k+1) x (k+1) cells of its parameters
+//     (sub-triangles of a triangle), each cell's exact unoccluded factor from
+//     x by Lambert's formula times phi_j^s's mean over the cell. The
+//     constant column j = 0 is then exact in x; near-singular pairs (shared
+//     edges, contacts) need no special rule, as Lambert's formula is exact
+//     however close x is;
+//   - visibility: fully visible links 1; partly visible ones one shadow
+//     ray per receiver point and source cell (to the cell's centroid);
+//   - K_00 is the link's F (refinement.cpp), which the gather reads from
+//     LinkSet::formFactor.
+// Clusters and elements that are neither quads nor triangles couple by F
+// alone.
+#include <hrad/core/lagrange_vtu.h>
+#include <hrad/core/lambert_kernel.h>
+#include <hrad/hierarchy/hierarchy_state.h>
+
+#include "bases/galerkin_basis.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+
+namespace hrad {
+
+void HierarchyState::initElementBases(std::size_t first) {
+    if (opts.basis == ElementBasis::Constant) return;
+    const int k = int(opts.basis);
+    const std::size_t n = std::size_t(basisSize(k)), nn = n * n, ne = std::size_t(tree.size());
+    basisG.resize(ne * nn, 0.0);
+    basisT.resize(ne * nn, 0.0);
+    // G first (a child's T reads its parent's G, and parents come first).
+    tbb::parallel_for(first, ne, [&](std::size_t e) {
+        if (tree.kind(int(e)) == ElementTree::Kind::Cluster) {
+            basisG[e * nn] = 1.0;
+            return;
+        }
+        orthonormalize(tree.polygon2d(int(e)), k, basisG.data() + e * nn);
+    });
+    tbb::parallel_for(first, ne, [&](std::size_t e) {
+        const int p = tree.parent(int(e));
+        double* T = basisT.data() + e * nn;
+        if (p < 0) {
+            std::fill(T, T + nn, 0.0);
+            T[0] = 1.0;
+            return;
+        }
+        twoScale(tree.polygon2d(int(e)), basisG.data() + e * nn, tree.polygon2d(p),
+                 basisG.data() + std::size_t(p) * nn, k, T);
+    });
+}
+
+namespace {
+
+/// Cells of an element's parameter domain, in world space, with the mean of
+/// every basis function over each cell.
+struct SourceCells {
+    std::vector<std::array<Vec3, 4>> poly;  ///< quads, or triangles in the first 3
+    std::vector<int> corners;
+    std::vector<Vec3> centroid;
+    std::vector<double> mean;  ///< cell c's phi_j mean at [c * n + j]
+};
+
+struct CoupleScratch {
+    ElementRule rule;
+    std::vector<Vec3> x;
+    std::vector<double> phi, f, g;
+    SourceCells cells;
+    std::vector<SegmentQuery> queries;
+    std::vector<std::uint8_t> blocked;
+};
+
+/// `g` x `g` parameter cells of element e (flipped: wound the other way).
+void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, SourceCells& out) {
+    const std::span<const Vec2> poly = st.tree.polygon2d(e);
+    const Frame& f = st.frame(e);
+    const int n = basisSize(k);
+    const double* G = st.basisG.data() + std::size_t(e) * std::size_t(n * n);
+    out.poly.clear();
+    out.corners.clear();
+    out.centroid.clear();
+    out.mean.clear();
+    std::vector<Vec2> cell;
+    ElementRule r;
+    double phi[kMaxBasisSize];
+    auto addCell = [&](std::span<const Vec2> params) {
+        // params: the cell's corners in the element's parameters.
+        cell.clear();
+        for (Vec2 st2 : params) cell.push_back(paramToPoint(poly, st2));
+        std::array<Vec3, 4> w{};
+        const int m = int(params.size());
+        for (int i = 0; i < m; ++i) w[std::size_t(i)] = f.toWorld(cell[std::size_t(i)]);
+        if (flipped) std::reverse(w.begin(), w.begin() + m);
+        Vec3 c(0.0);
+        for (int i = 0; i < m; ++i) c += w[std::size_t(i)];
+        out.poly.push_back(w);
+        out.corners.push_back(m);
+        out.centroid.push_back(c / double(m));
+        // phi's mean over the cell, by the cell's own rule mapped into the
+        // element's parameters.
+        elementRule(cell, k + 1, r);
+        const std::size_t base = out.mean.size();
+        out.mean.resize(base + std::size_t(n), 0.0);
+        for (std::size_t a = 0; a < r.weights.size(); ++a) {
+            evaluateBasis(poly, k, G, pointToParam(poly, r.points[a]), phi);
+            for (int j = 0; j < n; ++j) out.mean[base + std::size_t(j)] += r.weights[a] * phi[j];
+        }
+    };
+    if (poly.size() == 4) {
+        for (int b = 0; b < g; ++b)
+            for (int a = 0; a < g; ++a) {
+                const double s0 = -1.0 + 2.0 * a / g, s1 = -1.0 + 2.0 * (a + 1) / g;
+                const double t0 = -1.0 + 2.0 * b / g, t1 = -1.0 + 2.0 * (b + 1) / g;
+                const Vec2 c[4] = {{s0, t0}, {s1, t0}, {s1, t1}, {s0, t1}};
+                addCell(c);
+            }
+    } else {
+        for (int b = 0; b < g; ++b)
+            for (int a = 0; a + b < g; ++a) {
+                const Vec2 up[3] = {{double(a) / g, double(b) / g},
+                                    {double(a + 1) / g, double(b) / g},
+                                    {double(a) / g, double(b + 1) / g}};
+                addCell(up);
+                if (a + b + 1 < g) {
+                    const Vec2 down[3] = {{double(a + 1) / g, double(b) / g},
+                                          {double(a + 1) / g, double(b + 1) / g},
+                                          {double(a) / g, double(b + 1) / g}};
+                    addCell(down);
+                }
+            }
+    }
+}
+
+bool hasBasis(const HierarchyState& st, int e) {
+    if (st.tree.kind(e) == ElementTree::Kind::Cluster) return false;
+    const std::size_t c = st.tree.polygon2d(e).size();
+    return c == 3 || c == 4;
+}
+
+}  // namespace
+
+void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Interaction> pairs,
+                                std::vector<float>& out) {
+    const int k = int(st.opts.basis);
+    const int n = basisSize(k);
+    const std::size_t nn = std::size_t(n * n);
+    out.assign(pairs.size() * nn, 0.f);
+    tbb::enumerable_thread_specific<CoupleScratch> scratch;
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, pairs.size(), 16),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+            CoupleScratch& sc = scratch.local();
+            for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                const Interaction& c = pairs[i];
+                const int p = c.p, q = c.q;
+                if (p == q || !hasBasis(st, p) || !hasBasis(st, q) || !(c.F > 0.f)) continue;
+                const ElementTree& t = st.tree;
+                const Frame& fp = st.frame(p);
+                const Frame& fq = st.frame(q);
+                // Orientation as the link was evaluated (refinement.cpp).
+                Vec3 np = fp.n, nq = fq.n;
+                if (st.isTwoSided(p) && glm::dot(t.centroid(q) - fp.origin, np) < 0.0) np = -np;
+                bool flipQ = false;
+                if (st.isTwoSided(q) && glm::dot(t.centroid(p) - fq.origin, nq) < 0.0) {
+                    nq = -nq;
+                    flipQ = true;
+                }
+                const std::span<const Vec2> polyP = t.polygon2d(p);
+                elementRule(polyP, k + 2, sc.rule);
+                const std::size_t m = sc.rule.weights.size();
+                sc.x.resize(m);
+                sc.phi.resize(m * std::size_t(n));
+                const double* Gp = st.basisG.data() + std::size_t(p) * nn;
+                for (std::size_t a = 0; a < m; ++a) {
+                    sc.x[a] = fp.toWorld(sc.rule.points[a]);
+                    evaluateBasis(polyP, k, Gp, sc.rule.params[a], sc.phi.data() + a * n);
+                }
+                sourceCells(st, q, k, k + 1, flipQ, sc.cells);
+                const std::size_t nc = sc.cells.poly.size();
+                const bool partial = c.vis == std::uint8_t(LinkVisibility::Partial);
+                if (partial) {
+                    sc.queries.resize(m * nc);
+                    for (std::size_t a = 0; a < m; ++a)
+                        for (std::size_t cc = 0; cc < nc; ++cc)
+                            sc.queries[a * nc + cc] = SegmentQuery{sc.x[a], sc.cells.centroid[cc],
+                                                                   t.patch(p), t.patch(q)};
+                    sc.blocked.assign(m * nc, 0);
+                    st.vis.occluded(sc.queries, sc.blocked);
+                }
+                // g[a * n + j] = int_s k V phi_j dA at receiver point a.
+                std::vector<double>& g = sc.g;
+                g.assign(m * std::size_t(n), 0.0);
+                sc.f.resize(m);
+                for (std::size_t cc = 0; cc < nc; ++cc) {
+                    const std::span<const Vec3> cell(sc.cells.poly[cc].data(),
+                                                     std::size_t(sc.cells.corners[cc]));
+                    lambertFormFactors(LambertSource(cell, nq), sc.x.data(), m, np, sc.f.data());
+                    const double* mean = sc.cells.mean.data() + cc * std::size_t(n);
+                    for (std::size_t a = 0; a < m; ++a) {
+                        if (partial && sc.blocked[a * nc + cc]) continue;
+                        for (int j = 0; j < n; ++j) g[a * n + j] += sc.f[a] * mean[j];
+                    }
+                }
+                float* K = out.data() + i * nn;
+                for (int ii = 0; ii < n; ++ii)
+                    for (int j = 0; j < n; ++j) {
+                        double s = 0.0;
+                        for (std::size_t a = 0; a < m; ++a)
+                            s += sc.rule.weights[a] * sc.phi[a * n + ii] * g[a * n + j];
+                        K[ii * n + j] = float(s);
+                    }
+                K[0] = c.F;
+            }
+        });
+}
+
+}  // namespace hrad
+
+namespace hrad {
+
+LagrangeMesh HierarchyState::lagrangeMesh() const {
+    LagrangeMesh m;
+    const int k = std::max(1, int(opts.basis));
+    m.degree = k;
+    if (opts.basis == ElementBasis::Constant) return m;
+    const int n = basisSize(k);
+    const std::size_t nn = std::size_t(n * n);
+    std::vector<Color> value;
+    std::vector<double> patchId, elementId, level;
+    double phi[kMaxBasisSize];
+    for (int e : tree.leaves()) {
+        if (!hasBasis(*this, e)) continue;
+        const std::span<const Vec2> poly = tree.polygon2d(e);
+        const bool quad = poly.size() == 4;
+        const int nodes = quad ? (k + 1) * (k + 1) : (k + 1) * (k + 2) / 2;
+        const std::size_t base = m.points.size();
+        m.points.resize(base + std::size_t(nodes));
+        value.resize(base + std::size_t(nodes));
+        const double* G = basisG.data() + std::size_t(e) * nn;
+        const Frame& f = frame(e);
+        for (int j = 0; j <= k; ++j)
+            for (int i = 0; i <= (quad ? k : k - j); ++i) {
+                const Vec2 st = quad ? Vec2(-1.0 + 2.0 * i / k, -1.0 + 2.0 * j / k)
+                                     : Vec2(double(i) / k, double(j) / k);
+                const std::size_t v = base + std::size_t(quad ? lagrangeQuadNode(i, j, k)
+                                                              : lagrangeTriangleNode(i, j, k));
+                m.points[v] = f.toWorld(paramToPoint(poly, st));
+                evaluateBasis(poly, k, G, st, phi);
+                Color b = B[e];
+                for (int c = 1; c < n; ++c) b += phi[c] * bCoef(e)[c - 1];
+                value[v] = b;
+            }
+        for (int v = 0; v < nodes; ++v)
+            m.connectivity.push_back(std::uint32_t(base) + std::uint32_t(v));
+        m.offsets.push_back(std::uint32_t(m.connectivity.size()));
+        m.quad.push_back(quad ? 1 : 0);
+        patchId.push_back(tree.patch(e));
+        elementId.push_back(e);
+        level.push_back(tree.level(e));
+    }
+    m.pointData.push_back(DataArray::colors("radiosity", value));
+    m.cellData.push_back(DataArray::scalar("patch_id", std::move(patchId)));
+    m.cellData.push_back(DataArray::scalar("element_id", std::move(elementId)));
+    m.cellData.push_back(DataArray::scalar("level", std::move(level)));
+    return m;
+}
+
+}  // namespace hrad

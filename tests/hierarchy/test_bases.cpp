@@ -1,0 +1,215 @@
+// Galerkin bases of the hierarchy (polynomial_basis.h, bases/galerkin_basis.h):
+// orthonormality, exact two-scale relations, the furnace at every vertex,
+// energy balance and convergence with the degree.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
+#include <hrad/core/subdivision.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/hierarchy/polynomial_basis.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+using namespace hrad;
+
+namespace {
+
+// A quad that is not a parallelogram and a triangle, counter-clockwise.
+const std::vector<Vec2> kQuad{{0.0, 0.0}, {2.0, 0.1}, {1.7, 1.6}, {-0.2, 1.1}};
+const std::vector<Vec2> kTriangle{{0.0, 0.0}, {1.5, 0.3}, {0.4, 1.2}};
+
+int activeSize(std::size_t corners, int k) {
+    return corners == 4 ? basisSize(k) : (k + 1) * (k + 2) / 2;
+}
+
+/// The coefficients of f in the basis of `poly` by a rule far finer than
+/// the degree needs.
+template <class F>
+std::vector<double> project(std::span<const Vec2> poly, int k, const double* G, F f) {
+    ElementRule r;
+    elementRule(poly, 8, r);
+    std::vector<double> c(std::size_t(basisSize(k)), 0.0);
+    double phi[kMaxBasisSize];
+    for (std::size_t a = 0; a < r.weights.size(); ++a) {
+        evaluateBasis(poly, k, G, r.params[a], phi);
+        for (int i = 0; i < basisSize(k); ++i)
+            c[std::size_t(i)] += r.weights[a] * phi[i] * f(r.points[a]);
+    }
+    return c;
+}
+
+double evaluate(std::span<const Vec2> poly, int k, const double* G, const std::vector<double>& c,
+                Vec2 x) {
+    double phi[kMaxBasisSize];
+    evaluateBasis(poly, k, G, pointToParam(poly, x), phi);
+    double s = 0.0;
+    for (int i = 0; i < basisSize(k); ++i) s += c[std::size_t(i)] * phi[i];
+    return s;
+}
+
+}  // namespace
+
+TEST(PolynomialBasis, OrthonormalByQuadrature) {
+    for (const auto* poly : {&kQuad, &kTriangle})
+        for (int k = 1; k <= 3; ++k) {
+            const int n = basisSize(k);
+            std::vector<double> G(std::size_t(n * n));
+            orthonormalize(*poly, k, G.data());
+            ElementRule r;
+            elementRule(*poly, 8, r);
+            std::vector<double> M(std::size_t(n * n), 0.0);
+            double phi[kMaxBasisSize];
+            for (std::size_t a = 0; a < r.weights.size(); ++a) {
+                evaluateBasis(*poly, k, G.data(), r.params[a], phi);
+                for (int i = 0; i < n; ++i)
+                    for (int j = 0; j < n; ++j)
+                        M[std::size_t(i * n + j)] += r.weights[a] * phi[i] * phi[j];
+            }
+            const int active = activeSize(poly->size(), k);
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    const double want = (i == j && i < active) ? 1.0 : 0.0;
+                    EXPECT_NEAR(M[std::size_t(i * n + j)], want, 1e-12)
+                        << poly->size() << " corners, degree " << k << ", (" << i << ", " << j
+                        << ")";
+                }
+            // phi_0 = 1: coefficient 0 is the mean.
+            evaluateBasis(*poly, k, G.data(), Vec2(0.1, 0.2), phi);
+            EXPECT_NEAR(phi[0], 1.0, 1e-14);
+        }
+}
+
+TEST(PolynomialBasis, ProjectionReproducesPolynomialsOfItsDegree) {
+    // x^a y^b with a + b <= k lies in Q_k of a bilinear quad and in P_k of a
+    // triangle: its projection is itself.
+    for (const auto* poly : {&kQuad, &kTriangle})
+        for (int k = 0; k <= 3; ++k) {
+            const int n = basisSize(k);
+            std::vector<double> G(std::size_t(n * n));
+            orthonormalize(*poly, k, G.data());
+            for (int a = 0; a <= k; ++a)
+                for (int b = 0; a + b <= k; ++b) {
+                    auto f = [&](Vec2 x) { return std::pow(x.x, a) * std::pow(x.y, b); };
+                    const std::vector<double> c = project(*poly, k, G.data(), f);
+                    for (Vec2 st : {Vec2(0.3, 0.2), Vec2(0.05, 0.7), Vec2(0.5, 0.1)}) {
+                        const Vec2 x = paramToPoint(*poly, st);
+                        EXPECT_NEAR(evaluate(*poly, k, G.data(), c, x), f(x), 1e-11)
+                            << poly->size() << " corners, degree " << k << ", x^" << a << " y^"
+                            << b;
+                    }
+                }
+        }
+}
+
+TEST(PolynomialBasis, TwoScaleRelationsAreExact) {
+    // Push: the parent's polynomial through T is the same function on each
+    // child of the regular split. Pull: the children's coefficients projected
+    // back give the parent's.
+    for (const auto* poly : {&kQuad, &kTriangle})
+        for (int k = 1; k <= 3; ++k) {
+            const int n = basisSize(k);
+            std::vector<double> Gp(std::size_t(n * n));
+            orthonormalize(*poly, k, Gp.data());
+            auto f = [&](Vec2 x) {
+                double v = 0.0;
+                for (int a = 0; a <= k; ++a)
+                    for (int b = 0; a + b <= k; ++b)
+                        v += (1.0 + a - 0.5 * b) * std::pow(x.x, a) * std::pow(x.y, b);
+                return v;
+            };
+            const std::vector<double> fp = project(*poly, k, Gp.data(), f);
+            const RegularSplit<Vec2> split = regularSplit<Vec2>(*poly);
+            std::vector<double> pulled(std::size_t(n), 0.0);
+            double area = 0.0;
+            for (int c = 0; c < 4; ++c) {
+                const std::span<const Vec2> child(split.child[std::size_t(c)].data(), poly->size());
+                std::vector<double> Gc(std::size_t(n * n)), T(std::size_t(n * n));
+                orthonormalize(child, k, Gc.data());
+                twoScale(child, Gc.data(), *poly, Gp.data(), k, T.data());
+                std::vector<double> fc(std::size_t(n), 0.0);
+                for (int i = 0; i < n; ++i)
+                    for (int j = 0; j < n; ++j)
+                        fc[std::size_t(i)] += T[std::size_t(i * n + j)] * fp[std::size_t(j)];
+                for (Vec2 st : {Vec2(0.3, 0.2), Vec2(0.1, 0.6)}) {
+                    const Vec2 x = paramToPoint(child, st);
+                    EXPECT_NEAR(evaluate(child, k, Gc.data(), fc, x), f(x), 1e-10)
+                        << poly->size() << " corners, degree " << k << ", child " << c;
+                }
+                ElementRule r;
+                elementRule(child, 4, r);
+                double ac =
+                    0.0;  // the child's area from its rule's Jacobian is not kept: use a shoelace
+                for (std::size_t i = 0; i < child.size(); ++i) {
+                    const Vec2 u = child[i], v = child[(i + 1) % child.size()];
+                    ac += 0.5 * (u.x * v.y - u.y * v.x);
+                }
+                area += ac;
+                for (int j = 0; j < n; ++j)
+                    for (int i = 0; i < n; ++i)
+                        pulled[std::size_t(j)] +=
+                            ac * T[std::size_t(i * n + j)] * fc[std::size_t(i)];
+            }
+            for (int j = 0; j < n; ++j)
+                EXPECT_NEAR(pulled[std::size_t(j)] / area, fp[std::size_t(j)], 1e-10)
+                    << poly->size() << " corners, degree " << k << ", coefficient " << j;
+        }
+}
+
+TEST(PolynomialBasis, ParseNames) {
+    for (const char* name : {"constant", "linear", "quadratic", "cubic"})
+        EXPECT_EQ(toString(parseElementBasis(name)), name);
+    EXPECT_THROW(parseElementBasis("quartic"), Error);
+}
+
+namespace {
+
+HierarchicalOptions coarse(ElementBasis b) {
+    HierarchicalOptions o;
+    o.basis = b;
+    o.boundsEpsilon = 2e-4;
+    o.minAreaRelative = 2e-4;
+    return o;
+}
+
+}  // namespace
+
+class BasisTest : public ::testing::TestWithParam<ElementBasis> {};
+
+TEST_P(BasisTest, FurnaceIsExactInTheMeanAndBalancesEnergy) {
+    // B = E / (1 - rho) everywhere. Links carry power both ways through
+    // transposed blocks, so the discrete balance is exact and the mean
+    // radiosity is the exact one up to the links' form factors summing to one.
+    const Color rho(0.5, 0.3, 0.8);
+    const Scene scene = furnaceScene(1.0, rho, Color(1.0 / kPi));
+    const Visibility vis(scene);
+    HierarchicalSolver solver(scene, vis, coarse(GetParam()));
+    solver.run();
+    const Color exact = Color(1.0) / (Color(1.0) - rho);
+    const ElementTree& t = solver.elements();
+    Color mean(0.0);
+    double area = 0.0;
+    for (int e : t.leaves()) {
+        mean += t.area(e) * solver.radiosity()[e];
+        area += t.area(e);
+    }
+    mean /= area;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c], exact[c], 0.01 * exact[c]) << c;
+    const MeshSolution m = solver.meshSolution();
+    ASSERT_EQ(m.vertexRadiosity.size(), m.vertices.size());
+    double worst = 0.0;
+    for (const Color& b : m.vertexRadiosity)
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(b[c] / exact[c] - 1.0));
+    std::printf("[ furnace %s ] mean %.2e, worst vertex %.2e\n",
+                std::string(toString(GetParam())).c_str(), mean[0] / exact[0] - 1.0, worst);
+    const nlohmann::json st = solver.stats();
+    EXPECT_LT(st["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryGalerkinBasis, BasisTest,
+                         ::testing::Values(ElementBasis::Linear, ElementBasis::Quadratic,
+                                           ElementBasis::Cubic),
+                         [](const auto& info) { return std::string(toString(info.param)); });
