@@ -6,6 +6,7 @@
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
+#include "bases/bases.h"
 #include "cluster_links.h"
 #include "oracles/oracles.h"
 #include "source_moments.h"
@@ -105,10 +106,13 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     Bmin = B;
     Bmax = B;
     H.assign(n, Color(0.0));
-    Gu = H;
-    Gv = H;
-    Mu = H;
-    Mv = H;
+    withBasis(opts, [&](auto basis) {
+        coefSize = decltype(basis)::coefficients(opts);
+        links.couplingSize = decltype(basis)::coupling(opts);
+    });
+    coefB.assign(n * std::size_t(coefSize), Color(0.0));
+    coefH.assign(n * std::size_t(coefSize), Color(0.0));
+    initElementBases(0);
     links.offset.assign(n + 1, 0);
     buildPatchElements();
 }
@@ -318,7 +322,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         h += (F * visible) * b;
         // What the source's mean misses where its radiosity varies, from
         // the first moments of the solve's B (source_moments.h).
-        if (full) h += sourceMomentIrradiance(st, s, x, n, sn, F);
+        if (full && !cluster) h += sourceMomentIrradiance(st, s, x, n, sn, F);
     };
     for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
         if (e + 1 >= int(L.offset.size())) continue;
@@ -408,6 +412,10 @@ MeshSolution HierarchicalSolver::meshSolution() const {
 }
 PolyData HierarchicalSolver::linksPolyData() const {
     return s_->linksPolyData();
+}
+
+LagrangeMesh HierarchicalSolver::lagrangeMesh() const {
+    return s_->lagrangeMesh();
 }
 
 PolyData HierarchicalSolver::clustersPolyData() const {

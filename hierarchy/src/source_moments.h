@@ -4,7 +4,7 @@
 //   int_s k B dA = A_s (k(c) + grad k(c) . (y - c)) (B_mean + (B - B_mean))
 //                ~ F B_mean + A_s grad k(c) . M,
 // where M = (1/A_s) int_s (B - B_mean)(y - c) dA is the first moment that
-// the linear push keeps per element (Mu, Mv; bases/linear_push_basis.h):
+// the linear push keeps per element (coefB = Mu, Mv; bases/linear_push_basis.h):
 // the source side of a linear Galerkin coupling (Zatz 1993). Without it a
 // final gather from a source brighter where the point sees it best (the
 // middle of a floor lit from above, as seen from the ceiling) misses that
@@ -24,6 +24,9 @@ namespace hrad {
 /// the source, a bound the expansion cannot break however near x lies.
 inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec3 n, Vec3 sn,
                                     double F) {
+    // Only the linear push keeps first moments in coefB; a Galerkin basis
+    // holds other coefficients there and the constant basis none.
+    if (st.opts.basis != ElementBasis::Constant || !st.opts.linearPush) return Color(0.0);
     const Frame& f = st.frame(s);
     const Vec3 d = f.toWorld(st.local[s]) - x;
     const double r2 = glm::dot(d, d);
@@ -33,7 +36,8 @@ inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec
     // grad_y of a b / (pi r^4) with a = n . d, b = -sn . d, d = y - x.
     const Vec3 g = (b * n - a * sn) / (kPi * r2 * r2) - (4.0 * a * b / (kPi * r2 * r2 * r2)) * d;
     const double A = st.tree.area(s);
-    Color term = (A * glm::dot(g, f.u)) * st.Mu[s] + (A * glm::dot(g, f.v)) * st.Mv[s];
+    const Color* m = st.bCoef(s);  // Mu, Mv
+    Color term = (A * glm::dot(g, f.u)) * m[0] + (A * glm::dot(g, f.v)) * m[1];
     const Color& B = st.B[s];
     for (int c = 0; c < 3; ++c)
         term[c] = std::clamp(term[c], F * (st.Bmin[s][c] - B[c]), F * (st.Bmax[s][c] - B[c]));

@@ -2,6 +2,7 @@
 // options mapped onto hierarchy/'s.
 #include "runners.h"
 
+#include <hrad/core/error.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/methods/hierarchical_dm.h>
 
@@ -31,18 +32,24 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
                              const Snapshot& snapshot, const ProgressCallback& progress) {
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress),
                                                       passCallback(snapshot));
-    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}};
+    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}, {}};
     if (r.clusters.cellCount() > 0)
         m.extraFiles.emplace_back("clusters.vtp", std::move(r.clusters));
+    if (r.highOrder.cellCount() > 0) m.highOrder = std::move(r.highOrder);
     return m;
 }
 
 MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                                const Snapshot& snapshot, const ProgressCallback& progress) {
+    if (o.hierarchy.basis != ElementBasis::Constant)
+        throw Error(fmt::format(
+            "--basis {} is not yet available with --method hierarchical-dm; use --method "
+            "hierarchical",
+            toString(o.hierarchy.basis)));
     HierarchicalDMOptions d = o.dm;
     d.hierarchy = hierarchicalOptions(o, progress);
     HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));
-    MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}};
+    MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}, {}};
     m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));
     return m;
 }
