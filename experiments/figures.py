@@ -3,7 +3,7 @@
 writing PNG and the CSV behind it into the output folder:
 
     experiments/figures.py 3 --out figures/          # one figure
-    experiments/figures.py all --out figures/        # 1-9
+    experiments/figures.py all --out figures/        # 1-10
     experiments/figures.py quick --quick --out f/    # the CI set
     experiments/figures.py references --out figures/ # only the references 3, 5, 6 share
 
@@ -16,6 +16,8 @@ writing PNG and the CSV behind it into the output folder:
  7 hemicube form-factor error against resolution (against Lambert's formula)
  8 error against cost for all methods, Cornell box and a larger room
  9 error bounds: width of [B_lo, B_hi] against the true error per element
+10 error against time on the furnished room for every method (not in the
+   quick set: it solves a 220-polygon room with every method)
 
 --quick uses small meshes, few reference points and short paths (the CI
 set); without it the settings are those of the published-style figures.
@@ -545,6 +547,50 @@ def fig9(f):
     f.save(fig, "bounds.png")
 
 
+FURNISHED_ROOM = SCENES / "furnished_room.toml"
+FURNISHED_ROOM_REFERENCE = (Path(__file__).resolve().parent.parent / "tests" / "data"
+                            / "furnished_room_reference.csv")
+
+
+def fig10(f):
+    """Error against time on the furnished room for every method, each at a
+    few settings from coarse to fine, judged against the room's committed
+    path-traced reference (tests/data/furnished_room_reference.csv)."""
+    dm = f.args.dm_method
+    runs = {
+        "uniform": [{"max-edge-relative": e} for e in (0.06, 0.04, 0.025)],
+        "progressive": [{"max-edge-relative": e} for e in (0.06, 0.04, 0.025)],
+        "adaptive": [{"max-elements": n} for n in (2000, 4000, 8000)],
+        "hierarchical": [{"bounds-epsilon": e} for e in (2e-3, 2e-4, 2e-5)],
+        dm: [{"bounds-epsilon": e} for e in (2e-3, 2e-4, 2e-5)],
+    }
+    rows = []
+    for method, settings in runs.items():
+        for i, opts in enumerate(settings):
+            opts = dict(opts, render="none")
+            s, _ = f.solve(str(FURNISHED_ROOM), method, f"{method}_{i}", opts,
+                           reference=str(FURNISHED_ROOM_REFERENCE))
+            rows.append({"method": method,
+                         "setting": ";".join(f"{k}={v}" for k, v in opts.items()),
+                         "elements": s["elements"], "error_l2": error_of(s),
+                         "solve_seconds": s["phases"]["solve"],
+                         "total_seconds": s["phases"]["total"]})
+    fig, ax = plt.subplots(figsize=(5.6, 4.2))
+    for method in runs:
+        r = [x for x in rows if x["method"] == method]
+        ax.loglog([x["solve_seconds"] for x in r], [x["error_l2"] for x in r], "o-",
+                  label=method)
+    ax.set_xlabel("solve time (s, wall)")
+    ax.set_ylabel("relative L2 error of vertex luminance")
+    ax.grid(True, which="major")
+    log_ticks(ax)
+    ax.legend()
+    ax.set_title("The furnished room (220 polygons, two lights)")
+    fig.tight_layout()
+    f.save(fig, "furnished_room.png")
+    f.csv("furnished_room.csv", rows)
+
+
 # The path-traced references that several figures share (3, 5 and 6 judge
 # their Cornell box runs against one), made once before them:
 # `figures.py references` is a job of its own in the Snakemake workflow.
@@ -558,13 +604,15 @@ def references(f):
     f.files.append(listing)
 
 
-FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9}
+FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9,
+           10: fig10}
+QUICK_FIGURES = [n for n in sorted(FIGURES) if n != 10]
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__)
     ap.add_argument("figures", nargs="+",
-                    help="figure numbers 1-9, `all`, `quick` (the same as all), or "
+                    help="figure numbers 1-10, `all`, `quick` (all but 10), or "
                          "`references` (only the shared references, listed in "
                          "OUT/references.txt)")
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
@@ -586,11 +634,11 @@ def main():
         if x == "all":
             numbers += sorted(FIGURES)
         elif x == "quick":
-            numbers += sorted(FIGURES)
+            numbers += QUICK_FIGURES
         elif x.isdigit() and int(x) in FIGURES:
             numbers.append(int(x))
         else:
-            ap.error(f"unknown figure '{x}' (1-9, all, quick)")
+            ap.error(f"unknown figure '{x}' (1-10, all, quick)")
     failed = []
     for n in dict.fromkeys(numbers):
         fig = Figure(n, a.out, a.quick, a)
