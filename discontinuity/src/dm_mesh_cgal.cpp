@@ -203,8 +203,8 @@ class PatchMesher {
     PatchMesher(const Patch& patch, double tol) : patch_(patch), tol_(tol) {}
 
     /// Phase 1: boundary and segments, optionally refined.
-    void build(const std::vector<DiscontinuitySegment>& segs, const DisplayMeshOptions& opt,
-               double sceneDiameter, DisplayMeshStats& stats) {
+    void build(const std::vector<DiscontinuitySegment>& segs, const std::vector<Vec2>& extra,
+               const DisplayMeshOptions& opt, double sceneDiameter, DisplayMeshStats& stats) {
         const auto& poly = patch_.local;
         const std::size_t k = poly.size();
         std::vector<std::vector<double>> onEdge;
@@ -261,11 +261,34 @@ class PatchMesher {
             }
             map[v] = h;
         }
+        const std::size_t placedVertices = cdt_.number_of_vertices();
         for (auto e = exact.finite_edges_begin(); e != exact.finite_edges_end(); ++e) {
             if (!exact.is_constrained(*e)) continue;
             const auto va = map[e->first->vertex(exact.cw(e->second))];
             const auto vb = map[e->first->vertex(exact.ccw(e->second))];
             if (va != vb) cdt_.insert_constraint(va, vb);
+        }
+        // Rounding and welding can make nearly touching constraints cross in
+        // doubles; the triangulation then adds approximate crossing points,
+        // on which CGAL's Delaunay refinement is not safe (it crashed on the
+        // floor of experiments/scenes/furnished_room.obj). Such a patch keeps
+        // its constrained triangulation unrefined.
+        const bool crossed = cdt_.number_of_vertices() != placedVertices;
+        // Extra points strictly inside the patch as vertices (those on its
+        // boundary come in through the conforming pass where they matter).
+        for (const Vec2& x : extra) {
+            Vec2 a = x, b = x;
+            if (!dm::clipToConvex2d(poly, a, b, tol_)) continue;
+            bool inside = true;
+            for (std::size_t e = 0; e < k && inside; ++e) {
+                double t = 0.0;
+                inside = segmentDistance(x, poly[e], poly[(e + 1) % k], t) > 4.0 * tol_;
+            }
+            if (inside) cdt_.insert(Point(x.x, x.y));
+        }
+        if (crossed) {
+            ++stats.patchesUnrefined;
+            return;
         }
         if (opt.refineSize > 0)
             CGAL::refine_Delaunay_mesh_2(cdt_,
@@ -450,6 +473,10 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
     const double diameter = scene.diameter();
     const double tol = options.relTolerance * diameter;
     static const std::vector<DiscontinuitySegment> kNone;
+    static const std::vector<Vec2> kNoPoints;
+    auto extraOf = [&](int p) -> const std::vector<Vec2>& {
+        return p < int(options.extraPoints.size()) ? options.extraPoints[p] : kNoPoints;
+    };
     // Patch by patch (the largest patch dominates the time, so a parallel
     // loop gains little), each with its own counters.
     std::vector<std::unique_ptr<PatchMesher>> meshers(static_cast<std::size_t>(n));
@@ -463,14 +490,14 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
         const auto& segs = p < int(set.perPatch.size()) ? set.perPatch[p] : kNone;
         DisplayMeshStats& st = perPatch[p];
         try {
-            meshers[p]->build(segs, options, diameter, st);
+            meshers[p]->build(segs, extraOf(p), options, diameter, st);
         } catch (const std::exception& e) {
             failures[p] = e.what();
             st = DisplayMeshStats{};
             ++st.patchesFailed;
             st.segmentsSkipped += std::int64_t(segs.size());
             meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
-            meshers[p]->build(kNone, DisplayMeshOptions{}, diameter, st);
+            meshers[p]->build(kNone, extraOf(p), DisplayMeshOptions{}, diameter, st);
         }
     }
     triangulation.finish();
@@ -482,6 +509,7 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
         mesh.stats.featureWelds += perPatch[p].featureWelds;
         mesh.stats.segmentsSkipped += perPatch[p].segmentsSkipped;
         mesh.stats.patchesFailed += perPatch[p].patchesFailed;
+        mesh.stats.patchesUnrefined += perPatch[p].patchesUnrefined;
     }
     if (options.conforming) {
         // Every patch's vertices sorted by x, so that a neighbour scans only

@@ -7,6 +7,8 @@
 #include <hrad/discontinuity/contact_split.h>
 #include <hrad/discontinuity/dm_output.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/methods/direct_gather.h>
+#include <hrad/methods/display_segments.h>
 #include <hrad/methods/hierarchical_dm.h>
 
 #include <tbb/parallel_for.h>
@@ -24,60 +26,6 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-struct Emitter {
-    int patch = -1;
-    Color exitance{0.0};
-    std::vector<Vec3> polygon;
-    Vec3 normal{0.0};
-    bool twoSided = false;
-    PolygonSampler sampler;
-};
-
-/// Direct irradiance at x (normal n, on `patch`) from every emitter: Lambert's
-/// unoccluded factor times the kernel-weighted visible fraction of stratified
-/// shadow rays (a ratio estimator, exact where the emitter is fully visible or
-/// hidden).
-struct DirectLight {
-    const Scene& scene;
-    const Visibility& vis;
-    std::vector<Emitter> emitters;
-    int rays = 64;
-
-    DirectLight(const Scene& s, const Visibility& v, int n) : scene(s), vis(v), rays(n) {
-        for (int p = 0; p < int(s.patches.size()); ++p) {
-            const Material& m = s.material(s.patches[p]);
-            if (!m.isEmitter()) continue;
-            const Patch& P = s.patches[p];
-            emitters.push_back(
-                {p, m.exitance(), P.vertices, P.normal(), m.twoSided, PolygonSampler(P.vertices)});
-        }
-    }
-
-    Color at(int patch, Vec3 x, std::uint64_t seed, std::uint64_t& rayCount) const {
-        const Vec3 n = scene.patches[patch].normal();
-        Color e(0.0);
-        std::vector<Vec3> pts;
-        std::vector<SegmentQuery> q;
-        std::vector<std::uint8_t> blocked;
-        for (const Emitter& em : emitters) {
-            if (em.patch == patch) continue;
-            const double F = pointPolygonFormFactor(x, n, em.polygon, em.normal, em.twoSided);
-            if (!(F > 0.0)) continue;
-            Rng rng(hashSeed(seed, std::uint64_t(em.patch)));
-            stratifiedPoints(em.sampler, rays, rng, pts);
-            q.clear();
-            for (const Vec3& y : pts) q.push_back({x, y, patch, em.patch});
-            blocked.assign(q.size(), 0);
-            vis.occluded(q, blocked);
-            rayCount += q.size();
-            const double visible =
-                kernelWeightedVisibleFraction(q, blocked, n, em.normal, em.twoSided);
-            e += em.exitance * (F * visible);
-        }
-        return e;
-    }
-};
 
 nlohmann::json discontinuityJson(const DiscontinuityStats& s) {
     return {{"emitters", s.emitters},
@@ -103,6 +51,7 @@ nlohmann::json displayMeshJson(const DisplayMeshStats& s, const DisplayMeshOptio
             {"conforming_points", s.conformingPoints},
             {"feature_welds", s.featureWelds},
             {"patches_failed", s.patchesFailed},
+            {"patches_unrefined", s.patchesUnrefined},
             {"vertices", s.vertices},
             {"triangles", s.triangles},
             {"refine_size_relative", o.refineSize},
@@ -152,12 +101,29 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // 3. The display mesh.
     DisplayMeshOptions displayOptions = options.displayMesh;
     if (!displayOptions.progress) displayOptions.progress = options.hierarchy.progress;
-    const DisplayMesh dm = buildDisplayMesh(scene, set, displayOptions);
-    const ContactSplitMesh mesh = splitAtContacts(scene, dm, set, displayOptions.progress);
+    // The corners of the hierarchy's leaves as display vertices: the mesh is
+    // as fine as the solution, wherever the oracle refined.
+    {
+        const ElementTree& tree = solver.elements();
+        displayOptions.extraPoints.assign(scene.patches.size(), {});
+        for (int p = 0; p < int(scene.patches.size()); ++p)
+            for (const int e : tree.patchLeaves(p))
+                for (const Vec2& c : tree.polygon2d(e)) displayOptions.extraPoints[p].push_back(c);
+    }
+    DisplaySegmentCounts segmentCounts;
+    const DiscontinuitySet shown =
+        selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
+    const DisplayMesh dm = buildDisplayMesh(scene, shown, displayOptions);
+    const ContactSplitMesh mesh = splitAtContacts(scene, dm, shown, displayOptions.progress);
 
-    // 4. Final gather at vertices and triangle centroids.
+    // 4. Final gather at vertices and triangle centroids. Direct light with
+    // rays only where the leaf's links to an emitter are not fully visible
+    // (direct_gather.h); indirect light at the vertices over the links, and
+    // at the centroids the mean of the triangle's vertices: the reflected
+    // field is smooth inside a triangle (its jumps are at D0 lines, which
+    // are mesh edges with one vertex copy per side).
     const auto tGather = Clock::now();
-    const DirectLight direct(scene, vis, options.gatherRays);
+    const DirectGather direct(scene, vis, solver.elements(), solver.links(), options.gatherRays);
     const std::size_t nv = mesh.vertices.size(), nt = mesh.triangles.size();
     std::vector<GatherPoint> points = mesh.gather;
     points.reserve(nv + nt);
@@ -167,8 +133,9 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
             {dm.trianglePatch[t],
              (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0});
     }
-    std::vector<Color> value(points.size(), Color(0.0));
-    std::vector<std::uint64_t> rays(points.size(), 0);
+    std::vector<Color> directH(points.size(), Color(0.0)), indirectH(nv, Color(0.0));
+    std::vector<DirectGatherCounts> counts(points.size());
+    std::vector<std::uint64_t> indirectRays(nv, 0);
     const std::uint64_t seed = hashSeed(options.hierarchy.seed, 0x646d67ULL);
     tbb::task_arena arena(options.hierarchy.threads > 0 ? options.hierarchy.threads
                                                         : tbb::task_arena::automatic);
@@ -179,19 +146,32 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
             tbb::blocked_range<std::size_t>(0, points.size(), 64), [&](const auto& r) {
                 for (std::size_t i = r.begin(); i != r.end(); ++i) {
                     const GatherPoint& g = points[i];
-                    const Material& m = scene.material(scene.patches[g.patch]);
                     const std::uint64_t key = hashSeed(seed, i);
-                    const Color h = direct.at(g.patch, g.x, key, rays[i]) +
-                                    solver.gatherAt(g.patch, g.x, true, options.indirectRays,
-                                                    hashSeed(key, 1), rays[i]);
-                    value[i] = m.exitance() + m.reflectance * h;
+                    directH[i] = direct.at(g.patch, g.x, key, counts[i]);
+                    if (i < nv)
+                        indirectH[i] = solver.gatherAt(g.patch, g.x, true, options.indirectRays,
+                                                       hashSeed(key, 1), indirectRays[i]);
                 }
                 report.advance(r.size());
             });
     });
     report.finish();
-    std::uint64_t gatherRays = 0;
-    for (const std::uint64_t r : rays) gatherRays += r;
+    std::vector<Color> value(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        Color h = directH[i];
+        if (i < nv) {
+            h += indirectH[i];
+        } else {
+            const auto& tri = mesh.triangles[i - nv];
+            h += (indirectH[tri[0]] + indirectH[tri[1]] + indirectH[tri[2]]) / 3.0;
+        }
+        const Material& m = scene.material(scene.patches[points[i].patch]);
+        value[i] = m.exitance() + m.reflectance * h;
+    }
+    DirectGatherCounts directCounts;
+    for (const DirectGatherCounts& c : counts) directCounts += c;
+    std::uint64_t indirectRayCount = 0;
+    for (const std::uint64_t r : indirectRays) indirectRayCount += r;
     const double gatherSeconds = secondsSince(tGather);
 
     HierarchicalDMResult out;
@@ -218,15 +198,27 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     d.vertexRadiosity.assign(value.begin(), value.begin() + std::ptrdiff_t(nv));
 
     nlohmann::json stats = out.leaves.stats;
+    // The hierarchy's own gather at the leaves (mesh.vtp) keeps its numbers.
+    if (stats.contains("final_gather")) stats["leaf_final_gather"] = stats["final_gather"];
     stats["discontinuity"] = discontinuityJson(set.stats);
     stats["discontinuity"]["element_splits"] = splits;
     stats["discontinuity"]["split_seconds"] = splitSeconds;
     stats["display_mesh"] = displayMeshJson(dm.stats, options.displayMesh);
     stats["display_mesh"]["contact_vertex_copies"] = mesh.contactCopies;
+    stats["display_mesh"]["segments_kept"] = segmentCounts.kept;
+    stats["display_mesh"]["segments_dropped"] = segmentCounts.dropped;
+    stats["display_mesh"]["segment_jump"] = options.segmentJump;
+    stats["display_mesh"]["hierarchy_leaves"] = solver.elements().leaves().size();
     stats["final_gather"] = {{"points", points.size()},
-                             {"emitters", direct.emitters.size()},
-                             {"rays_per_emitter", options.gatherRays},
-                             {"rays", gatherRays},
+                             {"indirect_points", nv},
+                             {"emitters", direct.emitterCount()},
+                             {"rays_per_point", options.gatherRays},
+                             {"rays", directCounts.rays + indirectRayCount},
+                             {"rays_direct", directCounts.rays},
+                             {"rays_indirect", indirectRayCount},
+                             {"emitter_links_exact", directCounts.fullLinks},
+                             {"emitter_links_sampled", directCounts.sampledLinks},
+                             {"emitter_links_skipped", directCounts.skippedLinks},
                              {"seconds", gatherSeconds}};
     stats["dm_time_seconds"] = set.stats.seconds + dm.stats.seconds + splitSeconds;
     stats["split_elements"] = options.splitElements;

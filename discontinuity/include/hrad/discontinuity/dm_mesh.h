@@ -25,6 +25,11 @@ struct DisplayMeshOptions {
     /// Shape bound B of CGAL's criteria, B = 1 / (4 sin^2 alpha) for the
     /// smallest angle alpha; 0.125 (the CGAL default) is about 20.7 degrees.
     double shapeBound = 0.125;
+    /// Per patch (indexed by patch id; may be empty or shorter), points in
+    /// the patch's frame inserted as vertices after the segments, before
+    /// any refinement: hierarchical-dm gives the corners of the hierarchy's
+    /// leaves, so that the mesh is as fine as the solution.
+    std::vector<std::vector<Vec2>> extraPoints = {};
     /// Split shared edges and contact lines at the other side's vertices.
     bool conforming = true;
     /// Tolerance relative to the scene diameter: snapping end points onto the
@@ -55,6 +60,9 @@ struct DisplayMeshStats {
     std::int64_t conformingPoints = 0;  ///< vertices of neighbours inserted for conformity
     std::int64_t featureWelds = 0;   ///< segment ends welded by their feature key (same line hit)
     std::int64_t patchesFailed = 0;  ///< CGAL failed; the patch got its boundary-only mesh
+    /// Constraints crossed after rounding to doubles: the patch kept its
+    /// constrained triangulation without Delaunay refinement.
+    std::int64_t patchesUnrefined = 0;
     std::int64_t vertices = 0;
     std::int64_t triangles = 0;
     double seconds = 0.0;

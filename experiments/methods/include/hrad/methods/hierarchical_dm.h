@@ -7,13 +7,17 @@
 //      2D BSP, D0 first, then by significance), so no leaf straddles a
 //      discontinuity; below that the oracles of hierarchical_method.h refine;
 //   3. the conforming CGAL display mesh of the segments (dm_mesh.h);
-//   4. a final gather at the display-mesh vertices: direct light from every
-//      emitter by Lambert's closed form times its visible part from
-//      stratified shadow rays, indirect light over the links of the point's
-//      leaf and its ancestors with exact point-to-element factors and the
-//      sources' reflected radiosity. Vertices on D0 lines (contacts)
-//      get one copy per side, so the shading is sharp there and smooth
-//      inside regions.
+//   3'. of the D1/D2 segments, the display mesh keeps those across which the
+//      solution jumps (display_segments.h), so its size follows the solution;
+//   4. a final gather at the display-mesh vertices: direct light over the
+//      emitter links of the point's leaf and its ancestors, by Lambert's
+//      closed form, exact where the link is fully visible and times its
+//      visible part from stratified shadow rays elsewhere, the rays shared
+//      by contribution (direct_gather.h); indirect light over the links of
+//      the point's leaf and its ancestors with exact point-to-element
+//      factors and the sources' reflected radiosity. Vertices on D0 lines
+//      (contacts) get one copy per side, so the shading is sharp there and
+//      smooth inside regions.
 #pragma once
 
 #include <hrad/core/option_fields.h>
@@ -38,16 +42,22 @@ struct HierarchicalDMOptions {
     HierarchicalOptions hierarchy;
     /// Which discontinuities are computed (all emitters, D0 and D1/D2).
     DiscontinuityOptions discontinuities;
-    /// The display mesh; refineSize is relative to the scene diameter.
-    /// Default: Delaunay refinement to edges of at most 0.03 of the diameter,
-    /// so that linear interpolation between gathered vertices follows the
-    /// smooth variation of the light inside regions.
-    DisplayMeshOptions displayMesh{.refineSize = 0.03};
+    /// The display mesh; refineSize is relative to the scene diameter. Its
+    /// vertices are the segments' end points and crossings and the corners
+    /// of the hierarchy's leaves, so it is as fine as the solution. Default:
+    /// no Delaunay refinement (which multiplies vertices near short and
+    /// nearly parallel segments, independently of the light).
+    DisplayMeshOptions displayMesh{.refineSize = 0.0};
     /// Split the element trees along the segments (off: the plain hierarchy,
     /// with the final gather on the display mesh only). Default on.
     bool splitElements = true;
-    /// Stratified shadow rays per emitter at every gather point (the visible
-    /// part of the emitter weighted by the kernel). Default 64.
+    /// Keep a D1/D2 segment in the display mesh only where the solved
+    /// radiosity jumps across it by more than this fraction
+    /// (display_segments.h); 0 keeps them all. Default 0.1.
+    double segmentJump = 0.1;
+    /// Shadow rays per gather point for the direct light, shared among the
+    /// emitter links that are not fully visible in proportion to their
+    /// contribution (direct_gather.h). Default 64.
     int gatherRays = 64;
     /// Shadow rays from a gather point to the source of every partially
     /// visible link of the indirect gather. Default 4.
@@ -71,13 +81,21 @@ void HierarchicalDMOptions::fields(V&& v) {
     v(displayMesh.refineSize,
       nonNegative({.name = "dm-mesh-size",
                    .group = dm,
-                   .doc = "Longest display-mesh edge after Delaunay refinement; 0 = only the "
-                          "constrained triangulation of the segments",
+                   .doc = "Longest display-mesh edge after Delaunay refinement; 0 = none: the "
+                          "constrained triangulation of the segments and the hierarchy's leaf "
+                          "corners",
                    .unit = "scene diameter"}));
-    v(gatherRays, positive({.name = "gather-rays",
-                            .group = dm,
-                            .doc = "Shadow rays per emitter at every display-mesh vertex in the "
-                                   "final gather"}));
+    v(segmentJump,
+      nonNegative({.name = "dm-segment-jump",
+                   .group = dm,
+                   .doc = "Keep a D1/D2 segment in the display mesh only where the solved "
+                          "radiosity jumps across it by more than this fraction; 0 = keep all"}));
+    v(gatherRays,
+      positive({.name = "gather-rays",
+                .group = dm,
+                .doc = "Shadow rays per display-mesh gather point for direct light, shared among "
+                       "its partly visible emitter links by their contribution (fully visible "
+                       "links take the exact factor)"}));
     v(indirectRays,
       positive({.name = "indirect-rays",
                 .group = dm,

@@ -1,0 +1,121 @@
+#include <hrad/core/error.h>
+#include <hrad/core/form_factor.h>
+#include <hrad/core/visibility.h>
+#include <hrad/core/weighted_visibility.h>
+#include <hrad/methods/direct_gather.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hrad {
+
+DirectGather::DirectGather(const Scene& scene, const Visibility& vis, const ElementTree& tree,
+                           const LinkSet& links, int rays)
+    : scene_(scene), vis_(vis), tree_(tree), links_(links), rays_(rays) {
+    if (rays < 1) throw Error(fmt::format("direct gather: rays must be >= 1 (got {})", rays));
+    const std::size_t n = scene.patches.size();
+    exitance_.assign(n, Color(0.0));
+    emitter_.assign(n, 0);
+    for (std::size_t p = 0; p < n; ++p) {
+        const Material& m = scene.material(scene.patches[p]);
+        if (!m.isEmitter()) continue;
+        exitance_[p] = m.exitance();
+        emitter_[p] = 1;
+        samplers_.emplace(p, PolygonSampler(scene.patches[p].vertices));
+        ++emitterCount_;
+    }
+}
+
+Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts& counts) const {
+    struct Sampled {
+        int patch;
+        double factor;
+        double weight;  // luminance of the unoccluded contribution
+    };
+    const Vec3 n = scene_.patches[patch].normal();
+    std::vector<Vec3> poly, pts;
+    // Per emitter patch: the exact factors of its fully visible links, the
+    // area they cover, and whether a link of another class was met.
+    struct Seen {
+        int patch;
+        double exact = 0.0, area = 0.0;
+        bool other = false;
+        std::uint64_t links = 0;
+    };
+    std::vector<Seen> seen;
+    for (int e = tree_.locate(patch, x); e >= 0; e = tree_.parent(e)) {
+        if (e + 1 >= int(links_.offset.size())) continue;
+        for (std::uint32_t l = links_.offset[e]; l < links_.offset[e + 1]; ++l) {
+            const int s = links_.source[l], sp = tree_.patch(s);
+            if (sp < 0 || sp == patch || !emitter_[sp]) continue;
+            auto it = std::find_if(seen.begin(), seen.end(),
+                                   [&](const Seen& v) { return v.patch == sp; });
+            if (it == seen.end()) it = seen.insert(seen.end(), Seen{sp});
+            it->area += tree_.area(s);
+            if (links_.visibility[l] != std::uint8_t(LinkVisibility::Full)) {
+                it->other = true;
+                continue;
+            }
+            tree_.polygon(s, poly);
+            const Patch& P = scene_.patches[sp];
+            const double F =
+                pointPolygonFormFactor(x, n, poly, P.normal(), scene_.material(P).twoSided);
+            if (F > 0.0) it->exact += F;
+            ++it->links;
+        }
+    }
+    // An emitter whose links to x's leaf are all fully visible and cover it
+    // takes their exact factors; any other emitter that x faces (partly
+    // visible or hidden links, or links dropped as hidden) is sampled whole.
+    Color h(0.0);
+    std::vector<Sampled> sampled;
+    double total = 0.0;
+    for (int sp = 0; sp < int(emitter_.size()); ++sp) {
+        if (!emitter_[sp] || sp == patch) continue;
+        const auto it =
+            std::find_if(seen.begin(), seen.end(), [&](const Seen& v) { return v.patch == sp; });
+        const Patch& P = scene_.patches[sp];
+        if (it != seen.end() && !it->other && it->area >= (1.0 - 1e-9) * P.area) {
+            h += exitance_[sp] * it->exact;
+            counts.fullLinks += it->links;
+            continue;
+        }
+        const double F =
+            pointPolygonFormFactor(x, n, P.vertices, P.normal(), scene_.material(P).twoSided);
+        const double w = luminance(exitance_[sp]) * F;
+        if (!(F > 0.0) || !(w > 0.0)) continue;
+        sampled.push_back({sp, F, w});
+        total += w;
+    }
+    std::vector<SegmentQuery> q;
+    std::vector<std::uint8_t> blocked;
+    for (const Sampled& c : sampled) {
+        const Patch& P = scene_.patches[c.patch];
+        const bool twoSided = scene_.material(P).twoSided;
+        const double share = double(rays_) * c.weight / total;
+        Rng rng(hashSeed(seed, std::uint64_t(c.patch)));
+        int k = 1;
+        double scale = 1.0;
+        if (share >= 1.0) {
+            k = int(std::ceil(share));
+        } else {
+            if (!(rng.uniform() < share)) {
+                ++counts.skippedLinks;
+                continue;
+            }
+            scale = 1.0 / share;
+        }
+        stratifiedPoints(samplers_.at(c.patch), k, rng, pts);
+        q.clear();
+        for (const Vec3& y : pts) q.push_back({x, y, patch, c.patch});
+        blocked.assign(q.size(), 0);
+        vis_.occluded(q, blocked);
+        counts.rays += q.size();
+        ++counts.sampledLinks;
+        const double visible = kernelWeightedVisibleFraction(q, blocked, n, P.normal(), twoSided);
+        h += exitance_[c.patch] * (c.factor * visible * scale);
+    }
+    return h;
+}
+
+}  // namespace hrad

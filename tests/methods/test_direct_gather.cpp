@@ -1,0 +1,234 @@
+// The final gather of hierarchical-dm: direct light exact where the links
+// say fully visible, converging to the occluded factor where partly
+// visible, rays shared among many lights by contribution; the display mesh
+// sized by the solution; results independent of the thread count.
+#include <hrad/core/error.h>
+#include <hrad/core/form_factor.h>
+#include <hrad/core/polygon.h>
+#include <hrad/core/sampling.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/methods/direct_gather.h>
+#include <hrad/methods/hierarchical_dm.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace hrad;
+
+namespace {
+
+void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
+    s.addPatch({o, o + u, o + u + v, o + v}, material);
+}
+
+/// A floor (side 4, facing up) under square lights of side `side` at height
+/// 2 facing down, k x k of them on a grid over the floor, each of exitance
+/// 1 / k^2 (the same total power for any k), and, when `occluder`, a black
+/// square (side 0.8) at height 1 over the floor's centre.
+Scene lightsOverFloor(int k, double side, bool occluder) {
+    Scene s;
+    s.materials.push_back(Material{"floor", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0 / (kPi * k * k))});
+    s.materials.push_back(Material{"black", Color(0.0), Color(0.0)});
+    addQuad(s, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, 0);
+    for (int i = 0; i < k; ++i)
+        for (int j = 0; j < k; ++j) {
+            const double cx = -1.5 + 3.0 * (i + 0.5) / k, cz = -1.5 + 3.0 * (j + 0.5) / k;
+            addQuad(s, {cx - side / 2, 2, cz - side / 2}, {side, 0, 0}, {0, 0, side}, 1);
+        }
+    if (occluder) addQuad(s, {-0.4, 1, -0.4}, {0, 0, 0.8}, {0.8, 0, 0}, 2);
+    return s;
+}
+
+/// The exact form factor from floor point x to the part of light polygon
+/// `light` that the occluder (patch `occ`) does not hide: Lambert's formula
+/// is additive, so it is F(light) minus F(light clipped to the occluder's
+/// projection from x onto the light's plane y = 2).
+double visibleFactor(const Scene& s, int occ, const std::vector<Vec3>& light, Vec3 x) {
+    const Vec3 n(0, 1, 0);
+    std::vector<Vec3> shadow;
+    for (const Vec3& c : s.patches[occ].vertices) {
+        const double t = (2.0 - x.y) / (c.y - x.y);
+        shadow.push_back(x + t * (c - x));
+    }
+    std::vector<Vec3> hidden = light;
+    const Vec3 centre = polygonCentroid(shadow);
+    for (std::size_t i = 0; i < shadow.size() && hidden.size() >= 3; ++i) {
+        const Vec3 a = shadow[i], b = shadow[(i + 1) % shadow.size()];
+        Vec3 inward = glm::cross(Vec3(0, 1, 0), b - a);
+        if (glm::dot(inward, centre - a) < 0) inward = -inward;
+        hidden = clipToHalfSpace(hidden, a, inward);
+    }
+    const double all = pointPolygonFormFactor(x, n, light);
+    const double part = hidden.size() >= 3 ? pointPolygonFormFactor(x, n, hidden) : 0.0;
+    return all - part;
+}
+
+/// Exact direct irradiance at floor point x from every light of s.
+double exactDirect(const Scene& s, bool occluder, Vec3 x) {
+    double h = 0.0;
+    const int occ = occluder ? int(s.patches.size()) - 1 : -1;
+    for (std::size_t p = 0; p < s.patches.size(); ++p) {
+        const Material& m = s.material(s.patches[p]);
+        if (!m.isEmitter()) continue;
+        const double F = occ >= 0 ? visibleFactor(s, occ, s.patches[p].vertices, x)
+                                  : pointPolygonFormFactor(x, {0, 1, 0}, s.patches[p].vertices);
+        h += m.exitance().x * F;
+    }
+    return h;
+}
+
+struct Solved {
+    Scene scene;
+    Visibility vis;
+    HierarchicalSolver solver;
+    explicit Solved(Scene s) : scene(std::move(s)), vis(scene), solver(scene, vis, {}) {
+        solver.run();
+    }
+};
+
+/// Stratified points on the floor, away from its rim.
+std::vector<Vec3> floorPoints(int n) {
+    std::vector<Vec3> out;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            out.push_back({-1.9 + 3.8 * (i + 0.5) / n, 0.0, -1.9 + 3.8 * (j + 0.5) / n});
+    return out;
+}
+
+}  // namespace
+
+TEST(DirectGather, FullyVisiblePointsTakeTheExactUnoccludedFactor) {
+    const Solved s(lightsOverFloor(2, 0.5, false));
+    const DirectGather g(s.scene, s.vis, s.solver.elements(), s.solver.links(), 64);
+    DirectGatherCounts c;
+    for (const Vec3& x : floorPoints(9)) {
+        const double got = g.at(0, x, 7, c).x;
+        const double exact = exactDirect(s.scene, false, x);
+        EXPECT_NEAR(got, exact, 1e-12 * exact) << x.x << " " << x.z;
+    }
+    // Nothing hides a light: every emitter link is fully visible, no ray.
+    EXPECT_EQ(c.rays, 0u);
+    EXPECT_EQ(c.sampledLinks, 0u);
+    EXPECT_GT(c.fullLinks, 0u);
+}
+
+TEST(DirectGather, PartlyVisiblePointsConvergeToTheOccludedFactor) {
+    const Solved s(lightsOverFloor(1, 1.0, true));
+    std::vector<Vec3> penumbra;
+    for (const Vec3& x : floorPoints(40)) {
+        const double open = pointPolygonFormFactor(x, {0, 1, 0}, s.scene.patches[1].vertices);
+        const double vis = visibleFactor(s.scene, 2, s.scene.patches[1].vertices, x);
+        if (vis > 1e-3 * open && vis < (1 - 1e-3) * open) penumbra.push_back(x);
+    }
+    ASSERT_GT(penumbra.size(), 50u);
+    double last = 1.0;
+    for (const int rays : {4, 16, 64, 256, 1024}) {
+        const DirectGather g(s.scene, s.vis, s.solver.elements(), s.solver.links(), rays);
+        double se = 0.0, ref = 0.0;
+        DirectGatherCounts c;
+        for (std::size_t i = 0; i < penumbra.size(); ++i) {
+            const double exact = exactDirect(s.scene, true, penumbra[i]);
+            const double got = g.at(0, penumbra[i], hashSeed(i), c).x;
+            se += (got - exact) * (got - exact);
+            ref += exact * exact;
+        }
+        const double rms = std::sqrt(se / ref);
+        std::printf("[ gather ] %3d rays: penumbra rms rel %.4f, %.1f rays per point\n", rays, rms,
+                    double(c.rays) / penumbra.size());
+        EXPECT_GT(c.rays, 0u);
+        // Stratified rays: the error falls about as rays^(-3/4); each
+        // quadrupling must at least take off a quarter of it.
+        EXPECT_LT(rms, 0.75 * last + 1e-4) << rays;
+        last = rms;
+    }
+    EXPECT_LT(last, 0.01);
+}
+
+TEST(DirectGather, ManyLightsDoNotMultiplyTheRays) {
+    // 4 and 36 lights of the same total power over a partly shadowed floor:
+    // at the same error, the rays per point must grow far less than the
+    // emitter count (nine times).
+    double rays[2], err[2];
+    const int ks[2] = {2, 6};
+    for (int t = 0; t < 2; ++t) {
+        const Solved s(lightsOverFloor(ks[t], 0.9 / ks[t], true));
+        const DirectGather g(s.scene, s.vis, s.solver.elements(), s.solver.links(), 64);
+        DirectGatherCounts c;
+        double se = 0.0, ref = 0.0;
+        const std::vector<Vec3> pts = floorPoints(24);
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const double exact = exactDirect(s.scene, true, pts[i]);
+            const double got = g.at(0, pts[i], hashSeed(i), c).x;
+            se += (got - exact) * (got - exact);
+            ref += exact * exact;
+        }
+        rays[t] = double(c.rays) / pts.size();
+        err[t] = std::sqrt(se / ref);
+        std::printf("[ gather ] %2d lights: %.1f rays per point, rms rel %.4f, %llu exact links\n",
+                    ks[t] * ks[t], rays[t], err[t], (unsigned long long)c.fullLinks);
+    }
+    EXPECT_LT(err[0], 0.02);
+    EXPECT_LT(err[1], 0.02);
+    // Below 2 x 64 rays per point by construction; nine times the lights
+    // must cost less than three times the rays.
+    EXPECT_LT(rays[1], 128.0);
+    EXPECT_LT(rays[1], 3.0 * rays[0]);
+}
+
+TEST(DirectGather, BadRayCountIsRefused) {
+    const Solved s(lightsOverFloor(1, 1.0, false));
+    EXPECT_THROW((DirectGather{s.scene, s.vis, s.solver.elements(), s.solver.links(), 0}), Error);
+}
+
+namespace {
+
+HierarchicalDMResult solveDM(const Scene& s, int threads, double jump) {
+    const Visibility vis(s);
+    HierarchicalDMOptions o;
+    o.hierarchy.threads = threads;
+    o.segmentJump = jump;
+    return solveHierarchicalDM(s, vis, o);
+}
+
+}  // namespace
+
+TEST(DisplayMesh, VertexCountFollowsTheLeavesNotTheSegments) {
+    // Four lights over a floor with an occluder: hundreds of D1/D2 segments,
+    // most of them inside the penumbrae, where the light varies smoothly.
+    const Scene s = lightsOverFloor(2, 0.5, true);
+    const HierarchicalDMResult kept = solveDM(s, 0, 0.0), sized = solveDM(s, 0, 0.1);
+    const auto& dk = kept.display.stats["display_mesh"];
+    const auto& ds = sized.display.stats["display_mesh"];
+    const double leaves = ds["hierarchy_leaves"].get<double>();
+    std::printf(
+        "[ dm ] leaves %.0f; all segments: %lld kept, %zu vertices; sized: %lld kept, "
+        "%lld dropped, %zu vertices\n",
+        leaves, (long long)dk["segments_kept"].get<std::int64_t>(), kept.display.vertices.size(),
+        (long long)ds["segments_kept"].get<std::int64_t>(),
+        (long long)ds["segments_dropped"].get<std::int64_t>(), sized.display.vertices.size());
+    EXPECT_GT(ds["segments_dropped"].get<std::int64_t>(), 0);
+    EXPECT_LT(sized.display.vertices.size(), kept.display.vertices.size());
+    EXPECT_LE(double(sized.display.vertices.size()), 3.0 * leaves);
+}
+
+TEST(DisplayMesh, GatherIsBitIdenticalAcrossThreadCountsAndReruns) {
+    const Scene s = lightsOverFloor(2, 0.5, true);
+    const HierarchicalDMResult a = solveDM(s, 1, 0.1);
+    for (const int threads : {2, 1, 2}) {
+        const HierarchicalDMResult b = solveDM(s, threads, 0.1);
+        ASSERT_EQ(a.display.vertices.size(), b.display.vertices.size()) << threads;
+        ASSERT_EQ(a.display.size(), b.display.size()) << threads;
+        EXPECT_EQ(a.display.corners, b.display.corners) << threads;
+        for (std::size_t v = 0; v < a.display.vertices.size(); ++v) {
+            ASSERT_EQ(a.display.vertices[v], b.display.vertices[v]) << threads;
+            ASSERT_EQ(a.display.vertexRadiosity[v], b.display.vertexRadiosity[v]) << threads;
+        }
+        for (std::size_t e = 0; e < a.display.size(); ++e)
+            ASSERT_EQ(a.display.radiosity[e], b.display.radiosity[e]) << threads;
+        EXPECT_EQ(a.display.stats["final_gather"]["rays"], b.display.stats["final_gather"]["rays"]);
+    }
+}
