@@ -274,8 +274,15 @@ class PatchMesher {
         // floor of experiments/scenes/furnished_room.obj). Such a patch keeps
         // its constrained triangulation unrefined.
         const bool crossed = cdt_.number_of_vertices() != placedVertices;
+        if (crossed)
+            ++stats.patchesUnrefined;
+        else if (opt.refineSize > 0)
+            CGAL::refine_Delaunay_mesh_2(cdt_,
+                                         Criteria(opt.shapeBound, opt.refineSize * sceneDiameter));
         // Extra points strictly inside the patch as vertices (those on its
-        // boundary come in through the conforming pass where they matter).
+        // boundary come in through the conforming pass where they matter),
+        // after any refinement: CGAL's refinement is not safe on the dense
+        // clusters of points near constraints that leaf corners make.
         for (const Vec2& x : extra) {
             Vec2 a = x, b = x;
             if (!dm::clipToConvex2d(poly, a, b, tol_)) continue;
@@ -286,13 +293,6 @@ class PatchMesher {
             }
             if (inside) cdt_.insert(Point(x.x, x.y));
         }
-        if (crossed) {
-            ++stats.patchesUnrefined;
-            return;
-        }
-        if (opt.refineSize > 0)
-            CGAL::refine_Delaunay_mesh_2(cdt_,
-                                         Criteria(opt.shapeBound, opt.refineSize * sceneDiameter));
     }
 
     /// Vertices of the current triangulation in world space.
