@@ -186,9 +186,10 @@ TEST(DirectGather, BadRayCountIsRefused) {
 
 namespace {
 
-HierarchicalDMResult solveDM(const Scene& s, int threads, double jump) {
+HierarchicalDMResult solveDM(const Scene& s, int threads, double jump, double refine = 0.03) {
     const Visibility vis(s);
     HierarchicalDMOptions o;
+    o.displayMesh.refineSize = refine;
     o.hierarchy.threads = threads;
     o.segmentJump = jump;
     return solveHierarchicalDM(s, vis, o);
@@ -200,7 +201,9 @@ TEST(DisplayMesh, VertexCountFollowsTheLeavesNotTheSegments) {
     // Four lights over a floor with an occluder: hundreds of D1/D2 segments,
     // most of them inside the penumbrae, where the light varies smoothly.
     const Scene s = lightsOverFloor(2, 0.5, true);
-    const HierarchicalDMResult kept = solveDM(s, 0, 0.0), sized = solveDM(s, 0, 0.1);
+    // Without Delaunay refinement (--dm-mesh-size 0) the mesh is the
+    // segments' and the leaves' corners alone.
+    const HierarchicalDMResult kept = solveDM(s, 0, 0.0, 0.0), sized = solveDM(s, 0, 0.1, 0.0);
     const auto& dk = kept.display.stats["display_mesh"];
     const auto& ds = sized.display.stats["display_mesh"];
     const double leaves = ds["hierarchy_leaves"].get<double>();

@@ -43,11 +43,12 @@ struct HierarchicalDMOptions {
     /// Which discontinuities are computed (all emitters, D0 and D1/D2).
     DiscontinuityOptions discontinuities;
     /// The display mesh; refineSize is relative to the scene diameter. Its
-    /// vertices are the segments' end points and crossings and the corners
-    /// of the hierarchy's leaves, so it is as fine as the solution. Default:
-    /// no Delaunay refinement (which multiplies vertices near short and
-    /// nearly parallel segments, independently of the light).
-    DisplayMeshOptions displayMesh{.refineSize = 0.0};
+    /// vertices are the segments' end points and crossings, the Delaunay
+    /// refinement's and the corners of the hierarchy's leaves. Default:
+    /// refinement to edges of at most 0.03 of the diameter (without it,
+    /// --dm-mesh-size 0, the mesh follows the leaves alone, and the Cornell
+    /// box's vertex error rises from under 1% to 2.9%).
+    DisplayMeshOptions displayMesh{.refineSize = 0.03};
     /// Split the element trees along the segments (off: the plain hierarchy,
     /// with the final gather on the display mesh only). Default on.
     bool splitElements = true;
