@@ -3,6 +3,7 @@
 // tree, the final gather through cluster links, and the same result for any
 // thread count.
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/solution.h>
 #include <hrad/core/visibility.h>
 #include <hrad/methods/hierarchical_dm.h>
 
@@ -26,16 +27,29 @@ HierarchicalDMOptions dmOptions(bool clustering, int threads = 0) {
     return o;
 }
 
-/// Relative L2 difference of the display vertices' radiosity (the display
-/// mesh depends on the discontinuities alone, so both have the same).
-double vertexDifference(const MeshSolution& a, const MeshSolution& b) {
-    EXPECT_EQ(a.vertices, b.vertices);
+/// Relative L2 difference, weighted by area, of the patches' mean radiosity
+/// over their display triangles. The two display meshes differ (each takes
+/// the corners of its own hierarchy's leaves as vertices, and D0 lines carry
+/// one vertex per side), so values are compared per patch, not per vertex.
+double patchMeanDifference(const Scene& scene, const MeshSolution& a, const MeshSolution& b) {
+    auto means = [&](const MeshSolution& m) {
+        std::vector<Color> sum(scene.patches.size(), Color(0.0));
+        std::vector<double> area(scene.patches.size(), 0.0);
+        for (std::size_t e = 0; e < m.patch.size(); ++e) {
+            sum[m.patch[e]] += m.area[e] * m.radiosity[e];
+            area[m.patch[e]] += m.area[e];
+        }
+        for (std::size_t p = 0; p < sum.size(); ++p)
+            if (area[p] > 0.0) sum[p] /= area[p];
+        return sum;
+    };
+    const std::vector<Color> ma = means(a), mb = means(b);
     double num = 0.0, den = 0.0;
-    for (std::size_t v = 0; v < a.vertexRadiosity.size(); ++v)
+    for (std::size_t p = 0; p < ma.size(); ++p)
         for (int c = 0; c < 3; ++c) {
-            const double d = a.vertexRadiosity[v][c] - b.vertexRadiosity[v][c];
-            num += d * d;
-            den += b.vertexRadiosity[v][c] * b.vertexRadiosity[v][c];
+            const double d = ma[p][c] - mb[p][c];
+            num += scene.patches[p].area * d * d;
+            den += scene.patches[p].area * mb[p][c] * mb[p][c];
         }
     return std::sqrt(num / den);
 }
@@ -55,9 +69,8 @@ TEST(HierarchicalDMClustering, AgreesWithTheUnclusteredSolve) {
     EXPECT_EQ(on.display.stats["discontinuity"]["element_splits"],
               off.display.stats["discontinuity"]["element_splits"]);
     EXPECT_EQ(on.display.stats["links"]["initial_candidates"].get<std::size_t>(), 1u);
-    const double diff = vertexDifference(on.display, off.display);
-    std::printf("[ dm clustering ] display vertices, relative L2 against unclustered: %.4f\n",
-                diff);
+    const double diff = patchMeanDifference(scene, on.display, off.display);
+    std::printf("[ dm clustering ] patch means, relative L2 against unclustered: %.4f\n", diff);
     EXPECT_LT(diff, 0.02);
 }
 
