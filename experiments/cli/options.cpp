@@ -113,6 +113,11 @@ nlohmann::json typedValue(const std::string& s) {
     return s;
 }
 
+/// A flag (--pfm, --quiet) takes no value: given it is true, else false.
+bool isFlag(const CLI::Option& opt) {
+    return opt.get_expected_max() == 0;
+}
+
 bool given(const CLI::App& app, const std::string& name) {
     const CLI::Option* opt = app.get_option_no_throw("--" + name);
     return opt != nullptr && opt->count() > 0;
@@ -143,10 +148,10 @@ nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string
             if (opt->count() > 0) {
                 const auto& r = opt->results();
                 for (std::size_t i = 0; i < r.size(); ++i) text += (i ? " " : "") + r[i];
-                if (opt->get_type_size() == 0 && text.empty()) text = "true";
+                if (isFlag(*opt) && text.empty()) text = "true";
             } else {
                 text = opt->get_default_str();
-                if (opt->get_type_size() == 0 && text.empty()) text = "false";
+                if (isFlag(*opt) && text.empty()) text = "false";
             }
             value = typedValue(text);
         }

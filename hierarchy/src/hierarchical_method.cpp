@@ -72,30 +72,7 @@ HierarchySolver parseHierarchySolver(std::string_view name) {
 }
 
 nlohmann::json HierarchicalOptions::toJson() const {
-    return {{"oracle", std::string(toString(oracle))},
-            {"bound_variant", std::string(toString(bounds))},
-            {"f_epsilon", fEpsilon},
-            {"bf_epsilon", bfEpsilon},
-            {"bounds_epsilon", boundsEpsilon},
-            {"oracle_uses_upper_bound", oracleUsesUpperBound},
-            {"min_area_relative", minAreaRelative},
-            {"shadow_rays", shadowRays},
-            {"shaft_culling", shaftCulling},
-            {"quadrature_depth", quadratureDepth},
-            {"quadrature_tolerance", quadratureTolerance},
-            {"max_initial_links", maxInitialLinks},
-            {"max_links", maxLinks},
-            {"clustering", clustering},
-            {"linear_push", linearPush},
-            {"max_passes", maxPasses},
-            {"solver", std::string(toString(solver))},
-            {"solve_tolerance", solveTolerance},
-            {"max_iterations", maxIterations},
-            {"always_solve_bounds", alwaysSolveBounds},
-            {"final_gather", finalGather},
-            {"final_gather_rays", finalGatherRays},
-            {"threads", threads},
-            {"seed", seed}};
+    return fieldsJson(*this);
 }
 
 MeshSolution solveHierarchical(const Scene& scene, const Visibility& vis,

@@ -20,22 +20,9 @@
 namespace hrad {
 
 nlohmann::json AdaptiveOptions::toJson() const {
-    return {{"coarse",
-             {{"max_edge_relative", coarse.maxEdgeRelative},
-              {"max_edge", coarse.maxEdge},
-              {"elements_per_patch", coarse.elementsPerPatch}}},
-            {"initial_levels", initialLevels},
-            {"max_levels", maxLevels},
-            {"threshold", threshold},
-            {"min_edge_relative", minEdgeRelative},
-            {"max_elements", maxElements},
-            {"max_passes", maxPasses},
-            {"quadrature_order", quadratureOrder},
-            {"quadrature_tolerance", quadratureTolerance},
-            {"shadow_rays", shadowRays},
-            {"tolerance", tolerance},
-            {"max_iterations", maxIterations},
-            {"memory_limit", memoryLimit}};
+    nlohmann::json j = fieldsJson(*this);
+    j["coarse"] = fieldsJson(coarse);
+    return j;
 }
 
 namespace {

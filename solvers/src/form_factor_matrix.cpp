@@ -28,12 +28,7 @@ FormFactorMethod parseFormFactorMethod(std::string_view name) {
 }
 
 nlohmann::json FormFactorOptions::toJson() const {
-    return {{"method", toString(method)},
-            {"quadrature_order", quadratureOrder},
-            {"quadrature_tolerance", quadratureTolerance},
-            {"shadow_rays", shadowRays},
-            {"hemicube_resolution", hemicubeResolution},
-            {"memory_limit", memoryLimit}};
+    return fieldsJson(*this);
 }
 
 double FormFactorMatrix::rowSum(std::size_t i) const {

@@ -15,13 +15,7 @@
 namespace hrad {
 
 nlohmann::json ProgressiveOptions::toJson() const {
-    return {{"tolerance", tolerance},
-            {"max_shots", maxShots},
-            {"ambient", ambient},
-            {"quadrature_order", quadratureOrder},
-            {"quadrature_tolerance", quadratureTolerance},
-            {"shadow_rays", shadowRays},
-            {"callback_every", callbackEvery}};
+    return fieldsJson(*this);
 }
 
 Color ambientTerm(const RadiositySystem& sys, std::span<const Color> unshot) {

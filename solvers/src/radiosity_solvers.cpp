@@ -81,10 +81,7 @@ SolverKind parseSolverKind(std::string_view name) {
 }
 
 nlohmann::json SolverOptions::toJson() const {
-    return {{"solver", toString(kind)},
-            {"tolerance", tolerance},
-            {"max_iterations", maxIterations},
-            {"direct_limit", directLimit}};
+    return fieldsJson(*this);
 }
 
 void multiply(const FormFactorMatrix& f, std::span<const Color> x, std::span<Color> y) {

@@ -25,9 +25,7 @@ void addCommonStats(nlohmann::json& stats, const Scene& scene, std::size_t eleme
 }  // namespace
 
 nlohmann::json toJson(const UniformMeshOptions& opts) {
-    return {{"max_edge_relative", opts.maxEdgeRelative},
-            {"max_edge", opts.maxEdge},
-            {"elements_per_patch", opts.elementsPerPatch}};
+    return fieldsJson(opts);
 }
 
 MeshSolution meshSolution(const UniformMesh& mesh, std::span<const Color> radiosity,

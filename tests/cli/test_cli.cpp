@@ -222,7 +222,7 @@ TEST_F(Cli, HierarchicalOptionsReachTheSolver) {
     ASSERT_EQ(r.rc, 0) << r.err;
     const auto stats = nlohmann::json::parse(readText(dir / "l" / "stats.json"));
     EXPECT_EQ(stats["parameters"]["linear_push"], false);
-    EXPECT_EQ(stats["parameters"]["oracle_uses_upper_bound"], true);
+    EXPECT_EQ(stats["parameters"]["oracle_upper_bound"], true);
     EXPECT_EQ(stats["parameters"]["max_initial_links"], 4000000);
 }
 

@@ -126,7 +126,7 @@ TEST_F(Options, EveryBooleanIsNameOrNoName) {
     ASSERT_EQ(r.rc, 0) << r.err;
     auto stats = nlohmann::json::parse(readText(dir / "a" / "stats.json"));
     EXPECT_EQ(stats["parameters"]["final_gather"], false);
-    EXPECT_EQ(stats["parameters"]["always_solve_bounds"], true);
+    EXPECT_EQ(stats["parameters"]["solve_bounds"], true);
     EXPECT_EQ(stats["parameters"]["linear_push"], false);
     EXPECT_EQ(stats["parameters"]["shaft_culling"], false);
     EXPECT_EQ(stats["options"]["final-gather"]["value"], false);
@@ -156,6 +156,14 @@ TEST_F(Options, StatsRecordEveryDeclaredOptionWithItsValue) {
     EXPECT_EQ(stats["options"]["bounds-epsilon"]["value"], 3e-4);
     EXPECT_EQ(stats["options"]["ambient"]["value"], true);
     EXPECT_EQ(stats["options"]["max-links"]["value"], 100000000);
+    // Flags not given are false; given, true.
+    EXPECT_EQ(stats["options"]["pfm"]["value"], false);
+    EXPECT_EQ(stats["options"]["no-cache"]["value"], false);
+    EXPECT_EQ(stats["options"]["quiet"]["value"], true);
+    // The library's parameters: its declared fields under their option names.
+    EXPECT_EQ(stats["parameters"]["mesh"]["elements_per_patch"], 1);
+    EXPECT_EQ(stats["parameters"]["form_factors"]["form_factor"], "quadrature");
+    EXPECT_EQ(stats["parameters"]["solver"]["direct_limit"], 6000);
 }
 
 TEST_F(Options, ReadmeTableIsTheDeclarations) {

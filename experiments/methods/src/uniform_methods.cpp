@@ -30,15 +30,13 @@ MethodResult runUniform(const MethodOptions& o, const Scene& scene, const Visibi
                         const Snapshot&, const ProgressCallback& progress) {
     UniformMethodOptions u;
     u.mesh = meshOptions(o, 16);
-    u.formFactors.method = parseFormFactorMethod(o.formFactor);
+    u.formFactors = o.formFactors;
     u.formFactors.quadratureOrder = o.quadratureOrder;
     u.formFactors.shadowRays = o.shadowRays;
-    u.formFactors.hemicubeResolution = o.hemicubeResolution;
     u.formFactors.memoryLimit = memoryLimitBytes(o);
-    u.solver.kind = parseSolverKind(o.solver);
+    u.solver = o.solver;
     if (o.tolerance > 0) u.solver.tolerance = o.tolerance;
     u.solver.maxIterations = o.maxIterations;
-    u.solver.directLimit = o.directLimit;
     return {solveUniform(scene, vis, u, progress), {}, {}, {}};
 }
 
@@ -46,9 +44,8 @@ MethodResult runProgressive(const MethodOptions& o, const Scene& scene, const Vi
                             const Snapshot& snapshot, const ProgressCallback& progress) {
     ProgressiveMethodOptions p;
     p.mesh = meshOptions(o, 16);
+    p.shooting = o.progressive;
     if (o.tolerance > 0) p.shooting.tolerance = o.tolerance;
-    p.shooting.maxShots = o.maxShots;
-    p.shooting.ambient = o.ambient;
     p.shooting.quadratureOrder = o.quadratureOrder;
     p.shooting.shadowRays = o.shadowRays;
     p.shooting.callbackEvery = snapshot ? o.snapshotEvery : 0;
@@ -57,13 +54,8 @@ MethodResult runProgressive(const MethodOptions& o, const Scene& scene, const Vi
 
 MethodResult runAdaptive(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                          const Snapshot& snapshot, const ProgressCallback& progress) {
-    AdaptiveOptions a;
+    AdaptiveOptions a = o.adaptive;
     a.coarse = meshOptions(o, 4);
-    a.initialLevels = o.initialLevels;
-    a.maxLevels = o.maxLevels;
-    a.threshold = o.threshold;
-    a.minEdgeRelative = o.minEdgeRelative;
-    a.maxElements = o.maxElements;
     if (o.maxPasses > 0) a.maxPasses = o.maxPasses;
     a.quadratureOrder = o.quadratureOrder;
     a.shadowRays = o.shadowRays;

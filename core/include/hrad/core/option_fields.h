@@ -34,6 +34,11 @@ struct FieldSpec {
     bool minExclusive = false;         ///< (min, max] instead of [min, max]
     std::vector<std::string> choices;  ///< the accepted words of a text option
     bool ignoreCase = false;           ///< choices compared case-insensitively
+    /// Declared by the caller under the same name: an option several methods
+    /// share (shadow rays, tolerance, ...) or a setting the caller maps from
+    /// one of its own. It is recorded by fieldsJson, not registered again
+    /// (ownFields).
+    bool shared = false;
 };
 
 /// Range shorthands for FieldSpec initialisers.
@@ -94,6 +99,33 @@ nlohmann::json fieldValues(Options& opts) {
             j[s.name] = member;
     });
     return j;
+}
+
+/// The fields of a library's options struct under their long names with
+/// '-' as '_' ("linear_push"), the keys of stats.json: what the library's
+/// toJson() writes.
+template <class Options>
+nlohmann::json fieldsJson(Options opts) {
+    nlohmann::json j = nlohmann::json::object();
+    opts.fields([&j]<class T>(T& member, const FieldSpec& s) {
+        std::string key = s.name;
+        for (char& c : key)
+            if (c == '-') c = '_';
+        if constexpr (NamedEnum<T>)
+            j[key] = std::string(toString(member));
+        else
+            j[key] = member;
+    });
+    return j;
+}
+
+/// The visitor `v` restricted to the fields that are not shared: how a
+/// caller that declares the shared ones itself lists a library's fields.
+template <class V>
+auto ownFields(V& v) {
+    return [&v]<class T>(T& member, const FieldSpec& s) {
+        if (!s.shared) v(member, s);
+    };
 }
 
 /// The long names of every field.

@@ -3,6 +3,7 @@
 // baseline that every adaptive result is compared against.
 #pragma once
 
+#include <hrad/core/option_fields.h>
 #include <hrad/core/scene.h>
 
 #include <array>
@@ -10,6 +11,11 @@
 #include <vector>
 
 namespace hrad {
+
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 
 struct UniformMeshOptions {
     /// Largest element edge, as a fraction of the scene diameter; 0 = use
@@ -23,7 +29,18 @@ struct UniformMeshOptions {
     /// The mesh is refused up front, with the count it would need, beyond
     /// this many elements (every method on it stores per-element arrays).
     std::size_t maxElements = 10'000'000;
+
+    /// The mesh resolution, for stats.json (fieldsJson); the command line
+    /// declares these names itself, with the method's default.
+    template <class V>
+    void fields(V&& v) {
+        v(maxEdgeRelative, {.name = "max-edge-relative", .shared = true});
+        v(maxEdge, {.name = "max-edge", .shared = true});
+        v(elementsPerPatch, {.name = "elements-per-patch", .shared = true});
+    }
 };
+
+#pragma GCC diagnostic pop
 
 /// A flat-array mesh of elements (triangles or quads), each a planar convex
 /// polygon inside one patch. Vertices are shared within a smoothing group

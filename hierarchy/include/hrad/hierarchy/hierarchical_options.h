@@ -192,14 +192,15 @@ struct HierarchicalOptions {
     /// final gathers (points); not part of the results. Default none.
     ProgressCallback progress;
 
+    /// The fields under their option names (its fieldsJson).
     nlohmann::json toJson() const;
 
     /// The options of the hierarchy alone, each declared once (name, range,
     /// meaning; the default is the member's initial value) for the command
     /// line, scene files, stats.json and the README
-    /// (core/option_fields.h). Shadow rays, passes, tolerance, iterations,
-    /// threads and progress are shared with other methods under one name and
-    /// declared by the caller.
+    /// (core/option_fields.h). Shadow rays, passes, tolerance, iterations and
+    /// threads are shared with other methods under one name and declared by
+    /// the caller (FieldSpec::shared).
     template <class V>
     void fields(V&& v);
 };
@@ -292,6 +293,11 @@ void HierarchicalOptions::fields(V&& v) {
                           .doc = "Also solve for radiosity bounds with the f and bf oracles "
                                  "(always with bounds)"});
     v(seed, {.name = "seed", .group = hi, .doc = "Seed of the hierarchical shadow-ray sampling"});
+    v(shadowRays, {.name = "shadow-rays", .shared = true});
+    v(maxPasses, {.name = "max-passes", .shared = true});
+    v(solveTolerance, {.name = "tolerance", .shared = true});
+    v(maxIterations, {.name = "max-iterations", .shared = true});
+    v(threads, {.name = "threads", .shared = true});
 }
 
 #pragma GCC diagnostic pop

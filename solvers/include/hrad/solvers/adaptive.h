@@ -14,6 +14,7 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/option_fields.h>
 #include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
@@ -29,6 +30,11 @@
 namespace hrad {
 
 class Visibility;
+
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 
 struct AdaptiveOptions {
     /// The patches of the substructuring: each scene patch split into a coarse
@@ -69,8 +75,50 @@ struct AdaptiveOptions {
     /// could exceed this many bytes. Default 8 GiB.
     std::size_t memoryLimit = std::size_t(8) << 30;
 
+    /// The fields under their option names (its fieldsJson), the coarse
+    /// mesh's under "coarse".
     nlohmann::json toJson() const;
+
+    /// The options of the substructuring, each declared once
+    /// (core/option_fields.h); the shared ones (and the coarse mesh) are
+    /// declared by the caller.
+    template <class V>
+    void fields(V&& v) {
+        const std::string ad = "Adaptive";
+        v(initialLevels,
+          within({.name = "initial-levels",
+                  .group = ad,
+                  .doc = "Quadtree levels below every coarse patch before the first solve"},
+                 0, 12));
+        v(maxLevels, within({.name = "max-levels",
+                             .group = ad,
+                             .doc = "Deepest quadtree level below a coarse patch"},
+                            0, 16));
+        v(threshold, positive({.name = "threshold",
+                               .group = ad,
+                               .doc = "Split an element whose luminance differs from a "
+                                      "neighbour's by more than this fraction of the mean "
+                                      "luminance"}));
+        v(minEdgeRelative,
+          nonNegative({.name = "min-edge-relative",
+                       .group = ad,
+                       .doc = "Do not split elements whose longest edge is below this fraction "
+                              "of the scene diameter",
+                       .unit = "scene diameter"}));
+        v(maxElements, positive({.name = "max-elements",
+                                 .group = ad,
+                                 .doc = "Element budget of the adaptive method"}));
+        v(maxPasses, {.name = "max-passes", .shared = true});
+        v(quadratureOrder, {.name = "quadrature-order", .shared = true});
+        v(quadratureTolerance, {.name = "quadrature-tolerance", .shared = true});
+        v(shadowRays, {.name = "shadow-rays", .shared = true});
+        v(tolerance, {.name = "tolerance", .shared = true});
+        v(maxIterations, {.name = "max-iterations", .shared = true});
+        v(memoryLimit, {.name = "memory-limit", .unit = "bytes", .shared = true});
+    }
 };
+
+#pragma GCC diagnostic pop
 
 struct AdaptiveResult {
     ElementSet elements;                ///< leaf elements

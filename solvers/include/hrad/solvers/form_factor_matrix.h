@@ -3,6 +3,7 @@
 // j, stored sparse by rows (CSR) so that gathering is a cache-friendly loop.
 #pragma once
 
+#include <hrad/core/option_fields.h>
 #include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
@@ -29,6 +30,15 @@ enum class FormFactorMethod {
 std::string_view toString(FormFactorMethod m);
 /// "quadrature" or "hemicube"; throws Error naming the valid choices otherwise.
 FormFactorMethod parseFormFactorMethod(std::string_view name);
+/// The parser as option fields read it (core/option_fields.h).
+inline void fromString(std::string_view s, FormFactorMethod& m) {
+    m = parseFormFactorMethod(s);
+}
+
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 
 struct FormFactorOptions {
     FormFactorMethod method = FormFactorMethod::Quadrature;  ///< default quadrature
@@ -54,8 +64,33 @@ struct FormFactorOptions {
     /// that Southwell relaxation builds), counted against memoryLimit. Default 0.
     int extraCopies = 0;
 
+    /// The fields under their option names (its fieldsJson).
     nlohmann::json toJson() const;
+
+    /// The options of the form-factor matrix, each declared once
+    /// (core/option_fields.h); the shared ones are declared by the caller.
+    template <class V>
+    void fields(V&& v) {
+        const std::string ff = "Form factors";
+        v(method, {.name = "form-factor",
+                   .group = ff,
+                   .doc = "Form-factor method of the uniform matrix: quadrature (Lambert's "
+                          "formula by Gauss quadrature, times a shadow-ray visible fraction) or "
+                          "hemicube (Cohen and Greenberg 1985)",
+                   .choices = {"quadrature", "hemicube"}});
+        v(quadratureOrder, {.name = "quadrature-order", .shared = true});
+        v(quadratureTolerance, {.name = "quadrature-tolerance", .shared = true});
+        v(shadowRays, {.name = "shadow-rays", .shared = true});
+        v(hemicubeResolution,
+          within({.name = "hemicube-resolution",
+                  .group = ff,
+                  .doc = "Pixels along the hemicube's top face (--form-factor hemicube)"},
+                 2, 8192));
+        v(memoryLimit, {.name = "memory-limit", .unit = "bytes", .shared = true});
+    }
 };
+
+#pragma GCC diagnostic pop
 
 /// Sparse rows: row i holds F_ij for the j with a nonzero factor, columns
 /// ascending.

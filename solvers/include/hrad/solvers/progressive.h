@@ -5,6 +5,7 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/option_fields.h>
 #include <hrad/core/progress.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
@@ -20,6 +21,11 @@
 namespace hrad {
 
 class Visibility;
+
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 
 struct ProgressiveOptions {
     /// Stop when the unshot power is below this fraction of the emitted power.
@@ -40,8 +46,29 @@ struct ProgressiveOptions {
     /// Call the shot callback every this many shots (0 = never). Default 0.
     std::uint64_t callbackEvery = 0;
 
+    /// The fields under their option names (its fieldsJson).
     nlohmann::json toJson() const;
+
+    /// The options of the shooting, each declared once
+    /// (core/option_fields.h); the shared ones are declared by the caller.
+    template <class V>
+    void fields(V&& v) {
+        const std::string pr = "Progressive";
+        v(tolerance, {.name = "tolerance", .shared = true});
+        v(maxShots,
+          positive(
+              {.name = "max-shots", .group = pr, .doc = "Most shots of progressive refinement"}));
+        v(ambient, {.name = "ambient",
+                    .group = pr,
+                    .doc = "Add the ambient term (Cohen et al. 1988) to the displayed radiosity"});
+        v(quadratureOrder, {.name = "quadrature-order", .shared = true});
+        v(quadratureTolerance, {.name = "quadrature-tolerance", .shared = true});
+        v(shadowRays, {.name = "shadow-rays", .shared = true});
+        v(callbackEvery, {.name = "callback-every", .shared = true});
+    }
 };
+
+#pragma GCC diagnostic pop
 
 /// The state handed to the shot callback.
 struct ShotState {

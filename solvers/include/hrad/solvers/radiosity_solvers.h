@@ -10,6 +10,7 @@
 #pragma once
 
 #include <hrad/core/math.h>
+#include <hrad/core/option_fields.h>
 #include <hrad/core/scene.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/solvers/form_factor_matrix.h>
@@ -43,6 +44,15 @@ enum class SolverKind {
 std::string_view toString(SolverKind k);
 /// "direct", "jacobi", "gauss-seidel" or "southwell"; throws Error otherwise.
 SolverKind parseSolverKind(std::string_view name);
+/// The parser as option fields read it (core/option_fields.h).
+inline void fromString(std::string_view s, SolverKind& k) {
+    k = parseSolverKind(s);
+}
+
+// A FieldSpec names only what differs from its defaults (designated
+// initialisers), which -Wmissing-field-initializers would flag on every line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 
 struct SolverOptions {
     SolverKind kind = SolverKind::GaussSeidel;  ///< default Gauss-Seidel
@@ -55,8 +65,28 @@ struct SolverOptions {
     /// Default 6000.
     std::size_t directLimit = 6000;
 
+    /// The fields under their option names (its fieldsJson).
     nlohmann::json toJson() const;
+
+    /// The options of the gathering solvers, each declared once
+    /// (core/option_fields.h); the shared ones are declared by the caller.
+    template <class V>
+    void fields(V&& v) {
+        const std::string sv = "Solver";
+        v(kind, {.name = "solver",
+                 .group = sv,
+                 .doc = "Solver of the uniform method: direct (dense LU), jacobi, gauss-seidel, "
+                        "southwell (Cohen and Wallace 1993, ch. 5)",
+                 .choices = {"direct", "jacobi", "gauss-seidel", "southwell"}});
+        v(tolerance, {.name = "tolerance", .shared = true});
+        v(maxIterations, {.name = "max-iterations", .shared = true});
+        v(directLimit, positive({.name = "direct-limit",
+                                 .group = sv,
+                                 .doc = "Largest element count the direct solver accepts"}));
+    }
 };
+
+#pragma GCC diagnostic pop
 
 struct SolveResult {
     std::vector<Color> radiosity;

@@ -6,6 +6,10 @@
 #include <hrad/core/option_fields.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/methods/hierarchical_dm.h>
+#include <hrad/solvers/adaptive.h>
+#include <hrad/solvers/form_factor_matrix.h>
+#include <hrad/solvers/progressive.h>
+#include <hrad/solvers/radiosity_solvers.h>
 
 #include <fmt/format.h>
 
@@ -32,30 +36,20 @@ struct MethodOptions {
     double maxEdge = 0.0;
     double maxEdgeRelative = 0.0;
 
-    std::string formFactor = "quadrature";
     int quadratureOrder = 3;
     int shadowRays = 16;
-    int hemicubeResolution = 64;
     double memoryLimitGiB = 8.0;
-
-    std::string solver = "gauss-seidel";
     double tolerance = 0.0;  ///< 0: the method's default
     int maxIterations = 1000;
-    std::size_t directLimit = 6000;
-
-    std::uint64_t maxShots = 100000;
-    bool ambient = true;
-
-    int initialLevels = 1;
-    int maxLevels = 5;
-    double threshold = 0.1;
-    double minEdgeRelative = 0.0;
-    std::size_t maxElements = 4000;
     int maxPasses = 0;  ///< 0: the method's default (adaptive 8, hierarchical: HierarchicalOptions)
 
-    /// The hierarchy's own options, declared by HierarchicalOptions::fields();
-    /// its shared ones (shadow rays, passes, tolerance, iterations, threads)
-    /// come from the fields above.
+    /// The libraries' own options, declared by their fields(); their shared
+    /// ones (FieldSpec::shared: mesh, quadrature order, shadow rays, memory,
+    /// tolerance, iterations, passes, threads) come from the fields above.
+    FormFactorOptions formFactors;  ///< uniform
+    SolverOptions solver;           ///< uniform
+    ProgressiveOptions progressive;
+    AdaptiveOptions adaptive;
     HierarchicalOptions hierarchy;
     /// The discontinuity meshing and final gather of hierarchical-dm,
     /// declared by HierarchicalDMOptions::fields() (its `hierarchy` is the
@@ -116,12 +110,7 @@ void MethodOptions::fields(V&& v) {
                    .unit = "scene diameter"}));
 
     const std::string ff = "Form factors";
-    v(formFactor, {.name = "form-factor",
-                   .group = ff,
-                   .doc = "Form-factor method of the uniform matrix: quadrature (Lambert's "
-                          "formula by Gauss quadrature, times a shadow-ray visible fraction) or "
-                          "hemicube (Cohen and Greenberg 1985)",
-                   .choices = {"quadrature", "hemicube"}});
+    formFactors.fields(ownFields(v));
     v(quadratureOrder,
       within({.name = "quadrature-order",
               .group = ff,
@@ -131,11 +120,6 @@ void MethodOptions::fields(V&& v) {
                           .group = ff,
                           .doc = "Stratified shadow rays per element pair; 0 ignores occlusion"},
                          0, 1 << 20));
-    v(hemicubeResolution,
-      within({.name = "hemicube-resolution",
-              .group = ff,
-              .doc = "Pixels along the hemicube's top face (--form-factor hemicube)"},
-             2, 8192));
     v(memoryLimitGiB,
       positive({.name = "max-memory",
                 .group = ff,
@@ -143,11 +127,7 @@ void MethodOptions::fields(V&& v) {
                 .unit = "GiB"}));
 
     const std::string sv = "Solver";
-    v(solver, {.name = "solver",
-               .group = sv,
-               .doc = "Solver of the uniform method: direct (dense LU), jacobi, gauss-seidel, "
-                      "southwell (Cohen and Wallace 1993, ch. 5)",
-               .choices = {"direct", "jacobi", "gauss-seidel", "southwell"}});
+    solver.fields(ownFields(v));
     v(tolerance,
       nonNegative({.name = "tolerance",
                    .group = sv,
@@ -156,48 +136,18 @@ void MethodOptions::fields(V&& v) {
     v(maxIterations, positive({.name = "max-iterations",
                                .group = sv,
                                .doc = "Most solver sweeps (uniform; adaptive: per pass)"}));
-    v(directLimit, positive({.name = "direct-limit",
-                             .group = sv,
-                             .doc = "Largest element count the direct solver accepts"}));
 
-    const std::string pr = "Progressive";
-    v(maxShots,
-      positive({.name = "max-shots", .group = pr, .doc = "Most shots of progressive refinement"}));
-    v(ambient, {.name = "ambient",
-                .group = pr,
-                .doc = "Add the ambient term (Cohen et al. 1988) to the displayed radiosity"});
+    progressive.fields(ownFields(v));
 
-    const std::string ad = "Adaptive";
-    v(initialLevels,
-      within({.name = "initial-levels",
-              .group = ad,
-              .doc = "Quadtree levels below every coarse patch before the first solve"},
-             0, 12));
-    v(maxLevels,
-      within(
-          {.name = "max-levels", .group = ad, .doc = "Deepest quadtree level below a coarse patch"},
-          0, 16));
-    v(threshold, positive({.name = "threshold",
-                           .group = ad,
-                           .doc = "Split an element whose luminance differs from a neighbour's "
-                                  "by more than this fraction of the mean luminance"}));
-    v(minEdgeRelative,
-      nonNegative({.name = "min-edge-relative",
-                   .group = ad,
-                   .doc = "Do not split elements whose longest edge is below this fraction of "
-                          "the scene diameter",
-                   .unit = "scene diameter"}));
-    v(maxElements,
-      positive(
-          {.name = "max-elements", .group = ad, .doc = "Element budget of the adaptive method"}));
+    adaptive.fields(ownFields(v));
     v(maxPasses, nonNegative({.name = "max-passes",
-                              .group = ad,
+                              .group = "Adaptive",
                               .doc = fmt::format("Most solve-subdivide (adaptive) or refine-solve "
                                                  "(hierarchical) passes; 0 = the method's default "
                                                  "(adaptive 8, hierarchical {})",
                                                  kHierarchicalDefaults.maxPasses)}));
 
-    hierarchy.fields(v);
+    hierarchy.fields(ownFields(v));
     dm.fields(v);
 }
 
