@@ -105,10 +105,6 @@ int runSolveCommand(std::vector<std::string> args, const SolveHooks& hooks);
 /// option is close to one of them.
 std::string unknownOptionMessage(const CLI::App& app);
 
-/// First number found under any of `keys`, searched depth-first through
-/// nested objects of `j`; NaN if none.
-double findNumber(const nlohmann::json& j, const std::vector<std::string>& keys);
-
 /// The command line as given (for stats.json); set once by main().
 const std::vector<std::string>& commandLine();
 void setCommandLine(int argc, char** argv);

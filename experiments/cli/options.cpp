@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <mutex>
 
 namespace hrad::cli {
@@ -199,19 +198,6 @@ std::string unknownOptionMessage(const CLI::App& app) {
 
 ProgressCallback logProgress() {
     return progressDisplay();
-}
-
-double findNumber(const nlohmann::json& j, const std::vector<std::string>& keys) {
-    if (!j.is_object()) return std::numeric_limits<double>::quiet_NaN();
-    for (const std::string& k : keys) {
-        auto it = j.find(k);
-        if (it != j.end() && it->is_number()) return it->get<double>();
-    }
-    for (const auto& [k, v] : j.items()) {
-        const double d = findNumber(v, keys);
-        if (!std::isnan(d)) return d;
-    }
-    return std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace hrad::cli

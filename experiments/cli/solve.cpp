@@ -348,10 +348,9 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     if (hooks.solved) return 0;  // the caller holds the numbers of the summary
 
     // The summary on stdout.
-    const double residual = findNumber(sol.stats, {"residual", "relative_residual"});
-    const double imbalance =
-        findNumber(sol.stats, {"relative_imbalance", "relativeImbalance", "energy_imbalance"});
-    const double unshot = findNumber(sol.stats, {"unshot_fraction", "unshotFraction"});
+    const double residual = sol.convergence.residual;
+    const double imbalance = sol.convergence.relativeImbalance;
+    const double unshot = sol.convergence.unshotFraction;
     std::printf("hrad solve: %s, %zu elements, %llu rays, %.3f s\n", st.method.method.c_str(),
                 leaves.size(), static_cast<unsigned long long>(vis.raysCast()),
                 timer.seconds("total"));

@@ -276,6 +276,8 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
     }
     sol.vertexRadiosity = linearVertexRadiosity(sol, leaves);
     if (withStats) sol.stats = statsJson();
+    sol.convergence = {.residual = residualValue,
+                       .relativeImbalance = energyValue.relativeImbalance};
     return sol;
 }
 

@@ -96,6 +96,7 @@ MeshSolution solveUniform(const Scene& scene, const Visibility& vis,
     st["parameters"] = {{"mesh", toJson(opts.mesh)},
                         {"form_factors", opts.formFactors.toJson()},
                         {"solver", opts.solver.toJson()}};
+    sol.convergence = {.residual = res.residual, .relativeImbalance = eb.relativeImbalance};
     return sol;
 }
 
@@ -150,6 +151,9 @@ MeshSolution solveProgressive(const Scene& scene, const Visibility& vis,
     st["timings"] = timer.toJson();
     st["peak_memory_bytes"] = peakMemoryBytes();
     st["parameters"] = {{"mesh", toJson(opts.mesh)}, {"shooting", opts.shooting.toJson()}};
+    sol.convergence = {.residual = res.unshotFraction,
+                       .unshotFraction = res.unshotFraction,
+                       .relativeImbalance = res.energy.relativeImbalance};
     if (snapshot && (opts.shooting.callbackEvery == 0 ||
                      res.shots % opts.shooting.callbackEvery != 0 || res.shots == 0))
         snapshot(sol, res.shots);
@@ -217,6 +221,7 @@ MeshSolution solveAdaptive(const Scene& scene, const Visibility& vis, const Adap
     st["timings"] = timer.toJson();
     st["peak_memory_bytes"] = peakMemoryBytes();
     st["parameters"] = opts.toJson();
+    sol.convergence = {.residual = res.residual, .relativeImbalance = res.energy.relativeImbalance};
     return sol;
 }
 

@@ -72,6 +72,16 @@ TEST(MethodRegistry, EveryMethodSolvesTheFurnace) {
         const bool hierarchical = name.rfind("hierarchical", 0) == 0;
         EXPECT_EQ(r.links.has_value(), hierarchical);
         EXPECT_EQ(r.display.has_value(), name == "hierarchical-dm");
+        // The typed convergence figures are the numbers stats.json holds.
+        const Convergence& c = m.convergence;
+        EXPECT_EQ(c.residual, m.stats["residual"].get<double>());
+        const nlohmann::json& energy = hierarchical ? m.stats["energy_balance"] : m.stats["energy"];
+        EXPECT_EQ(c.relativeImbalance, energy["relative_imbalance"].get<double>());
+        EXPECT_LT(c.relativeImbalance, 0.01);
+        if (name == "progressive")
+            EXPECT_EQ(c.unshotFraction, m.stats["unshot_fraction"].get<double>());
+        else
+            EXPECT_TRUE(std::isnan(c.unshotFraction));
     }
 }
 

@@ -231,6 +231,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     stats["dm_time_seconds"] = set.stats.seconds + dm.stats.seconds + splitSeconds;
     stats["split_elements"] = options.splitElements;
     d.stats = stats;
+    d.convergence = out.leaves.convergence;
     out.leaves.stats = stats;
     return out;
 }

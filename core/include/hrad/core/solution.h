@@ -10,12 +10,25 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace hrad {
+
+/// How far a solve converged, as the command line's summary prints it;
+/// NaN where a method has no such figure. `MeshSolution::stats` holds the
+/// same numbers under each method's own keys.
+struct Convergence {
+    static constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+    /// Relative residual of the last solve (progressive: the unshot power
+    /// fraction).
+    double residual = kNone;
+    double unshotFraction = kNone;     ///< progressive: unshot power / emitted power
+    double relativeImbalance = kNone;  ///< energy balance of the solution
+};
 
 struct MeshSolution {
     std::string method;  ///< "uniform", "progressive", "hierarchical", ...
@@ -35,6 +48,8 @@ struct MeshSolution {
     std::vector<DataArray> extraCellData;
     /// Counts, timings, parameters of the run; merged into stats.json.
     nlohmann::json stats = nlohmann::json::object();
+    /// The convergence figures of `stats`, typed, for code that reads them.
+    Convergence convergence;
 
     std::size_t size() const { return patch.size(); }
     std::vector<Vec3> polygon(std::size_t e) const;
