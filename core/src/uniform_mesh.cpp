@@ -299,10 +299,8 @@ std::vector<Color> UniformMesh::vertexValues(std::span<const Color> elementValue
     return acc;
 }
 
-// Creases and the edges of emitters stay sharp instead of bleeding into each
-// other when vertex values are averaged within a smoothing group only.
-std::vector<int> smoothingGroups(const Scene& scene) {
-    const double tol = 1e-9 * scene.diameter();
+std::vector<int> smoothingGroups(const Scene& scene, double tolRelative) {
+    const double tol = tolRelative * scene.diameter();
     std::vector<int> group(scene.patches.size());
     std::vector<int> firstOfGroup;
     for (std::size_t p = 0; p < scene.patches.size(); ++p) {

@@ -58,12 +58,6 @@ Vec2 toVec(const P& p) {
     return {CGAL::to_double(p.x()), CGAL::to_double(p.y())};
 }
 
-/// Distance of x from the segment (a, b) and the parameter of its foot.
-double segmentDistance(Vec2 x, Vec2 a, Vec2 b, double& t) {
-    t = segmentParameter(x, a, b);
-    return glm::length(x - (a + std::clamp(t, 0.0, 1.0) * (b - a)));
-}
-
 /// Points in buckets of a uniform grid: the points within `cell` of x lie in
 /// the 3 x 3 cells around x's own.
 class PointGrid {

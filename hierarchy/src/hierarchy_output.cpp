@@ -3,6 +3,7 @@
 #include <hrad/core/output.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/sampling.h>
+#include <hrad/core/uniform_mesh.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
 #include "bases/bases.h"
@@ -26,36 +27,6 @@ struct Key3Hash {
                                     std::uint64_t(k.y), std::uint64_t(k.z)));
     }
 };
-
-/// Smoothing groups: coplanar patches of one material. Vertices are shared
-/// (and T-vertices resolved) within a group only, so the vertex radiosity is
-/// continuous where the radiosity is, and not averaged across creases or
-/// the edge of a light, where it jumps.
-std::vector<int> smoothingGroups(const Scene& scene, double tol) {
-    struct Group {
-        int material;
-        Vec3 n;
-        double d;
-    };
-    std::vector<Group> groups;
-    std::vector<int> out(scene.patches.size());
-    for (std::size_t p = 0; p < scene.patches.size(); ++p) {
-        const Patch& pa = scene.patches[p];
-        const Vec3 n = pa.frame.n;
-        const double d = glm::dot(n, pa.frame.origin);
-        int g = -1;
-        for (std::size_t k = 0; k < groups.size() && g < 0; ++k)
-            if (groups[k].material == pa.material && glm::dot(groups[k].n, n) > 1.0 - 1e-9 &&
-                std::abs(groups[k].d - d) <= tol)
-                g = int(k);
-        if (g < 0) {
-            g = int(groups.size());
-            groups.push_back({pa.material, n, d});
-        }
-        out[p] = g;
-    }
-    return out;
-}
 
 /// Welds points closer than `tol` (a grid of cells of size 4 tol; a point
 /// is compared with the points of its own and the neighbouring cells).
@@ -219,7 +190,10 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
     const Bounds3 box = scene.bounds();
     const double tol = 1e-7 * diameter;
     Welder welder(box.lo, tol);
-    const std::vector<int> group = smoothingGroups(scene, tol);
+    // Vertices are shared (and T-vertices resolved) within a smoothing
+    // group only, so the vertex radiosity is continuous where the radiosity
+    // is, and not averaged across creases or the edge of a light.
+    const std::vector<int> group = smoothingGroups(scene, 1e-7);
     std::vector<std::uint32_t> firstCorner{0}, cornerIds, ea, eb;
     std::vector<Vec3> poly;
     for (int e : leaves) {

@@ -28,6 +28,12 @@ template <class V>
 double segmentDistance(const V& x, const V& a, const V& b) {
     return glm::length(x - closestPointOnSegment(x, a, b));
 }
+/// The same, with the parameter of the perpendicular's foot (unclamped) in t.
+template <class V>
+double segmentDistance(const V& x, const V& a, const V& b, double& t) {
+    t = segmentParameter(x, a, b);
+    return glm::length(x - (a + std::clamp(t, 0.0, 1.0) * (b - a)));
+}
 template <class V>
 double segmentDistance2(const V& x, const V& a, const V& b) {
     const V d = x - closestPointOnSegment(x, a, b);

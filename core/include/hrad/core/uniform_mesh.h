@@ -80,9 +80,12 @@ struct UniformMesh {
     std::vector<Color> vertexValues(std::span<const Color> elementValues) const;
 };
 
-/// Per patch, its smoothing group: patches in one plane with one material
-/// share a group; vertex values are averaged within a group only.
-std::vector<int> smoothingGroups(const Scene& scene);
+/// Per patch, its smoothing group: patches of one material in one plane
+/// (normals within 1e-9, each patch's origin within tolRelative of the
+/// scene diameter of the plane of its group's first patch) share a group;
+/// vertex values are averaged within a group only, so that creases and the
+/// edges of emitters stay sharp.
+std::vector<int> smoothingGroups(const Scene& scene, double tolRelative = 1e-9);
 
 UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts);
 
