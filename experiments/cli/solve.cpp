@@ -136,6 +136,138 @@ void resolveFromScene(std::string& value, const std::string& key,
     value = inScene.lexically_normal().string();
 }
 
+/// The --reference-image, read and checked against the rendering's size
+/// before anything is solved; none without the option.
+std::optional<Image> readReferenceImage(const Scene& scene, const OutputOptions& o) {
+    if (o.referenceImage.empty()) return std::nullopt;
+    if (o.render == "none")
+        throw Error("--reference-image needs a rendered image (not --render none)");
+    Image ref = readImage(o.referenceImage);
+    const Camera cam = solutionCamera(scene, o.resolution);
+    if (cam.width != ref.width || cam.height != ref.height)
+        throw Error(fmt::format(
+            "--reference-image {}: {} x {} pixels, the image would be {} x {} (set "
+            "--resolution {}x{})",
+            o.referenceImage, ref.width, ref.height, cam.width, cam.height, ref.width, ref.height));
+    return ref;
+}
+
+/// mesh.vtp and the method's other files, each with the run's metadata in
+/// its FieldData (for ParaView's spreadsheet view and for scripts that meet
+/// a file alone).
+void writeMeshFiles(OutputDir& out, const Scene& scene, const MethodResult& result,
+                    const std::vector<std::pair<std::string, std::string>>& runInfo,
+                    const ProgressCallback& progress) {
+    auto withInfo = [&](PolyData pd) {
+        pd.fieldData.insert(pd.fieldData.end(), runInfo.begin(), runInfo.end());
+        return pd;
+    };
+    const MeshSolution& leaves = result.solution;
+    std::uint64_t cells = leaves.size();
+    if (result.links) cells += result.links->cellCount();
+    if (result.display) cells += result.display->size();
+    for (const auto& [name, data] : result.extraFiles) cells += data.cellCount();
+    ProgressReporter report(progress, "writing output", cells, "cells");
+    writeVtp(out.file("mesh.vtp"), withInfo(toPolyData(scene, leaves)), &report);
+    if (result.links) writeVtp(out.file("links.vtp"), withInfo(*result.links), &report);
+    if (result.display)
+        writeVtp(out.file("dm_mesh.vtp"), withInfo(toPolyData(scene, *result.display)), &report);
+    for (const auto& [name, data] : result.extraFiles)
+        writeVtp(out.file(name), withInfo(data), &report);
+}
+
+/// What rendering adds to stats.json: image, and image_error with a
+/// reference image.
+struct RenderedImage {
+    nlohmann::json image;
+    nlohmann::json imageError;
+};
+
+/// Render `sol` (timed as "render"), write image.png, image.exr
+/// (image.pfm) and, against a reference image, image_diff.png (timed as
+/// "output").
+RenderedImage renderImages(PhaseTimer& timer, OutputDir& out, const Visibility& vis,
+                           const Scene& scene, const MeshSolution& sol, const OutputOptions& o,
+                           const std::string& method, const std::optional<Image>& reference) {
+    timer.start("render");
+    const Camera cam = solutionCamera(scene, o.resolution);
+    log().info("rendering {} x {}, {} samples per pixel", cam.width, cam.height, o.spp);
+    const SolutionField field(scene, sol);
+    const ShadeFn shade = solutionShade(field, o.render == "smooth");
+    RenderSettings settings;
+    settings.spp = o.spp;
+    settings.edgeSpp = o.edgeSpp;
+    settings.toneMapping.op = *parseToneMap(o.toneMap);
+    settings.toneMapping.exposure =
+        o.exposure > 0.0 ? o.exposure : automaticExposure(renderImage(vis, cam, shade, 1));
+    const Rendering r = render(vis, cam, shade, settings);
+    const Image& img = r.radiance;
+    RenderedImage j;
+    if (reference) {
+        j.imageError = imageError(img, *reference).toJson();
+        j.imageError["reference"] = o.referenceImage;
+        j.imageError["difference_image"] = {
+            {"file", "image_diff.png"},
+            {"range", writeRelativeDifferencePng(out.file("image_diff.png"), img, *reference)}};
+    }
+    const std::string toneMap(toneMapName(settings.toneMapping.op));
+    const int edgeSpp = std::max(settings.edgeSpp, settings.spp);
+    j.image = {{"width", img.width},
+               {"height", img.height},
+               {"render", o.render},
+               {"spp", settings.spp},
+               {"edge_spp", edgeSpp},
+               {"edge_pixels", r.edgePixels},
+               {"tone_map", toneMap},
+               {"exposure", settings.toneMapping.exposure},
+               {"exposure_automatic", o.exposure <= 0.0},
+               {"png_encoding", "sRGB (IEC 61966-2-1), 8 bits"}};
+    timer.start("output");
+    writeDisplayPng(out.file("image.png"), r.display);
+    writeExr(out.file("image.exr"), img,
+             {{"hrad:version", HRAD_VERSION},
+              {"hrad:method", method},
+              {"hrad:units", "radiance (linear RGB, B/pi)"},
+              {"hrad:pngToneMap", toneMap},
+              {"hrad:pngExposure", fmt::format("{}", settings.toneMapping.exposure)},
+              {"hrad:spp", fmt::format("{} ({} on edges)", settings.spp, edgeSpp)}});
+    if (o.pfm) writePfm(out.file("image.pfm"), img);
+    return j;
+}
+
+/// The summary on stdout.
+void printSummary(const std::string& method, const MeshSolution& leaves, const MeshSolution& sol,
+                  std::uint64_t rays, double seconds, const OutputOptions& o,
+                  const nlohmann::json& referenceError, const nlohmann::json& imageErrorJson,
+                  const std::string& target) {
+    const Convergence& c = sol.convergence;
+    std::printf("hrad solve: %s, %zu elements, %llu rays, %.3f s\n", method.c_str(), leaves.size(),
+                static_cast<unsigned long long>(rays), seconds);
+    std::string conv;
+    if (!std::isnan(c.residual)) conv += fmt::format("residual {:.3g}", c.residual);
+    if (!std::isnan(c.unshotFraction))
+        conv += fmt::format("{}unshot {:.3g}", conv.empty() ? "" : ", ", c.unshotFraction);
+    if (!std::isnan(c.relativeImbalance))
+        conv +=
+            fmt::format("{}energy imbalance {:.3g}", conv.empty() ? "" : ", ", c.relativeImbalance);
+    if (!conv.empty()) std::printf("  %s\n", conv.c_str());
+    // A norm is null where it is undefined (compareWithReference warned).
+    auto norm = [](const nlohmann::json& x) {
+        return x.is_number() ? fmt::format("{:.4g}", x.get<double>()) : std::string("undefined");
+    };
+    if (!referenceError.is_null())
+        std::printf(
+            "  relative L2 against %s (luminance; non-emitting surfaces): cells %s, vertices "
+            "%s\n",
+            o.reference.c_str(),
+            norm(referenceError["cell_non_emitting"]["luminance"]["l2"]).c_str(),
+            norm(referenceError["vertex_non_emitting"]["luminance"]["l2"]).c_str());
+    if (!imageErrorJson.is_null())
+        std::printf("  relative RMSE of the image against %s: %.4g\n", o.referenceImage.c_str(),
+                    imageErrorJson["relative_rmse"].get<double>());
+    std::printf("  output: %s\n", target.c_str());
+}
+
 int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     std::optional<tbb::global_control> threads;
     PhaseTimer timer;
@@ -160,20 +292,7 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     log().info("scene {}: {} patches, {} emitters, diameter {:.6g}", st.scene, scene.patches.size(),
                emitters, scene.diameter());
 
-    std::optional<Image> referenceImage;
-    if (!st.output.referenceImage.empty()) {
-        if (st.output.render == "none")
-            throw Error("--reference-image needs a rendered image (not --render none)");
-        referenceImage = readImage(st.output.referenceImage);
-        const Camera cam = solutionCamera(scene, st.output.resolution);
-        const int w = cam.width, h = cam.height;
-        if (w != referenceImage->width || h != referenceImage->height)
-            throw Error(
-                fmt::format("--reference-image {}: {} x {} pixels, the image would be {} x {} (set "
-                            "--resolution {}x{})",
-                            st.output.referenceImage, referenceImage->width, referenceImage->height,
-                            w, h, referenceImage->width, referenceImage->height));
-    }
+    const std::optional<Image> referenceImage = readReferenceImage(scene, st.output);
 
     const std::string target =
         st.output.out.empty() ? defaultOutName(st.scene, st.method.method) : st.output.out;
@@ -226,35 +345,16 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     }
 
     timer.start("output");
-    // The run's metadata in every file's FieldData, for ParaView's
-    // spreadsheet view and for scripts that meet a file alone.
-    const std::vector<std::pair<std::string, std::string>> runInfo = {
-        {"hrad_version", std::string(HRAD_VERSION)},
-        {"method", st.method.method},
-        {"scene", st.scene},
-        {"command", nlohmann::json(commandLine()).dump()},
-        {"options", options.dump()}};
-    auto withInfo = [&](PolyData pd) {
-        pd.fieldData.insert(pd.fieldData.end(), runInfo.begin(), runInfo.end());
-        return pd;
-    };
-    {
-        std::uint64_t cells = leaves.size();
-        if (result.links) cells += result.links->cellCount();
-        if (result.display) cells += result.display->size();
-        for (const auto& [name, data] : result.extraFiles) cells += data.cellCount();
-        ProgressReporter report(progress, "writing output", cells, "cells");
-        writeVtp(out->file("mesh.vtp"), withInfo(toPolyData(scene, leaves)), &report);
-        if (result.links) writeVtp(out->file("links.vtp"), withInfo(*result.links), &report);
-        if (result.display)
-            writeVtp(out->file("dm_mesh.vtp"), withInfo(toPolyData(scene, *result.display)),
-                     &report);
-        for (const auto& [name, data] : result.extraFiles)
-            writeVtp(out->file(name), withInfo(data), &report);
-    }
+    writeMeshFiles(*out, scene, result,
+                   {{"hrad_version", std::string(HRAD_VERSION)},
+                    {"method", st.method.method},
+                    {"scene", st.scene},
+                    {"command", nlohmann::json(commandLine()).dump()},
+                    {"options", options.dump()}},
+                   progress);
     if (series) series->finish(leaves);
 
-    nlohmann::json referenceError, imageErrorJson, imageJson;
+    nlohmann::json referenceError;
     if (!st.output.reference.empty()) {
         timer.start("reference");
         const ReferenceInput in =
@@ -269,50 +369,10 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         timer.start("output");
     }
 
+    RenderedImage rendered;
     if (st.output.render != "none") {
-        timer.start("render");
-        const Camera cam = solutionCamera(scene, st.output.resolution);
-        log().info("rendering {} x {}, {} samples per pixel", cam.width, cam.height, st.output.spp);
-        const SolutionField field(scene, sol);
-        const ShadeFn shade = solutionShade(field, st.output.render == "smooth");
-        RenderSettings settings;
-        settings.spp = st.output.spp;
-        settings.edgeSpp = st.output.edgeSpp;
-        settings.toneMapping.op = *parseToneMap(st.output.toneMap);
-        settings.toneMapping.exposure = st.output.exposure > 0.0
-                                            ? st.output.exposure
-                                            : automaticExposure(renderImage(vis, cam, shade, 1));
-        const Rendering r = render(vis, cam, shade, settings);
-        const Image& img = r.radiance;
-        if (referenceImage) {
-            imageErrorJson = imageError(img, *referenceImage).toJson();
-            imageErrorJson["reference"] = st.output.referenceImage;
-            imageErrorJson["difference_image"] = {
-                {"file", "image_diff.png"},
-                {"range",
-                 writeRelativeDifferencePng(out->file("image_diff.png"), img, *referenceImage)}};
-        }
-        imageJson = {{"width", img.width},
-                     {"height", img.height},
-                     {"render", st.output.render},
-                     {"spp", settings.spp},
-                     {"edge_spp", std::max(settings.edgeSpp, settings.spp)},
-                     {"edge_pixels", r.edgePixels},
-                     {"tone_map", std::string(toneMapName(settings.toneMapping.op))},
-                     {"exposure", settings.toneMapping.exposure},
-                     {"exposure_automatic", st.output.exposure <= 0.0},
-                     {"png_encoding", "sRGB (IEC 61966-2-1), 8 bits"}};
-        timer.start("output");
-        writeDisplayPng(out->file("image.png"), r.display);
-        writeExr(out->file("image.exr"), img,
-                 {{"hrad:version", HRAD_VERSION},
-                  {"hrad:method", st.method.method},
-                  {"hrad:units", "radiance (linear RGB, B/pi)"},
-                  {"hrad:pngToneMap", std::string(toneMapName(settings.toneMapping.op))},
-                  {"hrad:pngExposure", fmt::format("{}", settings.toneMapping.exposure)},
-                  {"hrad:spp", fmt::format("{} ({} on edges)", settings.spp,
-                                           std::max(settings.edgeSpp, settings.spp))}});
-        if (st.output.pfm) writePfm(out->file("image.pfm"), img);
+        rendered =
+            renderImages(timer, *out, vis, scene, sol, st.output, st.method.method, referenceImage);
     }
     timer.stop();
 
@@ -339,44 +399,16 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         mine["display_vertices"] = result.display->vertices.size();
     }
     if (!referenceError.is_null()) mine["reference_error"] = referenceError;
-    if (!imageJson.is_null()) mine["image"] = imageJson;
-    if (!imageErrorJson.is_null()) mine["image_error"] = imageErrorJson;
+    if (!rendered.image.is_null()) mine["image"] = rendered.image;
+    if (!rendered.imageError.is_null()) mine["image_error"] = rendered.imageError;
     stats.merge_patch(mine);
     writeTextFile(out->file("stats.json"), stats.dump(2) + "\n");
 
     out->commit();
     if (hooks.solved) return 0;  // the caller holds the numbers of the summary
 
-    // The summary on stdout.
-    const double residual = sol.convergence.residual;
-    const double imbalance = sol.convergence.relativeImbalance;
-    const double unshot = sol.convergence.unshotFraction;
-    std::printf("hrad solve: %s, %zu elements, %llu rays, %.3f s\n", st.method.method.c_str(),
-                leaves.size(), static_cast<unsigned long long>(vis.raysCast()),
-                timer.seconds("total"));
-    std::string conv;
-    if (!std::isnan(residual)) conv += fmt::format("residual {:.3g}", residual);
-    if (!std::isnan(unshot))
-        conv += fmt::format("{}unshot {:.3g}", conv.empty() ? "" : ", ", unshot);
-    if (!std::isnan(imbalance))
-        conv += fmt::format("{}energy imbalance {:.3g}", conv.empty() ? "" : ", ", imbalance);
-    if (!conv.empty()) std::printf("  %s\n", conv.c_str());
-    // A norm is null where it is undefined (compareWithReference warned).
-    auto norm = [](const nlohmann::json& x) {
-        return x.is_number() ? fmt::format("{:.4g}", x.get<double>()) : std::string("undefined");
-    };
-    if (!referenceError.is_null())
-        std::printf(
-            "  relative L2 against %s (luminance; non-emitting surfaces): cells %s, vertices "
-            "%s\n",
-            st.output.reference.c_str(),
-            norm(referenceError["cell_non_emitting"]["luminance"]["l2"]).c_str(),
-            norm(referenceError["vertex_non_emitting"]["luminance"]["l2"]).c_str());
-    if (!imageErrorJson.is_null())
-        std::printf("  relative RMSE of the image against %s: %.4g\n",
-                    st.output.referenceImage.c_str(),
-                    imageErrorJson["relative_rmse"].get<double>());
-    std::printf("  output: %s\n", target.c_str());
+    printSummary(st.method.method, leaves, sol, vis.raysCast(), timer.seconds("total"), st.output,
+                 referenceError, rendered.imageError, target);
     return 0;
 }
 
