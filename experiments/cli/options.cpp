@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <mutex>
 
 namespace hrad::cli {
@@ -113,6 +112,11 @@ nlohmann::json typedValue(const std::string& s) {
     return s;
 }
 
+/// A flag (--pfm, --quiet) takes no value: given it is true, else false.
+bool isFlag(const CLI::Option& opt) {
+    return opt.get_expected_max() == 0;
+}
+
 bool given(const CLI::App& app, const std::string& name) {
     const CLI::Option* opt = app.get_option_no_throw("--" + name);
     return opt != nullptr && opt->count() > 0;
@@ -143,10 +147,10 @@ nlohmann::json parametersJson(const CLI::App& app, const std::vector<std::string
             if (opt->count() > 0) {
                 const auto& r = opt->results();
                 for (std::size_t i = 0; i < r.size(); ++i) text += (i ? " " : "") + r[i];
-                if (opt->get_type_size() == 0 && text.empty()) text = "true";
+                if (isFlag(*opt) && text.empty()) text = "true";
             } else {
                 text = opt->get_default_str();
-                if (opt->get_type_size() == 0 && text.empty()) text = "false";
+                if (isFlag(*opt) && text.empty()) text = "false";
             }
             value = typedValue(text);
         }
@@ -194,19 +198,6 @@ std::string unknownOptionMessage(const CLI::App& app) {
 
 ProgressCallback logProgress() {
     return progressDisplay();
-}
-
-double findNumber(const nlohmann::json& j, const std::vector<std::string>& keys) {
-    if (!j.is_object()) return std::numeric_limits<double>::quiet_NaN();
-    for (const std::string& k : keys) {
-        auto it = j.find(k);
-        if (it != j.end() && it->is_number()) return it->get<double>();
-    }
-    for (const auto& [k, v] : j.items()) {
-        const double d = findNumber(v, keys);
-        if (!std::isnan(d)) return d;
-    }
-    return std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace hrad::cli

@@ -25,9 +25,7 @@ void addCommonStats(nlohmann::json& stats, const Scene& scene, std::size_t eleme
 }  // namespace
 
 nlohmann::json toJson(const UniformMeshOptions& opts) {
-    return {{"max_edge_relative", opts.maxEdgeRelative},
-            {"max_edge", opts.maxEdge},
-            {"elements_per_patch", opts.elementsPerPatch}};
+    return fieldsJson(opts);
 }
 
 MeshSolution meshSolution(const UniformMesh& mesh, std::span<const Color> radiosity,
@@ -98,6 +96,7 @@ MeshSolution solveUniform(const Scene& scene, const Visibility& vis,
     st["parameters"] = {{"mesh", toJson(opts.mesh)},
                         {"form_factors", opts.formFactors.toJson()},
                         {"solver", opts.solver.toJson()}};
+    sol.convergence = {.residual = res.residual, .relativeImbalance = eb.relativeImbalance};
     return sol;
 }
 
@@ -152,6 +151,9 @@ MeshSolution solveProgressive(const Scene& scene, const Visibility& vis,
     st["timings"] = timer.toJson();
     st["peak_memory_bytes"] = peakMemoryBytes();
     st["parameters"] = {{"mesh", toJson(opts.mesh)}, {"shooting", opts.shooting.toJson()}};
+    sol.convergence = {.residual = res.unshotFraction,
+                       .unshotFraction = res.unshotFraction,
+                       .relativeImbalance = res.energy.relativeImbalance};
     if (snapshot && (opts.shooting.callbackEvery == 0 ||
                      res.shots % opts.shooting.callbackEvery != 0 || res.shots == 0))
         snapshot(sol, res.shots);
@@ -219,6 +221,7 @@ MeshSolution solveAdaptive(const Scene& scene, const Visibility& vis, const Adap
     st["timings"] = timer.toJson();
     st["peak_memory_bytes"] = peakMemoryBytes();
     st["parameters"] = opts.toJson();
+    sol.convergence = {.residual = res.residual, .relativeImbalance = res.energy.relativeImbalance};
     return sol;
 }
 
