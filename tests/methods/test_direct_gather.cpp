@@ -11,12 +11,15 @@
 #include <hrad/methods/direct_gather.h>
 #include <hrad/methods/hierarchical_dm.h>
 
+#include "visible_factor.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
 using namespace hrad;
+using hrad::testing::visibleFactor;
 
 namespace {
 
@@ -41,30 +44,6 @@ Scene lightsOverFloor(int k, double side, bool occluder) {
         }
     if (occluder) addQuad(s, {-0.4, 1, -0.4}, {0, 0, 0.8}, {0.8, 0, 0}, 2);
     return s;
-}
-
-/// The exact form factor from floor point x to the part of light polygon
-/// `light` that the occluder (patch `occ`) does not hide: Lambert's formula
-/// is additive, so it is F(light) minus F(light clipped to the occluder's
-/// projection from x onto the light's plane y = 2).
-double visibleFactor(const Scene& s, int occ, const std::vector<Vec3>& light, Vec3 x) {
-    const Vec3 n(0, 1, 0);
-    std::vector<Vec3> shadow;
-    for (const Vec3& c : s.patches[occ].vertices) {
-        const double t = (2.0 - x.y) / (c.y - x.y);
-        shadow.push_back(x + t * (c - x));
-    }
-    std::vector<Vec3> hidden = light;
-    const Vec3 centre = polygonCentroid(shadow);
-    for (std::size_t i = 0; i < shadow.size() && hidden.size() >= 3; ++i) {
-        const Vec3 a = shadow[i], b = shadow[(i + 1) % shadow.size()];
-        Vec3 inward = glm::cross(Vec3(0, 1, 0), b - a);
-        if (glm::dot(inward, centre - a) < 0) inward = -inward;
-        hidden = clipToHalfSpace(hidden, a, inward);
-    }
-    const double all = pointPolygonFormFactor(x, n, light);
-    const double part = hidden.size() >= 3 ? pointPolygonFormFactor(x, n, hidden) : 0.0;
-    return all - part;
 }
 
 /// Exact direct irradiance at floor point x from every light of s.

@@ -14,6 +14,8 @@
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/methods/hierarchical_dm.h>
 
+#include "visible_factor.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -48,32 +50,10 @@ Scene shadowScene() {
     return s;
 }
 
-/// The form factor from floor point x to the part of the light that the
-/// occluder does not hide: Lambert's formula is additive over polygons, so it
-/// is F(light) - F(light intersected with the occluder's projection from x
-/// onto the light's plane), both convex.
+/// The form factor from floor point x to the part of the light (patch 1)
+/// that the occluder (patch 2) does not hide.
 double visibleFactor(const Scene& s, Vec3 x) {
-    const Vec3 n(0, 1, 0);
-    const std::vector<Vec3>& light = s.patches[1].vertices;
-    std::vector<Vec3> shadow;
-    for (const Vec3& c : s.patches[2].vertices) {
-        const double t = (2.0 - x.y) / (c.y - x.y);
-        shadow.push_back(x + t * (c - x));
-    }
-    // Clip the light by each edge of the projected occluder (a square in the
-    // plane y = 2); keep the inside of every edge.
-    std::vector<Vec3> hidden = light;
-    const Vec3 centre = polygonCentroid(shadow);
-    for (std::size_t i = 0; i < shadow.size() && hidden.size() >= 3; ++i) {
-        const Vec3 a = shadow[i], b = shadow[(i + 1) % shadow.size()];
-        Vec3 inward = glm::cross(Vec3(0, 1, 0), b - a);
-        if (glm::dot(inward, centre - a) < 0) inward = -inward;
-        // clipToHalfSpace keeps dot(n, x - p) >= 0.
-        hidden = clipToHalfSpace(hidden, a, inward);
-    }
-    const double all = pointPolygonFormFactor(x, n, light);
-    const double part = hidden.size() >= 3 ? pointPolygonFormFactor(x, n, hidden) : 0.0;
-    return all - part;
+    return hrad::testing::visibleFactor(s, 2, s.patches[1].vertices, x);
 }
 
 }  // namespace
