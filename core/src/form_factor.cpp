@@ -100,6 +100,14 @@ inline double lambertSum(Vec3 p, Vec3 n, std::span<const Vec3> poly) {
 
 }  // namespace
 
+void gaussLegendre(int n, double* nodes, double* weights) {
+    const GaussRule1d& g = gaussRule(n);
+    for (int i = 0; i < n; ++i) {
+        nodes[i] = 2.0 * g.x[i] - 1.0;
+        weights[i] = 2.0 * g.w[i];
+    }
+}
+
 double pointPolygonFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn, bool twoSided) {
     const std::size_t k = poly.size();
     if (k < 3) return 0.0;

@@ -1,4 +1,5 @@
 #include <hrad/core/error.h>
+#include <hrad/core/form_factor.h>
 #include <hrad/hierarchy/polynomial_basis.h>
 
 #include <algorithm>
@@ -26,28 +27,6 @@ ElementBasis parseElementBasis(std::string_view name) {
                            ElementBasis::Cubic})
         if (name == toString(b)) return b;
     throw Error(fmt::format("unknown basis '{}' (constant, linear, quadratic, cubic)", name));
-}
-
-void gaussLegendre(int m, double* x, double* w) {
-    HRAD_ASSERT(m >= 1 && m <= 8, "Gauss-Legendre rule of {} points", m);
-    // Newton on P_m from Chebyshev guesses (Golub-Welsch would do as well).
-    for (int i = 0; i < m; ++i) {
-        double z = std::cos(kPi * (i + 0.75) / (m + 0.5)), dp = 1.0;
-        for (int it = 0; it < 100; ++it) {
-            double p0 = 1.0, p1 = z;
-            for (int k = 2; k <= m; ++k) {
-                const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = m * (z * p1 - p0) / (z * z - 1.0);
-            const double dz = p1 / dp;
-            z -= dz;
-            if (std::abs(dz) < 1e-16) break;
-        }
-        x[i] = -z;
-        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-    }
 }
 
 namespace {
@@ -198,6 +177,7 @@ void elementRule(std::span<const Vec2> p, int m, ElementRule& out) {
         out.weights.push_back(1.0);
         return;
     }
+    HRAD_ASSERT(m >= 1 && m <= 8, "Gauss-Legendre rule of {} points", m);
     double x[8], w[8];
     gaussLegendre(m, x, w);
     double sum = 0.0;

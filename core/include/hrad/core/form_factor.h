@@ -26,6 +26,10 @@ double pointPolygonFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, bool t
 double pointPolygonFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sourceNormal,
                               bool twoSided);
 
+/// The n-point Gauss-Legendre rule on [-1, 1], 1 <= n <= 32: nodes
+/// ascending, weights summing to 2 (the table every quadrature here uses).
+void gaussLegendre(int n, double* nodes, double* weights);
+
 /// Points and weights of a Gauss rule on a convex polygon; weights sum to
 /// its area. Quads use a bilinear tensor Gauss-Legendre rule, other
 /// polygons a fan of collapsed (Duffy) tensor rules; `order` points per axis.

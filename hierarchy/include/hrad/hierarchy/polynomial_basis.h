@@ -51,9 +51,6 @@ constexpr int basisSize(int degree) {
     return (degree + 1) * (degree + 1);
 }
 
-/// Gauss-Legendre nodes and weights on [-1, 1] (weights sum to 2), m <= 8.
-void gaussLegendre(int m, double* nodes, double* weights);
-
 /// The element's parameter map: bilinear from [-1, 1]^2 for a quad (corner i
 /// at (-1,-1), (1,-1), (1,1), (-1,1)), affine from the reference triangle for
 /// a triangle (corners at (0,0), (1,0), (0,1)); the mean of the corners for
