@@ -6,7 +6,7 @@
 #include <cmath>
 #include <map>
 
-namespace hrad {
+namespace hrad::dm {
 
 ContactSplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm,
                                  const DiscontinuitySet& set, const ProgressCallback& progress) {
@@ -110,4 +110,4 @@ ContactSplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm,
     return out;
 }
 
-}  // namespace hrad
+}  // namespace hrad::dm

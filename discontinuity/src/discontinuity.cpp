@@ -8,7 +8,7 @@
 #include <cmath>
 #include <numeric>
 
-namespace hrad {
+namespace hrad::dm {
 
 std::int64_t DiscontinuitySet::segmentCount() const {
     std::int64_t n = 0;
@@ -140,4 +140,4 @@ std::vector<SupportingLine> supportingLines(const Scene& scene, const Discontinu
     return lines;
 }
 
-}  // namespace hrad
+}  // namespace hrad::dm

@@ -26,7 +26,7 @@
 #include <queue>
 #include <unordered_map>
 
-namespace hrad {
+namespace hrad::dm {
 
 namespace {
 
@@ -561,4 +561,4 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
     return mesh;
 }
 
-}  // namespace hrad
+}  // namespace hrad::dm

@@ -1,6 +1,6 @@
 #include <hrad/discontinuity/dm_output.h>
 
-namespace hrad {
+namespace hrad::dm {
 
 PolyData discontinuityPolyData(const DiscontinuitySet& set) {
     PolyData pd;
@@ -40,4 +40,4 @@ PolyData displayMeshPolyData(const DisplayMesh& mesh) {
     return pd;
 }
 
-}  // namespace hrad
+}  // namespace hrad::dm

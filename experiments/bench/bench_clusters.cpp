@@ -12,6 +12,7 @@
 #include <benchmark/benchmark.h>
 
 namespace hrad {
+using namespace hrad::hierarchy;
 
 namespace {
 

@@ -22,6 +22,7 @@
 namespace {
 
 using namespace hrad;
+using namespace hrad::dm;
 
 void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
     s.addPatch({o, o + u, o + u + v, o + v}, material);

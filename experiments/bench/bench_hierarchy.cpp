@@ -22,6 +22,7 @@
 namespace {
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 const Scene& cornellScene() {
     static const Scene s = builtinScene("cornell");

@@ -25,6 +25,7 @@
 namespace {
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 /// Points in front of a unit square at distances 0.01 to 10, on receivers
 /// parallel to it: the mix of near and far evaluations a link quadrature

@@ -20,6 +20,7 @@
 namespace {
 
 using namespace hrad;
+using namespace hrad::solvers;
 
 const Scene& cornell() {
     static const Scene s = builtinScene("cornell");

@@ -51,7 +51,7 @@ void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o);
 
 /// The options of the path-traced point reference (`hrad reference`):
 /// --min-paths, --max-paths, --target-error, --seed.
-void addPathReferenceOptions(CLI::App& app, PathReferenceOptions& o);
+void addPathReferenceOptions(CLI::App& app, solvers::PathReferenceOptions& o);
 
 /// Apply a scene file's [options] table to the options of `app` that the
 /// command line did not give (count() == 0). Unknown keys and bad values are

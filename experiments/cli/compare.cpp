@@ -26,6 +26,7 @@
 #endif
 
 namespace hrad::cli {
+using namespace hrad::evaluation;
 
 namespace {
 

@@ -11,6 +11,7 @@
 #include <memory>
 
 namespace hrad::cli {
+using namespace hrad::evaluation;
 
 Command addImageErrorCommand(CLI::App& app) {
     struct Args {

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 namespace hrad::cli {
+using namespace hrad::evaluation;
 
 namespace {
 

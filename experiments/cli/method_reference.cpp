@@ -7,6 +7,8 @@
 #include <sstream>
 
 namespace hrad::cli {
+using namespace hrad::evaluation;
+using namespace hrad::solvers;
 
 namespace fs = std::filesystem;
 

@@ -34,17 +34,19 @@ bool isMethodReference(const std::string& s);
 MethodReference parseMethodReference(const std::string& spec, const std::string& what);
 
 /// --cache-dir and --no-cache.
-void addCacheOptions(CLI::App& app, CacheOptions& o);
+void addCacheOptions(CLI::App& app, evaluation::CacheOptions& o);
 
 /// The solution of `ref` on `scene` through the cache (cachedSolve of
 /// hrad/evaluation/reference_cache.h), solved by runMethod on a miss.
-ReferenceSolution solveReference(const MethodReference& ref, const Scene& scene,
-                                 const Visibility& vis, const CacheOptions& cache);
+evaluation::ReferenceSolution solveReference(const MethodReference& ref, const Scene& scene,
+                                             const Visibility& vis,
+                                             const evaluation::CacheOptions& cache);
 
 /// A meshed reference at `pointsFile`'s points, or at 16 stratified points
 /// per patch (seed 1, as `hrad sample-points`); its vertex reconstruction.
-ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
-                                   const std::string& spec, const std::string& pointsFile,
-                                   const CacheOptions& cache, int threads);
+evaluation::ReferenceInput referenceFromMethod(const Scene& scene, const Visibility& vis,
+                                               const std::string& spec,
+                                               const std::string& pointsFile,
+                                               const evaluation::CacheOptions& cache, int threads);
 
 }  // namespace hrad::cli

@@ -15,6 +15,7 @@
 #include <mutex>
 
 namespace hrad::cli {
+using namespace hrad::solvers;
 
 void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o) {
     app.add_option_function<int>(

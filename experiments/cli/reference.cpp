@@ -18,6 +18,8 @@
 #include <sstream>
 
 namespace hrad::cli {
+using namespace hrad::evaluation;
+using namespace hrad::solvers;
 
 namespace {
 

@@ -31,6 +31,8 @@
 #endif
 
 namespace hrad::cli {
+using namespace hrad::evaluation;
+using namespace hrad::solvers;
 
 namespace {
 

@@ -28,6 +28,7 @@
 namespace py = pybind11;
 
 namespace hrad::python {
+using namespace hrad::solvers;
 
 namespace {
 

@@ -26,6 +26,8 @@
 #include <vector>
 
 using namespace hrad;
+using namespace hrad::evaluation;
+using namespace hrad::solvers;
 
 int main(int argc, char** argv) {
     CLI::App app{

@@ -34,7 +34,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -264,4 +264,4 @@ int HierarchyState::solveRadiosityBounds() {
     return it;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

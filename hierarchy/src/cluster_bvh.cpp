@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <array>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -124,4 +124,4 @@ ClusterBvh buildClusterBvh(const Scene& scene) {
     return bvh;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

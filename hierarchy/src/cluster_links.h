@@ -52,7 +52,7 @@
 #include <chrono>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// Nodes are linked only when their bounding spheres are this many times
 /// their radii apart.
@@ -313,4 +313,4 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
     d = LinkDecision::Accept;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -11,7 +11,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 void HierarchyState::initClusters() {
     const int nc = tree.clusterCount();
@@ -207,4 +207,4 @@ PolyData HierarchyState::clustersPolyData() const {
     return pd;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -7,7 +7,7 @@
 #include <array>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -290,4 +290,4 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     return out;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <array>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -390,4 +390,4 @@ std::size_t ElementTree::bytes() const {
            polyOffset_.capacity() * sizeof(std::uint32_t) + poly_.capacity() * sizeof(Vec2);
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

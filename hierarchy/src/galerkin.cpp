@@ -28,7 +28,7 @@
 #include <algorithm>
 #include <array>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 void HierarchyState::initElementBases(std::size_t first) {
     if (opts.basis == ElementBasis::Constant) return;
@@ -221,9 +221,9 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
         });
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 LagrangeMesh HierarchyState::lagrangeMesh() const {
     LagrangeMesh m;
@@ -272,4 +272,4 @@ LagrangeMesh HierarchyState::lagrangeMesh() const {
     return m;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -8,7 +8,7 @@
 #include <cctype>
 #include <string>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -92,4 +92,4 @@ HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibili
             solver.lagrangeMesh()};
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

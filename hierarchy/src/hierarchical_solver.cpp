@@ -15,7 +15,7 @@
 
 #include <chrono>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -425,4 +425,4 @@ nlohmann::json HierarchicalSolver::stats() const {
     return s_->statsJson();
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -12,7 +12,7 @@
 #include <cmath>
 #include <unordered_map>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -392,4 +392,4 @@ nlohmann::json HierarchyState::statsJson() const {
     return j;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

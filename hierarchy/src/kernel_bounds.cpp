@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -122,4 +122,4 @@ FormFactorRange conservativeFormFactorRange(std::span<const Vec3> receiver, Vec3
     return r;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

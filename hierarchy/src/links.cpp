@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 void LinkSet::clear() {
     receiver.clear();
@@ -63,4 +63,4 @@ std::size_t LinkSet::bytes() const {
            coupling.capacity() * sizeof(float) + offset.capacity() * sizeof(std::uint32_t);
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -6,7 +6,7 @@
 #include <array>
 #include <cmath>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 std::string_view toString(ElementBasis b) {
     switch (b) {
@@ -253,4 +253,4 @@ void twoScale(std::span<const Vec2> child, const double* Gc, std::span<const Vec
     }
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

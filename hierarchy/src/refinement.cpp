@@ -27,7 +27,7 @@
 #include <chrono>
 #include <numeric>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -558,4 +558,4 @@ std::size_t HierarchyState::refinePass() {
     return splits;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

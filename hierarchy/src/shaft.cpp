@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 bool Shaft::separates(std::span<const Vec3> poly, double tol) const {
     for (const Plane& p : planes) {
@@ -84,4 +84,4 @@ void buildShaft(std::span<const Vec3> a, std::span<const Vec3> b, double tol, Sh
     edgeVertex(b, a);
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

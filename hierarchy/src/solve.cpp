@@ -12,7 +12,7 @@
 #include <algorithm>
 #include <chrono>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 namespace {
 
@@ -233,4 +233,4 @@ void HierarchyState::diagnose(Basis) {
     energyValue = er;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -15,7 +15,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// The first-moment term A_s grad k(c) . M of source element `s` as seen
 /// from point x (unit normal n), where x sees it at point factor F; `sn` is
@@ -44,4 +44,4 @@ inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec
     return term;
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

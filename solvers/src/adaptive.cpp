@@ -17,7 +17,7 @@
 #include <chrono>
 #include <numeric>
 
-namespace hrad {
+namespace hrad::solvers {
 
 nlohmann::json AdaptiveOptions::toJson() const {
     nlohmann::json j = fieldsJson(*this);
@@ -413,4 +413,4 @@ AdaptiveResult solveSubstructured(const Scene& scene, const Visibility& vis,
     return res;
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

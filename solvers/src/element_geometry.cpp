@@ -1,7 +1,7 @@
 #include <hrad/core/polygon.h>
 #include <hrad/solvers/element_geometry.h>
 
-namespace hrad {
+namespace hrad::solvers {
 
 void ElementSet::add(std::span<const Vec3> poly, Vec3 n, int patchId) {
     points.insert(points.end(), poly.begin(), poly.end());
@@ -40,4 +40,4 @@ bool partlyInFront(std::span<const Vec3> poly, Vec3 p, Vec3 n, double tol) {
     return false;
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

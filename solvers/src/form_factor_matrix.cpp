@@ -15,7 +15,7 @@
 #include <chrono>
 #include <numeric>
 
-namespace hrad {
+namespace hrad::solvers {
 
 std::string_view toString(FormFactorMethod m) {
     return m == FormFactorMethod::Hemicube ? "hemicube" : "quadrature";
@@ -307,4 +307,4 @@ FormFactorMatrix assembleFormFactors(const Scene& scene, const Visibility& vis,
     return f;
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

@@ -4,7 +4,7 @@
 
 #include <tbb/parallel_for.h>
 
-namespace hrad {
+namespace hrad::solvers {
 
 int findPatch(const Scene& scene, Vec3 position, Vec3 normal) {
     const double tol = 1e-6 * scene.diameter();
@@ -199,4 +199,4 @@ std::vector<SurfacePoint> samplePatchPoints(const Scene& scene, int perPatch, st
     return pts;
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

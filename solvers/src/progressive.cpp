@@ -12,7 +12,7 @@
 #include <chrono>
 #include <cmath>
 
-namespace hrad {
+namespace hrad::solvers {
 
 nlohmann::json ProgressiveOptions::toJson() const {
     return fieldsJson(*this);
@@ -148,4 +148,4 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
     return res;
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

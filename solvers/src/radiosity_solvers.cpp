@@ -10,7 +10,7 @@
 #include <chrono>
 #include <cmath>
 
-namespace hrad {
+namespace hrad::solvers {
 
 namespace {
 
@@ -348,4 +348,4 @@ EnergyBalance energyBalance(const FormFactorMatrix& f, const RadiositySystem& sy
     return eb;
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

@@ -7,7 +7,7 @@
 
 #include <tbb/task_arena.h>
 
-namespace hrad {
+namespace hrad::solvers {
 
 namespace {
 
@@ -225,4 +225,4 @@ MeshSolution solveAdaptive(const Scene& scene, const Visibility& vis, const Adap
     return sol;
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

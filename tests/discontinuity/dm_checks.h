@@ -29,7 +29,7 @@ inline std::vector<Vec3> square(double cx, double cy, double z, double h, double
     return v;
 }
 
-inline double triangleArea(const DisplayMesh& m, int t) {
+inline double triangleArea(const dm::DisplayMesh& m, int t) {
     const auto& tri = m.triangles[t];
     return 0.5 * glm::length(glm::cross(m.vertices[tri[1]] - m.vertices[tri[0]],
                                         m.vertices[tri[2]] - m.vertices[tri[0]]));
@@ -44,9 +44,9 @@ inline double triangleArea(const DisplayMesh& m, int t) {
 /// an edge counts only if this patch has no vertex at its place. `coverTol`
 /// (default `tol`) is how far the mesh edges covering a segment may stray
 /// from it.
-inline void expectConforming(const Scene& scene, const DiscontinuitySet& set, const DisplayMesh& m,
-                             double tol, bool checkTVertices = true, double samePatchTol = -1.0,
-                             double coverTol = -1.0) {
+inline void expectConforming(const Scene& scene, const dm::DiscontinuitySet& set,
+                             const dm::DisplayMesh& m, double tol, bool checkTVertices = true,
+                             double samePatchTol = -1.0, double coverTol = -1.0) {
     if (samePatchTol < 0.0) samePatchTol = tol;
     if (coverTol < 0.0) coverTol = tol;
     const int n = int(scene.patches.size());

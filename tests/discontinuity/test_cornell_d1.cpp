@@ -16,6 +16,7 @@
 #include <cmath>
 
 using namespace hrad;
+using namespace hrad::dm;
 
 namespace {
 

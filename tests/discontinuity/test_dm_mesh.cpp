@@ -16,6 +16,7 @@
 #include <cstdio>
 
 using namespace hrad;
+using namespace hrad::dm;
 
 namespace {
 

@@ -11,6 +11,7 @@
 #include <map>
 
 using namespace hrad;
+using namespace hrad::dm;
 
 namespace {
 

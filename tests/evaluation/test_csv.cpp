@@ -10,6 +10,7 @@
 #include <fstream>
 
 using namespace hrad;
+using namespace hrad::evaluation;
 namespace fs = std::filesystem;
 
 namespace {

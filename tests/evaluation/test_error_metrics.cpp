@@ -5,6 +5,7 @@
 #include <cmath>
 
 using namespace hrad;
+using namespace hrad::evaluation;
 
 TEST(ErrorMetrics, KnownDifferences) {
     const std::vector<Color> ref{Color(1.0), Color(3.0)};

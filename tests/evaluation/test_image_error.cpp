@@ -8,6 +8,7 @@
 #include <filesystem>
 
 using namespace hrad;
+using namespace hrad::evaluation;
 
 namespace {
 

@@ -15,6 +15,8 @@
 #include <sstream>
 
 using namespace hrad;
+using namespace hrad::evaluation;
+using namespace hrad::solvers;
 namespace fs = std::filesystem;
 
 namespace {

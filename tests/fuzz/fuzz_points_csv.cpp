@@ -10,6 +10,8 @@
 
 #include <cstdint>
 
+using namespace hrad::evaluation;
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     static const bool quiet = (hrad::setQuiet(true), true);
     (void)quiet;
@@ -17,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     static const std::string path = (hrad::fuzz::scratchDir("csv") / "points.csv").string();
     hrad::fuzz::writeInput(path, data, size);
     try {
-        const hrad::ReferenceInput in = hrad::referenceFromCsv(scene, path);
+        const hrad::evaluation::ReferenceInput in = hrad::evaluation::referenceFromCsv(scene, path);
         if (in.values.size() != in.points.size()) __builtin_trap();
     } catch (const hrad::Error&) {
     }

@@ -15,6 +15,7 @@
 #include <vector>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

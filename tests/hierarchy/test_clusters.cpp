@@ -19,6 +19,7 @@
 #include <vector>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

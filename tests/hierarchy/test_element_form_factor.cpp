@@ -7,6 +7,7 @@
 #include <vector>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

@@ -9,6 +9,7 @@
 #include <set>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

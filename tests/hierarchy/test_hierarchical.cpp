@@ -15,6 +15,7 @@
 #include <set>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 TEST(LinkScaling, NearlyLinearInSceneSize) {
     std::vector<double> lp, ll;

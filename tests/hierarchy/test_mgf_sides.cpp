@@ -12,6 +12,7 @@
 #include <string>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

@@ -8,6 +8,7 @@
 #include <set>
 
 namespace hrad {
+using namespace hrad::hierarchy;
 namespace {
 
 TEST(OracleRegistry, NamesRoundTrip) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

@@ -33,6 +33,9 @@
 #include <sstream>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
+using namespace hrad::evaluation;
+using namespace hrad::solvers;
 
 namespace {
 

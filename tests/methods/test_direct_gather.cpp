@@ -19,6 +19,8 @@
 #include <cstdio>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
+using namespace hrad::dm;
 using hrad::testing::visibleFactor;
 
 namespace {

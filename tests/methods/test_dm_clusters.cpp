@@ -13,6 +13,7 @@
 #include <cstdio>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
 
 namespace {
 

@@ -24,6 +24,8 @@
 #include "../discontinuity/dm_checks.h"
 
 namespace hrad {
+using namespace hrad::hierarchy;
+using namespace hrad::dm;
 namespace {
 
 constexpr int kScenes = 200;

@@ -27,6 +27,8 @@
 #include <cmath>
 
 using namespace hrad;
+using namespace hrad::hierarchy;
+using namespace hrad::dm;
 
 namespace {
 

@@ -11,6 +11,7 @@
 #include <numeric>
 
 using namespace hrad;
+using namespace hrad::solvers;
 
 namespace {
 

@@ -10,6 +10,7 @@
 #include "uniform_difference.h"
 
 using namespace hrad;
+using namespace hrad::solvers;
 
 TEST(MgfCornell, SameSolutionAsTheObjBox) {
     const Scene obj = builtinScene("cornell");

@@ -7,6 +7,7 @@
 #include <tbb/global_control.h>
 
 using namespace hrad;
+using namespace hrad::solvers;
 
 TEST(PathReference, FurnaceIsExact) {
     // Closed cube, E = 1 and rho = 0.5 everywhere: B = E / (1 - rho) = 2.

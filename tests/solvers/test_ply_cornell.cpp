@@ -18,6 +18,7 @@
 #include <fstream>
 
 using namespace hrad;
+using namespace hrad::solvers;
 namespace fs = std::filesystem;
 
 TEST(PlyCornell, SameSolutionAsTheObjBox) {

@@ -11,6 +11,7 @@
 #include <tbb/global_control.h>
 
 using namespace hrad;
+using namespace hrad::solvers;
 
 namespace {
 

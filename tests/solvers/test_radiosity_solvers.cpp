@@ -13,6 +13,7 @@
 #include <memory>
 
 using namespace hrad;
+using namespace hrad::solvers;
 
 namespace {
 

@@ -9,6 +9,7 @@
 #include <numeric>
 
 using namespace hrad;
+using namespace hrad::solvers;
 
 namespace {
 

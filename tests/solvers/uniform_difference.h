@@ -15,7 +15,7 @@ namespace hrad::test {
 /// and `b`, solved by the uniform method with four elements per patch. The
 /// two scenes must hold the same patches in the same order.
 inline double uniformRelativeDifference(const Scene& a, const Scene& b) {
-    UniformMethodOptions o;
+    solvers::UniformMethodOptions o;
     o.mesh.elementsPerPatch = 4;
     const MeshSolution sa = solveUniform(a, Visibility(a), o);
     const MeshSolution sb = solveUniform(b, Visibility(b), o);

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 namespace {
 
@@ -84,4 +84,4 @@ int Csv::column(const std::string& name, const std::string& file) const {
     throw InputError(file, headerLine, fmt::format("the header has no column '{}'", name));
 }
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

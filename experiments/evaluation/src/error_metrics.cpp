@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 namespace {
 
@@ -73,11 +73,11 @@ bool ErrorReport::defined() const {
 
 nlohmann::json ErrorReport::toJson() const {
     return {{"points", count},
-            {"luminance", hrad::toJson(luminance)},
-            {"rgb", hrad::toJson(rgb)},
-            {"r", hrad::toJson(channel[0])},
-            {"g", hrad::toJson(channel[1])},
-            {"b", hrad::toJson(channel[2])}};
+            {"luminance", hrad::evaluation::toJson(luminance)},
+            {"rgb", hrad::evaluation::toJson(rgb)},
+            {"r", hrad::evaluation::toJson(channel[0])},
+            {"g", hrad::evaluation::toJson(channel[1])},
+            {"b", hrad::evaluation::toJson(channel[2])}};
 }
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 ImageError imageError(const Image& image, const Image& reference) {
     if (image.width != reference.width || image.height != reference.height)
@@ -36,4 +36,4 @@ nlohmann::json ImageError::toJson() const {
             {"norms", norms.toJson()}};
 }
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

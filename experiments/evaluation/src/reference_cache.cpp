@@ -20,7 +20,7 @@
 #define HRAD_VERSION "unknown"
 #endif
 
-namespace hrad {
+namespace hrad::evaluation {
 
 namespace {
 
@@ -283,4 +283,4 @@ ReferenceSolution cachedSolve(const Scene& scene, const CacheRequest& request,
     return out;
 }
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

@@ -9,7 +9,9 @@
 #include <cmath>
 #include <sstream>
 
-namespace hrad {
+namespace hrad::evaluation {
+using namespace hrad::dm;
+using namespace hrad::solvers;
 
 namespace {
 
@@ -118,4 +120,4 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
     return j;
 }
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

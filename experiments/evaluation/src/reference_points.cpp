@@ -1,7 +1,8 @@
 #include <hrad/core/error.h>
 #include <hrad/evaluation/reference_points.h>
 
-namespace hrad {
+namespace hrad::evaluation {
+using namespace hrad::solvers;
 
 std::vector<SurfacePoint> readSurfacePoints(const Csv& csv, const std::string& file,
                                             const Scene& scene) {
@@ -59,4 +60,4 @@ ReferenceInput referenceFromCsv(const Scene& scene, const std::string& file) {
     return in;
 }
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

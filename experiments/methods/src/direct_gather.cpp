@@ -8,6 +8,7 @@
 #include <cmath>
 
 namespace hrad {
+using namespace hrad::hierarchy;
 
 DirectGather::DirectGather(const Scene& scene, const Visibility& vis, const ElementTree& tree,
                            const LinkSet& links, int rays)

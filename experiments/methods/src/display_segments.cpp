@@ -5,6 +5,8 @@
 #include <cmath>
 
 namespace hrad {
+using namespace hrad::hierarchy;
+using namespace hrad::dm;
 
 DiscontinuitySet selectDisplaySegments(const Scene& scene, const DiscontinuitySet& set,
                                        const HierarchicalSolver& solver, double jump,

@@ -7,6 +7,7 @@
 #include <hrad/methods/hierarchical_dm.h>
 
 namespace hrad::methods {
+using namespace hrad::hierarchy;
 
 namespace {
 

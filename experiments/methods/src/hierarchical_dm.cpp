@@ -18,6 +18,8 @@
 #include <chrono>
 
 namespace hrad {
+using namespace hrad::hierarchy;
+using namespace hrad::dm;
 
 namespace {
 

@@ -7,6 +7,7 @@
 #include <limits>
 
 namespace hrad::methods {
+using namespace hrad::solvers;
 
 namespace {
 

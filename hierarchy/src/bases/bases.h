@@ -7,7 +7,7 @@
 
 #include <utility>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// Calls fn(B{}) with the basis the options choose: a Galerkin basis
 /// (HierarchicalOptions::basis not constant), the linear push
@@ -22,4 +22,4 @@ void withBasis(const HierarchicalOptions& o, Fn&& fn) {
         std::forward<Fn>(fn)(ConstantBasis{});
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

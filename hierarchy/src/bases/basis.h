@@ -20,7 +20,7 @@
 
 #include <hrad/hierarchy/hierarchy_state.h>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// What couple() may read of an accepted interaction {p, q}: the gradients
 /// of the point factor over p (to q) and over q (to p), in world space, and
@@ -41,4 +41,4 @@ inline void pushLink(LinkSet& L, const Interaction& c, bool towardsP, double apq
         L.push(c.q, c.p, float(double(c.F) * apq), c.loQ, c.hiQ, c.vis, block);
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

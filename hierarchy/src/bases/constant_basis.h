@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct ConstantBasis {
     /// Irradiance pushed down to an element: constant over it.
@@ -60,4 +60,4 @@ struct ConstantBasis {
     }
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -25,7 +25,7 @@
 #include <cmath>
 #include <span>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct GalerkinBasis {
     /// Irradiance coefficients pushed down to an element, in its basis.
@@ -143,4 +143,4 @@ struct GalerkinBasis {
     }
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

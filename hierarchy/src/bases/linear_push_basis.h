@@ -21,7 +21,7 @@
 #include <span>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct LinearPushBasis {
     /// Irradiance pushed down to an element: value `h` at its centroid,
@@ -110,4 +110,4 @@ struct LinearPushBasis {
     }
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

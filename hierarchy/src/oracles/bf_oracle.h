@@ -7,7 +7,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct BFOracle : OracleDefaults {
     static constexpr Oracle kId = Oracle::BF;
@@ -28,4 +28,4 @@ struct BFOracle : OracleDefaults {
     }
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

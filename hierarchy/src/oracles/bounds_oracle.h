@@ -8,7 +8,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct BoundsOracle : OracleDefaults {
     static constexpr Oracle kId = Oracle::Bounds;
@@ -65,4 +65,4 @@ struct BoundsOracle : OracleDefaults {
     }
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct FOracle : OracleDefaults {
     static constexpr Oracle kId = Oracle::F;
@@ -20,4 +20,4 @@ struct FOracle : OracleDefaults {
     }
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

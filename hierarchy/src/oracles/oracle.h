@@ -11,7 +11,7 @@
 
 #include <string_view>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// What an oracle may read about the interaction {p, q} being evaluated.
 /// Filled in stages: each hook sees the fields of its stage and the earlier
@@ -68,4 +68,4 @@ struct OracleDefaults {
     static bool refineEvaluated(const HierarchyState&, const Interaction&) { return false; }
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

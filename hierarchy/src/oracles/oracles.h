@@ -10,7 +10,7 @@
 
 #include <utility>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 template <class... Os>
 struct OracleTypes {
@@ -35,4 +35,4 @@ void withOracle(Oracle id, Fn&& fn) {
     HRAD_ASSERT(found, "oracle {} is not registered", int(id));
 }
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

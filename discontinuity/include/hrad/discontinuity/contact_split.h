@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace hrad {
+namespace hrad::dm {
 
 /// One gather point of the display mesh: a vertex (or one side's copy of a
 /// vertex on a D0 line) or a triangle centroid.
@@ -40,4 +40,4 @@ ContactSplitMesh splitAtContacts(const Scene& scene, const DisplayMesh& dm,
                                  const DiscontinuitySet& set,
                                  const ProgressCallback& progress = {});
 
-}  // namespace hrad
+}  // namespace hrad::dm

@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace hrad {
+namespace hrad::dm {
 
 /// One straight discontinuity on one receiver patch.
 ///
@@ -127,4 +127,4 @@ struct SupportingLine {
 std::vector<SupportingLine> supportingLines(const Scene& scene, const DiscontinuitySet& set,
                                             int patch, double relTolerance = 1e-7);
 
-}  // namespace hrad
+}  // namespace hrad::dm

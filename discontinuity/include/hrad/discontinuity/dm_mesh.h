@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace hrad {
+namespace hrad::dm {
 
 struct DisplayMeshOptions {
     /// Delaunay refinement (CGAL::refine_Delaunay_mesh_2) with this bound on
@@ -90,4 +90,4 @@ struct DisplayMesh {
 DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
                              const DisplayMeshOptions& options = {});
 
-}  // namespace hrad
+}  // namespace hrad::dm

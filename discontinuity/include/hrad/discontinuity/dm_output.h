@@ -6,7 +6,7 @@
 #include <hrad/discontinuity/discontinuity.h>
 #include <hrad/discontinuity/dm_mesh.h>
 
-namespace hrad {
+namespace hrad::dm {
 
 /// discontinuities.vtp: one line cell per segment, cell data `order`,
 /// `emitter_id`, `occluder_id`, `patch_id`, `kind` (0 contact, 1 intersection,
@@ -16,4 +16,4 @@ PolyData discontinuityPolyData(const DiscontinuitySet& set);
 /// dm_mesh.vtp: the display mesh's triangles, cell data `patch_id`.
 PolyData displayMeshPolyData(const DisplayMesh& mesh);
 
-}  // namespace hrad
+}  // namespace hrad::dm

@@ -10,7 +10,7 @@
 
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct ClusterBvh {
     struct Node {
@@ -30,4 +30,4 @@ struct ClusterBvh {
 /// whose centres coincide is split in the middle of its patch list.
 ClusterBvh buildClusterBvh(const Scene& scene);
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

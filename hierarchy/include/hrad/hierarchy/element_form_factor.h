@@ -17,14 +17,14 @@
 
 #include <span>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// Lambert's formula for the unoccluded factor from a point `p` with unit
 /// normal `n` to convex polygon `poly`, counter-clockwise about its unit
 /// emitting normal `sn` (one-sided: 0 behind it); the polygon is clipped to
 /// p's upper hemisphere. Allocation-free: core's SIMD kernel, one-sided.
 inline double lambertFormFactor(Vec3 p, Vec3 n, std::span<const Vec3> poly, Vec3 sn) {
-    return lambertFormFactor(LambertSource(poly, sn), p, n);
+    return hrad::lambertFormFactor(LambertSource(poly, sn), p, n);
 }
 
 struct ElementFormFactor {
@@ -56,4 +56,4 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
                                     Vec3 ns, double relTol, int maxDepth,
                                     const ElementFormFactor* base = nullptr);
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

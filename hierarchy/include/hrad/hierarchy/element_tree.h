@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// Every element is a convex polygon in its patch's 2D frame. Subdivision
 /// rules, by the element's corner count:
@@ -132,4 +132,4 @@ class ElementTree {
     std::vector<Vec2> poly_;
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -10,8 +10,10 @@
 #include <hrad/hierarchy/hierarchical_options.h>
 
 namespace hrad {
-
 class Visibility;
+}  // namespace hrad
+
+namespace hrad::hierarchy {
 
 struct HierarchicalResult {
     /// Leaf elements (crack-free: vertices welded within smoothing groups,
@@ -47,4 +49,4 @@ HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibili
                                               const HierarchicalOptions& options = {},
                                               const HierarchicalPassCallback& onPass = {});
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

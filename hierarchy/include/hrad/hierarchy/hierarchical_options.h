@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// What decides that a link is accurate enough (Hanrahan et al. 1991, sec. 3;
 /// Lischinski et al. 1994, sec. 4).
@@ -335,4 +335,4 @@ void HierarchicalOptions::fields(V&& v) {
 /// (for a .pvd series) and the pass number (0 = first).
 using HierarchicalPassCallback = std::function<void(const MeshSolution& solution, int pass)>;
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

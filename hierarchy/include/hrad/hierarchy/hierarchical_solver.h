@@ -19,8 +19,10 @@
 #include <vector>
 
 namespace hrad {
-
 class Visibility;
+}  // namespace hrad
+
+namespace hrad::hierarchy {
 struct HierarchyState;
 
 class HierarchicalSolver {
@@ -105,4 +107,4 @@ class HierarchicalSolver {
     std::unique_ptr<HierarchyState> s_;
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

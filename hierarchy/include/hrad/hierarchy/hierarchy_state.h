@@ -18,7 +18,7 @@
 #include <span>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// An interaction between elements p and q, refined as one (Hanrahan et
 /// al. 1991 link both ways): p gathers F_pq B_q and q gathers F_qp B_p with
@@ -249,4 +249,4 @@ struct HierarchyState {
     nlohmann::json statsJson() const;
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

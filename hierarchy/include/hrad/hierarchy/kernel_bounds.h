@@ -14,7 +14,7 @@
 
 #include <span>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// Smallest distance between two convex planar polygons (0 if they touch or
 /// cross); `na`, `nb` are their unit normals.
@@ -34,4 +34,4 @@ struct FormFactorRange {
 FormFactorRange conservativeFormFactorRange(std::span<const Vec3> receiver, Vec3 nr,
                                             std::span<const Vec3> source, Vec3 ns, double areaS);
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// Visibility class of a link from its shadow rays or shaft test.
 enum class LinkVisibility : std::uint8_t { None = 0, Partial = 1, Full = 2 };
@@ -57,4 +57,4 @@ struct LinkSet {
     std::size_t bytes() const;
 };
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -30,7 +30,7 @@
 #include <string_view>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 /// Polynomial degree of the radiosity basis of hierarchical radiosity.
 enum class ElementBasis { Constant = 0, Linear = 1, Quadratic = 2, Cubic = 3 };
@@ -88,4 +88,4 @@ void evaluateBasis(std::span<const Vec2> poly, int degree, const double* G, Vec2
 void twoScale(std::span<const Vec2> child, const double* Gc, std::span<const Vec2> parent,
               const double* Gp, int degree, double* T);
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -14,7 +14,7 @@
 #include <span>
 #include <vector>
 
-namespace hrad {
+namespace hrad::hierarchy {
 
 struct Shaft {
     struct Plane {
@@ -35,4 +35,4 @@ struct Shaft {
 /// `tol` is the length below which a point counts as on a plane.
 void buildShaft(std::span<const Vec3> a, std::span<const Vec3> b, double tol, Shaft& out);
 
-}  // namespace hrad
+}  // namespace hrad::hierarchy

@@ -28,8 +28,10 @@
 #include <vector>
 
 namespace hrad {
-
 class Visibility;
+}  // namespace hrad
+
+namespace hrad::solvers {
 
 // A FieldSpec names only what differs from its defaults (designated
 // initialisers), which -Wmissing-field-initializers would flag on every line.
@@ -150,4 +152,4 @@ AdaptiveResult solveSubstructured(const Scene& scene, const Visibility& vis,
                                   const AdaptiveOptions& opts = {}, const PassCallback& onPass = {},
                                   const ProgressCallback& progress = {});
 
-}  // namespace hrad
+}  // namespace hrad::solvers

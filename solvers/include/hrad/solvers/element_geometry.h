@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-namespace hrad {
+namespace hrad::solvers {
 
 /// Convex planar elements, each with its owning scene patch and that patch's
 /// normal. Polygons are stored back to back: element e is
@@ -53,4 +53,4 @@ inline bool mayInteract(const ElementSet& s, std::size_t i, std::size_t j) {
            mayInteract(s.polygon(i), s.normal[i], s.polygon(j), s.normal[j], s.planeTolerance);
 }
 
-}  // namespace hrad
+}  // namespace hrad::solvers

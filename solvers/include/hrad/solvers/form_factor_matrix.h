@@ -15,8 +15,10 @@
 #include <vector>
 
 namespace hrad {
-
 class Visibility;
+}  // namespace hrad
+
+namespace hrad::solvers {
 
 enum class FormFactorMethod {
     /// Unoccluded F_ij and F_ji each by Gauss quadrature of Lambert's
@@ -140,4 +142,4 @@ std::size_t csrBytes(std::size_t n, std::size_t nonzeros);
 [[noreturn]] void throwMemoryLimit(std::string_view what, std::size_t elements, std::size_t bytes,
                                    std::size_t limit);
 
-}  // namespace hrad
+}  // namespace hrad::solvers

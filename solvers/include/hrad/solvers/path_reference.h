@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace hrad {
+namespace hrad::solvers {
 
 struct SurfacePoint {
     Vec3 position;
@@ -49,4 +49,4 @@ std::vector<PointEstimate> pathTraceRadiosity(const Scene& scene, const Visibili
 /// (position and normal, patch set).
 std::vector<SurfacePoint> samplePatchPoints(const Scene& scene, int perPatch, std::uint64_t seed);
 
-}  // namespace hrad
+}  // namespace hrad::solvers

@@ -19,8 +19,10 @@
 #include <vector>
 
 namespace hrad {
-
 class Visibility;
+}  // namespace hrad
+
+namespace hrad::solvers {
 
 // A FieldSpec names only what differs from its defaults (designated
 // initialisers), which -Wmissing-field-initializers would flag on every line.
@@ -111,4 +113,4 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
                                    const ShotCallback& onShot = {},
                                    const ProgressCallback& progress = {});
 
-}  // namespace hrad
+}  // namespace hrad::solvers

@@ -22,7 +22,7 @@
 #include <string_view>
 #include <vector>
 
-namespace hrad {
+namespace hrad::solvers {
 
 /// Per-element data of the system: area, emitted exitance E, reflectance rho.
 struct RadiositySystem {
@@ -145,4 +145,4 @@ struct EnergyBalance {
 EnergyBalance energyBalance(const FormFactorMatrix& f, const RadiositySystem& sys,
                             std::span<const Color> b);
 
-}  // namespace hrad
+}  // namespace hrad::solvers

@@ -18,8 +18,10 @@
 #include <span>
 
 namespace hrad {
-
 class Visibility;
+}  // namespace hrad
+
+namespace hrad::solvers {
 
 /// A snapshot of a running method, for a .pvd series: `step` is the shot
 /// count (progressive) or the pass (adaptive).
@@ -80,4 +82,4 @@ MeshSolution meshSolution(const UniformMesh& mesh, std::span<const Color> radios
 
 nlohmann::json toJson(const UniformMeshOptions& opts);
 
-}  // namespace hrad
+}  // namespace hrad::solvers

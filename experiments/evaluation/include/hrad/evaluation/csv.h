@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 /// A CSV table with a header line; `#` lines and blank lines are skipped.
 struct Csv {
@@ -27,4 +27,4 @@ Csv readCsv(const std::string& path);
 double csvNumber(const std::string& cell, const std::string& file, int line,
                  const std::string& column);
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

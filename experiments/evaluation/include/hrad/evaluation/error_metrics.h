@@ -8,7 +8,7 @@
 
 #include <span>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 /// A norm is NaN where it is undefined: no points, a reference that is zero
 /// at every point with a zero difference, or NaN data; infinite where the
@@ -34,4 +34,4 @@ struct ErrorReport {
 ErrorReport relativeErrors(std::span<const Color> values, std::span<const Color> reference,
                            std::span<const double> weights = {});
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

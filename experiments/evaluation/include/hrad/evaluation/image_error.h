@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 struct ImageError {
     int width = 0, height = 0;
@@ -22,4 +22,4 @@ struct ImageError {
 /// pixel is not finite.
 ImageError imageError(const Image& image, const Image& reference);
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

@@ -13,7 +13,7 @@
 #include <functional>
 #include <string>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 /// Where solved references are kept.
 struct CacheOptions {
@@ -63,4 +63,4 @@ ReferenceSolution cachedSolve(const Scene& scene, const CacheRequest& request,
 PolyData cacheEntry(const Scene& scene, const MeshSolution& sol);
 MeshSolution readCacheEntry(const PolyData& data, const Scene& scene, const std::string& file);
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace hrad {
+namespace hrad::evaluation {
 
 /// Discontinuity segments of the scene, by order (D0, D1, D2).
 struct BoundaryCounts {
@@ -19,7 +19,8 @@ struct BoundaryCounts {
 /// Distance from each point to the nearest discontinuity segment
 /// (computeDiscontinuities with its default options: D0, D1 and D2 of all
 /// emitters) on the point's own patch, infinity if there is none.
-std::vector<double> boundaryDistances(const Scene& scene, const std::vector<SurfacePoint>& points,
+std::vector<double> boundaryDistances(const Scene& scene,
+                                      const std::vector<solvers::SurfacePoint>& points,
                                       BoundaryCounts* counts = nullptr);
 
 /// reference_error of stats.json: the norms over all points (cell, vertex),
@@ -31,4 +32,4 @@ std::vector<double> boundaryDistances(const Scene& scene, const std::vector<Surf
 nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
                                     const ReferenceInput& in, double boundaryRel, OutputDir& out);
 
-}  // namespace hrad
+}  // namespace hrad::evaluation

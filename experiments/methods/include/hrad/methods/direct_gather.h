@@ -57,8 +57,8 @@ class DirectGather {
     /// `tree` and `links` are a solved hierarchy's (HierarchicalSolver::
     /// elements() and links(), links sorted by receiver); `rays` (>= 1) is
     /// the budget of shadow rays per point.
-    DirectGather(const Scene& scene, const Visibility& vis, const ElementTree& tree,
-                 const LinkSet& links, int rays);
+    DirectGather(const Scene& scene, const Visibility& vis, const hierarchy::ElementTree& tree,
+                 const hierarchy::LinkSet& links, int rays);
 
     /// Direct irradiance at surface point x of `patch` from every emitter
     /// linked to x's leaf or its ancestors (B = E + rho H takes it as part of
@@ -72,8 +72,8 @@ class DirectGather {
   private:
     const Scene& scene_;
     const Visibility& vis_;
-    const ElementTree& tree_;
-    const LinkSet& links_;
+    const hierarchy::ElementTree& tree_;
+    const hierarchy::LinkSet& links_;
     int rays_;
     int emitterCount_ = 0;
     std::vector<Color> exitance_;             ///< per patch; zero for non-emitters

@@ -20,7 +20,7 @@
 
 namespace hrad {
 
-class HierarchicalSolver;
+class hierarchy::HierarchicalSolver;
 
 struct DisplaySegmentCounts {
     std::int64_t kept = 0;
@@ -29,8 +29,8 @@ struct DisplaySegmentCounts {
 
 /// `set` with the D1/D2 segments dropped whose radiosity jump in `solver`'s
 /// solution is at most `jump` (relative; 0 keeps every segment).
-DiscontinuitySet selectDisplaySegments(const Scene& scene, const DiscontinuitySet& set,
-                                       const HierarchicalSolver& solver, double jump,
-                                       DisplaySegmentCounts& counts);
+dm::DiscontinuitySet selectDisplaySegments(const Scene& scene, const dm::DiscontinuitySet& set,
+                                           const hierarchy::HierarchicalSolver& solver, double jump,
+                                           DisplaySegmentCounts& counts);
 
 }  // namespace hrad

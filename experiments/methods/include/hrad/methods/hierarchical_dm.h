@@ -39,16 +39,16 @@ class Visibility;
 struct HierarchicalDMOptions {
     /// The hierarchy below the discontinuity splits (same defaults as
     /// `--method hierarchical`).
-    HierarchicalOptions hierarchy;
+    hierarchy::HierarchicalOptions hierarchy;
     /// Which discontinuities are computed (all emitters, D0 and D1/D2).
-    DiscontinuityOptions discontinuities;
+    dm::DiscontinuityOptions discontinuities;
     /// The display mesh; refineSize is relative to the scene diameter. Its
     /// vertices are the segments' end points and crossings, the Delaunay
     /// refinement's and the corners of the hierarchy's leaves. Default:
     /// refinement to edges of at most 0.03 of the diameter (without it,
     /// --dm-mesh-size 0, the mesh follows the leaves alone, and the Cornell
     /// box's vertex error rises from under 1% to 2.9%).
-    DisplayMeshOptions displayMesh{.refineSize = 0.03};
+    dm::DisplayMeshOptions displayMesh{.refineSize = 0.03};
     /// Split the element trees along the segments (off: the plain hierarchy,
     /// with the final gather on the display mesh only). Default on.
     bool splitElements = true;
@@ -139,6 +139,6 @@ struct HierarchicalDMResult {
 /// Runs steps 1-4 above. Throws Error on bad options or a refused scene.
 HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& vis,
                                          const HierarchicalDMOptions& options = {},
-                                         const HierarchicalPassCallback& onPass = {});
+                                         const hierarchy::HierarchicalPassCallback& onPass = {});
 
 }  // namespace hrad

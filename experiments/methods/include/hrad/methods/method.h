@@ -29,7 +29,7 @@ namespace hrad::methods {
 /// The one observer of a running method: the solution every
 /// MethodOptions::snapshotEvery steps, with the step (the shot count of
 /// progressive, the pass of adaptive and the hierarchical methods). The same
-/// type as hrad::SnapshotCallback of solvers/uniform_method.h.
+/// type as hrad::solvers::SnapshotCallback of solvers/uniform_method.h.
 using Snapshot = std::function<void(const MeshSolution& snapshot, std::uint64_t step)>;
 
 /// What a method hands back to be written out.

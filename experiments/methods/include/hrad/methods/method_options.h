@@ -20,7 +20,7 @@
 namespace hrad::methods {
 
 /// The hierarchical method's defaults (for the shared options' help text).
-inline const HierarchicalOptions kHierarchicalDefaults{};
+inline const hierarchy::HierarchicalOptions kHierarchicalDefaults{};
 
 /// Names accepted by --method, in the order shown by --help.
 const std::vector<std::string>& methodNames();
@@ -46,11 +46,11 @@ struct MethodOptions {
     /// The libraries' own options, declared by their fields(); their shared
     /// ones (FieldSpec::shared: mesh, quadrature order, shadow rays, memory,
     /// tolerance, iterations, passes, threads) come from the fields above.
-    FormFactorOptions formFactors;  ///< uniform
-    SolverOptions solver;           ///< uniform
-    ProgressiveOptions progressive;
-    AdaptiveOptions adaptive;
-    HierarchicalOptions hierarchy;
+    solvers::FormFactorOptions formFactors;  ///< uniform
+    solvers::SolverOptions solver;           ///< uniform
+    solvers::ProgressiveOptions progressive;
+    solvers::AdaptiveOptions adaptive;
+    hierarchy::HierarchicalOptions hierarchy;
     /// The discontinuity meshing and final gather of hierarchical-dm,
     /// declared by HierarchicalDMOptions::fields() (its `hierarchy` is the
     /// member above).
