@@ -1,6 +1,7 @@
 // Coplanar overlaps and T-junctions among the patches of a scene.
 #include <hrad/core/log.h>
 #include <hrad/core/scene_checks.h>
+#include <hrad/core/vertex_weld.h>
 
 #include <fmt/format.h>
 
@@ -9,7 +10,6 @@
 #include <cstdint>
 #include <set>
 #include <tuple>
-#include <unordered_map>
 
 namespace hrad {
 
@@ -120,110 +120,33 @@ void findCoplanarOverlaps(const Scene& scene, double tol, int maxExamples,
 }
 
 void findTJunctions(const Scene& scene, double tol, int maxExamples, SceneGeometryReport& report) {
-    struct VertexRef {
-        Vec3 p;
-        int patch;
-    };
-    std::vector<VertexRef> verts;
-    for (int i = 0; i < int(scene.patches.size()); ++i)
-        for (const Vec3& v : scene.patches[i].vertices) verts.push_back({v, i});
-    if (verts.empty()) return;
-
-    // A uniform grid of about one vertex per cell for vertices spread through
-    // the volume, and no coarser than the mean edge where they lie on a few
-    // surfaces (a flat grid of 200,000 quads would otherwise put thousands
-    // of vertices in the cells around each edge).
-    const Bounds3 box = scene.bounds();
-    const double extent = std::max(box.diagonal(), 1e-300);
-    double edgeSum = 0.0;
-    for (const Patch& p : scene.patches)
-        for (std::size_t s = 0; s < p.vertices.size(); ++s)
-            edgeSum += glm::length(p.vertices[(s + 1) % p.vertices.size()] - p.vertices[s]);
-    const double meanEdge = edgeSum / double(verts.size());
-    const double cell = std::max(std::min(extent / std::cbrt(double(verts.size())), meanEdge),
-                                 4.0 * tol + 1e-12 * extent);
-    auto coord = [&](double x, double lo) { return std::int64_t(std::floor((x - lo) / cell)); };
-    auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) {
-        return (std::uint64_t(i) * 73856093u) ^ (std::uint64_t(j) * 19349663u) ^
-               (std::uint64_t(k) * 83492791u);
-    };
-    struct Cell {
-        std::int64_t i, j, k;
-        std::vector<int> verts;
-    };
-    std::unordered_map<std::uint64_t, std::vector<Cell>> grid;
-    auto cellOf = [&](std::int64_t i, std::int64_t j, std::int64_t k) -> const Cell* {
-        auto it = grid.find(key(i, j, k));
-        if (it == grid.end()) return nullptr;
-        for (const Cell& c : it->second)
-            if (c.i == i && c.j == j && c.k == k) return &c;
-        return nullptr;
-    };
-    for (int v = 0; v < int(verts.size()); ++v) {
-        const Vec3& p = verts[v].p;
-        const std::int64_t i = coord(p.x, box.lo.x), j = coord(p.y, box.lo.y),
-                           k = coord(p.z, box.lo.z);
-        auto& bucket = grid[key(i, j, k)];
-        auto it = std::find_if(bucket.begin(), bucket.end(),
-                               [&](const Cell& c) { return c.i == i && c.j == j && c.k == k; });
-        if (it == bucket.end()) it = bucket.insert(bucket.end(), Cell{i, j, k, {}});
-        it->verts.push_back(v);
-    }
-
-    std::set<std::tuple<int, int, double, double, double>> seen;  // edge patch, edge, vertex
-    std::vector<std::tuple<std::int64_t, std::int64_t, std::int64_t>> cells;
-    for (int e = 0; e < int(scene.patches.size()); ++e) {
-        const Patch& pe = scene.patches[e];
-        const std::size_t m = pe.vertices.size();
-        for (std::size_t s = 0; s < m; ++s) {
-            const Vec3 a = pe.vertices[s], b = pe.vertices[(s + 1) % m];
-            const Vec3 d = b - a;
-            const double len = glm::length(d);
-            if (len <= 2.0 * tol) continue;
-            cells.clear();
-            // The cells of the edge's box grown by the tolerance when there are
-            // few (an edge of about a cell, as in a mesh: a handful of cells);
-            // else, for long slanted edges, the cells within one cell of
-            // points spaced half a cell along the edge.
-            const Vec3 blo = glm::min(a, b) - Vec3(tol), bhi = glm::max(a, b) + Vec3(tol);
-            const std::int64_t i0 = coord(blo.x, box.lo.x), i1 = coord(bhi.x, box.lo.x);
-            const std::int64_t j0 = coord(blo.y, box.lo.y), j1 = coord(bhi.y, box.lo.y);
-            const std::int64_t k0 = coord(blo.z, box.lo.z), k1 = coord(bhi.z, box.lo.z);
-            const double boxCells = double(i1 - i0 + 1) * double(j1 - j0 + 1) * double(k1 - k0 + 1);
-            const int steps = 1 + int(std::ceil(2.0 * len / cell));
-            if (boxCells <= 27.0 * double(steps + 1)) {
-                for (std::int64_t ci = i0; ci <= i1; ++ci)
-                    for (std::int64_t cj = j0; cj <= j1; ++cj)
-                        for (std::int64_t ck = k0; ck <= k1; ++ck) cells.emplace_back(ci, cj, ck);
-            } else {
-                for (int t = 0; t <= steps; ++t) {
-                    const Vec3 x = a + (double(t) / steps) * d;
-                    const std::int64_t ci = coord(x.x, box.lo.x), cj = coord(x.y, box.lo.y),
-                                       ck = coord(x.z, box.lo.z);
-                    for (int di = -1; di <= 1; ++di)
-                        for (int dj = -1; dj <= 1; ++dj)
-                            for (int dk = -1; dk <= 1; ++dk)
-                                cells.emplace_back(ci + di, cj + dj, ck + dk);
-                }
-                std::sort(cells.begin(), cells.end());
-                cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-            }
-            for (const auto& [ci, cj, ck] : cells) {
-                const Cell* c = cellOf(ci, cj, ck);
-                if (!c) continue;
-                for (int v : c->verts) {
-                    const VertexRef& vr = verts[v];
-                    if (vr.patch == e || sameSource(scene.patches[vr.patch], pe)) continue;
-                    const double t = glm::dot(vr.p - a, d) / (len * len);
-                    if (t * len <= tol || (1.0 - t) * len <= tol) continue;  // at or beyond an end
-                    if (glm::length(vr.p - (a + t * d)) > tol) continue;
-                    if (!seen.emplace(e, int(s), vr.p.x, vr.p.y, vr.p.z).second) continue;
-                    ++report.tJunctions;
-                    if (int(report.tJunctionExamples.size()) < maxExamples)
-                        report.tJunctionExamples.push_back({vr.patch, e, vr.p});
-                }
-            }
+    std::vector<Vec3> points;
+    std::vector<int> pointPatch;
+    std::vector<std::uint32_t> ea, eb;
+    std::vector<std::pair<int, int>> edgeOf;  // patch and side of each edge
+    for (int i = 0; i < int(scene.patches.size()); ++i) {
+        const std::vector<Vec3>& v = scene.patches[i].vertices;
+        const auto first = std::uint32_t(points.size());
+        for (std::size_t s = 0; s < v.size(); ++s) {
+            points.push_back(v[s]);
+            pointPatch.push_back(i);
+            ea.push_back(first + std::uint32_t(s));
+            eb.push_back(first + std::uint32_t((s + 1) % v.size()));
+            edgeOf.emplace_back(i, int(s));
         }
+    }
+    const std::vector<int> oneGroup(points.size(), 0);
+    std::set<std::tuple<int, int, double, double, double>> seen;  // edge patch, edge, vertex
+    for (const PointOnEdge& hit :
+         findPointsOnEdges(points, oneGroup, ea, eb, scene.bounds().lo, tol)) {
+        const auto [e, side] = edgeOf[hit.edge];
+        const int vp = pointPatch[hit.point];
+        if (vp == e || sameSource(scene.patches[vp], scene.patches[e])) continue;
+        const Vec3 p = points[hit.point];
+        if (!seen.emplace(e, side, p.x, p.y, p.z).second) continue;
+        ++report.tJunctions;
+        if (int(report.tJunctionExamples.size()) < maxExamples)
+            report.tJunctionExamples.push_back({vp, e, p});
     }
 }
 

@@ -4,11 +4,11 @@
 #include <hrad/core/polygon.h>
 #include <hrad/core/segment_distance.h>
 #include <hrad/core/solution.h>
+#include <hrad/core/vertex_weld.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <unordered_map>
 
 namespace hrad {
 
@@ -40,19 +40,6 @@ void MeshSolution::addElement(std::span<const std::uint32_t> cornerIds, int patc
 
 namespace {
 
-struct CellKey {
-    std::int64_t x, y, z;
-    bool operator==(const CellKey&) const = default;
-};
-struct CellHash {
-    std::size_t operator()(const CellKey& k) const {
-        std::uint64_t h = std::uint64_t(k.x) * 0x9E3779B97F4A7C15ULL;
-        h ^= std::uint64_t(k.y) + 0x7F4A7C159E3779B9ULL + (h << 6) + (h >> 2);
-        h ^= std::uint64_t(k.z) + 0x94D049BB133111EBULL + (h << 6) + (h >> 2);
-        return std::size_t(h);
-    }
-};
-
 std::vector<Color> areaWeightedVertexValues(const MeshSolution& sol) {
     std::vector<Color> sum(sol.vertices.size(), Color(0.0));
     std::vector<double> w(sol.vertices.size(), 0.0);
@@ -72,40 +59,13 @@ std::vector<Color> areaWeightedVertexValues(const MeshSolution& sol) {
 
 void MeshSolution::weldVertices(double tol, std::span<const int> vertexGroup) {
     HRAD_ASSERT(vertexGroup.empty() || vertexGroup.size() == vertices.size());
-    std::vector<int> weldedGroup;
     const std::size_t n = vertices.size();
+    Vec3 origin(kInf);
+    for (const Vec3& p : vertices) origin = glm::min(origin, p);
+    VertexWelder welder(tol, n ? origin : Vec3(0.0));
     std::vector<std::uint32_t> remap(n);
-    std::vector<Vec3> welded;
-    const double cell = tol > 0.0 ? tol : 1.0;
-    std::unordered_map<CellKey, std::vector<std::uint32_t>, CellHash> grid;
-    auto keyOf = [&](Vec3 p) {
-        return CellKey{std::int64_t(std::floor(p.x / cell)), std::int64_t(std::floor(p.y / cell)),
-                       std::int64_t(std::floor(p.z / cell))};
-    };
-    for (std::size_t i = 0; i < n; ++i) {
-        const Vec3 p = vertices[i];
-        const CellKey k = keyOf(p);
-        std::int64_t found = -1;
-        for (int dx = -1; dx <= 1 && found < 0; ++dx)
-            for (int dy = -1; dy <= 1 && found < 0; ++dy)
-                for (int dz = -1; dz <= 1 && found < 0; ++dz) {
-                    auto it = grid.find({k.x + dx, k.y + dy, k.z + dz});
-                    if (it == grid.end()) continue;
-                    for (std::uint32_t r : it->second)
-                        if (glm::length(welded[r] - p) <= tol &&
-                            (vertexGroup.empty() || weldedGroup[r] == vertexGroup[i])) {
-                            found = r;
-                            break;
-                        }
-                }
-        if (found < 0) {
-            found = std::int64_t(welded.size());
-            welded.push_back(p);
-            weldedGroup.push_back(vertexGroup.empty() ? 0 : vertexGroup[i]);
-            grid[k].push_back(std::uint32_t(found));
-        }
-        remap[i] = std::uint32_t(found);
-    }
+    for (std::size_t i = 0; i < n; ++i)
+        remap[i] = welder.weld(vertices[i], vertexGroup.empty() ? 0 : vertexGroup[i]);
 
     // Remap corners; drop corners that collapsed onto their predecessor,
     // unless that would leave fewer than three.
@@ -128,7 +88,7 @@ void MeshSolution::weldVertices(double tol, std::span<const int> vertexGroup) {
         newOffset.push_back(std::uint32_t(newCorners.size()));
     }
     const bool hadVertexValues = vertexRadiosity.size() == n;
-    vertices = std::move(welded);
+    vertices = welder.takePoints();
     corners = std::move(newCorners);
     cornerOffset = std::move(newOffset);
     if (hadVertexValues) reconstructVertexRadiosity();

@@ -5,74 +5,19 @@
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/uniform_mesh.h>
+#include <hrad/core/vertex_weld.h>
 
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 
 namespace hrad {
 
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-
-/// Welds points closer than `tol` (max norm) into one vertex: a hash of
-/// coordinates quantised to cells of side `tol`, searching the 27 cells
-/// around a point so that neighbours across a cell boundary are found.
-class Welder {
-  public:
-    Welder(std::vector<Vec3>& vertices, double tol) : v_(vertices), tol_(tol > 0 ? tol : 1e-300) {}
-
-    /// Vertices weld only within one smoothing group (see smoothingGroups()).
-    void setGroup(int g) { group_ = g; }
-
-    std::uint32_t weld(Vec3 p) {
-        const Key k = key(p);
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    const auto it = head_.find(Key{k.x + dx, k.y + dy, k.z + dz});
-                    if (it == head_.end()) continue;
-                    for (std::uint32_t i = it->second; i != kNone; i = next_[i]) {
-                        const Vec3 d = glm::abs(v_[i] - p);
-                        if (group_of_[i] == group_ && std::max({d.x, d.y, d.z}) <= tol_) return i;
-                    }
-                }
-        const auto id = std::uint32_t(v_.size());
-        v_.push_back(p);
-        group_of_.push_back(group_);
-        auto [it, fresh] = head_.try_emplace(k, id);
-        next_.push_back(fresh ? kNone : it->second);
-        it->second = id;
-        return id;
-    }
-
-  private:
-    int group_ = 0;
-    std::vector<int> group_of_;
-    struct Key {
-        std::int64_t x, y, z;
-        bool operator==(const Key&) const = default;
-    };
-    struct KeyHash {
-        std::size_t operator()(const Key& k) const {
-            return std::size_t(
-                hashSeed(std::uint64_t(k.x), std::uint64_t(k.y), std::uint64_t(k.z)));
-        }
-    };
-    Key key(Vec3 p) const {
-        return {std::int64_t(std::floor(p.x / tol_)), std::int64_t(std::floor(p.y / tol_)),
-                std::int64_t(std::floor(p.z / tol_))};
-    }
-
-    std::vector<Vec3>& v_;
-    double tol_;
-    std::unordered_map<Key, std::uint32_t, KeyHash> head_;
-    std::vector<std::uint32_t> next_;
-};
 
 Vec3 bilinear(std::span<const Vec3> q, double s, double t) {
     return (1 - s) * (1 - t) * q[0] + s * (1 - t) * q[1] + s * t * q[2] + (1 - s) * t * q[3];
@@ -132,7 +77,8 @@ void addElement(UniformMesh& m, int patch, std::initializer_list<std::uint32_t> 
 /// triangle a + (i / N)(b - a) + (j / N)(c - a), N = 2^levels.
 struct TriangleSplitter {
     UniformMesh& m;
-    Welder& welder;
+    VertexWelder& welder;
+    int group;
     int patch;
     Vec3 a, b, c;
     int N;
@@ -141,7 +87,7 @@ struct TriangleSplitter {
     std::uint32_t vertex(int i, int j) {
         std::uint32_t& id = ids[std::size_t(j) * (N + 1) + i];
         if (id == kNone)
-            id = welder.weld(a + (double(i) / N) * (b - a) + (double(j) / N) * (c - a));
+            id = welder.weld(a + (double(i) / N) * (b - a) + (double(j) / N) * (c - a), group);
         return id;
     }
     using P = std::array<int, 2>;
@@ -325,7 +271,7 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
     m.cornerOffset.push_back(0);
     m.patchFirst.push_back(0);
     const double diameter = scene.diameter();
-    Welder welder(m.vertices, 1e-9 * diameter);
+    VertexWelder welder(1e-9 * diameter, scene.bounds().lo);
     const std::vector<int> groups = smoothingGroups(scene);
     const double maxEdge = opts.maxEdge > 0.0           ? opts.maxEdge
                            : opts.maxEdgeRelative > 0.0 ? opts.maxEdgeRelative * diameter
@@ -357,7 +303,7 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
         const Patch& patch = scene.patches[pi];
         const std::vector<Vec3>& v = patch.vertices;
         const int p = int(pi);
-        welder.setGroup(groups[pi]);
+        const int g = groups[pi];
         UniformMesh::PatchLayout L;
         if (v.size() == 4) {
             L.kind = 0;
@@ -367,7 +313,7 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
             for (int j = 0; j <= L.gridV; ++j)
                 for (int i = 0; i <= L.gridU; ++i)
                     ids[std::size_t(j) * (L.gridU + 1) + i] =
-                        welder.weld(bilinear(v, double(i) / L.gridU, double(j) / L.gridV));
+                        welder.weld(bilinear(v, double(i) / L.gridU, double(j) / L.gridV), g);
             auto id = [&](int i, int j) { return ids[std::size_t(j) * (L.gridU + 1) + i]; };
             for (int j = 0; j < L.gridV; ++j)
                 for (int i = 0; i < L.gridU; ++i)
@@ -379,16 +325,22 @@ UniformMesh buildUniformMesh(const Scene& scene, const UniformMeshOptions& opts)
             const int N = 1 << L.levels;
             for (int t = 0; t < L.triangles; ++t) {
                 TriangleSplitter ts{
-                    m,        welder,
-                    p,        v[0],
-                    v[t + 1], v[t + 2],
-                    N,        std::vector<std::uint32_t>(std::size_t(N + 1) * (N + 1), kNone)};
+                    m,
+                    welder,
+                    g,
+                    p,
+                    v[0],
+                    v[t + 1],
+                    v[t + 2],
+                    N,
+                    std::vector<std::uint32_t>(std::size_t(N + 1) * (N + 1), kNone)};
                 ts.split({0, 0}, {N, 0}, {0, N}, L.levels);
             }
         }
         m.layout.push_back(L);
         m.patchFirst.push_back(std::uint32_t(m.patch.size()));
     }
+    m.vertices = welder.takePoints();
     finish(m);
     return m;
 }
@@ -397,12 +349,11 @@ UniformMesh patchMesh(const Scene& scene) {
     UniformMesh m;
     m.cornerOffset.push_back(0);
     m.patchFirst.push_back(0);
-    Welder welder(m.vertices, 1e-9 * scene.diameter());
+    VertexWelder welder(1e-9 * scene.diameter(), scene.bounds().lo);
     const std::vector<int> groups = smoothingGroups(scene);
     for (std::size_t pi = 0; pi < scene.patches.size(); ++pi) {
         const Patch& patch = scene.patches[pi];
-        welder.setGroup(groups[pi]);
-        for (const Vec3& x : patch.vertices) m.corners.push_back(welder.weld(x));
+        for (const Vec3& x : patch.vertices) m.corners.push_back(welder.weld(x, groups[pi]));
         m.cornerOffset.push_back(std::uint32_t(m.corners.size()));
         m.patch.push_back(int(pi));
         // One element per patch: locate() answers it without the layout.
@@ -411,6 +362,7 @@ UniformMesh patchMesh(const Scene& scene) {
         m.layout.push_back(L);
         m.patchFirst.push_back(std::uint32_t(m.patch.size()));
     }
+    m.vertices = welder.takePoints();
     finish(m);
     return m;
 }

@@ -1,5 +1,7 @@
 #include "topology.h"
 
+#include <hrad/core/vertex_weld.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,39 +11,12 @@
 
 namespace hrad::dm {
 
-namespace {
-
-struct CellHash {
-    std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
-        return std::size_t(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
-    }
-};
-
-}  // namespace
-
 SceneTopology buildTopology(const Scene& scene, double tol, ProgressReporter& report) {
     SceneTopology t;
-    const double cell = std::max(tol, 1e-300) * 4.0;
-    std::unordered_map<std::array<std::int64_t, 3>, std::vector<int>, CellHash> grid;
-    auto cellOf = [&](Vec3 p) {
-        return std::array<std::int64_t, 3>{std::int64_t(std::floor(p.x / cell)),
-                                           std::int64_t(std::floor(p.y / cell)),
-                                           std::int64_t(std::floor(p.z / cell))};
-    };
+    VertexWelder welder(tol, scene.bounds().lo);
     auto weld = [&](Vec3 p) {
-        const auto c = cellOf(p);
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-                    if (it == grid.end()) continue;
-                    for (int id : it->second)
-                        if (glm::length(t.position[id] - p) <= tol) return id;
-                }
-        const int id = int(t.position.size());
-        t.position.push_back(p);
-        t.vertexFaces.emplace_back();
-        grid[c].push_back(id);
+        const int id = int(welder.weld(p));
+        if (id == int(t.vertexFaces.size())) t.vertexFaces.emplace_back();
         return id;
     };
     std::unordered_map<std::uint64_t, int> edgeIds;
@@ -67,6 +42,7 @@ SceneTopology buildTopology(const Scene& scene, double tol, ProgressReporter& re
             t.patchEdge[p].push_back(it->second);
         }
     }
+    t.position = welder.takePoints();
     return t;
 }
 

@@ -4,6 +4,7 @@
 
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
+#include <hrad/core/mgf_loader.h>
 #include <hrad/core/visibility.h>
 #include <hrad/solvers/path_reference.h>
 #include <hrad/solvers/uniform_method.h>
@@ -18,11 +19,14 @@ namespace hrad::cli {
 using namespace hrad::solvers;
 
 void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o) {
+    const int divisions = MgfOptions{}.quarterDivisions;
     app.add_option_function<int>(
            "--mgf-divisions", [&o](int v) { o.mgfDivisions = v; },
-           "MGF input: divisions per quarter circle of sph, cyl, cone, ring and torus (as "
-           "Radiance's mgflib; default 5, 20 segments around; also the scene file's [options] "
-           "key)")
+           fmt::format("MGF input: divisions per quarter circle of sph, cyl, cone, ring and torus "
+                       "(as Radiance's mgflib; default {}, {} segments around; also the scene "
+                       "file's [options] key)",
+                       divisions, 4 * divisions))
+        ->default_str(std::to_string(divisions))
         ->check(CLI::Range(1, 1000))
         ->group("Scene");
 }

@@ -4,147 +4,15 @@
 #include <hrad/core/polygon.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/uniform_mesh.h>
+#include <hrad/core/vertex_weld.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
 #include "bases/bases.h"
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 
 namespace hrad::hierarchy {
-
-namespace {
-
-struct Key3 {
-    std::int64_t x, y, z;
-    int group;
-    bool operator==(const Key3&) const = default;
-};
-struct Key3Hash {
-    std::size_t operator()(const Key3& k) const {
-        return std::size_t(hashSeed(std::uint64_t(k.x) ^ (std::uint64_t(k.group) << 40),
-                                    std::uint64_t(k.y), std::uint64_t(k.z)));
-    }
-};
-
-/// Welds points closer than `tol` (a grid of cells of size 4 tol; a point
-/// is compared with the points of its own and the neighbouring cells).
-class Welder {
-  public:
-    Welder(Vec3 origin, double tol) : o_(origin), tol_(tol), cell_(4.0 * tol) {}
-    std::uint32_t add(Vec3 p, int group) {
-        const Key3 k = key(p, group);
-        if (auto it = map_.find(k); it != map_.end())
-            for (std::uint32_t id : it->second)
-                if (glm::length(points[id] - p) <= tol_) return id;
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    if (!dx && !dy && !dz) continue;
-                    auto it = map_.find(Key3{k.x + dx, k.y + dy, k.z + dz, group});
-                    if (it == map_.end()) continue;
-                    for (std::uint32_t id : it->second)
-                        if (glm::length(points[id] - p) <= tol_) return id;
-                }
-        const auto id = std::uint32_t(points.size());
-        points.push_back(p);
-        groupOf.push_back(group);
-        map_[k].push_back(id);
-        return id;
-    }
-    std::vector<Vec3> points;
-    std::vector<int> groupOf;
-
-  private:
-    Key3 key(Vec3 p, int group) const {
-        const Vec3 q = (p - o_) / cell_;
-        return {std::int64_t(std::floor(q.x)), std::int64_t(std::floor(q.y)),
-                std::int64_t(std::floor(q.z)), group};
-    }
-    Vec3 o_;
-    double tol_, cell_;
-    std::unordered_map<Key3, std::vector<std::uint32_t>, Key3Hash> map_;
-};
-
-/// Vertices lying inside other elements' edges (T-vertices), found through a
-/// multi-level grid of edges: an edge of length L is filed, at the level
-/// whose cells are at least L wide, in the (at most eight) cells its box
-/// touches; a vertex then looks in one cell per level.
-struct TVertex {
-    std::uint32_t edge;
-    double t;
-    std::uint32_t vertex;
-};
-
-std::vector<TVertex> findTVertices(const std::vector<Vec3>& pts, const std::vector<int>& group,
-                                   const std::vector<std::uint32_t>& ea,
-                                   const std::vector<std::uint32_t>& eb, Vec3 origin, double tol) {
-    std::vector<TVertex> out;
-    const std::size_t ne = ea.size();
-    if (ne == 0) return out;
-    double h0 = kInf;
-    for (std::size_t i = 0; i < ne; ++i) {
-        const double l = glm::length(pts[eb[i]] - pts[ea[i]]);
-        if (l > 0.0) h0 = std::min(h0, l);
-    }
-    if (!std::isfinite(h0)) return out;
-    h0 = std::max(h0, 4.0 * tol);
-    auto cellKey = [&](int g, int level, std::int64_t x, std::int64_t y, std::int64_t z) {
-        return hashSeed(std::uint64_t(level) * 0x9E3779B97F4A7C15ULL ^ std::uint64_t(x) ^
-                            (std::uint64_t(g) << 32),
-                        std::uint64_t(y), std::uint64_t(z));
-    };
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> filed;
-    filed.reserve(ne * 2);
-    std::vector<std::uint8_t> levelUsed(64, 0);
-    for (std::size_t i = 0; i < ne; ++i) {
-        const Vec3 a = pts[ea[i]], b = pts[eb[i]];
-        const double l = glm::length(b - a);
-        const int level = l > h0 ? std::min(62, int(std::ceil(std::log2(l / h0)))) : 0;
-        levelUsed[level] = 1;
-        const double cs = h0 * std::ldexp(1.0, level);
-        const Vec3 lo = (glm::min(a, b) - Vec3(tol) - origin) / cs;
-        const Vec3 hi = (glm::max(a, b) + Vec3(tol) - origin) / cs;
-        for (auto x = std::int64_t(std::floor(lo.x)); x <= std::int64_t(std::floor(hi.x)); ++x)
-            for (auto y = std::int64_t(std::floor(lo.y)); y <= std::int64_t(std::floor(hi.y)); ++y)
-                for (auto z = std::int64_t(std::floor(lo.z)); z <= std::int64_t(std::floor(hi.z));
-                     ++z)
-                    filed.emplace_back(cellKey(group[ea[i]], level, x, y, z), std::uint32_t(i));
-    }
-    std::sort(filed.begin(), filed.end());
-    for (std::uint32_t v = 0; v < pts.size(); ++v) {
-        const Vec3 p = pts[v];
-        for (int level = 0; level < 63; ++level) {
-            if (!levelUsed[level]) continue;
-            const double cs = h0 * std::ldexp(1.0, level);
-            const Vec3 q = (p - origin) / cs;
-            const std::uint64_t k =
-                cellKey(group[v], level, std::int64_t(std::floor(q.x)),
-                        std::int64_t(std::floor(q.y)), std::int64_t(std::floor(q.z)));
-            auto it = std::lower_bound(filed.begin(), filed.end(),
-                                       std::pair<std::uint64_t, std::uint32_t>(k, 0));
-            for (; it != filed.end() && it->first == k; ++it) {
-                const std::uint32_t e = it->second;
-                if (ea[e] == v || eb[e] == v) continue;
-                const Vec3 a = pts[ea[e]], d = pts[eb[e]] - a;
-                const double dd = glm::dot(d, d);
-                if (!(dd > 0.0)) continue;
-                const double t = glm::dot(p - a, d) / dd;
-                const double len = std::sqrt(dd);
-                if (t * len <= tol || (1.0 - t) * len <= tol) continue;
-                if (glm::length(a + t * d - p) > tol) continue;
-                out.push_back({e, t, v});
-            }
-        }
-    }
-    std::sort(out.begin(), out.end(), [](const TVertex& x, const TVertex& y) {
-        return x.edge != y.edge ? x.edge < y.edge : x.t < y.t;
-    });
-    return out;
-}
-
-}  // namespace
 
 std::vector<Color> HierarchyState::linearVertexRadiosity(const MeshSolution& sol,
                                                          const std::vector<int>& leaves) const {
@@ -189,7 +57,7 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
     const std::vector<int> leaves = tree.leaves();
     const Bounds3 box = scene.bounds();
     const double tol = 1e-7 * diameter;
-    Welder welder(box.lo, tol);
+    VertexWelder welder(tol, box.lo);
     // Vertices are shared (and T-vertices resolved) within a smoothing
     // group only, so the vertex radiosity is continuous where the radiosity
     // is, and not averaged across creases or the edge of a light.
@@ -199,7 +67,7 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
     for (int e : leaves) {
         tree.polygon(e, poly);
         const std::size_t base = cornerIds.size();
-        for (const Vec3& p : poly) cornerIds.push_back(welder.add(p, group[tree.patch(e)]));
+        for (const Vec3& p : poly) cornerIds.push_back(welder.weld(p, group[tree.patch(e)]));
         const std::size_t m = cornerIds.size() - base;
         for (std::size_t i = 0; i < m; ++i) {
             ea.push_back(cornerIds[base + i]);
@@ -207,10 +75,10 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
         }
         firstCorner.push_back(std::uint32_t(cornerIds.size()));
     }
-    const std::vector<TVertex> tv =
-        findTVertices(welder.points, welder.groupOf, ea, eb, box.lo, tol);
+    const std::vector<PointOnEdge> tv =
+        findPointsOnEdges(welder.points(), welder.groups(), ea, eb, box.lo, tol);
 
-    sol.vertices = welder.points;
+    sol.vertices = welder.takePoints();
     sol.cornerOffset.assign(1, 0);
     std::size_t k = 0;
     // Edge ids follow corner ids: edge j starts at corner j.
@@ -219,7 +87,7 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
         for (std::uint32_t j = firstCorner[li]; j < firstCorner[li + 1]; ++j) {
             sol.corners.push_back(cornerIds[j]);
             while (k < tv.size() && tv[k].edge < j) ++k;
-            while (k < tv.size() && tv[k].edge == j) sol.corners.push_back(tv[k++].vertex);
+            while (k < tv.size() && tv[k].edge == j) sol.corners.push_back(tv[k++].point);
         }
         sol.cornerOffset.push_back(std::uint32_t(sol.corners.size()));
         sol.patch.push_back(tree.patch(e));

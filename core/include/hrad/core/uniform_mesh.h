@@ -45,7 +45,7 @@ struct UniformMeshOptions {
 /// A flat-array mesh of elements (triangles or quads), each a planar convex
 /// polygon inside one patch. Vertices are shared within a smoothing group
 /// (coplanar patches of one material): corners at the same point (within
-/// 1e-9 of the diameter) have one index, welded through an OpenMesh PolyMesh,
+/// 1e-9 of the diameter) have one index (VertexWelder, vertex_weld.h),
 /// so vertex values have no cracks inside a surface, while creases and the
 /// edges of emitters stay sharp.
 struct UniformMesh {
