@@ -1,5 +1,5 @@
 // Tone-mapping operators for the PNG images.
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 #include <hrad/core/tone_map.h>
 
 #include <algorithm>

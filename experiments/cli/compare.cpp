@@ -7,8 +7,11 @@
 
 #include <hrad/core/difference_image.h>
 #include <hrad/core/error.h>
+#include <hrad/core/image.h>
 #include <hrad/core/log.h>
-#include <hrad/core/output.h>
+#include <hrad/core/output_dir.h>
+#include <hrad/core/peak_memory.h>
+#include <hrad/core/phase_timer.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>
 #include <hrad/evaluation/error_metrics.h>

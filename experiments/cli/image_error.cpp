@@ -3,7 +3,8 @@
 #include "commands.h"
 
 #include <hrad/core/difference_image.h>
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
+#include <hrad/core/output_dir.h>
 #include <hrad/evaluation/image_error.h>
 
 #include <cstdio>

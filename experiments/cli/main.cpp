@@ -7,7 +7,7 @@
 #include "commands.h"
 
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/interrupt.h>
 
 #include <cstdio>
 #include <new>

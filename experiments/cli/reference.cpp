@@ -6,7 +6,8 @@
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/obj_loader.h>
-#include <hrad/core/output.h>
+#include <hrad/core/output_dir.h>
+#include <hrad/core/phase_timer.h>
 #include <hrad/solvers/path_reference.h>
 
 #include <tbb/global_control.h>

@@ -8,8 +8,11 @@
 
 #include <hrad/core/difference_image.h>
 #include <hrad/core/error.h>
+#include <hrad/core/image.h>
 #include <hrad/core/log.h>
-#include <hrad/core/output.h>
+#include <hrad/core/output_dir.h>
+#include <hrad/core/peak_memory.h>
+#include <hrad/core/phase_timer.h>
 #include <hrad/core/render.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/vtk_io.h>

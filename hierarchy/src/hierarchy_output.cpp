@@ -1,6 +1,6 @@
 // What the hierarchy hands to the outside: the leaf mesh as a crack-free
 // MeshSolution, the links as line cells, and the run's statistics.
-#include <hrad/core/output.h>
+#include <hrad/core/peak_memory.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/uniform_mesh.h>

@@ -29,9 +29,10 @@ namespace {
 
 constexpr std::uint64_t kNoRow = ~std::uint64_t(0);
 
-// Every element ever created, flat; a leaf has firstChild < 0. Split by the
+// Every element of the substructuring ever created, flat, with its row of
+// the element-to-patch matrix; a leaf has firstChild < 0. Split by the
 // regular rule of core/subdivision.h, as the hierarchy's elements are.
-struct ElementTree {
+struct SubstructureElements {
     std::vector<std::array<Vec3, 4>> corner;
     std::vector<std::uint8_t> cornerCount;
     std::vector<int> coarse, parent, firstChild, level;
@@ -388,7 +389,7 @@ class Substructuring {
     const ElementSet patches_;
     const std::size_t np_;
     RadiositySystem patchSys_;
-    ElementTree tree_;
+    SubstructureElements tree_;
     std::vector<std::uint32_t> poolCol_;  ///< element-to-patch rows, flat
     std::vector<double> poolVal_;
     std::vector<Color> patchB_;

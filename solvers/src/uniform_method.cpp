@@ -1,6 +1,7 @@
 // The uniform-mesh methods end to end, producing MeshSolutions with stats.
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/peak_memory.h>
+#include <hrad/core/phase_timer.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/core/visibility.h>
 #include <hrad/solvers/uniform_method.h>

@@ -1,6 +1,6 @@
 // The `hrad` executable end to end: exit codes, error messages, atomic output
 // folders, stats.json, and the furnace answer E / (1 - rho).
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 #include <hrad/core/vtk_io.h>
 
 #include <gtest/gtest.h>

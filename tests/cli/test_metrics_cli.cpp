@@ -1,7 +1,7 @@
 // References, error metrics and image error end to end: the cache of meshed
 // references, errors near shadow boundaries, `hrad image-error` and
 // `hrad solve --reference-image`.
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 
 #include <gtest/gtest.h>
 

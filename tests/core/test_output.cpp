@@ -1,6 +1,9 @@
 // Atomic output folders, image files, timers, and rendering a known scene.
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
+#include <hrad/core/output_dir.h>
+#include <hrad/core/peak_memory.h>
+#include <hrad/core/phase_timer.h>
 #include <hrad/core/render.h>
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 #include <hrad/evaluation/image_error.h>
 
 #include <gtest/gtest.h>

@@ -4,7 +4,7 @@
 #include "fuzz_support.h"
 
 #include <hrad/core/error.h>
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 
 #include <cstdint>
 #include <filesystem>

@@ -3,7 +3,7 @@
 // and Mitsuba's image comparisons show them.
 #pragma once
 
-#include <hrad/core/output.h>
+#include <hrad/core/image.h>
 
 #include <filesystem>
 #include <vector>
