@@ -13,6 +13,10 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mesh_2/Clusters.h>
+#include <CGAL/Mesh_2/Refine_edges_visitor.h>
+#include <CGAL/Mesh_2/Refine_edges_with_clusters.h>
+#include <CGAL/Mesh_2/Refine_faces.h>
 
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
@@ -49,8 +53,132 @@ using IK = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Delaunay_mesh_vertex_base_2<IK>;
 using Fb = CGAL::Delaunay_mesh_face_base_2<IK>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-using CDT = CGAL::Constrained_Delaunay_triangulation_2<IK, Tds, CGAL::Exact_predicates_tag>;
-using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
+using BaseCDT = CGAL::Constrained_Delaunay_triangulation_2<IK, Tds, CGAL::Exact_predicates_tag>;
+/// The triangulation refined, carrying the shortest constrained edge that
+/// refinement splits (see FlooredGabriel).
+struct CDT : BaseCDT {
+    double minSquaredEdge = 0.0;
+};
+using SizeCriteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
+
+/// CGAL's size and shape criteria, except that a face whose longest edge is
+/// below `floor` times the size bound is not refined for its shape. Ruppert's
+/// refinement (and CGAL's) ends only where the input has no small features:
+/// discontinuity segments meeting at small angles or passing within a
+/// rounding error of each other's ends make every triangle near them skinny
+/// at every scale, and the refinement fills them with points down to the
+/// tolerance (the floor of the classic corridor scene: 107k vertices from 100
+/// of its segments, and no end with all 669). Below the floor each circumcentre
+/// inserted lies at least `floor` times the size bound from every vertex
+/// (the circumcircle is empty), so the number of points is bounded by the
+/// patch area over that squared (Shewchuk 2002 discusses such size floors for
+/// inputs with small angles).
+class Criteria : public SizeCriteria {
+  public:
+    Criteria(double shapeBound, double size, double floor)
+        : SizeCriteria(shapeBound, size), floor_(floor) {}
+
+    class Is_bad : public SizeCriteria::Is_bad {
+      public:
+        Is_bad(const SizeCriteria::Is_bad& base, double floor)
+            : SizeCriteria::Is_bad(base), sqFloor_(floor * floor) {}
+        CGAL::Mesh_2::Face_badness operator()(const SizeCriteria::Quality q) const {
+            // q.size() is the longest edge squared over the size bound squared.
+            if (q.size() > 1) return CGAL::Mesh_2::IMPERATIVELY_BAD;
+            if (q.size() >= sqFloor_ && q.sine() < this->B) return CGAL::Mesh_2::BAD;
+            return CGAL::Mesh_2::NOT_BAD;
+        }
+        CGAL::Mesh_2::Face_badness operator()(const CDT::Face_handle& f,
+                                              SizeCriteria::Quality& q) const {
+            SizeCriteria::Is_bad::operator()(f, q);
+            return (*this)(q);
+        }
+
+      private:
+        double sqFloor_;
+    };
+    Is_bad is_bad_object() const { return Is_bad(SizeCriteria::is_bad_object(), floor_); }
+
+  private:
+    double floor_;
+};
+
+/// CGAL's Gabriel conformity for the constrained edges (Ruppert 1995: an edge
+/// is split while a vertex or a candidate circumcentre lies in its diametral
+/// circle), except that an edge shorter than the triangulation's
+/// minSquaredEdge is not split. Near-parallel segments a rounding error apart
+/// otherwise split each other down to that distance: the midpoint of one
+/// encroaches the other, whose midpoint encroaches the first, and so on. A
+/// candidate point in the circle of such a short edge is still refused (its
+/// face is tried again later) when it lies across the edge, outside the
+/// cavity being retriangulated, so that no point lands beyond a constraint.
+struct FlooredGabriel : CGAL::Mesh_2::Is_locally_conforming_Gabriel<CDT> {
+    using Base = CGAL::Mesh_2::Is_locally_conforming_Gabriel<CDT>;
+    using Vertex_handle = CDT::Vertex_handle;
+    using Face_handle = CDT::Face_handle;
+
+    static bool isShort(const CDT& tr, const Vertex_handle& a, const Vertex_handle& b) {
+        return CGAL::to_double(CGAL::squared_distance(a->point(), b->point())) < tr.minSquaredEdge;
+    }
+    bool operator()(const CDT& tr, const Face_handle& f, int i) const {
+        return isShort(tr, f->vertex(tr.cw(i)), f->vertex(tr.ccw(i))) || Base::operator()(tr, f, i);
+    }
+    bool operator()(const CDT& tr, const Vertex_handle& a, const Vertex_handle& b) const {
+        return isShort(tr, a, b) || Base::operator()(tr, a, b);
+    }
+    /// (f, i) is an edge of the boundary of the cavity of p, seen from the
+    /// face outside it (CGAL's get_conflicts_and_boundary).
+    bool operator()(const CDT& tr, const Face_handle& f, int i, const Point& p) const {
+        const Vertex_handle a = f->vertex(tr.cw(i)), b = f->vertex(tr.ccw(i));
+        if (Base::operator()(tr, a, b, p)) return true;
+        if (!isShort(tr, a, b)) return false;
+        const Vertex_handle inner = tr.tds().mirror_vertex(f, i);
+        if (tr.is_infinite(inner)) return false;
+        const auto side = CGAL::orientation(a->point(), b->point(), p);
+        return side != CGAL::COLLINEAR &&
+               side == CGAL::orientation(a->point(), b->point(), inner->point());
+    }
+    bool operator()(const CDT& tr, const Vertex_handle& a, const Vertex_handle& b,
+                    const Point& p) const {
+        return isShort(tr, a, b) || Base::operator()(tr, a, b, p);
+    }
+};
+
+/// CGAL::refine_Delaunay_mesh_2 (Delaunay_mesher_2: edges with clusters,
+/// then faces) over the whole constrained region, with FlooredGabriel for
+/// the edges.
+void refineDelaunayMesh(CDT& tr, const Criteria& criteria) {
+    using Edges = CGAL::Mesh_2::Refine_edges_with_clusters<CDT, FlooredGabriel>;
+    using Faces = CGAL::Mesh_2::Refine_faces<CDT, Criteria, Edges>;
+    // The domain: every face not reachable from the infinite face without
+    // crossing a constraint (Delaunay_mesher_2::mark_convex_hull).
+    for (auto f = tr.all_faces_begin(); f != tr.all_faces_end(); ++f) f->set_in_domain(true);
+    std::queue<CDT::Face_handle> queue;
+    tr.infinite_face()->set_in_domain(false);
+    queue.push(tr.infinite_face());
+    while (!queue.empty()) {
+        const auto f = queue.front();
+        queue.pop();
+        for (int i = 0; i < 3; ++i) {
+            const auto g = f->neighbor(i);
+            if (!f->is_constrained(i) && g->is_in_domain()) {
+                g->set_in_domain(false);
+                queue.push(g);
+            }
+        }
+    }
+    Criteria crit = criteria;
+    CGAL::Null_mesher_level nullLevel;
+    CGAL::Null_mesh_visitor nullVisitor;
+    CGAL::Mesh_2::Clusters<CDT> clusters(tr);
+    Edges edges(tr, clusters, nullLevel);
+    Faces faces(tr, crit, edges);
+    CGAL::Mesh_2::Refine_edges_visitor_from_faces<Faces> visitor(faces, edges, nullVisitor);
+    clusters.create_clusters();
+    edges.scan_triangulation();
+    faces.scan_triangulation();
+    faces.refine(visitor);
+}
 using Point = IK::Point_2;
 
 template <class P>
@@ -270,9 +398,11 @@ class PatchMesher {
         const bool crossed = cdt_.number_of_vertices() != placedVertices;
         if (crossed)
             ++stats.patchesUnrefined;
-        else if (opt.refineSize > 0)
-            CGAL::refine_Delaunay_mesh_2(cdt_,
-                                         Criteria(opt.shapeBound, opt.refineSize * sceneDiameter));
+        else if (opt.refineSize > 0) {
+            const double size = opt.refineSize * sceneDiameter;
+            cdt_.minSquaredEdge = (opt.shapeFloor * size) * (opt.shapeFloor * size);
+            refineDelaunayMesh(cdt_, Criteria(opt.shapeBound, size, opt.shapeFloor));
+        }
         // Extra points strictly inside the patch as vertices (those on its
         // boundary come in through the conforming pass where they matter),
         // after any refinement: CGAL's refinement is not safe on the dense

@@ -25,6 +25,10 @@ struct DisplayMeshOptions {
     /// Shape bound B of CGAL's criteria, B = 1 / (4 sin^2 alpha) for the
     /// smallest angle alpha; 0.125 (the CGAL default) is about 20.7 degrees.
     double shapeBound = 0.125;
+    /// Faces whose longest edge is below this fraction of the size bound are
+    /// not refined for their shape (only with refinement): the refinement then
+    /// ends on segments that meet at small angles or nearly touch.
+    double shapeFloor = 1.0 / 16.0;
     /// Per patch (indexed by patch id; may be empty or shorter), points in
     /// the patch's frame inserted as vertices after the segments, before
     /// any refinement: hierarchical-dm gives the corners of the hierarchy's
