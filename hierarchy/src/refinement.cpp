@@ -37,6 +37,25 @@ double seconds(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
 }
 
+/// The fitted gradient g of a link's point factor over an element (polygon
+/// `poly`, centroid c), scaled where the linear factor F + g . (x - c) would
+/// fall below -F at a corner of the element (a slope limiter in the manner
+/// of Barth and Jespersen 1989). The least-squares plane through five
+/// samples of a factor that varies far from linearly (thin elements along a
+/// contact edge) can fall far below zero there; the linear push then sends
+/// negative irradiance to one child and too much to the other, and the
+/// moments this leaves on the receiver come back through the sources'
+/// gradients with a gain above one: office2.mgf (issue 13) diverged in its
+/// first pass, residual 1e228 after 1,000 sweeps. A bound of -F and not 0:
+/// holding the linear factor non-negative moved the Cornell box's
+/// hierarchical-dm bias from -0.18% to -0.20%; at -F it is -0.17%.
+Vec3 limitSlope(Vec3 g, std::span<const Vec3> poly, Vec3 c, double F) {
+    double reach = 0.0;
+    for (const Vec3& v : poly) reach = std::max(reach, -glm::dot(g, v - c));
+    const double cap = 2.0 * std::max(F, 0.0);
+    return reach > cap ? g * (cap / reach) : g;
+}
+
 struct Scratch {
     std::vector<Vec3> R, S;
     Shaft shaft;
@@ -310,7 +329,8 @@ struct Evaluator {
         c.loQ = float(loQ);
         c.hiQ = float(hiQ);
         c.vis = cls;
-        Basis::couple(c, LinkGeometry{bp.gradient, bq.gradient, PP, PQ});
+        Basis::couple(c, LinkGeometry{limitSlope(bp.gradient, sc.R, t.centroid(p), F),
+                                      limitSlope(bq.gradient, sc.S, t.centroid(q), Fqp), PP, PQ});
         d = LinkDecision::Accept;
     }
 };
