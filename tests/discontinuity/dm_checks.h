@@ -29,6 +29,17 @@ inline std::vector<Vec3> square(double cx, double cy, double z, double h, double
     return v;
 }
 
+/// A discontinuity segment from a to b (in the patch's frame) on patch p.
+inline dm::DiscontinuitySegment segmentOn(const Scene& scene, int p, Vec2 a, Vec2 b) {
+    dm::DiscontinuitySegment s;
+    s.patch = p;
+    s.a = a;
+    s.b = b;
+    s.a3 = scene.patches[p].frame.toWorld(a);
+    s.b3 = scene.patches[p].frame.toWorld(b);
+    return s;
+}
+
 inline double triangleArea(const dm::DisplayMesh& m, int t) {
     const auto& tri = m.triangles[t];
     return 0.5 * glm::length(glm::cross(m.vertices[tri[1]] - m.vertices[tri[0]],

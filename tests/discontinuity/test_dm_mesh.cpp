@@ -68,15 +68,7 @@ TEST(DisplayMesh, CrossingTouchingAndOverlappingSegments) {
     const Patch& patch = scene.patches[p];
     DiscontinuitySet set;
     set.perPatch.resize(1);
-    auto add = [&](Vec2 a, Vec2 b) {
-        DiscontinuitySegment s;
-        s.patch = p;
-        s.a = a;
-        s.b = b;
-        s.a3 = patch.frame.toWorld(a);
-        s.b3 = patch.frame.toWorld(b);
-        set.perPatch[0].push_back(s);
-    };
+    auto add = [&](Vec2 a, Vec2 b) { set.perPatch[0].push_back(segmentOn(scene, p, a, b)); };
     const Vec2 c = 0.5 * (patch.local[0] + patch.local[2]);  // the centre
     const Vec2 e01 = 0.5 * (patch.local[0] + patch.local[1]);
     add(patch.local[0], patch.local[2]);  // diagonal through the centre

@@ -23,14 +23,9 @@ struct NearParallel {
         scene.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
         const int p = scene.addPatch({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0);
         set.perPatch.resize(1);
+        const Frame& f = scene.patches[p].frame;
         auto add = [&](Vec3 a, Vec3 b) {
-            DiscontinuitySegment d;
-            d.patch = p;
-            d.a3 = a;
-            d.b3 = b;
-            d.a = scene.patches[p].frame.toLocal(a);
-            d.b = scene.patches[p].frame.toLocal(b);
-            set.perPatch[0].push_back(d);
+            set.perPatch[0].push_back(segmentOn(scene, p, f.toLocal(a), f.toLocal(b)));
         };
         add({0.1, 0.5, 0}, {0.9, 0.5, 0});
         add({0.1, 0.5 + gap, 0}, {0.9, 0.5 + 2 * gap, 0});
