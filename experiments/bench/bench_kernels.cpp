@@ -8,17 +8,29 @@
 //
 // Counters: ns_per_point or ns_per_link (wall time per item), evaluations
 // (Lambert evaluations per link), arch (1 = AVX2 lanes, 0 = SSE2).
+//
+// BM_KernelLinkEvaluation runs the refinement itself, one thread, on the
+// Cornell box as `--method hierarchical` (arg 0) and as the default method
+// hierarchical-dm (arg 1: the element trees split along the discontinuity
+// segments first; no display mesh or final gather) and reports the thread
+// time per evaluated link (geometry, quadrature, shaft, shadow rays and
+// oracle: all of Evaluator::evaluateNew) and Embree's share of it. For
+// instruction counts (the thread time counts waiting on a loaded machine):
+//   valgrind --tool=callgrind --toggle-collect='*evaluateNew*'
+//     build/bin/hrad_bench --benchmark_filter=KernelLinkEvaluation/1
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/lambert_kernel.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/visibility.h>
+#include <hrad/discontinuity/discontinuity.h>
 #include <hrad/hierarchy/element_form_factor.h>
 #include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
 
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cstring>
 #include <vector>
 
@@ -152,5 +164,35 @@ void BM_KernelLinkFormFactor(benchmark::State& state) {
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_KernelLinkFormFactor)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The refinement of the Cornell box at the defaults, one thread: thread
+/// time per evaluated link and Embree's share (see the file comment).
+void BM_KernelLinkEvaluation(benchmark::State& state) {
+    static const Scene scene = builtinScene("cornell");
+    static const Visibility vis(scene);
+    const bool dm = state.range(0) == 1;
+    static const dm::DiscontinuitySet set = dm::computeDiscontinuities(scene, {});
+    HierarchicalOptions o;
+    o.threads = 1;
+    nlohmann::json st;
+    for (auto _ : state) {
+        HierarchicalSolver solver(scene, vis, o);
+        if (dm) {
+            std::vector<std::vector<std::array<Vec2, 2>>> segs(set.perPatch.size());
+            for (std::size_t p = 0; p < set.perPatch.size(); ++p)
+                for (const auto& s : set.perPatch[p]) segs[p].push_back({s.a, s.b});
+            solver.splitAlongSegments(segs);
+        }
+        solver.run();
+        st = solver.stats();
+    }
+    const double links = st["links"]["evaluated"].get<double>();
+    const double seconds = st["time"]["link_evaluation_thread_seconds"].get<double>();
+    state.counters["links_evaluated"] = links;
+    state.counters["ns_per_link"] = seconds / links * 1e9;
+    state.counters["embree_share"] = st["time"]["embree_share_of_evaluation"].get<double>();
+    state.counters["bytes_per_link"] = st["memory"]["bytes_per_link"].get<double>();
+}
+BENCHMARK(BM_KernelLinkEvaluation)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
