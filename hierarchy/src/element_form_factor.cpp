@@ -1,3 +1,4 @@
+#include <hrad/core/error.h>
 #include <hrad/core/lambert_kernel.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/segment_distance.h>
@@ -31,15 +32,25 @@ struct Integrator {
     Vec3 sc{0.0};     ///< the source's vertex mean
     double sr = 0.0;  ///< the source's radius about sc
 
-    /// F at points p[0..m) into out, the points nudged off the source's plane.
-    void f(const Vec3* p, int m, double* out) {
+    /// F at points p[0..m) into out, the points nudged off the source's plane;
+    /// then, in the same batch, at the `extra` points as they are.
+    void f(const Vec3* p, int m, double* out, std::span<const Vec3> extra = {},
+           double* extraOut = nullptr) {
         Vec3 q[16];
+        double fq[16];
         for (int i = 0; i < m; ++i) {
             q[i] = p[i];
             const double h = glm::dot(p[i] - s0, ns);
             if (std::abs(h) < nudge && awayDot > 0.0) q[i] += ((nudge - h) / awayDot) * away;
         }
-        lambertFormFactors(src, q, std::size_t(m), nr, out);
+        const int ne = int(extra.size());
+        if (m + ne == 0) return;
+        HRAD_ASSERT(m + ne <= 16, "{} points in one batch", m + ne);
+        for (int i = 0; i < ne; ++i) q[m + i] = extra[std::size_t(i)];
+        lambertFormFactors(src, q, std::size_t(m + ne), nr, fq);
+        for (int i = 0; i < m; ++i) out[i] = fq[i];
+        for (int i = 0; i < ne; ++i) extraOut[i] = fq[m + i];
+        evals += ne;
         for (int i = 0; i < m; ++i) {
             lo = std::min(lo, out[i]);
             hi = std::max(hi, out[i]);
@@ -159,7 +170,8 @@ struct Integrator {
 
 ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
                                     Vec3 ns, double relTol, int maxDepth,
-                                    const ElementFormFactor* base) {
+                                    const ElementFormFactor* base, std::span<const Vec3> extra,
+                                    double* extraValues) {
     ElementFormFactor out;
     const std::size_t k = r.size();
     if (k < 3 || s.size() < 3) return out;
@@ -212,10 +224,12 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     }
     // The corners and the centre, in one batch.
     auto baseSamples = [&](const Vec3* pts, int m, double* out) {
-        if (reuse)
+        if (reuse) {
             std::copy(base->samples, base->samples + m, out);
-        else
-            in.f(pts, m, out);
+            in.f(pts, 0, out, extra, extraValues);
+        } else {
+            in.f(pts, m, out, extra, extraValues);
+        }
     };
     if (k == 4) {
         const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], 0.25 * (r[0] + r[1] + r[2] + r[3])};
@@ -255,6 +269,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         total = in.tri(r.data(), fv, fc, area, est, 0);
     } else {
         // A fan of triangles about the centroid.
+        in.f(nullptr, 0, nullptr, extra, extraValues);
         const Vec3 c = polygonCentroid(r);
         const double fc = in.f(c);
         std::vector<double> fv(k);

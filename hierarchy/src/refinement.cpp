@@ -171,18 +171,19 @@ struct Evaluator {
         sc.evalSeconds += seconds(t0, Clock::now());
     }
 
-    /// Range of the unoccluded point factor over receiver `R` (normal nr) to
-    /// source `S` (normal ns), from the base rule's samples and the receiver
-    /// point nearest the source (where a small source next to the middle of
-    /// an edge makes F peak, between the corner samples).
-    void sampleRange(const ElementFormFactor& base, std::span<const Vec3> R, Vec3 nr, Vec3 rc,
-                     std::span<const Vec3> S, Vec3 ns, Vec3 sc3, double& lo, double& hi) const {
-        lo = base.lo;
-        hi = base.hi;
+    /// The receiver point of `R` (normal nr, centroid rc) nearest the
+    /// source's centroid `sc3`, a millionth of the way to rc: where a small
+    /// source next to the middle of an edge makes F peak, between the corner
+    /// samples. Its factor widens the base rule's range (sampleRange).
+    static Vec3 rangePoint(std::span<const Vec3> R, Vec3 nr, Vec3 rc, Vec3 sc3) {
         const Vec3 x = nearestPoint(R, nr, sc3);
-        const double f = lambertFormFactor(x + 1e-6 * (rc - x), nr, S, ns);
-        lo = std::min(lo, f);
-        hi = std::max(hi, f);
+        return x + 1e-6 * (rc - x);
+    }
+    /// Range of the unoccluded point factor over a receiver, from the base
+    /// rule's samples and the factor `f` at its rangePoint.
+    static void sampleRange(const ElementFormFactor& base, double f, double& lo, double& hi) {
+        lo = std::min(base.lo, f);
+        hi = std::max(base.hi, f);
     }
 
     void evaluateNew(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
@@ -225,15 +226,21 @@ struct Evaluator {
         };
 
         // Five samples on each side first (corners and centre of a quad):
-        // enough for every decision to split, which then costs no rays.
-        const ElementFormFactor bp = elementFormFactor(sc.R, np, sc.S, nq, 1.0, 0);
-        const ElementFormFactor bq = elementFormFactor(sc.S, nq, sc.R, np, 1.0, 0);
+        // enough for every decision to split, which then costs no rays. The
+        // range points ride in the same SIMD batches.
+        const Vec3 xp = rangePoint(sc.R, np, t.centroid(p), t.centroid(q));
+        const Vec3 xq = rangePoint(sc.S, nq, t.centroid(q), t.centroid(p));
+        double fxp = 0.0, fxq = 0.0;
+        const ElementFormFactor bp =
+            elementFormFactor(sc.R, np, sc.S, nq, 1.0, 0, nullptr, {&xp, 1}, &fxp);
+        const ElementFormFactor bq =
+            elementFormFactor(sc.S, nq, sc.R, np, 1.0, 0, nullptr, {&xq, 1}, &fxq);
         // F_pq estimated from the smaller side, where the rule is better.
         x.Fest = overP ? bp.mean : bq.mean * Aq / Ap;
         if (refine(O::refineOnEstimate(x))) return;
         // Unoccluded ranges over p and over q.
-        sampleRange(bp, sc.R, np, t.centroid(p), sc.S, nq, t.centroid(q), x.ploLo, x.ploHi);
-        sampleRange(bq, sc.S, nq, t.centroid(q), sc.R, np, t.centroid(p), x.qloLo, x.qloHi);
+        sampleRange(bp, fxp, x.ploLo, x.ploHi);
+        sampleRange(bq, fxq, x.qloLo, x.qloHi);
         if (st.linkRanges && o.bounds == BoundVariant::Conservative) {
             const FormFactorRange rp = conservativeFormFactorRange(sc.R, np, sc.S, nq, Aq);
             const FormFactorRange rq = conservativeFormFactorRange(sc.S, nq, sc.R, np, Ap);

@@ -52,8 +52,14 @@ struct ElementFormFactor {
 /// `base`, if given, is an earlier result for the same r and s (any relTol
 /// and maxDepth): its base-rule samples are reused, not evaluated again; the
 /// result is the same.
+/// `extra` points get Lambert's factor to s into `extraValues` in the base
+/// rule's SIMD batch (a quad's five samples leave three of eight lanes
+/// free), as they are (not moved off the source's plane) and outside lo
+/// and hi; each value is lambertFormFactor(extra[i], nr, s, ns) to the bit.
 ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
                                     Vec3 ns, double relTol, int maxDepth,
-                                    const ElementFormFactor* base = nullptr);
+                                    const ElementFormFactor* base = nullptr,
+                                    std::span<const Vec3> extra = {},
+                                    double* extraValues = nullptr);
 
 }  // namespace hrad::hierarchy
