@@ -1,7 +1,6 @@
 #include <hrad/hierarchy/shaft.h>
 
 #include <algorithm>
-#include <cmath>
 #include <numeric>
 
 namespace hrad::hierarchy {
@@ -34,30 +33,6 @@ bool Shaft::separates(const Bounds3& b, double tol) const {
 }
 
 namespace {
-
-/// True when the plane of normal n (any length) through `through` has
-/// vertices of a and b clearly on both sides: more than twice `tol` plus
-/// rounding of coordinates up to `scale` (the largest |x|+|y|+|z|) away,
-/// so the exact test in tryPlane would reject it too. Most candidate planes
-/// go here, without a square root or a division.
-bool clearlySplits(Vec3 n, Vec3 through, std::span<const Vec3> a, std::span<const Vec3> b,
-                   double tol, double scale) {
-    const double t = glm::dot(n, through);
-    double lo = kInf, hi = -kInf;
-    for (const Vec3& v : a) {
-        const double s = glm::dot(n, v) - t;
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-    }
-    for (const Vec3& v : b) {
-        const double s = glm::dot(n, v) - t;
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-    }
-    const double m = 2.0 * tol + 1e-12 * scale;
-    const double m2 = m * m * glm::dot(n, n);
-    return lo < 0.0 && hi > 0.0 && lo * lo > m2 && hi * hi > m2;
-}
 
 void tryPlane(Vec3 n, Vec3 through, std::span<const Vec3> a, std::span<const Vec3> b, double tol,
               std::vector<Shaft::Plane>& out) {
@@ -98,17 +73,11 @@ void buildShaft(std::span<const Vec3> a, std::span<const Vec3> b, double tol, Sh
     for (const Vec3& v : b) out.box.extend(v);
     tryPlane(newellNormal(a), a[0], a, b, tol, out.planes);
     tryPlane(newellNormal(b), b[0], a, b, tol, out.planes);
-    double scale = 0.0;
-    for (std::span<const Vec3> p : {a, b})
-        for (const Vec3& v : p)
-            scale = std::max(scale, std::abs(v.x) + std::abs(v.y) + std::abs(v.z));
     auto edgeVertex = [&](std::span<const Vec3> p, std::span<const Vec3> q) {
         for (std::size_t i = 0; i < p.size(); ++i) {
             const Vec3 e0 = p[i], e1 = p[(i + 1) % p.size()];
-            for (const Vec3& w : q) {
-                const Vec3 n = glm::cross(e1 - e0, w - e0);
-                if (!clearlySplits(n, e0, a, b, tol, scale)) tryPlane(n, e0, a, b, tol, out.planes);
-            }
+            for (const Vec3& w : q)
+                tryPlane(glm::cross(e1 - e0, w - e0), e0, a, b, tol, out.planes);
         }
     };
     edgeVertex(a, b);
