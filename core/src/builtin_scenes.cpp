@@ -29,12 +29,35 @@ int roomBoxesCount(const std::string& name) {
     return k >= 1 && k <= 1'000'000 ? k : -1;
 }
 
+/// The decimal number of name[i..j), or -1 if it is not one below 10^9.
+long long decimal(const std::string& name, std::size_t i, std::size_t j) {
+    if (i >= j || j - i > 9) return -1;
+    long long k = 0;
+    for (; i < j; ++i) {
+        if (name[i] < '0' || name[i] > '9') return -1;
+        k = 10 * k + (name[i] - '0');
+    }
+    return k;
+}
+
+/// N and S of "office-N" (S = 1) or "office-N-S", N within the generator's
+/// range; N = -1 if the name is not one.
+std::pair<int, std::uint64_t> officeSize(const std::string& name) {
+    const std::string prefix = "office-";
+    if (name.rfind(prefix, 0) != 0) return {-1, 0};
+    const std::size_t dash = std::min(name.find('-', prefix.size()), name.size());
+    const long long n = decimal(name, prefix.size(), dash);
+    const long long seed = dash == name.size() ? 1 : decimal(name, dash + 1, name.size());
+    if (n < kOfficeMinPolygons || n > kOfficeMaxPolygons || seed < 0) return {-1, 0};
+    return {int(n), std::uint64_t(seed)};
+}
+
 }  // namespace
 
 bool isBuiltinScene(const std::string& name) {
     for (const auto& n : builtinSceneNames())
         if (n == name) return true;
-    return roomBoxesCount(name) > 0;
+    return roomBoxesCount(name) > 0 || officeSize(name).first > 0;
 }
 
 Scene furnaceScene(double size, Color rho, Color emission) {
@@ -75,6 +98,11 @@ Scene builtinScene(const std::string& name) {
     if (name == "furnace") return furnaceScene();
     if (const int k = roomBoxesCount(name); k > 0) {
         Scene s = roomWithBoxGrid(k);
+        validateScene(s);
+        return s;
+    }
+    if (const auto [n, seed] = officeSize(name); n > 0) {
+        Scene s = officeScene(n, seed);
         validateScene(s);
         return s;
     }

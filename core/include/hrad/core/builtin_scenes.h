@@ -10,7 +10,8 @@ namespace hrad {
 
 /// Names accepted by builtinScene(): "cornell" (the published Cornell box,
 /// mm, light in a hole in the ceiling), "furnace" (closed unit cube, every
-/// face emitting and reflecting 0.5), "room-boxes-K" (roomWithBoxGrid(K)).
+/// face emitting and reflecting 0.5), "room-boxes-K" (roomWithBoxGrid(K)),
+/// "office-N" and "office-N-S" (officeScene(N, S), seed 1 if not given).
 std::vector<std::string> builtinSceneNames();
 bool isBuiltinScene(const std::string& name);
 Scene builtinScene(const std::string& name);
@@ -33,6 +34,19 @@ Scene roomWithBoxes(int k);
 /// patches, any k >= 1. Built-in scene "room-boxes-K" (the scaling scenes of
 /// clustering).
 Scene roomWithBoxGrid(int k);
+
+inline constexpr int kOfficeMinPolygons = 500;
+inline constexpr int kOfficeMaxPolygons = 1'000'000;
+
+/// A cluttered open-plan office of exactly `polygons` polygons (metres),
+/// deterministic in `seed`: workstations on a square grid of 3.2 m cells,
+/// 2.8 m high, each a ceiling light panel (0.6 x 1.2, facing down), a desk on
+/// four legs with a pedestal of three drawers with handles, a monitor on a
+/// stand, a desk lamp, a chair of four legs, seat and back turned at random,
+/// and a shelf with books, about 300 polygons, every part a box; sheets of
+/// paper piled on the desks make up the count. Built-in scene "office-N"
+/// (the cluttered scaling scenes of clustering, issue 11).
+Scene officeScene(int polygons, std::uint64_t seed = 1);
 
 /// A flat unit square of n x n quads (y = 0, facing up, 1 <= n <= 4096)
 /// under a 0.2 x 0.2 lamp at height 1 facing down: n^2 + 1 patches of which
