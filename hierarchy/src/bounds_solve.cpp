@@ -92,11 +92,15 @@ struct BoundsSweep {
     struct Sums {
         Color hlo{0.0}, hbase{0.0}, hextra{0.0};
         double loSum = 0.0, extraSum = 0.0;
+        /// The patch's cluster ancestors' links (lower bound 0) as one item.
+        HierarchyState::ClusterUpper cluster;
     };
     std::vector<int> path;
     std::vector<std::uint32_t> pos, end;
 
-    double spend(int c, double budget) {
+    /// The knapsack's fill of `budget` for channel c, the cluster item
+    /// (capacity clusterK at brightness clusterBright) among the links.
+    double spend(int c, double budget, double clusterK, double clusterBright) {
         const LinkSet& L = st.links;
         const std::size_t d = path.size();
         pos.resize(d);
@@ -110,7 +114,7 @@ struct BoundsSweep {
         int steps = 0;
         while (budget > 0.0) {
             int best = -1;
-            double bb = -kInf;
+            double bb = clusterK > 0.0 ? clusterBright : -kInf;
             for (std::size_t i = 0; i < d; ++i) {
                 if (pos[i] == end[i]) continue;
                 const double b = hiOld[L.source[order[c][pos[i]]]][c];
@@ -119,12 +123,19 @@ struct BoundsSweep {
                     best = int(i);
                 }
             }
-            if (best < 0) break;
+            if (best < 0 && !(clusterK > 0.0)) break;
             if (++steps > kMaxSteps) {
                 // Spend the rest at the brightest remaining source: still an
                 // upper bound, in bounded time for leaves with long paths.
                 h += budget * bb;
                 break;
+            }
+            if (best < 0) {
+                const double take = std::min(budget, clusterK);
+                h += take * bb;
+                budget -= take;
+                clusterK = 0.0;
+                continue;
             }
             const std::uint32_t l = order[c][pos[best]++];
             const double extra = double(L.upper[l]) - double(L.lower[l]);
@@ -154,10 +165,11 @@ struct BoundsSweep {
         if (t.isLeaf(e)) {
             Color hhi = s.hbase;
             const double budget = std::max(0.0, 1.0 - s.loSum);
-            if (s.extraSum <= budget) {
-                hhi += s.hextra;  // the budget does not bind
+            if (s.extraSum + s.cluster.k <= budget) {
+                hhi += s.hextra + s.cluster.h;  // the budget does not bind
             } else {
-                for (int c = 0; c < 3; ++c) hhi[c] += spend(c, budget);
+                for (int c = 0; c < 3; ++c)
+                    hhi[c] += spend(c, budget, s.cluster.k, s.cluster.bright[c]);
             }
             loNew[e] = st.emission(e) + st.reflectance(e) * s.hlo;
             hiNew[e] = st.emission(e) + st.reflectance(e) * hhi;
@@ -235,10 +247,12 @@ int HierarchyState::solveRadiosityBounds() {
     // is brought up to date every sweep: with a stale order the knapsack is
     // filled out of order, which is not an upper bound and makes the sweeps
     // oscillate.
-    // Links received by clusters: an upper bound per patch, outside the
-    // budget (a looser but still valid bound), and no lower bound.
+    // Links received by clusters: an upper bound per patch, in the budget as
+    // one item at the brightest of their sources, and no lower bound.
+    // Outside the budget their upper factors can sum past 1 / rho, and the
+    // sweeps of B_hi then grow without end.
     const std::vector<float> upperShare = clusterUpperShares();
-    std::vector<Color> Hc;
+    std::vector<ClusterUpper> Hc;
     const bool exact = opts.bounds == BoundVariant::Conservative;
     const double tol = std::max(opts.solveTolerance, exact ? 1e-5 : 1e-4);
     int it = 0;
@@ -249,7 +263,7 @@ int HierarchyState::solveRadiosityBounds() {
             BoundsSweep sw{*this, Blo,   Bhi,   order, slackOffset, sortedSweep,
                            it,    loNew, hiNew, {},    {},          {}};
             BoundsSweep::Sums down;
-            if (!Hc.empty()) down.hbase = Hc[p];
+            if (!Hc.empty()) down.cluster = Hc[p];
             sw.visit(tree.root(p), down, change[p]);
         });
         Blo.swap(loNew);

@@ -114,15 +114,31 @@ std::vector<float> HierarchyState::clusterUpperShares() const {
 
 void HierarchyState::clusterIrradianceUpper(std::span<const float> upperShare,
                                             std::span<const Color> sourceHi,
-                                            std::vector<Color>& Hc) const {
-    sumOverAncestorClusterLinks(*this, Hc, [&](int p, int a, std::uint32_t l) {
-        const int s = links.source[l];
-        const Vec3 d = tree.centroid(s) - tree.centroid(a);
-        const double dist = glm::length(d);
-        const double alpha = linkConeAngle(nodeRadius(a), nodeRadius(s), dist);
-        const double k = double(links.upper[l]) * double(upperShare[l]) *
-                         coneCosineMax(scene.patches[p].frame.n, d / dist, alpha, twoSided[p] != 0);
-        return std::min(k, 1.0) * sourceHi[s];
+                                            std::vector<ClusterUpper>& Hc) const {
+    const int np = tree.patchCount();
+    Hc.clear();
+    if (tree.clusterCount() == 0) return;
+    Hc.assign(std::size_t(np), ClusterUpper{});
+    tbb::parallel_for(tbb::blocked_range<int>(0, np, 64), [&](const tbb::blocked_range<int>& rg) {
+        for (int p = rg.begin(); p != rg.end(); ++p) {
+            ClusterUpper u;
+            for (int a = tree.clusterOf(p); a >= 0; a = tree.parent(a))
+                for (std::uint32_t l = links.offset[a]; l < links.offset[a + 1]; ++l) {
+                    const int s = links.source[l];
+                    const Vec3 d = tree.centroid(s) - tree.centroid(a);
+                    const double dist = glm::length(d);
+                    const double alpha = linkConeAngle(nodeRadius(a), nodeRadius(s), dist);
+                    const double k =
+                        std::min(1.0, double(links.upper[l]) * double(upperShare[l]) *
+                                          coneCosineMax(scene.patches[p].frame.n, d / dist, alpha,
+                                                        twoSided[p] != 0));
+                    if (!(k > 0.0)) continue;
+                    u.h += k * sourceHi[s];
+                    u.k += k;
+                    u.bright = glm::max(u.bright, sourceHi[s]);
+                }
+            Hc[p] = u;
+        }
     });
 }
 

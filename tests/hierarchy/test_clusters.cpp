@@ -372,3 +372,37 @@ TEST(Clustering, OnByItselfFromThePatchThreshold) {
         EXPECT_EQ(solver.elements().clusterCount() > 0, above == 160) << above;
     }
 }
+
+TEST(ClusterBounds, SweepsConvergeUnderTheTrivialBound) {
+    // The upper factors of the links above a patch, cluster links included,
+    // share the budget sum F <= 1 at every point, so B_hi never passes
+    // max E / (1 - max rho), and its sweeps contract. Counted outside the
+    // budget, the cluster links' upper factors sum past 1 / rho in this
+    // room of 5,010 patches and B_hi grows sweep after sweep (276 sweeps
+    // and rising, against 8).
+    const Scene scene = roomWithBoxGrid(1000);
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.clustering = true;
+    o.finalGather = false;
+    o.maxPasses = 1;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    ASSERT_TRUE(solver.hasBounds());
+    const int sweeps = solver.stats()["bounds_iterations"].get<int>();
+    Color emax(0.0), rmax(0.0);
+    for (const Material& m : scene.materials) {
+        emax = glm::max(emax, kPi * m.emission);
+        rmax = glm::max(rmax, m.reflectance);
+    }
+    const Color trivial = emax / (Color(1.0) - rmax);
+    const ElementTree& t = solver.elements();
+    int above = 0;
+    for (int e = 0; e < t.size(); ++e)
+        for (int c = 0; c < 3; ++c)
+            above += solver.radiosityUpper()[e][c] > trivial[c] * (1 + 1e-9);
+    std::printf("[ room-boxes-1000, bounds ] %d sweeps, %d bounds above max E / (1 - max rho)\n",
+                sweeps, above);
+    EXPECT_LT(sweeps, 50);
+    EXPECT_EQ(above, 0);
+}

@@ -200,14 +200,24 @@ struct HierarchyState {
     /// (cluster_links.h, projectedAreaUpper; 0 for links received by
     /// surfaces).
     std::vector<float> clusterUpperShares() const;
-    /// Per patch, an upper bound of the irradiance its cluster ancestors'
-    /// links bring to any point of it, from the sources' upper radiosity
-    /// `sourceHi`: the link's upper form factor, times the share above,
-    /// times the patch's largest cosine toward the source's sphere, so that
-    /// a member turned toward the source gets its own bound, not the
-    /// cluster's mean (the lower bound of a cluster link is 0).
+    /// What a patch's cluster ancestors' links bring to it, for the bounds:
+    /// `h` an upper bound of the irradiance at any point of it, `k` the sum
+    /// of the links' upper point form factors, `bright` the largest source
+    /// upper radiosity among them (per channel), so that the bounds solve
+    /// can count them in its budget as one item of capacity k and
+    /// brightness `bright` (a relaxation of the links taken one by one).
+    struct ClusterUpper {
+        Color h{0.0};
+        double k = 0.0;
+        Color bright{0.0};
+    };
+    /// Per patch, that of its cluster ancestors' links, from the sources'
+    /// upper radiosity `sourceHi`: the link's upper form factor, times the
+    /// share above, times the patch's largest cosine toward the source's
+    /// sphere, so that a member turned toward the source gets its own bound,
+    /// not the cluster's mean (the lower bound of a cluster link is 0).
     void clusterIrradianceUpper(std::span<const float> upperShare, std::span<const Color> sourceHi,
-                                std::vector<Color>& Hc) const;
+                                std::vector<ClusterUpper>& Hc) const;
     /// Every cluster's B_lo and B_hi as the minimum and maximum of its
     /// children's, children first.
     void clusterPullBounds();
