@@ -10,10 +10,16 @@
 // the unit vector from c_p to c_q and d the distance,
 //     F_pq = A_q k_p k_q / (pi d^2) * V,     F_qp = F_pq A_p / A_q,
 // the point-to-point kernel between the centres, where k of a surface is
-// its cosine toward the other end and k of a cluster is Sillion's isotropic
-// factor: the mean over all directions of the fraction of its area its
-// members show (1/4 of a one-sided member, 1/2 of a two-sided one;
-// HierarchyState::clusterCosine). V is the visible fraction of shadow rays
+// its cosine toward the other end and k of a cluster is, by
+// HierarchicalOptions::clusterKind (clusterFactor below), either Sillion's
+// isotropic factor: the mean over all directions of the fraction of its
+// area its members show (1/4 of a one-sided member, 1/2 of a two-sided one;
+// HierarchyState::clusterCosine), or the oriented one: the fraction its
+// members show toward the other end, sum_m A_m cos+(n_m, w) / A (Smits,
+// Arvo and Greenberg 1994 sum the members so). With the oriented factor a
+// member m of a receiving cluster gets cos+_m k_q A_q B_q / (pi d^2), its
+// own point kernel to the source's centre: for members in one plane seen
+// from afar the transfer is exact up to O((r / d)^2). V is the visible fraction of shadow rays
 // between points sampled on the two ends (uniform on a surface element;
 // on a cluster, a member chosen by its projected area toward the other end
 // and a uniform point on it). F_pq is
@@ -26,7 +32,9 @@
 // projected area, HierarchyState::clusterIrradiance), and no link reaches
 // across a plane or between overlapping volumes. The isotropic factor is an
 // average, not a bound: a cluster whose members turn toward (or away from)
-// the other end gets too little (or too much); the oracle's threshold on
+// the other end gets too little (or too much); the oriented factor follows
+// the members' turn but not their distances to the other end or the
+// shadows among them; for either, the oracle's threshold on
 // the power a link carries bounds what such a link can get wrong, so the
 // error goes to zero with epsilon.
 //
@@ -37,7 +45,8 @@
 // the kernel is at most c_m c_n / (pi d_min^2) for members m, n with c their
 // largest cosine within that cone, and
 //     F_pq <= sum_m A_m c_m  sum_n A_n c_n / (A_p pi d_min^2),
-// capped at 1; the lower bound is 0 (sampled rays prove no visibility). A
+// capped at 1; the lower bound is 0 (sampled rays prove no visibility). The
+// oriented estimate lies in that range (c_m >= cos+(n_m, w), d_min <= d). A
 // member of a receiving cluster is bounded by its own c_m, not by the
 // cluster's mean (HierarchyState::clusterIrradianceUpper).
 #pragma once
@@ -157,6 +166,14 @@ inline double projectedArea(const HierarchyState& st, int e, Vec3 w) {
     return s;
 }
 
+/// k of cluster e toward unit direction w, whose projected area toward w
+/// is `projected` (see the file comment): isotropic or oriented by
+/// HierarchicalOptions::clusterKind.
+inline double clusterFactor(const HierarchyState& st, int e, double projected) {
+    return st.opts.clusterKind == ClusterKind::Oriented ? projected / st.tree.area(e)
+                                                        : st.clusterCosine[e];
+}
+
 /// The largest cos+ between unit normal n and a direction within angle
 /// alpha of unit w (|cos| if two-sided).
 inline double coneCosineMax(Vec3 n, Vec3 w, double alpha, bool twoSided) {
@@ -211,8 +228,9 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
     bool straddles = false, behind = false;
     auto factor = [&](int e, Vec3 dir, Vec3 otherCentre, double otherRadius) {
         if (t.kind(e) == ElementTree::Kind::Cluster) {
-            if (!(projectedArea(st, e, dir) > 0.0)) behind = true;
-            return st.clusterCosine[e];
+            const double projected = projectedArea(st, e, dir);
+            if (!(projected > 0.0)) behind = true;
+            return clusterFactor(st, e, projected);
         }
         const Frame& f = st.frame(e);
         double h = glm::dot(otherCentre - f.origin, f.n);

@@ -37,6 +37,10 @@ std::string_view toString(BoundVariant v) {
     return v == BoundVariant::Estimated ? "estimated" : "conservative";
 }
 
+std::string_view toString(ClusterKind k) {
+    return k == ClusterKind::Isotropic ? "isotropic" : "oriented";
+}
+
 std::string_view toString(HierarchySolver s) {
     return s == HierarchySolver::Jacobi ? "jacobi" : "gauss-seidel";
 }
@@ -62,6 +66,13 @@ BoundVariant parseBoundVariant(std::string_view name) {
     if (n == "estimated") return BoundVariant::Estimated;
     if (n == "conservative") return BoundVariant::Conservative;
     throw Error(fmt::format("unknown bound variant '{}' (choose estimated or conservative)", name));
+}
+
+ClusterKind parseClusterKind(std::string_view name) {
+    const std::string n = lower(name);
+    if (n == "isotropic") return ClusterKind::Isotropic;
+    if (n == "oriented") return ClusterKind::Oriented;
+    throw Error(fmt::format("unknown cluster kind '{}' (choose isotropic or oriented)", name));
 }
 
 HierarchySolver parseHierarchySolver(std::string_view name) {

@@ -268,8 +268,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     // solution resolves s further, its children (whose factors sum to s's)
     // carry their own radiosity.
     auto gather = [&](auto&& self, int s, bool full) -> void {
-        // A cluster source has no polygon: its isotropic point factor
-        // (cluster_links.h, with x as a point receiver).
+        // A cluster source has no polygon: its point factor (cluster_links.h,
+        // with x as a point receiver).
         const bool cluster = t.kind(s) == ElementTree::Kind::Cluster;
         double F = 0.0;
         Vec3 w(0.0), sn(0.0);
@@ -278,8 +278,10 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             const double r2 = glm::dot(d, d);
             if (!(r2 > 0.0)) return;
             w = d / std::sqrt(r2);
-            F = std::min(
-                1.0, t.area(s) * st.clusterCosine[s] * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
+            const double k = st.opts.clusterKind == ClusterKind::Oriented
+                                 ? clusterFactor(st, s, projectedArea(st, s, -w))
+                                 : st.clusterCosine[s];
+            F = std::min(1.0, t.area(s) * k * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
         } else {
             t.polygon(s, poly);
             sn = st.frame(s).n;

@@ -3,6 +3,7 @@
 // against analytic answers, the unclustered solve and the link limit.
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/error.h>
+#include <hrad/core/form_factor.h>
 #include <hrad/core/visibility.h>
 #include <hrad/hierarchy/cluster_bvh.h>
 #include <hrad/hierarchy/element_tree.h>
@@ -207,18 +208,21 @@ TEST(Clustering, BitIdenticalAcrossThreads) {
     const Visibility vis(scene);
     std::vector<std::vector<Color>> out;
     std::vector<std::size_t> links;
-    for (const int threads : {1, 2}) {
+    for (const int run : {0, 1, 2, 3}) {
         HierarchicalOptions o = clustered(1e-3);
-        o.threads = threads;
+        o.threads = 1 + run % 2;
+        o.clusterKind = run < 2 ? ClusterKind::Isotropic : ClusterKind::Oriented;
         HierarchicalSolver solver(scene, vis, o);
         solver.run();
         out.emplace_back(solver.radiosity().begin(), solver.radiosity().end());
         links.push_back(solver.links().size());
     }
-    EXPECT_EQ(links[0], links[1]);
-    ASSERT_EQ(out[0].size(), out[1].size());
-    for (std::size_t e = 0; e < out[0].size(); ++e)
-        for (int c = 0; c < 3; ++c) ASSERT_EQ(out[0][e][c], out[1][e][c]) << e;
+    for (const int a : {0, 2}) {
+        EXPECT_EQ(links[a], links[a + 1]);
+        ASSERT_EQ(out[a].size(), out[a + 1].size());
+        for (std::size_t e = 0; e < out[a].size(); ++e)
+            for (int c = 0; c < 3; ++c) ASSERT_EQ(out[a][e][c], out[a + 1][e][c]) << e;
+    }
 }
 
 TEST(Clustering, ConvergesToTheUnclusteredSolution) {
@@ -320,20 +324,24 @@ HierarchicalOptions clusteredBounds(double epsilon) {
 TEST(ClusterBounds, HoldTheClutteredFurnacesExactAnswer) {
     // B = E / (1 - rho) at every point; the conservative bounds, with the
     // cluster links' ranges (0 to the member-by-member kernel bound), must
-    // hold it at every leaf.
+    // hold it at every leaf, for isotropic and oriented clusters.
     const Color rho(0.5, 0.3, 0.8);
     const Scene scene = clutteredFurnace(3, rho, Color(1.0 / kPi));
     const Visibility vis(scene);
     const Color exact = Color(1.0) / (Color(1.0) - rho);
-    HierarchicalSolver solver(scene, vis, clusteredBounds(1e-3));
-    solver.run();
-    ASSERT_TRUE(solver.hasBounds());
-    const auto [outside, clusterLinks] = boundsMisses(
-        solver, [&](int) { return exact; }, 1e-5);
-    std::printf("[ cluttered furnace, bounds ] %zu cluster links, %d leaf bounds miss\n",
-                clusterLinks, outside);
-    EXPECT_GT(clusterLinks, 10u);
-    EXPECT_EQ(outside, 0);
+    for (const ClusterKind kind : {ClusterKind::Isotropic, ClusterKind::Oriented}) {
+        HierarchicalOptions o = clusteredBounds(1e-3);
+        o.clusterKind = kind;
+        HierarchicalSolver solver(scene, vis, o);
+        solver.run();
+        ASSERT_TRUE(solver.hasBounds());
+        const auto [outside, clusterLinks] = boundsMisses(
+            solver, [&](int) { return exact; }, 1e-5);
+        std::printf("[ cluttered furnace, bounds, %s ] %zu cluster links, %d leaf bounds miss\n",
+                    std::string(toString(kind)).c_str(), clusterLinks, outside);
+        EXPECT_GT(clusterLinks, 10u);
+        EXPECT_EQ(outside, 0);
+    }
 }
 
 TEST(ClusterBounds, BracketAFineSolution) {
@@ -405,4 +413,157 @@ TEST(ClusterBounds, SweepsConvergeUnderTheTrivialBound) {
                 sweeps, above);
     EXPECT_LT(sweeps, 50);
     EXPECT_EQ(above, 0);
+}
+
+namespace {
+
+/// A 4 x 4 grid of coplanar quads over [-0.5, 0.5]^2 in y = 0 facing +y
+/// (reflectance 0.5), and a square emitter of side 0.2 at distance d in
+/// direction (sin 60, cos 60, 0), facing the grid.
+Scene gridUnderDistantLight(double d) {
+    Scene s;
+    s.materials.push_back(Material{"grid", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0)});
+    const double a = 0.25;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+            const Vec3 o(-0.5 + i * a, 0.0, -0.5 + j * a);
+            s.addPatch({o, o + Vec3(0, 0, a), o + Vec3(a, 0, a), o + Vec3(a, 0, 0)}, 0);
+        }
+    const Vec3 w(std::sin(kPi / 3), std::cos(kPi / 3), 0.0), c = d * w;
+    const Vec3 u(0, 0, 1), v = glm::cross(-w, u);
+    const double side = 0.2;
+    const Vec3 o = c - 0.5 * side * (u + v);
+    s.addPatch({o, o + side * u, o + side * (u + v), o + side * v}, 1);
+    return s;
+}
+
+/// Power the grid of gridUnderDistantLight receives, sum A_m H_m, from
+/// Lambert's exact point factor at 8 x 8 points per member.
+double exactGridPower(const Scene& s) {
+    const Patch& light = s.patches.back();
+    const double exitance = kPi * s.materials[1].emission.x;
+    double power = 0.0;
+    for (std::size_t m = 0; m + 1 < s.patches.size(); ++m) {
+        const Patch& p = s.patches[m];
+        const Vec3 o = p.vertices[0], du = p.vertices[3] - o, dv = p.vertices[1] - o;
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 8; ++j) {
+                const Vec3 x = o + (i + 0.5) / 8 * du + (j + 0.5) / 8 * dv;
+                power +=
+                    p.area / 64 * exitance * pointPolygonFormFactor(x, p.frame.n, light.vertices);
+            }
+    }
+    return power;
+}
+
+}  // namespace
+
+TEST(OrientedClusters, CoplanarMembersSeenFromAfarReceiveTheExactTransfer) {
+    // With the link at the cluster level (a BF threshold no link reaches),
+    // the oriented cluster's members get their own point kernel to the
+    // light's centre, so the grid's power is exact up to O((r / d)^2), r the
+    // two ends' radii. The isotropic cluster shows 1/4 of its area where
+    // the grid shows cos 60 = 1/2 of it toward the light: half the power.
+    for (const double d : {10.0, 20.0}) {
+        const Scene scene = gridUnderDistantLight(d);
+        const Visibility vis(scene);
+        const double exact = exactGridPower(scene);
+        const double r = std::sqrt(0.5) + 0.1 * std::sqrt(2.0);
+        double errors[2];
+        for (const ClusterKind kind : {ClusterKind::Isotropic, ClusterKind::Oriented}) {
+            HierarchicalOptions o = clustered(1e6);
+            o.clusterKind = kind;
+            HierarchicalSolver solver(scene, vis, o);
+            solver.run();
+            const ElementTree& t = solver.elements();
+            const LinkSet& L = solver.links();
+            std::size_t clusterLinks = 0;
+            for (std::size_t l = 0; l < L.size(); ++l)
+                clusterLinks += t.kind(L.receiver[l]) == ElementTree::Kind::Cluster;
+            ASSERT_GT(clusterLinks, 0u);
+            double power = 0.0;
+            for (const int e : t.leaves())
+                if (t.patch(e) + 1 < int(scene.patches.size()))
+                    power += t.area(e) * solver.radiosity()[e].x / 0.5;
+            errors[int(kind)] = power / exact - 1.0;
+        }
+        std::printf(
+            "[ distant light, d %.0f ] grid power against exact: isotropic %+.2e, oriented "
+            "%+.2e; (r / d)^2 = %.1e\n",
+            d, errors[0], errors[1], (r / d) * (r / d));
+        EXPECT_LT(std::abs(errors[1]), (r / d) * (r / d));
+        EXPECT_NEAR(errors[0], -0.5, 0.05);
+    }
+}
+
+TEST(ClusterBvh, BuildWorkGrowsAsNLogN) {
+    // The top-down build bins and partitions every node's patches once, so
+    // its work is the sum of the inner nodes' patch counts: n times the mean
+    // depth of a patch. On the cluttered offices from 10^3 to 10^5 polygons
+    // that sum over n log2 n stays bounded (a degenerate build, one patch
+    // split off per level, would give n^2 / 2).
+    std::vector<double> ratio;
+    for (const int n : {1000, 10000, 100000}) {
+        const Scene scene = officeScene(n);
+        const ClusterBvh bvh = buildClusterBvh(scene);
+        double work = 0.0;
+        for (const ClusterBvh::Node& nd : bvh.nodes)
+            if (nd.patch < 0) work += nd.end - nd.begin;
+        ratio.push_back(work / (n * std::log2(double(n))));
+        std::printf("[ office-%d cluster build ] %zu nodes, work %.0f = %.3f n log2 n\n", n,
+                    bvh.nodes.size(), work, ratio.back());
+        EXPECT_EQ(bvh.nodes.size(), std::size_t(2 * n - 1));
+    }
+    for (const double r : ratio) EXPECT_LT(r, 2.0);
+    EXPECT_LT(ratio.back(), 1.25 * ratio.front());
+}
+
+TEST(OrientedClusters, AtLeastAsAccurateAsIsotropicAtEqualLinksInAClutteredRoom) {
+    // A room of 40 boxes (210 patches): every box top faces the light and
+    // every side turns from it, which the isotropic factor averages away.
+    // Error: relative L2 of the patch means against a fine unclustered
+    // solve (so that the leaves' own discretisation, common to both kinds,
+    // drops out), for BF thresholds on both kinds; at each threshold the
+    // two kinds have nearly the same links, and the oriented error must not
+    // exceed the isotropic one.
+    const Scene scene = roomWithBoxGrid(40);
+    const Visibility vis(scene);
+    auto patchMeans = [&](const HierarchicalSolver& s) {
+        const ElementTree& t = s.elements();
+        std::vector<Color> m(scene.patches.size(), Color(0.0));
+        for (const int e : t.leaves())
+            m[t.patch(e)] += t.area(e) / scene.patches[t.patch(e)].area * s.radiosity()[e];
+        return m;
+    };
+    HierarchicalOptions fineOptions = clustered(1e-5);
+    fineOptions.clustering = false;
+    HierarchicalSolver fine(scene, vis, fineOptions);
+    fine.run();
+    const std::vector<Color> ref = patchMeans(fine);
+    struct Run {
+        double links, error;
+    };
+    auto run = [&](ClusterKind kind, double eps) {
+        HierarchicalOptions o = clustered(eps);
+        o.clusterKind = kind;
+        HierarchicalSolver solver(scene, vis, o);
+        solver.run();
+        const std::vector<Color> m = patchMeans(solver);
+        double num = 0.0, den = 0.0;
+        for (std::size_t p = 0; p < m.size(); ++p) {
+            const Color d = m[p] - ref[p];
+            num += scene.patches[p].area * glm::dot(d, d);
+            den += scene.patches[p].area * glm::dot(ref[p], ref[p]);
+        }
+        const Run r{double(solver.links().size()), std::sqrt(num / den)};
+        std::printf("[ room-boxes-40, %s, bf %.1e ] %.0f links, patch-mean error %.5f\n",
+                    std::string(toString(kind)).c_str(), eps, r.links, r.error);
+        return r;
+    };
+    for (const double eps : {2e-3, 5e-4, 1.25e-4}) {
+        const Run iso = run(ClusterKind::Isotropic, eps), ori = run(ClusterKind::Oriented, eps);
+        EXPECT_NEAR(ori.links / iso.links, 1.0, 0.02) << eps;
+        EXPECT_LE(ori.error, iso.error) << eps;
+    }
 }

@@ -42,6 +42,18 @@ enum class Oracle {
 };
 
 /// How [F_lo, F_hi] of a link is obtained for the bounds oracle.
+/// How a cluster shows its members' area toward a link (cluster_links.h).
+enum class ClusterKind {
+    /// Sillion 1995: the mean over all directions, 1/4 of a one-sided
+    /// member's area and 1/2 of a two-sided one's, whatever the direction.
+    Isotropic,
+    /// The members' projected area toward the other end, sum A_m cos+_m,
+    /// as Smits, Arvo and Greenberg 1994 sum their members: exact for
+    /// coplanar members seen from afar, and in every direction below the
+    /// kernel bound summed member by member that the radiosity bounds use.
+    Oriented,
+};
+
 enum class BoundVariant {
     /// Lambert's exact unoccluded value at the receiver's corners, centroid
     /// and (with the quadrature value) average; visibility from shadow rays:
@@ -69,6 +81,7 @@ enum class HierarchySolver {
 
 std::string_view toString(Oracle o);
 std::string_view toString(BoundVariant v);
+std::string_view toString(ClusterKind k);
 std::string_view toString(HierarchySolver s);
 /// "f", "bf" or "bounds" (case-insensitive); throws Error naming the choices.
 Oracle parseOracle(std::string_view name);
@@ -76,6 +89,8 @@ Oracle parseOracle(std::string_view name);
 std::vector<std::string> oracleNames();
 /// "estimated" or "conservative"; throws Error naming the choices.
 BoundVariant parseBoundVariant(std::string_view name);
+/// "isotropic" or "oriented"; throws Error naming the choices.
+ClusterKind parseClusterKind(std::string_view name);
 /// "jacobi" or "gauss-seidel"; throws Error naming the choices.
 HierarchySolver parseHierarchySolver(std::string_view name);
 /// The parsers as option fields read them (core/option_fields.h).
@@ -84,6 +99,9 @@ inline void fromString(std::string_view s, Oracle& o) {
 }
 inline void fromString(std::string_view s, BoundVariant& v) {
     v = parseBoundVariant(s);
+}
+inline void fromString(std::string_view s, ClusterKind& k) {
+    k = parseClusterKind(s);
 }
 inline void fromString(std::string_view s, HierarchySolver& h) {
     h = parseHierarchySolver(s);
@@ -157,6 +175,10 @@ struct HierarchicalOptions {
     /// above maxInitialLinks (room-boxes-K passes 4,000,000 candidates near
     /// 3,000 patches). Default 2,000.
     std::size_t clusterAbovePatches = 2000;
+    /// How a cluster transfers (ClusterKind): isotropic (Sillion 1995), or
+    /// oriented by its members' projected area toward the link. Default
+    /// isotropic.
+    ClusterKind clusterKind = ClusterKind::Isotropic;
     /// Stop with an Error once refinement would hold more links than this.
     /// Default 100,000,000 (a few GB).
     std::size_t maxLinks = 100'000'000;
@@ -305,6 +327,12 @@ void HierarchicalOptions::fields(V&& v) {
       {.name = "cluster-above-patches",
        .group = hi,
        .doc = "Cluster as with --clustering from this many patches (0: only with --clustering)"});
+    v(clusterKind, {.name = "cluster-kind",
+                    .group = hi,
+                    .doc = "How a cluster shows its members toward a link: isotropic (a fixed "
+                           "fraction of their area, Sillion 1995) or oriented (their projected "
+                           "area toward the link, Smits et al. 1994)",
+                    .choices = {"isotropic", "oriented"}});
     v(maxInitialLinks,
       positive({.name = "max-initial-links",
                 .group = hi,
