@@ -3,7 +3,7 @@
 writing PNG and the CSV behind it into the output folder:
 
     experiments/figures.py 3 --out figures/          # one figure
-    experiments/figures.py all --out figures/        # 1-11
+    experiments/figures.py all --out figures/        # 1-12
     experiments/figures.py quick --quick --out f/    # the CI set
     experiments/figures.py references --out figures/ # only the references 3, 5, 6 share
 
@@ -19,6 +19,10 @@ writing PNG and the CSV behind it into the output folder:
 10 error against time on the furnished room for every method (not in the
    quick set: it solves a 220-polygon room with every method)
 11 radiosity textures (bicubic) against vertex colours at equal rendering cost
+12 clustering's cost: time and links against input polygons, log-log, with
+   and without clustering, on generated rooms and offices from 10^3 to 10^5
+   polygons (not in the quick set: the sweep experiments/sweeps/scaling.toml
+   takes about half an hour on 2 cores)
 
 --quick uses small meshes, few reference points and short paths (the CI
 set); without it the settings are those of the published-style figures.
@@ -715,6 +719,54 @@ def fig11(f):
     f.save(fig, "texture_vs_vertex.png")
 
 
+def loglog_slope(x, y):
+    """Least-squares slope of log y against log x."""
+    lx, ly = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
+    return float(np.polyfit(lx, ly, 1)[0])
+
+
+def fig12(f):
+    """Links and time against input polygons at a fixed epsilon, with and
+    without clustering (issue 11's target: a log-log slope of links of at most
+    1.15 with clustering), from the sweep experiments/sweeps/scaling.toml."""
+    import sweep
+    spec = sweep.load_sweep(Path(__file__).resolve().parent / "sweeps" / "scaling.toml")
+    data = f.out / "fig12_scaling.csv"
+    if f.args.scaling_csv and not data.exists():
+        shutil.copyfile(f.args.scaling_csv, data)
+    sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
+    f.files.append(data)
+    rows = [r for r in hradlib.read_csv(data) if r["status"] == "ok"]
+    family = {"room-boxes": "rooms (room-boxes-K)", "office": "offices (office-N)"}
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    slopes = []
+    for (prefix, name), marker in zip(family.items(), ("o", "s")):
+        for curve, style in (("clustering", "-"), ("no clustering", "--")):
+            pts = sorted((float(r["scene.patches"]), float(r["links"]),
+                          float(r["time.refine_seconds"]) + float(r["time.solve_seconds"]),
+                          float(r["phases.total"]), float(r["peak_memory_bytes"]))
+                         for r in rows if r["curve"] == curve and r["scene"].startswith(prefix))
+            if not pts:
+                continue
+            n, links, hier, wall, mem = (list(c) for c in zip(*pts))
+            sl = loglog_slope(n, links) if len(n) > 1 else float("nan")
+            st = loglog_slope(n, hier) if len(n) > 1 else float("nan")
+            slopes.append({"scenes": name, "curve": curve, "sizes": len(n),
+                           "polygons_min": int(n[0]), "polygons_max": int(n[-1]),
+                           "links_slope": round(sl, 3), "time_slope": round(st, 3)})
+            label = f"{name}, {curve}"
+            axes[0].loglog(n, links, style, marker=marker, label=f"{label} (slope {sl:.2f})")
+            axes[1].loglog(n, hier, style, marker=marker, label=f"{label} (slope {st:.2f})")
+    for ax, what in zip(axes, ("links", "refinement + solve time (s)")):
+        ax.set_xlabel("input polygons")
+        ax.set_ylabel(what)
+        ax.legend(fontsize=7)
+    fig.suptitle("--method hierarchical, bounds oracle at a fixed epsilon (2e-5)")
+    fig.tight_layout()
+    f.save(fig, "scaling.png")
+    f.csv("scaling_slopes.csv", slopes)
+
+
 def references(f):
     lines = [f"{scene}\t{f.reference(scene)}\n" for scene in SHARED_REFERENCES]
     listing = f.out / "references.txt"
@@ -723,14 +775,14 @@ def references(f):
 
 
 FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9,
-           10: fig10, 11: fig11}
-QUICK_FIGURES = [n for n in sorted(FIGURES) if n != 10]
+           10: fig10, 11: fig11, 12: fig12}
+QUICK_FIGURES = [n for n in sorted(FIGURES) if n not in (10, 12)]
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__)
     ap.add_argument("figures", nargs="+",
-                    help="figure numbers 1-11, `all`, `quick` (all but 10), or "
+                    help="figure numbers 1-12, `all`, `quick` (all but 10 and 12), or "
                          "`references` (only the shared references, listed in "
                          "OUT/references.txt)")
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
@@ -739,6 +791,9 @@ def main():
     ap.add_argument("--sweep-csv",
                     help="figure 8 starts from this results CSV of its sweep (cornell.toml, "
                          "quick.toml with --quick) and runs only what it lacks")
+    ap.add_argument("--scaling-csv",
+                    help="figure 12 starts from this results CSV of its sweep (scaling.toml) "
+                         "and runs only what it lacks")
     ap.add_argument("--dm-method", default="hierarchical-dm",
                     help="method name of hierarchical radiosity with discontinuity meshing")
     a = ap.parse_args()
@@ -756,7 +811,7 @@ def main():
         elif x.isdigit() and int(x) in FIGURES:
             numbers.append(int(x))
         else:
-            ap.error(f"unknown figure '{x}' (1-11, all, quick)")
+            ap.error(f"unknown figure '{x}' (1-12, all, quick)")
     failed = []
     for n in dict.fromkeys(numbers):
         fig = Figure(n, a.out, a.quick, a)
