@@ -5,7 +5,8 @@
 // int_s k(x, y) V(x, y) phi_j^s(y) dA_y dA_x:
 //   - outer integral: (k+2) x (k+2) Gauss points on r (polynomial_basis.h);
 //   - inner integral: s cut into (k+1) x (k+1) cells of its parameters
-//     (sub-triangles of a triangle), each cell's exact unoccluded factor from
+//     (sub-triangles of a triangle, and of each triangle of a polygon's
+//     fan), each cell's exact unoccluded factor from
 //     x by Lambert's formula times phi_j^s's mean over the cell. The
 //     constant column j = 0 is then exact in x; near-singular pairs (shared
 //     edges, contacts) need no special rule, as Lambert's formula is exact
@@ -14,8 +15,7 @@
 //     ray per receiver point and source cell (to the cell's centroid);
 //   - K_00 is the link's F (refinement.cpp), which the gather reads from
 //     LinkSet::formFactor.
-// Clusters and elements that are neither quads nor triangles couple by F
-// alone.
+// Clusters couple by F alone.
 #include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/lambert_kernel.h>
 #include <hrad/hierarchy/hierarchy_state.h>
@@ -36,13 +36,37 @@ void HierarchyState::initElementBases(std::size_t first) {
     const std::size_t n = std::size_t(basisSize(k)), nn = n * n, ne = std::size_t(tree.size());
     basisG.resize(ne * nn, 0.0);
     basisT.resize(ne * nn, 0.0);
+    basisShape.resize(ne, BasisShape::Polygon);
+    basisMoment.resize(ne * (n - 1), Vec2(0.0));
+    // Shapes in id order (a parent's first).
+    for (std::size_t e = first; e < ne; ++e) {
+        if (tree.kind(int(e)) == ElementTree::Kind::Cluster) continue;
+        const std::span<const Vec2> poly = tree.polygon2d(int(e));
+        const int p = tree.parent(int(e));
+        BasisShape s = shapeOf(poly);
+        if (s == BasisShape::Tensor && p >= 0 &&
+            !(basisShape[std::size_t(p)] == BasisShape::Tensor && tree.childCount(p) == 4))
+            s = BasisShape::Polygon;
+        basisShape[e] = s;
+    }
     // G first (a child's T reads its parent's G, and parents come first).
     tbb::parallel_for(first, ne, [&](std::size_t e) {
         if (tree.kind(int(e)) == ElementTree::Kind::Cluster) {
             basisG[e * nn] = 1.0;
             return;
         }
-        orthonormalize(tree.polygon2d(int(e)), k, basisG.data() + e * nn);
+        orthonormalize(basisShape[e], tree.polygon2d(int(e)), k, basisG.data() + e * nn);
+        // First moments by a rule exact for degree k + 1.
+        ElementRule r;
+        elementRule(basisShape[e], tree.polygon2d(int(e)), k + 1, r);
+        Vec2* mu = basisMoment.data() + e * (n - 1);
+        std::fill(mu, mu + (n - 1), Vec2(0.0));
+        double phi[kMaxBasisSize];
+        for (std::size_t a = 0; a < r.weights.size(); ++a) {
+            evaluateBasis(basisShape[e], k, basisG.data() + e * nn, r.params[a], phi);
+            const Vec2 d = r.points[a] - local[e];
+            for (std::size_t j = 1; j < n; ++j) mu[j - 1] += (r.weights[a] * phi[j]) * d;
+        }
     });
     tbb::parallel_for(first, ne, [&](std::size_t e) {
         const int p = tree.parent(int(e));
@@ -52,8 +76,9 @@ void HierarchyState::initElementBases(std::size_t first) {
             T[0] = 1.0;
             return;
         }
-        twoScale(tree.polygon2d(int(e)), basisG.data() + e * nn, tree.polygon2d(p),
-                 basisG.data() + std::size_t(p) * nn, k, T);
+        twoScale(basisShape[e], tree.polygon2d(int(e)), basisG.data() + e * nn,
+                 basisShape[std::size_t(p)], tree.polygon2d(p), basisG.data() + std::size_t(p) * nn,
+                 k, T);
     });
 }
 
@@ -77,9 +102,11 @@ struct CoupleScratch {
     std::vector<std::uint8_t> blocked;
 };
 
-/// `g` x `g` parameter cells of element e (flipped: wound the other way).
+/// `g` x `g` parameter cells of element e (flipped: wound the other way);
+/// a polygon's are g x g sub-triangles of each triangle of its fan.
 void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, SourceCells& out) {
     const std::span<const Vec2> poly = st.tree.polygon2d(e);
+    const BasisShape shape = st.basisShape[std::size_t(e)];
     const Frame& f = st.frame(e);
     const int n = basisSize(k);
     const double* G = st.basisG.data() + std::size_t(e) * std::size_t(n * n);
@@ -90,13 +117,12 @@ void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, So
     std::vector<Vec2> cell;
     ElementRule r;
     double phi[kMaxBasisSize];
-    auto addCell = [&](std::span<const Vec2> params) {
-        // params: the cell's corners in the element's parameters.
-        cell.clear();
-        for (Vec2 st2 : params) cell.push_back(paramToPoint(poly, st2));
+    // A cell by its corners in the patch frame and in the element's
+    // parameters.
+    auto addCell = [&](std::span<const Vec2> points, std::span<const Vec2> params) {
         std::array<Vec3, 4> w{};
-        const int m = int(params.size());
-        for (int i = 0; i < m; ++i) w[std::size_t(i)] = f.toWorld(cell[std::size_t(i)]);
+        const int m = int(points.size());
+        for (int i = 0; i < m; ++i) w[std::size_t(i)] = f.toWorld(points[std::size_t(i)]);
         if (flipped) std::reverse(w.begin(), w.begin() + m);
         Vec3 c(0.0);
         for (int i = 0; i < m; ++i) c += w[std::size_t(i)];
@@ -104,47 +130,99 @@ void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, So
         out.corners.push_back(m);
         out.centroid.push_back(c / double(m));
         // phi's mean over the cell, by the cell's own rule mapped into the
-        // element's parameters.
-        elementRule(cell, k + 1, r);
+        // element's parameters (affinely, except in a tensor quad).
+        elementRule(points, k + 1, r);
         const std::size_t base = out.mean.size();
         out.mean.resize(base + std::size_t(n), 0.0);
         for (std::size_t a = 0; a < r.weights.size(); ++a) {
-            evaluateBasis(poly, k, G, pointToParam(poly, r.points[a]), phi);
+            const Vec2 q = shape == BasisShape::Tensor
+                               ? pointToParam(shape, poly, r.points[a])
+                               : params[0] + r.params[a].x * (params[1] - params[0]) +
+                                     r.params[a].y * (params[2] - params[0]);
+            evaluateBasis(shape, k, G, q, phi);
             for (int j = 0; j < n; ++j) out.mean[base + std::size_t(j)] += r.weights[a] * phi[j];
         }
     };
-    if (poly.size() == 4) {
+    auto addParamCell = [&](std::span<const Vec2> params) {
+        cell.clear();
+        for (Vec2 st2 : params) cell.push_back(paramToPoint(shape, poly, st2));
+        addCell(cell, params);
+    };
+    // Sub-triangles of triangle (a, b, c), given in the patch frame and in
+    // the parameters.
+    auto addTriangleCells = [&](const Vec2* x, const Vec2* q) {
+        auto at = [&](const Vec2* v, int i, int j) {
+            return v[0] + (double(i) / g) * (v[1] - v[0]) + (double(j) / g) * (v[2] - v[0]);
+        };
+        for (int b = 0; b < g; ++b)
+            for (int a = 0; a + b < g; ++a) {
+                const Vec2 up[3] = {at(x, a, b), at(x, a + 1, b), at(x, a, b + 1)};
+                const Vec2 upq[3] = {at(q, a, b), at(q, a + 1, b), at(q, a, b + 1)};
+                addCell(up, upq);
+                if (a + b + 1 < g) {
+                    const Vec2 down[3] = {at(x, a + 1, b), at(x, a + 1, b + 1), at(x, a, b + 1)};
+                    const Vec2 downq[3] = {at(q, a + 1, b), at(q, a + 1, b + 1), at(q, a, b + 1)};
+                    addCell(down, downq);
+                }
+            }
+    };
+    if (shape == BasisShape::Tensor) {
         for (int b = 0; b < g; ++b)
             for (int a = 0; a < g; ++a) {
                 const double s0 = -1.0 + 2.0 * a / g, s1 = -1.0 + 2.0 * (a + 1) / g;
                 const double t0 = -1.0 + 2.0 * b / g, t1 = -1.0 + 2.0 * (b + 1) / g;
                 const Vec2 c[4] = {{s0, t0}, {s1, t0}, {s1, t1}, {s0, t1}};
-                addCell(c);
+                addParamCell(c);
             }
+    } else if (shape == BasisShape::Triangle) {
+        const Vec2 q[3] = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};
+        addTriangleCells(poly.data(), q);
     } else {
-        for (int b = 0; b < g; ++b)
-            for (int a = 0; a + b < g; ++a) {
-                const Vec2 up[3] = {{double(a) / g, double(b) / g},
-                                    {double(a + 1) / g, double(b) / g},
-                                    {double(a) / g, double(b + 1) / g}};
-                addCell(up);
-                if (a + b + 1 < g) {
-                    const Vec2 down[3] = {{double(a + 1) / g, double(b) / g},
-                                          {double(a + 1) / g, double(b + 1) / g},
-                                          {double(a) / g, double(b + 1) / g}};
-                    addCell(down);
-                }
-            }
+        std::vector<Vec2> q(poly.size());
+        for (std::size_t i = 0; i < poly.size(); ++i) q[i] = pointToParam(shape, poly, poly[i]);
+        for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
+            const Vec2 x[3] = {poly[0], poly[i], poly[i + 1]};
+            const Vec2 qq[3] = {q[0], q[i], q[i + 1]};
+            addTriangleCells(x, qq);
+        }
     }
 }
 
 bool hasBasis(const HierarchyState& st, int e) {
-    if (st.tree.kind(e) == ElementTree::Kind::Cluster) return false;
-    const std::size_t c = st.tree.polygon2d(e).size();
-    return c == 3 || c == 4;
+    return st.tree.kind(e) != ElementTree::Kind::Cluster;
 }
 
 }  // namespace
+
+namespace {
+
+std::uint64_t pairKey(const Interaction& c) {
+    return std::uint64_t(std::uint32_t(c.p)) << 32 | std::uint32_t(c.q);
+}
+
+}  // namespace
+
+void HierarchyState::CouplingCache::store(std::span<const Interaction> pairs,
+                                          std::vector<float>&& b) {
+    if (!entries.empty())
+        for (const Interaction& c : pairs) reused += find(c, 1) ? 1 : 0;
+    entries.clear();
+    blocks = std::move(b);
+    if (blocks.empty()) return;
+    entries.reserve(pairs.size());
+    for (std::size_t i = 0; i < pairs.size(); ++i)
+        entries.push_back({pairKey(pairs[i]), pairs[i].vis, std::uint32_t(i)});
+    std::sort(entries.begin(), entries.end(),
+              [](const Entry& a, const Entry& b) { return a.key < b.key; });
+}
+
+const float* HierarchyState::CouplingCache::find(const Interaction& c, std::size_t size) const {
+    const std::uint64_t key = pairKey(c);
+    const auto it = std::lower_bound(entries.begin(), entries.end(), key,
+                                     [](const Entry& e, std::uint64_t k) { return e.key < k; });
+    if (it == entries.end() || it->key != key || it->vis != c.vis) return nullptr;
+    return blocks.data() + std::size_t(it->pair) * size;
+}
 
 void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Interaction> pairs,
                                 std::vector<float>& out) {
@@ -161,6 +239,12 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
                 const Interaction& c = pairs[i];
                 const int p = c.p, q = c.q;
                 if (p == q || !hasBasis(st, p) || !hasBasis(st, q) || !(c.F > 0.f)) continue;
+                float* K = out.data() + i * nn;
+                if (const float* cached = st.couplingCache.find(c, nn)) {
+                    std::copy(cached, cached + nn, K);
+                    K[0] = c.F;
+                    continue;
+                }
                 const ElementTree& t = st.tree;
                 const Frame& fp = st.frame(p);
                 const Frame& fq = st.frame(q);
@@ -173,14 +257,15 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
                     flipQ = true;
                 }
                 const std::span<const Vec2> polyP = t.polygon2d(p);
-                elementRule(polyP, k + 2, sc.rule);
+                const BasisShape shapeP = st.basisShape[std::size_t(p)];
+                elementRule(shapeP, polyP, k + 2, sc.rule);
                 const std::size_t m = sc.rule.weights.size();
                 sc.x.resize(m);
                 sc.phi.resize(m * std::size_t(n));
                 const double* Gp = st.basisG.data() + std::size_t(p) * nn;
                 for (std::size_t a = 0; a < m; ++a) {
                     sc.x[a] = fp.toWorld(sc.rule.points[a]);
-                    evaluateBasis(polyP, k, Gp, sc.rule.params[a], sc.phi.data() + a * n);
+                    evaluateBasis(shapeP, k, Gp, sc.rule.params[a], sc.phi.data() + a * n);
                 }
                 sourceCells(st, q, k, k + 1, flipQ, sc.cells);
                 const std::size_t nc = sc.cells.poly.size();
@@ -208,7 +293,6 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
                         for (int j = 0; j < n; ++j) g[a * n + j] += sc.f[a] * mean[j];
                     }
                 }
-                float* K = out.data() + i * nn;
                 for (int ii = 0; ii < n; ++ii)
                     for (int j = 0; j < n; ++j) {
                         double s = 0.0;
@@ -235,10 +319,11 @@ LagrangeMesh HierarchyState::lagrangeMesh() const {
     std::vector<Color> value;
     std::vector<double> patchId, elementId, level;
     double phi[kMaxBasisSize];
-    for (int e : tree.leaves()) {
-        if (!hasBasis(*this, e)) continue;
+    // One cell per tensor quad or triangle; a polygon's P_k field is exact on
+    // Lagrange triangles, one per triangle of its fan.
+    auto addCell = [&](int e, bool quad, std::span<const Vec2> cellPoly) {
+        const BasisShape shape = basisShape[std::size_t(e)];
         const std::span<const Vec2> poly = tree.polygon2d(e);
-        const bool quad = poly.size() == 4;
         const int nodes = quad ? (k + 1) * (k + 1) : (k + 1) * (k + 2) / 2;
         const std::size_t base = m.points.size();
         m.points.resize(base + std::size_t(nodes));
@@ -247,12 +332,14 @@ LagrangeMesh HierarchyState::lagrangeMesh() const {
         const Frame& f = frame(e);
         for (int j = 0; j <= k; ++j)
             for (int i = 0; i <= (quad ? k : k - j); ++i) {
-                const Vec2 st = quad ? Vec2(-1.0 + 2.0 * i / k, -1.0 + 2.0 * j / k)
-                                     : Vec2(double(i) / k, double(j) / k);
+                Vec2 st = quad ? Vec2(-1.0 + 2.0 * i / k, -1.0 + 2.0 * j / k)
+                               : Vec2(double(i) / k, double(j) / k);
                 const std::size_t v = base + std::size_t(quad ? lagrangeQuadNode(i, j, k)
                                                               : lagrangeTriangleNode(i, j, k));
-                m.points[v] = f.toWorld(paramToPoint(poly, st));
-                evaluateBasis(poly, k, G, st, phi);
+                const Vec2 x = paramToPoint(cellPoly, st);
+                if (shape == BasisShape::Polygon) st = pointToParam(shape, poly, x);
+                m.points[v] = f.toWorld(x);
+                evaluateBasis(shape, k, G, st, phi);
                 Color b = B[e];
                 for (int c = 1; c < n; ++c) b += phi[c] * bCoef(e)[c - 1];
                 value[v] = b;
@@ -264,6 +351,18 @@ LagrangeMesh HierarchyState::lagrangeMesh() const {
         patchId.push_back(tree.patch(e));
         elementId.push_back(e);
         level.push_back(tree.level(e));
+    };
+    for (int e : tree.leaves()) {
+        if (!hasBasis(*this, e)) continue;
+        const std::span<const Vec2> poly = tree.polygon2d(e);
+        if (basisShape[std::size_t(e)] != BasisShape::Polygon) {
+            addCell(e, poly.size() == 4, poly);
+            continue;
+        }
+        for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
+            const Vec2 tri[3] = {poly[0], poly[i], poly[i + 1]};
+            addCell(e, false, tri);
+        }
     }
     m.pointData.push_back(DataArray::colors("radiosity", value));
     m.cellData.push_back(DataArray::scalar("patch_id", std::move(patchId)));

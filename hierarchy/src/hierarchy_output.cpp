@@ -337,6 +337,8 @@ nlohmann::json HierarchyState::statsJson() const {
         {"evaluated", evaluations},
         {"shaft_tests", shaftTests},
         {"shaft_culled", shaftCulled}};
+    if (opts.basis != ElementBasis::Constant)
+        j["links"]["coupling_blocks_reused"] = couplingCache.reused;
     if (tree.clusterCount() > 0) {
         std::size_t clusterLinks = 0;
         for (std::size_t i = 0; i < links.size(); ++i)

@@ -419,6 +419,7 @@ void HierarchyState::expandLinks() {
             if (gathers(c.p)) Basis::expand(L, c, true, apq, k);
             if (gathers(c.q)) Basis::expand(L, c, false, apq, k);
         }
+        couplingCache.store(pairs, std::move(blocks));
     });
     L.sortByReceiver(tree.size());
     links = std::move(L);

@@ -5,7 +5,9 @@
 //                ~ F B_mean + A_s grad k(c) . M,
 // where M = (1/A_s) int_s (B - B_mean)(y - c) dA is the first moment that
 // the linear push keeps per element (coefB = Mu, Mv; bases/linear_push_basis.h):
-// the source side of a linear Galerkin coupling (Zatz 1993). Without it a
+// the source side of a linear Galerkin coupling (Zatz 1993). A Galerkin
+// basis has it from its coefficients b_j: M = sum_j b_j mu_j, with mu_j the
+// first moments of its functions (HierarchyState::basisMoment). Without it a
 // final gather from a source brighter where the point sees it best (the
 // middle of a floor lit from above, as seen from the ceiling) misses that
 // covariance, and every face comes out too dark (issue 12).
@@ -24,9 +26,23 @@ namespace hrad::hierarchy {
 /// the source, a bound the expansion cannot break however near x lies.
 inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec3 n, Vec3 sn,
                                     double F) {
-    // Only the linear push keeps first moments in coefB; a Galerkin basis
-    // holds other coefficients there and the constant basis none.
-    if (st.opts.basis != ElementBasis::Constant || !st.opts.linearPush) return Color(0.0);
+    // The linear push keeps first moments in coefB, a Galerkin basis its
+    // coefficients, the constant basis nothing.
+    const bool galerkin = st.opts.basis != ElementBasis::Constant;
+    if (!galerkin && !st.opts.linearPush) return Color(0.0);
+    Color m[2] = {Color(0.0), Color(0.0)};
+    if (galerkin) {
+        const int nc = st.coefSize;
+        const Vec2* mu = st.basisMoment.data() + std::size_t(s) * std::size_t(nc);
+        const Color* b = st.bCoef(s);
+        for (int j = 0; j < nc; ++j) {
+            m[0] += mu[j].x * b[j];
+            m[1] += mu[j].y * b[j];
+        }
+    } else {
+        m[0] = st.bCoef(s)[0];
+        m[1] = st.bCoef(s)[1];
+    }
     const Frame& f = st.frame(s);
     const Vec3 d = f.toWorld(st.local[s]) - x;
     const double r2 = glm::dot(d, d);
@@ -36,7 +52,6 @@ inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec
     // grad_y of a b / (pi r^4) with a = n . d, b = -sn . d, d = y - x.
     const Vec3 g = (b * n - a * sn) / (kPi * r2 * r2) - (4.0 * a * b / (kPi * r2 * r2 * r2)) * d;
     const double A = st.tree.area(s);
-    const Color* m = st.bCoef(s);  // Mu, Mv
     Color term = (A * glm::dot(g, f.u)) * m[0] + (A * glm::dot(g, f.v)) * m[1];
     const Color& B = st.B[s];
     for (int c = 0; c < 3; ++c)

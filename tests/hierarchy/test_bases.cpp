@@ -19,9 +19,24 @@ using namespace hrad::hierarchy;
 
 namespace {
 
-// A quad that is not a parallelogram and a triangle, counter-clockwise.
+// A quad that is not a parallelogram, a triangle and a pentagon (the kind
+// of element a discontinuity mesh's line splits leave), counter-clockwise.
 const std::vector<Vec2> kQuad{{0.0, 0.0}, {2.0, 0.1}, {1.7, 1.6}, {-0.2, 1.1}};
 const std::vector<Vec2> kTriangle{{0.0, 0.0}, {1.5, 0.3}, {0.4, 1.2}};
+const std::vector<Vec2> kPentagon{{0.0, 0.0}, {1.4, -0.2}, {2.1, 0.9}, {1.2, 1.7}, {-0.3, 0.8}};
+
+/// The part of convex `poly` where dot(n, x) <= d (Sutherland-Hodgman).
+std::vector<Vec2> clip(const std::vector<Vec2>& poly, Vec2 n, double d) {
+    std::vector<Vec2> out;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+        const double sa = glm::dot(n, a) - d, sb = glm::dot(n, b) - d;
+        if (sa <= 0.0) out.push_back(a);
+        if ((sa < 0.0) != (sb < 0.0) && sa != 0.0 && sb != 0.0)
+            out.push_back(a + (sa / (sa - sb)) * (b - a));
+    }
+    return out;
+}
 
 int activeSize(std::size_t corners, int k) {
     return corners == 4 ? basisSize(k) : (k + 1) * (k + 2) / 2;
@@ -55,7 +70,7 @@ double evaluate(std::span<const Vec2> poly, int k, const double* G, const std::v
 }  // namespace
 
 TEST(PolynomialBasis, OrthonormalByQuadrature) {
-    for (const auto* poly : {&kQuad, &kTriangle})
+    for (const auto* poly : {&kQuad, &kTriangle, &kPentagon})
         for (int k = 1; k <= 3; ++k) {
             const int n = basisSize(k);
             std::vector<double> G(std::size_t(n * n));
@@ -86,8 +101,8 @@ TEST(PolynomialBasis, OrthonormalByQuadrature) {
 
 TEST(PolynomialBasis, ProjectionReproducesPolynomialsOfItsDegree) {
     // x^a y^b with a + b <= k lies in Q_k of a bilinear quad and in P_k of a
-    // triangle: its projection is itself.
-    for (const auto* poly : {&kQuad, &kTriangle})
+    // triangle or a polygon: its projection is itself.
+    for (const auto* poly : {&kQuad, &kTriangle, &kPentagon})
         for (int k = 0; k <= 3; ++k) {
             const int n = basisSize(k);
             std::vector<double> G(std::size_t(n * n));
@@ -144,6 +159,82 @@ TEST(PolynomialBasis, TwoScaleRelationsAreExact) {
                 elementRule(child, 4, r);
                 double ac =
                     0.0;  // the child's area from its rule's Jacobian is not kept: use a shoelace
+                for (std::size_t i = 0; i < child.size(); ++i) {
+                    const Vec2 u = child[i], v = child[(i + 1) % child.size()];
+                    ac += 0.5 * (u.x * v.y - u.y * v.x);
+                }
+                area += ac;
+                for (int j = 0; j < n; ++j)
+                    for (int i = 0; i < n; ++i)
+                        pulled[std::size_t(j)] +=
+                            ac * T[std::size_t(i * n + j)] * fc[std::size_t(i)];
+            }
+            for (int j = 0; j < n; ++j)
+                EXPECT_NEAR(pulled[std::size_t(j)] / area, fp[std::size_t(j)], 1e-10)
+                    << poly->size() << " corners, degree " << k << ", coefficient " << j;
+        }
+}
+
+TEST(PolynomialBasis, TwoScaleRelationsAreExactOnLineSplits) {
+    // A P_k element (a polygon, or a quad that a line split made) cut by a
+    // line into two convex pieces, as hierarchical-dm's trees split: the
+    // parent's polynomial through T is the same function on each piece, and
+    // the pieces' coefficients pulled back give the parent's.
+    const std::vector<std::pair<const std::vector<Vec2>*, Vec2>> cases{
+        {&kPentagon, glm::normalize(Vec2(1.0, 0.4))}, {&kQuad, glm::normalize(Vec2(-0.3, 1.0))}};
+    for (const auto& [poly, normal] : cases)
+        for (int k = 1; k <= 3; ++k) {
+            const int n = basisSize(k);
+            const BasisShape ps = BasisShape::Polygon;
+            std::vector<double> Gp(std::size_t(n * n));
+            orthonormalize(ps, *poly, k, Gp.data());
+            auto f = [&](Vec2 x) {
+                double v = 0.0;
+                for (int a = 0; a <= k; ++a)
+                    for (int b = 0; a + b <= k; ++b)
+                        v += (1.0 + a - 0.5 * b) * std::pow(x.x, a) * std::pow(x.y, b);
+                return v;
+            };
+            // Coefficients by a rule exact for degree 2k.
+            auto coefficients = [&](BasisShape sh, std::span<const Vec2> e, const double* G) {
+                ElementRule r;
+                elementRule(sh, e, k + 1, r);
+                std::vector<double> c(std::size_t(n), 0.0);
+                double phi[kMaxBasisSize];
+                for (std::size_t a = 0; a < r.weights.size(); ++a) {
+                    evaluateBasis(sh, k, G, r.params[a], phi);
+                    for (int i = 0; i < n; ++i)
+                        c[std::size_t(i)] += r.weights[a] * phi[i] * f(r.points[a]);
+                }
+                return c;
+            };
+            const std::vector<double> fp = coefficients(ps, *poly, Gp.data());
+            Vec2 mid(0.0);
+            for (const Vec2& x : *poly) mid += x / double(poly->size());
+            const double d = glm::dot(normal, mid) + 0.1;
+            std::vector<double> pulled(std::size_t(n), 0.0);
+            double area = 0.0;
+            for (const std::vector<Vec2>& child :
+                 {clip(*poly, normal, d), clip(*poly, -normal, -d)}) {
+                ASSERT_GE(child.size(), 3u);
+                const BasisShape cs =
+                    child.size() == 3 ? BasisShape::Triangle : BasisShape::Polygon;
+                std::vector<double> Gc(std::size_t(n * n)), T(std::size_t(n * n));
+                orthonormalize(cs, child, k, Gc.data());
+                twoScale(cs, child, Gc.data(), ps, *poly, Gp.data(), k, T.data());
+                std::vector<double> fc(std::size_t(n), 0.0);
+                for (int i = 0; i < n; ++i)
+                    for (int j = 0; j < n; ++j)
+                        fc[std::size_t(i)] += T[std::size_t(i * n + j)] * fp[std::size_t(j)];
+                double phi[kMaxBasisSize];
+                for (const Vec2& x : {child[0] * 0.6 + child[1] * 0.3 + child[2] * 0.1,
+                                      child[1] * 0.2 + child[2] * 0.7 + child[0] * 0.1}) {
+                    evaluateBasis(cs, k, Gc.data(), pointToParam(cs, child, x), phi);
+                    double v = 0.0;
+                    for (int i = 0; i < n; ++i) v += fc[std::size_t(i)] * phi[i];
+                    EXPECT_NEAR(v, f(x), 1e-10) << poly->size() << " corners, degree " << k;
+                }
+                double ac = 0.0;
                 for (std::size_t i = 0; i < child.size(); ++i) {
                     const Vec2 u = child[i], v = child[(i + 1) % child.size()];
                     ac += 0.5 * (u.x * v.y - u.y * v.x);

@@ -221,6 +221,48 @@ TEST(CornellAccuracy, DiscontinuityMeshDefaultsAreUnderOnePercentOfThePathRefere
     EXPECT_NEAR(bias, 0.0, 0.002);
 }
 
+TEST(CornellAccuracy, DiscontinuityMeshWithALinearBasisIsUnderHalfAPercent) {
+    // The linear Galerkin basis on the discontinuity mesh's elements
+    // (triangles, quads and the convex polygons its line splits leave; issue
+    // 12's target 0.5%), with its first moments in the final gather's
+    // source term, so the bias stays within the 0.2% asked.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalDMOptions o;
+    o.hierarchy.basis = ElementBasis::Linear;
+    const HierarchicalDMResult r = solveHierarchicalDM(scene, vis, o);
+    const auto [lc, lv] = pathReferenceErrors(scene, r.display);
+    const double bias = pathReferenceBias(scene, r.display);
+    std::printf(
+        "[ cornell ] hierarchical-dm, linear basis: cells %.4f, vertices %.4f, mean signed "
+        "error %.4f\n",
+        lc, lv, bias);
+    EXPECT_LT(lv, 0.005);
+    EXPECT_NEAR(bias, 0.0, 0.002);
+    EXPECT_LT(r.leaves.stats["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
+}
+
+TEST(CornellAccuracy, HierarchicalWithALinearBasisIsLessDarkThanTheConstant) {
+    // The constant basis of --method hierarchical is -0.7% too dark at its
+    // vertices (DefaultsAreUnderTwoPercentOfThePathReference). A linear
+    // Galerkin coupling integrates the kernel against the source's slope,
+    // which the constant basis misses: -0.46% measured, less dark but not
+    // yet within the 0.2% issue 12 asks.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.basis = ElementBasis::Linear;
+    const MeshSolution m = solveHierarchical(scene, vis, o);
+    const auto [lc, lv] = pathReferenceErrors(scene, m);
+    const double bias = pathReferenceBias(scene, m);
+    std::printf(
+        "[ cornell ] hierarchical, linear basis: cells %.4f, vertices %.4f, mean signed error "
+        "%.4f\n",
+        lc, lv, bias);
+    EXPECT_LT(lv, 0.012);
+    EXPECT_NEAR(bias, 0.0, 0.006);
+}
+
 namespace {
 
 bool insideBounds(Color r, Color lo, Color hi) {

@@ -42,16 +42,12 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
 
 MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                                const Snapshot& snapshot, const ProgressCallback& progress) {
-    if (o.hierarchy.basis != ElementBasis::Constant)
-        throw Error(fmt::format(
-            "--basis {} is not yet available with --method hierarchical-dm; use --method "
-            "hierarchical",
-            toString(o.hierarchy.basis)));
     HierarchicalDMOptions d = o.dm;
     d.hierarchy = hierarchicalOptions(o, progress);
     HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));
     MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}, {}};
     m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));
+    if (r.highOrder.cellCount() > 0) m.highOrder = std::move(r.highOrder);
     return m;
 }
 

@@ -179,6 +179,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     out.leaves = solver.meshSolution();
     out.links = solver.linksPolyData();
     out.discontinuities = discontinuityPolyData(set);
+    out.highOrder = solver.lagrangeMesh();
 
     MeshSolution& d = out.display;
     d.method = "hierarchical-dm";

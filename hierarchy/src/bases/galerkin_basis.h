@@ -133,10 +133,11 @@ struct GalerkinBasis {
     static Color atPoint(const HierarchyState& st, int e, const Down& d, Vec2 x) {
         const int n = size(st);
         const std::span<const Vec2> poly = st.tree.polygon2d(e);
+        const BasisShape shape = st.basisShape[std::size_t(e)];
         double phi[kMaxBasisSize];
-        evaluateBasis(poly, int(st.opts.basis),
-                      st.basisG.data() + std::size_t(e) * std::size_t(n * n), pointToParam(poly, x),
-                      phi);
+        evaluateBasis(shape, int(st.opts.basis),
+                      st.basisG.data() + std::size_t(e) * std::size_t(n * n),
+                      pointToParam(shape, poly, x), phi);
         Color h = d.h;
         for (int i = 1; i < n; ++i) h += phi[i] * d.c[i - 1];
         return h;

@@ -172,7 +172,8 @@ struct HierarchicalOptions {
     /// Zatz 1993; in the hierarchy, Gortler, Schroder, Cohen and Hanrahan
     /// 1993): constant (the mean alone, with linearPush's irradiance
     /// gradient), or an orthonormal basis of degree 1 to 3 (Legendre products
-    /// on quads, an orthonormal basis of P_k on triangles; polynomial_basis.h)
+    /// on quads, an orthonormal basis of P_k on triangles and other convex
+    /// polygons; polynomial_basis.h)
     /// with coupling blocks by quadrature and exact two-scale push-pull
     /// (bases/galerkin_basis.h); linearPush then does not apply. The oracles
     /// judge a link by its mean coupling F. Default constant.

@@ -68,6 +68,23 @@ struct HierarchyState {
     /// links expanded from them, sorted by receiver, that the solve reads.
     std::vector<Interaction> pairs;
     LinkSet links;
+    /// The coupling blocks of the last expanded pairs, by (p, q) in key
+    /// order: a Galerkin basis reuses those of the pairs that survive a
+    /// refinement pass with the same visibility class (galerkin.cpp), as
+    /// their blocks depend on nothing else.
+    struct CouplingCache {
+        struct Entry {
+            std::uint64_t key = 0;  ///< p << 32 | q
+            std::uint8_t vis = 0;
+            std::uint32_t pair = 0;  ///< block index
+        };
+        std::vector<Entry> entries;
+        std::vector<float> blocks;
+        std::size_t reused = 0;  ///< blocks taken from the cache, all passes
+        void store(std::span<const Interaction> pairs, std::vector<float>&& b);
+        /// The block of (p, q, vis), or nullptr.
+        const float* find(const Interaction& c, std::size_t size) const;
+    } couplingCache;
     bool linked = false;        ///< initial links exist
     bool solveBounds = false;   ///< radiosity bounds are part of the solve
     bool boundsSolved = false;  ///< Blo / Bhi hold a solution
@@ -133,6 +150,16 @@ struct HierarchyState {
     /// (polynomial_basis.h), n x n each for n = coefSize + 1; empty in the
     /// other bases. initElementBases fills them from element `first` on.
     std::vector<double> basisG, basisT;
+    /// Per element, of a Galerkin basis: the shape of its basis. A quad is
+    /// Tensor if it is a patch root or a bilinear quarter of a Tensor quad;
+    /// a quad cut by a line (hierarchical-dm's splits) is a Polygon, so that
+    /// its basis, P_k, restricts exactly to its children.
+    std::vector<BasisShape> basisShape;
+    /// Per element, of a Galerkin basis: the first moments (1/A) int_e phi_j
+    /// (y - c) dA of its functions j = 1..n-1 in the patch frame (c its
+    /// centroid), n - 1 at [e * (n - 1)]; the final gather's source term
+    /// (source_moments.h) reads a source's first moment from them.
+    std::vector<Vec2> basisMoment;
     void initElementBases(std::size_t first);
     /// A Galerkin basis's solution on the leaves as Lagrange cells of its
     /// degree (mesh_ho.vtu; galerkin.cpp): point data radiosity, cell data

@@ -134,6 +134,9 @@ struct HierarchicalDMResult {
     MeshSolution display;
     PolyData links;            ///< links.vtp
     PolyData discontinuities;  ///< discontinuities.vtp
+    /// With a non-constant basis, the hierarchy's leaves as Lagrange cells
+    /// (mesh_ho.vtu; HierarchicalSolver::lagrangeMesh); empty otherwise.
+    LagrangeMesh highOrder;
 };
 
 /// Runs steps 1-4 above. Throws Error on bad options or a refused scene.
