@@ -2,6 +2,7 @@
 // includes VTK (docs/architecture.md: VTK only in vtk_io.cpp).
 #include <hrad/core/error.h>
 #include <hrad/core/lagrange_vtu.h>
+#include <hrad/core/lagrange_vtu_reader.h>
 #include <hrad/core/output_dir.h>
 #include <hrad/core/vtk_io.h>
 
@@ -12,6 +13,7 @@
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
+#include <vtkIdList.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -23,6 +25,7 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <algorithm>
@@ -274,6 +277,50 @@ void writeLagrangeVtu(const std::filesystem::path& path, const LagrangeMesh& m) 
     writer->SetCompressorTypeToZLib();
     if (writer->Write() != 1 || writer->GetErrorCode() != 0)
         throw Error(fmt::format("{}: cannot write VTK file", path.string()));
+}
+
+LagrangeMesh readLagrangeVtu(const std::filesystem::path& path) {
+    if (!std::filesystem::is_regular_file(path))
+        throw Error(fmt::format("{}: no such file", path.string()));
+    vtkNew<vtkXMLUnstructuredGridReader> reader;
+    reader->SetFileName(path.string().c_str());
+    reader->Update();
+    vtkUnstructuredGrid* ug = reader->GetOutput();
+    if (reader->GetErrorCode() != 0 || ug == nullptr)
+        throw Error(fmt::format("{}: cannot read VTK file", path.string()));
+    LagrangeMesh out;
+    out.points.resize(std::size_t(ug->GetNumberOfPoints()));
+    for (vtkIdType i = 0; i < ug->GetNumberOfPoints(); ++i) {
+        double p[3];
+        ug->GetPoint(i, p);
+        out.points[std::size_t(i)] = Vec3(p[0], p[1], p[2]);
+    }
+    out.degree = 0;
+    vtkNew<vtkIdList> ids;
+    for (vtkIdType c = 0; c < ug->GetNumberOfCells(); ++c) {
+        const int type = ug->GetCellType(c);
+        if (type != VTK_LAGRANGE_QUADRILATERAL && type != VTK_LAGRANGE_TRIANGLE)
+            throw Error(fmt::format("{}: cell {} has VTK type {}, not a Lagrange triangle or quad",
+                                    path.string(), c, type));
+        ug->GetCellPoints(c, ids);
+        const int n = int(ids->GetNumberOfIds());
+        const bool quad = type == VTK_LAGRANGE_QUADRILATERAL;
+        int degree = 0;
+        for (int p = 1; p <= 8 && degree == 0; ++p)
+            if (n == (quad ? (p + 1) * (p + 1) : (p + 1) * (p + 2) / 2)) degree = p;
+        if (degree == 0 || (out.degree != 0 && degree != out.degree))
+            throw Error(fmt::format("{}: cell {} has {} nodes, not a Lagrange cell of degree {}",
+                                    path.string(), c, n, out.degree));
+        out.degree = degree;
+        for (vtkIdType k = 0; k < n; ++k) out.connectivity.push_back(std::uint32_t(ids->GetId(k)));
+        out.offsets.push_back(std::uint32_t(out.connectivity.size()));
+        out.quad.push_back(quad ? 1 : 0);
+    }
+    for (int i = 0; i < ug->GetCellData()->GetNumberOfArrays(); ++i)
+        if (vtkDataArray* a = ug->GetCellData()->GetArray(i)) out.cellData.push_back(fromVtk(a));
+    for (int i = 0; i < ug->GetPointData()->GetNumberOfArrays(); ++i)
+        if (vtkDataArray* a = ug->GetPointData()->GetArray(i)) out.pointData.push_back(fromVtk(a));
+    return out;
 }
 
 PolyData readVtp(const std::filesystem::path& path) {

@@ -3,6 +3,8 @@
 // energy balance and convergence with the degree.
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/error.h>
+#include <hrad/core/lagrange_vtu.h>
+#include <hrad/core/lagrange_vtu_reader.h>
 #include <hrad/core/subdivision.h>
 #include <hrad/core/visibility.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
@@ -65,6 +67,42 @@ double evaluate(std::span<const Vec2> poly, int k, const double* G, const std::v
     double s = 0.0;
     for (int i = 0; i < basisSize(k); ++i) s += c[std::size_t(i)] * phi[i];
     return s;
+}
+
+/// A polynomial of total degree k with every monomial present.
+double testPolynomial(int k, Vec2 x) {
+    double v = 0.0;
+    for (int a = 0; a <= k; ++a)
+        for (int b = 0; a + b <= k; ++b)
+            v += (1.0 + a - 0.5 * b) * std::pow(x.x, a) * std::pow(x.y, b);
+    return v;
+}
+
+/// The children's pull, divided by the parent's area, is the parent's
+/// projection `fp`.
+void expectPulledIsTheParent(const std::vector<double>& pulled, double area,
+                             const std::vector<double>& fp, std::size_t corners, int k) {
+    for (std::size_t j = 0; j < fp.size(); ++j)
+        EXPECT_NEAR(pulled[j] / area, fp[j], 1e-10)
+            << corners << " corners, degree " << k << ", coefficient " << j;
+}
+
+/// The signed area of a polygon (shoelace).
+double polygonArea(std::span<const Vec2> poly) {
+    double a = 0.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Vec2 u = poly[i], v = poly[(i + 1) % poly.size()];
+        a += 0.5 * (u.x * v.y - u.y * v.x);
+    }
+    return a;
+}
+
+/// Adds a child's share of the pull, area * T^T fc, to `pulled`.
+void addPull(std::vector<double>& pulled, double area, const std::vector<double>& T,
+             const std::vector<double>& fc, int n) {
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+            pulled[std::size_t(j)] += area * T[std::size_t(i * n + j)] * fc[std::size_t(i)];
 }
 
 }  // namespace
@@ -130,13 +168,7 @@ TEST(PolynomialBasis, TwoScaleRelationsAreExact) {
             const int n = basisSize(k);
             std::vector<double> Gp(std::size_t(n * n));
             orthonormalize(*poly, k, Gp.data());
-            auto f = [&](Vec2 x) {
-                double v = 0.0;
-                for (int a = 0; a <= k; ++a)
-                    for (int b = 0; a + b <= k; ++b)
-                        v += (1.0 + a - 0.5 * b) * std::pow(x.x, a) * std::pow(x.y, b);
-                return v;
-            };
+            auto f = [&](Vec2 x) { return testPolynomial(k, x); };
             const std::vector<double> fp = project(*poly, k, Gp.data(), f);
             const RegularSplit<Vec2> split = regularSplit<Vec2>(*poly);
             std::vector<double> pulled(std::size_t(n), 0.0);
@@ -155,23 +187,11 @@ TEST(PolynomialBasis, TwoScaleRelationsAreExact) {
                     EXPECT_NEAR(evaluate(child, k, Gc.data(), fc, x), f(x), 1e-10)
                         << poly->size() << " corners, degree " << k << ", child " << c;
                 }
-                ElementRule r;
-                elementRule(child, 4, r);
-                double ac =
-                    0.0;  // the child's area from its rule's Jacobian is not kept: use a shoelace
-                for (std::size_t i = 0; i < child.size(); ++i) {
-                    const Vec2 u = child[i], v = child[(i + 1) % child.size()];
-                    ac += 0.5 * (u.x * v.y - u.y * v.x);
-                }
+                const double ac = polygonArea(child);
                 area += ac;
-                for (int j = 0; j < n; ++j)
-                    for (int i = 0; i < n; ++i)
-                        pulled[std::size_t(j)] +=
-                            ac * T[std::size_t(i * n + j)] * fc[std::size_t(i)];
+                addPull(pulled, ac, T, fc, n);
             }
-            for (int j = 0; j < n; ++j)
-                EXPECT_NEAR(pulled[std::size_t(j)] / area, fp[std::size_t(j)], 1e-10)
-                    << poly->size() << " corners, degree " << k << ", coefficient " << j;
+            expectPulledIsTheParent(pulled, area, fp, poly->size(), k);
         }
 }
 
@@ -188,13 +208,7 @@ TEST(PolynomialBasis, TwoScaleRelationsAreExactOnLineSplits) {
             const BasisShape ps = BasisShape::Polygon;
             std::vector<double> Gp(std::size_t(n * n));
             orthonormalize(ps, *poly, k, Gp.data());
-            auto f = [&](Vec2 x) {
-                double v = 0.0;
-                for (int a = 0; a <= k; ++a)
-                    for (int b = 0; a + b <= k; ++b)
-                        v += (1.0 + a - 0.5 * b) * std::pow(x.x, a) * std::pow(x.y, b);
-                return v;
-            };
+            auto f = [&](Vec2 x) { return testPolynomial(k, x); };
             // Coefficients by a rule exact for degree 2k.
             auto coefficients = [&](BasisShape sh, std::span<const Vec2> e, const double* G) {
                 ElementRule r;
@@ -234,20 +248,11 @@ TEST(PolynomialBasis, TwoScaleRelationsAreExactOnLineSplits) {
                     for (int i = 0; i < n; ++i) v += fc[std::size_t(i)] * phi[i];
                     EXPECT_NEAR(v, f(x), 1e-10) << poly->size() << " corners, degree " << k;
                 }
-                double ac = 0.0;
-                for (std::size_t i = 0; i < child.size(); ++i) {
-                    const Vec2 u = child[i], v = child[(i + 1) % child.size()];
-                    ac += 0.5 * (u.x * v.y - u.y * v.x);
-                }
+                const double ac = polygonArea(child);
                 area += ac;
-                for (int j = 0; j < n; ++j)
-                    for (int i = 0; i < n; ++i)
-                        pulled[std::size_t(j)] +=
-                            ac * T[std::size_t(i * n + j)] * fc[std::size_t(i)];
+                addPull(pulled, ac, T, fc, n);
             }
-            for (int j = 0; j < n; ++j)
-                EXPECT_NEAR(pulled[std::size_t(j)] / area, fp[std::size_t(j)], 1e-10)
-                    << poly->size() << " corners, degree " << k << ", coefficient " << j;
+            expectPulledIsTheParent(pulled, area, fp, poly->size(), k);
         }
 }
 
@@ -305,3 +310,69 @@ INSTANTIATE_TEST_SUITE_P(EveryGalerkinBasis, BasisTest,
                          ::testing::Values(ElementBasis::Linear, ElementBasis::Quadratic,
                                            ElementBasis::Cubic),
                          [](const auto& info) { return std::string(toString(info.param)); });
+
+TEST(LagrangeOutput, MeshHoVtuHoldsEachLeafsPolynomial) {
+    // mesh_ho.vtu as VTK reads it back: Lagrange quads and triangles of the
+    // basis's degree, and on each the interpolant of the nodes has the leaf's
+    // mean radiosity (coefficient 0 of its basis) as its area mean.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.basis = ElementBasis::Linear;
+    o.boundsEpsilon = 4e-4;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    const std::filesystem::path file =
+        std::filesystem::path(::testing::TempDir()) / "hrad_mesh_ho_test.vtu";
+    writeLagrangeVtu(file, solver.lagrangeMesh());
+    const LagrangeMesh m = readLagrangeVtu(file);
+    std::filesystem::remove(file);
+    EXPECT_EQ(m.degree, 1);
+    ASSERT_EQ(m.cellCount(), solver.elements().leaves().size());
+    const DataArray* B = nullptr;
+    const DataArray* id = nullptr;
+    for (const DataArray& a : m.pointData)
+        if (a.name == "radiosity") B = &a;
+    for (const DataArray& a : m.cellData)
+        if (a.name == "element_id") id = &a;
+    ASSERT_TRUE(B && id);
+    ASSERT_EQ(B->components, 3);
+    double worst = 0.0;
+    for (std::size_t c = 0; c < m.cellCount(); ++c) {
+        const std::uint32_t* v = m.connectivity.data() + m.offsets[c];
+        const Color want = solver.radiosity()[std::size_t(id->values[c])];
+        if (!m.quad[c]) {
+            // A linear triangle's mean is the mean of its corners.
+            ASSERT_EQ(m.offsets[c + 1] - m.offsets[c], 3u);
+            for (int ch = 0; ch < 3; ++ch) {
+                double mean = 0.0;
+                for (int k = 0; k < 3; ++k)
+                    mean += B->values[std::size_t(v[k]) * 3 + std::size_t(ch)] / 3.0;
+                worst = std::max(worst, std::abs(mean - want[ch]) / (want[ch] + 1e-3));
+            }
+            continue;
+        }
+        ASSERT_EQ(m.offsets[c + 1] - m.offsets[c], 4u);
+        const Vec3 p[4] = {m.points[v[0]], m.points[v[1]], m.points[v[2]], m.points[v[3]]};
+        // 2 x 2 Gauss on the bilinear map: exact for the product of a
+        // bilinear field and the bilinear Jacobian.
+        double num[3] = {0, 0, 0}, den = 0.0;
+        const double g = 1.0 / std::sqrt(3.0);
+        for (const double s : {-g, g})
+            for (const double t : {-g, g}) {
+                const double N[4] = {(1 - s) * (1 - t) / 4, (1 + s) * (1 - t) / 4,
+                                     (1 + s) * (1 + t) / 4, (1 - s) * (1 + t) / 4};
+                const Vec3 ds = 0.25 * ((1 - t) * (p[1] - p[0]) + (1 + t) * (p[2] - p[3]));
+                const Vec3 dt = 0.25 * ((1 - s) * (p[3] - p[0]) + (1 + s) * (p[2] - p[1]));
+                const double J = glm::length(glm::cross(ds, dt));
+                den += J;
+                for (int k = 0; k < 4; ++k)
+                    for (int ch = 0; ch < 3; ++ch)
+                        num[ch] += J * N[k] * B->values[std::size_t(v[k]) * 3 + std::size_t(ch)];
+            }
+        for (int ch = 0; ch < 3; ++ch)
+            worst = std::max(worst, std::abs(num[ch] / den - want[ch]) / (want[ch] + 1e-3));
+    }
+    // The file stores single-precision floats.
+    EXPECT_LT(worst, 1e-5);
+}
