@@ -216,3 +216,39 @@ TEST(DisplayMesh, GatherIsBitIdenticalAcrossThreadCountsAndReruns) {
         EXPECT_EQ(a.display.stats["final_gather"]["rays"], b.display.stats["final_gather"]["rays"]);
     }
 }
+
+TEST(DisplayMesh, RefinementByGatheredValuesKeepsTheLeafBudgetAndThreadCounts) {
+    // Without Delaunay refinement, the refinement by gathered values adds
+    // vertices where the light's interpolation needs them, within
+    // --dm-vertices-per-leaf (a round's closure may overshoot a little), and
+    // gives the same mesh and values at 1 and 2 threads.
+    const Scene s = lightsOverFloor(2, 0.5, true);
+    auto solve = [&](int threads, double tolerance) {
+        const Visibility vis(s);
+        HierarchicalDMOptions o;
+        o.displayMesh.refineSize = 0.0;
+        o.refineTolerance = tolerance;
+        o.verticesPerLeaf = 3.0;
+        o.hierarchy.threads = threads;
+        return solveHierarchicalDM(s, vis, o);
+    };
+    const HierarchicalDMResult plain = solve(1, 0.0), a = solve(1, 0.02);
+    const auto& r = a.display.stats["display_mesh"]["refinement"];
+    const double leaves = a.display.stats["display_mesh"]["hierarchy_leaves"].get<double>();
+    std::printf("[ dm ] leaves %.0f; vertices %zu unrefined, %zu refined (%lld edges split)\n",
+                leaves, plain.display.vertices.size(), a.display.vertices.size(),
+                (long long)r["edges_split"].get<std::int64_t>());
+    EXPECT_GT(r["edges_split"].get<std::int64_t>(), 0);
+    EXPECT_GT(a.display.vertices.size(), plain.display.vertices.size());
+    EXPECT_LE(double(a.display.vertices.size()), 1.25 * 3.0 * leaves);
+    const HierarchicalDMResult b = solve(2, 0.02);
+    ASSERT_EQ(a.display.vertices.size(), b.display.vertices.size());
+    EXPECT_EQ(a.display.corners, b.display.corners);
+    for (std::size_t v = 0; v < a.display.vertices.size(); ++v) {
+        ASSERT_EQ(a.display.vertices[v], b.display.vertices[v]);
+        ASSERT_EQ(a.display.vertexRadiosity[v], b.display.vertexRadiosity[v]);
+    }
+    for (std::size_t e = 0; e < a.display.size(); ++e)
+        ASSERT_EQ(a.display.radiosity[e], b.display.radiosity[e]);
+    EXPECT_EQ(a.display.stats["final_gather"]["rays"], b.display.stats["final_gather"]["rays"]);
+}

@@ -316,7 +316,8 @@ TEST(HierarchicalDM, EveryPhaseReportsProgressAndLeavesTheResultAlone) {
         {"display mesh (contact split)", n},
         // 4 light vertices meet 12 edges (VE), 4 light edges 12 vertices (EV).
         {"discontinuities (wedges)", 4 * (12 + 12)},
-        {"final gather (display mesh)", quiet.display.vertices.size() + quiet.display.size()}};
+        {"final gather (display vertices)", quiet.display.vertices.size()},
+        {"final gather (display triangles)", quiet.display.size()}};
     for (const auto& [phase, total] : want) {
         ASSERT_TRUE(seen.count(phase)) << phase;
         EXPECT_EQ(seen[phase].finished, 1) << phase;

@@ -4,6 +4,7 @@
 #include <hrad/core/sampling.h>
 #include <hrad/core/visibility.h>
 #include <hrad/core/weighted_visibility.h>
+#include <hrad/discontinuity/adaptive_display.h>
 #include <hrad/discontinuity/contact_split.h>
 #include <hrad/discontinuity/dm_output.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
@@ -27,6 +28,27 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Display-mesh edges shorter than this fraction of the scene diameter are
+/// not bisected by the refinement by gathered values (6 mm in a 6 m room).
+constexpr double kMinRefinedEdge = 1e-3;
+
+/// Per element of the tree: the leaves' gathered radiosity (in leaves()
+/// order), pulled up by area to their ancestors.
+std::vector<Color> gatheredSources(const ElementTree& t, std::span<const Color> leafValues) {
+    const std::vector<int> leaves = t.leaves();
+    std::vector<Color> b(std::size_t(t.size()), Color(0.0));
+    for (std::size_t i = 0; i < leaves.size(); ++i) b[leaves[i]] = leafValues[i];
+    // Children have larger ids than their parents: pull up in reverse.
+    for (int e = t.size() - 1; e >= 0; --e) {
+        if (t.isLeaf(e)) continue;
+        Color sum(0.0);
+        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c)
+            sum += t.area(c) * b[c];
+        b[e] = sum / t.area(e);
+    }
+    return b;
 }
 
 nlohmann::json discontinuityJson(const DiscontinuityStats& s) {
@@ -117,66 +139,145 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     const DiscontinuitySet shown =
         selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
     const DisplayMesh dm = buildDisplayMesh(scene, shown, displayOptions);
-    const ContactSplitMesh mesh = splitAtContacts(scene, dm, shown, displayOptions.progress);
 
-    // 4. Final gather at vertices and triangle centroids. Direct light with
-    // rays only where the leaf's links to an emitter are not fully visible
-    // (direct_gather.h); indirect light at the vertices over the links, and
+    // 4. The hierarchy's leaf solution with its own final gather (mesh.vtp),
+    // whose second pass, pulled up the trees, is the source radiosity of
+    // the display gather: a third gather, from sources that are themselves
+    // gathered rather than the solve's piecewise-constant values.
+    MeshSolution leafSolution = solver.meshSolution();
+    const std::vector<Color> sourceB =
+        leafSolution.stats.contains("final_gather")
+            ? gatheredSources(solver.elements(), leafSolution.radiosity)
+            : std::vector<Color>{};
+
+    // 5. Final gather at the vertices, refinement of the display mesh by the
+    // gathered values, then the triangle centroids. Direct light with rays
+    // only where the leaf's links to an emitter are not fully visible
+    // (direct_gather.h); indirect light over the links at the vertices, and
     // at the centroids the mean of the triangle's vertices: the reflected
     // field is smooth inside a triangle (its jumps are at D0 lines, which
     // are mesh edges with one vertex copy per side).
     const auto tGather = Clock::now();
     const DirectGather direct(scene, vis, solver.elements(), solver.links(), options.gatherRays);
-    const std::size_t nv = mesh.vertices.size(), nt = mesh.triangles.size();
-    std::vector<GatherPoint> points = mesh.gather;
-    points.reserve(nv + nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-        const auto& tri = mesh.triangles[t];
-        points.push_back(
-            {dm.trianglePatch[t],
-             (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0});
-    }
-    std::vector<Color> directH(points.size(), Color(0.0)), indirectH(nv, Color(0.0));
-    std::vector<DirectGatherCounts> counts(points.size());
-    std::vector<std::uint64_t> indirectRays(nv, 0);
     const std::uint64_t seed = hashSeed(options.hierarchy.seed, 0x646d67ULL);
-    ProgressReporter report(options.hierarchy.progress, "final gather (display mesh)",
-                            points.size(), "points");
-    arena.execute([&] {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, points.size(), 64), [&](const auto& r) {
-                for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                    const GatherPoint& g = points[i];
-                    const std::uint64_t key = hashSeed(seed, i);
-                    directH[i] = direct.at(g.patch, g.x, key, counts[i]);
-                    if (i < nv)
-                        indirectH[i] = solver.gatherAt(g.patch, g.x, true, options.indirectRays,
-                                                       hashSeed(key, 1), indirectRays[i]);
-                }
-                report.advance(r.size());
-            });
-    });
-    report.finish();
-    std::vector<Color> value(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        Color h = directH[i];
-        if (i < nv) {
-            h += indirectH[i];
-        } else {
-            const auto& tri = mesh.triangles[i - nv];
-            h += (indirectH[tri[0]] + indirectH[tri[1]] + indirectH[tri[2]]) / 3.0;
-        }
-        const Material& m = scene.material(scene.patches[points[i].patch]);
-        value[i] = m.exitance() + m.reflectance * h;
-    }
     DirectGatherCounts directCounts;
-    for (const DirectGatherCounts& c : counts) directCounts += c;
     std::uint64_t indirectRayCount = 0;
-    for (const std::uint64_t r : indirectRays) indirectRayCount += r;
+    std::int64_t indirectGathered = 0, indirectInterpolated = 0;
+    // Gathers at `pts` (keys[i] seeds point i): direct light always, the
+    // indirect part where gatherIndirect[i] (else it is left as given).
+    auto gatherAll = [&](std::span<const GatherPoint> pts, std::span<const std::uint64_t> keys,
+                         std::span<const std::uint8_t> gatherIndirect, std::vector<Color>& directH,
+                         std::vector<Color>& indirectH, std::string phase) {
+        std::vector<DirectGatherCounts> counts(pts.size());
+        std::vector<std::uint64_t> rays(pts.size(), 0);
+        ProgressReporter report(options.hierarchy.progress, std::move(phase), pts.size(), "points");
+        arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, pts.size(), 64), [&](const auto& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const GatherPoint& g = pts[i];
+                        directH[i] = direct.at(g.patch, g.x, keys[i], counts[i]);
+                        if (gatherIndirect[i])
+                            indirectH[i] =
+                                solver.gatherAt(g.patch, g.x, true, options.indirectRays,
+                                                hashSeed(keys[i], 1), rays[i], 0.02, sourceB);
+                    }
+                    report.advance(r.size());
+                });
+        });
+        report.finish();
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            directCounts += counts[i];
+            indirectRayCount += rays[i];
+            (gatherIndirect[i] ? indirectGathered : indirectInterpolated) += 1;
+        }
+    };
+    auto radiosity = [&](int patch, const Color& h) {
+        const Material& m = scene.material(scene.patches[patch]);
+        return m.exitance() + m.reflectance * h;
+    };
+
+    ContactSplitMesh mesh = splitAtContacts(scene, dm, shown, displayOptions.progress);
+    std::vector<DisplayValue> vertexValue(mesh.vertices.size());
+    {
+        const std::size_t nv = mesh.vertices.size();
+        std::vector<std::uint64_t> keys(nv);
+        for (std::size_t i = 0; i < nv; ++i) keys[i] = hashSeed(seed, i);
+        const std::vector<std::uint8_t> all(nv, 1);
+        std::vector<Color> dH(nv), iH(nv);
+        gatherAll(mesh.gather, keys, all, dH, iH, "final gather (display vertices)");
+        for (std::size_t i = 0; i < nv; ++i)
+            vertexValue[i] = {radiosity(mesh.gather[i].patch, dH[i] + iH[i]), iH[i]};
+    }
+    AdaptiveDisplayStats refined;
+    refined.verticesBefore = refined.vertices = std::int64_t(mesh.vertices.size());
+    if (options.refineTolerance > 0) {
+        AdaptiveDisplayOptions ro;
+        ro.tolerance = options.refineTolerance;
+        ro.minEdge = kMinRefinedEdge * scene.diameter();
+        ro.maxVertices =
+            std::int64_t(options.verticesPerLeaf * double(solver.elements().leaves().size()));
+        double meanValue = 0.0;
+        for (const DisplayValue& v : vertexValue) meanValue += luminance(v.radiosity);
+        meanValue /= double(std::max<std::size_t>(vertexValue.size(), 1));
+        const double floor = ro.floorFraction * meanValue;
+        int batches = 0;
+        // A midpoint's indirect part is gathered where its ends' reflected
+        // indirect light differs by more than the tolerance, else it is
+        // their mean: the interpolation the display would make anyway.
+        const MidpointValues values = [&](std::span<const EdgeMidpoint> mids,
+                                          std::span<const DisplayValue> at,
+                                          std::span<DisplayValue> out) {
+            const std::size_t n = mids.size();
+            std::vector<GatherPoint> pts(n);
+            std::vector<std::uint64_t> keys(n);
+            std::vector<std::uint8_t> want(n);
+            std::vector<Color> dH(n), iH(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                const EdgeMidpoint& m = mids[i];
+                pts[i] = m.g;
+                keys[i] = hashSeed(seed, std::uint64_t(m.a) + 1, std::uint64_t(m.b) + 1);
+                const Color& rho = scene.material(scene.patches[m.g.patch]).reflectance;
+                const Color ia = rho * at[m.a].indirect, ib = rho * at[m.b].indirect;
+                const double la = luminance(ia), lb = luminance(ib);
+                want[i] =
+                    std::abs(la - lb) > options.refineTolerance * std::max(0.5 * (la + lb), floor);
+                iH[i] = 0.5 * (at[m.a].indirect + at[m.b].indirect);
+            }
+            gatherAll(pts, keys, want, dH, iH,
+                      fmt::format("final gather (display refinement, batch {})", ++batches));
+            for (std::size_t i = 0; i < n; ++i)
+                out[i] = {radiosity(pts[i].patch, dH[i] + iH[i]), iH[i]};
+        };
+        refined = refineDisplayByValues(mesh, vertexValue, ro, values);
+    }
+
+    const std::size_t nv = mesh.vertices.size(), nt = mesh.triangles.size();
+    std::vector<GatherPoint> points(nt);
+    std::vector<int> trianglePatch(nt);
+    std::vector<Color> value(nt);
+    {
+        std::vector<std::uint64_t> keys(nt);
+        std::vector<Color> dH(nt), iH(nt);
+        for (std::size_t t = 0; t < nt; ++t) {
+            const auto& tri = mesh.triangles[t];
+            trianglePatch[t] = mesh.vertexPatch[tri[0]];
+            points[t] = {
+                trianglePatch[t],
+                (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0};
+            keys[t] = hashSeed(seed, nv + t);
+            iH[t] = (vertexValue[tri[0]].indirect + vertexValue[tri[1]].indirect +
+                     vertexValue[tri[2]].indirect) /
+                    3.0;
+        }
+        const std::vector<std::uint8_t> none(nt, 0);
+        gatherAll(points, keys, none, dH, iH, "final gather (display triangles)");
+        for (std::size_t t = 0; t < nt; ++t) value[t] = radiosity(trianglePatch[t], dH[t] + iH[t]);
+    }
     const double gatherSeconds = secondsSince(tGather);
 
     HierarchicalDMResult out;
-    out.leaves = solver.meshSolution();
+    out.leaves = std::move(leafSolution);
     out.links = solver.linksPolyData();
     out.discontinuities = discontinuityPolyData(set);
 
@@ -191,12 +292,13 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         const auto& tri = mesh.triangles[t];
         const std::uint32_t c[3] = {std::uint32_t(tri[0]), std::uint32_t(tri[1]),
                                     std::uint32_t(tri[2])};
-        const int leaf = tree.locate(dm.trianglePatch[t], points[nv + t].x);
+        const int leaf = tree.locate(trianglePatch[t], points[t].x);
         leafId[t] = leaf;
-        d.addElement(c, dm.trianglePatch[t], tree.level(leaf), value[nv + t]);
+        d.addElement(c, trianglePatch[t], tree.level(leaf), value[t]);
     }
     d.extraCellData.push_back(DataArray::scalar("element_id", std::move(leafId)));
-    d.vertexRadiosity.assign(value.begin(), value.begin() + std::ptrdiff_t(nv));
+    d.vertexRadiosity.resize(nv);
+    for (std::size_t i = 0; i < nv; ++i) d.vertexRadiosity[i] = vertexValue[i].radiosity;
 
     nlohmann::json stats = out.leaves.stats;
     // The hierarchy's own gather at the leaves (mesh.vtp) keeps its numbers.
@@ -210,8 +312,18 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     stats["display_mesh"]["segments_dropped"] = segmentCounts.dropped;
     stats["display_mesh"]["segment_jump"] = options.segmentJump;
     stats["display_mesh"]["hierarchy_leaves"] = solver.elements().leaves().size();
-    stats["final_gather"] = {{"points", points.size()},
-                             {"indirect_points", nv},
+    stats["display_mesh"]["refinement"] = {{"tolerance", options.refineTolerance},
+                                           {"rounds", refined.rounds},
+                                           {"midpoints_tested", refined.midpointsTested},
+                                           {"edges_split", refined.edgesSplit},
+                                           {"closure_splits", refined.closureSplits},
+                                           {"vertices_before", refined.verticesBefore},
+                                           {"vertices", nv},
+                                           {"triangles", nt}};
+    stats["final_gather"] = {{"points", std::int64_t(nv + nt) + refined.midpointsTested -
+                                            (refined.vertices - refined.verticesBefore)},
+                             {"indirect_points", indirectGathered},
+                             {"indirect_interpolated", indirectInterpolated},
                              {"emitters", direct.emitterCount()},
                              {"rays_per_point", options.gatherRays},
                              {"rays", directCounts.rays + indirectRayCount},

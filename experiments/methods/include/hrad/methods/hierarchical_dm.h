@@ -15,9 +15,14 @@
 //      visible part from stratified shadow rays elsewhere, the rays shared
 //      by contribution (direct_gather.h); indirect light over the links of
 //      the point's leaf and its ancestors with exact point-to-element
-//      factors and the sources' reflected radiosity. Vertices on D0 lines
+//      factors and the reflected radiosity of the sources as the leaves'
+//      own final gather found it (pulled up the trees). Vertices on D0 lines
 //      (contacts) get one copy per side, so the shading is sharp there and
-//      smooth inside regions.
+//      smooth inside regions;
+//   5. optionally (--dm-refine-tolerance) the display mesh bisected where
+//      the gathered value at an edge's midpoint differs from the mean of
+//      its ends (adaptive_display.h), the indirect part gathered there only
+//      where the ends' indirect values differ.
 #pragma once
 
 #include <hrad/core/option_fields.h>
@@ -63,6 +68,16 @@ struct HierarchicalDMOptions {
     /// Shadow rays from a gather point to the source of every partially
     /// visible link of the indirect gather. Default 4.
     int indirectRays = 4;
+    /// Refine the display mesh by the gathered values (adaptive_display.h):
+    /// bisect edges whose midpoint differs from their ends' mean by more than
+    /// this fraction of the local radiosity (or of a quarter of the mean);
+    /// the indirect part is gathered at a new vertex only where its ends'
+    /// indirect values differ by as much, else interpolated. 0 = off
+    /// (the default; 0.02 with --dm-mesh-size 0 on the furnished room).
+    double refineTolerance = 0.0;
+    /// The display mesh's vertices stop growing at this many per hierarchy
+    /// leaf. Default 4.
+    double verticesPerLeaf = 4.0;
 
     /// The options of the discontinuity meshing and the final gather, each
     /// declared once (core/option_fields.h); those of `hierarchy` are
@@ -102,6 +117,17 @@ void HierarchicalDMOptions::fields(V&& v) {
                 .group = dm,
                 .doc = "Shadow rays from a display-mesh vertex to the source of each partially "
                        "visible link in the final gather of indirect light"}));
+    v(refineTolerance,
+      nonNegative({.name = "dm-refine-tolerance",
+                   .group = dm,
+                   .doc = "Bisect display-mesh edges whose gathered midpoint differs from the "
+                          "mean of their ends by more than this fraction of the local radiosity "
+                          "(at least a quarter of the mean); 0 = off"}));
+    v(verticesPerLeaf,
+      nonNegative({.name = "dm-vertices-per-leaf",
+                   .group = dm,
+                   .doc = "Most display-mesh vertices per hierarchy leaf that the refinement by "
+                          "gathered values may reach"}));
     v(splitElements, {.name = "dm-split",
                       .group = dm,
                       .doc = "Split the element trees along the discontinuities (false: final "
