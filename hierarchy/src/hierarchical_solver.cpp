@@ -248,6 +248,21 @@ std::int64_t HierarchicalSolver::splitAlongSegments(
     return n;
 }
 
+std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
+                            std::span<const Color> leafValues) {
+    std::vector<Color> b(std::size_t(t.size()), Color(0.0));
+    for (std::size_t i = 0; i < leaves.size(); ++i) b[leaves[i]] = leafValues[i];
+    // Children have larger ids than their parents: pull up in reverse.
+    for (int e = t.size() - 1; e >= 0; --e) {
+        if (t.isLeaf(e)) continue;
+        Color sum(0.0);
+        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c)
+            sum += t.area(c) * b[c];
+        b[e] = sum / t.area(e);
+    }
+    return b;
+}
+
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
                                    std::uint64_t seed, std::uint64_t& rays, double descendFactor,
                                    std::span<const Color> sourceB) const {
@@ -377,16 +392,7 @@ MeshSolution HierarchicalSolver::meshSolution() const {
         });
         report.finish();
         if (pass == 1) break;
-        // Children have larger ids than their parents: pull up in reverse.
-        source.assign(std::size_t(t.size()), Color(0.0));
-        for (std::size_t i = 0; i < leaves.size(); ++i) source[leaves[i]] = m.radiosity[i];
-        for (int e = t.size() - 1; e >= 0; --e) {
-            if (t.isLeaf(e)) continue;
-            Color sum(0.0);
-            for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c)
-                sum += t.area(c) * source[c];
-            source[e] = sum / t.area(e);
-        }
+        source = pulledUp(t, leaves, m.radiosity);
     }
     // The vertex values keep the linear push's shape about each leaf, moved
     // by the final gather's correction of the leaf's mean (area weighted at

@@ -34,23 +34,6 @@ double secondsSince(Clock::time_point t0) {
 /// not bisected by the refinement by gathered values (6 mm in a 6 m room).
 constexpr double kMinRefinedEdge = 1e-3;
 
-/// Per element of the tree: the leaves' gathered radiosity (in leaves()
-/// order), pulled up by area to their ancestors.
-std::vector<Color> gatheredSources(const ElementTree& t, std::span<const Color> leafValues) {
-    const std::vector<int> leaves = t.leaves();
-    std::vector<Color> b(std::size_t(t.size()), Color(0.0));
-    for (std::size_t i = 0; i < leaves.size(); ++i) b[leaves[i]] = leafValues[i];
-    // Children have larger ids than their parents: pull up in reverse.
-    for (int e = t.size() - 1; e >= 0; --e) {
-        if (t.isLeaf(e)) continue;
-        Color sum(0.0);
-        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c)
-            sum += t.area(c) * b[c];
-        b[e] = sum / t.area(e);
-    }
-    return b;
-}
-
 nlohmann::json discontinuityJson(const DiscontinuityStats& s) {
     return {{"emitters", s.emitters},
             {"wedges_built", s.wedgesBuilt},
@@ -147,7 +130,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     MeshSolution leafSolution = solver.meshSolution();
     const std::vector<Color> sourceB =
         leafSolution.stats.contains("final_gather")
-            ? gatheredSources(solver.elements(), leafSolution.radiosity)
+            ? pulledUp(solver.elements(), solver.elements().leaves(), leafSolution.radiosity)
             : std::vector<Color>{};
 
     // 5. Final gather at the vertices, refinement of the display mesh by the

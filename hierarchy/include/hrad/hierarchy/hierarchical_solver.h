@@ -107,4 +107,9 @@ class HierarchicalSolver {
     std::unique_ptr<HierarchyState> s_;
 };
 
+/// Per element of `t`: the values of `leaves` (leafValues[i] of leaves[i]),
+/// area-weighted means of their children at the other elements.
+std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
+                            std::span<const Color> leafValues);
+
 }  // namespace hrad::hierarchy
