@@ -175,9 +175,11 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
             (gatherIndirect[i] ? indirectGathered : indirectInterpolated) += 1;
         }
     };
+    // The sources' first moments (source_moments.h) may take a dark point's
+    // irradiance a rounding below zero, which no light is.
     auto radiosity = [&](int patch, const Color& h) {
         const Material& m = scene.material(scene.patches[patch]);
-        return m.exitance() + m.reflectance * h;
+        return m.exitance() + m.reflectance * glm::max(h, Color(0.0));
     };
 
     ContactSplitMesh mesh = splitAtContacts(scene, dm, shown, displayOptions.progress);
