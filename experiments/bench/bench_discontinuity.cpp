@@ -23,6 +23,7 @@ namespace {
 
 using namespace hrad;
 using namespace hrad::dm;
+using namespace hrad::methods;
 
 void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
     s.addPatch({o, o + u, o + u + v, o + v}, material);

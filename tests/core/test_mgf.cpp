@@ -458,7 +458,9 @@ TEST_F(MgfFiles, OutOfGamutColoursKeepLuminanceAndHue) {
         const double y = k == 0 ? 0.29 : k == 1 ? 0.12 : 100 / (179 * kPi);
         EXPECT_NEAR(linearRgbToXyz(c).y, y, 1e-12) << m.name;
         EXPECT_GE(glm::min(c.x, glm::min(c.y, c.z)), 0.0) << m.name;
-        if (k < 2) EXPECT_LE(glm::max(c.x, glm::max(c.y, c.z)), 0.99) << m.name;
+        if (k < 2) {
+            EXPECT_LE(glm::max(c.x, glm::max(c.y, c.z)), 0.99) << m.name;
+        }
         // Hue kept: the offsets from the grey are proportional to the raw ones.
         const Color d = c - Color(y), r = raw - Color(1.0);
         EXPECT_NEAR(d.x * r.y, d.y * r.x, 1e-9 * y) << m.name;

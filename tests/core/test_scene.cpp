@@ -40,7 +40,9 @@ TEST(CornellBox, NormalsFaceTheRoom) {
             if (s.groups[p.group] == block) c += p.centroid, ++n;
         c /= double(n);
         for (const Patch& p : s.patches)
-            if (s.groups[p.group] == block) EXPECT_GT(glm::dot(p.normal(), p.centroid - c), 0);
+            if (s.groups[p.group] == block) {
+                EXPECT_GT(glm::dot(p.normal(), p.centroid - c), 0);
+            }
     }
 }
 

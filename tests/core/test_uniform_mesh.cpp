@@ -176,8 +176,11 @@ TEST(UniformMesh, VerticesAreWeldedWithinSmoothingGroups) {
     for (std::size_t p = 0; p < cornell.patches.size(); ++p)
         if (cornell.material(cornell.patches[p]).isEmitter()) light = int(p);
     ASSERT_GE(light, 0);
-    for (std::size_t i = 0; i < m.vertices.size(); ++i)
-        if (patchesAt[i].count(light)) EXPECT_EQ(patchesAt[i].size(), 1u);
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+        if (patchesAt[i].count(light)) {
+            EXPECT_EQ(patchesAt[i].size(), 1u);
+        }
+    }
 }
 
 TEST(UniformMesh, VertexValuesOfAConstantFieldAreConstant) {

@@ -501,6 +501,8 @@ TEST(Hierarchical, InitialLinkingFindsTheFacingPairsWithProgress) {
         EXPECT_EQ(finished, 1);
         const std::size_t want = facingPairsByBruteForce(s);
         EXPECT_EQ(h.stats()["links"]["initial_candidates"].get<std::size_t>(), want);
-        if (s.patches.size() == 24 * 24 + 1) EXPECT_EQ(want, 24u * 24u);
+        if (s.patches.size() == 24 * 24 + 1) {
+            EXPECT_EQ(want, 24u * 24u);
+        }
     }
 }

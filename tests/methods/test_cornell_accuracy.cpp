@@ -36,6 +36,7 @@ using namespace hrad;
 using namespace hrad::hierarchy;
 using namespace hrad::evaluation;
 using namespace hrad::solvers;
+using namespace hrad::methods;
 
 namespace {
 

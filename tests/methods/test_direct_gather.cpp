@@ -21,6 +21,7 @@
 using namespace hrad;
 using namespace hrad::hierarchy;
 using namespace hrad::dm;
+using namespace hrad::methods;
 using hrad::testing::visibleFactor;
 
 namespace {

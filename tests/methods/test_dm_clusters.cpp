@@ -14,6 +14,7 @@
 
 using namespace hrad;
 using namespace hrad::hierarchy;
+using namespace hrad::methods;
 
 namespace {
 

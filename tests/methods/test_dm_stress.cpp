@@ -26,6 +26,7 @@
 namespace hrad {
 using namespace hrad::hierarchy;
 using namespace hrad::dm;
+using namespace hrad::methods;
 namespace {
 
 constexpr int kScenes = 200;

@@ -29,6 +29,7 @@
 using namespace hrad;
 using namespace hrad::hierarchy;
 using namespace hrad::dm;
+using namespace hrad::methods;
 
 namespace {
 

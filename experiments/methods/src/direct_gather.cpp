@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace hrad {
+namespace hrad::methods {
 using namespace hrad::hierarchy;
 
 DirectGather::DirectGather(const Scene& scene, const Visibility& vis, const ElementTree& tree,
@@ -119,4 +119,4 @@ Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts
     return h;
 }
 
-}  // namespace hrad
+}  // namespace hrad::methods

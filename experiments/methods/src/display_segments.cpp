@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace hrad {
+namespace hrad::methods {
 using namespace hrad::hierarchy;
 using namespace hrad::dm;
 
@@ -52,4 +52,4 @@ DiscontinuitySet selectDisplaySegments(const Scene& scene, const DiscontinuitySe
     return out;
 }
 
-}  // namespace hrad
+}  // namespace hrad::methods

@@ -18,7 +18,7 @@
 #include <algorithm>
 #include <chrono>
 
-namespace hrad {
+namespace hrad::methods {
 using namespace hrad::hierarchy;
 using namespace hrad::dm;
 
@@ -327,4 +327,4 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     return out;
 }
 
-}  // namespace hrad
+}  // namespace hrad::methods

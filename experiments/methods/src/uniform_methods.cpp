@@ -26,6 +26,13 @@ std::size_t memoryLimitBytes(const MethodOptions& o) {
                : std::size_t(b);
 }
 
+/// A uniform-mesh method's result: its solution and no other file.
+MethodResult solutionOnly(MeshSolution s) {
+    MethodResult r;
+    r.solution = std::move(s);
+    return r;
+}
+
 }  // namespace
 MethodResult runUniform(const MethodOptions& o, const Scene& scene, const Visibility& vis,
                         const Snapshot&, const ProgressCallback& progress) {
@@ -38,7 +45,7 @@ MethodResult runUniform(const MethodOptions& o, const Scene& scene, const Visibi
     u.solver = o.solver;
     if (o.tolerance > 0) u.solver.tolerance = o.tolerance;
     u.solver.maxIterations = o.maxIterations;
-    return {solveUniform(scene, vis, u, progress), {}, {}, {}};
+    return solutionOnly(solveUniform(scene, vis, u, progress));
 }
 
 MethodResult runProgressive(const MethodOptions& o, const Scene& scene, const Visibility& vis,
@@ -50,7 +57,7 @@ MethodResult runProgressive(const MethodOptions& o, const Scene& scene, const Vi
     p.shooting.quadratureOrder = o.quadratureOrder;
     p.shooting.shadowRays = o.shadowRays;
     p.shooting.callbackEvery = snapshot ? o.snapshotEvery : 0;
-    return {solveProgressive(scene, vis, p, snapshot, progress), {}, {}, {}};
+    return solutionOnly(solveProgressive(scene, vis, p, snapshot, progress));
 }
 
 MethodResult runAdaptive(const MethodOptions& o, const Scene& scene, const Visibility& vis,
@@ -63,7 +70,7 @@ MethodResult runAdaptive(const MethodOptions& o, const Scene& scene, const Visib
     if (o.tolerance > 0) a.tolerance = o.tolerance;
     a.maxIterations = o.maxIterations;
     a.memoryLimit = memoryLimitBytes(o);
-    return {solveAdaptive(scene, vis, a, snapshot, progress), {}, {}, {}};
+    return solutionOnly(solveAdaptive(scene, vis, a, snapshot, progress));
 }
 
 }  // namespace hrad::methods

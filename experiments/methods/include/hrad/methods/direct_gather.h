@@ -33,8 +33,10 @@
 #include <vector>
 
 namespace hrad {
-
 class Visibility;
+}
+
+namespace hrad::methods {
 
 /// What a gather spent: rays cast, and the emitter links met by class.
 struct DirectGatherCounts {
@@ -81,4 +83,4 @@ class DirectGather {
     std::map<int, PolygonSampler> samplers_;  ///< per emitter patch
 };
 
-}  // namespace hrad
+}  // namespace hrad::methods

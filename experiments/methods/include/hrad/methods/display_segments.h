@@ -18,9 +18,11 @@
 
 #include <cstdint>
 
-namespace hrad {
+namespace hrad::hierarchy {
+class HierarchicalSolver;
+}
 
-class hierarchy::HierarchicalSolver;
+namespace hrad::methods {
 
 struct DisplaySegmentCounts {
     std::int64_t kept = 0;
@@ -33,4 +35,4 @@ dm::DiscontinuitySet selectDisplaySegments(const Scene& scene, const dm::Discont
                                            const hierarchy::HierarchicalSolver& solver, double jump,
                                            DisplaySegmentCounts& counts);
 
-}  // namespace hrad
+}  // namespace hrad::methods

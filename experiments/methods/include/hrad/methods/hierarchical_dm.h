@@ -38,8 +38,10 @@
 #include <nlohmann/json.hpp>
 
 namespace hrad {
-
 class Visibility;
+}
+
+namespace hrad::methods {
 
 struct HierarchicalDMOptions {
     /// The hierarchy below the discontinuity splits (same defaults as
@@ -170,4 +172,4 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                                          const HierarchicalDMOptions& options = {},
                                          const hierarchy::HierarchicalPassCallback& onPass = {});
 
-}  // namespace hrad
+}  // namespace hrad::methods
