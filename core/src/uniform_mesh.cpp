@@ -3,7 +3,6 @@
 // welded across patches so that vertex reconstruction has no cracks.
 #include <hrad/core/error.h>
 #include <hrad/core/log.h>
-#include <hrad/core/sampling.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/core/vertex_weld.h>
 

@@ -3,10 +3,8 @@
 #include <hrad/core/vertex_weld.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
-#include <numeric>
 #include <unordered_map>
 
 namespace hrad::dm {

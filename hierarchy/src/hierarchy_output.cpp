@@ -2,7 +2,6 @@
 // MeshSolution, the links as line cells, and the run's statistics.
 #include <hrad/core/peak_memory.h>
 #include <hrad/core/polygon.h>
-#include <hrad/core/sampling.h>
 #include <hrad/core/uniform_mesh.h>
 #include <hrad/core/vertex_weld.h>
 #include <hrad/hierarchy/hierarchy_state.h>

@@ -91,7 +91,7 @@ TEST(PointsOnEdges, AgreesWithTheBruteForceSearchAcrossEdgeLengths) {
         pts.push_back(a);
         eb.push_back(std::uint32_t(pts.size()));
         pts.push_back(b);
-        for (int k = 0; k < 3; ++k) {  // on the edge, off it by 0.5 tol, by 2 tol
+        for (int k = 0; k < 3; ++k) {              // on the edge, off it by 0.5 tol, by 2 tol
             const double t = 0.05 + 0.9 * u(rng);  // > tol from the ends
             const Vec3 side = glm::normalize(glm::cross(dir, Vec3(0.3, 0.7, 0.1)));
             pts.push_back(a + t * (b - a) + (k == 0 ? 0.0 : k == 1 ? 0.5 * tol : 2.0 * tol) * side);
