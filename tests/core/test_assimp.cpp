@@ -73,9 +73,9 @@ std::string ply(const std::vector<Face>& faces, bool binary) {
                 put(&k, 4);
             }
         } else {
-            s += std::to_string(f.v.size());
-            for (std::size_t i = 0; i < f.v.size(); ++i) s += " " + std::to_string(first + i);
-            s += "\n";
+            s += fmt::format("{}", f.v.size());
+            for (std::size_t i = 0; i < f.v.size(); ++i) s += fmt::format(" {}", first + i);
+            s += '\n';
         }
         first += int(f.v.size());
     }
