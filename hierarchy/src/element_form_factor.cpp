@@ -108,10 +108,25 @@ struct Integrator {
         return 0.5 * glm::length(glm::cross(b - a, c - a));
     }
     static double area4(const Vec3* v) { return area3(v[0], v[1], v[2]) + area3(v[0], v[2], v[3]); }
+    /// The centre sample of quadRule on quad v: the vertex mean m on a
+    /// parallelogram (within rounding of its size); elsewhere the point
+    /// that makes the rule exact for linear functions, m + 3/2 (g - m) for
+    /// the area centroid g (the corners weigh as their mean, a third). At
+    /// m itself the rule is first-order on a trapezoid: errors up to 1.9%
+    /// on cells that isFar accepts.
+    static Vec3 quadCentre(const Vec3* v) {
+        const Vec3 m = 0.25 * (v[0] + v[1] + v[2] + v[3]);
+        const double a1 = area3(v[0], v[1], v[2]), a2 = area3(v[0], v[2], v[3]);
+        if (!(a1 + a2 > 0.0)) return m;
+        const Vec3 g = (a1 * (v[0] + v[1] + v[2]) + a2 * (v[0] + v[2] + v[3])) / (3.0 * (a1 + a2));
+        const Vec3 d = g - m, diag = v[2] - v[0];
+        if (glm::dot(d, d) <= 1e-18 * glm::dot(diag, diag)) return m;
+        return m + 1.5 * d;
+    }
 
     double quad(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
         if (depth >= maxDepth || isFar(v, 4)) return est;
-        const Vec3 c = 0.25 * (v[0] + v[1] + v[2] + v[3]);
+        const Vec3 c = quadCentre(v);  // where fc was sampled
         // The four edge midpoints and the four quarters' centres, in one batch.
         Vec3 pts[8] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[3]),
                        0.5 * (v[3] + v[0])};
@@ -120,7 +135,7 @@ struct Integrator {
                                {m[0], v[1], m[1], c},
                                {c, m[1], v[2], m[2]},
                                {m[3], c, m[2], v[3]}};
-        for (int i = 0; i < 4; ++i) pts[4 + i] = 0.25 * (kv[i][0] + kv[i][1] + kv[i][2] + kv[i][3]);
+        for (int i = 0; i < 4; ++i) pts[4 + i] = quadCentre(kv[i]);
         double fp[8];
         f(pts, 8, fp);
         const double* fm = fp;
@@ -232,7 +247,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         }
     };
     if (k == 4) {
-        const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], 0.25 * (r[0] + r[1] + r[2] + r[3])};
+        const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], Integrator::quadCentre(r.data())};
         double bf[5];
         baseSamples(bpts, 5, bf);
         const double fv[4] = {bf[0], bf[1], bf[2], bf[3]};
@@ -241,9 +256,8 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         out.samples[4] = fc;
         out.sampleCount = 5;
         {
-            const Vec3 pts[5] = {r[0], r[1], r[2], r[3], 0.25 * (r[0] + r[1] + r[2] + r[3])};
             const double vals[5] = {fv[0], fv[1], fv[2], fv[3], fc};
-            out.gradient = fitGradient(pts, vals);
+            out.gradient = fitGradient(bpts, vals);
         }
         area = Integrator::area4(r.data());
         const double est = Integrator::quadRule(area, fv, fc);

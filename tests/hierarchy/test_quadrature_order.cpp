@@ -60,50 +60,74 @@ double polygonDistance(Vec3 x, const Poly& p, Vec3 n) {
     return inside ? std::abs(h) : best;
 }
 
+/// The base rule's worst relative error over 200 receiver quads (squares
+/// for jitter 0, irregular convex quads else) of radius 0.1 to 3, relative
+/// to a random quad source of radius 1, at `ratio` times their radius from
+/// it, facing it at random angles.
+double worstBaseRuleError(Rng& rng, double ratio, double jitter) {
+    double worst = 0.0;
+    int n = 0;
+    while (n < 200) {
+        const Vec3 ns = randomUnit(rng);
+        const Poly S = randomQuad(rng, Vec3(0.0), 1.0, ns);
+        const Vec3 dir = glm::normalize(randomUnit(rng) + 1.2 * ns);
+        const double rr = std::pow(10.0, -1.0 + 1.5 * rng.uniform());
+        // The cell's centre at distance ratio * its radius from S.
+        Vec3 c = dir;
+        const Vec3 nr = -glm::normalize(randomUnit(rng) * 0.8 + dir);
+        Poly R = randomQuad(rng, Vec3(0.0), rr, nr, jitter);
+        double radius = 0.0;
+        for (const Vec3& v : R) radius = std::max(radius, glm::length(v));
+        double lo = 0.0, hi = 100.0;
+        for (int it = 0; it < 60; ++it) {
+            const double m = 0.5 * (lo + hi);
+            (polygonDistance(m * dir, S, ns) < ratio * radius ? lo : hi) = m;
+        }
+        c = hi * dir;
+        for (Vec3& v : R) v += c;
+        // Both in front of each other, the source wholly above the
+        // receiver's tangent plane and the receiver above the source's.
+        bool ok = true;
+        for (const Vec3& v : R) ok = ok && glm::dot(v - S[0], ns) > 0.0;
+        for (const Vec3& v : S) ok = ok && glm::dot(v - R[0], nr) > 0.0;
+        if (!ok) continue;
+        const double base = elementFormFactor(R, nr, S, ns, 1.0, 0).mean;
+        const double ref = elementFormFactor(R, nr, S, ns, 1e-10, 6).mean;
+        if (!(ref > 0.0)) continue;
+        worst = std::max(worst, std::abs(base - ref) / ref);
+        ++n;
+    }
+    return worst;
+}
+
 }  // namespace
 
 TEST(QuadratureOrder, BaseRuleOnSquaresIsWithinTheFourthPowerOfTheDistanceRatio) {
-    // Squares of radius 0.1 to 3 (relative to a random quad source of radius
-    // 1) at ratio times their radius from it, facing it at random angles.
     Rng rng(7);
     const double ratios[] = {2, 3, 4, 5, 6, 8, 10, 14};
     for (double ratio : ratios) {
-        double worst = 0.0;
-        int n = 0;
-        while (n < 200) {
-            const Vec3 ns = randomUnit(rng);
-            const Poly S = randomQuad(rng, Vec3(0.0), 1.0, ns);
-            const Vec3 dir = glm::normalize(randomUnit(rng) + 1.2 * ns);
-            const double rr = std::pow(10.0, -1.0 + 1.5 * rng.uniform());
-            // The cell's centre at distance ratio * its radius from S.
-            Vec3 c = dir;
-            const Vec3 nr = -glm::normalize(randomUnit(rng) * 0.8 + dir);
-            Poly R = randomQuad(rng, Vec3(0.0), rr, nr, 0.0);
-            double radius = 0.0;
-            for (const Vec3& v : R) radius = std::max(radius, glm::length(v));
-            double lo = 0.0, hi = 100.0;
-            for (int it = 0; it < 60; ++it) {
-                const double m = 0.5 * (lo + hi);
-                (polygonDistance(m * dir, S, ns) < ratio * radius ? lo : hi) = m;
-            }
-            c = hi * dir;
-            for (Vec3& v : R) v += c;
-            // Both in front of each other, the source wholly above the
-            // receiver's tangent plane and the receiver above the source's.
-            bool ok = true;
-            for (const Vec3& v : R) ok = ok && glm::dot(v - S[0], ns) > 0.0;
-            for (const Vec3& v : S) ok = ok && glm::dot(v - R[0], nr) > 0.0;
-            if (!ok) continue;
-            const double base = elementFormFactor(R, nr, S, ns, 1.0, 0).mean;
-            const double ref = elementFormFactor(R, nr, S, ns, 1e-10, 6).mean;
-            if (!(ref > 0.0)) continue;
-            worst = std::max(worst, std::abs(base - ref) / ref);
-            ++n;
-        }
+        const double worst = worstBaseRuleError(rng, ratio, 0.0);
         std::printf(
             "[ order ] ratio %5.1f: base rule worst relative error %.3e (x ratio^4 = %.3f)\n",
             ratio, worst, worst * std::pow(ratio, 4));
         // Measured 0.53 to 0.95 times ratio^-4 on squares.
         EXPECT_LE(worst, std::pow(ratio, -4.0)) << "ratio " << ratio;
+    }
+}
+
+TEST(QuadratureOrder, BaseRuleOnIrregularQuadsIsExactForLinearVariation) {
+    // Centred on the vertex mean, the rule was first-order on quads that
+    // are not parallelograms: 1.9% error at ratio 10 (isFar's threshold for
+    // the default tolerance). Centred to be exact for linear functions its
+    // error falls at least as ratio^-2 (measured 0.03 to 0.07 times it).
+    Rng rng(11);
+    const double ratios[] = {4, 10, 30};
+    for (double ratio : ratios) {
+        const double worst = worstBaseRuleError(rng, ratio, 0.6);
+        std::printf(
+            "[ order ] irregular, ratio %5.1f: base rule worst relative error %.3e (x ratio^2 = "
+            "%.3f)\n",
+            ratio, worst, worst * ratio * ratio);
+        EXPECT_LE(worst, 0.15 * std::pow(ratio, -2.0)) << "ratio " << ratio;
     }
 }
