@@ -134,15 +134,21 @@ struct Evaluator {
     Scratch& sc;
 
     /// Shadow-ray visibility of the pair: the visible fraction, its class
-    /// and whether the shaft proved it unoccluded.
+    /// and whether the shaft proved it unoccluded. `inheritedEmpty`: an
+    /// ancestor pair's shaft, which holds this pair's, was found empty (it
+    /// counts as a culled shaft test).
     double visibility(int p, int q, Vec3 np, Vec3 nq, std::uint8_t& cls, std::uint32_t& nrays,
-                      bool& shaftEmpty) {
+                      bool inheritedEmpty, bool& shaftEmpty) {
         const int pp = st.tree.patch(p), pq = st.tree.patch(q);
         shaftEmpty = false;
         if (st.opts.shaftCulling || st.opts.bounds == BoundVariant::Conservative) {
-            buildShaft(sc.R, sc.S, st.shaftBuildTol, sc.shaft);
             ++sc.shaftTests;
-            shaftEmpty = !st.bvh.mayBlock(sc.shaft, pp, pq);
+            if (inheritedEmpty) {
+                shaftEmpty = true;
+            } else {
+                buildShaft(sc.R, sc.S, st.shaftBuildTol, sc.shaft);
+                shaftEmpty = !st.bvh.mayBlock(sc.shaft, pp, pq);
+            }
             if (shaftEmpty) ++sc.shaftCulled;
         }
         if ((shaftEmpty && st.opts.shaftCulling) || st.opts.shadowRays <= 0) {
@@ -285,7 +291,8 @@ struct Evaluator {
 
         std::uint8_t cls = 0;
         bool shaftEmpty = false;
-        x.frac = visibility(p, q, np, nq, cls, nrays, shaftEmpty);
+        x.frac = visibility(p, q, np, nq, cls, nrays, c.shaftEmpty != 0, shaftEmpty);
+        c.shaftEmpty = shaftEmpty ? 1 : 0;
         const double frac = x.frac;
         double& loP = x.loP;
         double& hiP = x.hiP;
@@ -561,12 +568,14 @@ std::size_t HierarchyState::refinePass() {
                                       for (int k = 0; k < tree.childCount(c.p); ++k, ++o) {
                                           children[o].p = f + k;
                                           children[o].q = c.q;
+                                          children[o].shaftEmpty = c.shaftEmpty;
                                       }
                                   } else if (dec[i] == LinkDecision::SplitQ) {
                                       const int f = tree.firstChild(c.q);
                                       for (int k = 0; k < tree.childCount(c.q); ++k, ++o) {
                                           children[o].p = c.p;
                                           children[o].q = f + k;
+                                          children[o].shaftEmpty = c.shaftEmpty;
                                       }
                                   } else if (dec[i] == LinkDecision::SplitBoth) {
                                       // Each pair of children once, and each

@@ -35,6 +35,9 @@ struct Interaction {
     float gPu = 0.f, gPv = 0.f, gQu = 0.f, gQv = 0.f;
     std::uint8_t vis = 0;
     std::uint8_t evaluated = 0;
+    /// The shaft of this pair or of an ancestor pair held no other patch:
+    /// nor does this pair's, which lies inside it (refinement.cpp).
+    std::uint8_t shaftEmpty = 0;
 };
 
 /// SplitBoth: a cluster's link with itself opens into the links among its
