@@ -1,5 +1,6 @@
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
+#include <hrad/core/lambert_kernel.h>
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/weighted_visibility.h>
@@ -300,7 +301,10 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         } else {
             t.polygon(s, poly);
             sn = st.frame(s).n;
-            F = pointPolygonFormFactor(x, n, poly, sn, st.isTwoSided(s));
+            // One-sided: core's SIMD kernel (no atan2); two-sided: the
+            // reference form, which takes either side.
+            F = st.isTwoSided(s) ? pointPolygonFormFactor(x, n, poly, sn, true)
+                                 : lambertFormFactor(LambertSource(poly, sn), x, n);
         }
         if (!(F > 0.0)) return;
         if (!t.isLeaf(s) && F > descendFactor) {
