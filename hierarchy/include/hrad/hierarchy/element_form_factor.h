@@ -3,7 +3,9 @@
 // algorithms"), with the range of the values it sampled. The rule takes the
 // receiver's corners and centre (weights 1/12 per corner and 2/3 at the
 // centre for a quad, which integrates cubics but x^2 y^2 exactly on a
-// parallelogram; 1/12 and 3/4 for a triangle, exact for quadratics), and
+// parallelogram, and linear functions on any quad, whose centre sample is
+// then placed off the vertex mean; 1/12 and 3/4 for a triangle, exact for
+// quadratics), and
 // splits the receiver into quarters where it is close to the source compared
 // with its size, until two levels agree. The samples double as the estimated
 // bounds of Lischinski et al. 1994 (Lambert's exact value at the receiver's
