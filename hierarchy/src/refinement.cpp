@@ -56,6 +56,13 @@ Vec3 limitSlope(Vec3 g, std::span<const Vec3> poly, Vec3 c, double F) {
     return reach > cap ? g * (cap / reach) : g;
 }
 
+/// The loosest relative tolerance an oracle's allowance may give a link's
+/// quadrature. The rule stops where two levels agree, an estimate of its
+/// error that fails at loose tolerances: uncapped, sampled links of the
+/// Cornell box erred by up to 5.7 times their allowance, at 1e-2 by at
+/// most 1.3 times (test_quadrature_allowance.cpp).
+constexpr double kMaxQuadratureTolerance = 1e-2;
+
 struct Scratch {
     std::vector<Vec3> R, S;
     Shaft shaft;
@@ -127,15 +134,21 @@ struct Evaluator {
     Scratch& sc;
 
     /// Shadow-ray visibility of the pair: the visible fraction, its class
-    /// and whether the shaft proved it unoccluded.
+    /// and whether the shaft proved it unoccluded. `inheritedEmpty`: an
+    /// ancestor pair's shaft, which holds this pair's, was found empty (it
+    /// counts as a culled shaft test).
     double visibility(int p, int q, Vec3 np, Vec3 nq, std::uint8_t& cls, std::uint32_t& nrays,
-                      bool& shaftEmpty) {
+                      bool inheritedEmpty, bool& shaftEmpty) {
         const int pp = st.tree.patch(p), pq = st.tree.patch(q);
         shaftEmpty = false;
         if (st.opts.shaftCulling || st.opts.bounds == BoundVariant::Conservative) {
-            buildShaft(sc.R, sc.S, st.shaftBuildTol, sc.shaft);
             ++sc.shaftTests;
-            shaftEmpty = !st.bvh.mayBlock(sc.shaft, pp, pq);
+            if (inheritedEmpty) {
+                shaftEmpty = true;
+            } else {
+                buildShaft(sc.R, sc.S, st.shaftBuildTol, sc.shaft);
+                shaftEmpty = !st.bvh.mayBlock(sc.shaft, pp, pq);
+            }
             if (shaftEmpty) ++sc.shaftCulled;
         }
         if ((shaftEmpty && st.opts.shaftCulling) || st.opts.shadowRays <= 0) {
@@ -278,7 +291,8 @@ struct Evaluator {
 
         std::uint8_t cls = 0;
         bool shaftEmpty = false;
-        x.frac = visibility(p, q, np, nq, cls, nrays, shaftEmpty);
+        x.frac = visibility(p, q, np, nq, cls, nrays, c.shaftEmpty != 0, shaftEmpty);
+        c.shaftEmpty = shaftEmpty ? 1 : 0;
         const double frac = x.frac;
         double& loP = x.loP;
         double& hiP = x.hiP;
@@ -304,15 +318,27 @@ struct Evaluator {
         // the smaller element (the kernel is smoother over it).
         double F = 0.0;
         if (frac > 0.0) {
+            // Relative to the five-sample estimate, the looser of the
+            // quadrature's own tolerance and the error the oracle's
+            // acceptance covers (on the unoccluded factor, which the
+            // visible fraction scales), but never looser than
+            // kMaxQuadratureTolerance; and only for elements whose
+            // bounding spheres are apart. Where they meet (a contact, an
+            // element that crosses the other's plane) the kernel peaks
+            // between the samples: both the sampled range and the rule's
+            // two-level error estimate can miss it by half.
+            double tol = o.quadratureTolerance;
+            const double gap =
+                glm::length(t.centroid(p) - t.centroid(q)) - st.nodeRadius(p) - st.nodeRadius(q);
+            if (x.Fest > 0.0 && gap > 0.0) {
+                const double allowance = O::quadratureAllowance(x) / frac;
+                tol = std::max(tol, std::min(kMaxQuadratureTolerance, allowance / x.Fest));
+            }
             if (overP) {
-                F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth,
-                                      &bp)
-                        .mean;
+                F = elementFormFactor(sc.R, np, sc.S, nq, tol, o.quadratureDepth, &bp).mean;
             } else {
-                F = elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, o.quadratureDepth,
-                                      &bq)
-                        .mean *
-                    Aq / Ap;
+                F = elementFormFactor(sc.S, nq, sc.R, np, tol, o.quadratureDepth, &bq).mean * Aq /
+                    Ap;
             }
             F *= frac;
         }
@@ -542,12 +568,14 @@ std::size_t HierarchyState::refinePass() {
                                       for (int k = 0; k < tree.childCount(c.p); ++k, ++o) {
                                           children[o].p = f + k;
                                           children[o].q = c.q;
+                                          children[o].shaftEmpty = c.shaftEmpty;
                                       }
                                   } else if (dec[i] == LinkDecision::SplitQ) {
                                       const int f = tree.firstChild(c.q);
                                       for (int k = 0; k < tree.childCount(c.q); ++k, ++o) {
                                           children[o].p = c.p;
                                           children[o].q = f + k;
+                                          children[o].shaftEmpty = c.shaftEmpty;
                                       }
                                   } else if (dec[i] == LinkDecision::SplitBoth) {
                                       // Each pair of children once, and each
