@@ -4,6 +4,7 @@
 #include <hrad/core/mgf_loader.h>
 #include <hrad/core/obj_loader.h>
 #include <hrad/core/scene_file.h>
+#include <hrad/core/two_sided.h>
 
 #include <toml++/toml.h>
 
@@ -232,7 +233,9 @@ SceneSource loadSceneFile(const std::filesystem::path& path, const SceneLoadOpti
     return src;
 }
 
-SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOptions& load) {
+namespace {
+
+SceneSource loadDeclared(const std::string& nameOrPath, const SceneLoadOptions& load) {
     if (isBuiltinScene(nameOrPath)) return {builtinScene(nameOrPath), {}, {}};
     const std::filesystem::path p(nameOrPath);
     const std::string ext = p.extension().string();
@@ -253,6 +256,14 @@ SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOption
                      fmt::format("unknown scene format: expected .obj, .mgf, .toml or one "
                                  "read through Assimp ({})",
                                  fmt::join(assimpExtensions(), ", ")));
+}
+
+}  // namespace
+
+SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOptions& load) {
+    SceneSource src = loadDeclared(nameOrPath, load);
+    if (load.splitSides) splitTwoSidedSurfaces(src.scene);
+    return src;
 }
 
 }  // namespace hrad

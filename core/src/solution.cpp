@@ -366,7 +366,7 @@ PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
     pd.connectivity = sol.corners;
 
     std::vector<Color> emission(n), reflectance(n);
-    std::vector<double> patchId(n), level(n, 0.0), area(n), objectId(n);
+    std::vector<double> patchId(n), level(n, 0.0), area(n), objectId(n), side(n);
     std::vector<std::string> object(n);
     for (std::size_t e = 0; e < n; ++e) {
         const int p = sol.patch[e];
@@ -376,6 +376,7 @@ PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
         emission[e] = m.exitance();
         reflectance[e] = m.reflectance;
         patchId[e] = p;
+        side[e] = scene.patches[p].back ? 1.0 : 0.0;
         if (e < sol.level.size()) level[e] = sol.level[e];
         area[e] = e < sol.area.size() ? sol.area[e] : polygonArea(sol.polygon(e));
     }
@@ -384,6 +385,8 @@ PolyData toPolyData(const Scene& scene, const MeshSolution& sol) {
     pd.cellData.push_back(DataArray::colors("emission", emission));
     pd.cellData.push_back(DataArray::colors("reflectance", reflectance));
     pd.cellData.push_back(DataArray::scalar("patch_id", std::move(patchId)));
+    // 1 on the back of a two-sided surface (its own patch, splitTwoSidedSurfaces).
+    pd.cellData.push_back(DataArray::scalar("side", std::move(side)));
     pd.cellData.push_back(DataArray::scalar("level", std::move(level)));
     pd.cellData.push_back(DataArray::scalar("area", std::move(area)));
     // The object (OBJ o/g, MGF o path "desk/drawer") of each cell; -1 and ""

@@ -1,5 +1,6 @@
 // The only translation unit that talks to Embree.
 #include <hrad/core/error.h>
+#include <hrad/core/two_sided.h>
 #include <hrad/core/visibility.h>
 
 #include <embree3/rtcore.h>
@@ -12,7 +13,9 @@ namespace hrad {
 namespace {
 
 /// Intersection context extended with the patches each ray must ignore: its
-/// own source and receiver (Embree passes the context to the filter).
+/// own source and receiver (Embree passes the context to the filter), as
+/// surfaces: the two sides of a two-sided surface are one triangle set, of
+/// the front patch's id, so a ray never meets its own point's other side.
 struct IgnoreContext {
     RTCIntersectContext base;
     const int* triPatch;
@@ -40,7 +43,9 @@ void embreeError(void*, RTCError code, const char* str) {
 struct Visibility::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
-    std::vector<int> triPatch;
+    std::vector<int> triPatch;  ///< per triangle: its patch (the front of a two-sided pair)
+    std::vector<int> surface;   ///< per patch: surfaceOf(), the patch its triangles carry
+    int surfaceOf(int p) const { return p >= 0 ? surface[p] : p; }
     // Embree works in single precision, whose products overflow near 1e19
     // and underflow near 1e-19: every point is handed to it as
     // (p - centre) * scale, which maps the scene into the unit ball whatever
@@ -102,9 +107,14 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()), sc
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION | RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
-    // Patches are convex: a fan of triangles each, in the unit-ball frame.
+    // Patches are convex: a fan of triangles each, in the unit-ball frame;
+    // the back of a two-sided surface shares its front's triangles.
+    impl_->surface.resize(scene.patches.size());
+    for (std::size_t pi = 0; pi < scene.patches.size(); ++pi)
+        impl_->surface[pi] = hrad::surfaceOf(scene, int(pi));
     std::size_t nv = 0, nt = 0;
     for (const Patch& p : scene.patches) {
+        if (p.back) continue;
         nv += p.vertices.size();
         nt += p.vertices.size() - 2;
     }
@@ -120,6 +130,7 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()), sc
     std::size_t t = 0;
     for (std::size_t pi = 0; pi < scene.patches.size(); ++pi) {
         const Patch& p = scene.patches[pi];
+        if (p.back) continue;
         for (std::size_t k = 0; k < p.vertices.size(); ++k) {
             const Vec3 u = impl_->toUnit(p.vertices[k]);
             vb[3 * (base + k) + 0] = float(u.x);
@@ -202,8 +213,8 @@ void Visibility::occluded(std::span<const SegmentQuery> queries,
             // Shorter than both offsets together: nothing can lie between.
             degenerate[i] = glm::length(q.to - q.from) <= 2 * epsilon_;
             if (degenerate[i]) rays[i].tnear = rays[i].tfar = 0.5f;
-            ignore[2 * i] = q.fromPatch;
-            ignore[2 * i + 1] = q.toPatch;
+            ignore[2 * i] = impl_->surfaceOf(q.fromPatch);
+            ignore[2 * i + 1] = impl_->surfaceOf(q.toPatch);
         }
         IgnoreContext ctx;
         rtcInitIntersectContext(&ctx.base);
@@ -254,7 +265,8 @@ RayHit Visibility::intersect(Vec3 origin, Vec3 dir, int ignore, double tMax) con
     rh.ray.flags = 0;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    int ign[2] = {ignore, ignore};
+    const int ignoreSurface = impl_->surfaceOf(ignore);
+    int ign[2] = {ignoreSurface, ignoreSurface};
     IgnoreContext ctx;
     rtcInitIntersectContext(&ctx.base);
     ctx.base.filter = ignoreFilter;
@@ -271,6 +283,7 @@ RayHit Visibility::intersect(Vec3 origin, Vec3 dir, int ignore, double tMax) con
     const Patch& p = scene_.patches[h.patch];
     const Vec3 n = p.frame.n;
     const double denom = glm::dot(dir, n);
+    if (p.twin >= 0 && denom > 0) h.patch = p.twin;  // the side facing the ray
     if (std::abs(denom) > 0) {
         const double t = glm::dot(p.frame.origin - origin, n) / denom;
         if (std::isfinite(t) && t > 0) h.t = t;

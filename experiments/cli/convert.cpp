@@ -34,7 +34,9 @@ int runConvert(const ConvertState& st) {
     const std::string ext = lower(out.extension().string());
     if (ext != ".obj" && ext != ".mgf")
         throw Error(fmt::format("{}: unknown output format: expected .obj or .mgf", st.out));
-    const SceneSource src = loadSceneSource(st.in, st.load);
+    SceneLoadOptions declared = st.load;  // two-sided materials as written
+    declared.splitSides = false;
+    const SceneSource src = loadSceneSource(st.in, declared);
     const Scene& scene = src.scene;
     const std::string comment = fmt::format("converted by hrad convert from {}", st.in);
 

@@ -19,7 +19,9 @@ struct InfoState {
 };
 
 int runInfo(const InfoState& st) {
-    const SceneSource src = loadSceneSource(st.scene, st.load);
+    SceneLoadOptions declared = st.load;  // two-sided materials as written
+    declared.splitSides = false;
+    const SceneSource src = loadSceneSource(st.scene, declared);
     const Scene& s = src.scene;
 
     std::vector<int> patchesPerMaterial(s.materials.size(), 0);

@@ -62,7 +62,7 @@ std::string readBytes(const fs::path& file) {
 
 /// The cell arrays that toPolyData() derives from the scene, not the solution.
 bool derivedFromScene(const std::string& name) {
-    return name == "emission" || name == "reflectance";
+    return name == "emission" || name == "reflectance" || name == "side";
 }
 
 const DataArray* findArray(const std::vector<DataArray>& arrays, const std::string& name) {

@@ -17,7 +17,9 @@ struct Material {
     std::string name;
     Color reflectance{0.0};  ///< diffuse reflectance, each channel in [0,1)
     Color emission{0.0};     ///< emitted radiance Le (W/sr/m^2)
-    bool twoSided = false;   ///< surfaces are one-sided unless set
+    /// Surfaces are one-sided unless set. A scene prepared for solving has
+    /// none: splitTwoSidedSurfaces() gives each side its own patch.
+    bool twoSided = false;
 
     Color exitance() const { return kPi * emission; }
     bool isEmitter() const { return emission.x > 0 || emission.y > 0 || emission.z > 0; }
@@ -36,6 +38,11 @@ struct Patch {
     int group = -1;       ///< index into Scene::groups (OBJ o/g name)
     int sourceLine = 0;   ///< line of the OBJ face it came from
     int sourceFile = -1;  ///< index into Scene::files
+    /// The other side of a two-sided surface (splitTwoSidedSurfaces()): the
+    /// patch back to back with this one, or -1. `back` marks the side added
+    /// for the surface's back.
+    int twin = -1;
+    bool back = false;
 
     Vec3 normal() const { return frame.n; }
 };

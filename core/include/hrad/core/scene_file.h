@@ -43,10 +43,15 @@ struct SceneLoadOptions {
     /// unset: the scene file's [options] mgf-divisions, else MgfOptions'
     /// default.
     std::optional<int> mgfDivisions;
+    /// Two-sided surfaces as two one-sided patches back to back
+    /// (splitTwoSidedSurfaces), which every method solves; false keeps the
+    /// scene as declared (`hrad info`, `hrad convert`).
+    bool splitSides = true;
 };
 
 /// Load a scene from a name: a built-in scene name, an .obj, .mgf or Assimp
-/// (.ply, ...) file, or a .toml scene file.
+/// (.ply, ...) file, or a .toml scene file. Checked (validateScene), then
+/// its two-sided surfaces split unless `load.splitSides` is false.
 SceneSource loadSceneSource(const std::string& nameOrPath, const SceneLoadOptions& load = {});
 
 SceneSource loadSceneFile(const std::filesystem::path& path, const SceneLoadOptions& load = {});

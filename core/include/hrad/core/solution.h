@@ -84,7 +84,8 @@ class SolutionField {
 Color meanValueInterpolate(std::span<const Vec2> poly, std::span<const Color> values, Vec2 q);
 
 /// mesh.vtp content: leaf polygons, cell data radiosity, emission,
-/// reflectance, patch_id, level, area, object_id (index into Scene::groups, -1 for
+/// reflectance, patch_id, side (1 on the back of a two-sided surface, else
+/// 0), level, area, object_id (index into Scene::groups, -1 for
 /// none), the string array object (the object path) and every extra array;
 /// point data radiosity.
 PolyData toPolyData(const Scene& scene, const MeshSolution& sol);
