@@ -16,8 +16,9 @@ writing PNG and the CSV behind it into the output folder:
  7 hemicube form-factor error against resolution (against Lambert's formula)
  8 error against cost for all methods, Cornell box and a larger room
  9 error bounds: width of [B_lo, B_hi] against the true error per element
-10 error against time on the furnished room for every method (not in the
-   quick set: it solves a 220-polygon room with every method)
+10 error against time on the furnished room for every method, from the sweep
+   experiments/sweeps/furnished_room.toml (not in the quick set: it solves a
+   220-polygon room with every method)
 11 radiosity textures (bicubic) against vertex colours at equal rendering cost
 12 clustering's cost: time and links against input polygons, log-log, with
    and without clustering, on generated rooms and offices from 10^3 to 10^5
@@ -552,37 +553,31 @@ def fig9(f):
     f.save(fig, "bounds.png")
 
 
-FURNISHED_ROOM = SCENES / "furnished_room.toml"
-FURNISHED_ROOM_REFERENCE = (Path(__file__).resolve().parent.parent / "tests" / "data"
-                            / "furnished_room_reference.csv")
-
-
 def fig10(f):
     """Error against time on the furnished room for every method, each at a
     few settings from coarse to fine, judged against the room's committed
-    path-traced reference (tests/data/furnished_room_reference.csv)."""
-    dm = f.args.dm_method
-    runs = {
-        "uniform": [{"max-edge-relative": e} for e in (0.06, 0.04, 0.025)],
-        "progressive": [{"max-edge-relative": e} for e in (0.06, 0.04, 0.025)],
-        "adaptive": [{"max-elements": n} for n in (2000, 4000, 8000)],
-        "hierarchical": [{"bounds-epsilon": e} for e in (2e-3, 2e-4, 2e-5)],
-        dm: [{"bounds-epsilon": e} for e in (2e-3, 2e-4, 2e-5)],
-    }
+    path-traced reference (tests/data/furnished_room_reference.csv), from the
+    sweep experiments/sweeps/furnished_room.toml."""
+    import sweep
+    spec = sweep.load_sweep(Path(__file__).resolve().parent / "sweeps" / "furnished_room.toml")
+    data = f.out / "fig10_furnished_room_runs.csv"
+    if f.args.furnished_csv and not data.exists():
+        shutil.copyfile(f.args.furnished_csv, data)
+    sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
+    f.files.append(data)
+    metric = spec.get("metric", ERROR)
     rows = []
-    for method, settings in runs.items():
-        for i, opts in enumerate(settings):
-            opts = dict(opts, render="none")
-            s, _ = f.solve(str(FURNISHED_ROOM), method, f"{method}_{i}", opts,
-                           reference=str(FURNISHED_ROOM_REFERENCE))
-            rows.append({"method": method,
-                         "setting": ";".join(f"{k}={v}" for k, v in opts.items()),
-                         "elements": s["elements"], "error_l2": error_of(s),
-                         "solve_seconds": s["phases"]["solve"],
-                         "total_seconds": s["phases"]["total"]})
+    for r in hradlib.read_csv(data):
+        if r["status"] != "ok":
+            continue
+        setting = ";".join(f"{k[len('param_'):]}={v}" for k, v in r.items()
+                           if k.startswith("param_") and v != "")
+        rows.append({"method": r["curve"], "setting": setting, "elements": r["elements"],
+                     "error_l2": float(r[metric]), "solve_seconds": float(r["time_solve"]),
+                     "total_seconds": float(r["time_total"])})
     fig, ax = plt.subplots(figsize=(5.6, 4.2))
-    for method in runs:
-        r = [x for x in rows if x["method"] == method]
+    for method in dict.fromkeys(x["method"] for x in rows):
+        r = sorted((x for x in rows if x["method"] == method), key=lambda x: x["solve_seconds"])
         ax.loglog([x["solve_seconds"] for x in r], [x["error_l2"] for x in r], "o-",
                   label=method)
     ax.set_xlabel("solve time (s, wall)")
@@ -791,6 +786,9 @@ def main():
     ap.add_argument("--sweep-csv",
                     help="figure 8 starts from this results CSV of its sweep (cornell.toml, "
                          "quick.toml with --quick) and runs only what it lacks")
+    ap.add_argument("--furnished-csv",
+                    help="figure 10 starts from this results CSV of its sweep "
+                         "(furnished_room.toml) and runs only what it lacks")
     ap.add_argument("--scaling-csv",
                     help="figure 12 starts from this results CSV of its sweep (scaling.toml) "
                          "and runs only what it lacks")

@@ -18,6 +18,11 @@ A sweep file (TOML):
     per_patch = 8                         # sample-points --per-patch
     min_paths = 1024                      # reference --min-paths
     target_error = 0.0                    # reference --target-error
+    # or: reference = "tests/data/x.csv"  # a committed `hrad reference` CSV
+    # (one scene), or reference = false   # no errors
+
+Scene files and a reference CSV are found relative to the repository root
+when they are not where the command runs.
 
     [[run]]                               # one block per curve
     method = "uniform"
@@ -45,6 +50,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import hradlib  # noqa: E402
 
 DEFAULT_METRIC = "reference_error.vertex_non_emitting.luminance.l2"
+ROOT = Path(__file__).resolve().parent.parent
 FIRST_COLUMNS = ["run_id", "status", "curve", "scene", "method"]
 
 
@@ -83,8 +89,9 @@ def load_sweep(path):
     for key in ("options",):
         if not isinstance(sweep.get(key, {}), dict):
             fail(f"{path}: `{key}` must be a table")
-    if not isinstance(sweep.get("reference", {}), (dict, bool)):
-        fail(f"{path}: `reference` must be a table or false")
+    ref = sweep.get("reference", {})
+    if not isinstance(ref, (dict, bool, str)) or ref is True:
+        fail(f"{path}: `reference` must be a table, a CSV file or false")
     if not isinstance(sweep.get("metric", ""), str):
         fail(f"{path}: `metric` must be a string")
     threads = sweep.get("threads", 1)
@@ -104,7 +111,18 @@ def load_sweep(path):
             fail(f"{path}: [[run]] number {i + 1}: `params` must be a table")
         if "scenes" in r:
             check_scenes(path, f"[[run]] number {i + 1}: ", r["scenes"])
+    if isinstance(ref, str):
+        if not in_repository(ref).is_file():
+            fail(f"{path}: reference file '{ref}' not found")
+        if len(sweep["scenes"]) != 1 or any("scenes" in r for r in sweep["run"]):
+            fail(f"{path}: a reference file belongs to one scene: give one in `scenes`")
     return sweep
+
+
+def in_repository(name):
+    """`name` where the command runs, else relative to the repository root."""
+    p = Path(name)
+    return p if p.exists() or p.is_absolute() or not (ROOT / p).exists() else ROOT / p
 
 
 def expand(block):
@@ -134,6 +152,8 @@ def scene_reference(sweep, scene, path, work):
     ref_opts = sweep.get("reference", {})
     if ref_opts is False:
         return None
+    if isinstance(ref_opts, str):
+        return str(in_repository(ref_opts))
     return hradlib.reference(path, Path(work) / "references",
                              per_patch=ref_opts.get("per_patch", 8),
                              min_paths=ref_opts.get("min_paths", 1024),
@@ -148,7 +168,8 @@ def make_references(sweep, work, listing):
     work.mkdir(parents=True, exist_ok=True)
     lines = []
     for scene in sweep["scenes"]:
-        ref = scene_reference(sweep, scene, hradlib.resolve_scene(scene, work), work)
+        ref = scene_reference(sweep, scene,
+                              str(in_repository(hradlib.resolve_scene(scene, work))), work)
         lines.append(f"{scene}\t{ref or ''}\n")
         print(f"reference of {scene}: {ref}", flush=True)
     Path(listing).write_text("".join(lines))
@@ -175,7 +196,7 @@ def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False, w
         print(f"[{n}/{len(todo)}] {rid}", flush=True)
         if dry_run:
             continue
-        path = hradlib.resolve_scene(scene, work)
+        path = str(in_repository(hradlib.resolve_scene(scene, work)))
         if scene not in refs:  # `reference = false`: None, no errors
             refs[scene] = scene_reference(sweep, scene, path, work)
         row = {"run_id": rid, "curve": label, "scene": scene, "method": method}

@@ -46,6 +46,11 @@ def main():
         "params_type.toml": ('scenes = ["cornell"]\n[[run]]\nmethod = "uniform"\nparams = 3\n',
                              "`params` must be a table"),
         "binary.toml": ("scenes = [\"\xff\xfe\"\x00]\n", "not valid TOML"),
+        "reference_missing.toml": ('scenes = ["cornell"]\nreference = "no_such.csv"\n' + run,
+                                   "reference file 'no_such.csv' not found"),
+        "reference_scenes.toml": ('scenes = ["cornell", "furnace"]\n'
+                                  'reference = "tests/data/cornell_reference.csv"\n' + run,
+                                  "belongs to one scene"),
     }
     for name, (text, expect) in cases.items():
         r = sweep(work, name, text)
