@@ -553,18 +553,28 @@ def fig9(f):
     f.save(fig, "bounds.png")
 
 
+def figure_sweep(f, name, csv_name, start_csv=None):
+    """The sweep experiments/sweeps/NAME.toml run into OUT/fig<N>_CSV_NAME
+    (what is not there yet), starting from `start_csv` (the Snakemake
+    workflow's results of the same sweep) when given; returns the sweep and
+    the CSV's path."""
+    import sweep
+    spec = sweep.load_sweep(Path(__file__).resolve().parent / "sweeps" / f"{name}.toml")
+    data = f.out / f"fig{f.number}_{csv_name}"
+    if start_csv and not data.exists():
+        shutil.copyfile(start_csv, data)
+    sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
+    f.files.append(data)
+    return spec, data
+
+
 def fig10(f):
     """Error against time on the furnished room for every method, each at a
     few settings from coarse to fine, judged against the room's committed
     path-traced reference (tests/data/furnished_room_reference.csv), from the
     sweep experiments/sweeps/furnished_room.toml."""
-    import sweep
-    spec = sweep.load_sweep(Path(__file__).resolve().parent / "sweeps" / "furnished_room.toml")
-    data = f.out / "fig10_furnished_room_runs.csv"
-    if f.args.furnished_csv and not data.exists():
-        shutil.copyfile(f.args.furnished_csv, data)
-    sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
-    f.files.append(data)
+    spec, data = figure_sweep(f, "furnished_room", "furnished_room_runs.csv",
+                              f.args.furnished_csv)
     metric = spec.get("metric", ERROR)
     rows = []
     for r in hradlib.read_csv(data):
@@ -724,13 +734,7 @@ def fig12(f):
     """Links and time against input polygons at a fixed epsilon, with and
     without clustering (issue 11's target: a log-log slope of links of at most
     1.15 with clustering), from the sweep experiments/sweeps/scaling.toml."""
-    import sweep
-    spec = sweep.load_sweep(Path(__file__).resolve().parent / "sweeps" / "scaling.toml")
-    data = f.out / "fig12_scaling.csv"
-    if f.args.scaling_csv and not data.exists():
-        shutil.copyfile(f.args.scaling_csv, data)
-    sweep.run_sweep(spec, data, threads=f.args.threads, work=f.work)
-    f.files.append(data)
+    _, data = figure_sweep(f, "scaling", "scaling.csv", f.args.scaling_csv)
     rows = [r for r in hradlib.read_csv(data) if r["status"] == "ok"]
     family = {"room-boxes": "rooms (room-boxes-K)", "office": "offices (office-N)"}
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
