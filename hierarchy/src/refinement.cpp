@@ -126,10 +126,11 @@ struct Evaluator {
     const HierarchyState& st;
     Scratch& sc;
 
-    /// Shadow-ray visibility of the pair: the visible fraction, its class
-    /// and whether the shaft proved it unoccluded.
-    double visibility(int p, int q, Vec3 np, Vec3 nq, std::uint8_t& cls, std::uint32_t& nrays,
-                      bool& shaftEmpty) {
+    /// Shadow-ray visibility of the pair: the visible fraction of the
+    /// unoccluded factor `Fpq` (q of area `Aq` to p), its class and whether
+    /// the shaft proved it unoccluded.
+    double visibility(int p, int q, Vec3 np, Vec3 nq, double Fpq, double Aq, std::uint8_t& cls,
+                      std::uint32_t& nrays, bool& shaftEmpty) {
         const int pp = st.tree.patch(p), pq = st.tree.patch(q);
         shaftEmpty = false;
         if (st.opts.shaftCulling || st.opts.bounds == BoundVariant::Conservative) {
@@ -165,10 +166,10 @@ struct Evaluator {
         cls = std::uint8_t(open == 0   ? LinkVisibility::None
                            : open == n ? LinkVisibility::Full
                                        : LinkVisibility::Partial);
-        if (open == 0 || open == n) return double(open) / double(n);
-        // Partly visible: the fraction of the transport, not of the rays
-        // (weighted_visibility.h).
-        return kernelWeightedVisibleFraction(sc.queries, sc.blocked, np, nq);
+        if (open == n) return 1.0;
+        // Partly visible (or no ray open): the fraction of the transport, not
+        // of the rays, by the difference estimator (weighted_visibility.h).
+        return visibleFractionByDifference(sc.queries, sc.blocked, np, nq, Aq, Fpq);
     }
 
     void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
@@ -278,7 +279,7 @@ struct Evaluator {
 
         std::uint8_t cls = 0;
         bool shaftEmpty = false;
-        x.frac = visibility(p, q, np, nq, cls, nrays, shaftEmpty);
+        x.frac = visibility(p, q, np, nq, x.Fest, Aq, cls, nrays, shaftEmpty);
         const double frac = x.frac;
         double& loP = x.loP;
         double& hiP = x.hiP;

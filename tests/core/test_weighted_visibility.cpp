@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace hrad {
@@ -51,6 +54,65 @@ TEST(KernelWeightedVisibleFraction, GivesTheOccludedFormFactor) {
     EXPECT_GT(std::abs(plain * unoccluded - mc.value), 0.1 * mc.value);
     std::printf("[ weighted visibility ] occluded F %.4f +- %.4f, weighted %.4f, plain %.4f\n",
                 mc.value, mc.standardError, weighted * unoccluded, plain * unoccluded);
+}
+
+TEST(VisibleFractionByDifference, IsUnbiasedAtSixteenRaysWhereTheRatioIsDark) {
+    // The geometry above, estimated as a link does: 16 rays between uniform
+    // points, many times over. Area-uniform ends seldom land near the shared
+    // edge, where the kernel peaks and nothing is blocked, so the ratio of
+    // kernel sums over 16 rays mostly reads the far pairs' visibility and is
+    // dark on average (issue 11); the difference estimator subtracts the
+    // blocked pairs' kernel alone and is unbiased before its clamp to [0, 1].
+    const Poly floor = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    const Poly wall = {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
+    const Poly blocker = {{0.5, -1, 0}, {0.5, 2, 0}, {0.5, 2, 0.25}, {0.5, -1, 0.25}};
+    Scene scene;
+    scene.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+    scene.addPatch(floor, 0);
+    scene.addPatch(wall, 0);
+    scene.addPatch(blocker, 0);
+    const Visibility vis(scene);
+    const Vec3 nf(0, 0, 1), nw(1, 0, 0);
+    const Estimate mc = monteCarloFormFactor(floor, nf, wall, nw, 4000000, 9, &vis, 0, 1);
+    const double unoccluded = polygonFormFactor(floor, nf, wall);
+    Rng rng(5);
+    constexpr int kTrials = 4000, kRays = 16;
+    double ratio = 0.0, diff = 0.0, diff2 = 0.0;
+    std::vector<SegmentQuery> rays(kRays);
+    std::vector<std::uint8_t> blocked(kRays);
+    for (int t = 0; t < kTrials; ++t) {
+        for (SegmentQuery& r : rays)
+            r = {Vec3(rng.uniform(), rng.uniform(), 0.0), Vec3(0.0, rng.uniform(), rng.uniform()),
+                 0, 1};
+        std::fill(blocked.begin(), blocked.end(), 0);
+        vis.occluded(rays, blocked);
+        ratio += kernelWeightedVisibleFraction(rays, blocked, nf, nw) * unoccluded;
+        const double d =
+            visibleFractionByDifference(rays, blocked, nf, nw, 1.0, unoccluded) * unoccluded;
+        diff += d;
+        diff2 += d * d;
+    }
+    ratio /= kTrials;
+    diff /= kTrials;
+    const double se = std::sqrt(std::max(diff2 / kTrials - diff * diff, 0.0) / kTrials);
+    std::printf("[ 16 rays ] occluded F %.4f +- %.4f: difference %.4f +- %.4f, ratio %.4f\n",
+                mc.value, mc.standardError, diff, se, ratio);
+    EXPECT_NEAR(diff, mc.value, 4.0 * std::hypot(se, mc.standardError));
+    EXPECT_LT(ratio, mc.value - 0.03 * mc.value);
+}
+
+TEST(VisibleFractionByDifference, ClampsAndFallsBackToTheRatio) {
+    // One ray, blocked, whose kernel alone exceeds the unoccluded factor: 0,
+    // not negative. A non-positive factor takes the kernel-weighted ratio.
+    const std::vector<SegmentQuery> rays = {{{0, 0, 0}, {0, 0, 0.1}}, {{0, 0, 0}, {0, 0, 1}}};
+    const std::vector<std::uint8_t> blocked = {1, 0};
+    const Vec3 up(0, 0, 1), down(0, 0, -1);
+    EXPECT_EQ(visibleFractionByDifference(rays, blocked, up, down, 1.0, 0.5), 0.0);
+    // Only the open ray blocked: 1 - (1 / (pi 2)) / F with F = 1.
+    const std::vector<std::uint8_t> far = {0, 1};
+    EXPECT_NEAR(visibleFractionByDifference(rays, far, up, down, 1.0, 1.0), 1.0 - 0.5 / kPi, 1e-12);
+    EXPECT_EQ(visibleFractionByDifference(rays, far, up, down, 1.0, 0.0),
+              kernelWeightedVisibleFraction(rays, far, up, down));
 }
 
 TEST(KernelWeightedVisibleFraction, PlainFractionWhereNoRayCarriesWeight) {
