@@ -161,7 +161,9 @@ Color meanValueInterpolate(std::span<const Vec2> poly, std::span<const Color> va
         const double A = cross2(s[i], s[j]), D = glm::dot(s[i], s[j]);
         if (std::abs(A) <= 1e-12 * r[i] * r[j] && D < 0.0)  // q on edge (i, j)
             return (r[j] * values[i] + r[i] * values[j]) / (r[i] + r[j]);
-        t[i] = (r[i] * r[j] - D) / A;
+        // A = 0 with D > 0: q on the edge's line beyond it, where the angle
+        // and its half-tangent are 0 (the quotient is 0 / 0).
+        t[i] = A != 0.0 ? (r[i] * r[j] - D) / A : 0.0;
     }
     Color sum(0.0);
     double wsum = 0.0;
@@ -208,14 +210,24 @@ struct SolutionField::Impl {
         const std::size_t np = scene->patches.size();
         grids.assign(np, {});
         local.resize(sol->corners.size());
+        // Elements of no area (a display mesh's collinear slivers) contain
+        // every point of their line by insideConvex, and interpolate nothing;
+        // they are located only on a patch that has no other element.
+        std::vector<std::vector<int>> degenerate(np);
         for (std::size_t e = 0; e < sol->size(); ++e) {
             const int p = sol->patch[e];
             HRAD_ASSERT(p >= 0 && std::size_t(p) < np, "element {} on patch {} of {}", e, p, np);
             const Frame& f = scene->patches[p].frame;
             for (std::uint32_t k = sol->cornerOffset[e]; k < sol->cornerOffset[e + 1]; ++k)
                 local[k] = f.toLocal(sol->vertices[sol->corners[k]]);
-            grids[p].elements.push_back(int(e));
+            const auto P = poly(int(e));
+            double reach = 0.0;
+            for (Vec2 v : P) reach = std::max(reach, glm::length(v - P[0]));
+            const bool noArea = std::abs(signedArea2d(P)) <= 1e-12 * reach * reach;
+            (noArea ? degenerate[p] : grids[p].elements).push_back(int(e));
         }
+        for (std::size_t p = 0; p < np; ++p)
+            if (grids[p].elements.empty()) grids[p].elements = std::move(degenerate[p]);
         for (std::size_t p = 0; p < np; ++p) buildGrid(grids[p]);
     }
 

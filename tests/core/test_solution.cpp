@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 
 namespace hrad {
 namespace {
@@ -96,6 +97,39 @@ TEST(SolutionField, SmoothReproducesLinearFieldsOnTrianglesAndQuads) {
         EXPECT_NEAR(got.x, linearField(v).x, 1e-12);
     }
     EXPECT_NEAR(field.smooth(0, {1.0, 0.5, 0}).y, linearField({1.0, 0.5, 0}).y, 1e-12);
+}
+
+TEST(SolutionField, SliversOfNoAreaAreNotLocatedAndGiveNoNaN) {
+    // A display mesh can hold triangles whose corners are collinear, two of
+    // them at one place (seen on room-boxes-6 by hierarchical-dm): such an
+    // element "contains" every point of its line, and mean value coordinates
+    // of a point on that line beyond it were 0 / 0 (issue 11: NaN when one
+    // solution was interpolated at another's vertices).
+    Fixture f;
+    MeshSolution s;
+    s.method = "test";
+    s.vertices = f.sol.vertices;
+    s.vertices.push_back({0.5, 0, 0});
+    s.vertices.push_back({1.0, 0, 0});  // a second vertex where vertex 1 is
+    const std::array<std::uint32_t, 3> sliver{0, 6, 7};
+    s.addElement(sliver, 0, 3, Color(9.0));  // first, so a scan meets it first
+    for (std::size_t e = 0; e < f.sol.size(); ++e) {
+        const auto o = f.sol.cornerOffset[e];
+        s.addElement(
+            std::span<const std::uint32_t>(f.sol.corners.data() + o, f.sol.cornerOffset[e + 1] - o),
+            0, f.sol.level[e], f.sol.radiosity[e]);
+    }
+    for (const Vec3& v : s.vertices) s.vertexRadiosity.push_back(linearField(v));
+    SolutionField field(f.scene, s);
+    for (const Vec3 p : {Vec3(1.5, 0, 0), Vec3(0.25, 0, 0), Vec3(1.2, 0.3, 0)}) {
+        const Color got = field.smooth(0, p), want = linearField(p);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 1e-9) << p.x << " " << p.y;
+        EXPECT_NE(field.locate(0, p), 0);
+    }
+    // Mean value coordinates of a point on an edge's line beyond the edge.
+    const std::array<Vec2, 3> line{Vec2(0, 0), Vec2(1, 0), Vec2(1, 0)};
+    const std::array<Color, 3> v{Color(1.0), Color(2.0), Color(3.0)};
+    EXPECT_TRUE(std::isfinite(meanValueInterpolate(line, v, Vec2(2, 0)).x));
 }
 
 TEST(SolutionField, SmoothWithoutVertexValuesAveragesElements) {
