@@ -334,8 +334,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             blocked.assign(q.size(), 0);
             st.vis.occluded(q, blocked);
             rays += q.size();
-            visible =
-                visibleFractionByDifference(q, blocked, n, sn, t.area(s), F, st.isTwoSided(s));
+            visible = kernelWeightedVisibleFraction(q, blocked, n, sn, st.isTwoSided(s));
         }
         h += (F * visible) * b;
         // What the source's mean misses where its radiosity varies, from

@@ -19,19 +19,27 @@ namespace {
 
 using Poly = std::vector<Vec3>;
 
-TEST(KernelWeightedVisibleFraction, GivesTheOccludedFormFactor) {
-    // Floor [0,1]^2 at z = 0 facing up; wall x = 0 facing +x, z in [0, 1];
-    // a blocker at x = 0.5, z in [0, 0.25], two-sided, across the floor.
+/// Floor [0,1]^2 at z = 0 facing up; wall x = 0 facing +x, z in [0, 1];
+/// a blocker at x = 0.5, z in [0, 0.25], two-sided, across the floor.
+struct FloorWallBlocker {
     const Poly floor = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
     const Poly wall = {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
     const Poly blocker = {{0.5, -1, 0}, {0.5, 2, 0}, {0.5, 2, 0.25}, {0.5, -1, 0.25}};
-    Scene scene;
-    scene.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
-    scene.addPatch(floor, 0);
-    scene.addPatch(wall, 0);
-    scene.addPatch(blocker, 0);
-    const Visibility vis(scene);
-    const Vec3 nf(0, 0, 1), nw(1, 0, 0);
+    const Vec3 nf{0, 0, 1}, nw{1, 0, 0};
+    Scene scene = [this] {
+        Scene sc;
+        sc.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+        sc.addPatch(floor, 0);
+        sc.addPatch(wall, 0);
+        sc.addPatch(blocker, 0);
+        return sc;
+    }();
+    const Visibility vis{scene};
+};
+
+TEST(KernelWeightedVisibleFraction, GivesTheOccludedFormFactor) {
+    const FloorWallBlocker g;
+    const auto& [floor, wall, blocker, nf, nw, scene, vis] = g;
     // The occluded factor floor -> wall, by Monte Carlo over point pairs.
     const Estimate mc = monteCarloFormFactor(floor, nf, wall, nw, 400000, 9, &vis, 0, 1);
     const double unoccluded = polygonFormFactor(floor, nf, wall);
@@ -63,16 +71,8 @@ TEST(VisibleFractionByDifference, IsUnbiasedAtSixteenRaysWhereTheRatioIsDark) {
     // kernel sums over 16 rays mostly reads the far pairs' visibility and is
     // dark on average (issue 11); the difference estimator subtracts the
     // blocked pairs' kernel alone and is unbiased before its clamp to [0, 1].
-    const Poly floor = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-    const Poly wall = {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
-    const Poly blocker = {{0.5, -1, 0}, {0.5, 2, 0}, {0.5, 2, 0.25}, {0.5, -1, 0.25}};
-    Scene scene;
-    scene.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
-    scene.addPatch(floor, 0);
-    scene.addPatch(wall, 0);
-    scene.addPatch(blocker, 0);
-    const Visibility vis(scene);
-    const Vec3 nf(0, 0, 1), nw(1, 0, 0);
+    const FloorWallBlocker g;
+    const auto& [floor, wall, blocker, nf, nw, scene, vis] = g;
     const Estimate mc = monteCarloFormFactor(floor, nf, wall, nw, 4000000, 9, &vis, 0, 1);
     const double unoccluded = polygonFormFactor(floor, nf, wall);
     Rng rng(5);

@@ -40,7 +40,7 @@ TEST(HierarchicalRoomOfBoxes, BoxSidesAreNotDarkenedByTheLinkVisibility) {
     const double bias = diff / sum, l2 = std::sqrt(sq / sqRef);
     std::printf("[ room-boxes-50 ] box sides: vertex relative L2 %.4f, mean signed error %.4f\n",
                 l2, bias);
-    // Measured: -3.9% and 7.0% (the ratio estimator: -13.4% and 18.9%). The
+    // Measured: -5.2% and 7.7% (the ratio estimator: -13.4% and 18.9%). The
     // reference's own error of the sum is about 0.05%; the -4% left is not
     // from the link visibility (it does not move from 16 to 256 rays).
     EXPECT_NEAR(bias, 0.0, 0.06);
