@@ -58,10 +58,12 @@ DiscontinuitySet compute(const Scene& scene, const DiscontinuityOptions& options
         for (int e : emitters)
             features +=
                 scene.patches[e].vertices.size() * (topo.edges.size() + topo.position.size());
+        const FeatureEmitters selection = selectFeatureEmitters(scene, topo, emitters, options);
         ProgressReporter report(options.progress, "discontinuities (wedges)", features, "features");
-        for (int e : emitters) {
+        for (std::size_t i = 0; i < emitters.size(); ++i) {
             ++stats.emitters;
-            dm::traceEmitterWedges(scene, topo, bvh, e, options, tol, set.perPatch, stats, report);
+            dm::traceEmitterWedges(scene, topo, bvh, emitters[i], int(i), selection, options, tol,
+                                   set.perPatch, stats, report);
         }
     }
     // Significance and length order the segments in steps of 1e-9 of the

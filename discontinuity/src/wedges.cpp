@@ -317,7 +317,8 @@ class WedgeTracer {
 }  // namespace
 
 void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh,
-                        int emitter, const DiscontinuityOptions& options, double tol,
+                        int emitter, int emitterIndex, const FeatureEmitters& selection,
+                        const DiscontinuityOptions& options, double tol,
                         std::vector<std::vector<DiscontinuitySegment>>& perPatch,
                         DiscontinuityStats& stats, ProgressReporter& report) {
     const Patch& L = scene.patches[emitter];
@@ -483,10 +484,16 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
         WedgeTracer tracer(scene, bvh, tol, ch.segments, ch.stats);
         const std::size_t f0 = c * kChunk, f1 = std::min(nf, f0 + kChunk);
         for (std::size_t f = f0; f < f1; ++f) {
-            if (f < nve)
-                veWedge(f / ne, f % ne, tracer, ch.stats);
-            else
+            if (f < nve) {
+                if (selection.edge(f % ne, emitterIndex))
+                    veWedge(f / ne, f % ne, tracer, ch.stats);
+                else
+                    ++ch.stats.featuresUnselected;
+            } else if (selection.vertex((f - nve) % nv3, emitterIndex)) {
                 evWedge((f - nve) / nv3, (f - nve) % nv3, tracer, ch.stats);
+            } else {
+                ++ch.stats.featuresUnselected;
+            }
         }
         report.advance(f1 - f0);
     });
@@ -503,6 +510,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
         stats.candidatesCulled += a.candidatesCulled;
         stats.segmentsSkipped += a.segmentsSkipped;
         stats.coplanarSkipped += a.coplanarSkipped;
+        stats.featuresUnselected += a.featuresUnselected;
     }
 }
 

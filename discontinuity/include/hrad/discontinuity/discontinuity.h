@@ -68,6 +68,9 @@ struct DiscontinuityStats {
     std::int64_t segmentsByOrder[3] = {0, 0, 0};
     std::int64_t segmentsSkipped = 0;  ///< shorter than the tolerance, or over the per-patch limit
     std::int64_t coplanarSkipped = 0;  ///< receivers lying in a wedge plane (trace undefined)
+    /// Emitter-feature pairs left out because the emitter lights the feature
+    /// too little (DiscontinuityOptions::emitterShare, emittersPerFeature).
+    std::int64_t featuresUnselected = 0;
     double seconds = 0.0;
 };
 
@@ -86,6 +89,14 @@ struct DiscontinuityOptions {
     bool wedges = true;    ///< D1/D2 segments
     /// Use only the k emitters of largest power; 0 = all emitters.
     int maxEmitters = 0;
+    /// Wedges only from the emitters that light an occluder feature most: at
+    /// each feature the brightest emitter (by its unoccluded point factor
+    /// times its exitance), and up to emittersPerFeature - 1 more, each of
+    /// which gives the feature at least emitterShare of the direct light of
+    /// all emitters; emittersPerFeature 0 = every emitter at every feature.
+    /// A scene of one emitter is unaffected.
+    int emittersPerFeature = 4;
+    double emitterShare = 0.05;
     /// Occluder edges shorter than this fraction of the scene diameter cast no
     /// wedges (0 = all edges).
     double minOccluderEdge = 0.0;
