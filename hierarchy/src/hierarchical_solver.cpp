@@ -265,7 +265,8 @@ std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
 
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
                                    std::uint64_t seed, std::uint64_t& rays, double descendFactor,
-                                   std::span<const Color> sourceB) const {
+                                   std::span<const Color> sourceB, double sampledShare,
+                                   int maxSampled) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -279,15 +280,24 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         if (reflectedOnly) b -= st.emission(s);
         return b;
     };
-    // Source s as seen from x; where x sees s at a large factor and the
-    // solution resolves s further, its children (whose factors sum to s's)
-    // carry their own radiosity.
-    auto gather = [&](auto&& self, int s, bool full) -> void {
+    // The sources x gathers from, in the order of the links: where x sees s
+    // at a large factor and the solution resolves s further, its children
+    // (whose factors sum to s's) carry their own radiosity.
+    struct Source {
+        int s;
+        std::uint32_t link;
+        bool full, cluster;
+        double F;
+        Vec3 w;  // unit direction to a cluster source
+        Color b;
+    };
+    std::vector<Source> sources;
+    auto collect = [&](auto&& self, int s, std::uint32_t l, bool full) -> void {
         // A cluster source has no polygon: its point factor (cluster_links.h,
         // with x as a point receiver).
         const bool cluster = t.kind(s) == ElementTree::Kind::Cluster;
         double F = 0.0;
-        Vec3 w(0.0), sn(0.0);
+        Vec3 w(0.0);
         if (cluster) {
             const Vec3 d = t.centroid(s) - x;
             const double r2 = glm::dot(d, d);
@@ -299,22 +309,68 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             F = std::min(1.0, t.area(s) * k * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
         } else {
             t.polygon(s, poly);
-            sn = st.frame(s).n;
-            F = pointPolygonFormFactor(x, n, poly, sn, st.isTwoSided(s));
+            F = pointPolygonFormFactor(x, n, poly, st.frame(s).n, st.isTwoSided(s));
         }
         if (!(F > 0.0)) return;
         if (!t.isLeaf(s) && F > descendFactor) {
             for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
-                self(self, c, full);
+                self(self, c, l, full);
             return;
         }
         const Color b = sourceValue(s);
         if (maxComponent(b) <= 0.0) return;
+        sources.push_back({s, l, full, cluster, F, w, b});
+    };
+    for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
+        if (e + 1 >= int(L.offset.size())) continue;
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
+            collect(collect, L.source[l], l, L.visibility[l] == std::uint8_t(LinkVisibility::Full));
+    }
+    // Of the partly visible element sources, only the brightest by
+    // unoccluded contribution cast rays: at most `maxSampled` of them, and
+    // no more than carry `sampledShare` of their light. The others take
+    // their link's visible fraction, F_l over Lambert's factor from the
+    // link's receiver centroid, which the oracle accepted over the whole
+    // receiver.
+    double cutoff = 0.0;
+    if (sampledShare < 1.0 || maxSampled > 0) {
+        cutoff = kInf;
+        std::vector<double> weight;
+        double total = 0.0;
+        for (const Source& c : sources)
+            if (!c.full && !c.cluster) {
+                weight.push_back(c.F * luminance(c.b));
+                total += weight.back();
+            }
+        std::sort(weight.begin(), weight.end(), std::greater<>());
+        double covered = 0.0;
+        for (std::size_t j = 0; j < weight.size(); ++j) {
+            if ((sampledShare < 1.0 && covered >= sampledShare * total) ||
+                (maxSampled > 0 && j >= std::size_t(maxSampled)))
+                break;
+            covered += weight[j];
+            cutoff = weight[j];
+        }
+    }
+    std::uint32_t fractionLink = ~0u;
+    double fraction = -1.0;  // visible fraction of fractionLink; < 0 unknown
+    auto linkFraction = [&](std::uint32_t l) {
+        if (l == fractionLink) return fraction;
+        fractionLink = l;
+        const int r = L.receiver[l], s = L.source[l];
+        t.polygon(s, poly);
+        const double Fc = pointPolygonFormFactor(t.centroid(r), st.frame(r).n, poly, st.frame(s).n,
+                                                 st.isTwoSided(s));
+        fraction = Fc > 0.0 ? std::clamp(double(L.formFactor[l]) / Fc, 0.0, 1.0) : -1.0;
+        return fraction;
+    };
+    for (const Source& c : sources) {
+        const int s = c.s;
         double visible = 1.0;
-        if (!full && cluster) {
+        if (!c.full && c.cluster) {
             Rng rng(hashSeed(seed, std::uint64_t(s)));
             ClusterScratch sc;
-            sampleNode(st, s, -w, std::max(shadowRays, 1), rng, sc, 0);
+            sampleNode(st, s, -c.w, std::max(shadowRays, 1), rng, sc, 0);
             q.clear();
             for (std::size_t i = 0; i < sc.pts[0].size(); ++i)
                 q.push_back({x, sc.pts[0][i], patch, sc.pid[0][i]});
@@ -324,27 +380,28 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             int open = 0;
             for (const std::uint8_t bl : blocked) open += bl ? 0 : 1;
             visible = q.empty() ? 0.0 : double(open) / double(q.size());
-        } else if (!full) {
-            const int sp = t.patch(s);
-            const PolygonSampler sampler(poly);
-            Rng rng(hashSeed(seed, std::uint64_t(s)));
-            stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);
-            q.clear();
-            for (const Vec3& y : pts) q.push_back({x, y, patch, sp});
-            blocked.assign(q.size(), 0);
-            st.vis.occluded(q, blocked);
-            rays += q.size();
-            visible = kernelWeightedVisibleFraction(q, blocked, n, sn, st.isTwoSided(s));
+        } else if (!c.full) {
+            const double v = c.F * luminance(c.b) < cutoff ? linkFraction(c.link) : -1.0;
+            if (v >= 0.0) {
+                visible = v;
+            } else {
+                t.polygon(s, poly);
+                const PolygonSampler sampler(poly);
+                Rng rng(hashSeed(seed, std::uint64_t(s)));
+                stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);
+                q.clear();
+                for (const Vec3& y : pts) q.push_back({x, y, patch, t.patch(s)});
+                blocked.assign(q.size(), 0);
+                st.vis.occluded(q, blocked);
+                rays += q.size();
+                visible =
+                    kernelWeightedVisibleFraction(q, blocked, n, st.frame(s).n, st.isTwoSided(s));
+            }
         }
-        h += (F * visible) * b;
+        h += (c.F * visible) * c.b;
         // What the source's mean misses where its radiosity varies, from
         // the first moments of the solve's B (source_moments.h).
-        if (full && !cluster) h += sourceMomentIrradiance(st, s, x, n, sn, F);
-    };
-    for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
-        if (e + 1 >= int(L.offset.size())) continue;
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
-            gather(gather, L.source[l], L.visibility[l] == std::uint8_t(LinkVisibility::Full));
+        if (c.full && !c.cluster) h += sourceMomentIrradiance(st, s, x, n, st.frame(s).n, c.F);
     }
     // Links received by the clusters above the patch reach x as they reach
     // the patch in the solve (HierarchyState::clusterIrradiance): by the

@@ -49,6 +49,7 @@ nlohmann::json discontinuityJson(const DiscontinuityStats& s) {
             {"segments_d2", s.segmentsByOrder[2]},
             {"segments_skipped", s.segmentsSkipped},
             {"coplanar_skipped", s.coplanarSkipped},
+            {"features_unselected", s.featuresUnselected},
             {"seconds", s.seconds}};
 }
 
@@ -161,9 +162,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                         const GatherPoint& g = pts[i];
                         directH[i] = direct.at(g.patch, g.x, keys[i], counts[i]);
                         if (gatherIndirect[i])
-                            indirectH[i] =
-                                solver.gatherAt(g.patch, g.x, true, options.indirectRays,
-                                                hashSeed(keys[i], 1), rays[i], 0.02, sourceB);
+                            indirectH[i] = solver.gatherAt(g.patch, g.x, true, options.indirectRays,
+                                                           hashSeed(keys[i], 1), rays[i], 0.02,
+                                                           sourceB, options.indirectRayShare,
+                                                           options.indirectSampledSources);
                     }
                     report.advance(r.size());
                 });

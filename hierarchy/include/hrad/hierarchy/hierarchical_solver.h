@@ -65,10 +65,16 @@ class HierarchicalSolver {
     /// a source brighter where x sees it best is not taken at its mean.
     /// Returns the irradiance H
     /// (B = E + rho H) at x. `sourceB`, when given, replaces the solve's
-    /// radiosity of every element as the sources' value.
+    /// radiosity of every element as the sources' value. Of the partly
+    /// visible element sources only the brightest by unoccluded
+    /// contribution F B cast rays: at most `maxSampled` (0: no limit), and
+    /// those that carry `sampledShare` of their light; the others take
+    /// their link's visible fraction (its F over Lambert's factor from the
+    /// receiver's centroid).
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
                    std::uint64_t& rays, double descendFactor = 0.02,
-                   std::span<const Color> sourceB = {}) const;
+                   std::span<const Color> sourceB = {}, double sampledShare = 1.0,
+                   int maxSampled = 0) const;
 
     /// One refinement pass over all links with the current solution (the
     /// first call creates the initial links between facing, not fully

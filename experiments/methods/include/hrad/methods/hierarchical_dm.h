@@ -70,6 +70,16 @@ struct HierarchicalDMOptions {
     /// Shadow rays from a gather point to the source of every partially
     /// visible link of the indirect gather. Default 4.
     int indirectRays = 4;
+    /// Of a vertex's partly visible indirect sources only the brightest by
+    /// unoccluded contribution cast rays: at most indirectSampledSources of
+    /// them (0: no limit), and those that carry indirectRayShare of their
+    /// light; the rest take their link's visible fraction
+    /// (HierarchicalSolver::gatherAt). Defaults 32 and 1: a point of a
+    /// room full of boxes, which sees hundreds of sources partly, costs
+    /// at most 32 x indirectRays rays. The cap holds where the hierarchy
+    /// clusters (HierarchicalOptions::clusterAbovePatches) and nowhere else.
+    int indirectSampledSources = 32;
+    double indirectRayShare = 1.0;
     /// Refine the display mesh by the gathered values (adaptive_display.h):
     /// bisect edges whose midpoint differs from their ends' mean by more than
     /// this fraction of the local radiosity (or of a quarter of the mean);
@@ -119,6 +129,21 @@ void HierarchicalDMOptions::fields(V&& v) {
                 .group = dm,
                 .doc = "Shadow rays from a display-mesh vertex to the source of each partially "
                        "visible link in the final gather of indirect light"}));
+    v(indirectSampledSources,
+      nonNegative({.name = "indirect-sampled-sources",
+                   .group = dm,
+                   .doc = "Of a display-mesh vertex's partially visible indirect sources, only "
+                          "this many, the brightest by unoccluded contribution, cast "
+                          "--indirect-rays rays; the others take their link's visible "
+                          "fraction; in clustered scenes only; 0 = all"}));
+    v(indirectRayShare,
+      within({.name = "indirect-ray-share",
+              .group = dm,
+              .doc = "Of a display-mesh vertex's partially visible indirect sources, only the "
+                     "brightest (by unoccluded contribution) that carry this share of their "
+                     "light cast --indirect-rays rays; the others take their link's visible "
+                     "fraction; 1 = rays for all"},
+             0.0, 1.0));
     v(refineTolerance,
       nonNegative({.name = "dm-refine-tolerance",
                    .group = dm,
@@ -138,6 +163,18 @@ void HierarchicalDMOptions::fields(V&& v) {
       nonNegative({.name = "dm-max-emitters",
                    .group = dm,
                    .doc = "Compute wedges for the k most powerful emitters only; 0 = all"}));
+    v(discontinuities.emittersPerFeature,
+      nonNegative({.name = "dm-emitters-per-feature",
+                   .group = dm,
+                   .doc = "Wedges at an occluder edge or vertex from at most this many emitters, "
+                          "those that light it most (always the brightest); 0 = all emitters"}));
+    v(discontinuities.emitterShare,
+      within({.name = "dm-emitter-share",
+              .group = dm,
+              .doc = "Wedges at an occluder edge or vertex only from emitters giving it at "
+                     "least this share of all emitters' unoccluded direct light (the brightest "
+                     "always)"},
+             0.0, 1.0));
     v(discontinuities.minOccluderEdge,
       nonNegative({.name = "dm-min-occluder-edge",
                    .group = dm,

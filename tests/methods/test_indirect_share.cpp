@@ -1,0 +1,109 @@
+// The final gather's partly visible sources without rays
+// (HierarchicalSolver::gatherAt with a sampled share below 1): they take
+// their link's visible fraction, which the oracle accepted over the link's
+// receiver, instead of rays from the point.
+#include <hrad/core/form_factor.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include "visible_factor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace hrad;
+using namespace hrad::hierarchy;
+
+namespace {
+
+void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
+    s.addPatch({o, o + u, o + u + v, o + v}, material);
+}
+
+/// A square light (side 1, height 2, exitance 1) above a floor (side 4)
+/// with a black occluder (side 0.8) at height 1: the floor's irradiance is
+/// exactly the light's visible point factor.
+Scene shadowScene() {
+    Scene s;
+    s.materials.push_back(Material{"floor", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0 / kPi)});
+    s.materials.push_back(Material{"black", Color(0.0), Color(0.0)});
+    addQuad(s, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, 0);
+    addQuad(s, {-0.5, 2, -0.5}, {1, 0, 0}, {0, 0, 1}, 1);
+    addQuad(s, {-0.4, 1, -0.4}, {0, 0, 0.8}, {0.8, 0, 0}, 2);
+    return s;
+}
+
+struct Errors {
+    double rmsPenumbra = 0.0;  ///< relative to the unoccluded factor
+    double worstLit = 0.0;
+    std::uint64_t rays = 0;
+    int penumbra = 0;
+};
+
+Errors gatherErrors(const Scene& s, const HierarchicalSolver& solver, double share,
+                    int maxSampled = 0) {
+    Errors out;
+    double sum = 0.0, ref = 0.0;
+    for (int i = 0; i < 40; ++i)
+        for (int j = 0; j < 40; ++j) {
+            const Vec3 x(-1.95 + 3.9 * (i + 0.5) / 40, 0.0, -1.95 + 3.9 * (j + 0.5) / 40);
+            const double exact = hrad::testing::visibleFactor(s, 2, s.patches[1].vertices, x);
+            const double open = pointPolygonFormFactor(x, {0, 1, 0}, s.patches[1].vertices);
+            const double got =
+                solver.gatherAt(0, x, false, 4, 7, out.rays, 0.02, {}, share, maxSampled).x;
+            if (exact >= open * (1 - 1e-12)) {
+                out.worstLit = std::max(out.worstLit, std::abs(got - exact) / exact);
+            } else if (exact > 1e-12) {
+                ++out.penumbra;
+                sum += (got - exact) * (got - exact);
+                ref += open * open;
+            }
+        }
+    out.rmsPenumbra = std::sqrt(sum / ref);
+    return out;
+}
+
+}  // namespace
+
+TEST(IndirectShare, LinkFractionsReplaceRaysWithinTheOraclesAccuracy) {
+    const Scene s = shadowScene();
+    const Visibility vis(s);
+    HierarchicalSolver solver(s, vis, HierarchicalOptions{});
+    solver.run();
+    const Errors rays = gatherErrors(s, solver, 1.0);
+    const Errors none = gatherErrors(s, solver, 0.0);
+    const Errors most = gatherErrors(s, solver, 0.9);
+    const Errors two = gatherErrors(s, solver, 1.0, 2);
+    std::printf(
+        "[ share ] penumbra points %d: rms rel %.4f (rays, %llu), %.4f (share 0.9, %llu), "
+        "%.4f (link fractions, %llu)\n",
+        rays.penumbra, rays.rmsPenumbra, (unsigned long long)rays.rays, most.rmsPenumbra,
+        (unsigned long long)most.rays, none.rmsPenumbra, (unsigned long long)none.rays);
+    ASSERT_GT(rays.penumbra, 100);
+    // A point that sees the whole light through fully visible links takes
+    // Lambert's exact factor; one whose leaf's link is partly visible, from
+    // rays that all arrive, too, or from the link's fraction below 1.
+    EXPECT_LT(rays.worstLit, 1e-9);
+    EXPECT_LT(most.worstLit, 1e-9);
+    EXPECT_LT(none.worstLit, 0.02);
+    // No element source casts a ray at share 0; at 0.9 fewer than at 1.
+    EXPECT_EQ(none.rays, 0u);
+    EXPECT_GT(rays.rays, 0u);
+    EXPECT_LT(most.rays, rays.rays);
+    EXPECT_GT(most.rays, 0u);
+    // At most 2 sources of 4 rays per point, and the points that see 2 or
+    // fewer sources partly keep all their rays.
+    EXPECT_LE(two.rays, 40u * 40u * 2u * 4u);
+    EXPECT_LT(two.rays, rays.rays);
+    EXPECT_LT(two.rmsPenumbra, 0.05);
+    // The link's fraction is the visible part averaged over its receiver,
+    // a leaf the oracle made small where the visibility varies: in the
+    // penumbra it errs by the visibility's variation over one leaf.
+    EXPECT_LT(none.rmsPenumbra, 0.05);
+    // At 0.9 only the dimmest tenth of the partly visible light goes
+    // without rays: within a tenth of the link fractions' error of the rays'.
+    EXPECT_LT(most.rmsPenumbra, rays.rmsPenumbra + 0.1 * none.rmsPenumbra);
+}
