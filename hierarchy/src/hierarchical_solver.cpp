@@ -358,6 +358,10 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         if (l == fractionLink) return fraction;
         fractionLink = l;
         const int r = L.receiver[l], s = L.source[l];
+        // An element reached through a cluster link's descent: no polygon
+        // to take the fraction against; it keeps its rays.
+        if (t.kind(s) == ElementTree::Kind::Cluster || t.kind(r) == ElementTree::Kind::Cluster)
+            return fraction = -1.0;
         t.polygon(s, poly);
         const double Fc = pointPolygonFormFactor(t.centroid(r), st.frame(r).n, poly, st.frame(s).n,
                                                  st.isTwoSided(s));

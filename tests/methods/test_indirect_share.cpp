@@ -18,23 +18,7 @@ using namespace hrad::hierarchy;
 
 namespace {
 
-void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
-    s.addPatch({o, o + u, o + u + v, o + v}, material);
-}
-
-/// A square light (side 1, height 2, exitance 1) above a floor (side 4)
-/// with a black occluder (side 0.8) at height 1: the floor's irradiance is
-/// exactly the light's visible point factor.
-Scene shadowScene() {
-    Scene s;
-    s.materials.push_back(Material{"floor", Color(0.5), Color(0.0)});
-    s.materials.push_back(Material{"light", Color(0.0), Color(1.0 / kPi)});
-    s.materials.push_back(Material{"black", Color(0.0), Color(0.0)});
-    addQuad(s, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, 0);
-    addQuad(s, {-0.5, 2, -0.5}, {1, 0, 0}, {0, 0, 1}, 1);
-    addQuad(s, {-0.4, 1, -0.4}, {0, 0, 0.8}, {0.8, 0, 0}, 2);
-    return s;
-}
+using hrad::testing::shadowScene;
 
 struct Errors {
     double rmsPenumbra = 0.0;  ///< relative to the unoccluded factor
@@ -106,4 +90,19 @@ TEST(IndirectShare, LinkFractionsReplaceRaysWithinTheOraclesAccuracy) {
     // At 0.9 only the dimmest tenth of the partly visible light goes
     // without rays: within a tenth of the link fractions' error of the rays'.
     EXPECT_LT(most.rmsPenumbra, rays.rmsPenumbra + 0.1 * none.rmsPenumbra);
+}
+
+TEST(IndirectShare, ElementsReachedThroughClusterLinksKeepTheirRays) {
+    // With clustering, a floor point's sources include the members of
+    // cluster sources (light and occluder), which have no link of their own.
+    const Scene s = shadowScene();
+    const Visibility vis(s);
+    HierarchicalOptions o;
+    o.clustering = true;
+    HierarchicalSolver solver(s, vis, o);
+    solver.run();
+    const Errors capped = gatherErrors(s, solver, 1.0, 1);
+    const Errors rays = gatherErrors(s, solver, 1.0);
+    EXPECT_LE(capped.rays, rays.rays);
+    EXPECT_LT(capped.rmsPenumbra, 0.05);
 }

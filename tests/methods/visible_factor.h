@@ -11,6 +11,25 @@
 
 namespace hrad::testing {
 
+/// A square light (side 1, at height 2, facing down, exitance 1) above a
+/// floor (side 4, facing up) with a black square occluder (side 0.8, at
+/// height 1, facing up, one-sided but blocking rays either way) between
+/// them. Light and occluder reflect nothing and the floor cannot see
+/// itself, so the floor's radiosity is exactly rho E F_visible(x).
+inline Scene shadowScene() {
+    Scene s;
+    s.materials.push_back(Material{"floor", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0 / kPi)});
+    s.materials.push_back(Material{"black", Color(0.0), Color(0.0)});
+    auto quad = [&](Vec3 o, Vec3 u, Vec3 v, int material) {
+        s.addPatch({o, o + u, o + u + v, o + v}, material);
+    };
+    quad({-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, 0);          // floor, +y
+    quad({-0.5, 2, -0.5}, {1, 0, 0}, {0, 0, 1}, 1);      // light, -y
+    quad({-0.4, 1, -0.4}, {0, 0, 0.8}, {0.8, 0, 0}, 2);  // occluder, +y
+    return s;
+}
+
 /// From point x of the floor (normal +y) to the part of convex light polygon
 /// `light`, in the plane y = 2, that patch `occ` of s does not hide:
 /// Lambert's formula is additive over polygons, so it is F(light) minus
