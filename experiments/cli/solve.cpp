@@ -271,10 +271,11 @@ void printSummary(const std::string& method, const MeshSolution& leaves, const M
     if (!referenceError.is_null())
         std::printf(
             "  relative L2 against %s (luminance; non-emitting surfaces): cells %s, vertices "
-            "%s\n",
+            "%s (mean signed %s)\n",
             o.reference.c_str(),
             norm(referenceError["cell_non_emitting"]["luminance"]["l2"]).c_str(),
-            norm(referenceError["vertex_non_emitting"]["luminance"]["l2"]).c_str());
+            norm(referenceError["vertex_non_emitting"]["luminance"]["l2"]).c_str(),
+            norm(referenceError["vertex_non_emitting"]["luminance"]["mean_signed"]).c_str());
     if (!imageErrorJson.is_null())
         std::printf("  relative RMSE of the image against %s: %.4g\n", o.referenceImage.c_str(),
                     imageErrorJson["relative_rmse"].get<double>());

@@ -19,6 +19,23 @@ TEST(ErrorMetrics, KnownDifferences) {
     EXPECT_EQ(e.count, 2u);
 }
 
+TEST(ErrorMetrics, MeanSignedErrorIsTheBiasWithItsSign) {
+    // sum (v - r) / sum |r|: a uniformly dark solution keeps its sign, and
+    // errors of both signs cancel where l1 adds them.
+    const std::vector<Color> ref{Color(1.0), Color(3.0)};
+    const std::vector<Color> dark{Color(0.9), Color(2.7)};
+    EXPECT_NEAR(relativeErrors(dark, ref).luminance.meanSigned, -0.1, 1e-12);
+    const std::vector<Color> mixed{Color(1.3), Color(2.7)};
+    const ErrorReport e = relativeErrors(mixed, ref);
+    EXPECT_NEAR(e.channel[0].meanSigned, 0.0, 1e-15);
+    EXPECT_NEAR(e.channel[0].l1, 0.15, 1e-15);
+    EXPECT_NEAR(e.toJson()["r"]["mean_signed"].get<double>(), 0.0, 1e-15);
+    // Weighted like the other norms; undefined (NaN) without a reference.
+    const std::vector<double> w{0.0, 1.0};
+    EXPECT_NEAR(relativeErrors(mixed, ref, w).luminance.meanSigned, -0.1, 1e-12);
+    EXPECT_TRUE(std::isnan(relativeErrors({}, {}).luminance.meanSigned));
+}
+
 TEST(ErrorMetrics, WeightsAndExactMatch) {
     const std::vector<Color> ref{Color(1.0), Color(2.0)};
     EXPECT_EQ(relativeErrors(ref, ref).luminance.l2, 0.0);

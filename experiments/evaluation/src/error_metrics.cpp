@@ -11,10 +11,11 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Accumulator {
-    double absDiff = 0, absRef = 0, sqDiff = 0, sqRef = 0, maxDiff = 0, maxRef = 0;
+    double absDiff = 0, signedDiff = 0, absRef = 0, sqDiff = 0, sqRef = 0, maxDiff = 0, maxRef = 0;
     void add(double v, double r, double w) {
         const double d = std::abs(v - r);
         absDiff += w * d;
+        signedDiff += w * (v - r);
         absRef += w * std::abs(r);
         sqDiff += w * d * d;
         sqRef += w * r * r;
@@ -26,7 +27,8 @@ struct Accumulator {
         // A reference that is zero at every point, or no points at all, leaves
         // the relative error undefined (NaN), never 0; NaN data stays NaN.
         auto ratio = [](double a, double b) { return b > 0 ? a / b : (a > 0 ? kInf : kNaN); };
-        return {ratio(absDiff, absRef), std::sqrt(ratio(sqDiff, sqRef)), ratio(maxDiff, maxRef)};
+        return {ratio(absDiff, absRef), std::sqrt(ratio(sqDiff, sqRef)), ratio(maxDiff, maxRef),
+                absRef > 0 ? signedDiff / absRef : kNaN};
     }
 };
 
@@ -35,7 +37,10 @@ nlohmann::json number(double x) {
 }
 
 nlohmann::json toJson(const RelativeErrors& e) {
-    return {{"l1", number(e.l1)}, {"l2", number(e.l2)}, {"max", number(e.max)}};
+    return {{"l1", number(e.l1)},
+            {"l2", number(e.l2)},
+            {"max", number(e.max)},
+            {"mean_signed", number(e.meanSigned)}};
 }
 
 }  // namespace

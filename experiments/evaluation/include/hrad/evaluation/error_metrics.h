@@ -15,7 +15,10 @@ namespace hrad::evaluation {
 /// reference is zero and the values are not. Neither is ever reported as 0.
 struct RelativeErrors {
     double l1 = 0, l2 = 0, max = 0;  ///< sum|d|/sum|r|, sqrt(sum d^2/sum r^2), max|d|/max|r|
-    bool defined() const;            ///< all three finite
+    /// sum d / sum |r| for d = value - reference: the mean signed error, a
+    /// solution's global dark (< 0) or bright bias.
+    double meanSigned = 0;
+    bool defined() const;  ///< all three finite
 };
 
 struct ErrorReport {
@@ -24,7 +27,7 @@ struct ErrorReport {
     RelativeErrors rgb;  ///< the three channels pooled into one norm
     std::size_t count = 0;
     bool defined() const;  ///< every norm finite
-    /// {points, luminance, rgb, r, g, b}, each {l1, l2, max}; a norm that is
+    /// {points, luminance, rgb, r, g, b}, each {l1, l2, max, mean_signed}; a norm that is
     /// not finite is null.
     nlohmann::json toJson() const;
 };
