@@ -767,6 +767,53 @@ def fig12(f):
     f.csv("scaling_slopes.csv", slopes)
 
 
+CORNELL_REFERENCE = (Path(__file__).resolve().parent.parent / "tests" / "data"
+                     / "cornell_reference.csv")
+
+
+def fig14(f):
+    """Error against cost for each basis, after Zatz 1993 (his figures of
+    error against form-factor work for constant, linear and higher orders):
+    `--method hierarchical` on the Cornell box with the constant basis (and
+    the linear push) and the linear, quadratic and cubic Galerkin bases, each
+    over the bounds oracle's epsilon, judged at the vertices
+    against the committed path-traced reference
+    (tests/data/cornell_reference.csv). Cost: wall seconds of the solve
+    phase (run with --threads 1 for CPU time) and the links, whose coupling
+    blocks grow as (k+1)^4. Not in the quick set (the cubic runs are slow)."""
+    eps = f.q([4e-4, 1e-4], [1e-3, 4e-4, 2e-4, 1e-4, 5e-5, 2e-5])
+    bases = ["constant", "linear", "quadratic", "cubic"]
+    rows = []
+    for basis in bases:
+        for e in eps:
+            opts = {"basis": basis, "bounds-epsilon": e, "render": "none"}
+            s, _ = f.solve("cornell", "hierarchical", f"{basis}_{e:g}", opts,
+                           reference=str(CORNELL_REFERENCE))
+            rows.append({"basis": basis, "bounds_epsilon": e, "elements": s["elements"],
+                         "links": hradlib.summary_columns(s)["links"],
+                         "vertex_error_l2": error_of(s),
+                         "mean_signed": error_of(
+                             s, "reference_error.vertex_non_emitting.luminance.mean_signed"),
+                         "solve_seconds": s["phases"]["solve"]})
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    for basis, marker in zip(bases, "osd^"):
+        r = [x for x in rows if x["basis"] == basis]
+        for ax, key in zip(axes, ("solve_seconds", "links")):
+            ax.loglog([x[key] for x in r], [x["vertex_error_l2"] for x in r], "-",
+                      marker=marker, label=basis)
+    for ax, what in zip(axes, ("solve time (s, wall)", "links")):
+        ax.set_xlabel(what)
+        ax.set_ylabel("relative L2 error of vertex luminance")
+        ax.grid(True, which="major")
+        log_ticks(ax)
+        ax.legend()
+    fig.suptitle("--method hierarchical on the Cornell box, by basis (bounds oracle, "
+                 "epsilon from coarse to fine)")
+    fig.tight_layout()
+    f.save(fig, "error_by_basis.png")
+    f.csv("error_by_basis.csv", rows)
+
+
 def references(f):
     lines = [f"{scene}\t{f.reference(scene)}\n" for scene in SHARED_REFERENCES]
     listing = f.out / "references.txt"
@@ -775,14 +822,14 @@ def references(f):
 
 
 FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9,
-           10: fig10, 11: fig11, 12: fig12}
-QUICK_FIGURES = [n for n in sorted(FIGURES) if n not in (10, 12)]
+           10: fig10, 11: fig11, 12: fig12, 14: fig14}
+QUICK_FIGURES = [n for n in sorted(FIGURES) if n not in (10, 12, 14)]
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__)
     ap.add_argument("figures", nargs="+",
-                    help="figure numbers 1-12, `all`, `quick` (all but 10 and 12), or "
+                    help="figure numbers 1-12 and 14, `all`, `quick` (all but 10, 12 and 14), or "
                          "`references` (only the shared references, listed in "
                          "OUT/references.txt)")
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
@@ -811,7 +858,7 @@ def main():
         elif x.isdigit() and int(x) in FIGURES:
             numbers.append(int(x))
         else:
-            ap.error(f"unknown figure '{x}' (1-12, all, quick)")
+            ap.error(f"unknown figure '{x}' (1-12, 14, all, quick)")
     failed = []
     for n in dict.fromkeys(numbers):
         fig = Figure(n, a.out, a.quick, a)
