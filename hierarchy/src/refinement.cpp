@@ -56,13 +56,6 @@ Vec3 limitSlope(Vec3 g, std::span<const Vec3> poly, Vec3 c, double F) {
     return reach > cap ? g * (cap / reach) : g;
 }
 
-/// The loosest relative tolerance an oracle's allowance may give a link's
-/// quadrature. The rule stops where two levels agree, an estimate of its
-/// error that fails at loose tolerances: uncapped, sampled links of the
-/// Cornell box erred by up to 5.7 times their allowance, at 1e-2 by at
-/// most 1.3 times (test_quadrature_allowance.cpp).
-constexpr double kMaxQuadratureTolerance = 1e-2;
-
 struct Scratch {
     std::vector<Vec3> R, S;
     Shaft shaft;
@@ -319,27 +312,15 @@ struct Evaluator {
         // the smaller element (the kernel is smoother over it).
         double F = 0.0;
         if (frac > 0.0) {
-            // Relative to the five-sample estimate, the looser of the
-            // quadrature's own tolerance and the error the oracle's
-            // acceptance covers (on the unoccluded factor, which the
-            // visible fraction scales), but never looser than
-            // kMaxQuadratureTolerance; and only for elements whose
-            // bounding spheres are apart. Where they meet (a contact, an
-            // element that crosses the other's plane) the kernel peaks
-            // between the samples: both the sampled range and the rule's
-            // two-level error estimate can miss it by half.
-            double tol = o.quadratureTolerance;
-            const double gap =
-                glm::length(t.centroid(p) - t.centroid(q)) - st.nodeRadius(p) - st.nodeRadius(q);
-            if (x.Fest > 0.0 && gap > 0.0) {
-                const double allowance = O::quadratureAllowance(x) / frac;
-                tol = std::max(tol, std::min(kMaxQuadratureTolerance, allowance / x.Fest));
-            }
             if (overP) {
-                F = elementFormFactor(sc.R, np, sc.S, nq, tol, o.quadratureDepth, &bp).mean;
+                F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth,
+                                      &bp)
+                        .mean;
             } else {
-                F = elementFormFactor(sc.S, nq, sc.R, np, tol, o.quadratureDepth, &bq).mean * Aq /
-                    Ap;
+                F = elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, o.quadratureDepth,
+                                      &bq)
+                        .mean *
+                    Aq / Ap;
             }
             F *= frac;
         }

@@ -63,19 +63,6 @@ struct BoundsOracle : OracleDefaults {
         return pairError(st, c.p, c.q, st.gathers(c.p), st.gathers(c.q), Ap, Aq, c.loP, c.hiP,
                          c.loQ, c.hiQ, c.F) > epsilon(st);
     }
-    /// The oracle accepted receiver p with the transport uncertainty
-    /// rho_p A_p B_q (F_hi - F_lo) in its error; an error of
-    /// quadratureRangeFraction times that range in F_pq adds at most that
-    /// fraction of the accepted error, whatever B_q becomes in later passes
-    /// (the range is what refineEvaluated reads again). The smaller of the
-    /// two gathering sides' allowances, q's range taken to F_pq by
-    /// reciprocity (F_qp = F_pq A_p / A_q).
-    static double quadratureAllowance(const LinkContext& c) {
-        double w = kInf;
-        if (c.gp) w = std::min(w, c.hiP - c.loP);
-        if (c.gq) w = std::min(w, (c.hiQ - c.loQ) * c.Aq / c.Ap);
-        return w < kInf ? c.st.opts.quadratureRangeFraction * std::max(w, 0.0) : 0.0;
-    }
 };
 
 }  // namespace hrad::hierarchy

@@ -66,11 +66,6 @@ struct OracleDefaults {
     /// On an interaction evaluated in an earlier pass, with the current
     /// solution (the stored F and ranges, no geometry).
     static bool refineEvaluated(const HierarchyState&, const Interaction&) { return false; }
-    /// For an accepted link (the context after visibility): the absolute
-    /// error in its visible F_pq that the oracle's acceptance already
-    /// covers, so that the quadrature need not be more accurate than that
-    /// (or than its relative tolerance). 0: no such allowance.
-    static double quadratureAllowance(const LinkContext&) { return 0.0; }
 };
 
 }  // namespace hrad::hierarchy

@@ -144,14 +144,6 @@ struct HierarchicalOptions {
     int quadratureDepth = 6;
     /// Relative tolerance of that adaptive quadrature. Default 1e-4.
     double quadratureTolerance = 1e-4;
-    /// With the bounds oracle, the quadrature of an accepted link may also
-    /// err by this fraction of the link's own kernel range F_hi - F_lo (on
-    /// either gathering side), whichever of the two tolerances is looser:
-    /// the oracle accepted the link with an uncertainty of that range times
-    /// B_s in its transport, so the quadrature adds at most this fraction
-    /// of the error the oracle accepted (oracles/bounds_oracle.h). 0 keeps
-    /// the relative tolerance alone. Default 0.05.
-    double quadratureRangeFraction = 0.05;
     /// Refuse scenes with more candidate initial interactions (unordered
     /// pairs of patches that face each other; each becomes a link both ways)
     /// than this: the initial linking is quadratic in the patch count.
@@ -309,12 +301,6 @@ void HierarchicalOptions::fields(V&& v) {
       positive({.name = "quadrature-tolerance",
                 .group = hi,
                 .doc = "Relative tolerance of a link's adaptive form-factor quadrature"}));
-    v(quadratureRangeFraction,
-      within({.name = "quadrature-range-fraction",
-              .group = hi,
-              .doc = "Bounds oracle: a link's quadrature may also err by this fraction of the "
-                     "link's kernel range F_hi - F_lo (0: the relative tolerance alone)"},
-             0.0, 1.0));
     v(linearPush, {.name = "linear-push",
                    .group = hi,
                    .doc = "Push irradiance down the hierarchy as a linear function (gradient of "
