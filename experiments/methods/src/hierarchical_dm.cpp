@@ -154,6 +154,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                          std::vector<Color>& indirectH, std::string phase) {
         std::vector<DirectGatherCounts> counts(pts.size());
         std::vector<std::uint64_t> rays(pts.size(), 0);
+        // The cap on ray-cast indirect sources holds where the hierarchy
+        // clusters, and nowhere else (HierarchicalDmOptions).
+        const int sampledSources =
+            solver.elements().clusterCount() > 0 ? options.indirectSampledSources : 0;
         ProgressReporter report(options.hierarchy.progress, std::move(phase), pts.size(), "points");
         arena.execute([&] {
             tbb::parallel_for(
@@ -162,10 +166,9 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                         const GatherPoint& g = pts[i];
                         directH[i] = direct.at(g.patch, g.x, keys[i], counts[i]);
                         if (gatherIndirect[i])
-                            indirectH[i] = solver.gatherAt(g.patch, g.x, true, options.indirectRays,
-                                                           hashSeed(keys[i], 1), rays[i], 0.02,
-                                                           sourceB, options.indirectRayShare,
-                                                           options.indirectSampledSources);
+                            indirectH[i] = solver.gatherAt(
+                                g.patch, g.x, true, options.indirectRays, hashSeed(keys[i], 1),
+                                rays[i], 0.02, sourceB, options.indirectRayShare, sampledSources);
                     }
                     report.advance(r.size());
                 });
