@@ -21,7 +21,6 @@ void findContacts(const Scene& scene, const SceneTopology& topo, const PatchBvh&
 /// of all emitters (emitterReach). Empty (perFeature 0): all of them.
 struct FeatureEmitters {
     int perFeature = 0;
-    int emitterCount = 0;
     std::vector<int> edges, vertices;  ///< perFeature emitter indices each, -1 padded
 
     bool edge(std::size_t e, int emitterIndex) const;

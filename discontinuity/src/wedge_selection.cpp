@@ -37,7 +37,6 @@ FeatureEmitters selectFeatureEmitters(const Scene& scene, const SceneTopology& t
         (k >= int(emitters.size()) && !(options.emitterShare > 0.0)))
         return sel;  // every emitter at every feature
     sel.perFeature = k;
-    sel.emitterCount = int(emitters.size());
     const std::size_t ne = topo.edges.size(), nv = topo.position.size();
     sel.edges.assign(ne * std::size_t(k), -1);
     sel.vertices.assign(nv * std::size_t(k), -1);
