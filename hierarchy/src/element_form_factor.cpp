@@ -24,11 +24,11 @@ struct Integrator {
     Vec3 away;       ///< in the receiver's plane, towards the front of the source
     double awayDot;  ///< dot(away, ns)
     double nudge;
-    double farRatio;
     double tolPerSqrtArea = 0.0;
     int maxDepth;
     double lo = kInf, hi = -kInf;
     int evals = 0;
+    double err = 0.0;  ///< estimated absolute error of the integral (area times F)
     Vec3 sc{0.0};     ///< the source's vertex mean
     double sr = 0.0;  ///< the source's radius about sc
 
@@ -65,7 +65,10 @@ struct Integrator {
 
     /// Smooth over the cell: far from the source compared with its size and
     /// not straddling the source's plane (where the one-sided kernel kinks).
-    bool isFar(const Vec3* v, int k) const {
+    /// Then `ratio` is the cell's radius over its distance to the source
+    /// and `tilt` = (h_max - h_min) / (h_max + h_min) for the heights h of
+    /// its corners above the source's plane (in [0, 1)).
+    bool isFar(const Vec3* v, int k, double& ratio, double& tilt) const {
         Vec3 c(0.0);
         for (int i = 0; i < k; ++i) c += v[i];
         c /= double(k);
@@ -81,9 +84,14 @@ struct Integrator {
         // counts as straddling it: the factor falls to 0 along that edge.
         const double touch = 1e-9 * radius;
         if (hl < touch && hh > -touch) return false;
+        tilt = (hh - hl) / std::abs(hh + hl);
         // The source's bounding sphere first: a lower bound on the distance,
         // so a cell it finds far is far by the exact test too.
-        if (glm::length(c - sc) - sr > farRatio * radius) return true;
+        const double dSphere = glm::length(c - sc) - sr;
+        if (dSphere > kFarRatio * radius) {
+            ratio = radius / dSphere;
+            return true;
+        }
         // Distance from c to the source polygon.
         const double h = glm::dot(c - s0, ns);
         const Vec3 q = c - h * ns;
@@ -95,8 +103,38 @@ struct Integrator {
             best = std::min(best, segmentDistance(c, a, b));
         }
         const double dist = inside ? std::abs(h) : best;
-        return dist > farRatio * radius;
+        ratio = radius / dist;
+        return dist > kFarRatio * radius;
     }
+    /// Cells at least this many of their radii from the source take the
+    /// a-priori estimate farError; nearer ones compare two levels.
+    static constexpr double kFarRatio = 3.0;
+    /// Near the source, the difference of two levels estimates the coarser
+    /// level's error, which bounds the finer's where the kernel is smooth
+    /// on the cell's scale. Where it is not (a contact, the source next to
+    /// the cell), the two levels of the whole element can agree by chance:
+    /// a Cornell link erred 10% under a 1% tolerance with one level. So
+    /// near cells split at least once, and the difference counts four
+    /// times (sampled links of the Cornell box and the furnished room erred
+    /// by up to 3 times the plain difference; test_quadrature_error.cpp).
+    static constexpr int kMinNearDepth = 1;
+    static constexpr double kNearFactor = 4.0;
+
+    /// The estimated error of a rule of degree `degree` with value `est` on
+    /// a cell that isFar accepts. F(x) = h(x) G(x) with h the height above
+    /// the source's plane, linear in x, and G smooth on the scale of the
+    /// distance to the source: the rule's relative error is of order
+    /// ratio^degree (ratio + tilt), with tilt the relative change of h over
+    /// the cell (the kernel's variation bounded from the cell's geometry,
+    /// not from its samples, which can agree by accident). The constant
+    /// covers sampled links of the Cornell box and the furnished room, which
+    /// erred by up to 3 times the estimate with the constant 1
+    /// (test_quadrature_error.cpp).
+    static double farError(double est, double ratio, double tilt, int degree) {
+        const double r2 = ratio * ratio;
+        return kFarFactor * std::abs(est) * (degree == 3 ? r2 * ratio : r2) * (ratio + tilt);
+    }
+    static constexpr double kFarFactor = 4.0;
 
     static double quadRule(double area, const double* fv, double fc) {
         return area * ((fv[0] + fv[1] + fv[2] + fv[3]) / 12.0 + (2.0 / 3.0) * fc);
@@ -124,8 +162,23 @@ struct Integrator {
         return m + 1.5 * d;
     }
 
+    /// The quad rule integrates cubics on a parallelogram, quadratics
+    /// (nearly) on a cell close to one.
+    static bool parallelogram(const Vec3* v) {
+        const Vec3 d = v[0] + v[2] - v[1] - v[3], diag = v[2] - v[0];
+        return glm::dot(d, d) <= 1e-18 * glm::dot(diag, diag);
+    }
+
     double quad(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
-        if (depth >= maxDepth || isFar(v, 4)) return est;
+        if (depth >= maxDepth) return est;  // the base rule alone
+        double ratio, tilt;
+        if (isFar(v, 4, ratio, tilt)) {
+            const double e = farError(est, ratio, tilt, parallelogram(v) ? 3 : 2);
+            if (e <= tolPerSqrtArea * std::sqrt(area)) {
+                err += e;
+                return est;
+            }
+        }
         const Vec3 c = quadCentre(v);  // where fc was sampled
         // The four edge midpoints and the four quarters' centres, in one batch.
         Vec3 pts[8] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[3]),
@@ -149,14 +202,27 @@ struct Integrator {
             ka[i] = area4(kv[i]);
             sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
         }
-        if (std::abs(sum - est) <= tolPerSqrtArea * std::sqrt(area)) return sum;
+        const double e = kNearFactor * std::abs(sum - est);
+        if ((depth >= kMinNearDepth && e <= tolPerSqrtArea * std::sqrt(area)) ||
+            depth + 1 >= maxDepth) {
+            err += e;
+            return sum;
+        }
         double total = 0.0;
         for (int i = 0; i < 4; ++i) total += quad(kv[i], kf[i], kc[i], ka[i], ke[i], depth + 1);
         return total;
     }
 
     double tri(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
-        if (depth >= maxDepth || isFar(v, 3)) return est;
+        if (depth >= maxDepth) return est;  // the base rule alone
+        double ratio, tilt;
+        if (isFar(v, 3, ratio, tilt)) {
+            const double e = farError(est, ratio, tilt, 2);
+            if (e <= tolPerSqrtArea * std::sqrt(area)) {
+                err += e;
+                return est;
+            }
+        }
         // The three edge midpoints and the four children's centres, in one batch.
         Vec3 pts[7] = {0.5 * (v[0] + v[1]), 0.5 * (v[1] + v[2]), 0.5 * (v[2] + v[0])};
         const Vec3* m = pts;
@@ -174,7 +240,12 @@ struct Integrator {
         double ke[4], sum = 0.0;
         const double ka = 0.25 * area;
         for (int i = 0; i < 4; ++i) sum += ke[i] = triRule(ka, kf[i], kc[i]);
-        if (std::abs(sum - est) <= tolPerSqrtArea * std::sqrt(area)) return sum;
+        const double e = kNearFactor * std::abs(sum - est);
+        if ((depth >= kMinNearDepth && e <= tolPerSqrtArea * std::sqrt(area)) ||
+            depth + 1 >= maxDepth) {
+            err += e;
+            return sum;
+        }
         double total = 0.0;
         for (int i = 0; i < 4; ++i) total += tri(kv[i], kf[i], kc[i], ka, ke[i], depth + 1);
         return total;
@@ -190,14 +261,13 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     ElementFormFactor out;
     const std::size_t k = r.size();
     if (k < 3 || s.size() < 3) return out;
-    Integrator in{s, LambertSource(s, ns), ns, nr, s[0], Vec3(0.0), 0.0, 0.0, 0.0, 0.0, maxDepth};
+    Integrator in{s, LambertSource(s, ns), ns, nr, s[0], Vec3(0.0), 0.0, 0.0, 0.0, maxDepth};
     const Vec3 away = ns - glm::dot(ns, nr) * nr;
     in.away = unitOrZero(away);
     in.awayDot = glm::dot(in.away, ns);
     double size = 0.0;
     for (std::size_t i = 1; i < k; ++i) size = std::max(size, glm::length(r[i] - r[0]));
     in.nudge = 1e-6 * size;
-    in.farRatio = std::max(3.0, std::pow(std::max(relTol, 1e-12), -0.25));
     for (const Vec3& v : s) in.sc += v;
     in.sc /= double(s.size());
     for (const Vec3& v : s) in.sr = std::max(in.sr, glm::length(v - in.sc));
@@ -316,6 +386,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     out.lo = in.lo;
     out.hi = in.hi;
     out.evaluations = in.evals;
+    out.error = area > 0.0 ? in.err / area : 0.0;
     return out;
 }
 

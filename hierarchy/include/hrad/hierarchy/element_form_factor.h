@@ -6,8 +6,12 @@
 // parallelogram, and linear functions on any quad, whose centre sample is
 // then placed off the vertex mean; 1/12 and 3/4 for a triangle, exact for
 // quadratics), and
-// splits the receiver into quarters where it is close to the source compared
-// with its size, until two levels agree. The samples double as the estimated
+// splits the receiver into quarters until the estimated error is within the
+// tolerance. The estimate is a priori on a cell far from the source compared
+// with its size (the rule's order times the cell's radius over its distance,
+// and the change of the height above the source's plane, which the factor is
+// proportional to); near the source it is the difference of two levels,
+// after at least one split. The samples double as the estimated
 // bounds of Lischinski et al. 1994 (Lambert's exact value at the receiver's
 // vertices and interior points), so the estimate costs no extra evaluations.
 #pragma once
@@ -33,6 +37,9 @@ struct ElementFormFactor {
     double mean = 0.0;          ///< area-averaged F_rs
     double lo = 0.0, hi = 0.0;  ///< smallest and largest sampled F(x)
     int evaluations = 0;
+    /// Estimated absolute error of `mean` (0 for the base rule alone,
+    /// maxDepth = 0, which estimates nothing).
+    double error = 0.0;
     /// Least-squares gradient of F(x) over the receiver (in its plane, world
     /// coordinates) from the corner and centre samples: the linear part of the
     /// kernel that hierarchical push-down can carry to sub-elements.
@@ -45,8 +52,9 @@ struct ElementFormFactor {
 
 /// F_rs of convex receiver `r` (unit normal `nr`) to convex source `s` (unit
 /// emitting normal `ns`); both counter-clockwise about their normals.
-/// `relTol` bounds the difference of two levels of the rule relative to the
-/// result; at most `maxDepth` levels of splitting; maxDepth = 0 gives the
+/// `relTol` bounds the estimated error relative to the result (`error`
+/// holds the estimate; where `maxDepth` stops the splitting it may exceed
+/// the tolerance); at most `maxDepth` levels of splitting; maxDepth = 0 gives the
 /// base rule only (five samples on a quad). Receiver points within a
 /// millionth of the receiver's size of the source's plane are moved that far
 /// in front of it, so corners on an edge shared with the source take F's
