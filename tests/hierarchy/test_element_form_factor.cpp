@@ -90,3 +90,23 @@ TEST(ElementFormFactor, ReusingTheBaseRuleChangesNothing) {
         EXPECT_EQ(reused.evaluations, fresh.evaluations - base.evaluations);
     }
 }
+
+TEST(ElementFormFactor, SourceCrossingTheReceiversPlaneIsClippedOnce) {
+    // A floor square and a tilted square that reaches below the floor's
+    // plane: only its part above the floor sends light to it. The rule
+    // clips the source once; the Gauss rule of core clips it at every point.
+    const auto r = square({0, 0, 0}, {1, 0, 0}, {0, 1, 0});  // normal +z
+    const std::vector<Vec3> s = {{1.2, 0.0, 0.8}, {1.2, 1.0, 0.8}, {1.5, 1.0, -0.4}, {1.5, 0.0, -0.4}};
+    const Vec3 ns = glm::normalize(glm::cross(s[1] - s[0], s[2] - s[0]));
+    ASSERT_LT(ns.x, 0.0);  // facing the floor square
+    const double ref = polygonFormFactor(r, {0, 0, 1}, s, 8, 1e-9);
+    const ElementFormFactor f = elementFormFactor(r, {0, 0, 1}, s, ns, 1e-6, 8);
+    EXPECT_GT(ref, 0.01);
+    EXPECT_NEAR(f.mean, ref, 1e-5 * ref);
+    EXPECT_LE(std::abs(f.mean - ref), f.error + 1e-9 * ref);
+    // A point's own factor, as the kernel clips it, matches the clipped one.
+    const Vec3 x(0.5, 0.5, 0.0);
+    double fx = 0.0;
+    elementFormFactor(r, {0, 0, 1}, s, ns, 1.0, 0, nullptr, {&x, 1}, &fx);
+    EXPECT_NEAR(fx, pointPolygonFormFactor(x, {0, 0, 1}, s), 1e-12);
+}

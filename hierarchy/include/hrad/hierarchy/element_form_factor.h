@@ -65,7 +65,11 @@ struct ElementFormFactor {
 /// `extra` points get Lambert's factor to s into `extraValues` in the base
 /// rule's SIMD batch (a quad's five samples leave three of eight lanes
 /// free), as they are (not moved off the source's plane) and outside lo
-/// and hi; each value is lambertFormFactor(extra[i], nr, s, ns) to the bit.
+/// and hi; they must lie in the receiver's plane. Each value is
+/// lambertFormFactor(extra[i], nr, s, ns) to the bit where s lies in front
+/// of that plane; a source that crosses it is clipped to its front once
+/// for all points (the kernel would clip it at each point), which changes
+/// values by rounding alone.
 ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
                                     Vec3 ns, double relTol, int maxDepth,
                                     const ElementFormFactor* base = nullptr,
