@@ -142,8 +142,11 @@ struct HierarchicalOptions {
     /// Most levels of adaptive splitting of the receiver in the quadrature of
     /// a link's form factor (see element_form_factor.h). Default 6.
     int quadratureDepth = 6;
-    /// Relative tolerance of that adaptive quadrature. Default 1e-4.
-    double quadratureTolerance = 1e-4;
+    /// Relative tolerance of that adaptive quadrature's estimated error.
+    /// Default 1e-3: the estimate holds on sampled links of the Cornell box
+    /// and the furnished room, whose mean error is then 2e-5 to 5e-5 of F
+    /// (test_quadrature_error.cpp).
+    double quadratureTolerance = 1e-3;
     /// Refuse scenes with more candidate initial interactions (unordered
     /// pairs of patches that face each other; each becomes a link both ways)
     /// than this: the initial linking is quadratic in the patch count.
@@ -300,7 +303,7 @@ void HierarchicalOptions::fields(V&& v) {
     v(quadratureTolerance,
       positive({.name = "quadrature-tolerance",
                 .group = hi,
-                .doc = "Relative tolerance of a link's adaptive form-factor quadrature"}));
+                .doc = "Relative tolerance of the estimated error of a link's adaptive form-factor quadrature"}));
     v(linearPush, {.name = "linear-push",
                    .group = hi,
                    .doc = "Push irradiance down the hierarchy as a linear function (gradient of "
