@@ -38,19 +38,23 @@ void tryPlane(Vec3 n, Vec3 through, std::span<const Vec3> a, std::span<const Vec
               std::vector<Shaft::Plane>& out) {
     const double len = glm::length(n);
     if (!(len > 0.0)) return;
-    n /= len;
-    const double d = glm::dot(n, through);
+    // Heights against the unnormalised n (tol scaled alike), stopping at
+    // the first pair of vertices on both sides: most candidate planes of
+    // two polygons that face each other are not supporting ones.
+    const double t = tol * len;
+    double d = glm::dot(n, through);
     double lo = kInf, hi = -kInf;
-    for (const Vec3& v : a) {
-        const double s = glm::dot(n, v) - d;
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-    }
-    for (const Vec3& v : b) {
-        const double s = glm::dot(n, v) - d;
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-    }
+    for (std::span<const Vec3> poly : {a, b})
+        for (const Vec3& v : poly) {
+            const double s = glm::dot(n, v) - d;
+            lo = std::min(lo, s);
+            hi = std::max(hi, s);
+            if (lo < -t && hi > t) return;  // not a supporting plane
+        }
+    n /= len;
+    d /= len;
+    lo /= len;
+    hi /= len;
     Shaft::Plane p;
     if (hi <= tol) {
         p = {n, d + std::max(hi, 0.0)};
