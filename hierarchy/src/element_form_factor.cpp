@@ -266,14 +266,14 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     // and Hodgman 1974), not at every point by the kernel's reference form.
     std::array<Vec3, LambertSource::kMaxVertices + 1> clipped;
     {
-        double hmin = kInf, hmax = -kInf, extent = 0.0;
+        double hmin = kInf, hmax = -kInf, extent2 = 0.0;
         for (const Vec3& v : s) {
             const double h = glm::dot(v - r[0], nr);
             hmin = std::min(hmin, h);
             hmax = std::max(hmax, h);
-            extent = std::max(extent, glm::length(v - s[0]));
+            extent2 = std::max(extent2, glm::dot(v - s[0], v - s[0]));
         }
-        const double eps = 1e-12 * extent;
+        const double eps = 1e-12 * std::sqrt(extent2);
         if (hmin < -eps && hmax > eps && s.size() < std::size_t(LambertSource::kMaxVertices)) {
             std::size_t m = 0;
             for (std::size_t i = 0; i < s.size(); ++i) {
@@ -355,7 +355,8 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         out.sampleCount = 5;
         {
             const double vals[5] = {fv[0], fv[1], fv[2], fv[3], fc};
-            out.gradient = fitGradient(bpts, vals);
+            // Reused samples at the same points give base's gradient.
+            out.gradient = reuse ? base->gradient : fitGradient(bpts, vals);
         }
         area = Integrator::area4(r.data());
         const double est = Integrator::quadRule(area, fv, fc);
@@ -373,7 +374,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         {
             const Vec3 pts[4] = {r[0], r[1], r[2], (r[0] + r[1] + r[2]) / 3.0};
             const double vals[4] = {fv[0], fv[1], fv[2], fc};
-            out.gradient = fitGradient(pts, vals);
+            out.gradient = reuse ? base->gradient : fitGradient(pts, vals);
         }
         area = Integrator::area3(r[0], r[1], r[2]);
         const double est = Integrator::triRule(area, fv, fc);
