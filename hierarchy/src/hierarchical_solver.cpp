@@ -267,7 +267,7 @@ std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
                                    std::uint64_t seed, std::uint64_t& rays, double descendFactor,
                                    std::span<const Color> sourceB, double sampledShare,
-                                   int maxSampled) const {
+                                   int maxSampled, std::span<const double> linkFractions) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -347,19 +347,30 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                 weight.push_back(c.F * luminance(c.b));
                 total += weight.back();
             }
-        std::sort(weight.begin(), weight.end(), std::greater<>());
-        double covered = 0.0;
-        for (std::size_t j = 0; j < weight.size(); ++j) {
-            if ((sampledShare < 1.0 && covered >= sampledShare * total) ||
-                (maxSampled > 0 && j >= std::size_t(maxSampled)))
-                break;
-            covered += weight[j];
-            cutoff = weight[j];
+        if (sampledShare < 1.0) {
+            std::sort(weight.begin(), weight.end(), std::greater<>());
+            double covered = 0.0;
+            for (std::size_t j = 0; j < weight.size(); ++j) {
+                if (covered >= sampledShare * total ||
+                    (maxSampled > 0 && j >= std::size_t(maxSampled)))
+                    break;
+                covered += weight[j];
+                cutoff = weight[j];
+            }
+        } else if (!weight.empty()) {
+            // The maxSampled-th largest weight, without sorting them all.
+            const std::size_t k = std::min(weight.size(), std::size_t(maxSampled)) - 1;
+            std::nth_element(weight.begin(), weight.begin() + std::ptrdiff_t(k), weight.end(),
+                             std::greater<>());
+            cutoff = weight[k];
         }
     }
     std::uint32_t fractionLink = ~0u;
     double fraction = -1.0;  // visible fraction of fractionLink; < 0 unknown
+    HRAD_ASSERT(linkFractions.empty() || linkFractions.size() == L.size(),
+                "{} link fractions for {} links", linkFractions.size(), L.size());
     auto linkFraction = [&](std::uint32_t l) {
+        if (!linkFractions.empty()) return linkFractions[l];
         if (l == fractionLink) return fraction;
         fractionLink = l;
         const int r = L.receiver[l], s = L.source[l];
@@ -425,6 +436,29 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         }
     }
     return h;
+}
+
+std::vector<double> HierarchicalSolver::linkVisibleFractions() const {
+    const HierarchyState& st = *s_;
+    const ElementTree& t = st.tree;
+    const LinkSet& L = st.links;
+    std::vector<double> out(L.size(), -1.0);
+    s_->arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, L.size(), 1024), [&](const auto& r) {
+            std::vector<Vec3> poly;
+            for (std::size_t l = r.begin(); l != r.end(); ++l) {
+                const int rc = L.receiver[l], s = L.source[l];
+                if (t.kind(s) == ElementTree::Kind::Cluster ||
+                    t.kind(rc) == ElementTree::Kind::Cluster)
+                    continue;
+                t.polygon(s, poly);
+                const double Fc = pointPolygonFormFactor(t.centroid(rc), st.frame(rc).n, poly,
+                                                         st.frame(s).n, st.isTwoSided(s));
+                out[l] = Fc > 0.0 ? std::clamp(double(L.formFactor[l]) / Fc, 0.0, 1.0) : -1.0;
+            }
+        });
+    });
+    return out;
 }
 
 MeshSolution HierarchicalSolver::meshSolution() const {

@@ -145,6 +145,15 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     const DirectGather direct(scene, vis, solver.elements(), solver.links(), options.gatherRays);
     const std::uint64_t seed = hashSeed(options.hierarchy.seed, 0x646d67ULL);
     DirectGatherCounts directCounts;
+    // The cap on ray-cast indirect sources holds where the hierarchy
+    // clusters, and nowhere else (HierarchicalDmOptions). The others take
+    // their link's visible fraction, evaluated once per link here rather
+    // than once per gather point.
+    const int sampledSources =
+        solver.elements().clusterCount() > 0 ? options.indirectSampledSources : 0;
+    const std::vector<double> linkFractions =
+        sampledSources > 0 || options.indirectRayShare < 1.0 ? solver.linkVisibleFractions()
+                                                             : std::vector<double>{};
     std::uint64_t indirectRayCount = 0;
     std::int64_t indirectGathered = 0, indirectInterpolated = 0;
     // Gathers at `pts` (keys[i] seeds point i): direct light always, the
@@ -154,10 +163,6 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                          std::vector<Color>& indirectH, std::string phase) {
         std::vector<DirectGatherCounts> counts(pts.size());
         std::vector<std::uint64_t> rays(pts.size(), 0);
-        // The cap on ray-cast indirect sources holds where the hierarchy
-        // clusters, and nowhere else (HierarchicalDmOptions).
-        const int sampledSources =
-            solver.elements().clusterCount() > 0 ? options.indirectSampledSources : 0;
         ProgressReporter report(options.hierarchy.progress, std::move(phase), pts.size(), "points");
         arena.execute([&] {
             tbb::parallel_for(
@@ -168,7 +173,8 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                         if (gatherIndirect[i])
                             indirectH[i] = solver.gatherAt(
                                 g.patch, g.x, true, options.indirectRays, hashSeed(keys[i], 1),
-                                rays[i], 0.02, sourceB, options.indirectRayShare, sampledSources);
+                                rays[i], 0.02, sourceB, options.indirectRayShare, sampledSources,
+                                linkFractions);
                     }
                     report.advance(r.size());
                 });

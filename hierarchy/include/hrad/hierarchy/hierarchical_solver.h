@@ -70,11 +70,19 @@ class HierarchicalSolver {
     /// contribution F B cast rays: at most `maxSampled` (0: no limit), and
     /// those that carry `sampledShare` of their light; the others take
     /// their link's visible fraction (its F over Lambert's factor from the
-    /// receiver's centroid).
+    /// receiver's centroid). `linkFractions`, when given, holds those
+    /// fractions for every link (linkVisibleFractions()), which many
+    /// gathers then need not evaluate again; the result is the same.
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
                    std::uint64_t& rays, double descendFactor = 0.02,
                    std::span<const Color> sourceB = {}, double sampledShare = 1.0,
-                   int maxSampled = 0) const;
+                   int maxSampled = 0, std::span<const double> linkFractions = {}) const;
+    /// Per link: its visible fraction as gatherAt takes it, F_l over
+    /// Lambert's unoccluded factor from the receiver's centroid to the
+    /// source, clamped to [0, 1]; -1 where that factor is not positive or
+    /// either end is a cluster. Computed in parallel, the same for any
+    /// thread count; valid until the next refinement.
+    std::vector<double> linkVisibleFractions() const;
 
     /// One refinement pass over all links with the current solution (the
     /// first call creates the initial links between facing, not fully
