@@ -90,3 +90,26 @@ TEST(HierarchicalDMClustering, BitIdenticalAcrossThreads) {
             ASSERT_EQ(one.display.vertexRadiosity[v][c], two.display.vertexRadiosity[v][c]) << v;
     EXPECT_EQ(one.leaves.radiosity, two.leaves.radiosity);
 }
+
+TEST(HierarchicalDMClustering, DisplayMeshFollowsTheLeavesNotTheSegments) {
+    // A room of boxes casts many more D1/D2 segments than the solution
+    // needs: the display mesh keeps those the radiosity jumps across
+    // (display_segments.h), so its vertex count stays a small multiple of
+    // the hierarchy's leaves (issue 11 asks for a small multiple).
+    const Scene scene = roomWithBoxGrid(16);
+    const Visibility vis(scene);
+    HierarchicalDMOptions o = dmOptions(true);
+    o.displayMesh.refineSize = 0.0;  // the leaves' corners and the segments alone
+    const HierarchicalDMResult r = solveHierarchicalDM(scene, vis, o);
+    const nlohmann::json& dm = r.display.stats["display_mesh"];
+    const double leaves = dm["hierarchy_leaves"].get<double>();
+    const double vertices = double(r.display.vertices.size());
+    const double segments =
+        r.display.stats["discontinuity"]["segments_d1"].get<double>() +
+        r.display.stats["discontinuity"]["segments_d2"].get<double>();
+    std::printf("[ dm size ] %g D1/D2 segments, %g leaves, %g display vertices (%.2f per leaf)\n",
+                segments, leaves, vertices, vertices / leaves);
+    ASSERT_GT(segments, 200.0);
+    EXPECT_GT(dm["segments_dropped"].get<double>(), 0.0);
+    EXPECT_LT(vertices, 4.0 * leaves);
+}

@@ -106,3 +106,50 @@ TEST(IndirectShare, ElementsReachedThroughClusterLinksKeepTheirRays) {
     EXPECT_LE(capped.rays, rays.rays);
     EXPECT_LT(capped.rmsPenumbra, 0.05);
 }
+
+TEST(IndirectShare, PrecomputedLinkFractionsGiveTheSameGather) {
+    // The fractions evaluated once per link (linkVisibleFractions) are the
+    // ones each gather would evaluate itself; and the cap alone (share 1)
+    // picks by the k-th largest contribution the same sources as a share a
+    // hair below 1, which sorts them all.
+    const Scene s = shadowScene();
+    const Visibility vis(s);
+    HierarchicalOptions o;
+    o.clustering = true;
+    HierarchicalSolver solver(s, vis, o);
+    solver.run();
+    const std::vector<double> fractions = solver.linkVisibleFractions();
+    const LinkSet& L = solver.links();
+    const ElementTree& t = solver.elements();
+    ASSERT_EQ(fractions.size(), L.size());
+    int elementLinks = 0;
+    for (std::size_t l = 0; l < L.size(); ++l) {
+        const bool cluster = t.kind(L.source[l]) == ElementTree::Kind::Cluster ||
+                             t.kind(L.receiver[l]) == ElementTree::Kind::Cluster;
+        if (cluster) {
+            EXPECT_EQ(fractions[l], -1.0) << l;
+            continue;
+        }
+        ++elementLinks;
+        EXPECT_TRUE(fractions[l] == -1.0 || (fractions[l] >= 0.0 && fractions[l] <= 1.0)) << l;
+    }
+    EXPECT_GT(elementLinks, 10);
+    int compared = 0;
+    for (int i = 0; i < 20; ++i)
+        for (int j = 0; j < 20; ++j) {
+            const Vec3 x(-1.9 + 3.8 * (i + 0.5) / 20, 0.0, -1.9 + 3.8 * (j + 0.5) / 20);
+            for (const int cap : {1, 2}) {
+                std::uint64_t r0 = 0, r1 = 0, r2 = 0;
+                const Color a = solver.gatherAt(0, x, false, 4, 7, r0, 0.02, {}, 1.0, cap);
+                const Color b =
+                    solver.gatherAt(0, x, false, 4, 7, r1, 0.02, {}, 1.0, cap, fractions);
+                const Color c = solver.gatherAt(0, x, false, 4, 7, r2, 0.02, {}, 1.0 - 1e-12, cap);
+                ASSERT_EQ(a, b) << i << " " << j;
+                ASSERT_EQ(r0, r1);
+                ASSERT_EQ(a, c) << i << " " << j;
+                ASSERT_EQ(r0, r2);
+                ++compared;
+            }
+        }
+    EXPECT_EQ(compared, 800);
+}
