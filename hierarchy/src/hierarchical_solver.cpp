@@ -15,6 +15,8 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 
 namespace hrad::hierarchy {
 
@@ -264,10 +266,15 @@ std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
     return b;
 }
 
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
                                    std::uint64_t seed, std::uint64_t& rays, double descendFactor,
                                    std::span<const Color> sourceB, double sampledShare,
-                                   int maxSampled, std::span<const double> linkFractions) const {
+                                   int maxSampled, std::span<const double> linkFractions,
+                                   std::span<const double> linkFactors) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -293,7 +300,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         Color b;
     };
     std::vector<Source> sources;
-    auto collect = [&](auto&& self, int s, std::uint32_t l, bool full) -> void {
+    // `given`: the point factor to s where linkFactors holds it, else NaN.
+    auto collect = [&](auto&& self, int s, std::uint32_t l, bool full, double given) -> void {
         // A cluster source has no polygon: its point factor (cluster_links.h,
         // with x as a point receiver).
         const bool cluster = t.kind(s) == ElementTree::Kind::Cluster;
@@ -309,28 +317,36 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                                  : st.clusterCosine[s];
             F = std::min(1.0, t.area(s) * k * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
         } else {
-            t.polygon(s, poly);
-            const Vec3 sn = st.frame(s).n;
-            // One-sided: core's SIMD kernel (no atan2); two-sided: the
-            // reference form, which takes either side.
-            F = st.isTwoSided(s) ? pointPolygonFormFactor(x, n, poly, sn, true)
-                                 : lambertFormFactor(LambertSource(poly, sn), x, n);
+            if (!std::isnan(given)) {
+                F = given;
+            } else {
+                t.polygon(s, poly);
+                const Vec3 sn = st.frame(s).n;
+                // One-sided: core's SIMD kernel (no atan2); two-sided: the
+                // reference form, which takes either side.
+                F = st.isTwoSided(s) ? pointPolygonFormFactor(x, n, poly, sn, true)
+                                     : lambertFormFactor(LambertSource(poly, sn), x, n);
+            }
         }
         if (!(F > 0.0)) return;
         if (!t.isLeaf(s) && F > descendFactor) {
             for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
-                self(self, c, l, full);
+                self(self, c, l, full, kNaN);
             return;
         }
         const Color b = sourceValue(s);
         if (maxComponent(b) <= 0.0) return;
         sources.push_back({s, l, full, cluster, F, w, b});
     };
+    std::size_t visited = 0;
     for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
         if (e + 1 >= int(L.offset.size())) continue;
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
-            collect(collect, L.source[l], l, L.visibility[l] == std::uint8_t(LinkVisibility::Full));
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++visited)
+            collect(collect, L.source[l], l, L.visibility[l] == std::uint8_t(LinkVisibility::Full),
+                    visited < linkFactors.size() ? linkFactors[visited] : kNaN);
     }
+    HRAD_ASSERT(linkFactors.empty() || linkFactors.size() == visited,
+                "{} link factors for {} links", linkFactors.size(), visited);
     // Of the partly visible element sources, only the brightest by
     // unoccluded contribution cast rays: at most `maxSampled` of them, and
     // no more than carry `sampledShare` of their light. The others take
@@ -436,6 +452,58 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         }
     }
     return h;
+}
+
+std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const Vec3> xs,
+                                                      std::vector<std::size_t>& row) const {
+    const HierarchyState& st = *s_;
+    const ElementTree& t = st.tree;
+    const LinkSet& L = st.links;
+    const Vec3 n = st.scene.patches[patch].normal();
+    // Every (element, point) pair of the points' leaves and ancestors, with
+    // where the element's links start in the point's row.
+    struct Use {
+        int e;
+        std::uint32_t point;
+        std::size_t at;
+    };
+    std::vector<Use> uses;
+    row.assign(xs.size() + 1, 0);
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        std::size_t k = row[i];
+        for (int e = t.locate(patch, xs[i]); e >= 0; e = t.parent(e)) {
+            if (e + 1 >= int(L.offset.size())) continue;
+            const std::size_t nl = L.offset[e + 1] - L.offset[e];
+            if (nl > 0) uses.push_back({e, std::uint32_t(i), k});
+            k += nl;
+        }
+        row[i + 1] = k;
+    }
+    std::vector<double> F(row.back(), kNaN);
+    std::sort(uses.begin(), uses.end(), [](const Use& a, const Use& b) {
+        return a.e != b.e ? a.e < b.e : a.point < b.point;
+    });
+    std::vector<Vec3> poly, pts;
+    std::vector<double> out;
+    for (std::size_t u = 0; u < uses.size();) {
+        std::size_t v = u;
+        pts.clear();
+        for (; v < uses.size() && uses[v].e == uses[u].e; ++v) pts.push_back(xs[uses[v].point]);
+        const int e = uses[u].e;
+        out.resize(pts.size());
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
+            const int s = L.source[l];
+            // Clusters and two-sided sources: gatherAt's own forms.
+            if (t.kind(s) == ElementTree::Kind::Cluster || st.isTwoSided(s)) continue;
+            t.polygon(s, poly);
+            lambertFormFactors(LambertSource(poly, st.frame(s).n), pts.data(), pts.size(), n,
+                               out.data());
+            for (std::size_t j = 0; j < pts.size(); ++j)
+                F[uses[u + j].at + (l - L.offset[e])] = out[j];
+        }
+        u = v;
+    }
+    return F;
 }
 
 std::vector<double> HierarchicalSolver::linkVisibleFractions() const {

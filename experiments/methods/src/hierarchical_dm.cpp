@@ -163,20 +163,61 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                          std::vector<Color>& indirectH, std::string phase) {
         std::vector<DirectGatherCounts> counts(pts.size());
         std::vector<std::uint64_t> rays(pts.size(), 0);
+        // The points in groups of one patch and neighbouring leaves, whose
+        // link factors are evaluated together (HierarchicalSolver::
+        // gatherFactors); every point's value is its own, whatever its group.
+        const ElementTree& tree = solver.elements();
+        std::vector<std::pair<std::int64_t, std::uint32_t>> order(pts.size());
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 256),
+                              [&](const auto& r) {
+                                  for (std::size_t i = r.begin(); i != r.end(); ++i)
+                                      order[i] = {tree.locate(pts[i].patch, pts[i].x),
+                                                  std::uint32_t(i)};
+                              });
+        });
+        std::sort(order.begin(), order.end());
+        constexpr std::size_t kGroup = 64;
+        std::vector<std::size_t> groupStart;
+        for (std::size_t i = 0; i < order.size(); ++i)
+            if (i == 0 || i - groupStart.back() >= kGroup ||
+                pts[order[i].second].patch != pts[order[groupStart.back()].second].patch)
+                groupStart.push_back(i);
+        groupStart.push_back(order.size());
         ProgressReporter report(options.hierarchy.progress, std::move(phase), pts.size(), "points");
         arena.execute([&] {
             tbb::parallel_for(
-                tbb::blocked_range<std::size_t>(0, pts.size(), 64), [&](const auto& r) {
-                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        const GatherPoint& g = pts[i];
-                        directH[i] = direct.at(g.patch, g.x, keys[i], counts[i]);
-                        if (gatherIndirect[i])
-                            indirectH[i] = solver.gatherAt(
-                                g.patch, g.x, true, options.indirectRays, hashSeed(keys[i], 1),
-                                rays[i], 0.02, sourceB, options.indirectRayShare, sampledSources,
-                                linkFractions);
+                tbb::blocked_range<std::size_t>(0, groupStart.size() - 1), [&](const auto& r) {
+                    std::vector<Vec3> xs;
+                    std::vector<std::uint32_t> which;
+                    std::vector<std::size_t> row;
+                    for (std::size_t gi = r.begin(); gi != r.end(); ++gi) {
+                        xs.clear();
+                        which.clear();
+                        for (std::size_t j = groupStart[gi]; j < groupStart[gi + 1]; ++j) {
+                            const std::uint32_t i = order[j].second;
+                            const GatherPoint& g = pts[i];
+                            directH[i] = direct.at(g.patch, g.x, keys[i], counts[i]);
+                            if (gatherIndirect[i]) {
+                                xs.push_back(g.x);
+                                which.push_back(i);
+                            }
+                        }
+                        if (!which.empty()) {
+                            const int patch = pts[which[0]].patch;
+                            const std::vector<double> F = solver.gatherFactors(patch, xs, row);
+                            for (std::size_t k = 0; k < which.size(); ++k) {
+                                const std::uint32_t i = which[k];
+                                indirectH[i] = solver.gatherAt(
+                                    patch, xs[k], true, options.indirectRays,
+                                    hashSeed(keys[i], 1), rays[i], 0.02, sourceB,
+                                    options.indirectRayShare, sampledSources, linkFractions,
+                                    std::span<const double>(F).subspan(row[k],
+                                                                       row[k + 1] - row[k]));
+                            }
+                        }
+                        report.advance(groupStart[gi + 1] - groupStart[gi]);
                     }
-                    report.advance(r.size());
                 });
         });
         report.finish();

@@ -76,7 +76,18 @@ class HierarchicalSolver {
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
                    std::uint64_t& rays, double descendFactor = 0.02,
                    std::span<const Color> sourceB = {}, double sampledShare = 1.0,
-                   int maxSampled = 0, std::span<const double> linkFractions = {}) const;
+                   int maxSampled = 0, std::span<const double> linkFractions = {},
+                   std::span<const double> linkFactors = {}) const;
+    /// For gathers at many points `xs` of `patch`: per point, Lambert's
+    /// factor from it to the source of every link gatherAt visits there, in
+    /// its order (the leaf's links, then each ancestor's), NaN where gatherAt
+    /// takes another form (cluster and two-sided sources). Point i's row is
+    /// [row[i], row[i+1]) of the result, its `linkFactors`. Each source is
+    /// evaluated at all the points below its receiver at once (core's SIMD
+    /// kernel, whose values do not depend on how many points it is given):
+    /// the gather is the same, at a fraction of the cost.
+    std::vector<double> gatherFactors(int patch, std::span<const Vec3> xs,
+                                      std::vector<std::size_t>& row) const;
     /// Per link: its visible fraction as gatherAt takes it, F_l over
     /// Lambert's unoccluded factor from the receiver's centroid to the
     /// source, clamped to [0, 1]; -1 where that factor is not positive or
