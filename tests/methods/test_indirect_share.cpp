@@ -153,3 +153,34 @@ TEST(IndirectShare, PrecomputedLinkFractionsGiveTheSameGather) {
         }
     EXPECT_EQ(compared, 800);
 }
+
+TEST(IndirectShare, GroupedLinkFactorsGiveTheSameGather) {
+    // gatherFactors evaluates each link's source at all the points below its
+    // receiver at once; a gather from those rows is the gather at one point
+    // alone, bit for bit, with and without clusters.
+    const Scene s = shadowScene();
+    const Visibility vis(s);
+    for (const bool clustering : {false, true}) {
+        HierarchicalOptions o;
+        o.clustering = clustering;
+        HierarchicalSolver solver(s, vis, o);
+        solver.run();
+        std::vector<Vec3> xs;
+        for (int i = 0; i < 24; ++i)
+            for (int j = 0; j < 24; ++j)
+                xs.push_back({-1.9 + 3.8 * (i + 0.5) / 24, 0.0, -1.9 + 3.8 * (j + 0.5) / 24});
+        std::vector<std::size_t> row;
+        const std::vector<double> F = solver.gatherFactors(0, xs, row);
+        ASSERT_EQ(row.size(), xs.size() + 1);
+        EXPECT_GT(row.back(), xs.size());
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+            std::uint64_t r0 = 0, r1 = 0;
+            const Color a = solver.gatherAt(0, xs[i], false, 4, 7 + i, r0, 0.02, {}, 1.0, 2);
+            const Color b = solver.gatherAt(
+                0, xs[i], false, 4, 7 + i, r1, 0.02, {}, 1.0, 2, {},
+                std::span<const double>(F).subspan(row[i], row[i + 1] - row[i]));
+            ASSERT_EQ(a, b) << clustering << " " << i;
+            ASSERT_EQ(r0, r1);
+        }
+    }
+}
