@@ -4,6 +4,7 @@
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/weighted_visibility.h>
+#include <hrad/discontinuity/discontinuity.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
@@ -55,6 +56,42 @@ HierarchicalOptions withAutomaticClustering(HierarchicalOptions o, const Scene& 
     if (o.clusterAbovePatches > 0 && scene.patches.size() >= o.clusterAbovePatches)
         o.clustering = true;
     return o;
+}
+
+/// HierarchicalOptions::contactSplit: the element trees split along the
+/// supporting lines of the scene's D0 segments before the first refinement,
+/// once. A line through a contact segment is the trace of the standing
+/// face's plane on the floor, and the 2D BSP cuts every element the segment
+/// crosses along the whole line (ElementTree::splitAlongSegments; the first
+/// segment the whole floor), so the floor elements before the face mostly
+/// end at its plane: the face no longer gathers the mean of an element
+/// whose other part it cannot see (the floor under the block, or beside it
+/// in its shadow). Cutting only small elements along the segment leaves
+/// most of that bias (-0.5% on the Cornell box against -0.13%). Off by
+/// default (HierarchicalOptions::contactSplit says why).
+void splitAtContacts(HierarchyState& st) {
+    if (st.contactsSplit || st.linked) return;
+    st.contactsSplit = true;
+    if (!st.opts.contactSplit) return;
+    const auto t0 = Clock::now();
+    dm::DiscontinuityOptions o;
+    o.wedges = false;
+    o.progress = st.opts.progress;
+    const dm::DiscontinuitySet set = dm::computeContacts(st.scene, o);
+    std::int64_t n = 0;
+    std::vector<std::array<Vec2, 2>> segs;
+    for (std::size_t p = 0; p < set.perPatch.size(); ++p) {
+        if (set.perPatch[p].empty()) continue;
+        segs.clear();
+        for (const auto& d : set.perPatch[p]) segs.push_back({d.a, d.b});
+        n += st.tree.splitAlongSegments(int(p), segs, st.minArea);
+    }
+    if (n > 0) {
+        st.growElementArrays();
+        st.buildPatchElements();
+    }
+    st.contactSplits = n;
+    st.contactSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 }  // namespace
@@ -126,7 +163,10 @@ HierarchicalSolver::~HierarchicalSolver() = default;
 
 std::size_t HierarchicalSolver::refine() {
     std::size_t n = 0;
-    s_->arena.execute([&] { n = s_->refinePass(); });
+    s_->arena.execute([&] {
+        splitAtContacts(*s_);
+        n = s_->refinePass();
+    });
     return n;
 }
 
@@ -149,6 +189,7 @@ int HierarchicalSolver::solve() {
 void HierarchicalSolver::run(const HierarchicalPassCallback& onPass) {
     HierarchyState& st = *s_;
     st.arena.execute([&] {
+        splitAtContacts(st);
         for (int pass = 0; pass < st.opts.maxPasses; ++pass) {
             PassRecord rec;
             rec.pass = pass;

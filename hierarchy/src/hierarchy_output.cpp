@@ -206,6 +206,7 @@ nlohmann::json HierarchyState::statsJson() const {
         {"shaft_culled", shaftCulled}};
     if (opts.basis != ElementBasis::Constant)
         j["links"]["coupling_blocks_reused"] = couplingCache.reused;
+    if (opts.contactSplit) j["contact_splits"] = contactSplits;
     if (tree.clusterCount() > 0) {
         std::size_t clusterLinks = 0;
         for (std::size_t i = 0; i < links.size(); ++i)
@@ -231,6 +232,7 @@ nlohmann::json HierarchyState::statsJson() const {
     j["time"] = {
         {"refine_seconds", refineSeconds},
         {"solve_seconds", solveSeconds},
+        {"contact_split_seconds", contactSeconds},
         {"link_evaluation_thread_seconds", evalSeconds},
         {"embree_thread_seconds", embreeSeconds},
         {"embree_share_of_evaluation", evalSeconds > 0 ? embreeSeconds / evalSeconds : 0.0}};

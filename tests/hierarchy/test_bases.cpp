@@ -320,6 +320,9 @@ TEST(LagrangeOutput, MeshHoVtuHoldsEachLeafsPolynomial) {
     HierarchicalOptions o;
     o.basis = ElementBasis::Linear;
     o.boundsEpsilon = 4e-4;
+    // Quads and their regular quarters only, one Lagrange cell each: no
+    // polygons from the contact lines (those become fans of triangles).
+    o.contactSplit = false;
     HierarchicalSolver solver(scene, vis, o);
     solver.run();
     const std::filesystem::path file =

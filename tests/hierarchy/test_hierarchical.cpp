@@ -222,6 +222,77 @@ TEST(Hierarchical, RefinesTowardsTheLightAndShadows) {
     EXPECT_GT(nearSum / nearN, openSum / openN + 0.5);
 }
 
+namespace {
+
+/// Of a solve of closedRoom(): floor leaves that reach both into the box's
+/// footprint [0.2, 0.5]^2 and out of it, and the light that the floor wholly
+/// inside it gathers (luminance of B, area weighted) against the floor's
+/// mean.
+struct FootprintLeaves {
+    int straddling = 0, inside = 0;
+    double insideB = 0.0, floorB = 0.0;
+};
+
+FootprintLeaves footprintLeaves(bool contactSplit) {
+    const Scene scene = closedRoom();
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 1e-4;  // coarser than the default: seconds, not ten
+    o.contactSplit = contactSplit;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    const ElementTree& t = solver.elements();
+    FootprintLeaves r;
+    double insideArea = 0.0, floorArea = 0.0;
+    const double eps = 1e-9;
+    for (int e : t.leaves()) {
+        if (t.patch(e) != 0) continue;
+        // Corners strictly inside and strictly outside the footprint: the
+        // leaf reaches across one of its edges, the contact segments.
+        int in = 0, out = 0;
+        for (const Vec3& p : t.polygon(e)) {
+            in += p.x > 0.2 + eps && p.x < 0.5 - eps && p.z > 0.2 + eps && p.z < 0.5 - eps;
+            out += p.x < 0.2 - eps || p.x > 0.5 + eps || p.z < 0.2 - eps || p.z > 0.5 + eps;
+        }
+        const double b = luminance(solver.radiosity()[e]);
+        r.floorB += t.area(e) * b;
+        floorArea += t.area(e);
+        if (in > 0 && out > 0) ++r.straddling;
+        if (in > 0 && out == 0) {
+            ++r.inside;
+            r.insideB += t.area(e) * b;
+            insideArea += t.area(e);
+        }
+    }
+    r.insideB /= std::max(insideArea, 1e-300);
+    r.floorB /= floorArea;
+    return r;
+}
+
+}  // namespace
+
+TEST(Hierarchical, NoElementStraddlesAContact) {
+    // The box stands on the floor. A floor element across the footprint's
+    // edge mixes the dark floor under the box with the lit floor beside it,
+    // and the box's sides, which see only the lit part, gather the mixed
+    // mean (the Cornell box's dark bias, issue 12). With the contact split
+    // no leaf crosses the edge, and the leaves under the box stay dark.
+    // (What remains under it is irradiance pushed down from links the
+    // oracle accepted at the floor's coarse levels, under a percent.)
+    const FootprintLeaves split = footprintLeaves(true);
+    const FootprintLeaves plain = footprintLeaves(false);
+    std::printf(
+        "[ contacts ] split: %d floor leaves across the footprint's edge, %d under the box at %.4f "
+        "of the floor's mean; plain: %d across, %d under at %.4f\n",
+        split.straddling, split.inside, split.insideB / split.floorB, plain.straddling,
+        plain.inside, plain.insideB / plain.floorB);
+    EXPECT_EQ(split.straddling, 0);
+    EXPECT_GT(split.inside, 0);
+    EXPECT_LT(split.insideB, 0.01 * split.floorB);
+    // Without it the floor's quadtree elements do cross the edge.
+    EXPECT_GT(plain.straddling, 0);
+}
+
 TEST(Hierarchical, IdenticalForAnyThreadCount) {
     const Scene scene = builtinScene("cornell");
     const Visibility vis(scene);

@@ -96,7 +96,11 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
 
     // 2. The hierarchy, split along them first.
     const auto tSplit = Clock::now();
-    HierarchicalSolver solver(scene, vis, options.hierarchy);
+    // The trees split along every discontinuity below, D0 included (or,
+    // without splitElements, along none): not along the contacts first.
+    HierarchicalOptions hierarchyOptions = options.hierarchy;
+    hierarchyOptions.contactSplit = false;
+    HierarchicalSolver solver(scene, vis, hierarchyOptions);
     std::int64_t splits = 0;
     if (options.splitElements) {
         std::vector<std::vector<std::array<Vec2, 2>>> segs(set.perPatch.size());

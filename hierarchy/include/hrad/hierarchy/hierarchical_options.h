@@ -226,6 +226,26 @@ struct HierarchicalOptions {
     /// Shadow rays from a leaf's centroid to the source of each partially
     /// visible link in the final gather. Default 4.
     int finalGatherRays = 4;
+    /// Split the element trees along the supporting lines of the scene's
+    /// contact and intersection segments (D0: where a block stands on the
+    /// floor; discontinuity.h's computeContacts) before the first
+    /// refinement, the 2D BSP of ElementTree::splitAlongSegments (Baum,
+    /// Rushmeier and Winget 1989; Lischinski, Tampieri and Greenberg 1992).
+    /// No floor element then reaches under a block, and as each line cuts
+    /// the whole element it crosses (the first the whole floor), the floor
+    /// elements before a block's face mostly end at the face's plane. An
+    /// element that mixes floor a face sees with floor it cannot (under the
+    /// block, beside it in its shadow) makes the face gather the mixed mean:
+    /// on the Cornell box the block sides come out 1.5-3.5% too dark and the
+    /// vertex values -0.62% overall; -0.13% with the split (-0.5% when only
+    /// the elements along each segment, subdivided small first, are cut).
+    /// Off by default: in the room of four boxes (figures.py's room4) the
+    /// split makes the bottoms of the box sides too bright at their
+    /// vertices (+20-40% at points a few mm above the floor; mean signed
+    /// error -0.2% -> +1.2% against a quick path reference), which is not
+    /// understood yet. hierarchical-dm splits along every discontinuity
+    /// itself (--dm-split) and ignores this. Default off.
+    bool contactSplit = false;
     /// Worker threads for refinement and gathering; 0 = all cores. Results
     /// are identical for any value. Default 0.
     int threads = 0;
@@ -315,6 +335,12 @@ void HierarchicalOptions::fields(V&& v) {
                     .doc = "Leaf radiosity of mesh.vtp from a final gather at each leaf's "
                            "centroid (two passes of exact point factors over the leaf's and its "
                            "ancestors' links)"});
+    v(contactSplit, {.name = "contact-split",
+                     .group = hi,
+                     .doc = "Split the element trees along the lines of contact and intersection "
+                            "segments (D0) before the first refinement, so no floor element reaches "
+                            "under a block or far across the plane of its faces (hierarchical; "
+                            "hierarchical-dm splits along every discontinuity, --dm-split)"});
     v(finalGatherRays, positive({.name = "final-gather-rays",
                                  .group = hi,
                                  .doc = "Shadow rays per partially visible link in that final "

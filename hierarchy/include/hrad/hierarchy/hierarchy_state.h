@@ -89,6 +89,11 @@ struct HierarchyState {
         const float* find(const Interaction& c, std::size_t size) const;
     } couplingCache;
     bool linked = false;        ///< initial links exist
+    /// HierarchicalOptions::contactSplit done (or not asked): splits made
+    /// along contact lines and the seconds it took.
+    bool contactsSplit = false;
+    std::int64_t contactSplits = 0;
+    double contactSeconds = 0.0;
     bool solveBounds = false;   ///< radiosity bounds are part of the solve
     bool boundsSolved = false;  ///< Blo / Bhi hold a solution
     bool linkRanges = false;    ///< links carry [lo, hi] ranges
