@@ -87,9 +87,12 @@ struct Vertex {
 };
 
 /// A colour context: CIE XYZ at luminance 1 (the unnamed colour is the
-/// equal-energy white, MGF's neutral).
+/// equal-energy white, MGF's neutral). A `cspec` without positive luminance
+/// (a basis spectrum such as CIE daylight's S1 and S2, which go negative) is
+/// kept as a definition; `unusable` says why, and using it is the error.
 struct Colour {
     Vec3 xyz{1.0};
+    std::string unusable;
 };
 
 /// A material context as MGF defines it; the unnamed one is a two-sided
@@ -782,26 +785,37 @@ class Reader {
                                  "x + y <= 1)",
                                  x, y));
             col_->xyz = cieXyToXyz(x, y);
+            col_->unusable.clear();
         } else if (key == "cspec") {
             if (t.size() < 5) fail(src, e.line, "'cspec' takes l_min l_max and at least 2 values");
             const double l0 = number(src, e, 1, "wavelength"), l1 = number(src, e, 2, "wavelength");
             if (!(l0 < l1 && l0 > 0))
                 fail(src, e.line,
                      fmt::format("wavelengths {:g} {:g}: need 0 < l_min < l_max", l0, l1));
+            // Negative samples are allowed: basis spectra (CIE daylight S1, S2)
+            // have them. What must hold is a positive luminance where the
+            // colour is used (rd, ed, cmix), checked there.
             std::vector<double> vals;
-            for (std::size_t k = 3; k < t.size(); ++k) {
+            for (std::size_t k = 3; k < t.size(); ++k)
                 vals.push_back(number(src, e, k, "spectral value"));
-                if (vals.back() < 0) fail(src, e.line, "negative spectral value");
-            }
             const Vec3 xyz = spectrumToXyz(l0, l1, vals);
-            if (!(xyz.y > 0)) fail(src, e.line, "the spectrum has no luminance within 380..780 nm");
-            col_->xyz = xyz / xyz.y;
+            if (xyz.y > 0) {
+                col_->xyz = xyz / xyz.y;
+                col_->unusable.clear();
+            } else {
+                col_->xyz = Vec3(1.0);
+                col_->unusable = fmt::format(
+                    "colour '{}' (its 'cspec' at {}:{}) has no positive luminance within "
+                    "380..780 nm",
+                    colName_.empty() ? "unnamed" : colName_, src.name, e.line);
+            }
         } else if (key == "cct") {
             arity(src, e, 1, 1, "a temperature in kelvin");
             const double k = number(src, e, 1, "temperature");
             if (!(k >= 100 && k <= 1e6))
                 fail(src, e.line, fmt::format("colour temperature {:g} K outside 100..1e6 K", k));
             col_->xyz = blackbodyXyz(k);
+            col_->unusable.clear();
         } else if (key == "cmix") {
             if (t.size() < 3 || t.size() % 2 == 0)
                 fail(src, e.line, "'cmix' takes pairs of a weight and a colour name");
@@ -812,10 +826,12 @@ class Reader {
                 auto it = colours_.find(t[k + 1]);
                 if (it == colours_.end())
                     fail(src, e.line, fmt::format("colour '{}' is not defined", t[k + 1]));
+                if (!it->second.unusable.empty()) fail(src, e.line, it->second.unusable);
                 xyz += w * it->second.xyz;  // weights are relative luminances (Y = 1 each)
             }
             if (!(xyz.y > 0)) fail(src, e.line, "'cmix' weights sum to zero");
             col_->xyz = xyz / xyz.y;
+            col_->unusable.clear();
         } else if (key == "m") {
             mat_ = context(src, e, materials_, unnamedMaterial_, matName_, "material");
         } else if (key == "sides") {
@@ -827,6 +843,8 @@ class Reader {
             arity(src, e, 1, 1, "one value");
             const double v = number(src, e, 1, "value");
             if (v < 0) fail(src, e.line, fmt::format("'{}' {:g} is negative", key, v));
+            if (key != "td" && v > 0 && !col_->unusable.empty())
+                fail(src, e.line, col_->unusable);
             if (key == "rd") {
                 if (!(v < 1))
                     fail(src, e.line,

@@ -505,7 +505,8 @@ TEST_F(MgfFiles, BadInputNamesFileAndLine) {
         {"m x =\n\trd 1\n", "b.mgf:2: material 'x': reflectance rd 1 is not below 1"},
         {"m x =\n\ted -1\n", "b.mgf:2: 'ed' -1 is negative"},
         {"c x =\n\tcxy 0.8 0.5\n", "b.mgf:2: chromaticity (0.8, 0.5) is not a colour"},
-        {"c x =\n\tcspec 300 350 1 1\n", "no luminance within 380..780 nm"},
+        {"c x =\n\tcspec 300 350 1 1\nm y =\n\tc x\n\trd 0.5\n",
+         "b.mgf:5: colour 'x' (its 'cspec' at "},
         {"m x =\n\tsides 3\n", "b.mgf:2: 'sides' must be 1 or 2"},
         {sq + "sph a 0\n", "b.mgf:10: sphere radius is zero"},
         {sq + "ring a 0 1\n", "b.mgf:10: the centre vertex 'a' of 'ring' needs a normal"},
@@ -520,6 +521,32 @@ TEST_F(MgfFiles, BadInputNamesFileAndLine) {
     std::ofstream(dir_ / "bin.mgf", std::ios::binary) << std::string("f a\0b", 5);
     EXPECT_NE(error(dir_ / "bin.mgf").find("binary data"), std::string::npos);
     EXPECT_NE(error(dir_ / "none.mgf").find("not found"), std::string::npos);
+}
+
+// A colour library may define basis spectra that go negative, as CIE
+// daylight's S1 and S2 do (they are mixed into S0, never used alone). The
+// definition loads; only a material that uses such a colour is an error.
+TEST_F(MgfFiles, NegativeSpectralSamplesLoadUntilUsed) {
+    const std::string sq = std::string(kSquare) + "f a b c d\n";
+    const std::string lib =
+        "c s1 =\n\tcspec 380 780 1 -1 -1 -1 1\n"     // negative luminance
+        "c dip =\n\tcspec 380 780 1 1 -0.2 1 1\n";  // one negative sample, Y > 0
+    write("lib.mgf", lib);
+    // Defined and unused, or used with rd 0 (an emitter's reflectance): loads.
+    const Scene s = load("a.mgf", "i lib.mgf\nm e =\n\tc s1\n\trd 0\n\tc\n\ted 5\n" + sq);
+    EXPECT_EQ(s.patches.size(), 1u);
+    // A positive-luminance spectrum with a negative sample is a colour.
+    EXPECT_EQ(load("b.mgf", "i lib.mgf\nm d =\n\tc dip\n\trd 0.4\n" + sq).patches.size(), 1u);
+    // Using the negative-luminance one names the use and the definition.
+    const std::string e = error("c.mgf", "i lib.mgf\nm x =\n\tc s1\n\trd 0.5\n" + sq);
+    EXPECT_NE(e.find("c.mgf:4: colour 's1' (its 'cspec' at "), std::string::npos) << e;
+    EXPECT_NE(e.find("lib.mgf:2) has no positive luminance"), std::string::npos) << e;
+    EXPECT_NE(error("d.mgf", "i lib.mgf\nc m =\n\tcmix 1 dip 1 s1\n" + sq)
+                  .find("d.mgf:3: colour 's1'"),
+              std::string::npos);
+    EXPECT_NE(error("e.mgf", "i lib.mgf\nm l =\n\tc s1\n\ted 3\n" + sq)
+                  .find("e.mgf:4: colour 's1'"),
+              std::string::npos);
 }
 
 TEST_F(MgfFiles, SceneFilesAndTheDivisionsOption) {
