@@ -111,6 +111,9 @@ struct MgfMaterial {
 /// The brightest linear RGB channel a reflectance colour is mapped to (below
 /// 1, with a margin so that the solvers' convergence rate stays bounded).
 constexpr double kMaxChannelReflectance = 0.99;
+/// Below this chromaticity y a `cxy` colour has no usable luminance (y = 0 is
+/// in MGF's range): it is read as the most saturated colour of its hue.
+constexpr double kMinChromaticityY = 1e-6;
 /// How many materials a summary warning names before "and N more".
 constexpr std::size_t kNamedInSummary = 4;
 
@@ -779,12 +782,30 @@ class Reader {
         } else if (key == "cxy") {
             arity(src, e, 2, 2, "x and y");
             const double x = number(src, e, 1, "x"), y = number(src, e, 2, "y");
-            if (!(x >= 0 && y > 0 && x + y <= 1))
+            if (!(x >= 0 && y >= 0 && x + y <= 1))
                 fail(src, e.line,
-                     fmt::format("chromaticity ({:g}, {:g}) is not a colour (need x >= 0, y > 0, "
+                     fmt::format("chromaticity ({:g}, {:g}) is not a colour (need x >= 0, y >= 0, "
                                  "x + y <= 1)",
                                  x, y));
-            col_->xyz = cieXyToXyz(x, y);
+            if (y >= kMinChromaticityY) {
+                col_->xyz = cieXyToXyz(x, y);
+            } else {
+                // y = 0 is inside the specification's range (mgflib accepts
+                // it) but has no luminance: the limit y -> 0 of the colour at
+                // luminance 1, mapped into the gamut, is the grey plus the
+                // most of the luminance-free direction (x, 0, 1 - x) that
+                // keeps every linear RGB channel non-negative.
+                warn(src, e.line,
+                     fmt::format("chromaticity ({:g}, {:g}) has no luminance (y = 0): read as "
+                                 "the most saturated colour of its hue",
+                                 x, y));
+                const Color d = xyzToLinearRgb(Vec3(x, 0.0, 1.0 - x - y));
+                double s = 0;
+                for (int c = 0; c < 3; ++c)
+                    if (d[c] < 0) s = s == 0 ? -1.0 / d[c] : std::min(s, -1.0 / d[c]);
+                const Vec3 xyz = linearRgbToXyz(Color(1.0) + s * d);
+                col_->xyz = xyz / xyz.y;
+            }
             col_->unusable.clear();
         } else if (key == "cspec") {
             if (t.size() < 5) fail(src, e.line, "'cspec' takes l_min l_max and at least 2 values");

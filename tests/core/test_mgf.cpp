@@ -549,6 +549,26 @@ TEST_F(MgfFiles, NegativeSpectralSamplesLoadUntilUsed) {
               std::string::npos);
 }
 
+// cxy with y = 0 is in the specification's range but has no luminance; a
+// classic scene colours a box "blue" with cxy 0 0. It reads as the most
+// saturated colour of its hue at the material's reflectance, with a warning.
+TEST_F(MgfFiles, ChromaticityWithZeroYIsTheSaturatedLimit) {
+    const std::string sq = std::string(kSquare) + "f a b c d\n";
+    const Scene s = load("a.mgf", "c blue =\n\tcxy 0 0\nm b =\n\tc blue\n\trd 0.5\n" + sq);
+    ASSERT_EQ(s.patches.size(), 1u);
+    const Color r = s.materials[s.patches[0].material].reflectance;
+    // The luminance of the reflectance is rd (the gamut mapping keeps it).
+    EXPECT_NEAR(linearRgbToXyz(r).y, 0.5, 1e-9);
+    EXPECT_GT(r.z, r.y);
+    EXPECT_GT(r.z, r.x);
+    EXPECT_GE(std::min({r.x, r.y, r.z}), 0.0);
+    EXPECT_LE(std::max({r.x, r.y, r.z}), 0.99 + 1e-12);
+    EXPECT_TRUE(contains(s.warnings, "a.mgf:2: chromaticity (0, 0) has no luminance (y = 0)"));
+    EXPECT_NE(error("b.mgf", "c x =\n\tcxy 0.5 -0.1\n").find("b.mgf:2: chromaticity (0.5, "
+                                                            "-0.1) is not a colour"),
+              std::string::npos);
+}
+
 TEST_F(MgfFiles, SceneFilesAndTheDivisionsOption) {
     write("s.mgf", "v c =\n\tp 0 0 0\n\tn 0 0 1\nm l =\n\ted 10\nring c 0 1\n");
     write("s.toml", "[[mesh]]\nfile = \"s.mgf\"\n[options]\nmgf-divisions = 3\n");
