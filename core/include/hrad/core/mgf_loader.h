@@ -21,7 +21,13 @@
 //                                          unnamed material (a two-sided
 //                                          black absorber, as the spec says)
 //   c cxy cspec cct cmix ................. colours, converted to linear RGB
-//                                          (mgf_color.h)
+//                                          (mgf_color.h); cxy with y = 0 is
+//                                          read, with a warning, as the most
+//                                          saturated colour of its hue; a
+//                                          cspec may have negative samples
+//                                          (basis spectra), and one without
+//                                          positive luminance is an error
+//                                          only where rd, ed or cmix uses it
 //   rd ................................... diffuse reflectance rho_d (its
 //                                          luminance) in the current colour:
 //                                          Kd = rho_d * rgb(colour); a colour
