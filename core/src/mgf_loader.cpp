@@ -87,9 +87,12 @@ struct Vertex {
 };
 
 /// A colour context: CIE XYZ at luminance 1 (the unnamed colour is the
-/// equal-energy white, MGF's neutral).
+/// equal-energy white, MGF's neutral). A `cspec` without positive luminance
+/// (a basis spectrum such as CIE daylight's S1 and S2, which go negative) is
+/// kept as a definition; `unusable` says why, and using it is the error.
 struct Colour {
     Vec3 xyz{1.0};
+    std::string unusable;
 };
 
 /// A material context as MGF defines it; the unnamed one is a two-sided
@@ -108,6 +111,9 @@ struct MgfMaterial {
 /// The brightest linear RGB channel a reflectance colour is mapped to (below
 /// 1, with a margin so that the solvers' convergence rate stays bounded).
 constexpr double kMaxChannelReflectance = 0.99;
+/// Below this chromaticity y a `cxy` colour has no usable luminance (y = 0 is
+/// in MGF's range): it is read as the most saturated colour of its hue.
+constexpr double kMinChromaticityY = 1e-6;
 /// How many materials a summary warning names before "and N more".
 constexpr std::size_t kNamedInSummary = 4;
 
@@ -776,32 +782,61 @@ class Reader {
         } else if (key == "cxy") {
             arity(src, e, 2, 2, "x and y");
             const double x = number(src, e, 1, "x"), y = number(src, e, 2, "y");
-            if (!(x >= 0 && y > 0 && x + y <= 1))
+            if (!(x >= 0 && y >= 0 && x + y <= 1))
                 fail(src, e.line,
-                     fmt::format("chromaticity ({:g}, {:g}) is not a colour (need x >= 0, y > 0, "
+                     fmt::format("chromaticity ({:g}, {:g}) is not a colour (need x >= 0, y >= 0, "
                                  "x + y <= 1)",
                                  x, y));
-            col_->xyz = cieXyToXyz(x, y);
+            if (y >= kMinChromaticityY) {
+                col_->xyz = cieXyToXyz(x, y);
+            } else {
+                // y = 0 is inside the specification's range (mgflib accepts
+                // it) but has no luminance: the limit y -> 0 of the colour at
+                // luminance 1, mapped into the gamut, is the grey plus the
+                // most of the luminance-free direction (x, 0, 1 - x) that
+                // keeps every linear RGB channel non-negative.
+                warn(src, e.line,
+                     fmt::format("chromaticity ({:g}, {:g}) has no luminance (y = 0): read as "
+                                 "the most saturated colour of its hue",
+                                 x, y));
+                const Color d = xyzToLinearRgb(Vec3(x, 0.0, 1.0 - x - y));
+                double s = 0;
+                for (int c = 0; c < 3; ++c)
+                    if (d[c] < 0) s = s == 0 ? -1.0 / d[c] : std::min(s, -1.0 / d[c]);
+                const Vec3 xyz = linearRgbToXyz(Color(1.0) + s * d);
+                col_->xyz = xyz / xyz.y;
+            }
+            col_->unusable.clear();
         } else if (key == "cspec") {
             if (t.size() < 5) fail(src, e.line, "'cspec' takes l_min l_max and at least 2 values");
             const double l0 = number(src, e, 1, "wavelength"), l1 = number(src, e, 2, "wavelength");
             if (!(l0 < l1 && l0 > 0))
                 fail(src, e.line,
                      fmt::format("wavelengths {:g} {:g}: need 0 < l_min < l_max", l0, l1));
+            // Negative samples are allowed: basis spectra (CIE daylight S1, S2)
+            // have them. What must hold is a positive luminance where the
+            // colour is used (rd, ed, cmix), checked there.
             std::vector<double> vals;
-            for (std::size_t k = 3; k < t.size(); ++k) {
+            for (std::size_t k = 3; k < t.size(); ++k)
                 vals.push_back(number(src, e, k, "spectral value"));
-                if (vals.back() < 0) fail(src, e.line, "negative spectral value");
-            }
             const Vec3 xyz = spectrumToXyz(l0, l1, vals);
-            if (!(xyz.y > 0)) fail(src, e.line, "the spectrum has no luminance within 380..780 nm");
-            col_->xyz = xyz / xyz.y;
+            if (xyz.y > 0) {
+                col_->xyz = xyz / xyz.y;
+                col_->unusable.clear();
+            } else {
+                col_->xyz = Vec3(1.0);
+                col_->unusable = fmt::format(
+                    "colour '{}' (its 'cspec' at {}:{}) has no positive luminance within "
+                    "380..780 nm",
+                    colName_.empty() ? "unnamed" : colName_, src.name, e.line);
+            }
         } else if (key == "cct") {
             arity(src, e, 1, 1, "a temperature in kelvin");
             const double k = number(src, e, 1, "temperature");
             if (!(k >= 100 && k <= 1e6))
                 fail(src, e.line, fmt::format("colour temperature {:g} K outside 100..1e6 K", k));
             col_->xyz = blackbodyXyz(k);
+            col_->unusable.clear();
         } else if (key == "cmix") {
             if (t.size() < 3 || t.size() % 2 == 0)
                 fail(src, e.line, "'cmix' takes pairs of a weight and a colour name");
@@ -812,10 +847,12 @@ class Reader {
                 auto it = colours_.find(t[k + 1]);
                 if (it == colours_.end())
                     fail(src, e.line, fmt::format("colour '{}' is not defined", t[k + 1]));
+                if (!it->second.unusable.empty()) fail(src, e.line, it->second.unusable);
                 xyz += w * it->second.xyz;  // weights are relative luminances (Y = 1 each)
             }
             if (!(xyz.y > 0)) fail(src, e.line, "'cmix' weights sum to zero");
             col_->xyz = xyz / xyz.y;
+            col_->unusable.clear();
         } else if (key == "m") {
             mat_ = context(src, e, materials_, unnamedMaterial_, matName_, "material");
         } else if (key == "sides") {
@@ -827,6 +864,8 @@ class Reader {
             arity(src, e, 1, 1, "one value");
             const double v = number(src, e, 1, "value");
             if (v < 0) fail(src, e.line, fmt::format("'{}' {:g} is negative", key, v));
+            if (key != "td" && v > 0 && !col_->unusable.empty())
+                fail(src, e.line, col_->unusable);
             if (key == "rd") {
                 if (!(v < 1))
                     fail(src, e.line,
