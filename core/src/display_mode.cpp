@@ -93,6 +93,16 @@ TextureAtlas bakeLevel(const Scene& scene, const PatchFieldFn& field,
     return a;
 }
 
+double fieldError(const PatchFieldFn& radiance, int patch, const PatchSamples& s) {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < s.uv.size(); ++k) {
+        const double y = luminance(glm::max(radiance(patch, s.uv[k]), Color(0.0)));
+        worst = std::max(worst, std::abs(y - s.luminance[k]));
+    }
+    if (worst == 0.0) return 0.0;
+    return s.scale > 0.0 ? worst / s.scale : kInf;
+}
+
 DisplayCandidate textureCandidate(const Scene& scene, const TextureAtlas& a, int patch,
                                   const PatchSamples& s, double texelCost, int level) {
     DisplayCandidate c;
@@ -134,6 +144,11 @@ std::size_t DisplayPlan::texels() const {
     for (const DisplayCandidate& d : chosen) n += d.texels;
     return n;
 }
+std::size_t DisplayPlan::nodes() const {
+    std::size_t n = 0;
+    for (const DisplayCandidate& d : chosen) n += d.nodes;
+    return n;
+}
 std::size_t DisplayPlan::count(DisplayMode m) const {
     return std::size_t(std::count_if(chosen.begin(), chosen.end(),
                                      [m](const DisplayCandidate& d) { return d.mode == m; }));
@@ -142,18 +157,25 @@ std::size_t DisplayPlan::count(DisplayMode m) const {
 ShadeFn DisplayPlan::shade(const Scene& scene, ShadeFn vertexShade) const {
     return [this, &scene, vertex = std::move(vertexShade)](int patch, Vec3 point) {
         const DisplayCandidate& d = chosen[std::size_t(patch)];
-        if (d.mode != DisplayMode::Texture) return vertex(patch, point);
+        if (d.mode == DisplayMode::Vertex) return vertex(patch, point);
         const Vec2 uv = scene.patches[std::size_t(patch)].frame.toLocal(point);
+        if (d.mode == DisplayMode::HigherOrder)
+            return glm::max(higherOrder[std::size_t(d.level)].radiance(patch, uv), Color(0.0));
         return glm::max(levels[std::size_t(d.level)].bicubic(patch, uv), Color(0.0));
     };
 }
 
 nlohmann::json DisplayPlan::toJson() const {
-    nlohmann::json modes = nlohmann::json::array(), lv = nlohmann::json::array();
+    nlohmann::json modes = nlohmann::json::array(), lv = nlohmann::json::array(),
+                   ho = nlohmann::json::array(), errors = nlohmann::json::array(),
+                   costs = nlohmann::json::array();
     double worst = 0.0;
     for (const DisplayCandidate& d : chosen) {
+        errors.push_back(std::isfinite(d.error) ? nlohmann::json(d.error) : nlohmann::json());
+        costs.push_back(d.cost);
         modes.push_back(std::string(displayModeName(d.mode)));
-        lv.push_back(d.level);
+        lv.push_back(d.mode == DisplayMode::Texture ? d.level : -1);
+        ho.push_back(d.mode == DisplayMode::HigherOrder ? d.level : -1);
         worst = std::max(worst, d.error);
     }
     return {{"patches",
@@ -162,11 +184,15 @@ nlohmann::json DisplayPlan::toJson() const {
               {"higher_order", count(DisplayMode::HigherOrder)}}},
             {"triangles", triangles()},
             {"texels", texels()},
+            {"nodes", nodes()},
             {"texel_cost", texelCost},
             {"cost", cost()},
             {"max_error", std::isfinite(worst) ? nlohmann::json(worst) : nlohmann::json()},
             {"modes", modes},
-            {"texture_levels", lv}};
+            {"texture_levels", lv},
+            {"higher_order_displays", ho},
+            {"errors", errors},
+            {"costs", costs}};
 }
 
 PatchFieldFn solutionRadiance(const Scene& scene, const SolutionField& field, bool smooth) {
@@ -228,16 +254,36 @@ DisplayPlan textureDisplay(const Scene& scene, const MeshSolution& shown, const 
 DisplayPlan chooseDisplayModes(const Scene& scene, const MeshSolution& shown,
                                const PatchFieldFn& field, const TextureAtlasOptions& atlas,
                                const DisplayChoiceOptions& options,
-                               const HigherOrderCandidateFn& higherOrder) {
+                               std::vector<HigherOrderDisplay> higherOrder) {
     checkTextureAtlasOptions(atlas);
     checkChoiceOptions(options);
     DisplayPlan plan = vertexDisplay(scene, shown, options.texelCost);
     const std::vector<PatchSamples> samples = sampleShown(scene, shown, field);
-    if (higherOrder)
-        for (std::size_t p = 0; p < scene.patches.size(); ++p)
-            if (const std::optional<DisplayCandidate> c = higherOrder(int(p));
-                c && c->error <= options.tolerance && c->cost < plan.chosen[p].cost)
-                plan.chosen[p] = *c;
+    for (std::size_t k = 0; k < higherOrder.size(); ++k) {
+        const HigherOrderDisplay& ho = higherOrder[k];
+        if (ho.triangles.size() != scene.patches.size() ||
+            ho.nodes.size() != scene.patches.size())
+            throw Error(fmt::format("higher-order display {}: {} and {} patch costs for {} patches",
+                                    k, ho.triangles.size(), ho.nodes.size(),
+                                    scene.patches.size()));
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, scene.patches.size()),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t p = r.begin(); p != r.end(); ++p) {
+                                  if (ho.triangles[p] == 0) continue;
+                                  DisplayCandidate c;
+                                  c.mode = DisplayMode::HigherOrder;
+                                  c.level = int(k);
+                                  c.triangles = ho.triangles[p];
+                                  c.nodes = ho.nodes[p];
+                                  c.cost = double(c.triangles) +
+                                           options.texelCost * double(c.nodes);
+                                  if (!(c.cost < plan.chosen[p].cost)) continue;
+                                  c.error = fieldError(ho.radiance, int(p), samples[p]);
+                                  if (c.error <= options.tolerance) plan.chosen[p] = c;
+                              }
+                          });
+    }
+    plan.higherOrder = std::move(higherOrder);
     for (int level = 0; level < options.levels; ++level) {
         plan.levels.push_back(bakeLevel(scene, field, atlas, level));
         const TextureAtlas& a = plan.levels.back();

@@ -392,7 +392,11 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     if (st.output.render != "none" || st.output.texture.textures) {
         timer.start("textures");
         field.emplace(scene, sol);
-        textures.emplace(scene, sol, *field, st.output.render != "flat", st.output.texture);
+        // Higher-order candidates: mesh_ho.vtu's cells and the coarser cuts.
+        std::vector<const LagrangeMesh*> ho;
+        if (result.highOrder) ho.push_back(&*result.highOrder);
+        for (const LagrangeMesh& m : result.coarserHighOrder) ho.push_back(&m);
+        textures.emplace(scene, sol, *field, st.output.render != "flat", st.output.texture, ho);
         timer.start("output");
     }
 

@@ -61,14 +61,32 @@ void addTextureOptions(CLI::App& app, TextureOutputOptions& o) {
 
 TextureOutput::TextureOutput(const Scene& scene, const MeshSolution& shown,
                              const SolutionField& field, bool smooth,
-                             const TextureOutputOptions& options)
+                             const TextureOutputOptions& options,
+                             const std::vector<const LagrangeMesh*>& higherOrder)
     : scene_(scene), options_(options) {
     checkTextureAtlasOptions(options.atlas);
     const PatchFieldFn radiance = solutionRadiance(scene, field, smooth);
     if (options.display == "texture")
         plan_ = textureDisplay(scene, shown, radiance, options.atlas, options.choice.texelCost);
-    else if (options.display == "auto")
-        plan_ = chooseDisplayModes(scene, shown, radiance, options.atlas, options.choice);
+    else if (options.display == "auto") {
+        std::vector<HigherOrderDisplay> ho;
+        for (const LagrangeMesh* m : higherOrder) {
+            if (!m || m->cellCount() == 0) continue;
+            const LagrangeField& f =
+                *higherOrder_.emplace_back(std::make_unique<LagrangeField>(scene, *m));
+            HigherOrderDisplay d;
+            d.radiance = [&f](int patch, Vec2 uv) {
+                return f.radiosity(patch, uv).value_or(Color(0.0)) * kInvPi;
+            };
+            for (std::size_t p = 0; p < scene.patches.size(); ++p) {
+                d.triangles.push_back(f.triangles(int(p)));
+                d.nodes.push_back(f.nodes(int(p)));
+            }
+            ho.push_back(std::move(d));
+        }
+        plan_ = chooseDisplayModes(scene, shown, radiance, options.atlas, options.choice,
+                                   std::move(ho));
+    }
     else
         plan_ = vertexDisplay(scene, shown, options.choice.texelCost);
     if (options.textures) {
@@ -102,7 +120,9 @@ void TextureOutput::write(OutputDir& out, const ToneMapping& tm) const {
 nlohmann::json TextureOutput::displayJson() const {
     nlohmann::json j = plan_->toJson();
     j["mode"] = options_.display;
-    j["cost_model"] = "triangles + texel_cost * texels";
+    j["cost_model"] =
+        "triangles + texel_cost * (texels + nodes); a Lagrange cell: its own triangles (1 or "
+        "2) and nodes";
     if (options_.display == "auto") j["tolerance"] = options_.choice.tolerance;
     if (options_.display != "vertex") {
         j["texel_size"] = options_.atlas.texelSize;

@@ -5,13 +5,16 @@
 
 #include <hrad/core/display_mode.h>
 #include <hrad/core/image.h>
+#include <hrad/core/lagrange_field.h>
 #include <hrad/core/output_dir.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace hrad::cli {
 
@@ -31,10 +34,14 @@ class TextureOutput {
   public:
     /// Nothing unless --display is not vertex or --textures is set; `field`
     /// must outlive this. Throws Error for bad option values.
+    /// `higherOrder`: a basis's Lagrange cells (mesh_ho.vtu's and coarser
+    /// cuts of the trees), the higher-order candidates of --display auto.
     TextureOutput(const Scene& scene, const MeshSolution& shown, const SolutionField& field,
-                  bool smooth, const TextureOutputOptions& options);
+                  bool smooth, const TextureOutputOptions& options,
+                  const std::vector<const LagrangeMesh*>& higherOrder = {});
     /// The image's shading: `vertexShade` for --display vertex, else the
-    /// plan's (textures with bicubic reconstruction where it chose them).
+    /// plan's (textures with bicubic reconstruction, the basis's field on
+    /// higher-order cells, where it chose them).
     ShadeFn shade(ShadeFn vertexShade) const;
     /// textured/page_N.exr (linear radiance), page_N.png (through `tm`, as
     /// image.png), scene.obj + scene.mtl, scene.gltf + scene.bin, if --textures.
@@ -50,6 +57,7 @@ class TextureOutput {
   private:
     const Scene& scene_;
     TextureOutputOptions options_;
+    std::vector<std::unique_ptr<LagrangeField>> higherOrder_;  ///< the plan's fields
     std::optional<DisplayPlan> plan_;
     std::optional<TextureAtlas> atlas_;  ///< the exported atlas, --textures
 };

@@ -309,7 +309,7 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
 
 namespace hrad::hierarchy {
 
-LagrangeMesh HierarchyState::lagrangeMesh() const {
+LagrangeMesh HierarchyState::lagrangeMesh(int depth) const {
     LagrangeMesh m;
     const int k = std::max(1, int(opts.basis));
     m.degree = k;
@@ -352,8 +352,21 @@ LagrangeMesh HierarchyState::lagrangeMesh() const {
         elementId.push_back(e);
         level.push_back(tree.level(e));
     };
+    // The cut: each leaf, or its ancestor at `depth` where it is deeper (the
+    // ancestor's coefficients are its leaves' pulled field, the L2
+    // projection onto its own basis), each once, in the order of the leaves.
+    std::vector<int> cut;
+    std::vector<char> taken(std::size_t(tree.size()), 0);
     for (int e : tree.leaves()) {
         if (!hasBasis(*this, e)) continue;
+        if (depth >= 0)
+            while (tree.level(e) > depth && tree.parent(e) >= 0 && hasBasis(*this, tree.parent(e)))
+                e = tree.parent(e);
+        if (taken[std::size_t(e)]) continue;
+        taken[std::size_t(e)] = 1;
+        cut.push_back(e);
+    }
+    for (int e : cut) {
         const std::span<const Vec2> poly = tree.polygon2d(e);
         if (basisShape[std::size_t(e)] != BasisShape::Polygon) {
             addCell(e, poly.size() == 4, poly);

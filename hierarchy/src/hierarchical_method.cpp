@@ -100,7 +100,7 @@ HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibili
     HierarchicalSolver solver(scene, vis, options);
     solver.run(onPass);
     return {solver.meshSolution(), solver.linksPolyData(), solver.clustersPolyData(),
-            solver.lagrangeMesh()};
+            solver.lagrangeMesh(), solver.coarserLagrangeMeshes()};
 }
 
 }  // namespace hrad::hierarchy

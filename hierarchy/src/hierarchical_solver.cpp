@@ -631,8 +631,17 @@ PolyData HierarchicalSolver::linksPolyData() const {
     return s_->linksPolyData();
 }
 
-LagrangeMesh HierarchicalSolver::lagrangeMesh() const {
-    return s_->lagrangeMesh();
+LagrangeMesh HierarchicalSolver::lagrangeMesh(int depth) const {
+    return s_->lagrangeMesh(depth);
+}
+
+std::vector<LagrangeMesh> HierarchicalSolver::coarserLagrangeMeshes() const {
+    std::vector<LagrangeMesh> cuts;
+    if (s_->opts.basis == ElementBasis::Constant) return cuts;
+    int deepest = 0;
+    for (int e : s_->tree.leaves()) deepest = std::max(deepest, s_->tree.level(e));
+    for (int d = 0; d < deepest; ++d) cuts.push_back(s_->lagrangeMesh(d));
+    return cuts;
 }
 
 PolyData HierarchicalSolver::clustersPolyData() const {

@@ -91,6 +91,61 @@ TEST_F(Textures, AutoMeetsTheToleranceBelowTheVertexCost) {
     EXPECT_LT(relativeRmse("a", "v"), 0.05);
 }
 
+// The hierarchical method with a Galerkin basis: its Lagrange cells
+// (mesh_ho.vtu's and coarser cuts of the element trees) are candidates too.
+class GalerkinDisplay : public Textures {
+  protected:
+    Result solveBasis(const std::string& out, const std::string& extra) {
+        return run("solve cornell --method hierarchical --bounds-epsilon 1e-3 --resolution 64 -q "
+                   "--out " +
+                   out + " " + extra);
+    }
+};
+
+TEST_F(GalerkinDisplay, AutoPicksHigherOrderCellsWithinTheTolerance) {
+    for (const char* t : {"1", "2"}) {
+        const Result r = solveBasis(std::string("q") + t,
+                                    std::string("--basis quadratic --display auto --threads ") + t);
+        ASSERT_EQ(r.rc, 0) << r.err;
+    }
+    ASSERT_EQ(solveBasis("v", "--basis quadratic").rc, 0);
+    const nlohmann::json s = stats("q1"), sv = stats("v");
+    const nlohmann::json& d = s["display"];
+    const nlohmann::json& dv = sv["display"];
+    // The smooth patches (the light, the ceiling's and back wall's) are
+    // cheapest as a few quadratic cells.
+    EXPECT_GE(d["patches"]["higher_order"].get<int>(), 2);
+    const double tol = d["tolerance"].get<double>();
+    std::size_t chosen = 0;
+    for (std::size_t p = 0; p < d["modes"].size(); ++p) {
+        if (d["modes"][p] != "higher_order") continue;
+        EXPECT_LE(d["errors"][p].get<double>(), tol) << "patch " << p;
+        EXPECT_LT(d["costs"][p].get<double>(), dv["costs"][p].get<double>()) << "patch " << p;
+        EXPECT_GE(d["higher_order_displays"][p].get<int>(), 0);
+        ++chosen;
+    }
+    // At least one quadratic quad (9 nodes) each: the Cornell box's patches are quads.
+    EXPECT_GE(d["nodes"].get<std::size_t>(), 9 * chosen);
+    EXPECT_LT(d["cost"].get<double>(), dv["cost"].get<double>());
+    // image.png shows the chosen fields: within the tolerance of the vertex
+    // colours, but not them.
+    const double e = relativeRmse("q1", "v");
+    EXPECT_GT(e, 0.0);
+    EXPECT_LT(e, tol);
+    // The same for any thread count.
+    EXPECT_EQ(s["display"], stats("q2")["display"]);
+    EXPECT_EQ(readText(dir / "q1" / "image.exr"), readText(dir / "q2" / "image.exr"));
+}
+
+TEST_F(GalerkinDisplay, TheConstantBasisHasNoHigherOrderCells) {
+    // Even where any error would do.
+    const Result r = solveBasis("c", "--display auto --display-tolerance 10");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(stats("c")["display"]["patches"]["higher_order"], 0);
+    EXPECT_EQ(stats("c")["display"]["nodes"], 0);
+    EXPECT_FALSE(fs::exists(dir / "c" / "mesh_ho.vtu"));
+}
+
 TEST_F(Textures, TexturedFilesAreWrittenAndReload) {
     const Result r = solve("o", "--textures --texture-page 256 --texel-size 0.005");
     ASSERT_EQ(r.rc, 0) << r.err;

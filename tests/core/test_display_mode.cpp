@@ -1,5 +1,5 @@
 // The display mode per patch: cost model, error, choice, the hook for
-// higher-order cells.
+// higher-order displays.
 #include <hrad/core/display_mode.h>
 #include <hrad/core/error.h>
 
@@ -96,22 +96,43 @@ TEST(DisplayMode, ChoiceMeetsTheToleranceAtTheLowestCost) {
     EXPECT_DOUBLE_EQ(j["cost"].get<double>(), loose.cost());
 }
 
-TEST(DisplayMode, HigherOrderCandidatesPlugIn) {
+TEST(DisplayMode, HigherOrderDisplaysPlugIn) {
     Choice c;
-    // Cells that meet the tolerance on the step patch for 20 triangles' cost,
-    // and miss it on the ramp.
-    const HigherOrderCandidateFn cells = [](int patch) -> std::optional<DisplayCandidate> {
-        DisplayCandidate cand;
-        cand.mode = DisplayMode::HigherOrder;
-        cand.triangles = 20;
-        cand.cost = 20.0;
-        cand.error = patch == 1 ? 0.005 : 0.5;
-        return cand;
+    // Two displays at 12 triangles and 64 nodes a patch (cost 20): one exact
+    // on the step patch and 10% too bright on the ramp, one 10% too bright
+    // everywhere; a third, at 2 triangles and 16 nodes (cost 4, below the
+    // ramp's coarsest texture, 6.5), only exact on the ramp.
+    auto scaled = [&](double ramp, double step) {
+        return [&c, ramp, step](int patch, Vec2 uv) {
+            return c.radiance(patch, uv) * (patch == 0 ? ramp : step);
+        };
     };
-    const DisplayPlan plan = chooseDisplayModes(c.scene, c.sol, c.radiance, c.atlas, c.o, cells);
-    EXPECT_EQ(plan.chosen[0].mode, DisplayMode::Texture);
+    std::vector<HigherOrderDisplay> ho{{scaled(1.1, 1.0), {12, 12}, {64, 64}},
+                                       {scaled(1.1, 1.1), {12, 12}, {64, 64}},
+                                       {scaled(1.0, 1.0), {2, 0}, {16, 0}}};
+    const DisplayPlan plan =
+        chooseDisplayModes(c.scene, c.sol, c.radiance, c.atlas, c.o, std::move(ho));
+    EXPECT_EQ(plan.chosen[0].mode, DisplayMode::HigherOrder);
+    EXPECT_EQ(plan.chosen[0].level, 2);
+    EXPECT_EQ(plan.chosen[0].triangles, 2u);
+    EXPECT_EQ(plan.chosen[0].nodes, 16u);
     EXPECT_EQ(plan.chosen[1].mode, DisplayMode::HigherOrder);
-    EXPECT_EQ(plan.toJson()["patches"]["higher_order"], 1);
+    EXPECT_EQ(plan.chosen[1].level, 0);
+    EXPECT_LT(plan.chosen[1].error, 1e-12);
+    EXPECT_DOUBLE_EQ(plan.cost(), 24.0);
+    const nlohmann::json j = plan.toJson();
+    EXPECT_EQ(j["patches"]["higher_order"], 2);
+    EXPECT_EQ(j["higher_order_displays"][0], 2);
+    EXPECT_EQ(j["texture_levels"][0], -1);
+    // The image shows the chosen display's field, not the vertex colours.
+    const ShadeFn shade = plan.shade(c.scene, [](int, Vec3) { return Color(-1.0); });
+    const Vec3 x(1.25, 0.5, 0.0);
+    EXPECT_NEAR(shade(1, x).x,
+                c.radiance(1, c.scene.patches[1].frame.toLocal(x)).x, 1e-12);
+    // Costs must come per patch.
+    EXPECT_THROW(chooseDisplayModes(c.scene, c.sol, c.radiance, c.atlas, c.o,
+                                    {{c.radiance, {1}, {1}}}),
+                 Error);
 }
 
 TEST(DisplayMode, BadOptionsNameTheOption) {

@@ -33,10 +33,11 @@ MethodResult runHierarchical(const MethodOptions& o, const Scene& scene, const V
                              const Snapshot& snapshot, const ProgressCallback& progress) {
     HierarchicalResult r = solveHierarchicalWithLinks(scene, vis, hierarchicalOptions(o, progress),
                                                       passCallback(snapshot));
-    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}, {}};
+    MethodResult m{std::move(r.solution), std::move(r.links), {}, {}, {}, {}};
     if (r.clusters.cellCount() > 0)
         m.extraFiles.emplace_back("clusters.vtp", std::move(r.clusters));
     if (r.highOrder.cellCount() > 0) m.highOrder = std::move(r.highOrder);
+    m.coarserHighOrder = std::move(r.coarserHighOrder);
     return m;
 }
 
@@ -45,7 +46,7 @@ MethodResult runHierarchicalDM(const MethodOptions& o, const Scene& scene, const
     HierarchicalDMOptions d = o.dm;
     d.hierarchy = hierarchicalOptions(o, progress);
     HierarchicalDMResult r = solveHierarchicalDM(scene, vis, d, passCallback(snapshot));
-    MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}, {}};
+    MethodResult m{std::move(r.leaves), std::move(r.links), std::move(r.display), {}, {}, {}};
     m.extraFiles.emplace_back("discontinuities.vtp", std::move(r.discontinuities));
     if (r.highOrder.cellCount() > 0) m.highOrder = std::move(r.highOrder);
     return m;

@@ -5,8 +5,11 @@
 // Cost model (in triangles): a patch shown with vertex colours costs the
 // triangles of its elements (an element with k corners is k - 2); a
 // textured patch costs the triangles of its polygon plus `texelCost` per
-// texel of its chart, gutter included; higher-order cells cost what their
-// provider says. The default texelCost = 1/8 weighs memory: a triangle of
+// texel of its chart, gutter included; a patch shown as higher-order cells
+// costs the cells' own triangles (1 per Lagrange triangle, 2 per quad: a
+// renderer evaluates the polynomial per pixel, as image.png's ray tracer
+// does) plus `texelCost` per node, a colour sample like a texel
+// (LagrangeField::triangles, nodes). The default texelCost = 1/8 weighs memory: a triangle of
 // an indexed mesh with float positions and RGB float colours takes about
 // 24 bytes (half a 24-byte vertex and three 4-byte indices), an RGB8 texel
 // 3 bytes.
@@ -42,15 +45,23 @@ struct DisplayCandidate {
     DisplayMode mode = DisplayMode::Vertex;
     std::size_t triangles = 0;
     std::size_t texels = 0;
-    double cost = 0.0;   ///< triangles + texelCost * texels, or the provider's
+    std::size_t nodes = 0;  ///< higher order: the cells' nodes
+    double cost = 0.0;      ///< triangles + texelCost * (texels + nodes)
     double error = 0.0;  ///< relative, as above
-    int level = -1;      ///< texture: the texel size is texelSize * 2^level
+    int level = -1;      ///< texture: the texel size is texelSize * 2^level;
+                         ///< higher order: the index of its HigherOrderDisplay
 };
 
-/// Where a basis that displays its own field (VTK Lagrange cells of
-/// degree = basis order) plugs in: its candidate for a patch (cost in
-/// triangles by its own count, error as above), or nothing.
-using HigherOrderCandidateFn = std::function<std::optional<DisplayCandidate>(int patch)>;
+/// One higher-order display of a basis's own field (VTK Lagrange cells of
+/// degree = basis order; lagrange_field.h): its radiance B / pi at (patch,
+/// u, v) and, per patch, its cells' triangles and nodes (no triangles: not
+/// offered for that patch). Its error is measured as the other
+/// candidates', at the same points against the solution shown.
+struct HigherOrderDisplay {
+    PatchFieldFn radiance;
+    std::vector<std::size_t> triangles;
+    std::vector<std::size_t> nodes;
+};
 
 struct DisplayChoiceOptions {
     double tolerance = 0.02;   ///< largest relative error a cheaper mode may have
@@ -67,17 +78,22 @@ struct DisplayPlan {
     /// where no patch uses it), for the patches shown as textures.
     std::vector<TextureAtlas> levels;
     double texelCost = 0.125;
+    /// The higher-order displays the choice was given, for shade().
+    std::vector<HigherOrderDisplay> higherOrder;
 
     double cost() const;
     std::size_t triangles() const;
     std::size_t texels() const;
+    std::size_t nodes() const;
     std::size_t count(DisplayMode m) const;
     /// Shading for render(): each patch by its mode; `vertexShade` for
-    /// vertex colours (and, until a basis provides its own shading, for
-    /// higher-order cells). Must not outlive the plan or the scene.
+    /// vertex colours, the texture's bicubic reconstruction, the basis's
+    /// field for higher-order cells. Must not outlive the plan or the scene.
     ShadeFn shade(const Scene& scene, ShadeFn vertexShade) const;
-    /// {patches {vertex, texture, higher_order}, triangles, texels, cost,
-    /// texel_cost, modes: [per patch name], texture_levels: [per patch]}.
+    /// {patches {vertex, texture, higher_order}, triangles, texels, nodes, cost,
+    /// texel_cost, max_error, and per patch: modes (names), texture_levels
+    /// and higher_order_displays (the index, -1 for another mode), errors,
+    /// costs}.
     nlohmann::json toJson() const;
 };
 
@@ -99,11 +115,12 @@ DisplayPlan vertexDisplay(const Scene& scene, const MeshSolution& shown, double 
 DisplayPlan textureDisplay(const Scene& scene, const MeshSolution& shown, const PatchFieldFn& field,
                            const TextureAtlasOptions& atlas, double texelCost);
 /// Each patch in the cheapest mode whose error is within the tolerance:
-/// textures at every level, vertex colours, and `higherOrder`'s candidate
-/// if given. Throws Error naming the option for a bad tolerance or cost.
+/// textures at every level, vertex colours, and each of `higherOrder`'s
+/// displays where it offers one. Throws Error naming the option for a bad
+/// tolerance or cost.
 DisplayPlan chooseDisplayModes(const Scene& scene, const MeshSolution& shown,
                                const PatchFieldFn& field, const TextureAtlasOptions& atlas,
                                const DisplayChoiceOptions& options,
-                               const HigherOrderCandidateFn& higherOrder = {});
+                               std::vector<HigherOrderDisplay> higherOrder = {});
 
 }  // namespace hrad

@@ -36,6 +36,8 @@ struct HierarchicalResult {
     /// mesh_ho.vtu with a Galerkin basis (HierarchicalSolver::lagrangeMesh),
     /// else no cells.
     LagrangeMesh highOrder;
+    /// The cuts of the trees at depth 0, 1, ... (coarserLagrangeMeshes).
+    std::vector<LagrangeMesh> coarserHighOrder;
 };
 
 /// The refine-solve loop to convergence (no link refined in a pass, solve

@@ -122,8 +122,12 @@ class HierarchicalSolver {
     PolyData clustersPolyData() const;
     /// mesh_ho.vtu content: with a Galerkin basis (HierarchicalOptions::basis)
     /// the leaves as Lagrange cells of its degree with the basis's radiosity
-    /// at their nodes; no cells in the constant basis.
-    LagrangeMesh lagrangeMesh() const;
+    /// at their nodes; no cells in the constant basis. depth >= 0: the cut
+    /// of the trees at that level (HierarchyState::lagrangeMesh).
+    LagrangeMesh lagrangeMesh(int depth = -1) const;
+    /// The cuts at depth 0, 1, ... up to the deepest leaf's level - 1: the
+    /// coarser higher-order displays for the choice per patch.
+    std::vector<LagrangeMesh> coarserLagrangeMeshes() const;
     /// Counts, rays, timings, memory, passes, residual, energy balance,
     /// oracle and parameters.
     nlohmann::json stats() const;

@@ -171,8 +171,10 @@ struct HierarchyState {
     void initElementBases(std::size_t first);
     /// A Galerkin basis's solution on the leaves as Lagrange cells of its
     /// degree (mesh_ho.vtu; galerkin.cpp): point data radiosity, cell data
-    /// patch_id, element_id, level. Empty in the constant basis.
-    LagrangeMesh lagrangeMesh() const;
+    /// patch_id, element_id, level. Empty in the constant basis. With
+    /// depth >= 0, the cut of the trees at that level instead: each leaf
+    /// above it, else its ancestor at `depth` with the pulled coefficients.
+    LagrangeMesh lagrangeMesh(int depth = -1) const;
     /// Per element: centroid in its patch frame.
     std::vector<Vec2> local;
     /// Per element: the smallest and largest leaf radiosity below it (the

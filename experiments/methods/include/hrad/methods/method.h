@@ -44,6 +44,9 @@ struct MethodResult {
     /// mesh_ho.vtu: the solution as higher-order Lagrange cells, for a
     /// method with a polynomial basis.
     std::optional<LagrangeMesh> highOrder;
+    /// The same field on coarser cuts of the element trees (depth 0, 1, ...),
+    /// the higher-order candidates of `--display auto` besides mesh_ho.vtu's.
+    std::vector<LagrangeMesh> coarserHighOrder;
 
     MeshSolution& evaluated() { return display ? *display : solution; }
     const MeshSolution& evaluated() const { return display ? *display : solution; }
