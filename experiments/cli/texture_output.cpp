@@ -51,9 +51,9 @@ void addTextureOptions(CLI::App& app, TextureOutputOptions& o) {
         ->capture_default_str()
         ->group(og);
     app.add_option("--texel-cost", o.choice.texelCost,
-                   "Rendering cost of one texel in triangles (default 1/8: 3 bytes of an RGB8 "
-                   "texel against about 24 of a triangle in an indexed mesh with float "
-                   "positions and colours)")
+                   "Rendering cost of one texel, and of one node of a higher-order cell, in "
+                   "triangles (default 1/8: 3 bytes of an RGB8 texel against about 24 of a "
+                   "triangle in an indexed mesh with float positions and colours)")
         ->check(nonNegativeNumber())
         ->capture_default_str()
         ->group(og);

@@ -3,6 +3,7 @@
 // energy balance and convergence with the degree.
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/error.h>
+#include <hrad/core/lagrange_field.h>
 #include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/lagrange_vtu_reader.h>
 #include <hrad/core/subdivision.h>
@@ -378,4 +379,66 @@ TEST(LagrangeOutput, MeshHoVtuHoldsEachLeafsPolynomial) {
     }
     // The file stores single-precision floats.
     EXPECT_LT(worst, 1e-5);
+}
+
+namespace {
+
+// The mean of `f` over patch p's polygon: centroids of an n x n split of
+// each triangle of its fan.
+double patchMean(const Scene& scene, int p, const LagrangeField& f, int n) {
+    const std::vector<Vec2>& poly = scene.patches[std::size_t(p)].local;
+    double sum = 0.0, area = 0.0;
+    for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
+        const Vec2 a = poly[0], e1 = (poly[i] - a) / double(n), e2 = (poly[i + 1] - a) / double(n);
+        const double w = 0.5 * std::abs(e1.x * e2.y - e1.y * e2.x);
+        for (int b = 0; b < n; ++b)
+            for (int c = 0; c + b < n; ++c) {
+                const Vec2 o = a + double(c) * e1 + double(b) * e2;
+                sum += w * f.radiosity(p, o + (e1 + e2) / 3.0)->x;
+                area += w;
+                if (c + b + 1 < n) {
+                    sum += w * f.radiosity(p, o + (2.0 * (e1 + e2)) / 3.0)->x;
+                    area += w;
+                }
+            }
+    }
+    return sum / area;
+}
+
+}  // namespace
+
+TEST(LagrangeOutput, CoarserCutsHoldThePulledField) {
+    // The cut of the trees at depth 0 (one cell per patch root) holds the
+    // leaves' field projected onto the root's basis, so its mean over the
+    // patch is the leaves' area mean: the power the patch leaves with.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.basis = ElementBasis::Quadratic;
+    o.boundsEpsilon = 1e-3;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    const std::vector<LagrangeMesh> cuts = solver.coarserLagrangeMeshes();
+    ASSERT_GE(cuts.size(), 2u);
+    EXPECT_EQ(cuts[0].degree, 2);
+    const LagrangeField root(scene, cuts[0]);
+    const ElementTree& t = solver.elements();
+    std::vector<double> num(scene.patches.size(), 0.0), den(scene.patches.size(), 0.0);
+    for (int e : t.leaves()) {
+        num[std::size_t(t.patch(e))] += t.area(e) * solver.radiosity()[std::size_t(e)].x;
+        den[std::size_t(t.patch(e))] += t.area(e);
+    }
+    double worst = 0.0;
+    for (std::size_t p = 0; p < scene.patches.size(); ++p) {
+        ASSERT_TRUE(root.covers(int(p)));
+        EXPECT_GE(root.cells(int(p)), 1u);
+        const double leaves = num[p] / den[p];
+        worst = std::max(worst, std::abs(patchMean(scene, int(p), root, 60) - leaves) /
+                                    std::max(leaves, 1e-3));
+    }
+    EXPECT_LT(worst, 1e-3);
+    // Deeper cuts have more cells, up to the leaves'.
+    for (std::size_t d = 1; d < cuts.size(); ++d)
+        EXPECT_GE(cuts[d].cellCount(), cuts[d - 1].cellCount());
+    EXPECT_LE(cuts.back().cellCount(), solver.lagrangeMesh().cellCount());
 }
