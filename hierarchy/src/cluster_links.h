@@ -202,6 +202,26 @@ inline double linkConeAngle(double rp, double rq, double dist) {
     return std::asin(std::min(1.0, (rp + rq) / dist));
 }
 
+/// The unoccluded factor from p to q of a link with a cluster at one end at
+/// least, as evaluateClusterLink takes it before its shadow rays (A_q k_p
+/// k_q / (pi d^2), at most min(1, A_q / A_p)); 0 where an end faces away.
+/// A link's F over it is the visible fraction its rays found.
+inline double clusterLinkUnoccluded(const HierarchyState& st, int p, int q) {
+    const ElementTree& t = st.tree;
+    const Vec3 d = t.centroid(q) - t.centroid(p);
+    const double dist = glm::length(d);
+    if (!(dist > 0.0)) return 0.0;
+    const Vec3 w = d / dist;
+    auto factor = [&](int e, Vec3 dir) {
+        if (t.kind(e) == ElementTree::Kind::Cluster)
+            return clusterFactor(st, e, projectedArea(st, e, dir));
+        const double k = glm::dot(st.frame(e).n, dir);
+        return st.isTwoSided(e) ? std::abs(k) : std::max(k, 0.0);
+    };
+    const double F = t.area(q) * factor(p, w) * factor(q, -w) / (kPi * dist * dist);
+    return std::min(F, std::min(1.0, t.area(q) / t.area(p)));
+}
+
 /// Evaluates interaction c (a cluster at one end at least, or a node with
 /// itself) for oracle O; see the file comment.
 template <class O>

@@ -268,6 +268,40 @@ std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Link l's visible fraction: its F over the unoccluded factor it was taken
+// against, clamped to [0, 1]; -1 where that factor is 0 or l's receiver is a
+// cluster (the gather takes those links' F as it is). An element source:
+// Lambert's factor from the receiver's centroid, or where that sees the
+// source edge-on or from behind, the mean of the factors from its centroid
+// and its corners. A cluster at the source: the factor of the link's ends
+// (clusterLinkUnoccluded), whose fraction the elements reached through the
+// link share.
+double linkVisibleFraction(const HierarchyState& st, std::uint32_t l, std::vector<Vec3>& poly,
+                           std::vector<Vec3>& rpoly) {
+    const ElementTree& t = st.tree;
+    const LinkSet& L = st.links;
+    const int r = L.receiver[l], s = L.source[l];
+    if (t.kind(r) == ElementTree::Kind::Cluster) return -1.0;
+    double Fc = 0.0;
+    if (t.kind(s) == ElementTree::Kind::Cluster) {
+        Fc = clusterLinkUnoccluded(st, r, s);
+    } else {
+        t.polygon(s, poly);
+        const Vec3 rn = st.frame(r).n, sn = st.frame(s).n;
+        Fc = pointPolygonFormFactor(t.centroid(r), rn, poly, sn, st.isTwoSided(s));
+        if (!(Fc > 0.0)) {
+            t.polygon(r, rpoly);
+            double sum = 0.0;
+            for (const Vec3& y : rpoly) {
+                const double f = pointPolygonFormFactor(y, rn, poly, sn, st.isTwoSided(s));
+                if (f > 0.0 && std::isfinite(f)) sum += f;
+            }
+            Fc = sum / double(rpoly.size() + 1);
+        }
+    }
+    return Fc > 0.0 ? std::clamp(double(L.formFactor[l]) / Fc, 0.0, 1.0) : -1.0;
+}
 }  // namespace
 
 Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays,
@@ -347,63 +381,67 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     }
     HRAD_ASSERT(linkFactors.empty() || linkFactors.size() == visited,
                 "{} link factors for {} links", linkFactors.size(), visited);
-    // Of the partly visible element sources, only the brightest by
-    // unoccluded contribution cast rays: at most `maxSampled` of them, and
-    // no more than carry `sampledShare` of their light. The others take
-    // their link's visible fraction, F_l over Lambert's factor from the
-    // link's receiver centroid, which the oracle accepted over the whole
-    // receiver.
-    double cutoff = 0.0;
+    // Of the partly visible sources, clusters and the elements reached
+    // through a cluster link included, only the brightest by unoccluded
+    // contribution cast rays: at most `maxSampled` of them (ties broken by
+    // their order), and no more than carry `sampledShare` of their light.
+    // The others take their link's visible fraction (linkVisibleFraction).
+    std::vector<std::uint8_t> cast(sources.size(), 1);
     if (sampledShare < 1.0 || maxSampled > 0) {
-        cutoff = kInf;
-        std::vector<double> weight;
+        std::vector<std::pair<double, std::uint32_t>> weight;
         double total = 0.0;
-        for (const Source& c : sources)
-            if (!c.full && !c.cluster) {
-                weight.push_back(c.F * luminance(c.b));
-                total += weight.back();
-            }
+        for (std::size_t j = 0; j < sources.size(); ++j) {
+            const Source& c = sources[j];
+            if (c.full) continue;
+            cast[j] = 0;
+            weight.push_back({c.F * luminance(c.b), std::uint32_t(j)});
+            total += weight.back().first;
+        }
+        // Brighter first; among equals, the earlier source.
+        auto before = [](const auto& a, const auto& b) {
+            return a.first != b.first ? a.first > b.first : a.second < b.second;
+        };
         if (sampledShare < 1.0) {
-            std::sort(weight.begin(), weight.end(), std::greater<>());
+            std::sort(weight.begin(), weight.end(), before);
             double covered = 0.0;
             for (std::size_t j = 0; j < weight.size(); ++j) {
                 if (covered >= sampledShare * total ||
                     (maxSampled > 0 && j >= std::size_t(maxSampled)))
                     break;
-                covered += weight[j];
-                cutoff = weight[j];
+                covered += weight[j].first;
+                cast[weight[j].second] = 1;
             }
-        } else if (!weight.empty()) {
-            // The maxSampled-th largest weight, without sorting them all.
-            const std::size_t k = std::min(weight.size(), std::size_t(maxSampled)) - 1;
-            std::nth_element(weight.begin(), weight.begin() + std::ptrdiff_t(k), weight.end(),
-                             std::greater<>());
-            cutoff = weight[k];
+        } else {
+            // The maxSampled brightest, without sorting them all.
+            const std::size_t k = std::min(weight.size(), std::size_t(maxSampled));
+            if (k < weight.size())
+                std::nth_element(weight.begin(), weight.begin() + std::ptrdiff_t(k), weight.end(),
+                                 before);
+            for (std::size_t j = 0; j < k; ++j) cast[weight[j].second] = 1;
         }
     }
     std::uint32_t fractionLink = ~0u;
     double fraction = -1.0;  // visible fraction of fractionLink; < 0 unknown
     HRAD_ASSERT(linkFractions.empty() || linkFractions.size() == L.size(),
                 "{} link fractions for {} links", linkFractions.size(), L.size());
+    std::vector<Vec3> rpoly;
     auto linkFraction = [&](std::uint32_t l) {
         if (!linkFractions.empty()) return linkFractions[l];
         if (l == fractionLink) return fraction;
         fractionLink = l;
-        const int r = L.receiver[l], s = L.source[l];
-        // An element reached through a cluster link's descent: no polygon
-        // to take the fraction against; it keeps its rays.
-        if (t.kind(s) == ElementTree::Kind::Cluster || t.kind(r) == ElementTree::Kind::Cluster)
-            return fraction = -1.0;
-        t.polygon(s, poly);
-        const double Fc = pointPolygonFormFactor(t.centroid(r), st.frame(r).n, poly, st.frame(s).n,
-                                                 st.isTwoSided(s));
-        fraction = Fc > 0.0 ? std::clamp(double(L.formFactor[l]) / Fc, 0.0, 1.0) : -1.0;
-        return fraction;
+        return fraction = linkVisibleFraction(st, l, poly, rpoly);
     };
-    for (const Source& c : sources) {
+    for (std::size_t j = 0; j < sources.size(); ++j) {
+        const Source& c = sources[j];
         const int s = c.s;
         double visible = 1.0;
-        if (!c.full && c.cluster) {
+        if (!c.full && !cast[j]) {
+            // A fraction the link does not know (its receiver sees the
+            // source edge-on from every point tried): half, the midpoint of
+            // a partly visible link's range.
+            const double v = linkFraction(c.link);
+            visible = v >= 0.0 ? v : 0.5;
+        } else if (!c.full && c.cluster) {
             Rng rng(hashSeed(seed, std::uint64_t(s)));
             ClusterScratch sc;
             sampleNode(st, s, -c.w, std::max(shadowRays, 1), rng, sc, 0);
@@ -417,22 +455,16 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             for (const std::uint8_t bl : blocked) open += bl ? 0 : 1;
             visible = q.empty() ? 0.0 : double(open) / double(q.size());
         } else if (!c.full) {
-            const double v = c.F * luminance(c.b) < cutoff ? linkFraction(c.link) : -1.0;
-            if (v >= 0.0) {
-                visible = v;
-            } else {
-                t.polygon(s, poly);
-                const PolygonSampler sampler(poly);
-                Rng rng(hashSeed(seed, std::uint64_t(s)));
-                stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);
-                q.clear();
-                for (const Vec3& y : pts) q.push_back({x, y, patch, t.patch(s)});
-                blocked.assign(q.size(), 0);
-                st.vis.occluded(q, blocked);
-                rays += q.size();
-                visible =
-                    kernelWeightedVisibleFraction(q, blocked, n, st.frame(s).n, st.isTwoSided(s));
-            }
+            t.polygon(s, poly);
+            const PolygonSampler sampler(poly);
+            Rng rng(hashSeed(seed, std::uint64_t(s)));
+            stratifiedPoints(sampler, std::max(shadowRays, 1), rng, pts);
+            q.clear();
+            for (const Vec3& y : pts) q.push_back({x, y, patch, t.patch(s)});
+            blocked.assign(q.size(), 0);
+            st.vis.occluded(q, blocked);
+            rays += q.size();
+            visible = kernelWeightedVisibleFraction(q, blocked, n, st.frame(s).n, st.isTwoSided(s));
         }
         h += (c.F * visible) * c.b;
         // What the source's mean misses where its radiosity varies, from
@@ -508,22 +540,13 @@ std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const
 
 std::vector<double> HierarchicalSolver::linkVisibleFractions() const {
     const HierarchyState& st = *s_;
-    const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
     std::vector<double> out(L.size(), -1.0);
     s_->arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, L.size(), 1024), [&](const auto& r) {
-            std::vector<Vec3> poly;
-            for (std::size_t l = r.begin(); l != r.end(); ++l) {
-                const int rc = L.receiver[l], s = L.source[l];
-                if (t.kind(s) == ElementTree::Kind::Cluster ||
-                    t.kind(rc) == ElementTree::Kind::Cluster)
-                    continue;
-                t.polygon(s, poly);
-                const double Fc = pointPolygonFormFactor(t.centroid(rc), st.frame(rc).n, poly,
-                                                         st.frame(s).n, st.isTwoSided(s));
-                out[l] = Fc > 0.0 ? std::clamp(double(L.formFactor[l]) / Fc, 0.0, 1.0) : -1.0;
-            }
+            std::vector<Vec3> poly, rpoly;
+            for (std::size_t l = r.begin(); l != r.end(); ++l)
+                out[l] = linkVisibleFraction(st, std::uint32_t(l), poly, rpoly);
         });
     });
     return out;

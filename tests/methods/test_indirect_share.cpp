@@ -2,9 +2,12 @@
 // (HierarchicalSolver::gatherAt with a sampled share below 1): they take
 // their link's visible fraction, which the oracle accepted over the link's
 // receiver, instead of rays from the point.
+#include <hrad/core/builtin_scenes.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/visibility.h>
+#include <hrad/hierarchy/element_tree.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
+#include <hrad/hierarchy/links.h>
 
 #include "visible_factor.h"
 
@@ -92,9 +95,11 @@ TEST(IndirectShare, LinkFractionsReplaceRaysWithinTheOraclesAccuracy) {
     EXPECT_LT(most.rmsPenumbra, rays.rmsPenumbra + 0.1 * none.rmsPenumbra);
 }
 
-TEST(IndirectShare, ElementsReachedThroughClusterLinksKeepTheirRays) {
+TEST(IndirectShare, ElementsReachedThroughClusterLinksShareTheCap) {
     // With clustering, a floor point's sources include the members of
-    // cluster sources (light and occluder), which have no link of their own.
+    // cluster sources (light and occluder), which have no link of their own:
+    // they take their cluster link's visible fraction unless they are among
+    // the brightest that cast rays.
     const Scene s = shadowScene();
     const Visibility vis(s);
     HierarchicalOptions o;
@@ -103,8 +108,56 @@ TEST(IndirectShare, ElementsReachedThroughClusterLinksKeepTheirRays) {
     solver.run();
     const Errors capped = gatherErrors(s, solver, 1.0, 1);
     const Errors rays = gatherErrors(s, solver, 1.0);
+    EXPECT_LE(capped.rays, 40u * 40u * 1u * 4u);
     EXPECT_LE(capped.rays, rays.rays);
     EXPECT_LT(capped.rmsPenumbra, 0.05);
+}
+
+TEST(IndirectShare, EveryRayCastSourceOfAClusteredRoomIsUnderTheCap) {
+    // In a room of boxes, a large receiver's centroid often sees a box side
+    // from behind, and sources reached through cluster links have no polygon
+    // of their own link: neither may cast rays beyond the cap. At most
+    // `cap` sources of 4 rays per point, clusters included, while without
+    // the cap many points cast more.
+    const Scene s = builtinScene("room-boxes-16");
+    const Visibility vis(s);
+    HierarchicalOptions o;
+    o.clustering = true;
+    HierarchicalSolver solver(s, vis, o);
+    solver.run();
+    const ElementTree& t = solver.elements();
+    ASSERT_GT(t.clusterCount(), 0);
+    const std::vector<double> fractions = solver.linkVisibleFractions();
+    int points = 0, bound = 0;
+    double all = 0.0, some = 0.0;
+    for (int p = 0; p < int(s.patches.size()); ++p) {
+        const std::vector<int> leaves = t.patchLeaves(p);
+        for (std::size_t k = 0; k < leaves.size() && k < 8; ++k) {
+            const Vec3 x = t.centroid(leaves[k]);
+            for (const int cap : {1, 4}) {
+                std::uint64_t r0 = 0, r1 = 0;
+                const Color a = solver.gatherAt(p, x, true, 4, 11 + k, r0, 0.02, {}, 1.0, 0);
+                const Color b =
+                    solver.gatherAt(p, x, true, 4, 11 + k, r1, 0.02, {}, 1.0, cap, fractions);
+                ASSERT_LE(r1, std::uint64_t(4 * cap)) << p << " " << k << " cap " << cap;
+                bound += r0 > std::uint64_t(4 * cap) ? 1 : 0;
+                if (cap == 4) {
+                    all += luminance(a);
+                    some += luminance(b);
+                }
+            }
+            ++points;
+        }
+    }
+    std::printf("[ room-boxes-16, clustered ] %d points, cap binding %d times, reflected light "
+                "capped / all rays %.4f\n",
+                points, bound, some / all);
+    EXPECT_GT(points, 300);
+    EXPECT_GT(bound, points / 4);
+    // The sources without rays take the visible fraction of their link over
+    // its receiver: the total light the points gather stays close to the
+    // rays' (both estimate the same visible parts).
+    EXPECT_NEAR(some / all, 1.0, 0.05);
 }
 
 TEST(IndirectShare, PrecomputedLinkFractionsGiveTheSameGather) {
@@ -124,13 +177,12 @@ TEST(IndirectShare, PrecomputedLinkFractionsGiveTheSameGather) {
     ASSERT_EQ(fractions.size(), L.size());
     int elementLinks = 0;
     for (std::size_t l = 0; l < L.size(); ++l) {
-        const bool cluster = t.kind(L.source[l]) == ElementTree::Kind::Cluster ||
-                             t.kind(L.receiver[l]) == ElementTree::Kind::Cluster;
-        if (cluster) {
+        // A cluster receiver's links are gathered by their F: no fraction.
+        if (t.kind(L.receiver[l]) == ElementTree::Kind::Cluster) {
             EXPECT_EQ(fractions[l], -1.0) << l;
             continue;
         }
-        ++elementLinks;
+        if (t.kind(L.source[l]) != ElementTree::Kind::Cluster) ++elementLinks;
         EXPECT_TRUE(fractions[l] == -1.0 || (fractions[l] >= 0.0 && fractions[l] <= 1.0)) << l;
     }
     EXPECT_GT(elementLinks, 10);
