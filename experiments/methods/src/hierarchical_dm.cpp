@@ -371,6 +371,16 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                              {"emitter_links_sampled", directCounts.sampledLinks},
                              {"emitter_links_skipped", directCounts.skippedLinks},
                              {"seconds", gatherSeconds}};
+    if (!linkFractions.empty()) {
+        // Links whose visible fraction is unknown, which take one half where
+        // a point does not cast rays to their source.
+        std::int64_t unknown = 0;
+        for (std::size_t l = 0; l < linkFractions.size(); ++l)
+            unknown += linkFractions[l] < 0.0 && solver.elements().kind(solver.links().receiver[l]) !=
+                                                     ElementTree::Kind::Cluster;
+        stats["final_gather"]["indirect_sampled_sources"] = sampledSources;
+        stats["final_gather"]["links_without_fraction"] = unknown;
+    }
     stats["dm_time_seconds"] = set.stats.seconds + dm.stats.seconds + splitSeconds;
     stats["split_elements"] = options.splitElements;
     d.stats = stats;

@@ -70,9 +70,10 @@ struct HierarchicalDMOptions {
     /// Shadow rays from a gather point to the source of every partially
     /// visible link of the indirect gather. Default 4.
     int indirectRays = 4;
-    /// Of a vertex's partly visible indirect sources only the brightest by
-    /// unoccluded contribution cast rays: at most indirectSampledSources of
-    /// them (0: no limit), and those that carry indirectRayShare of their
+    /// Of a vertex's partly visible indirect sources, clusters and the
+    /// elements reached through cluster links included, only the brightest
+    /// by unoccluded contribution cast rays: at most indirectSampledSources
+    /// of them (0: no limit), and those that carry indirectRayShare of their
     /// light; the rest take their link's visible fraction
     /// (HierarchicalSolver::gatherAt). Defaults 32 and 1: a point of a
     /// room full of boxes, which sees hundreds of sources partly, costs
@@ -132,10 +133,12 @@ void HierarchicalDMOptions::fields(V&& v) {
     v(indirectSampledSources,
       nonNegative({.name = "indirect-sampled-sources",
                    .group = dm,
-                   .doc = "Of a display-mesh vertex's partially visible indirect sources, only "
-                          "this many, the brightest by unoccluded contribution, cast "
-                          "--indirect-rays rays; the others take their link's visible "
-                          "fraction; in clustered scenes only; 0 = all"}));
+                   .doc = "Of a display-mesh vertex's partially visible indirect sources "
+                          "(clusters and elements reached through cluster links included), "
+                          "only this many, the brightest by unoccluded contribution, cast "
+                          "--indirect-rays rays, so a vertex casts at most this many times "
+                          "--indirect-rays; the others take their link's visible fraction; in "
+                          "clustered scenes only; 0 = all"}));
     v(indirectRayShare,
       within({.name = "indirect-ray-share",
               .group = dm,
