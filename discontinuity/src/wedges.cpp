@@ -88,9 +88,9 @@ bool planeSection(const Patch& p, Vec3 c, Vec3 n, double tol, Vec3& s0, Vec3& s1
 
 class WedgeTracer {
   public:
-    WedgeTracer(const Scene& scene, const PatchBvh& bvh, double tol,
+    WedgeTracer(const Scene& scene, const PatchBvh& bvh, double tol, bool exhaustive,
                 std::vector<DiscontinuitySegment>& out, DiscontinuityStats& stats)
-        : scene_(scene), bvh_(bvh), tol_(tol), out_(out), stats_(stats) {
+        : scene_(scene), bvh_(bvh), tol_(tol), exhaustive_(exhaustive), out_(out), stats_(stats) {
         sceneBox_ = scene.bounds();
     }
 
@@ -114,14 +114,31 @@ class WedgeTracer {
         sigmaSource_ = w.ve ? 0.0 : -sf;
         sigmaFeature_ = w.ve ? sf : 0.0;
 
-        // Candidates: boxes overlapping the wedge's box and meeting its plane.
+        // Candidates: boxes overlapping the wedge's box, meeting its plane and
+        // reaching into the pencil's cone (a VE wedge's lines start at C; an
+        // EV wedge's run from the source behind C to beyond it). The box of a
+        // long, narrow wedge holds far more of a large scene than the wedge.
         Bounds3 box;
         for (const Vec3& p : w.hull) box.extend(p);
         box.lo = glm::max(box.lo, sceneBox_.lo) - Vec3(tol_);
         box.hi = glm::min(box.hi, sceneBox_.hi) + Vec3(tol_);
+        const Vec3 n0 = glm::normalize(glm::cross(nw, w.D0));  // inner side of the line along D0
+        const Vec3 n1 = glm::normalize(glm::cross(w.D1, nw));  // inner side of the line along D1
+        auto inCone = [&](const Bounds3& b, double dir) {
+            const Vec3 c = b.center() - w.C, h = 0.5 * (b.hi - b.lo);
+            auto reaches = [&](Vec3 n) {
+                return dir * glm::dot(n, c) + std::abs(n.x) * h.x + std::abs(n.y) * h.y +
+                           std::abs(n.z) * h.z >=
+                       -tol_;
+            };
+            return reaches(n0) && reaches(n1);
+        };
         std::vector<int> cands;
         stats_.candidatesCulled += bvh_.query(
-            [&](const Bounds3& b) { return b.overlaps(box) && boxTouchesPlane(b, w.C, nw, tol_); },
+            [&](const Bounds3& b) {
+                return b.overlaps(box) && boxTouchesPlane(b, w.C, nw, tol_) &&
+                       (exhaustive_ || inCone(b, 1.0) || (!w.ve && inCone(b, -1.0)));
+            },
             [&](int p) {
                 if (std::find(w.exclude.begin(), w.exclude.end(), p) == w.exclude.end())
                     cands.push_back(p);
@@ -164,7 +181,13 @@ class WedgeTracer {
         }
 
         // Breakpoints of the lower envelope (nearest trace along each line).
+        // Those of hidden traces stay: a run of one winner then starts and
+        // ends at the same breakpoints as in a sweep of every trace.
         std::vector<double> mus{0.0, 1.0};
+        const std::size_t traced = front.size();
+        if (!exhaustive_) dropHidden(front, blocked, mus);
+        stats_.tracesSwept += std::int64_t(front.size());
+        stats_.tracesHidden += std::int64_t(traced - front.size());
         for (const auto& [a, b] : blocked) mus.push_back(a), mus.push_back(b);
         for (const Trace& t : front) mus.push_back(t.mu0), mus.push_back(t.mu1);
         for (std::size_t i = 0; i < front.size(); ++i)
@@ -211,6 +234,87 @@ class WedgeTracer {
     }
 
   private:
+    /// Removes the traces that no line of the pencil sees first: along each
+    /// line a trace lies farther from C than some other trace, or the line is
+    /// blocked before the feature. Along a line from C the depth order of the
+    /// sweep is the order of distance from C, so a trace is hidden where
+    /// kept traces at most R from C cover its lines and its nearest point is
+    /// beyond R. Visited nearest first, a kept trace covers its mu range up
+    /// to its farthest point. Only traces that win nowhere leave, so the
+    /// sweep's result is unchanged, at a cost that follows the traces seen
+    /// instead of all those the wedge's plane cuts beyond the feature. The
+    /// mu ends of the traces removed go to `hiddenEnds`.
+    void dropHidden(std::vector<Trace>& front,
+                    const std::vector<std::pair<double, double>>& blocked,
+                    std::vector<double>& hiddenEnds) {
+        if (front.size() < 2) return;
+        const std::size_t n = front.size();
+        std::vector<double> rmin(n), rmax(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Trace& t = front[i];
+            const Vec2 p = t.x0 + t.t0 * (t.x1 - t.x0), q = t.x0 + t.t1 * (t.x1 - t.x0);
+            const Vec2 d = q - p;
+            const double dd = glm::dot(d, d);
+            const double u = dd > 0.0 ? std::clamp(-glm::dot(p, d) / dd, 0.0, 1.0) : 0.0;
+            rmin[i] = glm::length(p + u * d);
+            rmax[i] = std::max(glm::length(p), glm::length(q));
+        }
+        std::vector<std::size_t> order(n);
+        for (std::size_t i = 0; i < n; ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::size_t a, std::size_t b) { return rmin[a] < rmin[b]; });
+        // Covered mu intervals, disjoint and sorted, each with the largest
+        // distance from C at which a kept trace (or a blocker: -inf) lies there.
+        struct Piece {
+            double a, b, r;
+        };
+        std::vector<Piece> cover, next;
+        auto add = [&](double a, double b, double r) {
+            if (!(a < b)) return;
+            next.clear();
+            double at = a;  // start of the part of [a, b] not yet passed
+            for (const Piece& p : cover) {
+                if (p.b <= a || p.a >= b) {
+                    if (p.a >= b && at < b) next.push_back({at, b, r}), at = b;
+                    next.push_back(p);
+                    continue;
+                }
+                if (p.a < a) next.push_back({p.a, a, p.r});
+                if (at < p.a) next.push_back({at, p.a, r});
+                next.push_back({std::max(p.a, a), std::min(p.b, b), std::min(p.r, r)});
+                at = std::min(p.b, b);
+                if (p.b > b) next.push_back({b, p.b, p.r});
+            }
+            if (at < b) next.push_back({at, b, r});
+            cover.swap(next);
+        };
+        auto hidden = [&](double a, double b, double r) {
+            double at = a;
+            for (const Piece& p : cover) {
+                if (p.b <= at) continue;
+                if (p.a > at || !(p.r + tol_ < r)) return false;
+                at = p.b;
+                if (at >= b) return true;
+            }
+            return false;
+        };
+        for (const auto& [a, b] : blocked) add(a, b, -kInf);
+        std::vector<char> keep(n, 0);
+        for (std::size_t i : order) {
+            const Trace& t = front[i];
+            if (hidden(t.mu0, t.mu1, rmin[i])) continue;
+            keep[i] = 1;
+            add(t.mu0, t.mu1, rmax[i]);
+        }
+        std::size_t m = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            if (keep[i])
+                front[m++] = front[i];
+            else
+                hiddenEnds.push_back(front[i].mu0), hiddenEnds.push_back(front[i].mu1);
+        front.resize(m);
+    }
+
     /// mu of the line through point x (2D, origin C); `back` for points behind
     /// C (the EV source side).
     double muOf(Vec2 x, bool back) const {
@@ -307,6 +411,7 @@ class WedgeTracer {
     const Scene& scene_;
     const PatchBvh& bvh_;
     double tol_;
+    bool exhaustive_;
     std::vector<DiscontinuitySegment>& out_;
     DiscontinuityStats& stats_;
     Bounds3 sceneBox_;
@@ -481,7 +586,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
     std::vector<Chunk> chunks((nf + kChunk - 1) / kChunk);
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
         Chunk& ch = chunks[c];
-        WedgeTracer tracer(scene, bvh, tol, ch.segments, ch.stats);
+        WedgeTracer tracer(scene, bvh, tol, options.exhaustiveTrace, ch.segments, ch.stats);
         const std::size_t f0 = c * kChunk, f1 = std::min(nf, f0 + kChunk);
         for (std::size_t f = f0; f < f1; ++f) {
             if (f < nve) {
@@ -508,6 +613,8 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
         stats.wedgesEmpty += a.wedgesEmpty;
         stats.candidatesTested += a.candidatesTested;
         stats.candidatesCulled += a.candidatesCulled;
+        stats.tracesSwept += a.tracesSwept;
+        stats.tracesHidden += a.tracesHidden;
         stats.segmentsSkipped += a.segmentsSkipped;
         stats.coplanarSkipped += a.coplanarSkipped;
         stats.featuresUnselected += a.featuresUnselected;

@@ -44,6 +44,8 @@ nlohmann::json discontinuityJson(const DiscontinuityStats& s) {
             {"wedges_empty", s.wedgesEmpty},
             {"candidates_tested", s.candidatesTested},
             {"candidates_culled", s.candidatesCulled},
+            {"traces_swept", s.tracesSwept},
+            {"traces_hidden", s.tracesHidden},
             {"segments_d0", s.segmentsByOrder[0]},
             {"segments_d1", s.segmentsByOrder[1]},
             {"segments_d2", s.segmentsByOrder[2]},

@@ -65,6 +65,10 @@ struct DiscontinuityStats {
     std::int64_t candidatesTested =
         0;  ///< receiver polygons intersected with a wedge plane in detail
     std::int64_t candidatesCulled = 0;  ///< polygons rejected by the bounding-box / BVH test
+    /// Traces beyond the feature that entered the visibility sweep, and those
+    /// left out of it before because nearer traces hide them everywhere.
+    std::int64_t tracesSwept = 0;
+    std::int64_t tracesHidden = 0;
     std::int64_t segmentsByOrder[3] = {0, 0, 0};
     std::int64_t segmentsSkipped = 0;  ///< shorter than the tolerance, or over the per-patch limit
     std::int64_t coplanarSkipped = 0;  ///< receivers lying in a wedge plane (trace undefined)
@@ -103,6 +107,11 @@ struct DiscontinuityOptions {
     /// Keep at most this many D1/D2 segments per patch, the most significant
     /// first (D0 segments are always kept); 0 = no limit.
     int maxSegmentsPerPatch = 0;
+    /// Trace each wedge onto every polygon its bounding box and plane meet
+    /// and sweep every trace, instead of only the polygons reaching into its
+    /// pencil of lines and the traces not hidden behind nearer ones: the
+    /// brute-force reference for checks; the segments are the same.
+    bool exhaustiveTrace = false;
     /// Geometric tolerance relative to the scene diameter: welding, "lies on a
     /// plane", shortest segment kept.
     double relTolerance = 1e-7;
