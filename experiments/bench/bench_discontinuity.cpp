@@ -3,6 +3,8 @@
 //   - segments and the CGAL display mesh of the Cornell box;
 //   - the same for a room of about 10,000 polygons (boxes on a floor under
 //     one area light);
+//   - the segments alone of room-boxes-K, with and without the wedge
+//     culling (exhaustive trace), for the growth of the cost per wedge;
 //   - `--method hierarchical-dm` end to end on the Cornell box.
 //
 //   ninja -C build hrad_bench && build/bin/hrad_bench --benchmark_filter=DM
@@ -99,6 +101,34 @@ void BM_DMRoom10k(benchmark::State& state) {
     runDM(state, s);
 }
 BENCHMARK(BM_DMRoom10k)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1);
+
+/// The segments alone (contacts and wedges, no display mesh) of the built-in
+/// room-boxes-K (args: K, 5 K + 10 polygons; 1 for the exhaustive trace, the
+/// brute-force reference without cone test and hidden-trace removal), on two
+/// threads: the cost per wedge should not grow with the polygon count.
+void BM_DMSegmentsRoomBoxes(benchmark::State& state) {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+    const Scene s = builtinScene("room-boxes-" + std::to_string(state.range(0)));
+    DiscontinuityOptions o;
+    o.exhaustiveTrace = state.range(1) != 0;
+    DiscontinuitySet set;
+    for (auto _ : state) {
+        set = computeDiscontinuities(s, o);
+        benchmark::DoNotOptimize(set.perPatch.data());
+    }
+    const auto& st = set.stats;
+    state.counters["polygons"] = double(s.patches.size());
+    state.counters["wedges"] = double(st.wedgesBuilt);
+    state.counters["segments"] = double(set.segmentCount());
+    state.counters["tested_per_wedge"] = double(st.candidatesTested) / double(st.wedgesBuilt);
+    state.counters["swept_per_wedge"] = double(st.tracesSwept) / double(st.wedgesBuilt);
+    state.counters["us_per_wedge"] = 1e6 * st.seconds / double(st.wedgesBuilt);
+    state.counters["seg_s"] = st.seconds;
+}
+BENCHMARK(BM_DMSegmentsRoomBoxes)
+    ->ArgsProduct({{500, 2000, 5000}, {0, 1}})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 /// `hrad solve cornell --method hierarchical-dm` at its defaults, without
 /// output (arg: threads).
