@@ -63,10 +63,12 @@ std::vector<PatchSamples> sampleShown(const Scene& scene, const MeshSolution& sh
     return s;
 }
 
-double textureError(const TextureAtlas& atlas, int patch, const PatchSamples& s) {
+// Largest luminance error of `radiance` at patch's samples of the solution
+// shown, over their scale (the display tolerance's measure).
+double fieldError(const PatchFieldFn& radiance, int patch, const PatchSamples& s) {
     double worst = 0.0;
     for (std::size_t k = 0; k < s.uv.size(); ++k) {
-        const double y = luminance(glm::max(atlas.bicubic(patch, s.uv[k]), Color(0.0)));
+        const double y = luminance(glm::max(radiance(patch, s.uv[k]), Color(0.0)));
         worst = std::max(worst, std::abs(y - s.luminance[k]));
     }
     if (worst == 0.0) return 0.0;
@@ -93,16 +95,6 @@ TextureAtlas bakeLevel(const Scene& scene, const PatchFieldFn& field,
     return a;
 }
 
-double fieldError(const PatchFieldFn& radiance, int patch, const PatchSamples& s) {
-    double worst = 0.0;
-    for (std::size_t k = 0; k < s.uv.size(); ++k) {
-        const double y = luminance(glm::max(radiance(patch, s.uv[k]), Color(0.0)));
-        worst = std::max(worst, std::abs(y - s.luminance[k]));
-    }
-    if (worst == 0.0) return 0.0;
-    return s.scale > 0.0 ? worst / s.scale : kInf;
-}
-
 DisplayCandidate textureCandidate(const Scene& scene, const TextureAtlas& a, int patch,
                                   const PatchSamples& s, double texelCost, int level) {
     DisplayCandidate c;
@@ -111,7 +103,7 @@ DisplayCandidate textureCandidate(const Scene& scene, const TextureAtlas& a, int
     c.triangles = scene.patches[std::size_t(patch)].vertices.size() - 2;
     c.texels = a.charts[std::size_t(patch)].texels();
     c.cost = double(c.triangles) + texelCost * double(c.texels);
-    c.error = textureError(a, patch, s);
+    c.error = fieldError([&a](int p, Vec2 uv) { return a.bicubic(p, uv); }, patch, s);
     return c;
 }
 
