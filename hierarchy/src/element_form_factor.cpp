@@ -264,7 +264,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     // Every receiver point has the receiver's plane as its tangent plane: a
     // source that crosses it is clipped to its front once here (Sutherland
     // and Hodgman 1974), not at every point by the kernel's reference form.
-    std::array<Vec3, LambertSource::kMaxVertices + 1> clipped;
+    std::vector<Vec3> clipped;
     {
         double hmin = kInf, hmax = -kInf, extent2 = 0.0;
         for (const Vec3& v : s) {
@@ -275,18 +275,12 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         }
         const double eps = 1e-12 * std::sqrt(extent2);
         if (hmin < -eps && hmax > eps && s.size() < std::size_t(LambertSource::kMaxVertices)) {
-            std::size_t m = 0;
-            for (std::size_t i = 0; i < s.size(); ++i) {
-                const Vec3 a = s[i], b = s[(i + 1) % s.size()];
-                const double da = glm::dot(a - r[0], nr), db = glm::dot(b - r[0], nr);
-                if (da >= 0.0) clipped[m++] = a;
-                if ((da >= 0.0) != (db >= 0.0)) clipped[m++] = a + (da / (da - db)) * (b - a);
-            }
-            if (m < 3) {
+            clipped = clipToHalfSpace(s, r[0], nr);
+            if (clipped.size() < 3) {
                 for (std::size_t i = 0; i < extra.size(); ++i) extraValues[i] = 0.0;
                 return out;
             }
-            s = std::span<const Vec3>(clipped.data(), m);
+            s = clipped;
         }
     }
     Integrator in{s, LambertSource(s, ns), ns, nr, s[0], Vec3(0.0), 0.0, 0.0, 0.0, maxDepth};
