@@ -243,6 +243,33 @@ DisplayPlan textureDisplay(const Scene& scene, const MeshSolution& shown, const 
     return plan;
 }
 
+DisplayPlan higherOrderDisplay(const Scene& scene, const MeshSolution& shown,
+                               const PatchFieldFn& field, HigherOrderDisplay higherOrder,
+                               double texelCost) {
+    checkChoiceOptions({0.0, texelCost, 1});
+    const HigherOrderDisplay& ho = higherOrder;
+    if (ho.triangles.size() != scene.patches.size() || ho.nodes.size() != scene.patches.size())
+        throw Error(fmt::format("higher-order display: {} and {} patch costs for {} patches",
+                                ho.triangles.size(), ho.nodes.size(), scene.patches.size()));
+    DisplayPlan plan = vertexDisplay(scene, shown, texelCost);
+    const std::vector<PatchSamples> samples = sampleShown(scene, shown, field);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, scene.patches.size()),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t p = r.begin(); p != r.end(); ++p) {
+                              if (ho.triangles[p] == 0) continue;
+                              DisplayCandidate& c = plan.chosen[p];
+                              c.mode = DisplayMode::HigherOrder;
+                              c.level = 0;
+                              c.triangles = ho.triangles[p];
+                              c.nodes = ho.nodes[p];
+                              c.cost = double(c.triangles) + texelCost * double(c.nodes);
+                              c.error = fieldError(ho.radiance, int(p), samples[p]);
+                          }
+                      });
+    plan.higherOrder.push_back(std::move(higherOrder));
+    return plan;
+}
+
 DisplayPlan chooseDisplayModes(const Scene& scene, const MeshSolution& shown,
                                const PatchFieldFn& field, const TextureAtlasOptions& atlas,
                                const DisplayChoiceOptions& options,

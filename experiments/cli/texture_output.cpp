@@ -13,10 +13,20 @@ void addTextureOptions(CLI::App& app, TextureOutputOptions& o) {
     app.add_option("--display", o.display,
                    "How image.png shows each patch: vertex (the --render reconstruction on the "
                    "solution's mesh), texture (a radiosity texture of each patch at --texel-size, "
-                   "bicubic reconstruction after Bastos et al. 1997), auto (per patch the mode "
-                   "of lowest cost, triangles + --texel-cost per texel, within "
-                   "--display-tolerance); stats.json display {...} holds modes and cost")
-        ->check(CLI::IsMember({"vertex", "texture", "auto"}))
+                   "bicubic reconstruction after Bastos et al. 1997), higher-order (a Galerkin "
+                   "basis's own field on its Lagrange cells at --higher-order-depth; needs a "
+                   "non-constant --basis), auto (per patch the mode of lowest cost, triangles + "
+                   "--texel-cost per texel, within --display-tolerance); stats.json display "
+                   "{...} holds modes and cost")
+        ->check(CLI::IsMember({"vertex", "texture", "higher-order", "auto"}))
+        ->capture_default_str()
+        ->group(og);
+    app.add_option("--higher-order-depth", o.higherOrderDepth,
+                   "--display higher-order: the cut of the element trees whose cells are "
+                   "shown, -1 = the leaves (mesh_ho.vtu), d >= 0 = each leaf deeper than d "
+                   "replaced by its ancestor at depth d, carrying the leaves' field projected "
+                   "on the basis (the rendering budget: fewer, cheaper cells as d falls)")
+        ->check(CLI::Range(-1, 64))
         ->capture_default_str()
         ->group(og);
     app.add_flag("--textures", o.textures,
@@ -68,22 +78,24 @@ TextureOutput::TextureOutput(const Scene& scene, const MeshSolution& shown,
     const PatchFieldFn radiance = solutionRadiance(scene, field, smooth);
     if (options.display == "texture")
         plan_ = textureDisplay(scene, shown, radiance, options.atlas, options.choice.texelCost);
+    else if (options.display == "higher-order") {
+        // higherOrder: the leaves first, then the cuts at depth 0, 1, ...
+        const int d = options.higherOrderDepth;
+        const LagrangeMesh* m = nullptr;
+        if (!higherOrder.empty())
+            m = d < 0 || std::size_t(d) + 1 >= higherOrder.size() ? higherOrder.front()
+                                                                  : higherOrder[std::size_t(d) + 1];
+        if (!m || m->cellCount() == 0)
+            throw Error("--display higher-order: the solution has no higher-order cells (a "
+                        "non-constant --basis of --method hierarchical or hierarchical-dm)");
+        shownCut_ = m == higherOrder.front() ? -1 : d;
+        plan_ = higherOrderDisplay(scene, shown, radiance, higherOrderField(*m),
+                                   options.choice.texelCost);
+    }
     else if (options.display == "auto") {
         std::vector<HigherOrderDisplay> ho;
-        for (const LagrangeMesh* m : higherOrder) {
-            if (!m || m->cellCount() == 0) continue;
-            const LagrangeField& f =
-                *higherOrder_.emplace_back(std::make_unique<LagrangeField>(scene, *m));
-            HigherOrderDisplay d;
-            d.radiance = [&f](int patch, Vec2 uv) {
-                return f.radiosity(patch, uv).value_or(Color(0.0)) * kInvPi;
-            };
-            for (std::size_t p = 0; p < scene.patches.size(); ++p) {
-                d.triangles.push_back(f.triangles(int(p)));
-                d.nodes.push_back(f.nodes(int(p)));
-            }
-            ho.push_back(std::move(d));
-        }
+        for (const LagrangeMesh* m : higherOrder)
+            if (m && m->cellCount() > 0) ho.push_back(higherOrderField(*m));
         plan_ = chooseDisplayModes(scene, shown, radiance, options.atlas, options.choice,
                                    std::move(ho));
     }
@@ -94,6 +106,19 @@ TextureOutput::TextureOutput(const Scene& scene, const MeshSolution& shown,
         const bool baked = !plan_->levels.empty() && !plan_->levels.front().charts.empty();
         atlas_ = baked ? plan_->levels.front() : bakeTextureAtlas(scene, radiance, options.atlas);
     }
+}
+
+HigherOrderDisplay TextureOutput::higherOrderField(const LagrangeMesh& m) {
+    const LagrangeField& f = *higherOrder_.emplace_back(std::make_unique<LagrangeField>(scene_, m));
+    HigherOrderDisplay d;
+    d.radiance = [&f](int patch, Vec2 uv) {
+        return f.radiosity(patch, uv).value_or(Color(0.0)) * kInvPi;
+    };
+    for (std::size_t p = 0; p < scene_.patches.size(); ++p) {
+        d.triangles.push_back(f.triangles(int(p)));
+        d.nodes.push_back(f.nodes(int(p)));
+    }
+    return d;
 }
 
 ShadeFn TextureOutput::shade(ShadeFn vertexShade) const {
@@ -124,7 +149,11 @@ nlohmann::json TextureOutput::displayJson() const {
         "triangles + texel_cost * (texels + nodes); a Lagrange cell: its own triangles (1 or "
         "2) and nodes";
     if (options_.display == "auto") j["tolerance"] = options_.choice.tolerance;
-    if (options_.display != "vertex") {
+    if (options_.display == "higher-order") {
+        j["higher_order_depth"] = options_.higherOrderDepth;
+        j["higher_order_cut"] = shownCut_;  // -1: the leaves (no leaf below the depth asked)
+    }
+    if (options_.display == "texture" || options_.display == "auto") {
         j["texel_size"] = options_.atlas.texelSize;
         j["texture_gutter"] = options_.atlas.gutter;
     }

@@ -19,14 +19,18 @@
 namespace hrad::cli {
 
 struct TextureOutputOptions {
-    std::string display = "vertex";  ///< vertex, texture or auto
+    std::string display = "vertex";  ///< vertex, texture, higher-order or auto
+    /// --display higher-order: the cut of the element trees shown, -1 = the
+    /// leaves (mesh_ho.vtu), d >= 0 = every leaf below depth d replaced by
+    /// its ancestor at depth d (the leaves where no leaf is that deep).
+    int higherOrderDepth = -1;
     bool textures = false;           ///< write textured/
     TextureAtlasOptions atlas;
     DisplayChoiceOptions choice;
 };
 
 /// --display, --textures, --texel-size, --texture-gutter, --texture-page,
-/// --display-tolerance, --texel-cost in group "Output".
+/// --higher-order-depth, --display-tolerance, --texel-cost in group "Output".
 void addTextureOptions(CLI::App& app, TextureOutputOptions& o);
 
 /// What the options ask for, made from the solution shown.
@@ -35,7 +39,8 @@ class TextureOutput {
     /// Nothing unless --display is not vertex or --textures is set; `field`
     /// must outlive this. Throws Error for bad option values.
     /// `higherOrder`: a basis's Lagrange cells (mesh_ho.vtu's and coarser
-    /// cuts of the trees), the higher-order candidates of --display auto.
+    /// cuts of the trees at depth 0, 1, ...), the higher-order candidates of
+    /// --display auto and the cells of --display higher-order.
     TextureOutput(const Scene& scene, const MeshSolution& shown, const SolutionField& field,
                   bool smooth, const TextureOutputOptions& options,
                   const std::vector<const LagrangeMesh*>& higherOrder = {});
@@ -55,11 +60,15 @@ class TextureOutput {
     double automaticExposure() const;
 
   private:
+    /// `m`'s field (kept in higherOrder_) with its cells' cost per patch.
+    HigherOrderDisplay higherOrderField(const LagrangeMesh& m);
+
     const Scene& scene_;
     TextureOutputOptions options_;
     std::vector<std::unique_ptr<LagrangeField>> higherOrder_;  ///< the plan's fields
     std::optional<DisplayPlan> plan_;
     std::optional<TextureAtlas> atlas_;  ///< the exported atlas, --textures
+    int shownCut_ = -1;  ///< --display higher-order: the cut shown, -1 = the leaves
 };
 
 }  // namespace hrad::cli

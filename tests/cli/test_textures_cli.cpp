@@ -146,6 +146,61 @@ TEST_F(GalerkinDisplay, TheConstantBasisHasNoHigherOrderCells) {
     EXPECT_FALSE(fs::exists(dir / "c" / "mesh_ho.vtu"));
 }
 
+TEST_F(GalerkinDisplay, HigherOrderShowsEveryPatchFromTheBasisAtTheCutAsked) {
+    for (const char* t : {"1", "2"}) {
+        const Result r = solveBasis(std::string("h") + t,
+                                    std::string("--basis quadratic --display higher-order "
+                                                "--threads ") +
+                                        t);
+        ASSERT_EQ(r.rc, 0) << r.err;
+    }
+    const Result r0 = solveBasis("h0", "--basis quadratic --display higher-order "
+                                       "--higher-order-depth 0");
+    ASSERT_EQ(r0.rc, 0) << r0.err;
+    ASSERT_EQ(solveBasis("v", "--basis quadratic").rc, 0);
+    const nlohmann::json s = stats("h1"), s0 = stats("h0");
+    const int patches = s["scene"]["patches"].get<int>();
+    for (const nlohmann::json* j : {&s, &s0}) {
+        const nlohmann::json& d = (*j)["display"];
+        EXPECT_EQ(d["mode"], "higher-order");
+        EXPECT_EQ(d["patches"]["higher_order"], patches);
+        EXPECT_DOUBLE_EQ(d["cost"].get<double>(), d["triangles"].get<double>() +
+                                                      0.125 * d["nodes"].get<double>());
+    }
+    EXPECT_EQ(s["display"]["higher_order_cut"], -1);
+    EXPECT_EQ(s0["display"]["higher_order_cut"], 0);
+    // Depth 0: one cell per patch, a quad's 2 triangles and 9 nodes, a
+    // triangle's 1 and 6; the Cornell box's patches as triangles are 38
+    // (as its textured display's polygons).
+    EXPECT_EQ(s0["display"]["triangles"], 38);
+    const int nodes = s0["display"]["nodes"].get<int>();
+    const int quads = 38 - patches;
+    EXPECT_EQ(nodes, 9 * quads + 6 * (patches - quads));
+    // The leaves cost more than the coarsest cut, and (2 triangles and 9
+    // nodes per quad leaf) more than their own vertex colours.
+    EXPECT_GT(s["display"]["cost"].get<double>(), s0["display"]["cost"].get<double>());
+    EXPECT_GT(s["display"]["cost"].get<double>(), stats("v")["display"]["cost"].get<double>());
+    // Both show the same solution as the vertex colours: the leaves' field
+    // within a few per cent of them (the basis against the vertex
+    // reconstruction, each within the method's error of the radiosity), the
+    // projection onto one cell per patch further off.
+    const double e = relativeRmse("h1", "v"), e0 = relativeRmse("h0", "v");
+    RecordProperty("relative_rmse_leaves", std::to_string(e));
+    RecordProperty("relative_rmse_depth0", std::to_string(e0));
+    EXPECT_GT(e, 0.0);
+    EXPECT_LT(e, 0.05);
+    EXPECT_GT(e0, e);
+    // The same for any thread count.
+    EXPECT_EQ(s["display"], stats("h2")["display"]);
+    EXPECT_EQ(readText(dir / "h1" / "image.exr"), readText(dir / "h2" / "image.exr"));
+    // The constant basis has no cells to show: one line naming the option.
+    const Result c = solveBasis("c", "--display higher-order");
+    EXPECT_EQ(c.rc, 1) << c.err;
+    EXPECT_NE(c.err.find("--display higher-order"), std::string::npos) << c.err;
+    EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
+    EXPECT_FALSE(fs::exists(dir / "c"));
+}
+
 TEST_F(Textures, TexturedFilesAreWrittenAndReload) {
     const Result r = solve("o", "--textures --texture-page 256 --texel-size 0.005");
     ASSERT_EQ(r.rc, 0) << r.err;
@@ -199,6 +254,8 @@ TEST_F(Textures, BadValuesNameTheOption) {
         {"--texture-page 8", "--texture-page"},
         {"--display-tolerance -1", "--display-tolerance"},
         {"--texel-cost inf", "--texel-cost"},
+        {"--higher-order-depth -2", "--higher-order-depth"},
+        {"--higher-order-depth x", "--higher-order-depth"},
     };
     for (const auto& [args, name] : usage) {
         const Result r = run("solve furnace --out x " + args);

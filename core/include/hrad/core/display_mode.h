@@ -114,6 +114,13 @@ DisplayPlan vertexDisplay(const Scene& scene, const MeshSolution& shown, double 
 /// error measured as for the choice.
 DisplayPlan textureDisplay(const Scene& scene, const MeshSolution& shown, const PatchFieldFn& field,
                            const TextureAtlasOptions& atlas, double texelCost);
+/// Every patch as `higherOrder`'s cells where it offers them (vertex colours
+/// where it does not), each patch's error measured as for the choice: the
+/// higher-order display at a budget the caller picks (a cut of the trees).
+/// Throws Error for a display whose per-patch costs do not match the scene.
+DisplayPlan higherOrderDisplay(const Scene& scene, const MeshSolution& shown,
+                               const PatchFieldFn& field, HigherOrderDisplay higherOrder,
+                               double texelCost);
 /// Each patch in the cheapest mode whose error is within the tolerance:
 /// textures at every level, vertex colours, and each of `higherOrder`'s
 /// displays where it offers one. Throws Error naming the option for a bad
