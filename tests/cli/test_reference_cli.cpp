@@ -4,6 +4,12 @@
 
 #include "cli_fixture.h"
 
+#include <hrad/core/image.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
 #include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
@@ -88,4 +94,68 @@ TEST(ReferenceCli, SolveReportsErrorsAgainstAReference) {
     EXPECT_EQ(p[0][7], "cell_r");
     for (std::size_t r = 1; r < p.size(); ++r) EXPECT_NEAR(std::stod(p[r][7]), 2.0, 1e-4);
     fs::remove_all(dir);
+}
+
+// `hrad reference --image`: path-traced radiance at the pixel centres of the
+// scene's camera, the very points `hrad solve --spp 1` shades. In the
+// furnace every surface has B = 2, so every pixel on a surface is 2 / pi
+// within its standard error, and the solution's own image (exact here)
+// covers the same pixels and matches it.
+class ReferenceImage : public hrad::testing::CliFixture {};
+
+TEST_F(ReferenceImage, FurnacePixelsAreExactWithinTheirErrors) {
+    const Result r = run("reference furnace --image 24x16 --min-paths 1024 -q --out ref.pfm");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const hrad::Image ref = hrad::readPfm(dir / "ref.pfm");
+    ASSERT_EQ(ref.width, 24);
+    ASSERT_EQ(ref.height, 16);
+    const auto rows = readCsvRows(dir / "ref.csv");
+    ASSERT_GT(rows.size(), 1u);
+    ASSERT_EQ(rows[0].size(), 15u);
+    EXPECT_EQ(rows[0][0], "px");
+    EXPECT_EQ(rows[0][8], "patch_id");
+    EXPECT_EQ(rows[0][9], "B_r");
+    EXPECT_EQ(rows[0][12], "se_r");
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+        const int x = std::stoi(rows[k][0]), y = std::stoi(rows[k][1]);
+        const double b = std::stod(rows[k][9]), se = std::stod(rows[k][12]);
+        EXPECT_NEAR(b, 2.0, 5 * se + 1e-9) << "pixel " << x << ", " << y;
+        EXPECT_LT(se, 0.05);
+        EXPECT_NEAR(ref.at(x, y).x, b / M_PI, 1e-6 * b);
+        EXPECT_GE(std::stoi(rows[k][8]), 0);
+    }
+    const Result s = run("solve furnace --method uniform --resolution 24x16 --spp 1 --edge-spp 1 "
+                         "--pfm -q --reference-image ref.pfm --out s");
+    ASSERT_EQ(s.rc, 0) << s.err;
+    const hrad::Image img = hrad::readPfm(dir / "s" / "image.pfm");
+    std::size_t covered = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const bool hit = img.at(x, y).x > 0.0;
+            covered += hit;
+            EXPECT_EQ(hit, ref.at(x, y).x > 0.0) << "pixel " << x << ", " << y;
+        }
+    EXPECT_EQ(covered, rows.size() - 1);
+    const std::string stats = hrad::testing::readText(dir / "s" / "stats.json");
+    const auto j = nlohmann::json::parse(stats);
+    EXPECT_LT(j["image_error"]["relative_rmse"].get<double>(), 0.02);
+}
+
+TEST_F(ReferenceImage, BadCombinationsNameTheOption) {
+    Result r = run("reference furnace --out ref.pfm");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("--points or --image"), std::string::npos) << r.err;
+    r = run("reference furnace --image 8 --points p.csv --out ref.pfm");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("--image: not with --points"), std::string::npos) << r.err;
+    r = run("reference furnace --image 8 --out ref.csv");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("--out ref.csv"), std::string::npos) << r.err;
+    r = run("reference furnace --image 8 --method uniform --out ref.pfm");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("--image: path tracing only"), std::string::npos) << r.err;
+    r = run("reference furnace --image 0x3 --out ref.pfm");
+    EXPECT_EQ(r.rc, 2) << r.err;
+    EXPECT_NE(r.err.find("--image"), std::string::npos) << r.err;
+    for (const char* f : {"ref.pfm", "ref.csv"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
 }
