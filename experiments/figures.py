@@ -3,7 +3,7 @@
 writing PNG and the CSV behind it into the output folder:
 
     experiments/figures.py 3 --out figures/          # one figure
-    experiments/figures.py all --out figures/        # 1-12
+    experiments/figures.py all --out figures/        # 1-12, 14, 15
     experiments/figures.py quick --quick --out f/    # the CI set
     experiments/figures.py references --out figures/ # only the references 3, 5, 6 share
 
@@ -20,10 +20,16 @@ writing PNG and the CSV behind it into the output folder:
    experiments/sweeps/furnished_room.toml (not in the quick set: it solves a
    220-polygon room with every method)
 11 radiosity textures (bicubic) against vertex colours at equal rendering cost
+   (textures of a fine solution against vertex colours of coarser ones)
 12 clustering's cost: time and links against input polygons, log-log, with
    and without clustering, on generated rooms and offices from 10^3 to 10^5
    polygons (not in the quick set: the sweep experiments/sweeps/scaling.toml
    takes about half an hour on 2 cores)
+14 error against cost for each basis, after Zatz 1993 (not in the quick set)
+15 one Galerkin solution shown as vertex colours, higher-order cells and
+   bicubic textures at equal rendering cost, each image and its error map
+   against a path-traced image of the same pixels, and error against cost
+   for each mode
 
 --quick uses small meshes, few reference points and short paths (the CI
 set); without it the settings are those of the published-style figures.
@@ -34,6 +40,7 @@ folder to recompute). Figures 5 and 6 need `--method hierarchical-dm`.
 import argparse
 import json
 import math
+import resource
 import shutil
 import sys
 import time
@@ -93,14 +100,23 @@ class Figure:
                                  target_error=self.q(0.0, 0.003))
 
     def solve(self, scene, method, name, options, reference=None):
-        """`hrad solve` into work/NAME, reused when its stats.json exists."""
+        """`hrad solve` into work/NAME, reused when its stats.json exists.
+        The run's CPU time (user + sys of the process and its threads, the
+        measure that load on a shared machine does not inflate) is kept in
+        work/NAME/cpu_seconds.txt and returned as stats["cpu_seconds"]."""
         folder = self.work / name
         stats = folder / "stats.json"
+        cpu = folder / "cpu_seconds.txt"
         if not stats.exists():
+            t0 = resource.getrusage(resource.RUSAGE_CHILDREN)
             hradlib.solve(scene, method, folder, options, reference=reference,
                           threads=self.args.threads)
+            t1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu.write_text(f"{t1.ru_utime - t0.ru_utime + t1.ru_stime - t0.ru_stime:.6f}\n")
         with open(stats) as f:
-            return json.load(f), folder
+            s = json.load(f)
+        s["cpu_seconds"] = float(cpu.read_text()) if cpu.exists() else math.nan
+        return s, folder
 
 
 def polygon_normal(p):
@@ -777,9 +793,11 @@ def fig14(f):
     the linear push) and the linear, quadratic and cubic Galerkin bases, each
     over the bounds oracle's epsilon, judged at the vertices
     against the committed path-traced reference
-    (tests/data/cornell_reference.csv). Cost: wall seconds of the solve
-    phase (run with --threads 1 for CPU time) and the links, whose coupling
-    blocks grow as (k+1)^4. Not in the quick set (the cubic runs are slow)."""
+    (tests/data/cornell_reference.csv). Cost: the CPU seconds of each run
+    (user + sys; load, solve with its refinement, the error evaluation,
+    `--render none`), the wall seconds of its solve phase beside them in the
+    CSV, and the links, whose coupling blocks grow as (k+1)^4. Not in the
+    quick set (the cubic runs are slow)."""
     eps = f.q([4e-4, 1e-4], [1e-3, 4e-4, 2e-4, 1e-4, 5e-5, 2e-5])
     bases = ["constant", "linear", "quadratic", "cubic"]
     rows = []
@@ -793,24 +811,213 @@ def fig14(f):
                          "vertex_error_l2": error_of(s),
                          "mean_signed": error_of(
                              s, "reference_error.vertex_non_emitting.luminance.mean_signed"),
-                         "solve_seconds": s["phases"]["solve"]})
+                         "solve_seconds": s["phases"]["solve"],
+                         "cpu_seconds": s["cpu_seconds"], "threads": s.get("threads", "")})
+    threads = sorted({str(x["threads"]) for x in rows})
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     for basis, marker in zip(bases, "osd^"):
         r = [x for x in rows if x["basis"] == basis]
-        for ax, key in zip(axes, ("solve_seconds", "links")):
+        for ax, key in zip(axes, ("cpu_seconds", "links")):
             ax.loglog([x[key] for x in r], [x["vertex_error_l2"] for x in r], "-",
                       marker=marker, label=basis)
-    for ax, what in zip(axes, ("solve time (s, wall)", "links")):
+    nthreads = "/".join(threads) + (" thread" if threads == ["1"] else " threads")
+    for ax, what in zip(axes, (f"CPU time of the run (s, user + sys, {nthreads})", "links")):
         ax.set_xlabel(what)
         ax.set_ylabel("relative L2 error of vertex luminance")
         ax.grid(True, which="major")
         log_ticks(ax)
         ax.legend()
-    fig.suptitle("--method hierarchical on the Cornell box, by basis (bounds oracle, "
-                 "epsilon from coarse to fine)")
+    fig.suptitle("--method hierarchical on the Cornell box by basis: vertex error against the "
+                 "path-traced reference\n(non-emitting points; bounds oracle, epsilon "
+                 f"{max(eps):g} to {min(eps):g})")
     fig.tight_layout()
     f.save(fig, "error_by_basis.png")
     f.csv("error_by_basis.csv", rows)
+
+
+def reference_image(f, scene, resolution, min_paths):
+    """`hrad reference --image`: the path-traced radiance at the camera's pixel
+    centres (OUT/work/references, reused), and its table of pixels."""
+    folder = f.out / "work" / "references"
+    folder.mkdir(parents=True, exist_ok=True)
+    stem = Path(str(scene)).stem or "scene"
+    key = json.dumps([hradlib.scene_digest(scene), resolution, min_paths])
+    import hashlib
+    path = folder / f"{stem}-image-{hashlib.sha1(key.encode()).hexdigest()[:10]}.pfm"
+    if not path.exists():
+        part = path.with_name("part-" + path.name)
+        cmd = [hradlib.tool("hrad"), "reference", scene, "--image", resolution, "--min-paths",
+               min_paths, "--out", part, "-q"]
+        if f.args.threads:
+            cmd += ["--threads", f.args.threads]
+        hradlib.run(cmd)
+        shutil.move(part.with_suffix(".csv"), path.with_suffix(".csv"))
+        shutil.move(part, path)
+    return path
+
+
+def tone_map(img, exposure):
+    """Linear radiance to sRGB as hrad's PNGs are (clamp tone map, IEC 61966-2-1)."""
+    x = np.clip(img * exposure, 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
+
+
+def fig15(f):
+    """Vertex colours against higher-order cells against radiosity textures at
+    equal rendering cost (issue 12): one Galerkin solution of the Cornell box
+    (`--method hierarchical --basis quadratic`) shown three ways, each at
+    several budgets of the documented cost model (triangles + --texel-cost
+    per texel or node): vertex colours on its mesh (the budget: the mesh, so
+    coarser solves of the same basis give the cheaper points), the basis's
+    own field on its Lagrange cells at each cut of the element trees
+    (`--display higher-order --higher-order-depth`), and bicubic textures of
+    the solution at texel sizes matched to those costs (`--display texture
+    --texel-size`). Each image is judged pixel by pixel against the
+    path-traced radiance at the same pixel centres (`hrad reference
+    --image`): the relative RMSE of luminance over the pixels that see a
+    non-emitting surface, with the reference's own noise beside it."""
+    res = f.q(32, 160)
+    paths = f.q(1024, 4096)
+    basis = f.q("linear", "quadratic")
+    eps = f.q(1e-3, 2e-5)
+    ref_path = reference_image(f, "cornell", str(res), paths)
+    ref = read_pfm(ref_path)
+    table = hradlib.read_csv(ref_path.with_suffix(".csv"))
+    common = {"basis": basis, "resolution": res, "spp": 1, "edge-spp": 1, "pfm": True,
+              "render": "smooth"}
+    v, vdir = f.solve("cornell", "hierarchical", "vertex", {**common, "bounds-epsilon": eps})
+    cells = hradlib.read_polydata(vdir / "mesh.vtp")["cell"]
+    emitting = {int(p) for p, e in zip(cells["patch_id"], cells["emission"]) if max(e) > 0}
+    # The pixels that see a reflecting surface: the error's support.
+    mask = np.zeros(ref.shape[:2], bool)
+    se = []
+    for r in table:
+        if int(r["patch_id"]) in emitting:
+            continue
+        mask[int(r["py"]), int(r["px"])] = True
+        b = hradlib.luminance([float(r["B_r"]), float(r["B_g"]), float(r["B_b"])])
+        s = hradlib.luminance([float(r["se_r"]), float(r["se_g"]), float(r["se_b"])])
+        se.append((b, s))
+    ref_y = hradlib.luminance(ref)
+    # The reference's own noise in the same measure: sqrt(sum se^2 / sum B^2).
+    noise = math.sqrt(sum(s * s for _, s in se) / sum(b * b for b, _ in se))
+    exposure = 0.9 / np.percentile(ref_y[mask], 99)
+
+    def judge(folder):
+        y = hradlib.luminance(read_pfm(Path(folder) / "image.pfm"))
+        d = y - ref_y
+        rmse = math.sqrt((d[mask] ** 2).sum() / (ref_y[mask] ** 2).sum())
+        rel = np.where(mask, d / (ref_y + 0.01 * ref_y[mask].mean()), np.nan)
+        return rel, rmse
+
+    rows = []
+
+    def add(mode, s, folder, budget):
+        rel, rmse = judge(folder)
+        d = s["display"]
+        rows.append({"mode": mode, "budget": budget, "bounds_epsilon":
+                     s["options"]["bounds-epsilon"]["value"], "elements": s["elements"],
+                     "triangles": d["triangles"], "texels": d["texels"], "nodes": d["nodes"],
+                     "cost": d["cost"], "image_relative_rmse": rmse,
+                     "reference_noise": noise, "folder": str(folder)})
+        return rel
+
+    maps = {}
+    maps["vertex"] = add("vertex", v, vdir, "leaves")
+    target = v["display"]["cost"]
+    # Vertex colours cost their mesh: the cheaper points are coarser solves.
+    for k in f.q([8], [4, 16, 64]):
+        s, folder = f.solve("cornell", "hierarchical", f"vertex_eps{k}",
+                            {**common, "bounds-epsilon": eps * k})
+        add("vertex", s, folder, f"epsilon x {k}")
+    # Higher-order cells: every cut of the trees, from one cell per patch to
+    # the leaves (a deeper cut than the deepest leaf is the leaves).
+    ho = []
+    for depth in f.q([0, 1], [0, 1, 2, 3, 4, 5]) + [-1]:
+        s, folder = f.solve("cornell", "hierarchical", f"ho{depth}",
+                            {**common, "bounds-epsilon": eps, "display": "higher-order",
+                             "higher-order-depth": depth})
+        cut = s["display"]["higher_order_cut"]
+        if depth >= 0 and cut == -1:
+            continue  # no leaf below this depth: the leaves, added last
+        ho.append((s["display"]["cost"], depth, add("higher-order", s, folder,
+                                                   f"depth {depth}" if depth >= 0
+                                                   else "leaves")))
+    # The cut whose cost is nearest the vertex display's (in ratio).
+    _, ho_depth, maps["higher-order"] = min(ho, key=lambda x: abs(math.log(x[0] / target)))
+    # Textures at the costs of the vertex points (and of the higher-order
+    # ones), where a texture can cost that little (2 x 2 texels a patch).
+    least = texture_cost(f, 1.0)
+    costs = sorted({round(r["cost"]) for r in rows
+                    if r["mode"] == "vertex" or not f.quick} | {round(target)})
+    tex = {}
+    for c in (c for c in costs if c > 1.05 * least):
+        size = texel_size_for_cost(f, c)
+        if size in tex:
+            continue
+        s, folder = f.solve("cornell", "hierarchical", f"texture{size:.6g}",
+                            {**common, "bounds-epsilon": eps, "display": "texture",
+                             "texel-size": size})
+        tex[size] = (s["display"]["cost"], add("texture", s, folder, f"texel {size:g}"))
+    tex_size = min(tex, key=lambda z: abs(math.log(tex[z][0] / target)))
+    maps["texture"] = tex[tex_size][1]
+
+    def row(mode, budget):
+        return next(x for x in rows if x["mode"] == mode and x["budget"] == budget)
+
+    shown = {"vertex": row("vertex", "leaves"),
+             "higher-order": row("higher-order", f"depth {ho_depth}" if ho_depth >= 0
+                                 else "leaves"),
+             "texture": row("texture", f"texel {tex_size:g}")}
+    for r in rows:  # the three set side by side as images
+        r["shown"] = int(any(r is x for x in shown.values()))
+    f.csv("display_modes.csv", rows)
+    titles = {"vertex": f"vertex colours ({v['elements']} elements)",
+              "higher-order": "higher-order cells, " + (f"cut at depth {ho_depth}"
+                                                        if ho_depth >= 0 else "leaves"),
+              "texture": f"bicubic texture, texel {tex_size:g} of the diameter"}
+    fig = plt.figure(figsize=(17, 7.6))
+    grid = fig.add_gridspec(2, 5, width_ratios=[1.5, 1, 1, 1, 1])
+    ax = fig.add_subplot(grid[:, 0])
+    labels = {"vertex": "vertex colours (mesh of each solve)",
+              "higher-order": f"{basis} cells (cuts of the trees)",
+              "texture": "bicubic texture (texel size)"}
+    for mode, marker in (("vertex", "o-"), ("higher-order", "d-"), ("texture", "s-")):
+        r = sorted((x for x in rows if x["mode"] == mode), key=lambda x: x["cost"])
+        ax.loglog([x["cost"] for x in r], [x["image_relative_rmse"] for x in r], marker,
+                  label=labels[mode])
+    ax.axhline(noise, color="0.5", ls=":", label=f"path-traced reference's noise ({noise:.2g})")
+    ax.axvline(target, color="0.7", lw=0.8)
+    ax.set_xlabel("rendering cost (triangles + texels / 8 + nodes / 8)")
+    ax.set_ylabel("relative RMSE of luminance against the path-traced image")
+    ax.grid(True, which="major")
+    log_ticks(ax)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Cornell box, {basis} basis, $\\varepsilon$ = {eps:g}")
+    show = fig.add_subplot(grid[0, 1])
+    show.imshow(tone_map(ref, exposure))
+    bare(show)
+    show.set_title(f"path-traced, {paths} paths per pixel")
+    lim = max(np.nanpercentile(np.abs(m), 99) for m in maps.values())
+    lim = max(lim, 1e-4)
+    for col, mode in enumerate(("vertex", "higher-order", "texture"), start=2):
+        r = shown[mode]
+        axi = fig.add_subplot(grid[0, col])
+        axi.imshow(tone_map(read_pfm(Path(r["folder"]) / "image.pfm"), exposure))
+        bare(axi)
+        axi.set_title(f"{titles[mode]}\ncost {r['cost']:.0f}")
+        axm = fig.add_subplot(grid[1, col])
+        im = axm.imshow(maps[mode], cmap="RdBu_r", vmin=-lim, vmax=lim)
+        bare(axm)
+        axm.set_title(f"relative RMSE {r['image_relative_rmse']:.3g}")
+    legend = fig.add_subplot(grid[1, 1])
+    legend.axis("off")
+    fig.colorbar(im, cax=legend.inset_axes([0.7, 0.1, 0.08, 0.8]),
+                 label="(Y - Y_ref) / (Y_ref + 0.01 mean Y_ref)")
+    fig.suptitle("One Galerkin solution shown as vertex colours, higher-order cells and "
+                 "radiosity textures at equal rendering cost")
+    fig.tight_layout()
+    f.save(fig, "display_modes.png")
 
 
 def references(f):
@@ -821,14 +1028,14 @@ def references(f):
 
 
 FIGURES = {1: fig1, 2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9,
-           10: fig10, 11: fig11, 12: fig12, 14: fig14}
+           10: fig10, 11: fig11, 12: fig12, 14: fig14, 15: fig15}
 QUICK_FIGURES = [n for n in sorted(FIGURES) if n not in (10, 12, 14)]
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__)
     ap.add_argument("figures", nargs="+",
-                    help="figure numbers 1-12 and 14, `all`, `quick` (all but 10, 12 and 14), or "
+                    help="figure numbers 1-12, 14 and 15, `all`, `quick` (all but 10, 12 and 14), or "
                          "`references` (only the shared references, listed in "
                          "OUT/references.txt)")
     ap.add_argument("--out", default="figures", help="output folder (default figures/)")
@@ -860,7 +1067,7 @@ def main():
         elif x.isdigit() and int(x) in FIGURES:
             numbers.append(int(x))
         else:
-            ap.error(f"unknown figure '{x}' (1-12, 14, all, quick)")
+            ap.error(f"unknown figure '{x}' (1-12, 14, 15, all, quick)")
     failed = []
     for n in dict.fromkeys(numbers):
         fig = Figure(n, a.out, a.quick, a)

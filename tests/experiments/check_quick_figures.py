@@ -48,7 +48,7 @@ def main():
     check(r.returncode == 0, "figures.py quick --quick exits with 0")
 
     # Every figure lists its files last; every listed file exists and is not empty.
-    for n in list(range(1, 10)) + [11]:
+    for n in list(range(1, 10)) + [11, 15]:
         manifest = out / f"fig{n}_files.txt"
         check(manifest.exists(), f"figure {n} completed ({manifest.name})")
         if not manifest.exists():
@@ -157,6 +157,27 @@ def main():
     d = sorted((int(x["elements"]), float(x[near])) for x in r6 if x["method"] == "hierarchical-dm")
     check(d[-1][1] < h[-1][1], f"figure 6: near shadow boundaries hierarchical-dm {d[-1]} "
           f"beats hierarchical {h[-1]}")
+
+    # Figure 15: one solution shown three ways. Each mode's image error
+    # against the path-traced pixels falls as its budget grows (a finer cut
+    # of the trees, smaller texels); the images set side by side cost about
+    # the same (the texture matched to the vertex display within 2%).
+    d15 = has_columns(out / "fig15_display_modes.csv",
+                      ["mode", "budget", "triangles", "texels", "nodes", "cost",
+                       "image_relative_rmse", "reference_noise", "shown"])
+    for mode in ("vertex", "higher-order", "texture"):
+        e = sorted((float(x["cost"]), float(x["image_relative_rmse"]))
+                   for x in d15 if x["mode"] == mode)
+        check(len(e) >= 2 and e[-1][1] < e[0][1],
+              f"figure 15: {mode} image error falls with rendering cost: {e}")
+    for x in d15:
+        cost = float(x["triangles"]) + (float(x["texels"]) + float(x["nodes"])) / 8
+        check(abs(float(x["cost"]) - cost) <= 1e-9 * cost,
+              f"figure 15: {x['mode']} {x['budget']}: cost = triangles + (texels + nodes) / 8")
+    shown = {x["mode"]: float(x["cost"]) for x in d15 if x["shown"] == "1"}
+    check(sorted(shown) == ["higher-order", "texture", "vertex"]
+          and abs(shown["texture"] / shown["vertex"] - 1) <= 0.02,
+          f"figure 15: one image per mode, the texture at the vertex display's cost: {shown}")
 
     # Figure 1: one row per link, with levels and form factors.
     has_columns(out / "fig1_links.csv", ["receiver_x", "source_x", "form_factor",

@@ -56,7 +56,7 @@ def repository_quick_set(work, build):
     config = {"quick": 1, "build": build, "out": "figures", "results": "results"}
     jobs, out = dry_run(ROOT / "experiments" / "Snakefile", work / "repo", config)
     print(f"  jobs: {jobs}")
-    check(jobs.get("figure") == 10, "quick=1: ten figure jobs")
+    check(jobs.get("figure") == 11, "quick=1: eleven figure jobs")
     check(jobs.get("sweep") == 1 and "sweeps/quick.toml" in out and "cornell.toml" not in out,
           "quick=1: the quick sweep alone")
     figs = [x for x in out.splitlines() if "figures.py " in x]
@@ -84,7 +84,7 @@ def touch_reruns(work):
     made += [w / "build" / "bin" / p for p in ("hrad", "hrad_convergence", "hrad_hemicube_error")]
     made += [w / "figures" / "references.txt", w / "results" / "quick" / "references.txt",
              w / "results" / "quick.csv"]
-    made += [w / "figures" / f"fig{n}_files.txt" for n in list(range(1, 10)) + [11]]
+    made += [w / "figures" / f"fig{n}_files.txt" for n in list(range(1, 10)) + [11, 15]]
     t0 = time.time() - 1000
     config = {"quick": 1, "build": "build", "out": "figures", "results": "results"}
 
@@ -105,7 +105,7 @@ def touch_reruns(work):
     (w / "build" / "bin" / "hrad").touch()
     jobs, _ = dry_run(exp / "Snakefile", w, config)
     print(f"  after touch build/bin/hrad: {jobs}")
-    check("build" not in jobs and jobs.get("figure") == 10 and jobs.get("sweep") == 1
+    check("build" not in jobs and jobs.get("figure") == 11 and jobs.get("sweep") == 1
           and jobs.get("figure_references") == 1 and jobs.get("sweep_references") == 1,
           "touch build/bin/hrad reruns the references, the sweep and every figure")
 
@@ -113,14 +113,14 @@ def touch_reruns(work):
     (exp / "figures.py").touch()
     jobs, _ = dry_run(exp / "Snakefile", w, config)
     print(f"  after touch experiments/figures.py: {jobs}")
-    check("build" not in jobs and jobs.get("figure") == 10 and jobs.get("figure_references") == 1,
+    check("build" not in jobs and jobs.get("figure") == 11 and jobs.get("figure_references") == 1,
           "touch experiments/figures.py reruns every figure and the figure references")
 
     date_all()
     (w / "core" / "scene.cpp").touch()
     jobs, _ = dry_run(exp / "Snakefile", w, config)
     print(f"  after touch core/scene.cpp: {jobs}")
-    check(jobs.get("build") == 1 and jobs.get("figure") == 10,
+    check(jobs.get("build") == 1 and jobs.get("figure") == 11,
           "an edited source reruns the build and what follows it")
 
 
