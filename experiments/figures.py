@@ -948,8 +948,8 @@ def fig15(f):
     # Textures at the costs of the vertex points (and of the higher-order
     # ones), where a texture can cost that little (2 x 2 texels a patch).
     least = texture_cost(f, 1.0)
-    costs = sorted({round(r["cost"]) for r in rows
-                    if r["mode"] == "vertex" or not f.quick} | {round(target)})
+    costs = sorted({round(r["cost"]) for r in rows} | {round(target)} if not f.quick
+                   else {round(target), round(target / 5)})
     tex = {}
     for c in (c for c in costs if c > 1.05 * least):
         size = texel_size_for_cost(f, c)
