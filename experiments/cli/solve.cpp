@@ -345,6 +345,9 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         timer.start("solve");
         log().info("solving with method {}", st.method.method);
         st.method.threads = st.run.threads;
+        // The coarser cuts of a Galerkin basis's trees are candidates of
+        // --display auto alone.
+        st.method.hierarchy.coarserCuts = st.output.texture.display == "auto";
         st.method.snapshotEvery = st.output.pvdEvery;
         result = runMethod(st.method, scene, vis, snapshot, progress);
     }

@@ -100,7 +100,8 @@ HierarchicalResult solveHierarchicalWithLinks(const Scene& scene, const Visibili
     HierarchicalSolver solver(scene, vis, options);
     solver.run(onPass);
     return {solver.meshSolution(), solver.linksPolyData(), solver.clustersPolyData(),
-            solver.lagrangeMesh(), solver.coarserLagrangeMeshes()};
+            solver.lagrangeMesh(),
+            options.coarserCuts ? solver.coarserLagrangeMeshes() : std::vector<LagrangeMesh>{}};
 }
 
 }  // namespace hrad::hierarchy

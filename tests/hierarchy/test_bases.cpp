@@ -8,6 +8,7 @@
 #include <hrad/core/lagrange_vtu_reader.h>
 #include <hrad/core/subdivision.h>
 #include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_method.h>
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/hierarchy/polynomial_basis.h>
 
@@ -441,4 +442,23 @@ TEST(LagrangeOutput, CoarserCutsHoldThePulledField) {
     for (std::size_t d = 1; d < cuts.size(); ++d)
         EXPECT_GE(cuts[d].cellCount(), cuts[d - 1].cellCount());
     EXPECT_LE(cuts.back().cellCount(), solver.lagrangeMesh().cellCount());
+}
+
+TEST(LagrangeOutput, CoarserCutsOnlyWhenAsked) {
+    // The cuts are candidates of `--display auto` alone; without
+    // coarserCuts the result holds none, and the solution is the same.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.basis = ElementBasis::Linear;
+    o.boundsEpsilon = 1e-3;
+    const HierarchicalResult plain = solveHierarchicalWithLinks(scene, vis, o);
+    o.coarserCuts = true;
+    const HierarchicalResult withCuts = solveHierarchicalWithLinks(scene, vis, o);
+    EXPECT_TRUE(plain.coarserHighOrder.empty());
+    EXPECT_FALSE(withCuts.coarserHighOrder.empty());
+    EXPECT_GT(plain.highOrder.cellCount(), 0u);
+    ASSERT_EQ(plain.solution.radiosity.size(), withCuts.solution.radiosity.size());
+    for (std::size_t e = 0; e < plain.solution.radiosity.size(); ++e)
+        ASSERT_EQ(plain.solution.radiosity[e], withCuts.solution.radiosity[e]) << e;
 }

@@ -36,7 +36,8 @@ struct HierarchicalResult {
     /// mesh_ho.vtu with a Galerkin basis (HierarchicalSolver::lagrangeMesh),
     /// else no cells.
     LagrangeMesh highOrder;
-    /// The cuts of the trees at depth 0, 1, ... (coarserLagrangeMeshes).
+    /// The cuts of the trees at depth 0, 1, ... (coarserLagrangeMeshes),
+    /// with HierarchicalOptions::coarserCuts; else none.
     std::vector<LagrangeMesh> coarserHighOrder;
 };
 

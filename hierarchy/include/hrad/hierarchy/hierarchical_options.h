@@ -257,6 +257,12 @@ struct HierarchicalOptions {
     /// Progress of the refinement passes (interactions evaluated) and the
     /// final gathers (points); not part of the results. Default none.
     ProgressCallback progress;
+    /// Also build the coarser cuts of the trees (HierarchicalResult::
+    /// coarserHighOrder), the higher-order candidates of `--display auto`
+    /// besides mesh_ho.vtu's leaves. Set by the caller that chooses the
+    /// display, not an option of the solve; nothing else reads it. Default
+    /// off.
+    bool coarserCuts = false;
 
     /// The fields under their option names (its fieldsJson).
     nlohmann::json toJson() const;
