@@ -224,6 +224,101 @@ const float* HierarchyState::CouplingCache::find(const Interaction& c, std::size
     return blocks.data() + std::size_t(it->pair) * size;
 }
 
+namespace {
+
+/// The orientation in which {p, q} was evaluated (refinement.cpp): each
+/// normal, and whether each polygon is wound the other way (a two-sided
+/// element whose back faces the other).
+struct PairOrientation {
+    Vec3 np, nq;
+    bool flipP = false, flipQ = false;
+};
+
+PairOrientation orientation(const HierarchyState& st, int p, int q) {
+    const ElementTree& t = st.tree;
+    const Frame& fp = st.frame(p);
+    const Frame& fq = st.frame(q);
+    PairOrientation o{fp.n, fq.n};
+    if (st.isTwoSided(p) && glm::dot(t.centroid(q) - fp.origin, o.np) < 0.0) {
+        o.np = -o.np;
+        o.flipP = true;
+    }
+    if (st.isTwoSided(q) && glm::dot(t.centroid(p) - fq.origin, o.nq) < 0.0) {
+        o.nq = -o.nq;
+        o.flipQ = true;
+    }
+    return o;
+}
+
+/// Receiver r's `m` x `m` rule (sc.rule), its points in world space (sc.x)
+/// and its basis functions there (sc.phi, n per point).
+void receiverPoints(const HierarchyState& st, int r, int k, int m, CoupleScratch& sc) {
+    const int n = basisSize(k);
+    const std::size_t nn = std::size_t(n * n);
+    const Frame& fr = st.frame(r);
+    const BasisShape shape = st.basisShape[std::size_t(r)];
+    elementRule(shape, st.tree.polygon2d(r), m, sc.rule);
+    const std::size_t np = sc.rule.weights.size();
+    sc.x.resize(np);
+    sc.phi.resize(np * std::size_t(n));
+    const double* G = st.basisG.data() + std::size_t(r) * nn;
+    for (std::size_t a = 0; a < np; ++a) {
+        sc.x[a] = fr.toWorld(sc.rule.points[a]);
+        evaluateBasis(shape, k, G, sc.rule.params[a], sc.phi.data() + a * std::size_t(n));
+    }
+}
+
+/// sc.g[a * n + j] = int_s k V phi_j^s dA at receiver point sc.x[a] (normal
+/// nr): source s (normal ns, wound the other way if flipS) cut into `g` x `g`
+/// cells, each cell's exact unoccluded factor times phi_j's mean over it;
+/// with `partial`, one shadow ray per point and cell (to its centroid).
+void sourceIntegrals(const HierarchyState& st, int r, int s, Vec3 nr, Vec3 ns, bool flipS,
+                     bool partial, int k, int g, CoupleScratch& sc) {
+    const int n = basisSize(k);
+    const std::size_t m = sc.x.size();
+    sourceCells(st, s, k, g, flipS, sc.cells);
+    const std::size_t nc = sc.cells.poly.size();
+    if (partial) {
+        sc.queries.resize(m * nc);
+        for (std::size_t a = 0; a < m; ++a)
+            for (std::size_t cc = 0; cc < nc; ++cc)
+                sc.queries[a * nc + cc] =
+                    SegmentQuery{sc.x[a], sc.cells.centroid[cc], st.tree.patch(r), st.tree.patch(s)};
+        sc.blocked.assign(m * nc, 0);
+        st.vis.occluded(sc.queries, sc.blocked);
+    }
+    std::vector<double>& G = sc.g;
+    G.assign(m * std::size_t(n), 0.0);
+    sc.f.resize(m);
+    for (std::size_t cc = 0; cc < nc; ++cc) {
+        const std::span<const Vec3> cell(sc.cells.poly[cc].data(),
+                                         std::size_t(sc.cells.corners[cc]));
+        lambertFormFactors(LambertSource(cell, ns), sc.x.data(), m, nr, sc.f.data());
+        const double* mean = sc.cells.mean.data() + cc * std::size_t(n);
+        for (std::size_t a = 0; a < m; ++a) {
+            if (partial && sc.blocked[a * nc + cc]) continue;
+            for (int j = 0; j < n; ++j) G[a * n + j] += sc.f[a] * mean[j];
+        }
+    }
+}
+
+/// The block K_ij = sum_a w_a phi_i(x_a) g_j(x_a) from receiverPoints and
+/// sourceIntegrals, in doubles (K[0] as computed, not F).
+void blockFromPoints(const CoupleScratch& sc, int n, double* K) {
+    const std::size_t m = sc.rule.weights.size();
+    for (int ii = 0; ii < n; ++ii)
+        for (int j = 0; j < n; ++j) {
+            double s = 0.0;
+            for (std::size_t a = 0; a < m; ++a)
+                s += sc.rule.weights[a] * sc.phi[a * n + ii] * sc.g[a * n + j];
+            K[ii * n + j] = s;
+        }
+}
+
+thread_local CoupleScratch tErrorScratch;
+
+}  // namespace
+
 void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Interaction> pairs,
                                 std::vector<float>& out) {
     const int k = int(st.opts.basis);
@@ -235,6 +330,7 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
         tbb::blocked_range<std::size_t>(0, pairs.size(), 16),
         [&](const tbb::blocked_range<std::size_t>& range) {
             CoupleScratch& sc = scratch.local();
+            double Kd[kMaxBasisSize * kMaxBasisSize];
             for (std::size_t i = range.begin(); i != range.end(); ++i) {
                 const Interaction& c = pairs[i];
                 const int p = c.p, q = c.q;
@@ -245,64 +341,63 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
                     K[0] = c.F;
                     continue;
                 }
-                const ElementTree& t = st.tree;
-                const Frame& fp = st.frame(p);
-                const Frame& fq = st.frame(q);
-                // Orientation as the link was evaluated (refinement.cpp).
-                Vec3 np = fp.n, nq = fq.n;
-                if (st.isTwoSided(p) && glm::dot(t.centroid(q) - fp.origin, np) < 0.0) np = -np;
-                bool flipQ = false;
-                if (st.isTwoSided(q) && glm::dot(t.centroid(p) - fq.origin, nq) < 0.0) {
-                    nq = -nq;
-                    flipQ = true;
-                }
-                const std::span<const Vec2> polyP = t.polygon2d(p);
-                const BasisShape shapeP = st.basisShape[std::size_t(p)];
-                elementRule(shapeP, polyP, k + 2, sc.rule);
-                const std::size_t m = sc.rule.weights.size();
-                sc.x.resize(m);
-                sc.phi.resize(m * std::size_t(n));
-                const double* Gp = st.basisG.data() + std::size_t(p) * nn;
-                for (std::size_t a = 0; a < m; ++a) {
-                    sc.x[a] = fp.toWorld(sc.rule.points[a]);
-                    evaluateBasis(shapeP, k, Gp, sc.rule.params[a], sc.phi.data() + a * n);
-                }
-                sourceCells(st, q, k, k + 1, flipQ, sc.cells);
-                const std::size_t nc = sc.cells.poly.size();
-                const bool partial = c.vis == std::uint8_t(LinkVisibility::Partial);
-                if (partial) {
-                    sc.queries.resize(m * nc);
-                    for (std::size_t a = 0; a < m; ++a)
-                        for (std::size_t cc = 0; cc < nc; ++cc)
-                            sc.queries[a * nc + cc] = SegmentQuery{sc.x[a], sc.cells.centroid[cc],
-                                                                   t.patch(p), t.patch(q)};
-                    sc.blocked.assign(m * nc, 0);
-                    st.vis.occluded(sc.queries, sc.blocked);
-                }
-                // g[a * n + j] = int_s k V phi_j dA at receiver point a.
-                std::vector<double>& g = sc.g;
-                g.assign(m * std::size_t(n), 0.0);
-                sc.f.resize(m);
-                for (std::size_t cc = 0; cc < nc; ++cc) {
-                    const std::span<const Vec3> cell(sc.cells.poly[cc].data(),
-                                                     std::size_t(sc.cells.corners[cc]));
-                    lambertFormFactors(LambertSource(cell, nq), sc.x.data(), m, np, sc.f.data());
-                    const double* mean = sc.cells.mean.data() + cc * std::size_t(n);
-                    for (std::size_t a = 0; a < m; ++a) {
-                        if (partial && sc.blocked[a * nc + cc]) continue;
-                        for (int j = 0; j < n; ++j) g[a * n + j] += sc.f[a] * mean[j];
-                    }
-                }
-                for (int ii = 0; ii < n; ++ii)
-                    for (int j = 0; j < n; ++j) {
-                        double s = 0.0;
-                        for (std::size_t a = 0; a < m; ++a)
-                            s += sc.rule.weights[a] * sc.phi[a * n + ii] * g[a * n + j];
-                        K[ii * n + j] = float(s);
-                    }
+                const PairOrientation o = orientation(st, p, q);
+                receiverPoints(st, p, k, k + 2, sc);
+                sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ,
+                                c.vis == std::uint8_t(LinkVisibility::Partial), k, k + 1, sc);
+                blockFromPoints(sc, n, Kd);
+                for (std::size_t a = 0; a < nn; ++a) K[a] = float(Kd[a]);
                 K[0] = c.F;
             }
         });
+}
+
+void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& c, float* out) {
+    const int k = int(st.opts.basis);
+    const int n = basisSize(k);
+    const std::size_t nn = std::size_t(n * n);
+    const int p = c.p, q = c.q;
+    std::fill(out, out + 4, 0.f);
+    if (p == q || !hasBasis(st, p) || !hasBasis(st, q) || !(c.F > 0.f)) return;
+    CoupleScratch& sc = tErrorScratch;
+    const PairOrientation o = orientation(st, p, q);
+    const bool partial = c.vis == std::uint8_t(LinkVisibility::Partial);
+    // The block the link delivers to p (as couplePairs computes it, with
+    // K_00 = F), and to q: A_p / A_q times its transpose.
+    double K[kMaxBasisSize * kMaxBasisSize];
+    receiverPoints(st, p, k, k + 2, sc);
+    sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ, partial, k, k + 1, sc);
+    blockFromPoints(sc, n, K);
+    K[0] = double(c.F);
+    const double apq = st.tree.area(p) / st.tree.area(q);
+    // E_j over receiver r: the RMS of g_j - sum_i K(r)_ij phi_i at a rule one
+    // point finer per direction, g_j from cells one finer per direction.
+    auto errors = [&](int r, int s, Vec3 nr, Vec3 ns, bool flipS, bool towardsP, float* e) {
+        receiverPoints(st, r, k, k + 3, sc);
+        sourceIntegrals(st, r, s, nr, ns, flipS, partial, k, k + 2, sc);
+        const std::size_t m = sc.rule.weights.size();
+        double e0 = 0.0, e1 = 0.0;
+        for (int j = 0; j < n; ++j) {
+            double sq = 0.0;
+            for (std::size_t a = 0; a < m; ++a) {
+                double h = 0.0;
+                for (int i = 0; i < n; ++i)
+                    h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * sc.phi[a * n + i];
+                const double d = sc.g[a * n + j] - h;
+                sq += sc.rule.weights[a] * d * d;
+            }
+            const double rms = std::sqrt(sq);
+            if (j == 0)
+                e0 = rms;
+            else
+                e1 = std::max(e1, rms);
+        }
+        e[0] = float(e0);
+        e[1] = float(e1);
+    };
+    if (st.gathers(p)) errors(p, q, o.np, o.nq, o.flipQ, true, out);
+    if (st.gathers(q)) errors(q, p, o.nq, o.np, o.flipP, false, out + 2);
+    (void)nn;
 }
 
 }  // namespace hrad::hierarchy

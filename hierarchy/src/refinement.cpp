@@ -26,6 +26,7 @@
 #include <atomic>
 #include <chrono>
 #include <numeric>
+#include <type_traits>
 
 namespace hrad::hierarchy {
 
@@ -344,6 +345,15 @@ struct Evaluator {
         c.loQ = float(loQ);
         c.hiQ = float(hiQ);
         c.vis = cls;
+        if constexpr (O::kJudgesCoupling && std::is_same_v<Basis, GalerkinBasis>) {
+            float e[4];
+            GalerkinBasis::couplingErrors(st, c, e);
+            c.gPu = e[0];
+            c.gPv = e[1];
+            c.gQu = e[2];
+            c.gQv = e[3];
+            if (refine(O::refineOnCoupling(st, c))) return;
+        }
         Basis::couple(c, LinkGeometry{limitSlope(bp.gradient, sc.R, t.centroid(p), F),
                                       limitSlope(bq.gradient, sc.S, t.centroid(q), Fqp), PP, PQ});
         d = LinkDecision::Accept;

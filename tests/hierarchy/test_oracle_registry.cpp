@@ -14,7 +14,7 @@ namespace {
 TEST(OracleRegistry, NamesRoundTrip) {
     const std::vector<std::string> names = oracleNames();
     EXPECT_EQ(std::set<std::string>(names.begin(), names.end()),
-              (std::set<std::string>{"f", "bf", "bounds"}));
+              (std::set<std::string>{"f", "bf", "bounds", "coefficient"}));
     std::set<Oracle> seen;
     for (const std::string& n : names) {
         const Oracle o = parseOracle(n);

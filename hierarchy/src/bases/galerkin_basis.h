@@ -48,6 +48,18 @@ struct GalerkinBasis {
     /// Every interaction's block K (p receiving from q), n x n each.
     static void couplePairs(const HierarchyState& st, std::span<const Interaction> pairs,
                             std::vector<float>& out);
+    /// The coefficient oracle's coupling errors of accepted interaction c
+    /// (F and vis set): for p receiving (out[0], out[1]) and q receiving
+    /// (out[2], out[3]; 0 for a side that does not gather), E_0 and
+    /// max_j>0 E_j, E_j the RMS over the receiver r of
+    ///   g_j(x) - sum_i K_ij phi_i^r(x),   g_j(x) = int_s k V phi_j^s dA,
+    /// K the block couplePairs gives the link and g_j a higher-order
+    /// estimate: at the receiver's (k+3) x (k+3) rule instead of (k+2)^2,
+    /// from (k+2) x (k+2) source cells instead of (k+1)^2, one shadow ray
+    /// per point and cell on a partly visible link. By orthogonality E_j^2
+    /// is the squared change of the block's column j plus the part of g_j
+    /// the receiver's degree-k basis cannot hold.
+    static void couplingErrors(const HierarchyState& st, const Interaction& c, float* out);
     static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq,
                        const float* k) {
         if (towardsP || !k) {

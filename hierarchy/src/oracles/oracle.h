@@ -50,6 +50,9 @@ struct OracleDefaults {
     static constexpr bool kSinglePass = false;
     /// Radiosity bounds B_lo <= B <= B_hi are part of the solve.
     static constexpr bool kSolvesBounds = false;
+    /// A Galerkin basis's accepted surface link is judged by its coupling
+    /// (refineOnCoupling), after its F and visibility are known.
+    static constexpr bool kJudgesCoupling = false;
     /// Throws Error on bad values of the oracle's own options.
     static void check(const HierarchicalOptions&) {}
     /// Does the oracle read radiosity bounds between passes (so that they
@@ -66,6 +69,9 @@ struct OracleDefaults {
     /// On an interaction evaluated in an earlier pass, with the current
     /// solution (the stored F and ranges, no geometry).
     static bool refineEvaluated(const HierarchyState&, const Interaction&) { return false; }
+    /// With kJudgesCoupling: on a new surface link whose F, vis and
+    /// coupling errors (GalerkinBasis::couplingErrors, in gPu..gQv) are set.
+    static bool refineOnCoupling(const HierarchyState&, const Interaction&) { return false; }
 };
 
 }  // namespace hrad::hierarchy

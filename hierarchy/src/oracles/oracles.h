@@ -6,6 +6,7 @@
 
 #include "bf_oracle.h"
 #include "bounds_oracle.h"
+#include "coefficient_oracle.h"
 #include "f_oracle.h"
 
 #include <utility>
@@ -25,7 +26,7 @@ struct OracleTypes {
     }
 };
 
-using OracleList = OracleTypes<FOracle, BFOracle, BoundsOracle>;
+using OracleList = OracleTypes<FOracle, BFOracle, BoundsOracle, CoefficientOracle>;
 
 /// Calls fn(O{}) with the policy of oracle `id`, once, so that what fn
 /// instantiates (the refinement loop) is specialised to it.

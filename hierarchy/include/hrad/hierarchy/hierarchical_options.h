@@ -39,6 +39,20 @@ enum class Oracle {
     /// leaves). With oracleUsesUpperBound, B_s^hi replaces B_s (Lischinski et
     /// al. 1994). Radiosity bounds B_lo <= B <= B_hi are solved for too.
     Bounds,
+    /// For a Galerkin basis (HierarchicalOptions::basis not constant):
+    /// refine while max_c rho_r,c A_r sum_j E_j |b_s,j,c| exceeds
+    /// coefficientEpsilon times the emitted power, where E_j is the RMS over
+    /// the receiver of the difference between the irradiance the link's
+    /// coupling block delivers from the source's basis function j and a
+    /// higher-order estimate of it (one more Gauss point per direction on
+    /// the receiver, one more cell per direction on the source, visibility
+    /// per point pair), and b_s,j the source's coefficients (b_s,0 = B_s).
+    /// The change covers both the block's quadrature error and the part of
+    /// the irradiance the receiver's degree-k basis cannot hold (after
+    /// RenderPark's Galerkin radiosity, Bekaert and Willems 1996). Links to
+    /// or from a cluster, which couple by F alone, refine while the power
+    /// they carry, max_c B_s,c F A_r, exceeds the same threshold.
+    Coefficient,
 };
 
 /// How [F_lo, F_hi] of a link is obtained for the bounds oracle.
@@ -121,6 +135,9 @@ struct HierarchicalOptions {
     /// Bounds oracle threshold, as a fraction of the scene's emitted power
     /// (the largest channel). Default 2e-5.
     double boundsEpsilon = 2e-5;
+    /// Coefficient oracle threshold, as a fraction of the scene's emitted
+    /// power (the largest channel). Default 2e-5.
+    double coefficientEpsilon = 2e-5;
     /// Weigh the bounds oracle's kernel range by the source's upper bound
     /// B_s^hi, as Lischinski et al. do, instead of its current radiosity B_s.
     /// The upper bounds of the first passes come from coarse links and are
@@ -200,8 +217,9 @@ struct HierarchicalOptions {
     /// on quads, an orthonormal basis of P_k on triangles and other convex
     /// polygons; polynomial_basis.h)
     /// with coupling blocks by quadrature and exact two-scale push-pull
-    /// (bases/galerkin_basis.h); linearPush then does not apply. The oracles
-    /// judge a link by its mean coupling F. Default constant.
+    /// (bases/galerkin_basis.h); linearPush then does not apply. The f, bf and
+    /// bounds oracles judge a link by its mean coupling F; the coefficient
+    /// oracle by its whole block. Default constant.
     ElementBasis basis = ElementBasis::Constant;
     /// Most refine-solve passes (Hanrahan et al. 1991, fig. 6). Default 12.
     int maxPasses = 12;
@@ -288,7 +306,9 @@ void HierarchicalOptions::fields(V&& v) {
     v(oracle, {.name = "oracle",
                .group = hi,
                .doc = "Link refinement oracle: f (form factor), bf (transported power), bounds "
-                      "(error bounds, Lischinski et al. 1994)",
+                      "(error bounds, Lischinski et al. 1994), coefficient (a Galerkin basis's "
+                      "coupling against a higher-order estimate; needs --basis linear, "
+                      "quadratic or cubic)",
                .choices = oracleNames(),
                .ignoreCase = true});
     v(bounds, {.name = "bound-variant",
@@ -306,6 +326,12 @@ void HierarchicalOptions::fields(V&& v) {
                                .group = hi,
                                .doc = "Bounds oracle threshold",
                                .unit = "emitted power"}));
+    v(coefficientEpsilon,
+      positive({.name = "coefficient-epsilon",
+                .group = hi,
+                .doc = "Coefficient oracle threshold (a link's coupling against a higher-order "
+                       "estimate, weighted by the source's coefficients)",
+                .unit = "emitted power"}));
     v(oracleUsesUpperBound,
       {.name = "oracle-upper-bound",
        .group = hi,

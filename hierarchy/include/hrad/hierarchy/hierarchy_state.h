@@ -31,7 +31,10 @@ struct Interaction {
     float loP = 0.f, hiP = 0.f;  ///< range of the point factor to q over p
     float loQ = 0.f, hiQ = 0.f;  ///< range of the point factor to p over q
     /// Gradient of the point factor over p (in p's frame) and over q: the
-    /// linear push's coupling (bases/linear_push_basis.h).
+    /// linear push's coupling (bases/linear_push_basis.h). A Galerkin basis
+    /// has no use for them, and the coefficient oracle keeps its coupling
+    /// errors there instead (oracles/coefficient_oracle.h): E_0 and
+    /// max_j>0 E_j of p receiving (gPu, gPv) and of q receiving (gQu, gQv).
     float gPu = 0.f, gPv = 0.f, gQu = 0.f, gQv = 0.f;
     std::uint8_t vis = 0;
     std::uint8_t evaluated = 0;

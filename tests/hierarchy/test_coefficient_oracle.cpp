@@ -1,0 +1,198 @@
+// The coefficient oracle (oracles/coefficient_oracle.h): a Galerkin link's
+// coupling against a higher-order estimate, weighted by the source's
+// coefficients. It refines where that change is large (at a contact), its
+// solution converges toward a finer one as epsilon falls, it is the same for
+// any thread count, and it is refused where it does not apply.
+#include <hrad/core/error.h>
+#include <hrad/core/lagrange_field.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+using namespace hrad;
+using namespace hrad::hierarchy;
+
+namespace {
+
+void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
+    s.addPatch({o, o + u, o + u + v, o + v}, material);
+}
+
+/// A closed room of side 1, a light in a hole of the ceiling, and a box
+/// [0.2, 0.5] x [0, 0.3] x [0.2, 0.5] standing on the floor (patch 0).
+Scene roomWithBox() {
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.7, 0.6, 0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(5.0)});
+    s.materials.push_back(Material{"box", Color(0.4, 0.6, 0.8), Color(0.0)});
+    const double a = 1.0;
+    addQuad(s, {0, 0, 0}, {0, 0, a}, {a, 0, 0}, 0);  // floor y = 0, normal +y
+    addQuad(s, {0, 0, 0}, {a, 0, 0}, {0, a, 0}, 0);
+    addQuad(s, {0, 0, a}, {0, a, 0}, {a, 0, 0}, 0);
+    addQuad(s, {0, 0, 0}, {0, a, 0}, {0, 0, a}, 0);
+    addQuad(s, {a, 0, 0}, {0, 0, a}, {0, a, 0}, 0);
+    const double l0 = 0.35, l1 = 0.65;
+    addQuad(s, {0, a, 0}, {a, 0, 0}, {0, 0, l0}, 0);
+    addQuad(s, {0, a, l1}, {a, 0, 0}, {0, 0, a - l1}, 0);
+    addQuad(s, {0, a, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
+    addQuad(s, {l1, a, l0}, {a - l1, 0, 0}, {0, 0, l1 - l0}, 0);
+    addQuad(s, {l0, a, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);  // light
+    const double b0 = 0.2, b1 = 0.5, h = 0.3;
+    addQuad(s, {b0, h, b0}, {0, 0, b1 - b0}, {b1 - b0, 0, 0}, 2);
+    addQuad(s, {b0, 0, b0}, {0, h, 0}, {b1 - b0, 0, 0}, 2);
+    addQuad(s, {b0, 0, b1}, {b1 - b0, 0, 0}, {0, h, 0}, 2);
+    addQuad(s, {b0, 0, b0}, {0, 0, b1 - b0}, {0, h, 0}, 2);
+    addQuad(s, {b1, 0, b0}, {0, h, 0}, {0, 0, b1 - b0}, 2);
+    return s;
+}
+
+HierarchicalOptions coefficientOptions(double epsilon, ElementBasis basis = ElementBasis::Linear) {
+    HierarchicalOptions o;
+    o.oracle = Oracle::Coefficient;
+    o.basis = basis;
+    o.coefficientEpsilon = epsilon;
+    o.minAreaRelative = 1e-5;
+    return o;
+}
+
+/// The basis's field of a solve at an n x n grid of points on every patch.
+std::vector<Color> sampledField(const Scene& scene, const HierarchicalSolver& solver, int n) {
+    const LagrangeMesh mesh = solver.lagrangeMesh();
+    const LagrangeField field(scene, mesh);
+    std::vector<Color> out;
+    for (int p = 0; p < int(scene.patches.size()); ++p) {
+        const Patch& patch = scene.patches[std::size_t(p)];
+        const std::vector<Vec3>& v = patch.vertices;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                const double s = (i + 0.5) / n, t = (j + 0.5) / n;
+                const Vec3 x = (1 - s) * (1 - t) * v[0] + s * (1 - t) * v[1] + s * t * v[2] +
+                               (1 - s) * t * v[3];
+                const std::optional<Color> b = field.radiosity(p, patch.frame.toLocal(x));
+                out.push_back(b ? *b : Color(-1.0));
+            }
+    }
+    return out;
+}
+
+/// Relative L2 difference of two sampled fields (luminance).
+double relativeDifference(const std::vector<Color>& a, const std::vector<Color>& b) {
+    double d = 0.0, s = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const double x = luminance(a[i]), y = luminance(b[i]);
+        d += (x - y) * (x - y);
+        s += y * y;
+    }
+    return std::sqrt(d / s);
+}
+
+}  // namespace
+
+TEST(CoefficientOracle, RefusedWithoutAGalerkinBasis) {
+    const Scene scene = roomWithBox();
+    const Visibility vis(scene);
+    HierarchicalOptions o = coefficientOptions(1e-4, ElementBasis::Constant);
+    try {
+        HierarchicalSolver solver(scene, vis, o);
+        FAIL() << "the constant basis was accepted";
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("--oracle coefficient"), std::string::npos) << what;
+        EXPECT_NE(what.find("--basis"), std::string::npos) << what;
+    }
+    o = coefficientOptions(0.0);
+    EXPECT_THROW(HierarchicalSolver(scene, vis, o), Error);
+    // Another oracle with the constant basis is unaffected by the check.
+    o = coefficientOptions(1e-4, ElementBasis::Constant);
+    o.oracle = Oracle::Bounds;
+    EXPECT_NO_THROW(HierarchicalSolver(scene, vis, o));
+}
+
+TEST(CoefficientOracle, RefinesTheFloorAtTheContact) {
+    // A light panel stands on the floor. Next to its base the kernel between
+    // the two varies without bound (they touch), so a linear block is far
+    // from its higher-order estimate there (E_0 about F, where it is a few
+    // percent of F a panel's height away); farther out the irradiance is
+    // smooth and a linear field holds it on large elements.
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0)});
+    addQuad(s, {0, 0, 0}, {0, 0, 1}, {1, 0, 0}, 0);          // floor y = 0, normal +y
+    addQuad(s, {0.5, 0, 0.25}, {0, 0.3, 0}, {0, 0, 0.5}, 1);  // panel x = 0.5, normal +x
+    ASSERT_GT(s.patches[1].frame.n.x, 0.0);
+    const Visibility vis(s);
+    HierarchicalSolver solver(s, vis, coefficientOptions(2e-4));
+    solver.run();
+    const ElementTree& t = solver.elements();
+    double nearArea = 0.0, farArea = 0.0;
+    int nearCount = 0, farCount = 0;
+    for (int e : t.leaves()) {
+        if (t.patch(e) != 0) continue;
+        const Vec3 c = t.centroid(e);
+        if (c.x < 0.5 || c.z < 0.25 || c.z > 0.75) continue;  // in front of the panel only
+        double xmin = kInf;
+        for (const Vec3& v : t.polygon(e)) xmin = std::min(xmin, v.x);
+        if (xmin < 0.5 + 1e-9) {
+            nearArea += t.area(e);
+            ++nearCount;
+        } else if (c.x > 0.8) {
+            farArea += t.area(e);
+            ++farCount;
+        }
+    }
+    ASSERT_GT(nearCount, 0);
+    ASSERT_GT(farCount, 0);
+    const double nearMean = nearArea / nearCount, farMean = farArea / farCount;
+    std::printf("[ coefficient ] floor leaves at the panel's base: %d, mean area %.3g; "
+                "beyond x = 0.8: %d, %.3g\n",
+                nearCount, nearMean, farCount, farMean);
+    EXPECT_LT(nearMean, 0.25 * farMean);
+}
+
+TEST(CoefficientOracle, ConvergesTowardAFinerSolution) {
+    const Scene scene = roomWithBox();
+    const Visibility vis(scene);
+    auto solve = [&](double eps, std::size_t* leaves = nullptr) {
+        HierarchicalSolver solver(scene, vis, coefficientOptions(eps));
+        solver.run();
+        if (leaves) *leaves = solver.elements().leaves().size();
+        return sampledField(scene, solver, 12);
+    };
+    const std::vector<Color> fine = solve(2e-5);
+    std::size_t n1 = 0, n2 = 0, n3 = 0;
+    const double e1 = relativeDifference(solve(1.6e-3, &n1), fine);
+    const double e2 = relativeDifference(solve(4e-4, &n2), fine);
+    const double e3 = relativeDifference(solve(1e-4, &n3), fine);
+    std::printf("[ coefficient ] against epsilon 2e-5: 1.6e-3 %.4f (%zu leaves), 4e-4 %.4f (%zu), "
+                "1e-4 %.4f (%zu)\n",
+                e1, n1, e2, n2, e3, n3);
+    EXPECT_LT(n1, n2);
+    EXPECT_LT(n2, n3);
+    EXPECT_LT(e2, e1);
+    EXPECT_LT(e3, e2);
+}
+
+TEST(CoefficientOracle, IdenticalForAnyThreadCount) {
+    const Scene scene = roomWithBox();
+    const Visibility vis(scene);
+    HierarchicalOptions o = coefficientOptions(2e-4, ElementBasis::Quadratic);
+    o.threads = 1;
+    HierarchicalSolver one(scene, vis, o);
+    one.run();
+    o.threads = 2;
+    HierarchicalSolver two(scene, vis, o);
+    two.run();
+    ASSERT_EQ(one.elements().size(), two.elements().size());
+    ASSERT_EQ(one.links().size(), two.links().size());
+    for (int e = 0; e < one.elements().size(); ++e)
+        ASSERT_EQ(one.radiosity()[e], two.radiosity()[e]) << e;
+    const std::vector<Color> a = sampledField(scene, one, 6), b = sampledField(scene, two, 6);
+    for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << i;
+}
