@@ -130,13 +130,15 @@ void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, So
         out.corners.push_back(m);
         out.centroid.push_back(c / double(m));
         // phi's mean over the cell, by the cell's own rule mapped into the
-        // element's parameters (affinely, except in a tensor quad).
+        // element's parameters: affinely, or in a tensor quad bilinearly
+        // from the cell's parameter rectangle (the element's bilinear map
+        // restricted to it is the cell's own, so this is exact).
         elementRule(points, k + 1, r);
         const std::size_t base = out.mean.size();
         out.mean.resize(base + std::size_t(n), 0.0);
         for (std::size_t a = 0; a < r.weights.size(); ++a) {
             const Vec2 q = shape == BasisShape::Tensor
-                               ? pointToParam(shape, poly, r.points[a])
+                               ? paramToPoint(BasisShape::Tensor, params, r.params[a])
                                : params[0] + r.params[a].x * (params[1] - params[0]) +
                                      r.params[a].y * (params[2] - params[0]);
             evaluateBasis(shape, k, G, q, phi);
