@@ -354,7 +354,8 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
         });
 }
 
-void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& c, float* out) {
+void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& c, float* out,
+                                   StopAfterP stop) {
     const int k = int(st.opts.basis);
     const int n = basisSize(k);
     const std::size_t nn = std::size_t(n * n);
@@ -376,7 +377,7 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
     // point finer per direction, g_j from cells one finer per direction.
     auto errors = [&](int r, int s, Vec3 nr, Vec3 ns, bool flipS, bool towardsP, float* e) {
         receiverPoints(st, r, k, k + 3, sc);
-        sourceIntegrals(st, r, s, nr, ns, flipS, partial, k, k + 2, sc);
+        sourceIntegrals(st, r, s, nr, ns, flipS, partial, k, k + 1, sc);
         const std::size_t m = sc.rule.weights.size();
         double e0 = 0.0, e1 = 0.0;
         for (int j = 0; j < n; ++j) {
@@ -397,7 +398,10 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
         e[0] = float(e0);
         e[1] = float(e1);
     };
-    if (st.gathers(p)) errors(p, q, o.np, o.nq, o.flipQ, true, out);
+    if (st.gathers(p)) {
+        errors(p, q, o.np, o.nq, o.flipQ, true, out);
+        if (stop && stop(st, p, q, out)) return;
+    }
     if (st.gathers(q)) errors(q, p, o.nq, o.np, o.flipP, false, out + 2);
     (void)nn;
 }

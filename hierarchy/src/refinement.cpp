@@ -347,7 +347,7 @@ struct Evaluator {
         c.vis = cls;
         if constexpr (O::kJudgesCoupling && std::is_same_v<Basis, GalerkinBasis>) {
             float e[4];
-            GalerkinBasis::couplingErrors(st, c, e);
+            GalerkinBasis::couplingErrors(st, c, e, &O::decidedByOneSide);
             c.gPu = e[0];
             c.gPv = e[1];
             c.gQu = e[2];

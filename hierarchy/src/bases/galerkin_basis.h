@@ -54,12 +54,17 @@ struct GalerkinBasis {
     /// max_j>0 E_j, E_j the RMS over the receiver r of
     ///   g_j(x) - sum_i K_ij phi_i^r(x),   g_j(x) = int_s k V phi_j^s dA,
     /// K the block couplePairs gives the link and g_j a higher-order
-    /// estimate: at the receiver's (k+3) x (k+3) rule instead of (k+2)^2,
-    /// from (k+2) x (k+2) source cells instead of (k+1)^2, one shadow ray
-    /// per point and cell on a partly visible link. By orthogonality E_j^2
-    /// is the squared change of the block's column j plus the part of g_j
-    /// the receiver's degree-k basis cannot hold.
-    static void couplingErrors(const HierarchyState& st, const Interaction& c, float* out);
+    /// estimate: at the receiver's (k+3) x (k+3) rule instead of (k+2)^2
+    /// (the source's (k+1) x (k+1) cells as for K: finer cells changed the
+    /// Cornell box's refinement and error by under 1%, at 25% more time),
+    /// one shadow ray per point and cell on a partly visible link. By
+    /// orthogonality E_j^2 is the squared change of the block's column j
+    /// plus the part of g_j the receiver's degree-k basis cannot hold.
+    /// `stop`, if given, is asked after p's errors whether q's are needed
+    /// (not when p's already decide the link); if not, out[2], out[3] stay 0.
+    using StopAfterP = bool (*)(const HierarchyState&, int r, int s, const float* e);
+    static void couplingErrors(const HierarchyState& st, const Interaction& c, float* out,
+                               StopAfterP stop = nullptr);
     static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq,
                        const float* k) {
         if (towardsP || !k) {

@@ -66,6 +66,11 @@ struct CoefficientOracle : OracleDefaults {
         return std::max(a, b);
     }
 
+    /// After p's errors (couplingErrors): p's error alone refines the link,
+    /// so q's need not be computed.
+    static bool decidedByOneSide(const HierarchyState& st, int r, int s, const float* e) {
+        return error(st, r, s, e) > epsilon(st);
+    }
     /// Cluster links only; a surface link waits for its coupling.
     static bool refineAfterVisibility(const LinkContext& c) {
         if (!isCluster(c.st, c.p) && !isCluster(c.st, c.q) && c.p != c.q) return false;

@@ -51,7 +51,8 @@ struct OracleDefaults {
     /// Radiosity bounds B_lo <= B <= B_hi are part of the solve.
     static constexpr bool kSolvesBounds = false;
     /// A Galerkin basis's accepted surface link is judged by its coupling
-    /// (refineOnCoupling), after its F and visibility are known.
+    /// (refineOnCoupling), after its F and visibility are known; such an
+    /// oracle also has decidedByOneSide (GalerkinBasis::StopAfterP).
     static constexpr bool kJudgesCoupling = false;
     /// Throws Error on bad values of the oracle's own options.
     static void check(const HierarchicalOptions&) {}

@@ -45,8 +45,8 @@ enum class Oracle {
     /// the receiver of the difference between the irradiance the link's
     /// coupling block delivers from the source's basis function j and a
     /// higher-order estimate of it (one more Gauss point per direction on
-    /// the receiver, one more cell per direction on the source, visibility
-    /// per point pair), and b_s,j the source's coefficients (b_s,0 = B_s).
+    /// the receiver, visibility per point and source cell), and b_s,j the
+    /// source's coefficients (b_s,0 = B_s).
     /// The change covers both the block's quadrature error and the part of
     /// the irradiance the receiver's degree-k basis cannot hold (after
     /// RenderPark's Galerkin radiosity, Bekaert and Willems 1996). Links to
