@@ -3,6 +3,7 @@
 // coefficients. It refines where that change is large (at a contact), its
 // solution converges toward a finer one as epsilon falls, it is the same for
 // any thread count, and it is refused where it does not apply.
+#include <hrad/core/builtin_scenes.h>
 #include <hrad/core/error.h>
 #include <hrad/core/lagrange_field.h>
 #include <hrad/core/visibility.h>
@@ -195,4 +196,38 @@ TEST(CoefficientOracle, IdenticalForAnyThreadCount) {
         ASSERT_EQ(one.radiosity()[e], two.radiosity()[e]) << e;
     const std::vector<Color> a = sampledField(scene, one, 6), b = sampledField(scene, two, 6);
     for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << i;
+}
+
+TEST(CoefficientOracle, FurnaceWithConservativeBounds) {
+    // B = E / (1 - rho) everywhere: the mean is exact up to the links' form
+    // factors summing to one, the transposed blocks balance the energy
+    // exactly, and the conservative bounds, solved with --solve-bounds,
+    // hold the exact answer on every leaf whatever the basis.
+    const Color rho(0.5, 0.3, 0.8);
+    const Scene scene = furnaceScene(1.0, rho, Color(1.0 / kPi));
+    const Visibility vis(scene);
+    HierarchicalOptions o = coefficientOptions(2e-4);
+    o.minAreaRelative = 2e-4;
+    o.alwaysSolveBounds = true;
+    o.bounds = BoundVariant::Conservative;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    ASSERT_TRUE(solver.hasBounds());
+    const Color exact = Color(1.0) / (Color(1.0) - rho);
+    const ElementTree& t = solver.elements();
+    EXPECT_GT(t.size(), 6);
+    Color mean(0.0);
+    double area = 0.0;
+    int outside = 0;
+    for (int e : t.leaves()) {
+        mean += t.area(e) * solver.radiosity()[e];
+        area += t.area(e);
+        for (int c = 0; c < 3; ++c)
+            outside += solver.radiosityLower()[e][c] > exact[c] * (1 + 1e-5) ||
+                       solver.radiosityUpper()[e][c] < exact[c] * (1 - 1e-5);
+    }
+    mean /= area;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c], exact[c], 0.01 * exact[c]) << c;
+    EXPECT_EQ(outside, 0);
+    EXPECT_LT(solver.stats()["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
 }
