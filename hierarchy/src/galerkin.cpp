@@ -15,6 +15,8 @@
 //     ray per receiver point and source cell (to the cell's centroid);
 //   - K_00 is the link's F (refinement.cpp), which the gather reads from
 //     LinkSet::formFactor.
+// The coefficient oracle's errors (couplingErrors) compare the irradiance
+// such a block delivers with the same integral at a finer receiver rule.
 // Clusters couple by F alone.
 #include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/lambert_kernel.h>
@@ -100,6 +102,8 @@ struct CoupleScratch {
     SourceCells cells;
     std::vector<SegmentQuery> queries;
     std::vector<std::uint8_t> blocked;
+    std::vector<Vec3> xLo;  ///< couplingErrors: the link rule's points
+    std::vector<double> loWeights, loPhi;
 };
 
 /// `g` x `g` parameter cells of element e (flipped: wound the other way);
@@ -358,36 +362,28 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
                                    StopAfterP stop) {
     const int k = int(st.opts.basis);
     const int n = basisSize(k);
-    const std::size_t nn = std::size_t(n * n);
     const int p = c.p, q = c.q;
     std::fill(out, out + 4, 0.f);
     if (p == q || !hasBasis(st, p) || !hasBasis(st, q) || !(c.F > 0.f)) return;
     CoupleScratch& sc = tErrorScratch;
     const PairOrientation o = orientation(st, p, q);
     const bool partial = c.vis == std::uint8_t(LinkVisibility::Partial);
-    // The block the link delivers to p (as couplePairs computes it, with
-    // K_00 = F), and to q: A_p / A_q times its transpose.
-    double K[kMaxBasisSize * kMaxBasisSize];
-    receiverPoints(st, p, k, k + 2, sc);
-    sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ, partial, k, k + 1, sc);
-    blockFromPoints(sc, n, K);
-    K[0] = double(c.F);
     const double apq = st.tree.area(p) / st.tree.area(q);
-    // E_j over receiver r: the RMS of g_j - sum_i K(r)_ij phi_i at a rule one
-    // point finer per direction, g_j from cells one finer per direction.
-    auto errors = [&](int r, int s, Vec3 nr, Vec3 ns, bool flipS, bool towardsP, float* e) {
-        receiverPoints(st, r, k, k + 3, sc);
-        sourceIntegrals(st, r, s, nr, ns, flipS, partial, k, k + 1, sc);
-        const std::size_t m = sc.rule.weights.size();
+    // The residual of the block K(r) (n x n, as the link delivers it to r) at
+    // the receiver points [first, end) of sc: E_j, the RMS of
+    // g_j - sum_i K(r)_ij phi_i with the rule's weights `w`.
+    double K[kMaxBasisSize * kMaxBasisSize];
+    auto residual = [&](bool towardsP, std::size_t first, const std::vector<double>& w,
+                        const std::vector<double>& phi, float* e) {
         double e0 = 0.0, e1 = 0.0;
         for (int j = 0; j < n; ++j) {
             double sq = 0.0;
-            for (std::size_t a = 0; a < m; ++a) {
+            for (std::size_t a = 0; a < w.size(); ++a) {
                 double h = 0.0;
                 for (int i = 0; i < n; ++i)
-                    h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * sc.phi[a * n + i];
-                const double d = sc.g[a * n + j] - h;
-                sq += sc.rule.weights[a] * d * d;
+                    h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * phi[a * n + i];
+                const double d = sc.g[(first + a) * n + j] - h;
+                sq += w[a] * d * d;
             }
             const double rms = std::sqrt(sq);
             if (j == 0)
@@ -398,12 +394,40 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
         e[0] = float(e0);
         e[1] = float(e1);
     };
+    // p's points of the link's rule ((k+2) x (k+2), as couplePairs) and,
+    // if p gathers, of the finer one ((k+3) x (k+3)), against q's cells in
+    // one batch: the first give the block K the link delivers (K_00 = F),
+    // the others its residual over p.
+    receiverPoints(st, p, k, k + 2, sc);
+    const std::size_t mLo = sc.rule.weights.size();
+    std::vector<double>& loW = sc.loWeights;
+    std::vector<double>& loPhi = sc.loPhi;
+    loW = sc.rule.weights;
+    loPhi = sc.phi;
+    sc.xLo = sc.x;
     if (st.gathers(p)) {
-        errors(p, q, o.np, o.nq, o.flipQ, true, out);
+        receiverPoints(st, p, k, k + 3, sc);
+        sc.x.insert(sc.x.begin(), sc.xLo.begin(), sc.xLo.end());
+    }
+    sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ, partial, k, k + 1, sc);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            double v = 0.0;
+            for (std::size_t a = 0; a < mLo; ++a) v += loW[a] * loPhi[a * n + i] * sc.g[a * n + j];
+            K[i * n + j] = v;
+        }
+    K[0] = double(c.F);
+    if (st.gathers(p)) {
+        residual(true, mLo, sc.rule.weights, sc.phi, out);
         if (stop && stop(st, p, q, out)) return;
     }
-    if (st.gathers(q)) errors(q, p, o.nq, o.np, o.flipP, false, out + 2);
-    (void)nn;
+    // q receives A_p / A_q times the transpose; its residual at q's finer
+    // rule against p's cells.
+    if (st.gathers(q)) {
+        receiverPoints(st, q, k, k + 3, sc);
+        sourceIntegrals(st, q, p, o.nq, o.np, o.flipP, partial, k, k + 1, sc);
+        residual(false, 0, sc.rule.weights, sc.phi, out + 2);
+    }
 }
 
 }  // namespace hrad::hierarchy
