@@ -346,8 +346,12 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         log().info("solving with method {}", st.method.method);
         st.method.threads = st.run.threads;
         // The coarser cuts of a Galerkin basis's trees are candidates of
-        // --display auto alone.
-        st.method.hierarchy.coarserCuts = st.output.texture.display == "auto";
+        // --display auto, and the cut --display higher-order shows at a
+        // --higher-order-depth of 0 or more.
+        const TextureOutputOptions& shownAs = st.output.texture;
+        st.method.hierarchy.coarserCuts =
+            shownAs.display == "auto" ||
+            (shownAs.display == "higher-order" && shownAs.higherOrderDepth >= 0);
         st.method.snapshotEvery = st.output.pvdEvery;
         result = runMethod(st.method, scene, vis, snapshot, progress);
     }
