@@ -1,4 +1,6 @@
-// Coplanar overlaps and T-junctions among the patches of a scene.
+// Coincident duplicates, coplanar overlaps and T-junctions among the patches
+// of a scene.
+#include <hrad/core/error.h>
 #include <hrad/core/log.h>
 #include <hrad/core/scene_checks.h>
 #include <hrad/core/vertex_weld.h>
@@ -6,10 +8,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <set>
 #include <tuple>
+#include <unordered_map>
 
 namespace hrad {
 
@@ -17,6 +21,24 @@ namespace {
 
 bool sameSource(const Patch& a, const Patch& b) {
     return a.sourceLine > 0 && a.sourceLine == b.sourceLine && a.sourceFile == b.sourceFile;
+}
+
+// The same vertex loop within `tol`: equal vertex count, and some cyclic
+// shift (the same order, so the same facing) matching every vertex.
+bool sameLoop(const Patch& a, const Patch& b, double tol) {
+    const std::size_t n = a.vertices.size();
+    if (b.vertices.size() != n) return false;
+    auto near = [tol](Vec3 p, Vec3 q) {
+        return std::abs(p.x - q.x) <= tol && std::abs(p.y - q.y) <= tol &&
+               std::abs(p.z - q.z) <= tol;
+    };
+    for (std::size_t o = 0; o < n; ++o) {
+        if (!near(a.vertices[0], b.vertices[o])) continue;
+        bool all = true;
+        for (std::size_t k = 1; k < n && all; ++k) all = near(a.vertices[k], b.vertices[(k + o) % n]);
+        if (all) return true;
+    }
+    return false;
 }
 
 // Separating axis test for two convex polygons in 2D: their interiors
@@ -105,7 +127,9 @@ void findCoplanarOverlaps(const Scene& scene, double tol, int maxExamples,
                     if (std::min(a.hi.y, b.hi.y) - std::max(a.lo.y, b.lo.y) <= tol) continue;
                     const Patch& pa = scene.patches[a.patch];
                     const Patch& pb = scene.patches[b.patch];
-                    if (sameSource(pa, pb) || !interiorsOverlap(a.poly, b.poly, tol)) continue;
+                    if (sameSource(pa, pb) || sameLoop(pa, pb, tol) ||
+                        !interiorsOverlap(a.poly, b.poly, tol))
+                        continue;
                     ++report.coplanarOverlaps;
                     if (int(report.overlapExamples.size()) < maxExamples)
                         report.overlapExamples.push_back({std::min(a.patch, b.patch),
@@ -150,7 +174,93 @@ void findTJunctions(const Scene& scene, double tol, int maxExamples, SceneGeomet
     }
 }
 
+std::vector<std::pair<int, int>> coincidentDuplicates(const Scene& scene, double tol) {
+    // Centroids hashed into cells of 4 tol: a duplicate's centroid lies within
+    // tol of the original's, so in the same or a neighbouring cell.
+    const double cell = 4.0 * tol;
+    auto key = [cell](Vec3 c) {
+        return std::array<std::int64_t, 3>{std::llround(std::floor(c.x / cell)),
+                                           std::llround(std::floor(c.y / cell)),
+                                           std::llround(std::floor(c.z / cell))};
+    };
+    struct KeyHash {
+        std::size_t operator()(const std::array<std::int64_t, 3>& k) const {
+            return std::size_t(k[0] * 73856093) ^ std::size_t(k[1] * 19349663) ^
+                   std::size_t(k[2] * 83492791);
+        }
+    };
+    std::unordered_map<std::array<std::int64_t, 3>, std::vector<int>, KeyHash> cells;
+    std::vector<std::pair<int, int>> pairs;
+    for (int i = 0; i < int(scene.patches.size()); ++i) {
+        const Patch& p = scene.patches[i];
+        const auto k = key(p.centroid);
+        int original = -1;
+        for (std::int64_t dx = -1; dx <= 1 && original < 0; ++dx)
+            for (std::int64_t dy = -1; dy <= 1 && original < 0; ++dy)
+                for (std::int64_t dz = -1; dz <= 1 && original < 0; ++dz) {
+                    auto it = cells.find({k[0] + dx, k[1] + dy, k[2] + dz});
+                    if (it == cells.end()) continue;
+                    for (int j : it->second)
+                        if (sameLoop(scene.patches[j], p, tol)) {
+                            original = j;
+                            break;
+                        }
+                }
+        if (original >= 0)
+            pairs.emplace_back(original, i);
+        else
+            cells[k].push_back(i);  // only originals: every duplicate maps to the first
+    }
+    return pairs;
+}
+
 }  // namespace
+
+std::vector<std::pair<int, int>> findCoincidentDuplicates(const Scene& scene,
+                                                          double relTolerance) {
+    if (scene.patches.empty()) return {};
+    return coincidentDuplicates(scene, relTolerance * scene.diameter());
+}
+
+std::size_t removeCoincidentDuplicates(Scene& scene, const SceneCheckOptions& options) {
+    const std::vector<std::pair<int, int>> pairs =
+        findCoincidentDuplicates(scene, options.relTolerance);
+    if (pairs.empty()) return 0;
+    std::vector<std::string> ex;
+    std::size_t otherMaterial = 0;
+    for (const auto& [a, b] : pairs) {
+        HRAD_ASSERT(scene.patches[a].twin < 0 && scene.patches[b].twin < 0,
+                    "duplicates are removed before two-sided surfaces are split");
+        if (scene.patches[a].material != scene.patches[b].material) ++otherMaterial;
+        if (int(ex.size()) < options.maxExamples) {
+            const std::string sa = patchSource(scene, a), sb = patchSource(scene, b);
+            ex.push_back(sa == sb ? fmt::format("{} twice", sa)
+                                  : fmt::format("{} and {}", sa, sb));
+        }
+    }
+    std::vector<char> drop(scene.patches.size(), 0);
+    for (const auto& pr : pairs) drop[pr.second] = 1;
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < scene.patches.size(); ++i)
+        if (!drop[i]) {
+            if (w != i) scene.patches[w] = std::move(scene.patches[i]);
+            ++w;
+        }
+    scene.patches.resize(w);
+    const bool sameLine = !ex.empty() && ex.front().ends_with(" twice");
+    const std::string msg = fmt::format(
+        "{} polygon(s) coincide with an earlier polygon facing the same way (the same "
+        "vertices; e.g. {}){}: each is one surface twice, which reflects its light twice and "
+        "can make the solve gain energy without bound; the later copy of each is removed{}",
+        pairs.size(), fmt::join(ex, "; "),
+        sameLine ? ", as when a file is included twice at the same place" : "",
+        otherMaterial ? fmt::format(" ({} of them had another material than the copy kept)",
+                                    otherMaterial)
+                      : std::string());
+    log().warn("{}", msg);
+    scene.warnings.push_back(msg);
+    return pairs.size();
+}
 
 std::string patchSource(const Scene& scene, int patch) {
     const Patch& p = scene.patches[patch];
@@ -163,6 +273,11 @@ SceneGeometryReport checkSceneGeometry(const Scene& scene, const SceneCheckOptio
     SceneGeometryReport report;
     if (scene.patches.empty()) return report;
     const double tol = options.relTolerance * scene.diameter();
+    for (const auto& [a, b] : coincidentDuplicates(scene, tol)) {
+        ++report.coincidentDuplicates;
+        if (int(report.duplicateExamples.size()) < options.maxExamples)
+            report.duplicateExamples.push_back({a, b, scene.patches[b].centroid});
+    }
     findCoplanarOverlaps(scene, tol, options.maxExamples, report);
     findTJunctions(scene, tol, options.maxExamples, report);
     return report;

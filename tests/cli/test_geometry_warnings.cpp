@@ -1,4 +1,5 @@
-// `hrad info` reports coplanar overlaps and T-junctions of the input.
+// `hrad info` reports coincident duplicates (removed), coplanar overlaps and
+// T-junctions of the input.
 #include <nlohmann/json.hpp>
 
 #include "cli_process.h"
@@ -6,21 +7,29 @@
 namespace hrad::testing {
 namespace {
 
-TEST(GeometryWarnings, InfoReportsOverlapsAndTJunctions) {
+TEST(GeometryWarnings, InfoReportsDuplicatesOverlapsAndTJunctions) {
     const fs::path dir = scratchFolder("hrad-test-geometry");
     std::ofstream(dir / "d.obj") << "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\n"
                                     "v 3 0 0\nv 3 0.5 0\nv 2 0.5 0\nv 3 1 0\n"
-                                    "f 1 2 3 4\nf 2 5 6 7\nf 7 6 8 3\nf 1 2 3 4\n";
+                                    "v 0.5 0.25 0\nv 1.5 0.25 0\nv 1.5 0.75 0\nv 0.5 0.75 0\n"
+                                    "f 1 2 3 4\nf 2 5 6 7\nf 7 6 8 3\nf 1 2 3 4\nf 9 10 11 12\n";
     std::ofstream(dir / "clean.obj") << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
     std::string err;
     ASSERT_EQ(runHrad(dir, {"info", "d.obj", "--json", "-q"}, &err), 0) << err;
     auto j = nlohmann::json::parse(readBytes(dir / ".stdout"));
     std::string all;
     for (const auto& w : j["warnings"]) all += w.get<std::string>() + "\n";
+    // The second copy of the first face (line 16) is removed...
+    EXPECT_NE(all.find("1 polygon(s) coincide with an earlier polygon facing the same way"),
+              std::string::npos)
+        << all;
+    EXPECT_NE(all.find("d.obj:13 and d.obj:16"), std::string::npos) << all;
+    EXPECT_EQ(j["patches"].get<int>(), 4) << j.dump();
+    // ...the square inside it overlaps it...
     EXPECT_NE(all.find("1 pair(s) of coplanar polygons"), std::string::npos) << all;
-    EXPECT_NE(all.find("d.obj:9 and d.obj:12"), std::string::npos) << all;
-    // (2, 0.5) on the edge of both copies of the first face.
-    EXPECT_NE(all.find("2 T-junction(s)"), std::string::npos) << all;
+    EXPECT_NE(all.find("d.obj:13 and d.obj:17"), std::string::npos) << all;
+    // ...and (2, 0.5) lies on its edge, once now that it is there once.
+    EXPECT_NE(all.find("1 T-junction(s)"), std::string::npos) << all;
 
     ASSERT_EQ(runHrad(dir, {"info", "clean.obj", "-q"}, &err), 0) << err;
     const std::string text = readBytes(dir / ".stdout");

@@ -1,14 +1,17 @@
 // Geometric defects of an input scene that are legal but usually modelling
-// mistakes: coplanar polygons that overlap, and T-junctions (a vertex of one
-// polygon inside an edge of another). Both are found in near-linear time
-// (planes sorted by offset and a sweep in each plane; a uniform grid of
-// vertices walked along each edge) and reported as warnings.
+// mistakes: coincident duplicate polygons (the same face twice), coplanar
+// polygons that overlap, and T-junctions (a vertex of one polygon inside an
+// edge of another). All are found in near-linear time (a grid of centroids;
+// planes sorted by offset and a sweep in each plane; a uniform grid of
+// vertices walked along each edge). Duplicates are removed on loading
+// (removeCoincidentDuplicates), the others reported as warnings.
 #pragma once
 
 #include <hrad/core/math.h>
 #include <hrad/core/scene.h>
 
 #include <cstddef>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -22,6 +25,12 @@ struct GeometryDefect {
 };
 
 struct SceneGeometryReport {
+    /// Patches whose vertex loop equals an earlier patch's (same vertices
+    /// within the tolerance, same order and so the same facing), whatever
+    /// their source: the same surface twice, e.g. a file included twice at
+    /// the same place. Not counted again among the overlaps.
+    std::size_t coincidentDuplicates = 0;
+    std::vector<GeometryDefect> duplicateExamples;  ///< the first few: earlier patch, duplicate
     /// Pairs of patches facing the same way in the same plane whose interiors
     /// overlap (by more than the tolerance across). Back-to-back coplanar
     /// polygons (a two-sided sheet) are legal and not counted.
@@ -40,7 +49,23 @@ struct SceneCheckOptions {
     int maxExamples = 3;
 };
 
-/// Finds coplanar overlaps and T-junctions among the patches of `scene`.
+/// For each patch that coincides with an earlier one (see
+/// SceneGeometryReport::coincidentDuplicates), the pair (first such earlier
+/// patch, the duplicate), sorted by the duplicate. `relTolerance` is relative
+/// to the scene diameter.
+std::vector<std::pair<int, int>> findCoincidentDuplicates(const Scene& scene,
+                                                          double relTolerance = 1e-7);
+
+/// Removes every patch that coincides with an earlier one, keeping the first
+/// of each set, with one warning (count, examples by file:line, how many of
+/// them differ in material). Two coincident faces facing the same way are one
+/// surface solved twice: each receives and reflects the light the other
+/// receives, so the pair reflects it twice and a solve can gain energy
+/// without bound. Called by validateScene before any other check; patches
+/// must not have twins yet. Returns the number removed.
+std::size_t removeCoincidentDuplicates(Scene& scene, const SceneCheckOptions& options = {});
+
+/// Finds coincident duplicates, coplanar overlaps and T-junctions among the patches of `scene`.
 /// Patches split from one input polygon (same file and line) are not checked
 /// against each other.
 SceneGeometryReport checkSceneGeometry(const Scene& scene, const SceneCheckOptions& options = {});
