@@ -3,9 +3,14 @@
 // pulled up area-weighted), as Jacobi or Gauss-Seidel sweeps, in the basis
 // the options choose (bases/). The bounds
 // solve is in bounds_solve.cpp.
+#include <hrad/core/error.h>
+#include <hrad/core/log.h>
+#include <hrad/core/scene_checks.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
 #include "bases/bases.h"
+
+#include <fmt/format.h>
 
 #include <tbb/parallel_for.h>
 
@@ -21,6 +26,13 @@ using Clock = std::chrono::steady_clock;
 inline double absSum(Color c) {
     return std::abs(c.x) + std::abs(c.y) + std::abs(c.z);
 }
+
+/// Sweeps in a row whose change grows before a solve counts as diverging.
+/// The change of a convergent sweep is about the light of one more bounce, a
+/// factor of at most the largest reflectance times form-factor sum below the
+/// previous one; a system with a row where that product reaches 1 gains
+/// light every bounce, and its change grows geometrically.
+constexpr int kDivergingSweeps = 12;
 
 }  // namespace
 
@@ -121,6 +133,8 @@ int HierarchyState::solveRadiosity(Basis) {
     int it = 0;
     lastChange = 0.0;
     std::vector<Color> Hc;  // what the patches receive through clusters
+    double minChange = kInf;
+    int growing = 0;  // sweeps in a row whose change exceeded the one before
     if (!(emittedSum > 0.0)) {
         std::fill(B.begin(), B.end(), Color(0.0));
         return 0;
@@ -158,9 +172,32 @@ int HierarchyState::solveRadiosity(Basis) {
         ++it;
         double total = 0.0;
         for (double c : change) total += c;
+        const double previous = lastChange;
         lastChange = total / emittedSum;
-        if (lastChange < opts.solveTolerance) break;
+        if (lastChange < opts.solveTolerance) return it;
+        minChange = std::min(minChange, lastChange);
+        growing = it > 1 && lastChange > previous ? growing + 1 : 0;
+        if (growing >= kDivergingSweeps && lastChange > 2.0 * minChange) {
+            // Name the patch whose radiosity changed most (the growing mode's
+            // largest share of power).
+            const int worst =
+                int(std::max_element(change.begin(), change.end()) - change.begin());
+            const Material& m = scene.material(scene.patches[worst]);
+            throw Error(fmt::format(
+                "hierarchical solve diverges: the change per sweep grew in each of the last {} "
+                "sweeps, to {:.3g} of the emitted power at sweep {} ({:.3g}x its smallest), so "
+                "some element reflects more light than it receives (reflectance times its "
+                "form-factor sum at least 1); it changes most at {} (material '{}', reflectance "
+                "{:.3g}); look there for coincident or interpenetrating surfaces",
+                growing, lastChange, it, lastChange / minChange, patchSource(scene, worst),
+                m.name, std::max({m.reflectance.x, m.reflectance.y, m.reflectance.z})));
+        }
     }
+    log().warn(
+        "hierarchical solve: not converged after {} sweeps (--max-iterations): the change per "
+        "sweep is {:.3g} of the emitted power, above the tolerance {:.3g}; the solution is "
+        "that of the last sweep",
+        it, lastChange, opts.solveTolerance);
     return it;
 }
 

@@ -2,12 +2,16 @@
 // classic hospital floor does with its furniture) is one surface solved
 // twice: every receiver that sees it gathers its light twice. In a closed
 // room that is a gain above 1 per bounce, and the solve diverges. Loading
-// removes such duplicates with a warning.
+// removes such duplicates with a warning, and a solve that diverges anyway
+// stops with a message instead of running out its sweeps.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
 #include <hrad/core/mgf_loader.h>
 #include <hrad/core/obj_loader.h>
 #include <hrad/core/scene_checks.h>
 #include <hrad/core/visibility.h>
 #include <hrad/hierarchy/hierarchical_method.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -94,6 +98,47 @@ TEST_F(DuplicateFaces, AFileIncludedTwiceAtOnePlaceLoadsOnce) {
     const MeshSolution b = solveHierarchical(twice, visTwice, coarse());
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a.radiosity[i], b.radiosity[i]);
+}
+
+TEST_F(DuplicateFaces, ADoubledWallMakesTheFurnaceDivergeAndItsRemovalConverge) {
+    // A closed cube of reflectance 0.95 with one wall twice: the wall's
+    // radiosity a comes from the other five, b = rho b_in; each other wall
+    // sees both copies (F = 0.2 each) and four others (0.8): per bounce
+    // (a, b) -> rho (b, 0.4 a + 0.8 b), whose largest eigenvalue is
+    // rho (0.4 + sqrt(0.56)) = 1.09: the light grows 9% a bounce.
+    const Color rho(0.95);
+    Scene doubled = furnaceScene(1.0, rho, Color(1.0 / kPi));
+    doubled.patches.push_back(doubled.patches[2]);
+    HierarchicalOptions opts = coarse();
+    opts.maxPasses = 1;
+    std::string message;
+    try {
+        const Visibility vis(doubled);
+        HierarchicalSolver solver(doubled, vis, opts);
+        solver.run();
+    } catch (const Error& e) {
+        message = e.what();
+    }
+    EXPECT_NE(message.find("hierarchical solve diverges"), std::string::npos) << message;
+    EXPECT_NE(message.find("reflectance 0.95"), std::string::npos) << message;
+
+    const SceneGeometryReport r = checkSceneGeometry(doubled);
+    EXPECT_EQ(r.coincidentDuplicates, 1u);
+    EXPECT_EQ(r.coplanarOverlaps, 0u) << "a duplicate is not also an overlap";
+    EXPECT_EQ(removeCoincidentDuplicates(doubled), 1u);
+    ASSERT_EQ(doubled.patches.size(), 6u);
+    const Visibility vis(doubled);
+    HierarchicalSolver solver(doubled, vis, coarse());
+    solver.run();
+    // Furnace: B = E / (1 - rho) = 20 everywhere, in the area mean to the
+    // oracle's accuracy.
+    const ElementTree& t = solver.elements();
+    double mean = 0.0, area = 0.0;
+    for (int e : t.leaves()) {
+        mean += t.area(e) * solver.radiosity()[e].x;
+        area += t.area(e);
+    }
+    EXPECT_NEAR(mean / area, 1.0 / (1.0 - 0.95), 0.02 / (1.0 - 0.95));
 }
 
 TEST(SceneChecksDuplicates, SameLoopSameFacingOnly) {
