@@ -171,8 +171,9 @@ struct BoundsSweep {
                 for (int c = 0; c < 3; ++c)
                     hhi[c] += spend(c, budget, s.cluster.k, s.cluster.bright[c]);
             }
-            loNew[e] = st.emission(e) + st.reflectance(e) * s.hlo;
-            hiNew[e] = st.emission(e) + st.reflectance(e) * hhi;
+            const Color rho = st.isHidden(e) ? Color(0.0) : st.reflectance(e);
+            loNew[e] = st.emission(e) + rho * s.hlo;
+            hiNew[e] = st.emission(e) + rho * hhi;
             change += t.area(e) * (absSum(loNew[e] - loOld[e]) + absSum(hiNew[e] - hiOld[e]));
         } else {
             Color lo(kInf), hi(-kInf);

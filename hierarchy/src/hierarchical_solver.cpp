@@ -60,6 +60,55 @@ HierarchicalOptions withAutomaticClustering(HierarchicalOptions o, const Scene& 
     return o;
 }
 
+/// Is point x of a one-sided patch (frame f) enclosed by the solids around
+/// it: does every one of a fan of cosine-weighted directions (fixed, for
+/// any thread count) hit the back of a one-sided patch first?
+bool enclosed(const HierarchyState& st, int patch, const Frame& f, Vec3 x) {
+    constexpr int kDirections = 8;
+    const Vec3 o = x + st.vis.epsilon() * f.n;
+    for (int k = 0; k < kDirections; ++k) {
+        const double r = std::sqrt((k + 0.5) / kDirections);
+        const double phi = 2.0 * kPi * 0.618033988749895 * k;
+        const Vec3 d = r * std::cos(phi) * f.u + r * std::sin(phi) * f.v +
+                       std::sqrt(std::max(0.0, 1.0 - r * r)) * f.n;
+        const RayHit h = st.vis.intersect(o, d, patch);
+        if (h.patch < 0 || st.twoSided[h.patch] ||
+            glm::dot(st.scene.patches[h.patch].frame.n, d) <= 0.0)
+            return false;
+    }
+    return true;
+}
+
+/// After the contact split, the leaves of the patches that D0 segments cut
+/// which lie wholly under a solid resting on the patch (the floor under a
+/// box open at the bottom, the part of a wall inside a box that pierces
+/// it): their centroid and the midpoints between it and each corner are
+/// all enclosed. Such an element receives nothing and sends nothing; left
+/// in the solve it only costs links, and at the vertices it shares with the
+/// exposed floor along the contact line its zero radiosity would be
+/// averaged in (a floor 90% too dark there). Baum, Mann, Smith and Winget
+/// 1991 remove such hidden parts from the patches for the same reason.
+void markHiddenElements(HierarchyState& st, const dm::DiscontinuitySet& set) {
+    st.hidden.assign(std::size_t(st.tree.size()), 0);
+    std::vector<Vec3> poly;
+    for (int e : st.tree.leaves()) {
+        const int p = st.tree.patch(e);
+        if (p < 0 || std::size_t(p) >= set.perPatch.size() || set.perPatch[p].empty() ||
+            st.twoSided[p])
+            continue;
+        const Frame& f = st.scene.patches[p].frame;
+        const Vec3 c = st.tree.centroid(e);
+        bool all = enclosed(st, p, f, c);
+        st.tree.polygon(e, poly);
+        for (std::size_t i = 0; all && i < poly.size(); ++i)
+            all = enclosed(st, p, f, 0.5 * (c + poly[i]));
+        if (!all) continue;
+        st.hidden[std::size_t(e)] = 1;
+        ++st.hiddenElements;
+        st.hiddenArea += st.tree.area(e);
+    }
+}
+
 /// HierarchicalOptions::contactSplit: the element trees split along the
 /// supporting lines of the scene's D0 segments before the first refinement,
 /// once. A line through a contact segment is the trace of the standing
@@ -92,6 +141,7 @@ void splitAtContacts(HierarchyState& st) {
         st.growElementArrays();
         st.buildPatchElements();
     }
+    markHiddenElements(st, set);
     st.contactSplits = n;
     st.contactSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -615,6 +665,10 @@ MeshSolution HierarchicalSolver::meshSolution() const {
                 tbb::blocked_range<std::size_t>(0, leaves.size(), 32), [&](const auto& r) {
                     for (std::size_t i = r.begin(); i != r.end(); ++i) {
                         const int e = leaves[i], p = t.patch(e);
+                        if (st.isHidden(e)) {
+                            m.radiosity[i] = st.B[e];
+                            continue;
+                        }
                         std::uint64_t n = 0;
                         const Color h = gatherAt(p, t.centroid(e), false, st.opts.finalGatherRays,
                                                  hashSeed(t.key(e), 0x6667ULL), n, 0.02, source);
@@ -635,6 +689,7 @@ MeshSolution HierarchicalSolver::meshSolution() const {
     std::vector<double> weight(m.vertices.size(), 0.0);
     for (std::size_t i = 0; i < leaves.size(); ++i)
         for (std::uint32_t k = m.cornerOffset[i]; k < m.cornerOffset[i + 1]; ++k) {
+            if (st.isHidden(leaves[i])) break;
             shift[m.corners[k]] += t.area(leaves[i]) * (m.radiosity[i] - st.B[leaves[i]]);
             weight[m.corners[k]] += t.area(leaves[i]);
         }

@@ -37,6 +37,13 @@ std::vector<Color> HierarchyState::vertexRadiosity(const MeshSolution& sol,
         const int e = leaves[li];
         const Frame& f = frame(e);
         const double a = tree.area(e);
+        if (isHidden(e)) {  // its corners are its own (leafSolution)
+            for (std::uint32_t k = sol.cornerOffset[li]; k < sol.cornerOffset[li + 1]; ++k) {
+                sum[sol.corners[k]] += a * B[e];
+                w[sol.corners[k]] += a;
+            }
+            continue;
+        }
         for (std::uint32_t k = sol.cornerOffset[li]; k < sol.cornerOffset[li + 1]; ++k) {
             const std::uint32_t v = sol.corners[k];
             const Color hv =
@@ -66,7 +73,11 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
     for (int e : leaves) {
         tree.polygon(e, poly);
         const std::size_t base = cornerIds.size();
-        for (const Vec3& p : poly) cornerIds.push_back(welder.weld(p, group[tree.patch(e)]));
+        // A hidden leaf (HierarchyState::hidden) shares no vertex: those on
+        // the contact line are the exposed floor's alone, as its zero
+        // radiosity is not theirs.
+        const int g = isHidden(e) ? -1 - e : group[tree.patch(e)];
+        for (const Vec3& p : poly) cornerIds.push_back(welder.weld(p, g));
         const std::size_t m = cornerIds.size() - base;
         for (std::size_t i = 0; i < m; ++i) {
             ea.push_back(cornerIds[base + i]);
@@ -104,6 +115,11 @@ MeshSolution HierarchyState::leafSolution(bool withStats) const {
         gathered[li] = n;
     }
     sol.extraCellData.push_back(DataArray::scalar("links_gathered", std::move(gathered)));
+    if (!hidden.empty()) {
+        std::vector<double> h(leaves.size());
+        for (std::size_t li = 0; li < leaves.size(); ++li) h[li] = isHidden(leaves[li]) ? 1.0 : 0.0;
+        sol.extraCellData.push_back(DataArray::scalar("hidden", std::move(h)));
+    }
     std::vector<double> ids(leaves.begin(), leaves.end());
     sol.extraCellData.push_back(DataArray::scalar("element_id", std::move(ids)));
     if (boundsSolved) {
@@ -206,7 +222,11 @@ nlohmann::json HierarchyState::statsJson() const {
         {"shaft_culled", shaftCulled}};
     if (opts.basis != ElementBasis::Constant)
         j["links"]["coupling_blocks_reused"] = couplingCache.reused;
-    if (opts.contactSplit) j["contact_splits"] = contactSplits;
+    if (opts.contactSplit) {
+        j["contact_splits"] = contactSplits;
+        j["hidden_elements"] = hiddenElements;
+        j["hidden_area"] = hiddenArea;
+    }
     if (tree.clusterCount() > 0) {
         std::size_t clusterLinks = 0;
         for (std::size_t i = 0; i < links.size(); ++i)

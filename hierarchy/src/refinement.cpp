@@ -180,6 +180,12 @@ struct Evaluator {
 
     void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
         nrays = 0;
+        // An element under a solid resting on its patch neither gathers nor
+        // shoots (HierarchyState::hidden).
+        if (st.isHidden(c.p) || st.isHidden(c.q)) {
+            d = LinkDecision::Drop;
+            return;
+        }
         const bool cluster = c.p == c.q || st.tree.kind(c.p) == ElementTree::Kind::Cluster ||
                              st.tree.kind(c.q) == ElementTree::Kind::Cluster;
         if (c.evaluated) {

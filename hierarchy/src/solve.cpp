@@ -44,6 +44,10 @@ void HierarchyState::growElementArrays() {
         Bhi[e] = Bhi[p];
         Bmin[e] = Bmax[e] = B[p];
     }
+    if (!hidden.empty()) {
+        hidden.resize(n, 0);
+        for (std::size_t e = old; e < n; ++e) hidden[e] = hidden[std::size_t(tree.parent(int(e)))];
+    }
     initElementBases(old);
 }
 
@@ -82,7 +86,12 @@ struct Sweeper {
         const Down down = descend(e, downParent, t.parent(e));
         if (t.isLeaf(e)) {
             // The linear part may extrapolate below zero on a small leaf.
-            const Color b = st.emission(e) + st.reflectance(e) * glm::max(down.h, Color(0.0));
+            // A hidden leaf (HierarchyState::hidden) has no links; what an
+            // ancestor's links push down to it is absorbed, as by a black
+            // surface.
+            const Color b = st.isHidden(e)
+                                ? st.emission(e)
+                                : st.emission(e) + st.reflectance(e) * glm::max(down.h, Color(0.0));
             change += t.area(e) * absSum(b - st.B[e]);
             st.B[e] = st.Bmin[e] = st.Bmax[e] = b;
             Basis::setLeaf(st, e, down);
@@ -201,7 +210,7 @@ void HierarchyState::diagnose(Basis) {
             const Color h = glm::max(d.h, Color(0.0));
             if (tree.isLeaf(it.e)) {
                 const double a = tree.area(it.e);
-                const Color& rh = reflectance(it.e);
+                const Color rh = isHidden(it.e) ? Color(0.0) : reflectance(it.e);
                 ps.residual += a * absSum(emission(it.e) + rh * h - B[it.e]);
                 ps.absorbed += a * (Color(1.0) - rh) * h;
                 // Power that leaves the surfaces but arrives nowhere: what the

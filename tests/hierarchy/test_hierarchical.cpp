@@ -257,8 +257,10 @@ FootprintLeaves footprintLeaves(bool contactSplit) {
         const double b = luminance(solver.radiosity()[e]);
         r.floorB += t.area(e) * b;
         floorArea += t.area(e);
+        const Vec3 c = t.centroid(e);
+        const bool centreIn = c.x > 0.2 && c.x < 0.5 && c.z > 0.2 && c.z < 0.5;
         if (in > 0 && out > 0) ++r.straddling;
-        if (in > 0 && out == 0) {
+        if (centreIn && out == 0) {
             ++r.inside;
             r.insideB += t.area(e) * b;
             insideArea += t.area(e);
@@ -339,14 +341,22 @@ TEST(Hierarchical, LeafMeshIsCrackFree) {
     ASSERT_EQ(m.vertexRadiosity.size(), m.vertices.size());
     // No vertex of an element of a patch lies inside an edge of another
     // element of the same patch (a T-vertex): each is one of its corners.
+    // The floor under the box is hidden by the contact split and keeps
+    // vertices of its own, as the display mesh of hierarchical-dm keeps one
+    // copy of a vertex per side of a contact line (its radiosity is 0, the
+    // exposed floor's is not).
+    std::vector<double> hidden(m.size(), 0.0);
+    for (const DataArray& a : m.extraCellData)
+        if (a.name == "hidden") hidden = a.values;
     std::map<int, std::set<std::uint32_t>> patchVerts;
     for (std::size_t e = 0; e < m.size(); ++e)
         for (std::uint32_t k = m.cornerOffset[e]; k < m.cornerOffset[e + 1]; ++k)
-            patchVerts[m.patch[e]].insert(m.corners[k]);
+            if (hidden[e] == 0.0) patchVerts[m.patch[e]].insert(m.corners[k]);
     double area = 0.0;
     for (std::size_t e = 0; e < m.size(); ++e) {
         const std::uint32_t b = m.cornerOffset[e], n = m.cornerOffset[e + 1] - b;
         area += m.area[e];
+        if (hidden[e] != 0.0) continue;
         for (std::uint32_t i = 0; i < n; ++i) {
             const Vec3 a0 = m.vertices[m.corners[b + i]],
                        a1 = m.vertices[m.corners[b + (i + 1) % n]];

@@ -242,12 +242,14 @@ struct HierarchicalOptions {
     /// on the Cornell box the block sides come out 1.5-3.5% too dark and the
     /// vertex values -0.62% overall; -0.13% with the split (-0.5% when only
     /// the elements along each segment, subdivided small first, are cut).
-    /// Off by default: in the room of four boxes (figures.py's room4) the
-    /// split makes the bottoms of the box sides too bright at their
-    /// vertices (+20-40% at points a few mm above the floor; mean signed
-    /// error -0.2% -> +1.2% against a quick path reference), which is not
-    /// understood yet. hierarchical-dm splits along every discontinuity
-    /// itself (--dm-split) and ignores this. Default off.
+    /// The leaves the split leaves wholly under a solid (the floor under a
+    /// box open at the bottom) are hidden: no links, black, and left out of
+    /// the vertex values (HierarchyState::hidden). hierarchical-dm splits
+    /// along every discontinuity itself (--dm-split) and ignores this.
+    /// Default off: with it on, the quick figure set's figure 6 (hierarchical
+    /// against hierarchical-dm on the Cornell floor) no longer shows the
+    /// hierarchical error falling with elements, and room4's vertex L2 is
+    /// no better than without it (its mean signed error is).
     bool contactSplit = false;
     /// Worker threads for refinement and gathering; 0 = all cores. Results
     /// are identical for any value. Default 0.
@@ -342,8 +344,9 @@ void HierarchicalOptions::fields(V&& v) {
                      .group = hi,
                      .doc = "Split the element trees along the lines of contact and intersection "
                             "segments (D0) before the first refinement, so no floor element reaches "
-                            "under a block or far across the plane of its faces (hierarchical; "
-                            "hierarchical-dm splits along every discontinuity, --dm-split)"});
+                            "under a block or far across the plane of its faces; the leaves wholly "
+                            "under a solid neither gather nor shoot (hierarchical; hierarchical-dm "
+                            "splits along every discontinuity, --dm-split)"});
     v(finalGatherRays, positive({.name = "final-gather-rays",
                                  .group = hi,
                                  .doc = "Shadow rays per partially visible link in that final "

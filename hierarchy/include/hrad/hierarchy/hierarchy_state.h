@@ -94,6 +94,15 @@ struct HierarchyState {
     bool contactsSplit = false;
     std::int64_t contactSplits = 0;
     double contactSeconds = 0.0;
+    /// Per element, after the contact split (else empty): 1 where the
+    /// element lies wholly under a solid resting on its patch (the floor
+    /// under a box open at the bottom), so that it neither gathers nor
+    /// shoots, and the vertex values and the final gather leave it out
+    /// (markHiddenElements in hierarchical_solver.cpp). Children inherit it.
+    std::vector<std::uint8_t> hidden;
+    std::int64_t hiddenElements = 0;
+    double hiddenArea = 0.0;
+    bool isHidden(int e) const { return !hidden.empty() && hidden[std::size_t(e)] != 0; }
     bool solveBounds = false;   ///< radiosity bounds are part of the solve
     bool boundsSolved = false;  ///< Blo / Bhi hold a solution
     bool linkRanges = false;    ///< links carry [lo, hi] ranges
