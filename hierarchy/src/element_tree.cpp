@@ -304,34 +304,139 @@ bool segmentCrossesInterior(std::span<const Vec2> poly, Vec2 s, Vec2 t, double t
 
 int ElementTree::splitAlongSegments(int p, std::span<const std::array<Vec2, 2>> segments,
                                     double minArea) {
-    int splits = 0;
-    std::vector<int> crossed, stack;
-    for (const auto& seg : segments) {
+    // Lines of the segments, and the leaves each one crosses now: found by
+    // descending only into nodes whose polygon, grown by tol, the segment
+    // touches (a child lies inside its parent, so a segment missing a node
+    // misses its subtree).
+    const std::size_t n = segments.size();
+    std::vector<Vec2> normal(n);
+    std::vector<double> offset(n);
+    std::vector<std::pair<int, std::uint32_t>> leafSeg;  // (leaf, segment)
+    std::vector<int> stack;
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto& seg = segments[i];
         const Vec2 dir = seg[1] - seg[0];
         const double len = glm::length(dir);
         if (!(len > tol_)) continue;
-        const Vec2 normal(-dir.y / len, dir.x / len);
-        const double offset = glm::dot(normal, seg[0]);
-        // The leaves the segment crosses, found by descending only into
-        // nodes whose polygon, grown by tol, it touches: a child lies inside
-        // its parent, so a segment missing a node misses its subtree, and a
-        // floor under thousands of shadow segments is split in time linear
-        // in the segments times the depth, not in segments times leaves.
-        crossed.clear();
+        normal[i] = Vec2(-dir.y / len, dir.x / len);
+        offset[i] = glm::dot(normal[i], seg[0]);
         stack.assign(1, root(p));
         while (!stack.empty()) {
             const int e = stack.back();
             stack.pop_back();
             if (childCount_[e] == 0) {
                 if (segmentCrossesInterior(polygon2d(e), seg[0], seg[1], tol_))
-                    crossed.push_back(e);
+                    leafSeg.emplace_back(e, std::uint32_t(i));
                 continue;
             }
             if (!segmentCrossesInterior(polygon2d(e), seg[0], seg[1], -tol_)) continue;
             for (int c = firstChild_[e] + childCount_[e] - 1; c >= firstChild_[e]; --c)
                 stack.push_back(c);
         }
-        for (const int e : crossed) splits += splitByLine(e, normal, offset, minArea) > 0;
+    }
+    // Stable: each leaf's segments stay in the given (significance) order.
+    std::stable_sort(leafSeg.begin(), leafSeg.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+
+    // Each crossed leaf becomes the root of an autopartition (a BSP whose
+    // cuts are the segments' own lines; Paterson and Yao 1990): a node's
+    // segments are those crossing its interior, its cut the line of one of
+    // them, chosen for balance and few segments cut in two (Naylor's
+    // heuristic, cost |L - R| + 2 S over the segments wholly left, wholly
+    // right and straddling), and each child keeps the segments that cross
+    // its own interior. Taking the segments one by one in their given order
+    // instead cuts a floor under thousands of nearly parallel shadow lines
+    // into a chain as deep as the lines are many. Candidates are all of a
+    // node's segments when few, else kCandidates of them evenly spaced in
+    // the given order (the most significant first): the cost of a node is
+    // then linear in its segments and a patch's split O(n log n).
+    constexpr std::size_t kCandidates = 16;
+    int splits = 0;
+    struct Node {
+        int e;
+        std::vector<std::uint32_t> segs;
+    };
+    std::vector<Node> work;
+    std::vector<std::uint32_t> kept;
+    std::vector<std::size_t> candidates;
+    for (std::size_t b = 0; b < leafSeg.size();) {
+        std::size_t end = b;
+        while (end < leafSeg.size() && leafSeg[end].first == leafSeg[b].first) ++end;
+        work.clear();
+        work.push_back({leafSeg[b].first, {}});
+        for (std::size_t j = b; j < end; ++j) work.back().segs.push_back(leafSeg[j].second);
+        b = end;
+        while (!work.empty()) {
+            Node node = std::move(work.back());
+            work.pop_back();
+            std::vector<std::uint32_t>& segs = node.segs;
+            if (level_[node.e] >= kMaxSplitLevel) {
+                bspDepthLimited_ += std::int64_t(segs.size());
+                continue;
+            }
+            const std::size_t k = segs.size();
+            candidates.clear();
+            if (k <= kCandidates)
+                for (std::size_t c = 0; c < k; ++c) candidates.push_back(c);
+            else
+                for (std::size_t c = 0; c < kCandidates; ++c)
+                    candidates.push_back(c * (k - 1) / (kCandidates - 1));
+            std::vector<std::pair<std::int64_t, std::size_t>> ranked;  // (cost, position)
+            for (const std::size_t c : candidates) {
+                const std::uint32_t s = segs[c];
+                std::int64_t left = 0, right = 0, straddle = 0;
+                for (const std::uint32_t t : segs) {
+                    if (t == s) continue;
+                    double d0 = glm::dot(normal[s], segments[t][0]) - offset[s];
+                    double d1 = glm::dot(normal[s], segments[t][1]) - offset[s];
+                    if (std::abs(d0) <= tol_) d0 = 0.0;
+                    if (std::abs(d1) <= tol_) d1 = 0.0;
+                    if ((d0 < 0.0 && d1 > 0.0) || (d0 > 0.0 && d1 < 0.0))
+                        ++straddle;
+                    else if (d0 < 0.0 || d1 < 0.0)
+                        ++left;
+                    else if (d0 > 0.0 || d1 > 0.0)
+                        ++right;
+                }
+                ranked.emplace_back(std::abs(left - right) + 2 * straddle, c);
+            }
+            std::sort(ranked.begin(), ranked.end());
+            // The best line that the element takes (splitByLine refuses a
+            // child of at most minArea).
+            bool split = false;
+            for (const auto& [cost, c] : ranked) {
+                const std::uint32_t s = segs[c];
+                if (splitByLine(node.e, normal[s], offset[s], minArea) == 0) continue;
+                split = true;
+                break;
+            }
+            if (!split) {
+                // None of the sampled lines cuts it: drop them and go on
+                // with the rest (every segment is tried once at a node).
+                if (k > kCandidates) {
+                    kept.clear();
+                    std::size_t ci = 0;
+                    for (std::size_t j = 0; j < k; ++j) {
+                        if (ci < candidates.size() && candidates[ci] == j) {
+                            ++ci;
+                            continue;
+                        }
+                        kept.push_back(segs[j]);
+                    }
+                    work.push_back({node.e, kept});
+                }
+                continue;
+            }
+            ++splits;
+            for (int c = firstChild_[node.e] + 1; c >= firstChild_[node.e]; --c) {
+                Node child{c, {}};
+                const auto poly = polygon2d(c);
+                for (const std::uint32_t t : segs)
+                    if (segmentCrossesInterior(poly, segments[t][0], segments[t][1], tol_))
+                        child.segs.push_back(t);
+                if (!child.segs.empty()) work.push_back(std::move(child));
+            }
+        }
     }
     return splits;
 }

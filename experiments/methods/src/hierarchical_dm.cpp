@@ -105,10 +105,18 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     HierarchicalSolver solver(scene, vis, hierarchyOptions);
     std::int64_t splits = 0;
     if (options.splitElements) {
-        std::vector<std::vector<std::array<Vec2, 2>>> segs(set.perPatch.size());
-        for (std::size_t p = 0; p < set.perPatch.size(); ++p)
-            for (const auto& s : set.perPatch[p]) segs[p].push_back({s.a, s.b});
-        splits = solver.splitAlongSegments(segs);
+        // D0 first, over the whole patch, then D1/D2 inside the D0 cells:
+        // a contact line then cuts the whole region between other contacts
+        // (the floor before a block's face ends at the face's plane), as
+        // the balanced BSP within one call need not (ElementTree::
+        // splitAlongSegments).
+        for (const bool contacts : {true, false}) {
+            std::vector<std::vector<std::array<Vec2, 2>>> segs(set.perPatch.size());
+            for (std::size_t p = 0; p < set.perPatch.size(); ++p)
+                for (const auto& s : set.perPatch[p])
+                    if ((s.order == 0) == contacts) segs[p].push_back({s.a, s.b});
+            splits += solver.splitAlongSegments(segs);
+        }
     }
     const double splitSeconds = secondsSince(tSplit);
     solver.run(onPass);

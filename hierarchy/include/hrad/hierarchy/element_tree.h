@@ -92,13 +92,24 @@ class ElementTree {
 
     /// A 2D BSP of patch `p`'s tree by segments in its frame (Lischinski,
     /// Tampieri and Greenberg 1993): every leaf that a segment's interior
-    /// crosses is split by the segment's supporting line, the segments taken
-    /// in the given order (most significant first), so that afterwards no
-    /// leaf of the patch has a segment passing through its interior. Splits
-    /// that would leave a child of at most `minArea` are skipped. Returns the
-    /// number of splits.
+    /// crosses is split by segments' supporting lines until no leaf of the
+    /// patch has a segment passing through its interior. Inside each such
+    /// leaf the cuts form an autopartition whose lines are chosen for
+    /// balance (Naylor 1993), not taken in the given order, so the depth
+    /// grows as the logarithm of the segments crossing a leaf, not as their
+    /// number; the given order (most significant first) breaks ties and
+    /// is where the candidate lines of a node with many segments are
+    /// sampled. Splits that would leave a child of at most `minArea` are
+    /// skipped, and so are the splits of an element at kMaxSplitLevel
+    /// (counted by bspDepthLimited()). Returns the number of splits.
     int splitAlongSegments(int p, std::span<const std::array<Vec2, 2>> segments,
                            double minArea = 0.0);
+    /// The level at which splitAlongSegments stops splitting, well below the
+    /// 254 that levels can hold, so that refinement can still subdivide.
+    static constexpr int kMaxSplitLevel = 160;
+    /// Segments, summed over elements, left crossing an element that
+    /// splitAlongSegments did not split because it was at kMaxSplitLevel.
+    std::int64_t bspDepthLimited() const { return bspDepthLimited_; }
     /// Leaves of patch `p` (depth-first order).
     std::vector<int> patchLeaves(int p) const;
 
@@ -122,6 +133,7 @@ class ElementTree {
     std::vector<Vec3> boxLo_, boxHi_;
     std::vector<int> memberBegin_, memberEnd_, memberOrder_;
     std::vector<int> root_;  ///< per patch
+    std::int64_t bspDepthLimited_ = 0;
     double tol_ = 0.0;       ///< length tolerance of the 2D clipping, relative to the scene
     std::vector<int> patch_, parent_, firstChild_;
     std::vector<std::uint8_t> childCount_, level_;
