@@ -349,7 +349,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                                    std::uint64_t seed, std::uint64_t& rays, double descendFactor,
                                    std::span<const Color> sourceB, double sampledShare,
                                    int maxSampled, std::span<const double> linkFractions,
-                                   std::span<const double> linkFactors) const {
+                                   std::span<const double> linkFactors,
+                                   int maxOpenedClusters) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -375,22 +376,64 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         Color b;
     };
     std::vector<Source> sources;
+    // A cluster source has no polygon: its point factor (cluster_links.h,
+    // with x as a point receiver), and the unit direction to it; 0 where
+    // its centre is x.
+    auto clusterPointFactor = [&](int s, Vec3& w) {
+        const Vec3 d = t.centroid(s) - x;
+        const double r2 = glm::dot(d, d);
+        if (!(r2 > 0.0)) return 0.0;
+        w = d / std::sqrt(r2);
+        const double k = st.opts.clusterKind == ClusterKind::Oriented
+                             ? clusterFactor(st, s, projectedArea(st, s, -w))
+                             : st.clusterCosine[s];
+        return std::min(1.0, t.area(s) * k * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
+    };
+    // The clusters that may open (maxOpenedClusters): best first by their
+    // point factor, at most that many; `allOpen` when fewer were reached,
+    // so that the gather is then the unlimited one, bit for bit. Below a
+    // floor amid thousands of boxes every large cluster of the room seen
+    // from x has a factor above descendFactor, and opening them all costs
+    // hundreds of cluster visits per point.
+    std::vector<int> opened;
+    bool allOpen = true;
+    if (maxOpenedClusters > 0 && t.clusterCount() > 0) {
+        std::vector<std::pair<double, int>> heap;
+        auto offer = [&](int s) {
+            if (t.kind(s) != ElementTree::Kind::Cluster || t.isLeaf(s)) return;
+            Vec3 w;
+            const double F = clusterPointFactor(s, w);
+            if (F > descendFactor) {
+                heap.emplace_back(F, s);
+                std::push_heap(heap.begin(), heap.end());
+            }
+        };
+        for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
+            if (e + 1 >= int(L.offset.size())) continue;
+            for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) offer(L.source[l]);
+        }
+        while (!heap.empty()) {
+            std::pop_heap(heap.begin(), heap.end());
+            const int s = heap.back().second;
+            heap.pop_back();
+            if (std::find(opened.begin(), opened.end(), s) != opened.end()) continue;
+            if (opened.size() >= std::size_t(maxOpenedClusters)) {
+                allOpen = false;
+                break;
+            }
+            opened.push_back(s);
+            for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c) offer(c);
+        }
+        std::sort(opened.begin(), opened.end());
+    }
     // `given`: the point factor to s where linkFactors holds it, else NaN.
     auto collect = [&](auto&& self, int s, std::uint32_t l, bool full, double given) -> void {
-        // A cluster source has no polygon: its point factor (cluster_links.h,
-        // with x as a point receiver).
         const bool cluster = t.kind(s) == ElementTree::Kind::Cluster;
         double F = 0.0;
         Vec3 w(0.0);
         if (cluster) {
-            const Vec3 d = t.centroid(s) - x;
-            const double r2 = glm::dot(d, d);
-            if (!(r2 > 0.0)) return;
-            w = d / std::sqrt(r2);
-            const double k = st.opts.clusterKind == ClusterKind::Oriented
-                                 ? clusterFactor(st, s, projectedArea(st, s, -w))
-                                 : st.clusterCosine[s];
-            F = std::min(1.0, t.area(s) * k * std::max(glm::dot(n, w), 0.0) / (kPi * r2));
+            F = clusterPointFactor(s, w);
+            if (!(F > 0.0)) return;
         } else {
             if (!std::isnan(given)) {
                 F = given;
@@ -404,7 +447,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             }
         }
         if (!(F > 0.0)) return;
-        if (!t.isLeaf(s) && F > descendFactor) {
+        if (!t.isLeaf(s) && F > descendFactor &&
+            (!cluster || allOpen || std::binary_search(opened.begin(), opened.end(), s))) {
             for (int c = t.firstChild(s); c < t.firstChild(s) + t.childCount(s); ++c)
                 self(self, c, l, full, kNaN);
             return;

@@ -227,7 +227,8 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                                     hashSeed(keys[i], 1), rays[i], 0.02, sourceB,
                                     options.indirectRayShare, sampledSources, linkFractions,
                                     std::span<const double>(F).subspan(row[k],
-                                                                       row[k + 1] - row[k]));
+                                                                       row[k + 1] - row[k]),
+                                    options.indirectOpenedClusters);
                             }
                         }
                         report.advance(groupStart[gi + 1] - groupStart[gi]);

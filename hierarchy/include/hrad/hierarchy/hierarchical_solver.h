@@ -73,11 +73,16 @@ class HierarchicalSolver {
     /// receiver's centroid). `linkFractions`, when given, holds those
     /// fractions for every link (linkVisibleFractions()), which many
     /// gathers then need not evaluate again; the result is the same.
+    /// `maxOpenedClusters` (0: no limit) bounds the clusters that x opens
+    /// into their children this way: those of largest point factor first;
+    /// the others give their own radiosity at their point factor, as in the
+    /// solve. When fewer would open, the gather is the unlimited one.
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
                    std::uint64_t& rays, double descendFactor = 0.02,
                    std::span<const Color> sourceB = {}, double sampledShare = 1.0,
                    int maxSampled = 0, std::span<const double> linkFractions = {},
-                   std::span<const double> linkFactors = {}) const;
+                   std::span<const double> linkFactors = {},
+                   int maxOpenedClusters = 0) const;
     /// For gathers at many points `xs` of `patch`: per point, Lambert's
     /// factor from it to the source of every link gatherAt visits there, in
     /// its order (the leaf's links, then each ancestor's), NaN where gatherAt

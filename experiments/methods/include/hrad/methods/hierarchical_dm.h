@@ -4,8 +4,8 @@
 //   1. D0/D1/D2 discontinuity segments of every emitter on every patch
 //      (discontinuity/discontinuity.h);
 //   2. every patch's element tree split first along its segments' lines (a
-//      2D BSP, D0 first, then by significance), so no leaf straddles a
-//      discontinuity; below that the oracles of hierarchical_method.h refine;
+//      2D BSP, D0 first, then D1/D2, each cut chosen for balance), so no
+//      leaf straddles a discontinuity; below that the oracles of hierarchical_method.h refine;
 //   3. the conforming CGAL display mesh of the segments (dm_mesh.h);
 //   3'. of the D1/D2 segments, the display mesh keeps those across which the
 //      solution jumps (display_segments.h), so its size follows the solution;
@@ -81,6 +81,15 @@ struct HierarchicalDMOptions {
     /// clusters (HierarchicalOptions::clusterAbovePatches) and nowhere else.
     int indirectSampledSources = 32;
     double indirectRayShare = 1.0;
+    /// A vertex's indirect gather opens at most this many clusters into
+    /// their children (those it sees at the largest point factors, among
+    /// those above the 0.02 at which a source opens); the others count as
+    /// the solve counts them, by their own radiosity
+    /// (HierarchicalSolver::gatherAt). 0 = no limit. Default 64: under a
+    /// floor amid 20,000 boxes every large cluster of the room has a point
+    /// factor above 0.02, and opening them all cost hundreds of cluster
+    /// visits per vertex.
+    int indirectOpenedClusters = 64;
     /// Refine the display mesh by the gathered values (adaptive_display.h):
     /// bisect edges whose midpoint differs from their ends' mean by more than
     /// this fraction of the local radiosity (or of a quarter of the mean);
@@ -139,6 +148,12 @@ void HierarchicalDMOptions::fields(V&& v) {
                           "--indirect-rays rays, so a vertex casts at most this many times "
                           "--indirect-rays; the others take their link's visible fraction; in "
                           "clustered scenes only; 0 = all"}));
+    v(indirectOpenedClusters,
+      nonNegative({.name = "indirect-opened-clusters",
+                   .group = dm,
+                   .doc = "A display-mesh vertex's indirect gather opens at most this many "
+                          "clusters into their children, those it sees at the largest point "
+                          "factors; the others count by their own radiosity; 0 = no limit"}));
     v(indirectRayShare,
       within({.name = "indirect-ray-share",
               .group = dm,
