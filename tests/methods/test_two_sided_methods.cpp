@@ -22,7 +22,7 @@ MethodOptions options(const std::string& method) {
     MethodOptions o;
     o.method = method;
     o.elementsPerPatch = 4;
-    o.shadowRays = 16;
+    o.shadowRays = 64;
     o.maxPasses = 3;
     o.dm.gatherRays = 16;
     // The ambient term spreads the unshot power over every element, the dark
@@ -75,8 +75,11 @@ TEST(TwoSidedMethods, FurnaceOfTwoSidedPlatesGivesEverySideEOverOneMinusRho) {
             std::vector<int> perPatch(s.patches.size(), 0);
             for (std::size_t e = 0; e < m->size(); ++e) {
                 ++perPatch[m->patch[e]];
-                // Visibility sampled with 16 rays and the loosest solver
-                // stops (progressive's unshot power) hold 2.5%.
+                // Visibility sampled with 64 rays per link and the loosest
+                // solver stops (progressive's unshot power) hold 2.5%. With
+                // 16 rays one small leaf of hierarchical-dm's balanced BSP
+                // came out 2.9% bright; at 64 it is within 2.5%, so that was
+                // the rays' noise, not a bias.
                 for (int c = 0; c < 3; ++c)
                     EXPECT_NEAR(m->radiosity[e][c], 2.0, 0.05) << "patch " << m->patch[e];
             }
