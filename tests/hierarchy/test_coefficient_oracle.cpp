@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "room_with_box.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,40 +21,10 @@
 
 using namespace hrad;
 using namespace hrad::hierarchy;
+using hrad::test::addQuad;
+using hrad::test::closedRoomWithBox;
 
 namespace {
-
-void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
-    s.addPatch({o, o + u, o + u + v, o + v}, material);
-}
-
-/// A closed room of side 1, a light in a hole of the ceiling, and a box
-/// [0.2, 0.5] x [0, 0.3] x [0.2, 0.5] standing on the floor (patch 0).
-Scene roomWithBox() {
-    Scene s;
-    s.materials.push_back(Material{"white", Color(0.7, 0.6, 0.5), Color(0.0)});
-    s.materials.push_back(Material{"light", Color(0.0), Color(5.0)});
-    s.materials.push_back(Material{"box", Color(0.4, 0.6, 0.8), Color(0.0)});
-    const double a = 1.0;
-    addQuad(s, {0, 0, 0}, {0, 0, a}, {a, 0, 0}, 0);  // floor y = 0, normal +y
-    addQuad(s, {0, 0, 0}, {a, 0, 0}, {0, a, 0}, 0);
-    addQuad(s, {0, 0, a}, {0, a, 0}, {a, 0, 0}, 0);
-    addQuad(s, {0, 0, 0}, {0, a, 0}, {0, 0, a}, 0);
-    addQuad(s, {a, 0, 0}, {0, 0, a}, {0, a, 0}, 0);
-    const double l0 = 0.35, l1 = 0.65;
-    addQuad(s, {0, a, 0}, {a, 0, 0}, {0, 0, l0}, 0);
-    addQuad(s, {0, a, l1}, {a, 0, 0}, {0, 0, a - l1}, 0);
-    addQuad(s, {0, a, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
-    addQuad(s, {l1, a, l0}, {a - l1, 0, 0}, {0, 0, l1 - l0}, 0);
-    addQuad(s, {l0, a, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);  // light
-    const double b0 = 0.2, b1 = 0.5, h = 0.3;
-    addQuad(s, {b0, h, b0}, {0, 0, b1 - b0}, {b1 - b0, 0, 0}, 2);
-    addQuad(s, {b0, 0, b0}, {0, h, 0}, {b1 - b0, 0, 0}, 2);
-    addQuad(s, {b0, 0, b1}, {b1 - b0, 0, 0}, {0, h, 0}, 2);
-    addQuad(s, {b0, 0, b0}, {0, 0, b1 - b0}, {0, h, 0}, 2);
-    addQuad(s, {b1, 0, b0}, {0, h, 0}, {0, 0, b1 - b0}, 2);
-    return s;
-}
 
 HierarchicalOptions coefficientOptions(double epsilon, ElementBasis basis = ElementBasis::Linear) {
     HierarchicalOptions o;
@@ -97,7 +69,7 @@ double relativeDifference(const std::vector<Color>& a, const std::vector<Color>&
 }  // namespace
 
 TEST(CoefficientOracle, RefusedWithoutAGalerkinBasis) {
-    const Scene scene = roomWithBox();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     HierarchicalOptions o = coefficientOptions(1e-4, ElementBasis::Constant);
     try {
@@ -158,7 +130,7 @@ TEST(CoefficientOracle, RefinesTheFloorAtTheContact) {
 }
 
 TEST(CoefficientOracle, ConvergesTowardAFinerSolution) {
-    const Scene scene = roomWithBox();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     auto solve = [&](double eps, std::size_t* leaves = nullptr) {
         HierarchicalSolver solver(scene, vis, coefficientOptions(eps));
@@ -181,7 +153,7 @@ TEST(CoefficientOracle, ConvergesTowardAFinerSolution) {
 }
 
 TEST(CoefficientOracle, IdenticalForAnyThreadCount) {
-    const Scene scene = roomWithBox();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     HierarchicalOptions o = coefficientOptions(2e-4, ElementBasis::Quadratic);
     o.threads = 1;

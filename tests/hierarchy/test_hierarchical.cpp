@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "room_with_box.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -16,43 +18,10 @@
 
 using namespace hrad;
 using namespace hrad::hierarchy;
+using hrad::test::addQuad;
+using hrad::test::closedRoomWithBox;
 
 namespace {
-
-void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
-    s.addPatch({o, o + u, o + u + v, o + v}, material);
-}
-
-/// A closed room of side 1 with a light filling a hole in the ceiling (the
-/// ceiling is four quads around it, as in the Cornell box) and a box standing
-/// on the floor: every normal faces into the room.
-Scene closedRoom() {
-    Scene s;
-    s.materials.push_back(Material{"white", Color(0.7, 0.6, 0.5), Color(0.0)});
-    s.materials.push_back(Material{"light", Color(0.0), Color(5.0)});
-    s.materials.push_back(Material{"box", Color(0.4, 0.6, 0.8), Color(0.0)});
-    const double a = 1.0;
-    addQuad(s, {0, 0, 0}, {0, 0, a}, {a, 0, 0}, 0);  // floor y = 0, normal +y
-    addQuad(s, {0, 0, 0}, {a, 0, 0}, {0, a, 0}, 0);  // z = 0, normal +z
-    addQuad(s, {0, 0, a}, {0, a, 0}, {a, 0, 0}, 0);  // z = a, normal -z
-    addQuad(s, {0, 0, 0}, {0, a, 0}, {0, 0, a}, 0);  // x = 0, normal +x
-    addQuad(s, {a, 0, 0}, {0, 0, a}, {0, a, 0}, 0);  // x = a, normal -x
-    // Ceiling y = a, normal -y, around the light [0.35, 0.65]^2.
-    const double l0 = 0.35, l1 = 0.65;
-    addQuad(s, {0, a, 0}, {a, 0, 0}, {0, 0, l0}, 0);
-    addQuad(s, {0, a, l1}, {a, 0, 0}, {0, 0, a - l1}, 0);
-    addQuad(s, {0, a, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
-    addQuad(s, {l1, a, l0}, {a - l1, 0, 0}, {0, 0, l1 - l0}, 0);
-    addQuad(s, {l0, a, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);  // light
-    // Box [0.2, 0.5] x [0, 0.3] x [0.2, 0.5]: four sides and a top.
-    const double b0 = 0.2, b1 = 0.5, h = 0.3;
-    addQuad(s, {b0, h, b0}, {0, 0, b1 - b0}, {b1 - b0, 0, 0}, 2);  // top, +y
-    addQuad(s, {b0, 0, b0}, {0, h, 0}, {b1 - b0, 0, 0}, 2);        // z = b0, -z
-    addQuad(s, {b0, 0, b1}, {b1 - b0, 0, 0}, {0, h, 0}, 2);        // z = b1, +z
-    addQuad(s, {b0, 0, b0}, {0, 0, b1 - b0}, {0, h, 0}, 2);        // x = b0, -x
-    addQuad(s, {b1, 0, b0}, {0, h, 0}, {0, 0, b1 - b0}, 2);        // x = b1, +x
-    return s;
-}
 
 HierarchicalOptions optionsFor(Oracle o, BoundVariant v = BoundVariant::Estimated) {
     HierarchicalOptions opts;
@@ -176,7 +145,7 @@ INSTANTIATE_TEST_SUITE_P(EveryOracle, FurnaceTest,
                          });
 
 TEST(Hierarchical, EnergyBalanceInAClosedScene) {
-    const Scene scene = closedRoom();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     HierarchicalOptions opts;
     opts.boundsEpsilon = 1e-4;
@@ -195,7 +164,7 @@ TEST(Hierarchical, EnergyBalanceInAClosedScene) {
 }
 
 TEST(Hierarchical, RefinesTowardsTheLightAndShadows) {
-    const Scene scene = closedRoom();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     HierarchicalSolver solver(scene, vis, HierarchicalOptions{});
     solver.run();
@@ -224,7 +193,7 @@ TEST(Hierarchical, RefinesTowardsTheLightAndShadows) {
 
 namespace {
 
-/// Of a solve of closedRoom(): floor leaves that reach both into the box's
+/// Of a solve of closedRoomWithBox(): floor leaves that reach both into the box's
 /// footprint [0.2, 0.5]^2 and out of it, and the light that the floor wholly
 /// inside it gathers (luminance of B, area weighted) against the floor's
 /// mean.
@@ -234,7 +203,7 @@ struct FootprintLeaves {
 };
 
 FootprintLeaves footprintLeaves(bool contactSplit) {
-    const Scene scene = closedRoom();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     HierarchicalOptions o;
     o.boundsEpsilon = 1e-4;  // coarser than the default: seconds, not ten
@@ -331,7 +300,7 @@ TEST(Hierarchical, IdenticalForAnyThreadCount) {
 }
 
 TEST(Hierarchical, LeafMeshIsCrackFree) {
-    const Scene scene = closedRoom();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     HierarchicalOptions opts;
     opts.boundsEpsilon = 1e-4;
@@ -415,7 +384,7 @@ TEST(Hierarchical, LeafMeshIsCrackFree) {
 }
 
 TEST(Hierarchical, PassCallbackSeesEveryPass) {
-    const Scene scene = closedRoom();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     std::vector<int> passes;
     std::vector<std::size_t> sizes;
@@ -433,7 +402,7 @@ TEST(Hierarchical, PassCallbackSeesEveryPass) {
 TEST(Hierarchical, UnitsDoNotChangeTheMesh) {
     // Every threshold is relative, and no decision is left to rounding: the
     // same scene in mm and in m refines into the same tree.
-    Scene m = closedRoom(), mm = closedRoom();
+    Scene m = closedRoomWithBox(), mm = closedRoomWithBox();
     scaleScene(mm, 1000.0);
     const Visibility vm(m), vmm(mm);
     HierarchicalSolver a(m, vm, HierarchicalOptions{}), b(mm, vmm, HierarchicalOptions{});
@@ -448,7 +417,7 @@ TEST(Hierarchical, EveryScaleTheLoaderAcceptsGivesTheSameSolution) {
     // two (so every coordinate rounds differently): the same tree, links and
     // radiosity. Congruent elements split by rounding once gave 2% more or
     // fewer elements at 1e-3 as at 1e30; lost shadows gave 46%.
-    const Scene ref = closedRoom();
+    const Scene ref = closedRoomWithBox();
     const Visibility vref(ref);
     HierarchicalSolver a(ref, vref, HierarchicalOptions{});
     a.run();
@@ -456,7 +425,7 @@ TEST(Hierarchical, EveryScaleTheLoaderAcceptsGivesTheSameSolution) {
     double top = 0.0;
     for (const Color& c : ma.radiosity) top = std::max(top, maxComponent(c));
     for (double scale : {1e-30, 1e-6, 1e-3, 1e15, 1e30}) {
-        Scene s = closedRoom();
+        Scene s = closedRoomWithBox();
         scaleScene(s, scale);
         const Visibility vis(s);
         HierarchicalSolver b(s, vis, HierarchicalOptions{});
@@ -520,7 +489,7 @@ TEST(Hierarchical, RejectsBadOptions) {
 }
 
 TEST(Hierarchical, JacobiAndGaussSeidelAgree) {
-    const Scene scene = closedRoom();
+    const Scene scene = closedRoomWithBox();
     const Visibility vis(scene);
     HierarchicalOptions o;
     o.boundsEpsilon = 1e-4;
@@ -563,7 +532,7 @@ TEST(Hierarchical, InitialLinkingFindsTheFacingPairsWithProgress) {
     // the lamp. The initial linking finds the pairs in the patch BVH (not by
     // testing all n^4 / 2) and reports its progress over the patches, which
     // `hrad solve` shows with a rate and an ETA when it lasts.
-    for (const Scene& s : {flatGrid(24), closedRoom()}) {
+    for (const Scene& s : {flatGrid(24), closedRoomWithBox()}) {
         const Visibility vis(s);
         HierarchicalOptions o;
         std::uint64_t total = 0, done = 0;

@@ -1,0 +1,46 @@
+// A closed room with a box on its floor, shared by the hierarchy tests: small
+// enough to solve in a second, with a contact, shadows and a hole-filling
+// light.
+#pragma once
+
+#include <hrad/core/scene.h>
+
+namespace hrad::test {
+
+inline void addQuad(Scene& s, Vec3 o, Vec3 u, Vec3 v, int material) {
+    s.addPatch({o, o + u, o + u + v, o + v}, material);
+}
+
+/// A closed room of side 1 with a light filling a hole in the ceiling (the
+/// ceiling is four quads around it, as in the Cornell box) and a box
+/// [0.2, 0.5] x [0, 0.3] x [0.2, 0.5] standing on the floor (patch 0): every
+/// normal faces into the room.
+inline Scene closedRoomWithBox() {
+    Scene s;
+    s.materials.push_back(Material{"white", Color(0.7, 0.6, 0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(5.0)});
+    s.materials.push_back(Material{"box", Color(0.4, 0.6, 0.8), Color(0.0)});
+    const double a = 1.0;
+    addQuad(s, {0, 0, 0}, {0, 0, a}, {a, 0, 0}, 0);  // floor y = 0, normal +y
+    addQuad(s, {0, 0, 0}, {a, 0, 0}, {0, a, 0}, 0);  // z = 0, normal +z
+    addQuad(s, {0, 0, a}, {0, a, 0}, {a, 0, 0}, 0);  // z = a, normal -z
+    addQuad(s, {0, 0, 0}, {0, a, 0}, {0, 0, a}, 0);  // x = 0, normal +x
+    addQuad(s, {a, 0, 0}, {0, 0, a}, {0, a, 0}, 0);  // x = a, normal -x
+    // Ceiling y = a, normal -y, around the light [0.35, 0.65]^2.
+    const double l0 = 0.35, l1 = 0.65;
+    addQuad(s, {0, a, 0}, {a, 0, 0}, {0, 0, l0}, 0);
+    addQuad(s, {0, a, l1}, {a, 0, 0}, {0, 0, a - l1}, 0);
+    addQuad(s, {0, a, l0}, {l0, 0, 0}, {0, 0, l1 - l0}, 0);
+    addQuad(s, {l1, a, l0}, {a - l1, 0, 0}, {0, 0, l1 - l0}, 0);
+    addQuad(s, {l0, a, l0}, {l1 - l0, 0, 0}, {0, 0, l1 - l0}, 1);  // light
+    // Box [0.2, 0.5] x [0, 0.3] x [0.2, 0.5]: four sides and a top.
+    const double b0 = 0.2, b1 = 0.5, h = 0.3;
+    addQuad(s, {b0, h, b0}, {0, 0, b1 - b0}, {b1 - b0, 0, 0}, 2);  // top, +y
+    addQuad(s, {b0, 0, b0}, {0, h, 0}, {b1 - b0, 0, 0}, 2);        // z = b0, -z
+    addQuad(s, {b0, 0, b1}, {b1 - b0, 0, 0}, {0, h, 0}, 2);        // z = b1, +z
+    addQuad(s, {b0, 0, b0}, {0, 0, b1 - b0}, {0, h, 0}, 2);        // x = b0, -x
+    addQuad(s, {b1, 0, b0}, {0, h, 0}, {0, 0, b1 - b0}, 2);        // x = b1, +x
+    return s;
+}
+
+}  // namespace hrad::test
