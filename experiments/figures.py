@@ -658,6 +658,24 @@ def texel_size_for_cost(f, target):
     return size
 
 
+def error_map(fig, cell, rel, lim, rmse):
+    """A relative luminance error map in grid cell `cell`, symmetric colours
+    within +-lim, titled by the image's relative RMSE."""
+    ax = fig.add_subplot(cell)
+    im = ax.imshow(rel, cmap="RdBu_r", vmin=-lim, vmax=lim)
+    bare(ax)
+    ax.set_title(f"relative RMSE {rmse:.3g}")
+    return im
+
+
+def error_map_colorbar(fig, cell, im):
+    """The colour bar of the error maps, in an otherwise empty grid cell."""
+    legend = fig.add_subplot(cell)
+    legend.axis("off")
+    fig.colorbar(im, cax=legend.inset_axes([0.7, 0.1, 0.08, 0.8]),
+                 label="(Y - Y_ref) / (Y_ref + 0.01 mean Y_ref)")
+
+
 def fig11(f):
     """Radiosity textures with bicubic reconstruction (Bastos, Goslin and
     Zhang 1997) against vertex colours at equal rendering cost, Cornell box.
@@ -728,14 +746,8 @@ def fig11(f):
                 else f"texture, texel {r['texel_size']:g} of the diameter")
         show_image(fig.add_subplot(grid[0, col]), Path(folder) / "image.png",
                    f"{what}\ncost {r['cost']:.0f}")
-        axm = fig.add_subplot(grid[1, col])
-        im = axm.imshow(rel, cmap="RdBu_r", vmin=-lim, vmax=lim)
-        bare(axm)
-        axm.set_title(f"relative RMSE {r['image_relative_rmse']:.3g}")
-    legend = fig.add_subplot(grid[1, 1])
-    legend.axis("off")
-    fig.colorbar(im, cax=legend.inset_axes([0.7, 0.1, 0.08, 0.8]),
-                 label="(Y - Y_ref) / (Y_ref + 0.01 mean Y_ref)")
+        im = error_map(fig, grid[1, col], rel, lim, r["image_relative_rmse"])
+    error_map_colorbar(fig, grid[1, 1], im)
     fig.suptitle("Radiosity textures (bicubic) against vertex colours at equal rendering cost")
     f.save(fig, "texture_vs_vertex.png")
 
@@ -1006,14 +1018,8 @@ def fig15(f):
         axi.imshow(tone_map(read_pfm(Path(r["folder"]) / "image.pfm"), exposure))
         bare(axi)
         axi.set_title(f"{titles[mode]}\ncost {r['cost']:.0f}")
-        axm = fig.add_subplot(grid[1, col])
-        im = axm.imshow(maps[mode], cmap="RdBu_r", vmin=-lim, vmax=lim)
-        bare(axm)
-        axm.set_title(f"relative RMSE {r['image_relative_rmse']:.3g}")
-    legend = fig.add_subplot(grid[1, 1])
-    legend.axis("off")
-    fig.colorbar(im, cax=legend.inset_axes([0.7, 0.1, 0.08, 0.8]),
-                 label="(Y - Y_ref) / (Y_ref + 0.01 mean Y_ref)")
+        im = error_map(fig, grid[1, col], maps[mode], lim, r["image_relative_rmse"])
+    error_map_colorbar(fig, grid[1, 1], im)
     fig.suptitle("One Galerkin solution shown as vertex colours, higher-order cells and "
                  "radiosity textures at equal rendering cost")
     fig.tight_layout()
