@@ -290,6 +290,10 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     setQuiet(st.run.quiet);
     const SceneSource loaded = hooks.source ? SceneSource{} : loadSceneSource(st.scene, st.load);
     const SceneSource& src = hooks.source ? *hooks.source : loaded;
+    // Before the scene file's [options]: a depth given there is kept for the
+    // display the file sets, which the command line may override.
+    const CLI::Option* hoDepth = app.get_option_no_throw("--higher-order-depth");
+    const bool hoDepthGiven = hoDepth != nullptr && hoDepth->count() > 0;
     const std::vector<std::string> fromScene = applySceneOptions(app, src, st.scene);
     resolveFromScene(st.output.reference, "reference", fromScene, st.scene);
     resolveFromScene(st.output.referencePoints, "reference-points", fromScene, st.scene);
@@ -308,6 +312,10 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
 
     if (st.output.render == "none" && st.output.texture.display != "vertex")
         throw Error(fmt::format("--display {} needs a rendered image (not --render none)",
+                                st.output.texture.display));
+    if (hoDepthGiven && st.output.texture.display != "higher-order")
+        throw Error(fmt::format("--higher-order-depth sets the cut shown by --display "
+                                "higher-order; it has no effect with --display {}",
                                 st.output.texture.display));
     const std::optional<Image> referenceImage = readReferenceImage(scene, st.output);
 

@@ -267,6 +267,14 @@ TEST_F(Textures, BadValuesNameTheOption) {
     Result r = run("solve furnace --out x --display texture --render none");
     EXPECT_EQ(r.rc, 1) << r.err;
     EXPECT_NE(r.err.find("--display texture needs a rendered image"), std::string::npos) << r.err;
+    // A cut depth without the display it sets would be silently ignored.
+    r = run("solve furnace --out x --higher-order-depth 1 --render none -q");
+    EXPECT_EQ(r.rc, 1) << r.err;
+    EXPECT_NE(r.err.find("--higher-order-depth sets the cut shown by --display higher-order"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x"));
     r =
         run("solve cornell --method uniform --elements-per-patch 1 --out x --textures "
             "--texel-size 0.0005 --texture-page 64 --render none -q");
