@@ -123,6 +123,9 @@ class Reader {
         if (opts_.quarterDivisions < 1)
             throw Error(fmt::format("MGF quarter-circle divisions must be at least 1, got {}",
                                     opts_.quarterDivisions));
+        if (!(opts_.clampReflectance >= 0 && opts_.clampReflectance < 1))
+            throw Error(fmt::format("MGF reflectance clamp must be in (0, 1) or 0 (off), got {}",
+                                    opts_.clampReflectance));
         xf_.push_back(Mat4(1.0));
     }
 
@@ -136,6 +139,11 @@ class Reader {
         summarise(sidesNotes_,
                   "material(s) without 'sides', read one-sided as RenderPark reads them "
                   "(MGF's default is two-sided; say 'sides 2' for that)");
+        if (!clampNotes_.empty())
+            summarise(clampNotes_, fmt::format("material(s) with reflectance rd of 1 or more, "
+                                               "read as rd {:g} (--mgf-clamp-reflectance)",
+                                               opts_.clampReflectance)
+                                       .c_str());
         summarise(droppedNotes_,
                   "material(s) with specular or transmitted light, dropped (a diffuse "
                   "radiosity solution has none: that energy is absorbed instead)");
@@ -867,13 +875,17 @@ class Reader {
             if (key != "td" && v > 0 && !col_->unusable.empty())
                 fail(src, e.line, col_->unusable);
             if (key == "rd") {
-                if (!(v < 1))
+                const std::string name = matName_.empty() ? "unnamed" : matName_;
+                if (!(v < 1) && opts_.clampReflectance == 0)
                     fail(src, e.line,
                          fmt::format("material '{}': reflectance rd {:g} is not below 1 (a "
-                                     "reflectance of 1 or more creates energy)",
-                                     matName_.empty() ? "unnamed" : matName_, v));
-                rgbOf(col_->xyz, v, kMaxChannelReflectance, src, e.line, mat_->notedGamut);
-                mat_->rd = v;
+                                     "reflectance of 1 or more creates energy; "
+                                     "--mgf-clamp-reflectance R reads it as R)",
+                                     name, v));
+                if (!(v < 1)) note(clampNotes_, src, e.line, fmt::format("'{}'", name));
+                const double rd = v < 1 ? v : opts_.clampReflectance;
+                rgbOf(col_->xyz, rd, kMaxChannelReflectance, src, e.line, mat_->notedGamut);
+                mat_->rd = rd;
                 mat_->rdXyz = col_->xyz;
             } else if (key == "ed") {
                 rgbOf(col_->xyz, v, std::numeric_limits<double>::infinity(), src, e.line,
@@ -958,7 +970,7 @@ class Reader {
     int group_ = -1;
     bool groupValid_ = false;
     std::vector<PolygonSplitLog> splits_;  ///< by file index, for warnConcaveSplits
-    std::vector<Note> gamutNotes_, droppedNotes_, sidesNotes_;
+    std::vector<Note> gamutNotes_, droppedNotes_, sidesNotes_, clampNotes_;
     std::set<std::string> sidesNoted_;  ///< material names in sidesNotes_ (redefinitions too)
     bool warnedIes_ = false;
     std::set<std::string> warnedKeys_;

@@ -68,6 +68,7 @@ void loadMeshFile(const std::filesystem::path& path, Scene& scene, const SceneLo
     if (isMgfPath(path)) {
         MgfOptions mo;
         if (load.mgfDivisions) mo.quarterDivisions = *load.mgfDivisions;
+        if (load.mgfClampReflectance) mo.clampReflectance = *load.mgfClampReflectance;
         loadMgf(path, scene, mo);
     } else if (isAssimpPath(path)) {
         loadAssimp(path, scene, obj);
@@ -105,6 +106,14 @@ SceneSource loadSceneFile(const std::filesystem::path& path, const SceneLoadOpti
             throw InputError(file, lineOf(*d),
                              "option 'mgf-divisions' must be an integer in 1..1000");
         meshLoad.mgfDivisions = int(*v);
+    }
+    if (const toml::node* c = root["options"]["mgf-clamp-reflectance"].node();
+        c && !meshLoad.mgfClampReflectance) {
+        const auto v = c->value<double>();
+        if (!v || !(*v > 0 && *v < 1))
+            throw InputError(file, lineOf(*c),
+                             "option 'mgf-clamp-reflectance' must be a number in (0, 1)");
+        meshLoad.mgfClampReflectance = *v;
     }
     for (const toml::node& m : *meshes) {
         const toml::table* mt = m.as_table();

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 
 namespace hrad::cli {
@@ -28,6 +29,20 @@ void addSceneLoadOptions(CLI::App& app, SceneLoadOptions& o) {
                        divisions, 4 * divisions))
         ->default_str(std::to_string(divisions))
         ->check(CLI::Range(1, 1000))
+        ->group("Scene");
+    app.add_option_function<double>(
+           "--mgf-clamp-reflectance", [&o](double v) { o.mgfClampReflectance = v; },
+           "MGF input: read a reflectance rd of 1 or more (refused by default: it creates "
+           "energy) as this value in (0, 1), with one warning naming the materials; also the "
+           "scene file's [options] key")
+        ->check(CLI::Validator(
+            [](std::string& s) -> std::string {
+                char* end = nullptr;
+                const double v = std::strtod(s.c_str(), &end);
+                const bool ok = end != s.c_str() && *end == '\0' && v > 0 && v < 1;
+                return ok ? std::string() : "must be a number in (0, 1), got " + s;
+            },
+            "in (0, 1)"))
         ->group("Scene");
 }
 

@@ -583,6 +583,34 @@ TEST_F(MgfFiles, SceneFilesAndTheDivisionsOption) {
     EXPECT_EQ(loadSceneSource((dir_ / "s.mgf").string(), cli).scene.patches[0].vertices.size(), 8u);
 }
 
+// A reflectance of 1 creates energy: refused, unless a clamp is asked for
+// (published scenes say rd 1), which lowers it to the clamp with one warning.
+TEST_F(MgfFiles, ReflectanceOfOneIsRefusedOrClamped) {
+    const std::string text = std::string(kSquare) +
+                             "m white =\n\tc\n\trd 1\nm grey =\n\tc\n\trd 0.5\n"
+                             "m white\nf a b c d\nm grey\nf a b c d\n";
+    EXPECT_NE(error("r.mgf", text).find("--mgf-clamp-reflectance"), std::string::npos);
+    MgfOptions o;
+    o.clampReflectance = 0.9;
+    const Scene s = load("r.mgf", text, o);
+    ASSERT_EQ(s.patches.size(), 2u);
+    const Color white = s.material(s.patches[0]).reflectance;
+    const Color grey = s.material(s.patches[1]).reflectance;
+    EXPECT_NEAR(linearRgbToXyz(white).y, 0.9, 1e-12);
+    EXPECT_LT(glm::max(white.x, glm::max(white.y, white.z)), 1.0);
+    EXPECT_NEAR(linearRgbToXyz(grey).y, 0.5, 1e-12);  // below 1: unchanged
+    ASSERT_EQ(countContaining(s.warnings, "reflectance rd of 1 or more"), 1);
+    EXPECT_TRUE(contains(s.warnings, "1 material(s) with reflectance rd of 1 or more, read as "
+                                     "rd 0.9 (--mgf-clamp-reflectance): 'white'"));
+    // The same through a scene file's [options], and its bad values.
+    write("r.toml", "[[mesh]]\nfile = \"r.mgf\"\n[options]\nmgf-clamp-reflectance = 0.9\n");
+    EXPECT_NO_THROW(loadSceneSource((dir_ / "r.toml").string()));
+    write("b.toml", "[[mesh]]\nfile = \"r.mgf\"\n[options]\nmgf-clamp-reflectance = 1.0\n");
+    EXPECT_THROW(loadSceneSource((dir_ / "b.toml").string()), InputError);
+    o.clampReflectance = 1.0;
+    EXPECT_THROW(load("r.mgf", text, o), Error);
+}
+
 // ---- writers --------------------------------------------------------------
 
 TEST_F(MgfFiles, ConvertRoundTripsKeepObjectsAndMaterials) {

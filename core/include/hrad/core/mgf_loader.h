@@ -74,6 +74,10 @@ struct MgfOptions {
     /// As ObjOptions: planarity tolerance and degenerate-area threshold.
     double planarityTolerance = 1e-4;
     double minRelativeArea = 1e-10;
+    /// A reflectance `rd` of 1 or more is an error (it creates energy); a
+    /// value in (0, 1) reads every such rd as this value instead, with one
+    /// warning naming the materials (some published scenes say rd 1).
+    double clampReflectance = 0;
 };
 
 /// Read an MGF file and the files it includes into `scene`, appending.

@@ -43,6 +43,10 @@ struct SceneLoadOptions {
     /// unset: the scene file's [options] mgf-divisions, else MgfOptions'
     /// default.
     std::optional<int> mgfDivisions;
+    /// MGF reflectances of 1 or more read as this value (MgfOptions::
+    /// clampReflectance); unset: the scene file's [options]
+    /// mgf-clamp-reflectance, else refused.
+    std::optional<double> mgfClampReflectance;
     /// Two-sided surfaces as two one-sided patches back to back
     /// (splitTwoSidedSurfaces), which every method solves; false keeps the
     /// scene as declared (`hrad info`, `hrad convert`).
