@@ -29,6 +29,9 @@ struct Integrator {
     double lo = kInf, hi = -kInf;
     int evals = 0;
     double err = 0.0;  ///< estimated absolute error of the integral (area times F)
+    /// The part of err from cells where maxDepth stopped the splitting with
+    /// the estimate above the cell's tolerance.
+    double unmet = 0.0;
     Vec3 sc{0.0};     ///< the source's vertex mean
     double sr = 0.0;  ///< the source's radius about sc
 
@@ -203,9 +206,10 @@ struct Integrator {
             sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
         }
         const double e = kNearFactor * std::abs(sum - est);
-        if ((depth >= kMinNearDepth && e <= tolPerSqrtArea * std::sqrt(area)) ||
-            depth + 1 >= maxDepth) {
+        const bool met = e <= tolPerSqrtArea * std::sqrt(area);
+        if ((depth >= kMinNearDepth && met) || depth + 1 >= maxDepth) {
             err += e;
+            if (!met) unmet += e;
             return sum;
         }
         double total = 0.0;
@@ -241,9 +245,10 @@ struct Integrator {
         const double ka = 0.25 * area;
         for (int i = 0; i < 4; ++i) sum += ke[i] = triRule(ka, kf[i], kc[i]);
         const double e = kNearFactor * std::abs(sum - est);
-        if ((depth >= kMinNearDepth && e <= tolPerSqrtArea * std::sqrt(area)) ||
-            depth + 1 >= maxDepth) {
+        const bool met = e <= tolPerSqrtArea * std::sqrt(area);
+        if ((depth >= kMinNearDepth && met) || depth + 1 >= maxDepth) {
             err += e;
+            if (!met) unmet += e;
             return sum;
         }
         double total = 0.0;
@@ -410,6 +415,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     out.hi = in.hi;
     out.evaluations = in.evals;
     out.error = area > 0.0 ? in.err / area : 0.0;
+    out.unmetError = area > 0.0 ? in.unmet / area : 0.0;
     return out;
 }
 

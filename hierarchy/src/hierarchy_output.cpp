@@ -203,7 +203,9 @@ nlohmann::json HierarchyState::statsJson() const {
         {"by_visibility", {{"none", byVis[0]}, {"partial", byVis[1]}, {"full", byVis[2]}}},
         {"evaluated", evaluations},
         {"shaft_tests", shaftTests},
-        {"shaft_culled", shaftCulled}};
+        {"shaft_culled", shaftCulled},
+        {"quadrature_deepened", quadratureDeepened},
+        {"quadrature_refined", quadratureRefined}};
     if (opts.basis != ElementBasis::Constant)
         j["links"]["coupling_blocks_reused"] = couplingCache.reused;
     if (opts.contactSplit) j["contact_splits"] = contactSplits;

@@ -56,6 +56,13 @@ Vec3 limitSlope(Vec3 g, std::span<const Vec3> poly, Vec3 c, double F) {
     return reach > cap ? g * (cap / reach) : g;
 }
 
+/// The deepest adaptive quadrature of an accepted link whose estimate
+/// exceeds its tolerance at the depth the options ask for. Along a contact
+/// edge the cells at depth d number 2^d, so a deeper rule costs that much
+/// more, on a few links: 751 of the Cornell box's 111k evaluated, 33 of them
+/// still over it at 12 levels and refined.
+constexpr int kMaxQuadratureDepth = 12;
+
 struct Scratch {
     std::vector<Vec3> R, S;
     Shaft shaft;
@@ -67,6 +74,7 @@ struct Scratch {
     ClusterScratch cluster;
     double embreeSeconds = 0.0, evalSeconds = 0.0;
     std::uint64_t shaftTests = 0, shaftCulled = 0, evaluations = 0;
+    std::uint64_t quadratureDeepened = 0, quadratureRefined = 0;
 };
 
 /// n stratified, jittered points on convex polygon `poly`: a k x m grid on
@@ -312,16 +320,33 @@ struct Evaluator {
         // the smaller element (the kernel is smoother over it).
         double F = 0.0;
         if (frac > 0.0) {
-            if (overP) {
-                F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth,
-                                      &bp)
-                        .mean;
-            } else {
-                F = elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, o.quadratureDepth,
-                                      &bq)
-                        .mean *
-                    Aq / Ap;
+            auto quadrature = [&](int depth) {
+                return overP ? elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, depth,
+                                                 &bp)
+                             : elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, depth,
+                                                 &bq);
+            };
+            ElementFormFactor r = quadrature(o.quadratureDepth);
+            // The allowance: the tolerance relative to the link's own F.
+            // Where the depth stopped the splitting before the estimate met
+            // it (a contact, where the kernel is singular along the shared
+            // edge), the error can be a tenth of F (patch 13 to 0 of the
+            // Cornell box): integrate deeper, then refine the link; a link
+            // that neither may refine keeps its estimate.
+            auto over = [&](const ElementFormFactor& f) {
+                return f.unmetError > o.quadratureTolerance * f.mean;
+            };
+            if (over(r) && o.quadratureDepth > 0) {
+                ++sc.quadratureDeepened;
+                const int deepest = std::max(kMaxQuadratureDepth, o.quadratureDepth);
+                for (int depth = o.quadratureDepth + 2; over(r) && depth <= deepest; depth += 2)
+                    r = quadrature(depth);
+                if (over(r)) {
+                    ++sc.quadratureRefined;
+                    if (refine(true)) return;
+                }
             }
+            F = overP ? r.mean : r.mean * Aq / Ap;
             F *= frac;
         }
         const double Fqp = F * Ap / Aq;
@@ -584,6 +609,8 @@ std::size_t HierarchyState::refinePass() {
         shaftTests += sc.shaftTests;
         shaftCulled += sc.shaftCulled;
         evaluations += sc.evaluations;
+        quadratureDeepened += sc.quadratureDeepened;
+        quadratureRefined += sc.quadratureRefined;
     }
     pairs = std::move(next);
     pairs.shrink_to_fit();

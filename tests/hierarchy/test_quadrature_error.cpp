@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "quadrature_reference.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,49 +21,9 @@
 
 using namespace hrad;
 using namespace hrad::hierarchy;
+using hrad::test::reference;
 
 namespace {
-
-/// Radon's seven-point rule on a triangle, exact for quintics.
-double radon(const LambertSource& src, Vec3 nr, Vec3 a, Vec3 b, Vec3 c) {
-    static const double s15 = std::sqrt(15.0);
-    const double a1 = (6.0 - s15) / 21.0, b1 = (9.0 + 2.0 * s15) / 21.0;
-    const double a2 = (6.0 + s15) / 21.0, b2 = (9.0 - 2.0 * s15) / 21.0;
-    const double w0 = 9.0 / 40.0, w1 = (155.0 - s15) / 1200.0, w2 = (155.0 + s15) / 1200.0;
-    const Vec3 p[7] = {(a + b + c) / 3.0,          a1 * a + a1 * b + b1 * c,
-                       a1 * a + b1 * b + a1 * c,   b1 * a + a1 * b + a1 * c,
-                       a2 * a + a2 * b + b2 * c,   a2 * a + b2 * b + a2 * c,
-                       b2 * a + a2 * b + a2 * c};
-    double f[7];
-    lambertFormFactors(src, p, 7, nr, f);
-    const double area = 0.5 * glm::length(glm::cross(b - a, c - a));
-    return area * (w0 * f[0] + w1 * (f[1] + f[2] + f[3]) + w2 * (f[4] + f[5] + f[6]));
-}
-
-double refTri(const LambertSource& src, Vec3 nr, Vec3 a, Vec3 b, Vec3 c, double est, double tol,
-              int depth) {
-    const Vec3 ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
-    const Vec3 k[4][3] = {{a, ab, ca}, {ab, b, bc}, {ca, bc, c}, {ab, bc, ca}};
-    double e[4], sum = 0.0;
-    for (int i = 0; i < 4; ++i) sum += e[i] = radon(src, nr, k[i][0], k[i][1], k[i][2]);
-    if (depth >= 3 && (std::abs(sum - est) <= tol || depth >= 11)) return sum;
-    double t = 0.0;
-    for (int i = 0; i < 4; ++i)
-        t += refTri(src, nr, k[i][0], k[i][1], k[i][2], e[i], 0.5 * tol, depth + 1);
-    return t;
-}
-
-/// The area-averaged unoccluded factor from convex receiver r to source s.
-double reference(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s, Vec3 ns, double scale) {
-    const LambertSource src(s, ns);
-    double total = 0.0, area = 0.0;
-    for (std::size_t i = 1; i + 1 < r.size(); ++i) {
-        area += 0.5 * glm::length(glm::cross(r[i] - r[0], r[i + 1] - r[0]));
-        const double est = radon(src, nr, r[0], r[i], r[i + 1]);
-        total += refTri(src, nr, r[0], r[i], r[i + 1], est, 1e-9 * scale, 0);
-    }
-    return total / area;
-}
 
 struct Check {
     int links = 0, outside = 0;

@@ -40,6 +40,11 @@ struct ElementFormFactor {
     /// Estimated absolute error of `mean` (0 for the base rule alone,
     /// maxDepth = 0, which estimates nothing).
     double error = 0.0;
+    /// The part of `error` from cells where maxDepth stopped the splitting
+    /// before their estimate met their share of the tolerance (0 where the
+    /// rule converged everywhere): a contact, where the kernel is singular
+    /// along the shared edge, or a source next to the receiver.
+    double unmetError = 0.0;
     /// Least-squares gradient of F(x) over the receiver (in its plane, world
     /// coordinates) from the corner and centre samples: the linear part of the
     /// kernel that hierarchical push-down can carry to sub-elements.

@@ -140,7 +140,10 @@ struct HierarchicalOptions {
     /// Default on.
     bool shaftCulling = true;
     /// Most levels of adaptive splitting of the receiver in the quadrature of
-    /// a link's form factor (see element_form_factor.h). Default 6.
+    /// a link's form factor (see element_form_factor.h). An accepted link
+    /// whose estimate is still above its tolerance there (a contact) is
+    /// integrated deeper, up to 12 levels, and then refined if it may split.
+    /// Default 6.
     int quadratureDepth = 6;
     /// Relative tolerance of that adaptive quadrature's estimated error.
     /// Default 1e-3: the estimate holds on sampled links of the Cornell box
@@ -318,7 +321,8 @@ void HierarchicalOptions::fields(V&& v) {
       within({.name = "quadrature-depth",
               .group = hi,
               .doc = "Most levels of adaptive receiver splitting in a link's form-factor "
-                     "quadrature"},
+                     "quadrature; a link still above its tolerance there is integrated deeper "
+                     "(up to 12 levels), then refined"},
              0, 20));
     v(quadratureTolerance,
       positive({.name = "quadrature-tolerance",
