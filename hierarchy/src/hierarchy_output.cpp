@@ -225,7 +225,7 @@ nlohmann::json HierarchyState::statsJson() const {
     }
     j["rays"] = rays;
     // The interactions (kept for the next pass) and the directed links.
-    const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(Interaction);
+    const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(StoredInteraction);
     j["memory"] = {
         {"peak_bytes", peakMemoryBytes()},
         {"link_bytes", linkBytes},

@@ -26,7 +26,7 @@ void LinkSet::reserve(std::size_t n) {
     coupling.reserve(n * std::size_t(couplingSize));
 }
 
-void LinkSet::sortByReceiver(int elements) {
+void LinkSet::sortByReceiver(int elements, std::vector<std::uint32_t>* position) {
     const std::size_t n = size();
     offset.assign(std::size_t(elements) + 1, 0);
     for (std::int32_t r : receiver) {
@@ -37,6 +37,10 @@ void LinkSet::sortByReceiver(int elements) {
     std::vector<std::uint32_t> pos(offset.begin(), offset.end() - 1);
     std::vector<std::uint32_t> order(n);
     for (std::size_t i = 0; i < n; ++i) order[pos[receiver[i]]++] = std::uint32_t(i);
+    if (position) {
+        position->resize(n);
+        for (std::size_t i = 0; i < n; ++i) (*position)[order[i]] = std::uint32_t(i);
+    }
     auto permute = [&](auto& v) {
         auto copy = v;
         for (std::size_t i = 0; i < n; ++i) v[i] = copy[order[i]];

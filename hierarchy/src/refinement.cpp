@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <numeric>
 
@@ -461,28 +462,87 @@ std::vector<Interaction> HierarchyState::initialCandidatePairs() const {
     return pairs0;
 }
 
-void HierarchyState::expandLinks() {
+void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
     LinkSet L;
     L.couplingSize = links.couplingSize;
     std::size_t n = 0;
-    for (const Interaction& c : pairs) n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
+    for (const Interaction& c : accepted)
+        n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
     L.reserve(n);
     withBasis(opts, [&](auto basis) {
         using Basis = decltype(basis);
         std::vector<float> blocks;
-        Basis::couplePairs(*this, pairs, blocks);
+        Basis::couplePairs(*this, accepted, blocks);
         const std::size_t m = std::size_t(L.couplingSize);
-        for (std::size_t i = 0; i < pairs.size(); ++i) {
-            const Interaction& c = pairs[i];
+        for (std::size_t i = 0; i < accepted.size(); ++i) {
+            const Interaction& c = accepted[i];
             const double apq = tree.area(c.p) / tree.area(c.q);
             const float* k = blocks.empty() ? nullptr : blocks.data() + i * m;
-            if (gathers(c.p)) Basis::expand(L, c, true, apq, k);
-            if (gathers(c.q)) Basis::expand(L, c, false, apq, k);
+            // A pair kept from an earlier pass has its links already, made
+            // by the same expansion of the same pair.
+            if (gathers(c.p)) {
+                if (c.linkP != Interaction::kNoLink)
+                    L.pushCopy(links, c.linkP);
+                else
+                    Basis::expand(L, c, true, apq, k);
+            }
+            if (gathers(c.q)) {
+                if (c.linkQ != Interaction::kNoLink)
+                    L.pushCopy(links, c.linkQ);
+                else
+                    Basis::expand(L, c, false, apq, k);
+            }
         }
-        couplingCache.store(pairs, std::move(blocks));
+        couplingCache.store(accepted, std::move(blocks));
     });
-    L.sortByReceiver(tree.size());
+    std::vector<std::uint32_t> position;
+    L.sortByReceiver(tree.size(), &position);
     links = std::move(L);
+    pairs.clear();
+    pairs.shrink_to_fit();
+    pairs.reserve(accepted.size());
+    std::size_t k = 0;
+    for (const Interaction& c : accepted) {
+        StoredInteraction s;
+        s.p = c.p;
+        s.q = c.q;
+        s.toP = gathers(c.p) ? position[k++] : std::bit_cast<std::uint32_t>(c.F);
+        if (gathers(c.q)) s.toQ = position[k++];
+        s.vis = c.vis;
+        s.shaftEmpty = c.shaftEmpty;
+        pairs.push_back(s);
+    }
+    std::vector<Interaction>().swap(accepted);
+}
+
+std::vector<Interaction> HierarchyState::restorePairs() const {
+    std::vector<Interaction> out(pairs.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                          for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                              const StoredInteraction& s = pairs[i];
+                              Interaction& c = out[i];
+                              c.p = s.p;
+                              c.q = s.q;
+                              c.vis = s.vis;
+                              c.shaftEmpty = s.shaftEmpty;
+                              c.evaluated = 1;
+                              if (gathers(c.p)) {
+                                  c.linkP = s.toP;
+                                  c.F = links.formFactor[s.toP];
+                                  c.loP = links.lower[s.toP];
+                                  c.hiP = links.upper[s.toP];
+                              } else {
+                                  c.F = std::bit_cast<float>(s.toP);
+                              }
+                              if (gathers(c.q)) {
+                                  c.linkQ = s.toQ;
+                                  c.loQ = links.lower[s.toQ];
+                                  c.hiQ = links.upper[s.toQ];
+                              }
+                          }
+                      });
+    return out;
 }
 
 std::size_t HierarchyState::refinePass() {
@@ -496,11 +556,12 @@ std::size_t HierarchyState::refinePass() {
         active = initialCandidatePairs();
         initialCandidates = active.size();
     } else {
-        active = pairs;
+        active = restorePairs();
+        pairs = {};
     }
 
     std::vector<Interaction> next;
-    next.reserve(pairs.size() + active.size() / 2);
+    next.reserve((initial ? 0 : active.size()) + active.size() / 2);
     std::size_t splits = 0;
     tbb::enumerable_thread_specific<Scratch> scratch;
     std::vector<LinkDecision> dec;
@@ -612,9 +673,7 @@ std::size_t HierarchyState::refinePass() {
         quadratureDeepened += sc.quadratureDeepened;
         quadratureRefined += sc.quadratureRefined;
     }
-    pairs = std::move(next);
-    pairs.shrink_to_fit();
-    expandLinks();
+    expandLinks(std::move(next));
     prepareClusterLinks();
     buildPatchElements();
     linked = true;

@@ -38,6 +38,25 @@ struct Interaction {
     /// The shaft of this pair or of an ancestor pair held no other patch:
     /// nor does this pair's, which lies inside it (refinement.cpp).
     std::uint8_t shaftEmpty = 0;
+    /// A pair kept from an earlier pass: its directed links received by p
+    /// and by q in HierarchyState::links (kNoLink where that side does not
+    /// gather), copied when the links are expanded again. Its gradients are
+    /// not restored (the links hold their coupling).
+    std::uint32_t linkP = kNoLink, linkQ = kNoLink;
+    static constexpr std::uint32_t kNoLink = 0xffffffffu;
+};
+
+/// An interaction kept between refinement passes, stored once: its F,
+/// ranges and coupling are those of its directed links in
+/// HierarchyState::links, which it indexes. 20 bytes, 10 per directed link,
+/// where a whole Interaction would repeat 48.
+struct StoredInteraction {
+    std::int32_t p = -1, q = -1;
+    /// The link received by p; where p does not gather, the bits of F_pq
+    /// (which no link holds exactly: q's link has F_qp in single precision).
+    std::uint32_t toP = 0;
+    std::uint32_t toQ = 0;  ///< the link received by q, where q gathers
+    std::uint8_t vis = 0, shaftEmpty = 0;
 };
 
 /// SplitBoth: a cluster's link with itself opens into the links among its
@@ -69,7 +88,7 @@ struct HierarchyState {
     PatchBvh bvh;
     /// The refined interactions (persist between passes) and the directed
     /// links expanded from them, sorted by receiver, that the solve reads.
-    std::vector<Interaction> pairs;
+    std::vector<StoredInteraction> pairs;
     LinkSet links;
     /// The coupling blocks of the last expanded pairs, by (p, q) in key
     /// order: a Galerkin basis reuses those of the pairs that survive a
@@ -214,7 +233,11 @@ struct HierarchyState {
     bool gathers(int e) const {
         return maxComponent(reflectance(e)) > 0.0 || maxComponent(emission(e)) > 0.0;
     }
-    void expandLinks();
+    /// The directed links of `accepted` (the pairs a pass accepted, in
+    /// order) into `links`, sorted by receiver, and `accepted` into `pairs`.
+    void expandLinks(std::vector<Interaction>&& accepted);
+    /// `pairs` as Interactions, F and ranges from their links.
+    std::vector<Interaction> restorePairs() const;
     bool boundsCurrent = false;  ///< Blo / Bhi solved over the current links
     bool canSplit(int e) const { return tree.area(e) > minArea && tree.level(e) < 250; }
     /// Split the larger of p and q that may still be split (Hanrahan et al.:

@@ -51,8 +51,14 @@ struct LinkSet {
     const float* couplingOf(std::size_t l) const {
         return coupling.data() + l * std::size_t(couplingSize);
     }
-    /// Stable counting sort by receiver; builds `offset` for `elements` elements.
-    void sortByReceiver(int elements);
+    /// Stable counting sort by receiver; builds `offset` for `elements`
+    /// elements. `position`, if given, gets each link's new index by its old.
+    void sortByReceiver(int elements, std::vector<std::uint32_t>* position = nullptr);
+    /// Appends link l of `other` (same couplingSize) as it is.
+    void pushCopy(const LinkSet& other, std::size_t l) {
+        push(other.receiver[l], other.source[l], other.formFactor[l], other.lower[l],
+             other.upper[l], other.visibility[l], couplingSize ? other.couplingOf(l) : nullptr);
+    }
     /// Bytes held (capacity of every array, offsets included).
     std::size_t bytes() const;
 };
