@@ -469,6 +469,9 @@ void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
     for (const Interaction& c : accepted)
         n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
     L.reserve(n);
+    // The stored pairs, with their links' indices before the sort.
+    std::vector<StoredInteraction> stored;
+    stored.reserve(accepted.size());
     withBasis(opts, [&](auto basis) {
         using Basis = decltype(basis);
         std::vector<float> blocks;
@@ -478,41 +481,42 @@ void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
             const Interaction& c = accepted[i];
             const double apq = tree.area(c.p) / tree.area(c.q);
             const float* k = blocks.empty() ? nullptr : blocks.data() + i * m;
+            StoredInteraction s;
+            s.p = c.p;
+            s.q = c.q;
+            s.vis = c.vis;
+            s.shaftEmpty = c.shaftEmpty;
+            s.toP = std::bit_cast<std::uint32_t>(c.F);
             // A pair kept from an earlier pass has its links already, made
             // by the same expansion of the same pair.
             if (gathers(c.p)) {
+                s.toP = std::uint32_t(L.size());
                 if (c.linkP != Interaction::kNoLink)
                     L.pushCopy(links, c.linkP);
                 else
                     Basis::expand(L, c, true, apq, k);
             }
             if (gathers(c.q)) {
+                s.toQ = std::uint32_t(L.size());
                 if (c.linkQ != Interaction::kNoLink)
                     L.pushCopy(links, c.linkQ);
                 else
                     Basis::expand(L, c, false, apq, k);
             }
+            stored.push_back(s);
         }
         couplingCache.store(accepted, std::move(blocks));
     });
+    std::vector<Interaction>().swap(accepted);
+    links = LinkSet{};
     std::vector<std::uint32_t> position;
     L.sortByReceiver(tree.size(), &position);
     links = std::move(L);
-    pairs.clear();
-    pairs.shrink_to_fit();
-    pairs.reserve(accepted.size());
-    std::size_t k = 0;
-    for (const Interaction& c : accepted) {
-        StoredInteraction s;
-        s.p = c.p;
-        s.q = c.q;
-        s.toP = gathers(c.p) ? position[k++] : std::bit_cast<std::uint32_t>(c.F);
-        if (gathers(c.q)) s.toQ = position[k++];
-        s.vis = c.vis;
-        s.shaftEmpty = c.shaftEmpty;
-        pairs.push_back(s);
+    for (StoredInteraction& s : stored) {
+        if (gathers(s.p)) s.toP = position[s.toP];
+        if (gathers(s.q)) s.toQ = position[s.toQ];
     }
-    std::vector<Interaction>().swap(accepted);
+    pairs = std::move(stored);
 }
 
 std::vector<Interaction> HierarchyState::restorePairs() const {
