@@ -219,7 +219,9 @@ nlohmann::json HierarchyState::statsJson() const {
         {"by_visibility", {{"none", byVis[0]}, {"partial", byVis[1]}, {"full", byVis[2]}}},
         {"evaluated", evaluations},
         {"shaft_tests", shaftTests},
-        {"shaft_culled", shaftCulled}};
+        {"shaft_culled", shaftCulled},
+        {"quadrature_deepened", quadratureDeepened},
+        {"quadrature_refined", quadratureRefined}};
     if (opts.basis != ElementBasis::Constant)
         j["links"]["coupling_blocks_reused"] = couplingCache.reused;
     if (opts.contactSplit) {
@@ -243,7 +245,7 @@ nlohmann::json HierarchyState::statsJson() const {
     }
     j["rays"] = rays;
     // The interactions (kept for the next pass) and the directed links.
-    const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(Interaction);
+    const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(StoredInteraction);
     j["memory"] = {
         {"peak_bytes", peakMemoryBytes()},
         {"link_bytes", linkBytes},

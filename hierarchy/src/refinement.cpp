@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <numeric>
 #include <type_traits>
@@ -57,6 +58,13 @@ Vec3 limitSlope(Vec3 g, std::span<const Vec3> poly, Vec3 c, double F) {
     return reach > cap ? g * (cap / reach) : g;
 }
 
+/// The deepest adaptive quadrature of an accepted link whose estimate
+/// exceeds its tolerance at the depth the options ask for. Along a contact
+/// edge the cells at depth d number 2^d, so a deeper rule costs that much
+/// more, on a few links: 751 of the Cornell box's 111k evaluated, 33 of them
+/// still over it at 12 levels and refined.
+constexpr int kMaxQuadratureDepth = 12;
+
 struct Scratch {
     std::vector<Vec3> R, S;
     Shaft shaft;
@@ -68,6 +76,7 @@ struct Scratch {
     ClusterScratch cluster;
     double embreeSeconds = 0.0, evalSeconds = 0.0;
     std::uint64_t shaftTests = 0, shaftCulled = 0, evaluations = 0;
+    std::uint64_t quadratureDeepened = 0, quadratureRefined = 0;
 };
 
 /// n stratified, jittered points on convex polygon `poly`: a k x m grid on
@@ -319,16 +328,33 @@ struct Evaluator {
         // the smaller element (the kernel is smoother over it).
         double F = 0.0;
         if (frac > 0.0) {
-            if (overP) {
-                F = elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, o.quadratureDepth,
-                                      &bp)
-                        .mean;
-            } else {
-                F = elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, o.quadratureDepth,
-                                      &bq)
-                        .mean *
-                    Aq / Ap;
+            auto quadrature = [&](int depth) {
+                return overP ? elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, depth,
+                                                 &bp)
+                             : elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, depth,
+                                                 &bq);
+            };
+            ElementFormFactor r = quadrature(o.quadratureDepth);
+            // The allowance: the tolerance relative to the link's own F.
+            // Where the depth stopped the splitting before the estimate met
+            // it (a contact, where the kernel is singular along the shared
+            // edge), the error can be a tenth of F (patch 13 to 0 of the
+            // Cornell box): integrate deeper, then refine the link; a link
+            // that neither may refine keeps its estimate.
+            auto over = [&](const ElementFormFactor& f) {
+                return f.unmetError > o.quadratureTolerance * f.mean;
+            };
+            if (over(r) && o.quadratureDepth > 0) {
+                ++sc.quadratureDeepened;
+                const int deepest = std::max(kMaxQuadratureDepth, o.quadratureDepth);
+                for (int depth = o.quadratureDepth + 2; over(r) && depth <= deepest; depth += 2)
+                    r = quadrature(depth);
+                if (over(r)) {
+                    ++sc.quadratureRefined;
+                    if (refine(true)) return;
+                }
             }
+            F = overP ? r.mean : r.mean * Aq / Ap;
             F *= frac;
         }
         const double Fqp = F * Ap / Aq;
@@ -452,28 +478,91 @@ std::vector<Interaction> HierarchyState::initialCandidatePairs() const {
     return pairs0;
 }
 
-void HierarchyState::expandLinks() {
+void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
     LinkSet L;
     L.couplingSize = links.couplingSize;
     std::size_t n = 0;
-    for (const Interaction& c : pairs) n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
+    for (const Interaction& c : accepted)
+        n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
     L.reserve(n);
+    // The stored pairs, with their links' indices before the sort.
+    std::vector<StoredInteraction> stored;
+    stored.reserve(accepted.size());
     withBasis(opts, [&](auto basis) {
         using Basis = decltype(basis);
         std::vector<float> blocks;
-        Basis::couplePairs(*this, pairs, blocks);
+        Basis::couplePairs(*this, accepted, blocks);
         const std::size_t m = std::size_t(L.couplingSize);
-        for (std::size_t i = 0; i < pairs.size(); ++i) {
-            const Interaction& c = pairs[i];
+        for (std::size_t i = 0; i < accepted.size(); ++i) {
+            const Interaction& c = accepted[i];
             const double apq = tree.area(c.p) / tree.area(c.q);
             const float* k = blocks.empty() ? nullptr : blocks.data() + i * m;
-            if (gathers(c.p)) Basis::expand(L, c, true, apq, k);
-            if (gathers(c.q)) Basis::expand(L, c, false, apq, k);
+            StoredInteraction s;
+            s.p = c.p;
+            s.q = c.q;
+            s.vis = c.vis;
+            s.shaftEmpty = c.shaftEmpty;
+            s.toP = std::bit_cast<std::uint32_t>(c.F);
+            // A pair kept from an earlier pass has its links already, made
+            // by the same expansion of the same pair.
+            if (gathers(c.p)) {
+                s.toP = std::uint32_t(L.size());
+                if (c.linkP != Interaction::kNoLink)
+                    L.pushCopy(links, c.linkP);
+                else
+                    Basis::expand(L, c, true, apq, k);
+            }
+            if (gathers(c.q)) {
+                s.toQ = std::uint32_t(L.size());
+                if (c.linkQ != Interaction::kNoLink)
+                    L.pushCopy(links, c.linkQ);
+                else
+                    Basis::expand(L, c, false, apq, k);
+            }
+            stored.push_back(s);
         }
-        couplingCache.store(pairs, std::move(blocks));
+        couplingCache.store(accepted, std::move(blocks));
     });
-    L.sortByReceiver(tree.size());
+    std::vector<Interaction>().swap(accepted);
+    links = LinkSet{};
+    std::vector<std::uint32_t> position;
+    L.sortByReceiver(tree.size(), &position);
     links = std::move(L);
+    for (StoredInteraction& s : stored) {
+        if (gathers(s.p)) s.toP = position[s.toP];
+        if (gathers(s.q)) s.toQ = position[s.toQ];
+    }
+    pairs = std::move(stored);
+}
+
+std::vector<Interaction> HierarchyState::restorePairs() const {
+    std::vector<Interaction> out(pairs.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                          for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                              const StoredInteraction& s = pairs[i];
+                              Interaction& c = out[i];
+                              c.p = s.p;
+                              c.q = s.q;
+                              c.vis = s.vis;
+                              c.shaftEmpty = s.shaftEmpty;
+                              c.evaluated = 1;
+                              if (gathers(c.p)) {
+                                  c.linkP = s.toP;
+                                  c.F = links.formFactor[s.toP];
+                                  c.loP = links.lower[s.toP];
+                                  c.hiP = links.upper[s.toP];
+                              } else {
+                                  c.F = std::bit_cast<float>(s.toP);
+                              }
+                              if (gathers(c.q)) {
+                                  c.linkQ = s.toQ;
+                                  c.loQ = links.lower[s.toQ];
+                                  c.hiQ = links.upper[s.toQ];
+                              }
+                          }
+                      });
+    return out;
 }
 
 std::size_t HierarchyState::refinePass() {
@@ -487,11 +576,12 @@ std::size_t HierarchyState::refinePass() {
         active = initialCandidatePairs();
         initialCandidates = active.size();
     } else {
-        active = pairs;
+        active = restorePairs();
+        pairs = {};
     }
 
     std::vector<Interaction> next;
-    next.reserve(pairs.size() + active.size() / 2);
+    next.reserve((initial ? 0 : active.size()) + active.size() / 2);
     std::size_t splits = 0;
     tbb::enumerable_thread_specific<Scratch> scratch;
     std::vector<LinkDecision> dec;
@@ -600,10 +690,10 @@ std::size_t HierarchyState::refinePass() {
         shaftTests += sc.shaftTests;
         shaftCulled += sc.shaftCulled;
         evaluations += sc.evaluations;
+        quadratureDeepened += sc.quadratureDeepened;
+        quadratureRefined += sc.quadratureRefined;
     }
-    pairs = std::move(next);
-    pairs.shrink_to_fit();
-    expandLinks();
+    expandLinks(std::move(next));
     prepareClusterLinks();
     buildPatchElements();
     linked = true;
