@@ -604,7 +604,17 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         h += (c.F * visible) * c.b;
         // What the source's mean misses where its radiosity varies, from
         // the first moments of the solve's B (source_moments.h).
-        if (c.full && !c.cluster) h += sourceMomentIrradiance(st, s, x, n, st.frame(s).n, c.F);
+        if (c.full && !c.cluster) {
+            // With `sourceB`, the solve's moments scaled to the source's
+            // mean here: c.b over the same value of the solve.
+            Color scale(1.0);
+            if (!sourceB.empty()) {
+                const Color ref = reflectedOnly ? st.B[s] - st.emission(s) : st.B[s];
+                for (int k = 0; k < 3; ++k)
+                    scale[k] = ref[k] > 0.0 ? std::max(c.b[k], 0.0) / ref[k] : 0.0;
+            }
+            h += sourceMomentIrradiance(st, s, x, n, st.frame(s).n, c.F, scale);
+        }
     }
     // Links received by the clusters above the patch reach x as they reach
     // the patch in the solve (HierarchyState::clusterIrradiance): by the

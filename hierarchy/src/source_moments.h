@@ -24,8 +24,18 @@ namespace hrad::hierarchy {
 /// the source's normal, turned towards x here (a two-sided source). Each
 /// channel is clamped so that F B + term stays within F [B_min, B_max] of
 /// the source, a bound the expansion cannot break however near x lies.
+///
+/// `scale`: where the gather takes another mean b for the source than the
+/// solve's B (HierarchicalSolver::gatherAt's `sourceB`, the final gather's
+/// second pass), the source is taken as the solve's radiosity scaled to that
+/// mean, channel by channel: scale = b / B, which scales the moments and
+/// the range alike, so that F b + term stays within F scale [B_min, B_max],
+/// never below zero. Without it the solve's moments and range go with a
+/// mean they do not belong to: a source the first pass found five times
+/// darker than the solve kept the solve's (negative) term, and its receiver
+/// gathered negative irradiance.
 inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec3 n, Vec3 sn,
-                                    double F) {
+                                    double F, Color scale = Color(1.0)) {
     // The linear push keeps first moments in coefB, a Galerkin basis its
     // coefficients, the constant basis nothing.
     const bool galerkin = st.opts.basis != ElementBasis::Constant;
@@ -55,7 +65,8 @@ inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec
     Color term = (A * glm::dot(g, f.u)) * m[0] + (A * glm::dot(g, f.v)) * m[1];
     const Color& B = st.B[s];
     for (int c = 0; c < 3; ++c)
-        term[c] = std::clamp(term[c], F * (st.Bmin[s][c] - B[c]), F * (st.Bmax[s][c] - B[c]));
+        term[c] = scale[c] * std::clamp(term[c], F * (st.Bmin[s][c] - B[c]),
+                                        F * (st.Bmax[s][c] - B[c]));
     return term;
 }
 
