@@ -221,7 +221,8 @@ nlohmann::json HierarchyState::statsJson() const {
         {"shaft_tests", shaftTests},
         {"shaft_culled", shaftCulled},
         {"quadrature_deepened", quadratureDeepened},
-        {"quadrature_refined", quadratureRefined}};
+        {"quadrature_refined", quadratureRefined},
+        {"quadrature_kept", quadratureKept}};
     if (opts.basis != ElementBasis::Constant)
         j["links"]["coupling_blocks_reused"] = couplingCache.reused;
     if (opts.contactSplit) {

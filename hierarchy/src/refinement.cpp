@@ -62,7 +62,7 @@ Vec3 limitSlope(Vec3 g, std::span<const Vec3> poly, Vec3 c, double F) {
 /// exceeds its tolerance at the depth the options ask for. Along a contact
 /// edge the cells at depth d number 2^d, so a deeper rule costs that much
 /// more, on a few links: 751 of the Cornell box's 111k evaluated, 33 of them
-/// still over it at 12 levels and refined.
+/// still over it at 12 levels.
 constexpr int kMaxQuadratureDepth = 12;
 
 struct Scratch {
@@ -76,7 +76,7 @@ struct Scratch {
     ClusterScratch cluster;
     double embreeSeconds = 0.0, evalSeconds = 0.0;
     std::uint64_t shaftTests = 0, shaftCulled = 0, evaluations = 0;
-    std::uint64_t quadratureDeepened = 0, quadratureRefined = 0;
+    std::uint64_t quadratureDeepened = 0, quadratureRefined = 0, quadratureKept = 0;
 };
 
 /// n stratified, jittered points on convex polygon `poly`: a k x m grid on
@@ -339,10 +339,33 @@ struct Evaluator {
             // Where the depth stopped the splitting before the estimate met
             // it (a contact, where the kernel is singular along the shared
             // edge), the error can be a tenth of F (patch 13 to 0 of the
-            // Cornell box): integrate deeper, then refine the link; a link
-            // that neither may refine keeps its estimate.
+            // Cornell box): integrate deeper. A link still over it there is
+            // refined only where the unmet error matters at the oracle's
+            // tolerance (unmetMatters); a link that neither may refine keeps
+            // its estimate. Along a contact the kernel's singularity looks
+            // the same at every scale, so the children of such a link are
+            // over again: on the furnished room, refining every one of them
+            // cost 1.3x the CPU of the whole hierarchical solve, and no
+            // link of it or of the Cornell box carried an unmet error that
+            // the oracle would refine for.
             auto over = [&](const ElementFormFactor& f) {
                 return f.unmetError > o.quadratureTolerance * f.mean;
+            };
+            // Would the oracle refine a link that carried no more than the
+            // unmet error (at the link's visible fraction)? Then that error
+            // matters at the oracle's tolerance and the link is refined;
+            // else it keeps its estimate.
+            auto unmetMatters = [&](const ElementFormFactor& f) {
+                const double u = overP ? f.unmetError : f.unmetError * Aq / Ap;  // F_pq units
+                LinkContext y = x;
+                y.Fest = u;
+                y.ploLo = y.qloLo = y.loP = y.loQ = 0.0;
+                y.ploHi = u;
+                y.qloHi = u * Ap / Aq;
+                y.hiP = u * frac;
+                y.hiQ = u * frac * Ap / Aq;
+                return O::refineOnEstimate(y) || O::refineBeforeVisibility(y) ||
+                       O::refineAfterVisibility(y);
             };
             if (over(r) && o.quadratureDepth > 0) {
                 ++sc.quadratureDeepened;
@@ -350,8 +373,12 @@ struct Evaluator {
                 for (int depth = o.quadratureDepth + 2; over(r) && depth <= deepest; depth += 2)
                     r = quadrature(depth);
                 if (over(r)) {
-                    ++sc.quadratureRefined;
-                    if (refine(true)) return;
+                    if (!unmetMatters(r)) {
+                        ++sc.quadratureKept;
+                    } else {
+                        ++sc.quadratureRefined;
+                        if (refine(true)) return;
+                    }
                 }
             }
             F = overP ? r.mean : r.mean * Aq / Ap;
@@ -692,6 +719,7 @@ std::size_t HierarchyState::refinePass() {
         evaluations += sc.evaluations;
         quadratureDeepened += sc.quadratureDeepened;
         quadratureRefined += sc.quadratureRefined;
+        quadratureKept += sc.quadratureKept;
     }
     expandLinks(std::move(next));
     prepareClusterLinks();

@@ -356,7 +356,8 @@ void HierarchicalOptions::fields(V&& v) {
               .group = hi,
               .doc = "Most levels of adaptive receiver splitting in a link's form-factor "
                      "quadrature; a link still above its tolerance there is integrated deeper "
-                     "(up to 12 levels), then refined"},
+                     "(up to 12 levels), then refined where the error left matters at the "
+                     "oracle's tolerance"},
              0, 20));
     v(quadratureTolerance,
       positive({.name = "quadrature-tolerance",

@@ -226,8 +226,10 @@ struct HierarchyState {
     std::uint64_t rays = 0, shaftTests = 0, shaftCulled = 0, evaluations = 0;
     /// Accepted links whose quadrature estimate exceeded the tolerance at
     /// the options' depth (integrated deeper), and of those the ones still
-    /// over it at the deepest (refined if they may split).
-    std::uint64_t quadratureDeepened = 0, quadratureRefined = 0;
+    /// over it at the deepest: refined (if they may split) where the unmet
+    /// error matters at the oracle's tolerance, else kept with their
+    /// estimate.
+    std::uint64_t quadratureDeepened = 0, quadratureRefined = 0, quadratureKept = 0;
     double refineSeconds = 0.0, solveSeconds = 0.0, embreeSeconds = 0.0, evalSeconds = 0.0;
     int passes = 0, iterations = 0, boundsIterations = 0;
     double lastChange = 0.0;
