@@ -41,6 +41,25 @@ struct Interaction {
     /// The shaft of this pair or of an ancestor pair held no other patch:
     /// nor does this pair's, which lies inside it (refinement.cpp).
     std::uint8_t shaftEmpty = 0;
+    /// A pair kept from an earlier pass: its directed links received by p
+    /// and by q in HierarchyState::links (kNoLink where that side does not
+    /// gather), copied when the links are expanded again. Its gradients are
+    /// not restored (the links hold their coupling).
+    std::uint32_t linkP = kNoLink, linkQ = kNoLink;
+    static constexpr std::uint32_t kNoLink = 0xffffffffu;
+};
+
+/// An interaction kept between refinement passes, stored once: its F,
+/// ranges and coupling are those of its directed links in
+/// HierarchyState::links, which it indexes. 20 bytes, 10 per directed link,
+/// where a whole Interaction would repeat 48.
+struct StoredInteraction {
+    std::int32_t p = -1, q = -1;
+    /// The link received by p; where p does not gather, the bits of F_pq
+    /// (which no link holds exactly: q's link has F_qp in single precision).
+    std::uint32_t toP = 0;
+    std::uint32_t toQ = 0;  ///< the link received by q, where q gathers
+    std::uint8_t vis = 0, shaftEmpty = 0;
 };
 
 /// SplitBoth: a cluster's link with itself opens into the links among its
@@ -72,7 +91,7 @@ struct HierarchyState {
     PatchBvh bvh;
     /// The refined interactions (persist between passes) and the directed
     /// links expanded from them, sorted by receiver, that the solve reads.
-    std::vector<Interaction> pairs;
+    std::vector<StoredInteraction> pairs;
     LinkSet links;
     /// The coupling blocks of the last expanded pairs, by (p, q) in key
     /// order: a Galerkin basis reuses those of the pairs that survive a
@@ -205,6 +224,12 @@ struct HierarchyState {
 
     // Counters.
     std::uint64_t rays = 0, shaftTests = 0, shaftCulled = 0, evaluations = 0;
+    /// Accepted links whose quadrature estimate exceeded the tolerance at
+    /// the options' depth (integrated deeper), and of those the ones still
+    /// over it at the deepest: refined (if they may split) where the unmet
+    /// error matters at the oracle's tolerance, else kept with their
+    /// estimate.
+    std::uint64_t quadratureDeepened = 0, quadratureRefined = 0, quadratureKept = 0;
     double refineSeconds = 0.0, solveSeconds = 0.0, embreeSeconds = 0.0, evalSeconds = 0.0;
     int passes = 0, iterations = 0, boundsIterations = 0;
     double lastChange = 0.0;
@@ -222,7 +247,11 @@ struct HierarchyState {
     bool gathers(int e) const {
         return maxComponent(reflectance(e)) > 0.0 || maxComponent(emission(e)) > 0.0;
     }
-    void expandLinks();
+    /// The directed links of `accepted` (the pairs a pass accepted, in
+    /// order) into `links`, sorted by receiver, and `accepted` into `pairs`.
+    void expandLinks(std::vector<Interaction>&& accepted);
+    /// `pairs` as Interactions, F and ranges from their links.
+    std::vector<Interaction> restorePairs() const;
     bool boundsCurrent = false;  ///< Blo / Bhi solved over the current links
     bool canSplit(int e) const { return tree.area(e) > minArea && tree.level(e) < 250; }
     /// Split the larger of p and q that may still be split (Hanrahan et al.:
