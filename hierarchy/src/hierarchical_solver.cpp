@@ -400,11 +400,12 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                                    std::span<const Color> sourceB, double sampledShare,
                                    int maxSampled, std::span<const double> linkFractions,
                                    std::span<const double> linkFactors,
-                                   int maxOpenedClusters) const {
+                                   int maxOpenedClusters, GatherCounts* counts) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
     const Vec3 n = st.scene.patches[patch].normal();
+    if (counts) counts->points += 1;
     std::vector<Vec3> poly, pts;
     std::vector<SegmentQuery> q;
     std::vector<std::uint8_t> blocked;
@@ -508,8 +509,12 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         sources.push_back({s, l, full, cluster, F, w, b});
     };
     std::size_t visited = 0;
-    for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
+    const int leaf = t.locate(patch, x);
+    for (int e = leaf; e >= 0; e = t.parent(e)) {
         if (e + 1 >= int(L.offset.size())) continue;
+        if (counts)
+            (e == leaf ? counts->linksAtLeaf : counts->linksAtAncestors) +=
+                L.offset[e + 1] - L.offset[e];
         for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++visited)
             collect(collect, L.source[l], l, L.visibility[l] == std::uint8_t(LinkVisibility::Full),
                     visited < linkFactors.size() ? linkFactors[visited] : kNaN);
@@ -570,6 +575,15 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         const Source& c = sources[j];
         const int s = c.s;
         double visible = 1.0;
+        if (counts) {
+            const bool byFraction = !c.full && !cast[j];
+            (c.full ? counts->sourcesFull
+                    : byFraction ? counts->sourcesFraction : counts->sourcesRays) += 1;
+            if (c.cluster)
+                (c.full ? counts->clustersFull
+                        : byFraction ? counts->clustersFraction : counts->clustersRays) += 1;
+            if (maxComponent(st.emission(s)) > 0.0) counts->emitterSources += 1;
+        }
         if (!c.full && !cast[j]) {
             // A fraction the link does not know (its receiver sees the
             // source edge-on from every point tried): half, the midpoint of
@@ -610,6 +624,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     // the patch in the solve (HierarchyState::clusterIrradiance): by the
     // patch's projected area toward each source.
     for (int a = t.clusterOf(patch); a >= 0; a = t.parent(a)) {
+        if (counts) counts->linksAtClustersAbove += L.offset[a + 1] - L.offset[a];
         for (std::uint32_t l = L.offset[a]; l < L.offset[a + 1]; ++l) {
             const int s = L.source[l];
             const Vec3 w = glm::normalize(t.centroid(s) - t.centroid(a));

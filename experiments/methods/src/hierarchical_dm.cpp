@@ -169,6 +169,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         sampledSources > 0 || options.indirectRayShare < 1.0 ? solver.linkVisibleFractions()
                                                              : std::vector<double>{};
     std::uint64_t indirectRayCount = 0;
+    GatherCounts indirectCounts;
     std::int64_t indirectGathered = 0, indirectInterpolated = 0;
     // Gathers at `pts` (keys[i] seeds point i): direct light always, the
     // indirect part where gatherIndirect[i] (else it is left as given).
@@ -176,6 +177,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                          std::span<const std::uint8_t> gatherIndirect, std::vector<Color>& directH,
                          std::vector<Color>& indirectH, std::string phase) {
         std::vector<DirectGatherCounts> counts(pts.size());
+        std::vector<GatherCounts> visits(pts.size());
         std::vector<std::uint64_t> rays(pts.size(), 0);
         // The points in groups of one patch and neighbouring leaves, whose
         // link factors are evaluated together (HierarchicalSolver::
@@ -228,7 +230,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                                     options.indirectRayShare, sampledSources, linkFractions,
                                     std::span<const double>(F).subspan(row[k],
                                                                        row[k + 1] - row[k]),
-                                    options.indirectOpenedClusters);
+                                    options.indirectOpenedClusters, &visits[i]);
                             }
                         }
                         report.advance(groupStart[gi + 1] - groupStart[gi]);
@@ -238,6 +240,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         report.finish();
         for (std::size_t i = 0; i < pts.size(); ++i) {
             directCounts += counts[i];
+            indirectCounts += visits[i];
             indirectRayCount += rays[i];
             (gatherIndirect[i] ? indirectGathered : indirectInterpolated) += 1;
         }
@@ -386,6 +389,19 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                              {"emitter_links_sampled", directCounts.sampledLinks},
                              {"emitter_links_skipped", directCounts.skippedLinks},
                              {"seconds", gatherSeconds}};
+    // Where the indirect gather's work went, summed over its points.
+    stats["final_gather"]["indirect_visits"] = {
+        {"points", indirectCounts.points},
+        {"links_at_leaf", indirectCounts.linksAtLeaf},
+        {"links_at_ancestors", indirectCounts.linksAtAncestors},
+        {"links_at_clusters_above", indirectCounts.linksAtClustersAbove},
+        {"sources_full", indirectCounts.sourcesFull},
+        {"sources_rays", indirectCounts.sourcesRays},
+        {"sources_fraction", indirectCounts.sourcesFraction},
+        {"clusters_full", indirectCounts.clustersFull},
+        {"clusters_rays", indirectCounts.clustersRays},
+        {"clusters_fraction", indirectCounts.clustersFraction},
+        {"emitter_sources", indirectCounts.emitterSources}};
     if (!linkFractions.empty()) {
         // Links whose visible fraction is unknown, which take one half where
         // a point does not cast rays to their source.

@@ -25,6 +25,35 @@ class Visibility;
 namespace hrad::hierarchy {
 struct HierarchyState;
 
+/// What gatherAt visited at its points, by class: the links it read (those
+/// received by the point's leaf, by the leaf's ancestors, and by the
+/// clusters above its patch), and the sources it summed after opening the
+/// near ones into their children: fully visible ones at their exact
+/// unoccluded factor, partly visible ones by shadow rays or by their link's
+/// visible fraction; of each, those that are clusters, and of all, those
+/// that emit. The measure of where a final gather's work goes.
+struct GatherCounts {
+    std::uint64_t points = 0;
+    std::uint64_t linksAtLeaf = 0, linksAtAncestors = 0, linksAtClustersAbove = 0;
+    std::uint64_t sourcesFull = 0, sourcesRays = 0, sourcesFraction = 0;
+    std::uint64_t clustersFull = 0, clustersRays = 0, clustersFraction = 0;
+    std::uint64_t emitterSources = 0;
+    GatherCounts& operator+=(const GatherCounts& o) {
+        points += o.points;
+        linksAtLeaf += o.linksAtLeaf;
+        linksAtAncestors += o.linksAtAncestors;
+        linksAtClustersAbove += o.linksAtClustersAbove;
+        sourcesFull += o.sourcesFull;
+        sourcesRays += o.sourcesRays;
+        sourcesFraction += o.sourcesFraction;
+        clustersFull += o.clustersFull;
+        clustersRays += o.clustersRays;
+        clustersFraction += o.clustersFraction;
+        emitterSources += o.emitterSources;
+        return *this;
+    }
+};
+
 class HierarchicalSolver {
   public:
     /// Checks the options (throws Error on a bad value); no work yet.
@@ -77,12 +106,13 @@ class HierarchicalSolver {
     /// into their children this way: those of largest point factor first;
     /// the others give their own radiosity at their point factor, as in the
     /// solve. When fewer would open, the gather is the unlimited one.
+    /// `counts`, when given, adds what the gather visited (GatherCounts).
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
                    std::uint64_t& rays, double descendFactor = 0.02,
                    std::span<const Color> sourceB = {}, double sampledShare = 1.0,
                    int maxSampled = 0, std::span<const double> linkFractions = {},
-                   std::span<const double> linkFactors = {},
-                   int maxOpenedClusters = 0) const;
+                   std::span<const double> linkFactors = {}, int maxOpenedClusters = 0,
+                   GatherCounts* counts = nullptr) const;
     /// For gathers at many points `xs` of `patch`: per point, Lambert's
     /// factor from it to the source of every link gatherAt visits there, in
     /// its order (the leaf's links, then each ancestor's), NaN where gatherAt
