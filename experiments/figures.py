@@ -600,13 +600,18 @@ def fig10(f):
                            if k.startswith("param_") and v != "")
         rows.append({"method": r["curve"], "setting": setting, "elements": r["elements"],
                      "error_l2": float(r[metric]), "solve_seconds": float(r["time_solve"]),
-                     "total_seconds": float(r["time_total"])})
+                     "total_seconds": float(r["time_total"]),
+                     "cpu_seconds": float(r.get("cpu_seconds") or "nan")})
+    # CPU time where the sweep recorded it (a shared machine inflates the wall
+    # time by its load), else the solve phase's wall time.
+    key, label = (("cpu_seconds", "CPU time of the run (s, user + sys)")
+                  if all(math.isfinite(x["cpu_seconds"]) for x in rows)
+                  else ("solve_seconds", "solve time (s, wall)"))
     fig, ax = plt.subplots(figsize=(5.6, 4.2))
     for method in dict.fromkeys(x["method"] for x in rows):
-        r = sorted((x for x in rows if x["method"] == method), key=lambda x: x["solve_seconds"])
-        ax.loglog([x["solve_seconds"] for x in r], [x["error_l2"] for x in r], "o-",
-                  label=method)
-    ax.set_xlabel("solve time (s, wall)")
+        r = sorted((x for x in rows if x["method"] == method), key=lambda x: x[key])
+        ax.loglog([x[key] for x in r], [x["error_l2"] for x in r], "o-", label=method)
+    ax.set_xlabel(label)
     ax.set_ylabel("relative L2 error of vertex luminance")
     ax.grid(True, which="major")
     log_ticks(ax)

@@ -40,6 +40,7 @@ status=failed and its message, and is retried only with --retry-failed.
 import argparse
 import itertools
 import math
+import resource
 import sys
 import tempfile
 import time
@@ -204,6 +205,7 @@ def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False, w
         options = dict(common)
         options.update(params)
         t0 = time.monotonic()
+        cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         try:
             with tempfile.TemporaryDirectory(dir=work) as tmp:
                 stats = hradlib.solve(path, method, Path(tmp) / "out", options,
@@ -216,6 +218,11 @@ def run_sweep(sweep, out_csv, retry_failed=False, threads=None, dry_run=False, w
             row["message"] = str(e).replace("\n", " ")[:500]
             print(f"  failed: {row['message']}", file=sys.stderr)
         row["wall_seconds"] = round(time.monotonic() - t0, 3)
+        # CPU of the run (user + sys of hrad and its threads): on a shared
+        # machine the wall time says more of the load than of the method.
+        cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        row["cpu_seconds"] = round(cpu1.ru_utime - cpu0.ru_utime + cpu1.ru_stime - cpu0.ru_stime,
+                                   3)
         table.add(row)
     return table
 
