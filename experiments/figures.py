@@ -374,7 +374,10 @@ def fig6(f):
     element counts are closest."""
     dm = f.args.dm_method
     ref = f.reference("cornell")
-    eps_list = f.q([1e-3, 3e-4], [1e-3, 3e-4, 1e-4, 3e-5])
+    # The quick set's coarse point is coarse enough for its error to stand out
+    # of the quick reference's noise (about 1.8%): at 1e-3 and 3e-4 the
+    # default method's error is below it, and the two are indistinguishable.
+    eps_list = f.q([1e-2, 3e-4], [1e-3, 3e-4, 1e-4, 3e-5])
     rows = []
     for method, name in (("hierarchical", "h"), (dm, "dm")):
         for eps in eps_list:
