@@ -88,11 +88,18 @@ bool planeSection(const Patch& p, Vec3 c, Vec3 n, double tol, Vec3& s0, Vec3& s1
 
 class WedgeTracer {
   public:
-    WedgeTracer(const Scene& scene, const PatchBvh& bvh, double tol, bool exhaustive,
-                std::vector<DiscontinuitySegment>& out, DiscontinuityStats& stats)
-        : scene_(scene), bvh_(bvh), tol_(tol), exhaustive_(exhaustive), out_(out), stats_(stats) {
-        sceneBox_ = scene.bounds();
-    }
+    /// `sceneBox` is scene.bounds(), computed once by the caller: a tracer
+    /// is made per chunk of features, and the box costs a pass over every
+    /// patch.
+    WedgeTracer(const Scene& scene, const PatchBvh& bvh, const Bounds3& sceneBox, double tol,
+                bool exhaustive, std::vector<DiscontinuitySegment>& out, DiscontinuityStats& stats)
+        : scene_(scene),
+          bvh_(bvh),
+          tol_(tol),
+          exhaustive_(exhaustive),
+          out_(out),
+          stats_(stats),
+          sceneBox_(sceneBox) {}
 
     void trace(Wedge& w) {
         ++stats_.wedgesBuilt;
@@ -430,7 +437,8 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
     const std::size_t nl = L.vertices.size();
     const double power = luminance(scene.exitance(emitter)) * L.area;
     const double minEdge = options.minOccluderEdge * scene.diameter();
-    const double far = 2.0 * scene.bounds().diagonal();  // beyond every receiver
+    const Bounds3 sceneBox = scene.bounds();
+    const double far = 2.0 * sceneBox.diagonal();  // beyond every receiver
     const auto nv = std::int64_t(topo.position.size());
     auto lineKey = [nv](int emitterVertex, int occluderVertex) {
         return std::int64_t(emitterVertex) * nv + occluderVertex;
@@ -586,7 +594,8 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
     std::vector<Chunk> chunks((nf + kChunk - 1) / kChunk);
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
         Chunk& ch = chunks[c];
-        WedgeTracer tracer(scene, bvh, tol, options.exhaustiveTrace, ch.segments, ch.stats);
+        WedgeTracer tracer(scene, bvh, sceneBox, tol, options.exhaustiveTrace, ch.segments,
+                           ch.stats);
         const std::size_t f0 = c * kChunk, f1 = std::min(nf, f0 + kChunk);
         for (std::size_t f = f0; f < f1; ++f) {
             if (f < nve) {
