@@ -50,20 +50,31 @@ DiscontinuitySet compute(const Scene& scene, const DiscontinuityOptions& options
         auto power = [&](int p) { return luminance(scene.exitance(p)) * scene.patches[p].area; };
         std::stable_sort(emitters.begin(), emitters.end(),
                          [&](int a, int b) { return power(a) > power(b); });
-        if (options.maxEmitters > 0 && int(emitters.size()) > options.maxEmitters)
-            emitters.resize(std::size_t(options.maxEmitters));
+        // The facets of a tessellated lamp are one source (Luminaire).
+        std::vector<int> luminaireOf;
+        std::vector<Luminaire> luminaires = groupLuminaires(scene, topo, emitters, luminaireOf);
+        if (options.maxEmitters > 0 && int(luminaires.size()) > options.maxEmitters) {
+            for (std::size_t i = std::size_t(options.maxEmitters); i < luminaires.size(); ++i)
+                for (int p : luminaires[i].patches) luminaireOf[std::size_t(p)] = -1;
+            luminaires.resize(std::size_t(options.maxEmitters));
+        }
         // Each emitter vertex meets every occluder edge (VE wedges), each
         // emitter edge every occluder vertex (EV wedges).
         std::uint64_t features = 0;
-        for (int e : emitters)
-            features +=
-                scene.patches[e].vertices.size() * (topo.edges.size() + topo.position.size());
-        const FeatureEmitters selection = selectFeatureEmitters(scene, topo, emitters, options);
+        for (const Luminaire& l : luminaires) features += l.features(topo);
+        const FeatureEmitters selection = selectFeatureEmitters(scene, topo, luminaires, options);
         ProgressReporter report(options.progress, "discontinuities (wedges)", features, "features");
-        for (std::size_t i = 0; i < emitters.size(); ++i) {
+        for (std::size_t i = 0; i < luminaires.size(); ++i) {
             ++stats.emitters;
-            dm::traceEmitterWedges(scene, topo, bvh, emitters[i], int(i), selection, options, tol,
-                                   set.perPatch, stats, report);
+            const Luminaire& l = luminaires[i];
+            if (l.patches.size() == 1) {
+                dm::traceEmitterWedges(scene, topo, bvh, l.patches.front(), int(i), selection,
+                                       options, tol, set.perPatch, stats, report);
+            } else {
+                stats.luminaireFacets += std::int64_t(l.patches.size());
+                dm::traceLuminaireWedges(scene, topo, bvh, l, luminaireOf, int(i), selection,
+                                         options, tol, set.perPatch, stats, report);
+            }
         }
     }
     // Significance and length order the segments in steps of 1e-9 of the

@@ -29,7 +29,7 @@ double emitterReach(const Patch& emitter, bool twoSided, Vec3 x) {
 }
 
 FeatureEmitters selectFeatureEmitters(const Scene& scene, const SceneTopology& topo,
-                                      std::span<const int> emitters,
+                                      std::span<const Luminaire> emitters,
                                       const DiscontinuityOptions& options) {
     FeatureEmitters sel;
     const int k = options.emittersPerFeature;
@@ -40,16 +40,28 @@ FeatureEmitters selectFeatureEmitters(const Scene& scene, const SceneTopology& t
     const std::size_t ne = topo.edges.size(), nv = topo.position.size();
     sel.edges.assign(ne * std::size_t(k), -1);
     sel.vertices.assign(nv * std::size_t(k), -1);
-    std::vector<double> power(emitters.size());
+    // Per facet of every luminaire: its patch, exitance and sidedness.
+    struct Facet {
+        const Patch* patch;
+        double exitance;
+        bool twoSided;
+    };
+    std::vector<std::vector<Facet>> facets(emitters.size());
     for (std::size_t i = 0; i < emitters.size(); ++i)
-        power[i] = luminance(scene.exitance(emitters[i]));
+        for (int p : emitters[i].patches) {
+            const Patch& L = scene.patches[std::size_t(p)];
+            facets[i].push_back({&L, luminance(scene.exitance(p)), scene.material(L).twoSided});
+        }
     auto choose = [&](std::span<const Vec3> at, int* out) {
         std::vector<double> c(emitters.size(), 0.0);
         double total = 0.0;
         for (std::size_t i = 0; i < emitters.size(); ++i) {
-            const Patch& L = scene.patches[emitters[i]];
-            const bool twoSided = scene.material(L).twoSided;
-            for (const Vec3& x : at) c[i] = std::max(c[i], power[i] * emitterReach(L, twoSided, x));
+            for (const Vec3& x : at) {
+                double r = 0.0;
+                for (const Facet& f : facets[i])
+                    r += f.exitance * emitterReach(*f.patch, f.twoSided, x);
+                c[i] = std::max(c[i], r);
+            }
             total += c[i];
         }
         std::vector<int> order(emitters.size());

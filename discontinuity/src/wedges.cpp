@@ -426,6 +426,48 @@ class WedgeTracer {
     double sigmaSource_ = 0, sigmaFeature_ = 0;
 };
 
+/// Visits the features 0 .. nf - 1 in chunks, traced in parallel, each
+/// chunk into its own list; the lists are then appended in feature order,
+/// so that every patch receives its segments in the order of a serial
+/// trace, for any thread count.
+template <class Visit>
+void traceFeatures(const Scene& scene, const PatchBvh& bvh, const Bounds3& sceneBox, double tol,
+                   const DiscontinuityOptions& options, std::size_t nf,
+                   std::vector<std::vector<DiscontinuitySegment>>& perPatch,
+                   DiscontinuityStats& stats, ProgressReporter& report, Visit&& visit) {
+    struct Chunk {
+        std::vector<DiscontinuitySegment> segments;
+        DiscontinuityStats stats;
+    };
+    constexpr std::size_t kChunk = 256;
+    std::vector<Chunk> chunks((nf + kChunk - 1) / kChunk);
+    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
+        Chunk& ch = chunks[c];
+        WedgeTracer tracer(scene, bvh, sceneBox, tol, options.exhaustiveTrace, ch.segments,
+                           ch.stats);
+        const std::size_t f0 = c * kChunk, f1 = std::min(nf, f0 + kChunk);
+        for (std::size_t f = f0; f < f1; ++f) visit(f, tracer, ch.stats);
+        report.advance(f1 - f0);
+    });
+    for (Chunk& ch : chunks) {
+        for (DiscontinuitySegment& seg : ch.segments) perPatch[seg.patch].push_back(std::move(seg));
+        const DiscontinuityStats& a = ch.stats;
+        stats.wedgesBuilt += a.wedgesBuilt;
+        stats.wedgesVE += a.wedgesVE;
+        stats.wedgesEV += a.wedgesEV;
+        stats.wedgesCulled += a.wedgesCulled;
+        stats.wedgesDegenerate += a.wedgesDegenerate;
+        stats.wedgesEmpty += a.wedgesEmpty;
+        stats.candidatesTested += a.candidatesTested;
+        stats.candidatesCulled += a.candidatesCulled;
+        stats.tracesSwept += a.tracesSwept;
+        stats.tracesHidden += a.tracesHidden;
+        stats.segmentsSkipped += a.segmentsSkipped;
+        stats.coplanarSkipped += a.coplanarSkipped;
+        stats.featuresUnselected += a.featuresUnselected;
+    }
+}
+
 }  // namespace
 
 void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh,
@@ -580,54 +622,280 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
         }
     };
 
-    // The features in chunks, traced in parallel, each chunk into its own
-    // list; the lists are then appended in feature order, so that every
-    // patch receives its segments in the order of a serial trace, for any
-    // thread count.
-    struct Chunk {
-        std::vector<DiscontinuitySegment> segments;
-        DiscontinuityStats stats;
-    };
     const std::size_t ne = topo.edges.size(), nv3 = topo.position.size();
     const std::size_t nve = nl * ne, nf = nve + nl * nv3;
-    constexpr std::size_t kChunk = 256;
-    std::vector<Chunk> chunks((nf + kChunk - 1) / kChunk);
-    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
-        Chunk& ch = chunks[c];
-        WedgeTracer tracer(scene, bvh, sceneBox, tol, options.exhaustiveTrace, ch.segments,
-                           ch.stats);
-        const std::size_t f0 = c * kChunk, f1 = std::min(nf, f0 + kChunk);
-        for (std::size_t f = f0; f < f1; ++f) {
-            if (f < nve) {
-                if (selection.edge(f % ne, emitterIndex))
-                    veWedge(f / ne, f % ne, tracer, ch.stats);
-                else
-                    ++ch.stats.featuresUnselected;
-            } else if (selection.vertex((f - nve) % nv3, emitterIndex)) {
-                evWedge((f - nve) / nv3, (f - nve) % nv3, tracer, ch.stats);
-            } else {
-                ++ch.stats.featuresUnselected;
+    traceFeatures(scene, bvh, sceneBox, tol, options, nf, perPatch, stats, report,
+                  [&](std::size_t f, WedgeTracer& tracer, DiscontinuityStats& st) {
+                      if (f < nve) {
+                          if (selection.edge(f % ne, emitterIndex))
+                              veWedge(f / ne, f % ne, tracer, st);
+                          else
+                              ++st.featuresUnselected;
+                      } else if (selection.vertex((f - nve) % nv3, emitterIndex)) {
+                          evWedge((f - nve) / nv3, (f - nve) % nv3, tracer, st);
+                      } else {
+                          ++st.featuresUnselected;
+                      }
+                  });
+}
+
+void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh,
+                          const Luminaire& lum, std::span<const int> luminaireOf,
+                          int emitterIndex, const FeatureEmitters& selection,
+                          const DiscontinuityOptions& options, double tol,
+                          std::vector<std::vector<DiscontinuitySegment>>& perPatch,
+                          DiscontinuityStats& stats, ProgressReporter& report) {
+    const double minEdge = options.minOccluderEdge * scene.diameter();
+    const Bounds3 sceneBox = scene.bounds();
+    const double far = 2.0 * sceneBox.diagonal();  // beyond every receiver
+    const auto nv = std::int64_t(topo.position.size());
+    auto lineKey = [nv](int emitterVertex, int occluderVertex) {
+        return std::int64_t(emitterVertex) * nv + occluderVertex;
+    };
+    auto ours = [&](int patch) { return luminaireOf[std::size_t(patch)] == emitterIndex; };
+    auto onLuminaire = [&](const std::vector<int>& faces) {
+        return std::any_of(faces.begin(), faces.end(), ours);
+    };
+    // Per luminaire vertex: the normals of its facets there, its neighbours
+    // along the luminaire's edges, and whether it is on the luminaire's
+    // boundary (an edge there has one facet of the luminaire).
+    struct Corner {
+        std::vector<Vec3> normals, neighbours;
+        bool boundary = false;
+    };
+    std::vector<Corner> corners(lum.vertices.size());
+    for (std::size_t k = 0; k < lum.vertices.size(); ++k) {
+        Corner& c = corners[k];
+        std::vector<Vec3> rim;  // other ends of the boundary edges at v
+        for (int f : lum.vertexFacets[k]) {
+            const auto& pv = topo.patchVertex[std::size_t(f)];
+            const auto& pe = topo.patchEdge[std::size_t(f)];
+            const std::size_t m = pv.size();
+            c.normals.push_back(scene.patches[std::size_t(f)].normal());
+            for (std::size_t i = 0; i < m; ++i) {
+                if (pv[i] != lum.vertices[k]) continue;
+                // Edges i -> i+1 and i-1 -> i, and their other ends.
+                for (const auto& [j, other] : {std::pair{i, (i + 1) % m}, {(i + m - 1) % m, (i + m - 1) % m}}) {
+                    const Vec3 y = topo.position[std::size_t(pv[other])];
+                    const auto& faces = topo.edges[std::size_t(pe[j])].faces;
+                    if (std::count_if(faces.begin(), faces.end(), ours) == 1)
+                        rim.push_back(y);
+                    c.neighbours.push_back(y);
+                }
             }
         }
-        report.advance(f1 - f0);
-    });
-    for (Chunk& ch : chunks) {
-        for (DiscontinuitySegment& seg : ch.segments) perPatch[seg.patch].push_back(std::move(seg));
-        const DiscontinuityStats& a = ch.stats;
-        stats.wedgesBuilt += a.wedgesBuilt;
-        stats.wedgesVE += a.wedgesVE;
-        stats.wedgesEV += a.wedgesEV;
-        stats.wedgesCulled += a.wedgesCulled;
-        stats.wedgesDegenerate += a.wedgesDegenerate;
-        stats.wedgesEmpty += a.wedgesEmpty;
-        stats.candidatesTested += a.candidatesTested;
-        stats.candidatesCulled += a.candidatesCulled;
-        stats.tracesSwept += a.tracesSwept;
-        stats.tracesHidden += a.tracesHidden;
-        stats.segmentsSkipped += a.segmentsSkipped;
-        stats.coplanarSkipped += a.coplanarSkipped;
-        stats.featuresUnselected += a.featuresUnselected;
+        // On the boundary, unless the boundary runs straight through v (a
+        // lamp split along a line): there v is a corner of the outline only
+        // where an outline edge inside the luminaire reaches it.
+        c.boundary = !rim.empty();
+        if (rim.size() == 2) {
+            const Vec3 v = topo.position[std::size_t(lum.vertices[k])];
+            const Vec3 u = glm::normalize(rim[0] - v), w = glm::normalize(rim[1] - v);
+            if (glm::dot(u, w) < 0 && glm::length(glm::cross(u, w)) <= 1e-9) c.boundary = false;
+        }
     }
+
+    // VE wedges: luminaire vertex v, occluder edge e silhouette as seen from
+    // v, on the part of e from which v is on the luminaire's outline.
+    auto veWedge = [&](std::size_t k, std::size_t e, WedgeTracer& tracer,
+                       DiscontinuityStats& st) {
+        const auto& edge = topo.edges[e];
+        if (onLuminaire(edge.faces)) return;
+        const Corner& corner = corners[k];
+        const int vid = lum.vertices[k];
+        const Vec3 v = topo.position[std::size_t(vid)];
+        const Vec3 a = topo.position[std::size_t(edge.v0)], b = topo.position[std::size_t(edge.v1)];
+        if (glm::length(b - a) < minEdge) {
+            ++st.wedgesCulled;
+            return;
+        }
+        // Along the line from a point x(t) = a + t (b - a) of e to v, facet f
+        // at v faces x(t) where g_f(t) = n_f . (x(t) - v) > 0, linear in t.
+        // v is on the outline where its facets face x(t) both ways, or, on
+        // the luminaire's boundary, where one of them faces it.
+        std::vector<double> g0, g1, cuts{0.0, 1.0};
+        for (const Vec3& n : corner.normals) {
+            g0.push_back(glm::dot(n, a - v));
+            g1.push_back(glm::dot(n, b - v));
+            if ((g0.back() > 0) != (g1.back() > 0) && g0.back() != g1.back())
+                cuts.push_back(std::clamp(g0.back() / (g0.back() - g1.back()), 0.0, 1.0));
+        }
+        std::sort(cuts.begin(), cuts.end());
+        auto outline = [&](double t) {
+            bool front = false, back = false;
+            for (std::size_t i = 0; i < g0.size(); ++i) {
+                const double g = g0[i] + t * (g1[i] - g0[i]);
+                front |= g > tol;
+                back |= g < -tol;
+            }
+            return front && (back || corner.boundary);
+        };
+        std::vector<std::pair<double, double>> runs;
+        for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+            if (!(cuts[i + 1] > cuts[i]) || !outline(0.5 * (cuts[i] + cuts[i + 1]))) continue;
+            if (!runs.empty() && runs.back().second == cuts[i])
+                runs.back().second = cuts[i + 1];
+            else
+                runs.emplace_back(cuts[i], cuts[i + 1]);
+        }
+        const double len = glm::length(b - a);
+        if (runs.empty() || len <= tol) {
+            ++st.wedgesCulled;
+            return;
+        }
+        const Vec3 nrm = glm::cross(a - v, b - v);
+        const double nlen = glm::length(nrm);
+        if (nlen <= 1e-12 * glm::length(a - v) * glm::length(b - v)) {
+            ++st.wedgesDegenerate;
+            return;
+        }
+        const Vec3 n = nrm / nlen;
+        bool edgeOn = false;
+        int pos = 0, neg = 0;
+        for (int f : edge.faces) {
+            const double s = glm::dot(n, scene.patches[std::size_t(f)].centroid - v);
+            if (std::abs(s) <= tol) edgeOn = true;
+            (s > 0 ? pos : neg)++;
+        }
+        if (edgeOn) {
+            ++st.wedgesDegenerate;
+            return;
+        }
+        if (edge.faces.size() == 2 && pos > 0 && neg > 0) {  // the plane cuts the occluder
+            ++st.wedgesCulled;
+            return;
+        }
+        // D1 where a luminaire edge at v lies in the wedge plane.
+        const bool coplanar = std::any_of(corner.neighbours.begin(), corner.neighbours.end(),
+                                          [&](Vec3 y) { return std::abs(glm::dot(n, y - v)) <= tol; });
+        for (const auto& [t0, t1] : runs) {
+            if ((t1 - t0) * len <= tol) continue;
+            const Vec3 a1 = a + t0 * (b - a), b1 = a + t1 * (b - a);
+            const double tm = 0.5 * (t0 + t1);
+            Wedge w;
+            w.ve = true;
+            w.C = v;
+            w.D0 = a1 - v;
+            w.D1 = b1 - v;
+            // The facet at v facing the middle of the run names the emitter.
+            w.emitter = lum.vertexFacets[k].front();
+            for (std::size_t i = 0; i < g0.size(); ++i)
+                if (g0[i] + tm * (g1[i] - g0[i]) > tol) {
+                    w.emitter = lum.vertexFacets[k][i];
+                    break;
+                }
+            w.occluder = edge.faces.front();
+            w.featureA = vid;
+            w.featureB = int(e);
+            if (t0 == 0.0) w.key0 = lineKey(vid, edge.v0);
+            if (t1 == 1.0) w.key1 = lineKey(vid, edge.v1);
+            w.order = coplanar ? 1 : 2;
+            w.significance = lum.power;
+            w.exclude = edge.faces;
+            w.exclude.insert(w.exclude.end(), lum.vertexFacets[k].begin(),
+                             lum.vertexFacets[k].end());
+            w.hull = {v, a1, b1, a1 + far * glm::normalize(a1 - v),
+                      b1 + far * glm::normalize(b1 - v)};
+            tracer.trace(w);
+        }
+    };
+
+    // EV wedges: luminaire edge pq on the outline seen from the occluder
+    // vertex w (its facets face w both ways, or it is a boundary edge whose
+    // facet faces w), where the plane (p, q, w) supports the occluder.
+    auto evWedge = [&](std::size_t k, std::size_t vi, WedgeTracer& tracer,
+                       DiscontinuityStats& st) {
+        const auto& faces = topo.vertexFaces[vi];
+        if (onLuminaire(faces)) return;
+        const Vec3 x = topo.position[vi];
+        const int eid = lum.edges[k];
+        const auto& facets = lum.edgeFacets[k];
+        const Vec3 e0 = topo.position[std::size_t(topo.edges[std::size_t(eid)].v0)];
+        int facing = -1;
+        bool back = false;
+        for (int f : facets) {
+            const double s = glm::dot(scene.patches[std::size_t(f)].normal(), x - e0);
+            if (s > tol && facing < 0) facing = f;
+            back |= s < -tol;
+        }
+        if (facing < 0 || (facets.size() > 1 && !back)) {
+            ++st.wedgesCulled;
+            return;
+        }
+        // p, q in the winding of the facet facing w, as for a single emitter.
+        const auto& pv = topo.patchVertex[std::size_t(facing)];
+        const auto& pe = topo.patchEdge[std::size_t(facing)];
+        const std::size_t m = pv.size();
+        std::size_t c = 0;
+        while (c < m && pe[c] != eid) ++c;
+        const Vec3 p = topo.position[std::size_t(pv[c])], q = topo.position[std::size_t(pv[(c + 1) % m])];
+        const Vec3 nrm = glm::cross(q - p, x - p);
+        const double len = glm::length(nrm);
+        if (len <= 1e-12 * glm::length(q - p) * glm::length(x - p)) {
+            ++st.wedgesDegenerate;
+            return;
+        }
+        const Vec3 n = nrm / len;
+        int pos = 0, neg = 0, on = 0;
+        double longest = 0;
+        for (int f : faces) {
+            const auto& fv = topo.patchVertex[std::size_t(f)];
+            const std::size_t fm = fv.size();
+            for (std::size_t i = 0; i < fm; ++i) {
+                if (fv[i] != int(vi)) continue;
+                for (int nb : {fv[(i + 1) % fm], fv[(i + fm - 1) % fm]}) {
+                    const Vec3 y = topo.position[std::size_t(nb)];
+                    longest = std::max(longest, glm::length(y - x));
+                    const double s = glm::dot(n, y - x);
+                    if (std::abs(s) <= tol)
+                        ++on;
+                    else
+                        (s > 0 ? pos : neg)++;
+                }
+            }
+        }
+        if ((pos > 0 && neg > 0) || longest < minEdge) {
+            ++st.wedgesCulled;
+            return;
+        }
+        if (pos == 0 && neg == 0) {
+            ++st.wedgesDegenerate;
+            return;
+        }
+        Wedge w;
+        w.ve = false;
+        w.C = x;
+        w.D0 = x - p;
+        w.D1 = x - q;
+        w.emitter = facing;
+        w.occluder = faces.front();
+        w.featureA = eid;
+        w.featureB = int(vi);
+        w.key0 = lineKey(pv[c], int(vi));
+        w.key1 = lineKey(pv[(c + 1) % m], int(vi));
+        w.order = on > 0 ? 1 : 2;
+        w.significance = lum.power;
+        w.exclude = faces;
+        w.exclude.insert(w.exclude.end(), facets.begin(), facets.end());
+        w.hull = {p, q, x, x + far * glm::normalize(x - p), x + far * glm::normalize(x - q)};
+        tracer.trace(w);
+    };
+
+    const std::size_t ne = topo.edges.size(), nv3 = topo.position.size();
+    const std::size_t nve = lum.vertices.size() * ne, nf = nve + lum.edges.size() * nv3;
+    traceFeatures(scene, bvh, sceneBox, tol, options, nf, perPatch, stats, report,
+                  [&](std::size_t f, WedgeTracer& tracer, DiscontinuityStats& st) {
+                      if (f < nve) {
+                          if (selection.edge(f % ne, emitterIndex))
+                              veWedge(f / ne, f % ne, tracer, st);
+                          else
+                              ++st.featuresUnselected;
+                      } else if (selection.vertex((f - nve) % nv3, emitterIndex)) {
+                          evWedge((f - nve) / nv3, (f - nve) % nv3, tracer, st);
+                      } else {
+                          ++st.featuresUnselected;
+                      }
+                  });
 }
 
 }  // namespace hrad::dm

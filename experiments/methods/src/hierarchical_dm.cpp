@@ -36,6 +36,7 @@ constexpr double kMinRefinedEdge = 1e-3;
 
 nlohmann::json discontinuityJson(const DiscontinuityStats& s) {
     return {{"emitters", s.emitters},
+            {"luminaire_facets", s.luminaireFacets},
             {"wedges_built", s.wedgesBuilt},
             {"wedges_ve", s.wedgesVE},
             {"wedges_ev", s.wedgesEV},

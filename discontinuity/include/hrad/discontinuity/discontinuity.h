@@ -53,7 +53,11 @@ struct DiscontinuitySegment {
 
 /// Counters of one discontinuity computation (reported in stats.json).
 struct DiscontinuityStats {
-    std::int64_t emitters = 0;     ///< emitter patches used
+    std::int64_t emitters = 0;  ///< sources used: single emitter patches and luminaires
+    /// Emitter patches traced as facets of a luminaire of several (emitter
+    /// patches of one material joined by shared edges, as a tessellated
+    /// sphere lamp): the wedges come from its outline, not from each facet.
+    std::int64_t luminaireFacets = 0;
     std::int64_t wedgesBuilt = 0;  ///< VE + EV wedges that were traced
     std::int64_t wedgesVE = 0;
     std::int64_t wedgesEV = 0;
@@ -91,7 +95,9 @@ struct DiscontinuitySet {
 struct DiscontinuityOptions {
     bool contacts = true;  ///< D0 segments
     bool wedges = true;    ///< D1/D2 segments
-    /// Use only the k emitters of largest power; 0 = all emitters.
+    /// Use only the k sources of largest power; 0 = all. A source is an
+    /// emitter patch, or a luminaire: the emitter patches of one material
+    /// joined by shared edges (a tessellated lamp), whose power is their sum.
     int maxEmitters = 0;
     /// Wedges only from the emitters that light an occluder feature most: at
     /// each feature the brightest emitter (by its unoccluded point factor
