@@ -2,6 +2,7 @@
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/sampling.h>
+#include <hrad/core/scene_checks.h>
 #include <hrad/core/visibility.h>
 #include <hrad/solvers/element_geometry.h>
 #include <hrad/solvers/progressive.h>
@@ -9,6 +10,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -70,6 +74,8 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
         return s;
     };
 
+    double smallestFrac = 1e300;
+    std::size_t lastShooter = 0;
     for (;;) {
         double unshotSum = 0.0;
         std::size_t j = 0;
@@ -80,6 +86,20 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
         const double frac = emittedSum > 0.0 ? unshotSum / emittedSum : 0.0;
         res.history.push_back(frac);
         res.unshotFraction = frac;
+        // A shot passes on at most the shooter's reflected share of its
+        // power, so the unshot power never grows unless an element reflects
+        // more than it receives (reflectance times form-factor sum above 1).
+        smallestFrac = std::min(smallestFrac, frac);
+        if (frac > 2.0 * smallestFrac)
+            throw Error(fmt::format(
+                "progressive solve diverges: the unshot power grew to {:.3g} of the emitted "
+                "power after {} shots, {:.3g}x its smallest, so some element reflects more "
+                "light than it receives; the last shot was from element {} of {} (reflectance "
+                "{:.3g}); look there for coincident or interpenetrating surfaces",
+                frac, res.shots, frac / smallestFrac, lastShooter,
+                patchSource(scene, el.patch[lastShooter]),
+                std::max({sys.reflectance[lastShooter].x, sys.reflectance[lastShooter].y,
+                          sys.reflectance[lastShooter].z})));
         if (progress && frac > 0.0 && opts.tolerance > 0.0 && opts.tolerance < 1.0) {
             const int percent =
                 int(100.0 * std::clamp(std::log(frac) / std::log(opts.tolerance), 0.0, 1.0));
@@ -116,6 +136,7 @@ ProgressiveResult shootProgressive(const Scene& scene, const Visibility& vis,
             }
         });
 
+        lastShooter = j;
         const Color shoot = res.unshot[j];
         res.unshot[j] = Color(0.0);
         unshotPower[j] = 0.0;

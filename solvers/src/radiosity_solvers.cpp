@@ -3,6 +3,8 @@
 #include <hrad/core/error.h>
 #include <hrad/solvers/radiosity_solvers.h>
 
+#include "divergence.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <Eigen/Dense>
@@ -166,6 +168,7 @@ SolveResult solveJacobi(const FormFactorMatrix& f, const RadiositySystem& sys,
     const double denom = emittedPowerSum(sys);
     SolveResult res;
     std::vector<Color> b = sys.emission, h(n), next(n);
+    DivergenceWatch watch;
     for (int it = 0;; ++it) {
         // One product gives both the next iterate and the exact residual of
         // the current one: r(B) = E + rho F B - B = next - B.
@@ -177,6 +180,8 @@ SolveResult solveJacobi(const FormFactorMatrix& f, const RadiositySystem& sys,
         }
         const double r = relativeTo(s, denom);
         res.history.push_back(r);
+        if (watch.diverges(r))
+            throw divergenceError("Jacobi solve", f, sys, r, it, r / watch.smallest());
         if (r < opts.tolerance || it >= opts.maxIterations) {
             res.iterations = it;
             res.residual = r;
@@ -203,6 +208,8 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& f, const RadiositySystem& s
         initial.empty() ? sys.emission : std::vector<Color>(initial.begin(), initial.end());
     double r = relativeResidual(f, sys, b);
     res.history.push_back(r);
+    DivergenceWatch watch;
+    watch.diverges(r);
     int it = 0;
     while (r >= opts.tolerance && it < opts.maxIterations) {
         // Gathering in place: later rows see this sweep's new values.
@@ -215,6 +222,8 @@ SolveResult solveGaussSeidel(const FormFactorMatrix& f, const RadiositySystem& s
         ++it;
         r = relativeResidual(f, sys, b);
         res.history.push_back(r);
+        if (watch.diverges(r))
+            throw divergenceError("Gauss-Seidel solve", f, sys, r, it, r / watch.smallest());
     }
     res.iterations = it;
     res.steps = std::uint64_t(it);
@@ -249,6 +258,8 @@ SolveResult solveSouthwell(const FormFactorMatrix& f, const RadiositySystem& sys
         total += power[i];
     }
     res.history.push_back(relativeTo(total, denom));
+    DivergenceWatch watch;
+    watch.diverges(res.history.back());
     const std::uint64_t maxSteps = std::uint64_t(std::max(opts.maxIterations, 0)) * n;
     std::uint64_t steps = 0;
     while (relativeTo(total, denom) >= opts.tolerance && steps < maxSteps) {
@@ -275,6 +286,9 @@ SolveResult solveSouthwell(const FormFactorMatrix& f, const RadiositySystem& sys
             total = 0.0;  // drop the drift of the running sum once per sweep
             for (double p : power) total += p;
             res.history.push_back(relativeTo(total, denom));
+            if (watch.diverges(res.history.back()))
+                throw divergenceError("Southwell solve", f, sys, res.history.back(),
+                                      int(steps / n), res.history.back() / watch.smallest());
         }
     }
     res.steps = steps;

@@ -2,6 +2,7 @@
 // along segments, and the final gather against exact answers in a scene where
 // the visible part of the light is known in closed form.
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/obj_loader.h>
 #include <hrad/core/polygon.h>
@@ -365,4 +366,26 @@ TEST(HierarchicalDM, EveryScaleTheLoaderAcceptsGivesTheSameSolution) {
             }
         EXPECT_LE(std::sqrt(d2 / r2), 1e-9) << "scale " << scale;
     }
+}
+
+TEST(HierarchicalDM, PassZeroStopsWhenTheSweepsDiverge) {
+    // A closed cube of reflectance 0.95 with one wall twice gains 9% of its
+    // light a bounce (tests/hierarchy/test_duplicate_faces.cpp): the sweeps
+    // of pass 0 on the discontinuity mesh stop with the hierarchical
+    // solve's error, and the cube without the copy solves.
+    Scene doubled = furnaceScene(1.0, Color(0.95), Color(1.0 / kPi));
+    const Scene single = doubled;
+    doubled.patches.push_back(doubled.patches[2]);
+    HierarchicalDMOptions o;
+    o.hierarchy.maxPasses = 1;
+    std::string message;
+    try {
+        const Visibility vis(doubled);
+        solveHierarchicalDM(doubled, vis, o);
+    } catch (const Error& e) {
+        message = e.what();
+    }
+    EXPECT_NE(message.find("hierarchical solve diverges"), std::string::npos) << message;
+    const Visibility vis(single);
+    EXPECT_NO_THROW(solveHierarchicalDM(single, vis, o));
 }
