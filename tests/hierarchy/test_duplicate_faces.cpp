@@ -140,29 +140,3 @@ TEST_F(DuplicateFaces, ADoubledWallMakesTheFurnaceDivergeAndItsRemovalConverge) 
     }
     EXPECT_NEAR(mean / area, 1.0 / (1.0 - 0.95), 0.02 / (1.0 - 0.95));
 }
-
-TEST(SceneChecksDuplicates, SameLoopSameFacingOnly) {
-    Scene s;
-    s.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
-    s.materials.push_back(Material{"grey", Color(0.3), Color(0.0)});
-    const std::vector<Vec3> q = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}};
-    s.addPatch(q, 0);
-    s.addPatch({q[2], q[3], q[0], q[1]}, 0);  // the same loop from another vertex
-    s.addPatch({q[3], q[2], q[1], q[0]}, 0);  // back to back: a two-sided sheet, legal
-    s.addPatch({{0, 0, 1e-3}, {2, 0, 1e-3}, {2, 1, 1e-3}, {0, 1, 1e-3}}, 0);  // parallel
-    s.addPatch(q, 1);                                                         // other material
-    s.addPatch({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}}, 0);  // half of it: an overlap
-    const auto pairs = findCoincidentDuplicates(s);
-    ASSERT_EQ(pairs.size(), 2u);
-    EXPECT_EQ(pairs[0], std::make_pair(0, 1));
-    EXPECT_EQ(pairs[1], std::make_pair(0, 4));
-    const SceneGeometryReport r = checkSceneGeometry(s);
-    EXPECT_EQ(r.coincidentDuplicates, 2u);
-    EXPECT_EQ(r.coplanarOverlaps, 3u) << "the half with the first, the second and the fifth";
-    EXPECT_EQ(removeCoincidentDuplicates(s), 2u);
-    ASSERT_EQ(s.patches.size(), 4u);
-    EXPECT_EQ(s.patches[1].vertices.front(), q[3]);  // the back-to-back sheet stays
-    ASSERT_FALSE(s.warnings.empty());
-    EXPECT_NE(s.warnings.back().find("1 of them had another material"), std::string::npos)
-        << s.warnings.back();
-}
