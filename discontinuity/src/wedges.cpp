@@ -664,6 +664,7 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
         bool boundary = false;
     };
     std::vector<Corner> corners(lum.vertices.size());
+
     for (std::size_t k = 0; k < lum.vertices.size(); ++k) {
         Corner& c = corners[k];
         std::vector<Vec3> rim;  // other ends of the boundary edges at v
@@ -713,17 +714,33 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
         // at v faces x(t) where g_f(t) = n_f . (x(t) - v) > 0, linear in t.
         // v is on the outline where its facets face x(t) both ways, or, on
         // the luminaire's boundary, where one of them faces it.
-        std::vector<double> g0, g1, cuts{0.0, 1.0};
-        for (const Vec3& n : corner.normals) {
-            g0.push_back(glm::dot(n, a - v));
-            g1.push_back(glm::dot(n, b - v));
-            if ((g0.back() > 0) != (g1.back() > 0) && g0.back() != g1.back())
-                cuts.push_back(std::clamp(g0.back() / (g0.back() - g1.back()), 0.0, 1.0));
+        // Buffers kept per thread: this runs for every selected (vertex,
+        // edge) pair, and allocating there dominated the phase.
+        const std::size_t nf = corner.normals.size();
+        thread_local std::vector<double> buffer;
+        if (buffer.size() < 3 * nf + 2) buffer.resize(3 * nf + 2);
+        double* g0 = buffer.data();
+        double* g1 = g0 + nf;
+        double* cuts = g1 + nf;
+        std::size_t nc = 0;
+        cuts[nc++] = 0.0;
+        cuts[nc++] = 1.0;
+        bool anyFront = false;
+        for (std::size_t i = 0; i < nf; ++i) {
+            g0[i] = glm::dot(corner.normals[i], a - v);
+            g1[i] = glm::dot(corner.normals[i], b - v);
+            anyFront |= g0[i] > tol || g1[i] > tol;
+            if ((g0[i] > 0) != (g1[i] > 0) && g0[i] != g1[i])
+                cuts[nc++] = std::clamp(g0[i] / (g0[i] - g1[i]), 0.0, 1.0);
         }
-        std::sort(cuts.begin(), cuts.end());
+        if (!anyFront) {  // behind every facet at v
+            ++st.wedgesCulled;
+            return;
+        }
+        std::sort(cuts, cuts + nc);
         auto outline = [&](double t) {
             bool front = false, back = false;
-            for (std::size_t i = 0; i < g0.size(); ++i) {
+            for (std::size_t i = 0; i < nf; ++i) {
                 const double g = g0[i] + t * (g1[i] - g0[i]);
                 front |= g > tol;
                 back |= g < -tol;
@@ -731,7 +748,7 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
             return front && (back || corner.boundary);
         };
         std::vector<std::pair<double, double>> runs;
-        for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+        for (std::size_t i = 0; i + 1 < nc; ++i) {
             if (!(cuts[i + 1] > cuts[i]) || !outline(0.5 * (cuts[i] + cuts[i + 1]))) continue;
             if (!runs.empty() && runs.back().second == cuts[i])
                 runs.back().second = cuts[i + 1];
@@ -779,7 +796,7 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
             w.D1 = b1 - v;
             // The facet at v facing the middle of the run names the emitter.
             w.emitter = lum.vertexFacets[k].front();
-            for (std::size_t i = 0; i < g0.size(); ++i)
+            for (std::size_t i = 0; i < nf; ++i)
                 if (g0[i] + tm * (g1[i] - g0[i]) > tol) {
                     w.emitter = lum.vertexFacets[k][i];
                     break;
