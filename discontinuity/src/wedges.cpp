@@ -468,6 +468,37 @@ void traceFeatures(const Scene& scene, const PatchBvh& bvh, const Bounds3& scene
     }
 }
 
+/// How the edges at occluder vertex `vi` (over its `faces`) lie against the
+/// plane through x with unit normal n: how many end on its positive and
+/// negative side and within `tol` of it, and the longest of them. An EV
+/// wedge through a vertex whose edges lie on both sides is no silhouette.
+struct VertexSides {
+    int pos = 0, neg = 0, on = 0;
+    double longest = 0;
+};
+
+VertexSides vertexSides(const SceneTopology& topo, const std::vector<int>& faces, int vi, Vec3 x,
+                        Vec3 n, double tol) {
+    VertexSides r;
+    for (int f : faces) {
+        const auto& pv = topo.patchVertex[std::size_t(f)];
+        const std::size_t m = pv.size();
+        for (std::size_t c = 0; c < m; ++c) {
+            if (pv[c] != vi) continue;
+            for (int nb : {pv[(c + 1) % m], pv[(c + m - 1) % m]}) {
+                const Vec3 y = topo.position[std::size_t(nb)];
+                r.longest = std::max(r.longest, glm::length(y - x));
+                const double s = glm::dot(n, y - x);
+                if (std::abs(s) <= tol)
+                    ++r.on;
+                else
+                    (s > 0 ? r.pos : r.neg)++;
+            }
+        }
+    }
+    return r;
+}
+
 }  // namespace
 
 void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh,
@@ -576,24 +607,7 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
                 return;
             }
             const Vec3 n = nrm / len;
-            int pos = 0, neg = 0, on = 0;
-            double longest = 0;
-            for (int f : faces) {
-                const auto& pv = topo.patchVertex[f];
-                const std::size_t m = pv.size();
-                for (std::size_t c = 0; c < m; ++c) {
-                    if (pv[c] != int(vi)) continue;
-                    for (int nb : {pv[(c + 1) % m], pv[(c + m - 1) % m]}) {
-                        const Vec3 y = topo.position[nb];
-                        longest = std::max(longest, glm::length(y - x));
-                        const double s = glm::dot(n, y - x);
-                        if (std::abs(s) <= tol)
-                            ++on;
-                        else
-                            (s > 0 ? pos : neg)++;
-                    }
-                }
-            }
+            const auto [pos, neg, on, longest] = vertexSides(topo, faces, int(vi), x, n, tol);
             if ((pos > 0 && neg > 0) || longest < minEdge) {
                 ++stats.wedgesCulled;
                 return;
@@ -853,24 +867,7 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
             return;
         }
         const Vec3 n = nrm / len;
-        int pos = 0, neg = 0, on = 0;
-        double longest = 0;
-        for (int f : faces) {
-            const auto& fv = topo.patchVertex[std::size_t(f)];
-            const std::size_t fm = fv.size();
-            for (std::size_t i = 0; i < fm; ++i) {
-                if (fv[i] != int(vi)) continue;
-                for (int nb : {fv[(i + 1) % fm], fv[(i + fm - 1) % fm]}) {
-                    const Vec3 y = topo.position[std::size_t(nb)];
-                    longest = std::max(longest, glm::length(y - x));
-                    const double s = glm::dot(n, y - x);
-                    if (std::abs(s) <= tol)
-                        ++on;
-                    else
-                        (s > 0 ? pos : neg)++;
-                }
-            }
-        }
+        const auto [pos, neg, on, longest] = vertexSides(topo, faces, int(vi), x, n, tol);
         if ((pos > 0 && neg > 0) || longest < minEdge) {
             ++st.wedgesCulled;
             return;
