@@ -135,7 +135,10 @@ void finish(UniformMesh& m) {
         for (std::uint32_t c = m.cornerOffset[e]; c < m.cornerOffset[e + 1]; ++c)
             face.push_back(vh[m.corners[c]]);
         if (om.add_face(face).is_valid()) continue;
-        for (auto& h : face) h = om.add_vertex(om.point(h));
+        for (auto& h : face) {
+            const OpenMesh::Vec3f p = om.point(h);  // a copy: add_vertex may reallocate
+            h = om.add_vertex(p);
+        }
         om.add_face(face);
         ++duplicated;
     }
