@@ -341,13 +341,17 @@ def fig4(f):
 
 
 def fig5(f):
-    """Uniform, hierarchical (regular subdivision) and hierarchical with
-    discontinuity meshing (irregular), the floor meshes and the images."""
+    """Uniform, hierarchical (regular subdivision: --no-contact-split) and
+    hierarchical with discontinuity meshing (irregular), the floor meshes and
+    the images."""
     dm = f.args.dm_method
     ref = f.reference("cornell")
     res = f.q(128, 400)
+    # hierarchical without its default split along the contact lines: the
+    # regular subdivision of the figure's title.
     runs = [("uniform", "uniform", {"elements-per-patch": f.q(64, 256)}),
-            ("hierarchical", "hierarchical", {"bounds-epsilon": f.q(2e-4, 5e-5)}),
+            ("hierarchical", "hierarchical", {"bounds-epsilon": f.q(2e-4, 5e-5),
+                                              "no-contact-split": True}),
             (dm, "dm", {"bounds-epsilon": f.q(2e-4, 5e-5)})]
     fig, axes = plt.subplots(2, 3, figsize=(12, 8.4))
     rows = []
@@ -368,9 +372,9 @@ def fig5(f):
 
 
 def fig6(f):
-    """Discontinuity meshing against regular hierarchical subdivision at equal
-    element count, near the shadows on the Cornell box floor (Lischinski et
-    al. 1993). Error against elements for both, and the two floor meshes whose
+    """Discontinuity meshing against regular hierarchical subdivision
+    (hierarchical with --no-contact-split) at equal element count, near the
+    shadows on the Cornell box floor (Lischinski et al. 1993). Error against elements for both, and the two floor meshes whose
     element counts are closest."""
     dm = f.args.dm_method
     ref = f.reference("cornell")
@@ -381,8 +385,12 @@ def fig6(f):
     rows = []
     for method, name in (("hierarchical", "h"), (dm, "dm")):
         for eps in eps_list:
-            s, folder = f.solve("cornell", method, f"{name}{eps:g}",
-                                {"bounds-epsilon": eps, "render": "none"}, reference=ref)
+            # Regular subdivision: hierarchical without its default split
+            # along the contact lines (a D0 discontinuity mesh of its own).
+            opts = {"bounds-epsilon": eps, "render": "none"}
+            if method == "hierarchical":
+                opts["no-contact-split"] = True
+            s, folder = f.solve("cornell", method, f"{name}{eps:g}", opts, reference=ref)
             flat = hradlib.flatten(s)
             shadow = {k: v for k, v in flat.items()
                       if k.startswith("reference_error.vertex_near_boundaries")
