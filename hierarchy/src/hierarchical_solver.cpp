@@ -118,8 +118,8 @@ void markHiddenElements(HierarchyState& st, const dm::DiscontinuitySet& set) {
 /// end at its plane: the face no longer gathers the mean of an element
 /// whose other part it cannot see (the floor under the block, or beside it
 /// in its shadow). Cutting only small elements along the segment leaves
-/// most of that bias (-0.5% on the Cornell box against -0.13%). Off by
-/// default (HierarchicalOptions::contactSplit says why).
+/// most of that bias (-0.5% on the Cornell box against -0.12%). On by
+/// default (HierarchicalOptions::contactSplit).
 void splitAtContacts(HierarchyState& st) {
     if (st.contactsSplit || st.linked) return;
     st.contactsSplit = true;

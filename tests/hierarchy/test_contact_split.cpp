@@ -72,7 +72,7 @@ struct ContactErrors {
     double floor = 0.0, sides = 0.0;  ///< mean signed relative error (luminance), vertex values
 };
 
-ContactErrors contactErrors(const Scene& scene, const Visibility& vis, bool split) {
+ContactErrors contactErrors(const Scene& scene, const Visibility& vis) {
     std::vector<SurfacePoint> floor, sides;
     contactPoints(0.004, floor, sides);
     PathReferenceOptions po;
@@ -81,8 +81,7 @@ ContactErrors contactErrors(const Scene& scene, const Visibility& vis, bool spli
     const std::vector<PointEstimate> rs = pathTraceRadiosity(scene, vis, sides, po);
     HierarchicalOptions o;
     o.boundsEpsilon = 1e-4;  // coarser than the default: seconds, not ten
-    o.contactSplit = split;
-    HierarchicalSolver solver(scene, vis, o);
+    HierarchicalSolver solver(scene, vis, o);  // the contact split on, the default
     solver.run();
     const MeshSolution m = solver.meshSolution();
     const SolutionField field(scene, m);
@@ -96,6 +95,35 @@ ContactErrors contactErrors(const Scene& scene, const Visibility& vis, bool spli
         return sum / double(pts.size());
     };
     return {mean(floor, rf), mean(sides, rs)};
+}
+
+/// Mean signed error of the vertex values over stratified points on every
+/// non-emitting patch, sum (B - B_ref) / sum B_ref in luminance (issue 12's
+/// bias), and the path reference's own standard error of that ratio.
+struct Bias {
+    double signedError = 0.0, standardError = 0.0;
+};
+
+Bias meanSignedError(const Scene& scene, const Visibility& vis, const HierarchicalOptions& o) {
+    std::vector<SurfacePoint> pts;
+    for (const SurfacePoint& x : samplePatchPoints(scene, 8, 7))
+        if (!scene.material(scene.patches[x.patch]).isEmitter()) pts.push_back(x);
+    PathReferenceOptions po;
+    po.minPaths = 8192;
+    const std::vector<PointEstimate> ref = pathTraceRadiosity(scene, vis, pts, po);
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    const MeshSolution m = solver.meshSolution();
+    const SolutionField field(scene, m);
+    double diff = 0.0, sum = 0.0, var = 0.0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        const double b = luminance(field.smooth(pts[i].patch, pts[i].position));
+        diff += b - luminance(ref[i].radiosity);
+        sum += luminance(ref[i].radiosity);
+        const double se = luminance(ref[i].standardError);
+        var += se * se;
+    }
+    return {diff / sum, std::sqrt(var) / sum};
 }
 
 }  // namespace
@@ -112,7 +140,7 @@ TEST(ContactSplit, FloorAndBoxSidesAtTheFootMatchPathTracing) {
     // averaged into the vertices along its edge, the floor was -90%.
     const Scene scene = roomWithABox();
     const Visibility vis(scene);
-    const ContactErrors e = contactErrors(scene, vis, true);
+    const ContactErrors e = contactErrors(scene, vis);
     std::printf("[ contact ] 4 mm from the foot, mean signed error of the vertex values: floor "
                 "%+.2f%%, sides %+.2f%%\n",
                 100 * e.floor, 100 * e.sides);
@@ -154,4 +182,24 @@ TEST(ContactSplit, TheFloorUnderTheBoxIsHiddenAndEnergyBalances) {
     }
     EXPECT_EQ(hidden, 1);
     EXPECT_LT(st["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
+}
+
+TEST(ContactSplit, TheDefaultsHaveNoGlobalBias) {
+    // Issue 12's bias, sum (B - B_ref) / sum B_ref of the vertex values over
+    // 8 stratified points on each of the room's non-emitting patches,
+    // against path tracing (8192 paths a point): within the 0.2% asked plus
+    // three standard errors of the reference's sum (0.07%). Measured
+    // against 4096 paths a point (0.11% standard error): +0.13% with the
+    // split (the default), -0.55% without it, where floor elements reaching
+    // under the box mix the floor under it with the lit floor around and
+    // the box's sides gather that mean.
+    const Scene scene = roomWithABox();
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 1e-4;  // coarser than the default: seconds, not ten
+    const Bias b = meanSignedError(scene, vis, o);
+    std::printf("[ contact ] mean signed error of the vertex values %+.3f%%, reference "
+                "standard error %.3f%%\n",
+                100 * b.signedError, 100 * b.standardError);
+    EXPECT_LT(std::abs(b.signedError), 0.002 + 3 * b.standardError);
 }

@@ -196,30 +196,13 @@ TEST(CornellAccuracy, DefaultsAreUnderTwoPercentOfThePathReference) {
         "signed error %.4f\n",
         lc, lv, bias);
     EXPECT_LT(lv, 0.02);
-    // The vertex values follow the final gather's leaf means: -1.0% when
-    // they kept the solve's. What remains (-0.62%) comes from floor
-    // elements across the blocks' contacts (ContactSplitRemovesTheDarkBias).
-    EXPECT_NEAR(bias, 0.0, 0.008);
-}
-
-TEST(CornellAccuracy, ContactSplitRemovesTheDarkBias) {
-    // With the element trees split along the contact lines first
-    // (HierarchicalOptions::contactSplit), no floor element mixes the dark
-    // floor under a block, or beside it in its shadow, with the lit floor
-    // its sides see, and the bias is within the 0.2% issue 12 asks (the
-    // reference's own standard error of this sum is 0.016%); -0.62% without.
-    const Scene scene = builtinScene("cornell");
-    const Visibility vis(scene);
-    HierarchicalOptions o;
-    o.contactSplit = true;
-    const MeshSolution m = solveHierarchical(scene, vis, o);
-    const auto [lc, lv] = pathReferenceErrors(scene, m);
-    const double bias = pathReferenceBias(scene, m);
-    std::printf(
-        "[ cornell ] contact split against the path reference: cells %.4f, vertices %.4f, mean "
-        "signed error %.4f\n",
-        lc, lv, bias);
-    EXPECT_LT(lv, 0.02);
+    // The vertex values follow the final gather's leaf means (-1.0% when
+    // they kept the solve's), and the element trees are split along the
+    // contact lines first (HierarchicalOptions::contactSplit): no floor
+    // element mixes the floor under a block, or beside it in its shadow,
+    // with the lit floor its sides see. The bias is then within the 0.2%
+    // issue 12 asks (the reference's own standard error of this sum is
+    // 0.016%); -0.62% without the split.
     EXPECT_NEAR(bias, 0.0, 0.002);
 }
 
@@ -264,16 +247,15 @@ TEST(CornellAccuracy, DiscontinuityMeshWithALinearBasisIsUnderHalfAPercent) {
     EXPECT_LT(r.leaves.stats["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
 }
 
-TEST(CornellAccuracy, HierarchicalWithALinearBasisAndTheContactSplitIsUnbiased) {
-    // The linear Galerkin basis of --method hierarchical with the contact
-    // split (ContactSplitRemovesTheDarkBias): no global bias beyond the 0.2%
-    // issue 12 asks (-0.39% with floor elements across the blocks'
-    // contacts).
+TEST(CornellAccuracy, HierarchicalWithALinearBasisIsUnbiased) {
+    // The linear Galerkin basis of --method hierarchical at its defaults
+    // (the contact split on; DefaultsAreUnderTwoPercentOfThePathReference):
+    // no global bias beyond the 0.2% issue 12 asks (-0.39% with floor
+    // elements across the blocks' contacts).
     const Scene scene = builtinScene("cornell");
     const Visibility vis(scene);
     HierarchicalOptions o;
     o.basis = ElementBasis::Linear;
-    o.contactSplit = true;
     const MeshSolution m = solveHierarchical(scene, vis, o);
     const auto [lc, lv] = pathReferenceErrors(scene, m);
     const double bias = pathReferenceBias(scene, m);

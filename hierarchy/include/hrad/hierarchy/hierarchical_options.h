@@ -261,17 +261,19 @@ struct HierarchicalOptions {
     /// element that mixes floor a face sees with floor it cannot (under the
     /// block, beside it in its shadow) makes the face gather the mixed mean:
     /// on the Cornell box the block sides come out 1.5-3.5% too dark and the
-    /// vertex values -0.62% overall; -0.13% with the split (-0.5% when only
-    /// the elements along each segment, subdivided small first, are cut).
+    /// vertex values -0.62% overall; -0.12% with the split (-0.5% when only
+    /// the elements along each segment, subdivided small first, are cut),
+    /// and within 0.13% for every basis: issue 12's dark bias.
     /// The leaves the split leaves wholly under a solid (the floor under a
     /// box open at the bottom) are hidden: no links, black, and left out of
     /// the vertex values (HierarchyState::hidden). hierarchical-dm splits
     /// along every discontinuity itself (--dm-split) and ignores this.
-    /// Default off: with it on, the quick figure set's figure 6 (hierarchical
-    /// against hierarchical-dm on the Cornell floor) no longer shows the
-    /// hierarchical error falling with elements, and room4's vertex L2 is
-    /// no better than without it (its mean signed error is).
-    bool contactSplit = false;
+    /// Default on. Off is regular subdivision (figures 5 and 6 compare it
+    /// with hierarchical-dm). What the split leaves: coarse partly visible
+    /// light links at floor elements beside a face, whose mean the face's
+    /// bottom gathers (room4's vertex L2 is no better with the split, its
+    /// mean signed error is).
+    bool contactSplit = true;
     /// Worker threads for refinement and gathering; 0 = all cores. Results
     /// are identical for any value. Default 0.
     int threads = 0;
