@@ -34,6 +34,37 @@ struct Integrator {
     double unmet = 0.0;
     Vec3 sc{0.0};     ///< the source's vertex mean
     double sr = 0.0;  ///< the source's radius about sc
+    /// The source's vertices in the receiver's plane (within `nudge` of it),
+    /// at most LambertSource::kMaxVertices: where one lies on a cell but not
+    /// at its corners, F is discontinuous inside the cell (singularAt).
+    Vec3 touch[LambertSource::kMaxVertices];
+    int touchCount = 0;
+
+    /// Does a source vertex that touches the receiver's plane lie in the
+    /// closed cell v[0..k) (within `nudge`), away from the cell's corners?
+    /// There F(x) jumps: along the receiver's edge it tends to 1/2 on the
+    /// side where the source's edge lies on that edge, and is smooth and
+    /// smaller on the other. Two levels of a cell holding the jump's end
+    /// can agree by chance (a furnished-room link, the source's corner a
+    /// fifth of the way along the receiver's edge: an error 1.8 times the
+    /// estimate at tolerance 1e-3); at a corner of the cell the cells stay
+    /// self-similar about the point and the difference of levels holds.
+    bool singularAt(const Vec3* v, int k) const {
+        for (int t = 0; t < touchCount; ++t) {
+            const Vec3 p = touch[t];
+            bool inside = true, corner = false;
+            for (int i = 0; i < k && inside; ++i) {
+                const Vec3 a = v[i], b = v[(i + 1) % k];
+                if (glm::length(p - a) <= nudge) corner = true;
+                const Vec3 e = b - a;
+                const double len = glm::length(e);
+                // Signed distance of p to the edge's line, inwards positive.
+                if (len > 0.0 && glm::dot(glm::cross(e, p - a), nr) < -nudge * len) inside = false;
+            }
+            if (inside && !corner) return true;
+        }
+        return false;
+    }
 
     /// F at points p[0..m) into out, the points nudged off the source's plane;
     /// then, in the same batch, at the `extra` points as they are.
@@ -175,7 +206,8 @@ struct Integrator {
     double quad(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
         if (depth >= maxDepth) return est;  // the base rule alone
         double ratio, tilt;
-        if (isFar(v, 4, ratio, tilt)) {
+        const bool singular = touchCount > 0 && singularAt(v, 4);
+        if (!singular && isFar(v, 4, ratio, tilt)) {
             const double e = farError(est, ratio, tilt, parallelogram(v) ? 3 : 2);
             if (e <= tolPerSqrtArea * std::sqrt(area)) {
                 err += e;
@@ -207,7 +239,8 @@ struct Integrator {
         }
         const double e = kNearFactor * std::abs(sum - est);
         const bool met = e <= tolPerSqrtArea * std::sqrt(area);
-        if ((depth >= kMinNearDepth && met) || depth + 1 >= maxDepth) {
+        // A cell holding a jump of F (singularAt) splits down to maxDepth.
+        if ((depth >= kMinNearDepth && met && !singular) || depth + 1 >= maxDepth) {
             err += e;
             if (!met) unmet += e;
             return sum;
@@ -220,7 +253,8 @@ struct Integrator {
     double tri(const Vec3* v, const double* fv, double fc, double area, double est, int depth) {
         if (depth >= maxDepth) return est;  // the base rule alone
         double ratio, tilt;
-        if (isFar(v, 3, ratio, tilt)) {
+        const bool singular = touchCount > 0 && singularAt(v, 3);
+        if (!singular && isFar(v, 3, ratio, tilt)) {
             const double e = farError(est, ratio, tilt, 2);
             if (e <= tolPerSqrtArea * std::sqrt(area)) {
                 err += e;
@@ -246,7 +280,8 @@ struct Integrator {
         for (int i = 0; i < 4; ++i) sum += ke[i] = triRule(ka, kf[i], kc[i]);
         const double e = kNearFactor * std::abs(sum - est);
         const bool met = e <= tolPerSqrtArea * std::sqrt(area);
-        if ((depth >= kMinNearDepth && met) || depth + 1 >= maxDepth) {
+        // A cell holding a jump of F (singularAt) splits down to maxDepth.
+        if ((depth >= kMinNearDepth && met && !singular) || depth + 1 >= maxDepth) {
             err += e;
             if (!met) unmet += e;
             return sum;
@@ -298,6 +333,9 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     for (const Vec3& v : s) in.sc += v;
     in.sc /= double(s.size());
     for (const Vec3& v : s) in.sr = std::max(in.sr, glm::length(v - in.sc));
+    for (const Vec3& v : s)
+        if (std::abs(glm::dot(v - r[0], nr)) <= in.nudge && in.touchCount < LambertSource::kMaxVertices)
+            in.touch[in.touchCount++] = v;
 
     double total = 0.0, area = 0.0;
     // Least-squares plane f = a + g . (x - c) through the corner and centre

@@ -116,3 +116,28 @@ TEST(QuadratureError, FurnishedRoomLinksErrWithinTheirEstimate) {
     checkScene(loadSceneSource(std::string(HRAD_SCENES) + "/furnished_room.toml").scene, 211,
                false);
 }
+
+TEST(QuadratureError, SourceCornerOnTheReceiversEdgeIsWithinTheEstimate) {
+    // A wall piece standing on the receiver's edge from a fraction `a` of
+    // its length on, as element boundaries of two patches fall when one is
+    // split along contact lines: F(x) jumps at the source's corner (towards
+    // 1/2 along the shared part of the edge, smooth and smaller beyond it),
+    // and two levels of the cell holding it can agree by chance. The
+    // receiver is 3.7 times longer than wide, as on the furnished room's
+    // ceiling where a sampled link (a = 0.2) erred 1.8 times its estimate.
+    const double w = 0.27, h = 0.68;
+    const std::vector<Vec3> r = {{0, 0, 0}, {1, 0, 0}, {1, w, 0}, {0, w, 0}};
+    int links = 0;
+    for (double a : {0.1, 0.2, 0.3, 1.0 / 3.0, 0.45, 0.7, 0.9}) {
+        const std::vector<Vec3> s = {{a, w, 0}, {1, w, 0}, {1, w, h}, {a, w, h}};
+        for (double tol : {1e-4, 1e-3}) {
+            const ElementFormFactor f = elementFormFactor(r, {0, 0, 1}, s, {0, -1, 0}, tol, 6);
+            const double ref = reference(r, {0, 0, 1}, s, {0, -1, 0}, f.mean);
+            EXPECT_LE(std::abs(f.mean - ref), f.error + 1e-9 * ref)
+                << "corner at " << a << ", tolerance " << tol << ": F " << f.mean
+                << ", reference " << ref << ", estimate " << f.error;
+            ++links;
+        }
+    }
+    EXPECT_EQ(links, 14);
+}

@@ -11,7 +11,10 @@
 // with its size (the rule's order times the cell's radius over its distance,
 // and the change of the height above the source's plane, which the factor is
 // proportional to); near the source it is the difference of two levels,
-// after at least one split. The samples double as the estimated
+// after at least one split, and down to the depth limit in a cell that
+// holds a corner of the source lying on the receiver away from the cell's
+// corners (F jumps there, and two levels can agree by chance). The samples
+// double as the estimated
 // bounds of Lischinski et al. 1994 (Lambert's exact value at the receiver's
 // vertices and interior points), so the estimate costs no extra evaluations.
 #pragma once
