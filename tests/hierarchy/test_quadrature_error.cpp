@@ -33,18 +33,17 @@ struct Check {
     double meanEvals = 0.0;
 };
 
-/// The links of a hierarchical solve at the defaults (or without the
-/// contact split): every stride-th element-to-element link, its smaller
-/// element as the receiver (as the hierarchy integrates it).
+/// The links of a hierarchical solve at the defaults: every stride-th
+/// element-to-element link, its smaller element as the receiver (as the
+/// hierarchy integrates it).
 struct SampledLinks {
     std::vector<std::vector<Vec3>> R, S;
     std::vector<Vec3> nr, ns;
 };
 
-SampledLinks sampleLinks(const Scene& scene, int stride, bool contactSplit) {
+SampledLinks sampleLinks(const Scene& scene, int stride) {
     const Visibility vis(scene);
     HierarchicalOptions o;
-    o.contactSplit = contactSplit;
     HierarchicalSolver solver(scene, vis, o);
     solver.run();
     const ElementTree& t = solver.elements();
@@ -92,8 +91,8 @@ Check check(const SampledLinks& g, double tol) {
     return out;
 }
 
-void checkScene(const Scene& scene, int stride, bool contactSplit = true) {
-    const SampledLinks g = sampleLinks(scene, stride, contactSplit);
+void checkScene(const Scene& scene, int stride) {
+    const SampledLinks g = sampleLinks(scene, stride);
     ASSERT_GT(g.R.size(), 1000u);
     for (double tol : {1e-4, 1e-3}) {
         const Check c = check(g, tol);
@@ -108,13 +107,7 @@ TEST(QuadratureError, CornellLinksErrWithinTheirEstimate) {
 }
 
 TEST(QuadratureError, FurnishedRoomLinksErrWithinTheirEstimate) {
-    // The links of the solve without the contact split, those the
-    // estimator's constants were set on (element_form_factor.cpp). With the
-    // split (the default) one of the 1794 sampled links errs 1.8 times its
-    // estimate at tolerance 1e-3 (0.17% of its factor, 0.28): the constants
-    // are yet to be set on those links too.
-    checkScene(loadSceneSource(std::string(HRAD_SCENES) + "/furnished_room.toml").scene, 211,
-               false);
+    checkScene(loadSceneSource(std::string(HRAD_SCENES) + "/furnished_room.toml").scene, 211);
 }
 
 TEST(QuadratureError, SourceCornerOnTheReceiversEdgeIsWithinTheEstimate) {
