@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace hrad::dm {
 
@@ -499,6 +500,79 @@ VertexSides vertexSides(const SceneTopology& topo, const std::vector<int>& faces
     return r;
 }
 
+/// The unit normal of the VE wedge plane through emitter vertex v and
+/// occluder edge ab (`edge`, its faces), if it is a silhouette seen from v:
+/// the plane well defined, no face at the edge lying in it, and both faces
+/// of a two-face edge on the same side of it (the plane supports the
+/// occluder along the edge; one face faces v, one faces away). Counts a
+/// refused wedge in `stats`.
+std::optional<Vec3> veWedgePlane(const Scene& scene, const SceneTopology::Edge& edge, Vec3 v,
+                                 Vec3 a, Vec3 b, double tol, DiscontinuityStats& stats) {
+    const Vec3 nrm = glm::cross(a - v, b - v);
+    const double len = glm::length(nrm);
+    if (len <= 1e-12 * glm::length(a - v) * glm::length(b - v)) {
+        ++stats.wedgesDegenerate;
+        return std::nullopt;
+    }
+    const Vec3 n = nrm / len;
+    bool edgeOn = false;
+    int pos = 0, neg = 0;
+    for (int f : edge.faces) {
+        const double s = glm::dot(n, scene.patches[std::size_t(f)].centroid - v);
+        if (std::abs(s) <= tol) edgeOn = true;
+        (s > 0 ? pos : neg)++;
+    }
+    if (edgeOn) {
+        ++stats.wedgesDegenerate;
+        return std::nullopt;
+    }
+    if (edge.faces.size() == 2 && pos > 0 && neg > 0) {
+        ++stats.wedgesCulled;
+        return std::nullopt;
+    }
+    return n;
+}
+
+/// The EV wedge through emitter edge pq and occluder vertex `vi` (at x, its
+/// faces `faces`), shared by single emitters and luminaires: the plane
+/// (p, q, x) must be well defined and support the occluder locally (all
+/// edges at the vertex on one side of it, the longest at least `minEdge`).
+/// Counts a refused wedge in `stats` and returns nothing; otherwise the
+/// wedge's geometry, occluder, occluder vertex, order (D1 where an occluder
+/// edge at the vertex lies in the plane), the faces at the vertex to exclude
+/// and the hull, for the caller to complete with its emitter's fields.
+std::optional<Wedge> evWedgeGeometry(const SceneTopology& topo, const std::vector<int>& faces,
+                                     std::size_t vi, Vec3 x, Vec3 p, Vec3 q, double far,
+                                     double minEdge, double tol, DiscontinuityStats& stats) {
+    const Vec3 nrm = glm::cross(q - p, x - p);
+    const double len = glm::length(nrm);
+    if (len <= 1e-12 * glm::length(q - p) * glm::length(x - p)) {
+        ++stats.wedgesDegenerate;
+        return std::nullopt;
+    }
+    const Vec3 n = nrm / len;
+    const auto [pos, neg, on, longest] = vertexSides(topo, faces, int(vi), x, n, tol);
+    if ((pos > 0 && neg > 0) || longest < minEdge) {
+        ++stats.wedgesCulled;
+        return std::nullopt;
+    }
+    if (pos == 0 && neg == 0) {
+        ++stats.wedgesDegenerate;
+        return std::nullopt;
+    }
+    Wedge w;
+    w.ve = false;
+    w.C = x;
+    w.D0 = x - p;
+    w.D1 = x - q;
+    w.occluder = faces.front();
+    w.featureB = int(vi);
+    w.order = on > 0 ? 1 : 2;  // an occluder edge at the vertex coplanar with pq
+    w.exclude = faces;
+    w.hull = {p, q, x, x + far * glm::normalize(x - p), x + far * glm::normalize(x - q)};
+    return w;
+}
+
 }  // namespace
 
 void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const PatchBvh& bvh,
@@ -538,32 +612,13 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
             const bool aClipped = ha < tol, bClipped = hb < tol;
             if (ha < tol) a = a + ((tol - ha) / (hb - ha)) * (b - a), ha = tol;
             if (hb < tol) b = b + ((tol - hb) / (ha - hb)) * (a - b), hb = tol;
-            const Vec3 nrm = glm::cross(a - v, b - v);
-            const double len = glm::length(nrm);
-            if (len <= 1e-12 * glm::length(a - v) * glm::length(b - v) ||
-                glm::length(b - a) <= tol) {
+            if (glm::length(b - a) <= tol) {
                 ++stats.wedgesDegenerate;
                 return;
             }
-            const Vec3 n = nrm / len;
-            bool edgeOn = false;
-            int pos = 0, neg = 0;
-            for (int f : edge.faces) {
-                const double s = glm::dot(n, scene.patches[f].centroid - v);
-                if (std::abs(s) <= tol) edgeOn = true;
-                (s > 0 ? pos : neg)++;
-            }
-            if (edgeOn) {
-                ++stats.wedgesDegenerate;
-                return;
-            }
-            // A silhouette: the plane (v, e) supports the occluder along e, i.e.
-            // both faces lie on the same side of it (one faces v, one faces
-            // away). If they lie on opposite sides, the plane cuts through.
-            if (edge.faces.size() == 2 && pos > 0 && neg > 0) {
-                ++stats.wedgesCulled;
-                return;
-            }
+            const std::optional<Vec3> plane = veWedgePlane(scene, edge, v, a, b, tol, stats);
+            if (!plane) return;
+            const Vec3 n = *plane;
             Wedge w;
             w.ve = true;
             w.C = v;
@@ -600,39 +655,15 @@ void traceEmitterWedges(const Scene& scene, const SceneTopology& topo, const Pat
                 ++stats.wedgesCulled;
                 return;
             }
-            const Vec3 nrm = glm::cross(q - p, x - p);
-            const double len = glm::length(nrm);
-            if (len <= 1e-12 * glm::length(q - p) * glm::length(x - p)) {
-                ++stats.wedgesDegenerate;
-                return;
-            }
-            const Vec3 n = nrm / len;
-            const auto [pos, neg, on, longest] = vertexSides(topo, faces, int(vi), x, n, tol);
-            if ((pos > 0 && neg > 0) || longest < minEdge) {
-                ++stats.wedgesCulled;
-                return;
-            }
-            if (pos == 0 && neg == 0) {
-                ++stats.wedgesDegenerate;
-                return;
-            }
-            Wedge w;
-            w.ve = false;
-            w.C = x;
-            w.D0 = x - p;
-            w.D1 = x - q;
-            w.emitter = emitter;
-            w.occluder = faces.front();
-            w.featureA = topo.patchEdge[emitter][k];
-            w.featureB = int(vi);
-            w.key0 = lineKey(topo.patchVertex[emitter][k], int(vi));
-            w.key1 = lineKey(topo.patchVertex[emitter][(k + 1) % nl], int(vi));
-            w.order = on > 0 ? 1 : 2;  // an occluder edge at w coplanar with pq
-            w.significance = power;
-            w.exclude = faces;
-            w.exclude.push_back(emitter);
-            w.hull = {p, q, x, x + far * glm::normalize(x - p), x + far * glm::normalize(x - q)};
-            tracer.trace(w);
+            std::optional<Wedge> w = evWedgeGeometry(topo, faces, vi, x, p, q, far, minEdge, tol, stats);
+            if (!w) return;
+            w->emitter = emitter;
+            w->featureA = topo.patchEdge[emitter][k];
+            w->key0 = lineKey(topo.patchVertex[emitter][k], int(vi));
+            w->key1 = lineKey(topo.patchVertex[emitter][(k + 1) % nl], int(vi));
+            w->significance = power;
+            w->exclude.push_back(emitter);
+            tracer.trace(*w);
         }
     };
 
@@ -774,28 +805,9 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
             ++st.wedgesCulled;
             return;
         }
-        const Vec3 nrm = glm::cross(a - v, b - v);
-        const double nlen = glm::length(nrm);
-        if (nlen <= 1e-12 * glm::length(a - v) * glm::length(b - v)) {
-            ++st.wedgesDegenerate;
-            return;
-        }
-        const Vec3 n = nrm / nlen;
-        bool edgeOn = false;
-        int pos = 0, neg = 0;
-        for (int f : edge.faces) {
-            const double s = glm::dot(n, scene.patches[std::size_t(f)].centroid - v);
-            if (std::abs(s) <= tol) edgeOn = true;
-            (s > 0 ? pos : neg)++;
-        }
-        if (edgeOn) {
-            ++st.wedgesDegenerate;
-            return;
-        }
-        if (edge.faces.size() == 2 && pos > 0 && neg > 0) {  // the plane cuts the occluder
-            ++st.wedgesCulled;
-            return;
-        }
+        const std::optional<Vec3> plane = veWedgePlane(scene, edge, v, a, b, tol, st);
+        if (!plane) return;
+        const Vec3 n = *plane;
         // D1 where a luminaire edge at v lies in the wedge plane.
         const bool coplanar = std::any_of(corner.neighbours.begin(), corner.neighbours.end(),
                                           [&](Vec3 y) { return std::abs(glm::dot(n, y - v)) <= tol; });
@@ -860,39 +872,15 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
         std::size_t c = 0;
         while (c < m && pe[c] != eid) ++c;
         const Vec3 p = topo.position[std::size_t(pv[c])], q = topo.position[std::size_t(pv[(c + 1) % m])];
-        const Vec3 nrm = glm::cross(q - p, x - p);
-        const double len = glm::length(nrm);
-        if (len <= 1e-12 * glm::length(q - p) * glm::length(x - p)) {
-            ++st.wedgesDegenerate;
-            return;
-        }
-        const Vec3 n = nrm / len;
-        const auto [pos, neg, on, longest] = vertexSides(topo, faces, int(vi), x, n, tol);
-        if ((pos > 0 && neg > 0) || longest < minEdge) {
-            ++st.wedgesCulled;
-            return;
-        }
-        if (pos == 0 && neg == 0) {
-            ++st.wedgesDegenerate;
-            return;
-        }
-        Wedge w;
-        w.ve = false;
-        w.C = x;
-        w.D0 = x - p;
-        w.D1 = x - q;
-        w.emitter = facing;
-        w.occluder = faces.front();
-        w.featureA = eid;
-        w.featureB = int(vi);
-        w.key0 = lineKey(pv[c], int(vi));
-        w.key1 = lineKey(pv[(c + 1) % m], int(vi));
-        w.order = on > 0 ? 1 : 2;
-        w.significance = lum.power;
-        w.exclude = faces;
-        w.exclude.insert(w.exclude.end(), facets.begin(), facets.end());
-        w.hull = {p, q, x, x + far * glm::normalize(x - p), x + far * glm::normalize(x - q)};
-        tracer.trace(w);
+        std::optional<Wedge> w = evWedgeGeometry(topo, faces, vi, x, p, q, far, minEdge, tol, st);
+        if (!w) return;
+        w->emitter = facing;
+        w->featureA = eid;
+        w->key0 = lineKey(pv[c], int(vi));
+        w->key1 = lineKey(pv[(c + 1) % m], int(vi));
+        w->significance = lum.power;
+        w->exclude.insert(w->exclude.end(), facets.begin(), facets.end());
+        tracer.trace(*w);
     };
 
     const std::size_t ne = topo.edges.size(), nv3 = topo.position.size();
