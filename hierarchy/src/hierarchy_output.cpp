@@ -246,7 +246,8 @@ nlohmann::json HierarchyState::statsJson() const {
     }
     j["rays"] = rays;
     // The interactions (kept for the next pass) and the directed links.
-    const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(StoredInteraction);
+    const std::size_t linkBytes = links.bytes() + pairs.capacity() * sizeof(StoredInteraction) +
+                                  pairErrors.capacity() * sizeof(float);
     j["memory"] = {
         {"peak_bytes", peakMemoryBytes()},
         {"link_bytes", linkBytes},

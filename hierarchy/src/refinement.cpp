@@ -515,6 +515,8 @@ void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
     // The stored pairs, with their links' indices before the sort.
     std::vector<StoredInteraction> stored;
     stored.reserve(accepted.size());
+    std::vector<float> errors;
+    if (opts.oracle == Oracle::Coefficient) errors.reserve(4 * accepted.size());
     withBasis(opts, [&](auto basis) {
         using Basis = decltype(basis);
         std::vector<float> blocks;
@@ -547,6 +549,8 @@ void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
                     Basis::expand(L, c, false, apq, k);
             }
             stored.push_back(s);
+            if (opts.oracle == Oracle::Coefficient)
+                errors.insert(errors.end(), {c.gPu, c.gPv, c.gQu, c.gQv});
         }
         couplingCache.store(accepted, std::move(blocks));
     });
@@ -560,6 +564,7 @@ void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
         if (gathers(s.q)) s.toQ = position[s.toQ];
     }
     pairs = std::move(stored);
+    pairErrors = std::move(errors);
 }
 
 std::vector<Interaction> HierarchyState::restorePairs() const {
@@ -574,6 +579,13 @@ std::vector<Interaction> HierarchyState::restorePairs() const {
                               c.vis = s.vis;
                               c.shaftEmpty = s.shaftEmpty;
                               c.evaluated = 1;
+                              if (!pairErrors.empty()) {
+                                  const float* e = pairErrors.data() + 4 * i;
+                                  c.gPu = e[0];
+                                  c.gPv = e[1];
+                                  c.gQu = e[2];
+                                  c.gQv = e[3];
+                              }
                               if (gathers(c.p)) {
                                   c.linkP = s.toP;
                                   c.F = links.formFactor[s.toP];
@@ -605,6 +617,7 @@ std::size_t HierarchyState::refinePass() {
     } else {
         active = restorePairs();
         pairs = {};
+        pairErrors = {};
     }
 
     std::vector<Interaction> next;

@@ -285,6 +285,24 @@ TEST(CornellAccuracy, HierarchicalWithALinearBasisAndTheContactSplitIsUnbiased) 
     EXPECT_NEAR(bias, 0.0, 0.002);
 }
 
+TEST(CornellAccuracy, CoefficientOracleWithALinearBasisIsUnderTwoPercent) {
+    // The coefficient oracle re-weighs each kept link's coupling errors by
+    // the current solution in every pass; at pass 0 only the emitters have
+    // radiosity, so an oracle that lost the errors between passes (6.6%
+    // here) refines for direct light alone. Issue 12's 2% for the linear
+    // basis, at the oracle's default epsilon.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.basis = ElementBasis::Linear;
+    o.oracle = Oracle::Coefficient;
+    const MeshSolution m = solveHierarchical(scene, vis, o);
+    const auto [lc, lv] = pathReferenceErrors(scene, m);
+    std::printf("[ cornell ] coefficient oracle, linear basis: cells %.4f, vertices %.4f\n", lc,
+                lv);
+    EXPECT_LT(lv, 0.02);
+}
+
 namespace {
 
 bool insideBounds(Color r, Color lo, Color hi) {

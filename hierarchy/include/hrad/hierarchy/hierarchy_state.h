@@ -44,7 +44,8 @@ struct Interaction {
     /// A pair kept from an earlier pass: its directed links received by p
     /// and by q in HierarchyState::links (kNoLink where that side does not
     /// gather), copied when the links are expanded again. Its gradients are
-    /// not restored (the links hold their coupling).
+    /// not restored (the links hold their coupling); the coefficient
+    /// oracle's errors are (HierarchyState::pairErrors).
     std::uint32_t linkP = kNoLink, linkQ = kNoLink;
     static constexpr std::uint32_t kNoLink = 0xffffffffu;
 };
@@ -92,6 +93,11 @@ struct HierarchyState {
     /// The refined interactions (persist between passes) and the directed
     /// links expanded from them, sorted by receiver, that the solve reads.
     std::vector<StoredInteraction> pairs;
+    /// The coefficient oracle only: each stored pair's coupling errors (its
+    /// gPu, gPv, gQu, gQv, 4 floats per pair, parallel to `pairs`), which
+    /// the links do not hold; restorePairs gives them back, so later passes
+    /// re-weigh them by the current solution (oracles/coefficient_oracle.h).
+    std::vector<float> pairErrors;
     LinkSet links;
     /// The coupling blocks of the last expanded pairs, by (p, q) in key
     /// order: a Galerkin basis reuses those of the pairs that survive a
