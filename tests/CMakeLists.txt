@@ -7,7 +7,7 @@ include(GoogleTest)
 # labelled "unit". (One label per test: gtest_discover_tests of CMake 3.25
 # splits a list of labels into separate properties.)
 set(HRAD_SANITIZE_MODULES core solvers hierarchy discontinuity)
-set(HRAD_SANITIZE_SKIP "*Cornell*:*FurnishedRoom*:*Hierarchical*:*Furnace*:*LinkScaling*:*Stress*:*AtEqualLinks*:*TrivialBound*:*CoefficientOracle.Converges*:*CoefficientOracle.Identical*")
+set(HRAD_SANITIZE_SKIP "*Cornell*:*FurnishedRoom*:*Hierarchical*:*Furnace*:*LinkScaling*:*Stress*:*AtEqualLinks*:*TrivialBound*:*CoefficientOracle.Converges*:*CoefficientOracle.Identical*:*CoefficientOracle.EstimateTracks*")
 
 # One test executable per module; every test file in the module's folder is
 # part of it. Test data lives in tests/data and is found through HRAD_TEST_DATA.

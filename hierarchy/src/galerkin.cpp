@@ -430,6 +430,52 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
     }
 }
 
+CouplingResidual HierarchyState::couplingResidual(std::uint32_t l, int receiverRule,
+                                                  int sourceCells) const {
+    CouplingResidual out;
+    if (opts.basis == ElementBasis::Constant) return out;
+    const int k = int(opts.basis);
+    const int n = basisSize(k);
+    const int r = links.receiver[l], s = links.source[l];
+    if (r == s || !hasBasis(*this, r) || !hasBasis(*this, s)) return out;
+    CoupleScratch sc;
+    const PairOrientation o = orientation(*this, r, s);
+    receiverPoints(*this, r, k, receiverRule, sc);
+    sourceIntegrals(*this, r, s, o.np, o.nq, o.flipQ,
+                    links.visibility[l] == std::uint8_t(LinkVisibility::Partial), k, sourceCells,
+                    sc);
+    const float* K = links.couplingOf(l);
+    auto Kij = [&](int i, int j) {
+        return i == 0 && j == 0 ? double(links.formFactor[l]) : double(K[i * n + j]);
+    };
+    out.E.assign(std::size_t(n), 0.0);
+    const Color* b = bCoef(s);
+    Color weighted(0.0);
+    for (std::size_t a = 0; a < sc.rule.weights.size(); ++a) {
+        Color d(0.0);
+        for (int j = 0; j < n; ++j) {
+            double h = 0.0;
+            for (int i = 0; i < n; ++i) h += Kij(i, j) * sc.phi[a * std::size_t(n) + i];
+            const double e = sc.g[a * std::size_t(n) + j] - h;
+            out.E[std::size_t(j)] += sc.rule.weights[a] * e * e;
+            d += e * (j == 0 ? B[s] : b[j - 1]);
+        }
+        weighted += sc.rule.weights[a] * d * d;
+    }
+    for (double& e : out.E) e = std::sqrt(e);
+    out.weighted = std::sqrt(maxComponent(weighted));
+    double maxE = 0.0;
+    Color sumB(0.0), sumEB = out.E[0] * glm::abs(B[s]);
+    for (int j = 1; j < n; ++j) {
+        maxE = std::max(maxE, out.E[std::size_t(j)]);
+        sumB += glm::abs(b[j - 1]);
+        sumEB += out.E[std::size_t(j)] * glm::abs(b[j - 1]);
+    }
+    out.oracleBound = maxComponent(out.E[0] * glm::abs(B[s]) + maxE * sumB);
+    out.bound = maxComponent(sumEB);
+    return out;
+}
+
 }  // namespace hrad::hierarchy
 
 namespace hrad::hierarchy {

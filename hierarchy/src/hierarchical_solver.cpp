@@ -782,6 +782,11 @@ LagrangeMesh HierarchicalSolver::lagrangeMesh(int depth) const {
     return s_->lagrangeMesh(depth);
 }
 
+CouplingResidual HierarchicalSolver::couplingResidual(std::uint32_t link, int receiverRule,
+                                                      int sourceCells) const {
+    return s_->couplingResidual(link, receiverRule, sourceCells);
+}
+
 std::vector<LagrangeMesh> HierarchicalSolver::coarserLagrangeMeshes() const {
     std::vector<LagrangeMesh> cuts;
     if (s_->opts.basis == ElementBasis::Constant) return cuts;

@@ -203,3 +203,58 @@ TEST(CoefficientOracle, FurnaceWithConservativeBounds) {
     EXPECT_EQ(outside, 0);
     EXPECT_LT(solver.stats()["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
 }
+
+namespace {
+
+/// Quantile q of v (sorted in place).
+double quantile(std::vector<double>& v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[std::size_t(q * double(v.size() - 1))];
+}
+
+}  // namespace
+
+TEST(CoefficientOracle, EstimateTracksTheCouplingErrorOfSampledLinks) {
+    // The oracle's E_j come from the receiver's (k+3)^2 rule against the
+    // link's (k+1)^2 source cells. Against the link's own coupling error,
+    // integrated at 8^2 receiver points and 4(k+1) x 4(k+1) source cells,
+    // and weighed by the source's solved coefficients, the oracle's bound
+    // E_0 |B| + max_j>0 E_j sum_j>0 |b_j| must track the error it stands
+    // for, for every degree: if it grew with the number of coefficients,
+    // its median ratio would rise with k; if it missed the error, its low
+    // quantile would fall far below one. On the Cornell box the ratio's
+    // 10%, 50% and 90% quantiles are 0.96 / 1.04 / 1.6 (linear), 0.97 /
+    // 1.08 / 2.0 (quadratic), 0.85 / 1.07 / 2.0 (cubic).
+    const Scene scene = closedRoomWithBox();
+    const Visibility vis(scene);
+    for (ElementBasis basis : {ElementBasis::Linear, ElementBasis::Quadratic, ElementBasis::Cubic}) {
+        HierarchicalSolver solver(scene, vis, coefficientOptions(4e-4, basis));
+        solver.run();
+        const int k = int(basis);
+        const LinkSet& L = solver.links();
+        const ElementTree& t = solver.elements();
+        std::vector<double> ratio;
+        for (std::uint32_t l = 0; l < L.size(); l += 13) {
+            if (t.kind(L.receiver[l]) == ElementTree::Kind::Cluster ||
+                t.kind(L.source[l]) == ElementTree::Kind::Cluster || !(L.formFactor[l] > 0.f))
+                continue;
+            const CouplingResidual est = solver.couplingResidual(l, k + 3, k + 1);
+            const CouplingResidual ref = solver.couplingResidual(l, 8, 4 * (k + 1));
+            ASSERT_EQ(est.E.size(), std::size_t((k + 1) * (k + 1)));
+            if (!(ref.weighted > 0.0)) continue;
+            // The bounds hold what they bound, for any E_j.
+            EXPECT_GE(ref.bound, ref.weighted * (1 - 1e-9));
+            EXPECT_GE(ref.oracleBound, ref.bound * (1 - 1e-9));
+            ratio.push_back(est.oracleBound / ref.weighted);
+        }
+        ASSERT_GE(ratio.size(), 20u);
+        const double q10 = quantile(ratio, 0.1), q50 = quantile(ratio, 0.5),
+                     q90 = quantile(ratio, 0.9);
+        std::printf("[ coefficient ] degree %d, %zu links: oracle bound over the coupling error, "
+                    "quantiles 10%% %.3f, 50%% %.3f, 90%% %.3f\n",
+                    k, ratio.size(), q10, q50, q90);
+        EXPECT_GT(q10, 0.5);
+        EXPECT_GT(q50, 0.8);
+        EXPECT_LT(q50, 2.0);
+    }
+}

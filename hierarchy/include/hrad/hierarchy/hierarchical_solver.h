@@ -160,6 +160,18 @@ class HierarchicalSolver {
     /// at their nodes; no cells in the constant basis. depth >= 0: the cut
     /// of the trees at that level (HierarchyState::lagrangeMesh).
     LagrangeMesh lagrangeMesh(int depth = -1) const;
+    /// A Galerkin basis's directed link `link` (receiver r, source s) against
+    /// a finer integration of its coupling: for each basis function j of s,
+    /// E_j, the RMS over r of g_j(x) - sum_i K_ij phi_i^r(x), K the block
+    /// the link holds (K_00 its F), g_j(x) = int_s k V phi_j^s dA at r's
+    /// `receiverRule` x `receiverRule` Gauss points, s cut into
+    /// `sourceCells` x `sourceCells` cells (Lambert's factor of each times
+    /// phi_j's mean over it; one shadow ray per point and cell on a partly
+    /// visible link). At (k+3, k+1) these are the coefficient oracle's E_j
+    /// (GalerkinBasis::couplingErrors); at high orders the link's own
+    /// coupling error. Also that error weighed by s's current coefficients.
+    CouplingResidual couplingResidual(std::uint32_t link, int receiverRule,
+                                      int sourceCells) const;
     /// The cuts at depth 0, 1, ... up to the deepest leaf's level - 1: the
     /// coarser higher-order displays for the choice per patch.
     std::vector<LagrangeMesh> coarserLagrangeMeshes() const;

@@ -212,6 +212,9 @@ struct HierarchyState {
     /// depth >= 0, the cut of the trees at that level instead: each leaf
     /// above it, else its ancestor at `depth` with the pulled coefficients.
     LagrangeMesh lagrangeMesh(int depth = -1) const;
+    /// HierarchicalSolver::couplingResidual (galerkin.cpp).
+    CouplingResidual couplingResidual(std::uint32_t link, int receiverRule,
+                                      int sourceCells) const;
     /// Per element: centroid in its patch frame.
     std::vector<Vec2> local;
     /// Per element: the smallest and largest leaf radiosity below it (the

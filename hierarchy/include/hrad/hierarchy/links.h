@@ -13,6 +13,20 @@ namespace hrad::hierarchy {
 /// Visibility class of a link from its shadow rays or shaft test.
 enum class LinkVisibility : std::uint8_t { None = 0, Partial = 1, Full = 2 };
 
+/// A Galerkin link's coupling against a finer integration of it
+/// (HierarchicalSolver::couplingResidual): E[j], the RMS over the receiver of
+/// the irradiance error from the source's basis function j, and `weighted`,
+/// the RMS of the error the link delivers with the source's current
+/// coefficients (largest colour channel).
+struct CouplingResidual {
+    std::vector<double> E;
+    double weighted = 0.0;
+    /// Bounds of `weighted` by the triangle inequality (largest channel):
+    /// sum_j E_j |b_j|, and the coefficient oracle's
+    /// E_0 |B| + max_j>0 E_j sum_j>0 |b_j|.
+    double bound = 0.0, oracleBound = 0.0;
+};
+
 struct LinkSet {
     std::vector<std::int32_t> receiver;
     std::vector<std::int32_t> source;
