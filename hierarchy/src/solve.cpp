@@ -197,9 +197,10 @@ int HierarchyState::solveRadiosity(Basis) {
                 "sweeps, to {:.3g} of the emitted power at sweep {} ({:.3g}x its smallest), so "
                 "some element reflects more light than it receives (reflectance times its "
                 "form-factor sum at least 1); it changes most at {} (material '{}', reflectance "
-                "{:.3g}); look there for coincident or interpenetrating surfaces",
+                "{:.3g}); look there for coincident or interpenetrating surfaces{}",
                 growing, lastChange, it, lastChange / minChange, patchSource(scene, worst),
-                m.name, std::max({m.reflectance.x, m.reflectance.y, m.reflectance.z})));
+                m.name, std::max({m.reflectance.x, m.reflectance.y, m.reflectance.z}),
+                largestGainNote()));
         }
     }
     log().warn(

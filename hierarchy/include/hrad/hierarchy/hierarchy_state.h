@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace hrad::hierarchy {
@@ -78,6 +79,14 @@ struct PassRecord {
 struct EnergyReport {
     Color emitted{0.0}, absorbed{0.0}, escaped{0.0};
     double relativeImbalance = 0.0;  ///< max_c |emitted - absorbed - escaped| / emitted
+};
+
+/// A leaf's form-factor sum over its own and its ancestors' links (with the
+/// linear push, the pushed value at its centroid) and its gain: reflectance
+/// times that sum, the largest channel (row_gain.cpp).
+struct LeafGain {
+    int leaf = -1;
+    double formFactorSum = 0.0, gain = 0.0;
 };
 
 struct HierarchyState {
@@ -314,6 +323,18 @@ struct HierarchyState {
     void diagnose();
     template <class Basis>
     void diagnose(Basis);
+
+    // row_gain.cpp
+    /// Every visible leaf's LeafGain, as the solve's basis pushes a radiosity
+    /// of 1 on every element down (B, H and the coefficients are restored).
+    std::vector<LeafGain> leafGains();
+    /// The `most` largest links the leaf gathers over, its ancestors'
+    /// included: form factor, source (file:line) and visibility.
+    std::string describeLeafLinks(int leaf, int most) const;
+    /// For the divergence error: "; the largest ... is G at file:line (its
+    /// largest links)" for the leaf of largest gain if that is at least 1,
+    /// else empty.
+    std::string largestGainNote();
 
     // hierarchy_output.cpp
     MeshSolution leafSolution(bool withStats) const;
