@@ -376,6 +376,7 @@ void loadObj(const std::filesystem::path& path, Scene& scene, const ObjOptions& 
 void validateScene(Scene& scene) {
     if (scene.patches.empty()) throw Error("the scene is empty: no polygons");
     removeCoincidentDuplicates(scene);
+    cutCoplanarOverlaps(scene);
     for (const Material& m : scene.materials) checkMaterial(m, "materials", 0);
     if (!scene.hasEmitter())
         warn(scene, "no emitter in the scene (no material with Ke > 0): the solution is zero");

@@ -68,7 +68,8 @@ bool interiorsOverlap(const std::vector<Vec2>& p, const std::vector<Vec2>& q, do
 }
 
 void findCoplanarOverlaps(const Scene& scene, double tol, int maxExamples,
-                          SceneGeometryReport& report) {
+                          SceneGeometryReport& report,
+                          std::vector<std::pair<int, int>>* pairs = nullptr) {
     const int n = int(scene.patches.size());
     // Planes: bucket by the normal rounded to 1e-6, then sort by offset.
     struct PlaneKey {
@@ -131,6 +132,7 @@ void findCoplanarOverlaps(const Scene& scene, double tol, int maxExamples,
                         !interiorsOverlap(a.poly, b.poly, tol))
                         continue;
                     ++report.coplanarOverlaps;
+                    if (pairs) pairs->emplace_back(std::min(a.patch, b.patch), std::max(a.patch, b.patch));
                     if (int(report.overlapExamples.size()) < maxExamples)
                         report.overlapExamples.push_back({std::min(a.patch, b.patch),
                                                           std::max(a.patch, b.patch),
@@ -220,6 +222,15 @@ std::vector<std::pair<int, int>> findCoincidentDuplicates(const Scene& scene,
                                                           double relTolerance) {
     if (scene.patches.empty()) return {};
     return coincidentDuplicates(scene, relTolerance * scene.diameter());
+}
+
+std::vector<std::pair<int, int>> findCoplanarOverlaps(const Scene& scene, double relTolerance) {
+    std::vector<std::pair<int, int>> pairs;
+    if (scene.patches.empty()) return pairs;
+    SceneGeometryReport report;
+    findCoplanarOverlaps(scene, relTolerance * scene.diameter(), 0, report, &pairs);
+    std::sort(pairs.begin(), pairs.end());
+    return pairs;
 }
 
 std::size_t removeCoincidentDuplicates(Scene& scene, const SceneCheckOptions& options) {

@@ -183,8 +183,14 @@ struct Evaluator {
                            : open == n ? LinkVisibility::Full
                                        : LinkVisibility::Partial);
         if (open == n) return 1.0;
-        // Partly visible (or no ray open): the fraction of the transport, not
-        // of the rays, by the difference estimator (weighted_visibility.h).
+        // No ray open: nothing visible. The difference estimator would count
+        // the kernel its rays missed as visible, and area-uniform rays miss
+        // the peak of near parallel faces: in the Graz office's shelves a
+        // face 2 mm from another behind a third got F 0.94 with all 16 rays
+        // blocked, and row sums reached 5.
+        if (open == 0) return 0.0;
+        // Partly visible: the fraction of the transport, not of the rays, by
+        // the difference estimator (weighted_visibility.h).
         return visibleFractionByDifference(sc.queries, sc.blocked, np, nq, Aq, Fpq);
     }
 

@@ -24,12 +24,17 @@ TEST(GeometryWarnings, InfoReportsDuplicatesOverlapsAndTJunctions) {
               std::string::npos)
         << all;
     EXPECT_NE(all.find("d.obj:13 and d.obj:16"), std::string::npos) << all;
-    EXPECT_EQ(j["patches"].get<int>(), 4) << j.dump();
-    // ...the square inside it overlaps it...
+    // ...the square inside it overlaps it and is cut out of it (four pieces
+    // around the square)...
     EXPECT_NE(all.find("1 pair(s) of coplanar polygons"), std::string::npos) << all;
-    EXPECT_NE(all.find("d.obj:13 and d.obj:17"), std::string::npos) << all;
-    // ...and (2, 0.5) lies on its edge, once now that it is there once.
-    EXPECT_NE(all.find("1 T-junction(s)"), std::string::npos) << all;
+    EXPECT_NE(all.find("d.obj:13 cut by "), std::string::npos) << all;
+    EXPECT_NE(all.find("d.obj:17"), std::string::npos) << all;
+    EXPECT_NE(all.find("1 polygon(s) cut into 4 convex piece(s)"), std::string::npos) << all;
+    EXPECT_EQ(j["patches"].get<int>(), 7) << j.dump();
+    // ...and (2, 0.5) lies on an edge of a piece, once now that the face is
+    // there once; the square's four corners lie on the pieces' edges, and
+    // a piece's corner (2, 0.25) on the edge of the face at line 14.
+    EXPECT_NE(all.find("6 T-junction(s)"), std::string::npos) << all;
 
     ASSERT_EQ(runHrad(dir, {"info", "clean.obj", "-q"}, &err), 0) << err;
     const std::string text = readBytes(dir / ".stdout");

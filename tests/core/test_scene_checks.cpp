@@ -117,9 +117,13 @@ TEST(SceneChecks, WarningsNameFileAndLine) {
         if (w.find("T-junction") != std::string::npos) tj = w;
     }
     EXPECT_NE(overlap.find("1 pair"), std::string::npos) << overlap;
-    EXPECT_NE(overlap.find("defects.obj:16 and "), std::string::npos) << overlap;
+    // Loading cuts the overlap out of the larger (cutCoplanarOverlaps).
+    EXPECT_NE(overlap.find("defects.obj:16 cut by "), std::string::npos) << overlap;
     EXPECT_NE(overlap.find("defects.obj:19"), std::string::npos) << overlap;
-    EXPECT_NE(tj.find("1 T-junction"), std::string::npos) << tj;
+    // (2, 0.5) on an edge of a piece of 16, and the corners of 19 on the
+    // edges of the pieces around it, and a piece's corner (2, 0.2) on the
+    // edge of 17.
+    EXPECT_NE(tj.find("6 T-junction"), std::string::npos) << tj;
     EXPECT_NE(tj.find("on an edge of "), std::string::npos) << tj;
     EXPECT_NE(tj.find("defects.obj:16"), std::string::npos) << tj;
     std::filesystem::remove_all(dir);

@@ -65,6 +65,29 @@ std::vector<std::pair<int, int>> findCoincidentDuplicates(const Scene& scene,
 /// must not have twins yet. Returns the number removed.
 std::size_t removeCoincidentDuplicates(Scene& scene, const SceneCheckOptions& options = {});
 
+/// Every pair of patches (lower index first, sorted) that
+/// SceneGeometryReport::coplanarOverlaps counts. `relTolerance` is relative
+/// to the scene diameter.
+std::vector<std::pair<int, int>> findCoplanarOverlaps(const Scene& scene,
+                                                      double relTolerance = 1e-7);
+
+/// Cuts the overlap of every pair of coplanar patches facing the same way
+/// (findCoplanarOverlaps) out of one of the two, so that each part of the
+/// surface is one patch: two polygons in one place are one surface solved
+/// twice, which reflects the light of the overlap twice. A receiver's
+/// shadow ray ends just short of the source's plane and so never meets the
+/// coplanar twin, so each counts the overlap's solid angle: between two
+/// interpenetrating copies of a box facing inward (the Graz office's
+/// shelves), a face's form-factor sum reaches 1.8 and the solve diverges.
+/// The overlap stays with the patch that emits, else the smaller (a poster
+/// on a wall, a light panel flush in a ceiling), else the earlier; the
+/// other is replaced by the convex pieces of its difference (same material,
+/// source line and group), or removed if nothing of it is left. One warning
+/// (pairs, patches cut, pieces, patches removed, examples by file:line).
+/// Called by validateScene after removeCoincidentDuplicates, before patches
+/// have twins. Returns the number of pairs.
+std::size_t cutCoplanarOverlaps(Scene& scene, const SceneCheckOptions& options = {});
+
 /// Finds coincident duplicates, coplanar overlaps and T-junctions among the patches of `scene`.
 /// Patches split from one input polygon (same file and line) are not checked
 /// against each other.
