@@ -120,9 +120,11 @@ const char* kMtl = "newmtl light\nKd 0.5 0.5 0.5\nKe 1 1 1\n";
 TEST(BadInput, ByteOrderMarksAndLineContinuations) {
     TempDir d("bom");
     d.write("m.mtl", std::string("\xEF\xBB\xBF") + "newmtl light\nKd 0.5 \\\n 0.5 0.5\nKe 1 1 1\n");
+    // The triangle lies back to back with the square (one facing the same
+    // way would overlap it, and loading would cut it out of the square).
     d.write("s.obj", std::string("\xEF\xBB\xBF") +
                          "mtllib m.mtl\nusemtl light\nv 0 0 0\nv 1 0 0\r\nv 1 1 0\nv 0 1 0\n"
-                         "f 1 2 \\\r\n 3 4\nf 1 \\\n\\\n 3 4\n");
+                         "f 1 2 \\\r\n 3 4\nf 4 \\\n\\\n 3 1\n");
     const SceneSource src = loadSceneSource((d.path / "s.obj").string());
     ASSERT_EQ(src.scene.patches.size(), 2u);
     EXPECT_EQ(src.scene.patches[0].vertices.size(), 4u);
