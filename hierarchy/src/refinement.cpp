@@ -183,12 +183,31 @@ struct Evaluator {
                            : open == n ? LinkVisibility::Full
                                        : LinkVisibility::Partial);
         if (open == n) return 1.0;
-        // No ray open: nothing visible. The difference estimator would count
-        // the kernel its rays missed as visible, and area-uniform rays miss
-        // the peak of near parallel faces: in the Graz office's shelves a
-        // face 2 mm from another behind a third got F 0.94 with all 16 rays
-        // blocked, and row sums reached 5.
-        if (open == 0) return 0.0;
+        // No ray open. The difference estimator counts the kernel its rays
+        // missed as visible: right at a contact, whose near pairs are open
+        // where area-uniform rays seldom land, but not between faces a few
+        // millimetres apart with a third between them (the Graz office's
+        // shelves: F 0.94 with all 16 rays blocked, row sums up to 5). One
+        // more ray where the kernel peaks decides: from the receiver's
+        // point nearest the source's centroid to the source's point nearest
+        // that (each a millionth of the way to its centroid); blocked, the
+        // link carries nothing.
+        if (open == 0) {
+            const Vec3 rc = st.tree.centroid(p), scq = st.tree.centroid(q);
+            Vec3 a = nearestPoint(sc.R, np, scq);
+            a += 1e-6 * (rc - a);
+            Vec3 b = nearestPoint(sc.S, nq, a);
+            b += 1e-6 * (scq - b);
+            sc.queries.assign(1, SegmentQuery{a, b, pp, pq});
+            sc.blocked.assign(1, 0);
+            st.vis.occluded(sc.queries, sc.blocked);
+            ++nrays;
+            if (sc.blocked[0]) return 0.0;
+            sc.queries.resize(std::size_t(n));
+            for (int i = 0; i < n; ++i)
+                sc.queries[std::size_t(i)] = SegmentQuery{sc.pr[i], sc.ps[sc.perm[i]], pp, pq};
+            sc.blocked.assign(std::size_t(n), 1);
+        }
         // Partly visible: the fraction of the transport, not of the rays, by
         // the difference estimator (weighted_visibility.h).
         return visibleFractionByDifference(sc.queries, sc.blocked, np, nq, Aq, Fpq);
