@@ -1,6 +1,7 @@
 // Form-factor kernels per call: Lambert's point-to-polygon formula in its
-// reference form (pointPolygonFormFactor) and in the SIMD kernel
-// (lambertFormFactors), and the link quadrature (elementFormFactor) as the
+// reference form (pointPolygonFormFactor), in the SIMD kernel
+// (lambertFormFactors) and in its far-field form (far_field.h), and the
+// link quadrature (elementFormFactor) as the
 // hierarchy runs it on every link of a Cornell box solve at the defaults:
 // the base rule on both sides, then the adaptive rule on the smaller one.
 //
@@ -19,6 +20,7 @@
 //   valgrind --tool=callgrind --toggle-collect='*evaluateNew*'
 //     build/bin/hrad_bench --benchmark_filter=KernelLinkEvaluation/1
 #include <hrad/core/builtin_scenes.h>
+#include <hrad/core/far_field.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/lambert_kernel.h>
 #include <hrad/core/sampling.h>
@@ -100,6 +102,71 @@ void BM_KernelLambertSimd(benchmark::State& state) {
 }
 BENCHMARK(BM_KernelLambertSimd)->Arg(1)->Arg(8)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
+/// Points 10 to 100 radii from a unit square, in front of it, on receivers
+/// of random orientation that see all of it: where the far-field form
+/// (far_field.h) may stand in for Lambert's formula.
+struct FarPointSet {
+    std::vector<Vec3> square{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    std::vector<Vec3> points;
+    Vec3 n;
+    FarPointSet() {
+        Rng rng(3);
+        const Vec3 c(0.5, 0.5, 0.0);
+        const double rho = std::sqrt(0.5);
+        n = glm::normalize(Vec3(0.3, -0.2, -1.0));
+        while (points.size() < 4096) {
+            const Vec3 d(2 * rng.uniform() - 1, 2 * rng.uniform() - 1, rng.uniform());
+            if (!(glm::dot(d, d) <= 1.0 && d.z > 0.2)) continue;
+            const double r = rho * std::pow(10.0, 1.0 + rng.uniform());
+            const Vec3 p = c + r * glm::normalize(d);
+            if (glm::dot(c - p, n) > 2.0 * rho) points.push_back(p);
+        }
+    }
+};
+
+const FarPointSet& farPointSet() {
+    static const FarPointSet s;
+    return s;
+}
+
+/// Per point on FarPointSet: arg 0 Lambert's SIMD kernel (batches of 64),
+/// arg 1 the far-field form alone (farFieldEstimate), arg 2 the far field
+/// where its bound is within 1e-3 and Lambert elsewhere, with the test
+/// (formFactorsWithFarField, batches of 64; counter far_share).
+void BM_KernelFarField(benchmark::State& state) {
+    const FarPointSet& s = farPointSet();
+    const Vec3 sn(0, 0, 1);
+    const LambertSource src(s.square, sn);
+    const FarFieldSource far(s.square, sn);
+    const int mode = int(state.range(0));
+    constexpr std::size_t kBatch = 64;
+    std::vector<double> out(kBatch);
+    double acc = 0.0;
+    std::size_t taken = 0;
+    for (auto _ : state) {
+        taken = 0;
+        for (std::size_t i = 0; i + kBatch <= s.points.size(); i += kBatch) {
+            if (mode == 0) {
+                lambertFormFactors(src, s.points.data() + i, kBatch, s.n, out.data());
+            } else if (mode == 1) {
+                for (std::size_t j = 0; j < kBatch; ++j)
+                    out[j] = farFieldEstimate(far, s.points[i + j], s.n).value;
+            } else {
+                taken += formFactorsWithFarField(src, far, 1e-3, s.points.data() + i, kBatch,
+                                                 s.n, out.data());
+            }
+            acc += out[0];
+        }
+        benchmark::DoNotOptimize(acc);
+    }
+    state.SetItemsProcessed(state.iterations() * s.points.size());
+    state.counters["ns_per_point"] =
+        benchmark::Counter(double(state.iterations() * s.points.size()) * 1e-9,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["far_share"] = mode == 2 ? double(taken) / double(s.points.size()) : 0.0;
+}
+BENCHMARK(BM_KernelFarField)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 /// Every link of the Cornell box at the hierarchy's defaults, oriented as
 /// the hierarchy orients it (receiver, source, their normals).
 struct LinkGeometry {
@@ -133,29 +200,40 @@ const LinkGeometry& cornellLinks() {
 /// rule at the default tolerance and depth over the smaller element,
 /// reusing its base samples. Its own function, so that callgrind can count
 /// it alone: valgrind --tool=callgrind --toggle-collect='*evaluateLinks*'.
-[[gnu::noinline]] double evaluateLinks(const LinkGeometry& g, long& evals) {
+/// farTol: the far-field tolerance of the quadrature (0: Lambert's formula
+/// at every sample).
+[[gnu::noinline]] double evaluateLinks(const LinkGeometry& g, long& evals, double farTol) {
     const HierarchicalOptions o;
     double acc = 0.0;
     evals = 0;
     for (std::size_t i = 0; i < g.R.size(); ++i) {
-        const ElementFormFactor bp = elementFormFactor(g.R[i], g.nr[i], g.S[i], g.ns[i], 1.0, 0);
-        const ElementFormFactor bq = elementFormFactor(g.S[i], g.ns[i], g.R[i], g.nr[i], 1.0, 0);
+        const ElementFormFactor bp =
+            elementFormFactor(g.R[i], g.nr[i], g.S[i], g.ns[i], 1.0, 0, nullptr, {}, nullptr,
+                              farTol);
+        const ElementFormFactor bq =
+            elementFormFactor(g.S[i], g.ns[i], g.R[i], g.nr[i], 1.0, 0, nullptr, {}, nullptr,
+                              farTol);
         const bool small = polygonArea(g.R[i]) <= polygonArea(g.S[i]);
         const ElementFormFactor F =
             small ? elementFormFactor(g.R[i], g.nr[i], g.S[i], g.ns[i], o.quadratureTolerance,
-                                      o.quadratureDepth, &bp)
+                                      o.quadratureDepth, &bp, {}, nullptr, farTol)
                   : elementFormFactor(g.S[i], g.ns[i], g.R[i], g.nr[i], o.quadratureTolerance,
-                                      o.quadratureDepth, &bq);
+                                      o.quadratureDepth, &bq, {}, nullptr, farTol);
         acc += F.mean;
         evals += bp.evaluations + bq.evaluations + F.evaluations;
     }
     return acc;
 }
 
+/// Arg 0: Lambert's formula at every sample; arg 1: the far-field form
+/// where the refinement takes it at the defaults (far_field.h).
 void BM_KernelLinkFormFactor(benchmark::State& state) {
     const LinkGeometry& g = cornellLinks();
+    const HierarchicalOptions o;
+    const double farTol =
+        state.range(0) == 1 ? std::min(o.farFieldTolerance, 0.1 * o.quadratureTolerance) : 0.0;
     long evals = 0;
-    for (auto _ : state) benchmark::DoNotOptimize(evaluateLinks(g, evals));
+    for (auto _ : state) benchmark::DoNotOptimize(evaluateLinks(g, evals, farTol));
     state.SetItemsProcessed(state.iterations() * g.R.size());
     state.counters["links"] = double(g.R.size());
     state.counters["evaluations"] = double(evals) / double(g.R.size());
@@ -163,7 +241,7 @@ void BM_KernelLinkFormFactor(benchmark::State& state) {
         benchmark::Counter(double(state.iterations() * g.R.size()) * 1e-9,
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_KernelLinkFormFactor)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KernelLinkFormFactor)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// The refinement of the Cornell box at the defaults, one thread: thread
 /// time per evaluated link and Embree's share (see the file comment).

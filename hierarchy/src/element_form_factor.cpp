@@ -1,4 +1,5 @@
 #include <hrad/core/error.h>
+#include <hrad/core/far_field.h>
 #include <hrad/core/lambert_kernel.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/segment_distance.h>
@@ -34,6 +35,12 @@ struct Integrator {
     double unmet = 0.0;
     Vec3 sc{0.0};     ///< the source's vertex mean
     double sr = 0.0;  ///< the source's radius about sc
+    /// The far-field form (far_field.h) where its bound is within farTol
+    /// (0: Lambert's formula everywhere), and the largest bound it took.
+    FarFieldSource far{};
+    FarFieldEvaluator farEval{};
+    double farTol = 0.0;
+    double farMax = 0.0;
 
     /// F at points p[0..m) into out, the points nudged off the source's plane;
     /// then, in the same batch, at the `extra` points as they are.
@@ -50,7 +57,24 @@ struct Integrator {
         if (m + ne == 0) return;
         HRAD_ASSERT(m + ne <= 16, "{} points in one batch", m + ne);
         for (int i = 0; i < ne; ++i) q[m + i] = extra[std::size_t(i)];
-        lambertFormFactors(src, q, std::size_t(m + ne), nr, fq);
+        {
+            // The rule's points the far field takes; the others and the
+            // extra points (always Lambert's) in one batch.
+            Vec3 rest[16];
+            int at[16], nrest = 0;
+            for (int i = 0; i < m + ne; ++i) {
+                double b = 0.0;
+                if (i < m && farTol > 0.0 && farEval(q[i], fq[i], &b)) {
+                    farMax = std::max(farMax, b);
+                    continue;
+                }
+                rest[nrest] = q[i];
+                at[nrest++] = i;
+            }
+            double fr[16];
+            if (nrest > 0) lambertFormFactors(src, rest, std::size_t(nrest), nr, fr);
+            for (int j = 0; j < nrest; ++j) fq[at[j]] = fr[j];
+        }
         for (int i = 0; i < m; ++i) out[i] = fq[i];
         for (int i = 0; i < ne; ++i) extraOut[i] = fq[m + i];
         evals += ne;
@@ -262,7 +286,7 @@ struct Integrator {
 ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
                                     Vec3 ns, double relTol, int maxDepth,
                                     const ElementFormFactor* base, std::span<const Vec3> extra,
-                                    double* extraValues) {
+                                    double* extraValues, double farFieldTolerance) {
     ElementFormFactor out;
     const std::size_t k = r.size();
     if (k < 3 || s.size() < 3) return out;
@@ -298,6 +322,20 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     for (const Vec3& v : s) in.sc += v;
     in.sc /= double(s.size());
     for (const Vec3& v : s) in.sr = std::max(in.sr, glm::length(v - in.sc));
+    if (farFieldTolerance > 0.0) {
+        // Prepared only where some point of the receiver (within its radius
+        // of its vertex mean) may be far enough (farFieldMinDistance).
+        Vec3 rm(0.0);
+        for (const Vec3& v : r) rm += v;
+        rm /= double(k);
+        double rr = 0.0;
+        for (const Vec3& v : r) rr = std::max(rr, glm::length(v - rm));
+        if (glm::length(rm - in.sc) + rr >= farFieldMinDistance(in.sr, farFieldTolerance)) {
+            in.far = FarFieldSource(s, ns);
+            in.farEval = FarFieldEvaluator(in.far, nr, farFieldTolerance);
+            in.farTol = farFieldTolerance;
+        }
+    }
 
     double total = 0.0, area = 0.0;
     // Least-squares plane f = a + g . (x - c) through the corner and centre
@@ -414,6 +452,9 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     out.lo = in.lo;
     out.hi = in.hi;
     out.evaluations = in.evals;
+    // Each far-field sample errs by at most farMax of its value and the
+    // rule's weights are positive: at most farMax of the integral.
+    in.err += in.farMax * std::abs(total);
     out.error = area > 0.0 ? in.err / area : 0.0;
     out.unmetError = area > 0.0 ? in.unmet / area : 0.0;
     return out;

@@ -1,4 +1,5 @@
 #include <hrad/core/error.h>
+#include <hrad/core/far_field.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/lambert_kernel.h>
 #include <hrad/core/log.h>
@@ -37,6 +38,8 @@ void checkOptions(const HierarchicalOptions& o) {
         fail(fmt::format("quadrature depth must be in [0, 20] (got {})", o.quadratureDepth));
     if (!(o.quadratureTolerance > 0.0))
         fail(fmt::format("quadrature tolerance must be positive (got {})", o.quadratureTolerance));
+    if (!(o.farFieldTolerance >= 0.0 && o.farFieldTolerance <= 0.1))
+        fail(fmt::format("far-field tolerance must be in [0, 0.1] (got {})", o.farFieldTolerance));
     if (o.maxPasses < 1) fail(fmt::format("max passes must be >= 1 (got {})", o.maxPasses));
     if (!(o.solveTolerance > 0.0))
         fail(fmt::format("solve tolerance must be positive (got {})", o.solveTolerance));
@@ -491,10 +494,17 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             } else {
                 t.polygon(s, poly);
                 const Vec3 sn = st.frame(s).n;
-                // One-sided: core's SIMD kernel (no atan2); two-sided: the
+                // One-sided: core's SIMD kernel (no atan2), or the far
+                // field as gatherFactors takes it; two-sided: the
                 // reference form, which takes either side.
-                F = st.isTwoSided(s) ? pointPolygonFormFactor(x, n, poly, sn, true)
-                                     : lambertFormFactor(LambertSource(poly, sn), x, n);
+                const double far = st.opts.farFieldTolerance;
+                if (st.isTwoSided(s))
+                    F = pointPolygonFormFactor(x, n, poly, sn, true);
+                else if (farFieldMayApply(poly, &x, 1, far))
+                    formFactorsWithFarField(LambertSource(poly, sn), FarFieldSource(poly, sn),
+                                            far, &x, 1, n, &F);
+                else
+                    F = lambertFormFactor(LambertSource(poly, sn), x, n);
             }
         }
         if (!(F > 0.0)) return;
@@ -677,6 +687,7 @@ std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const
     });
     std::vector<Vec3> poly, pts;
     std::vector<double> out;
+    const double far = st.opts.farFieldTolerance;
     for (std::size_t u = 0; u < uses.size();) {
         std::size_t v = u;
         pts.clear();
@@ -688,8 +699,15 @@ std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const
             // Clusters and two-sided sources: gatherAt's own forms.
             if (t.kind(s) == ElementTree::Kind::Cluster || st.isTwoSided(s)) continue;
             t.polygon(s, poly);
-            lambertFormFactors(LambertSource(poly, st.frame(s).n), pts.data(), pts.size(), n,
-                               out.data());
+            // A small distant source: the far-field form where its bound is
+            // within the tolerance (far_field.h), Lambert's formula elsewhere.
+            const Vec3 sn = st.frame(s).n;
+            if (farFieldMayApply(poly, pts.data(), pts.size(), far))
+                formFactorsWithFarField(LambertSource(poly, sn), FarFieldSource(poly, sn), far,
+                                        pts.data(), pts.size(), n, out.data());
+            else
+                lambertFormFactors(LambertSource(poly, sn), pts.data(), pts.size(), n,
+                                   out.data());
             for (std::size_t j = 0; j < pts.size(); ++j)
                 F[uses[u + j].at + (l - L.offset[e])] = out[j];
         }

@@ -255,6 +255,10 @@ struct Evaluator {
             return;
         }
         const HierarchicalOptions& o = st.opts;
+        // The far-field form of Lambert's factor in the quadrature: within
+        // a tenth of the quadrature's tolerance, so that the link's error
+        // estimate (which counts it) stays within the tolerance it had.
+        const double farTol = std::min(o.farFieldTolerance, 0.1 * o.quadratureTolerance);
         LinkContext x{st, p, q, t.area(p), t.area(q), st.gathers(p), st.gathers(q)};
         const double Ap = x.Ap, Aq = x.Aq;
         // Integrate over the smaller side; congruent sides (areas within
@@ -274,9 +278,9 @@ struct Evaluator {
         const Vec3 xq = rangePoint(sc.S, nq, t.centroid(q), t.centroid(p));
         double fxp = 0.0, fxq = 0.0;
         const ElementFormFactor bp =
-            elementFormFactor(sc.R, np, sc.S, nq, 1.0, 0, nullptr, {&xp, 1}, &fxp);
+            elementFormFactor(sc.R, np, sc.S, nq, 1.0, 0, nullptr, {&xp, 1}, &fxp, farTol);
         const ElementFormFactor bq =
-            elementFormFactor(sc.S, nq, sc.R, np, 1.0, 0, nullptr, {&xq, 1}, &fxq);
+            elementFormFactor(sc.S, nq, sc.R, np, 1.0, 0, nullptr, {&xq, 1}, &fxq, farTol);
         // F_pq estimated from the smaller side, where the rule is better.
         x.Fest = overP ? bp.mean : bq.mean * Aq / Ap;
         if (refine(O::refineOnEstimate(x))) return;
@@ -330,9 +334,9 @@ struct Evaluator {
         if (frac > 0.0) {
             auto quadrature = [&](int depth) {
                 return overP ? elementFormFactor(sc.R, np, sc.S, nq, o.quadratureTolerance, depth,
-                                                 &bp)
+                                                 &bp, {}, nullptr, farTol)
                              : elementFormFactor(sc.S, nq, sc.R, np, o.quadratureTolerance, depth,
-                                                 &bq);
+                                                 &bq, {}, nullptr, farTol);
             };
             ElementFormFactor r = quadrature(o.quadratureDepth);
             // The allowance: the tolerance relative to the link's own F.

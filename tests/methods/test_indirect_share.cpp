@@ -71,10 +71,12 @@ TEST(IndirectShare, LinkFractionsReplaceRaysWithinTheOraclesAccuracy) {
         (unsigned long long)most.rays, none.rmsPenumbra, (unsigned long long)none.rays);
     ASSERT_GT(rays.penumbra, 100);
     // A point that sees the whole light through fully visible links takes
-    // Lambert's exact factor; one whose leaf's link is partly visible, from
-    // rays that all arrive, too, or from the link's fraction below 1.
-    EXPECT_LT(rays.worstLit, 1e-9);
-    EXPECT_LT(most.worstLit, 1e-9);
+    // Lambert's exact factor (or its far field, within its tolerance); one
+    // whose leaf's link is partly visible, from rays that all arrive, too,
+    // or from the link's fraction below 1.
+    const double exactness = 1e-9 + HierarchicalOptions{}.farFieldTolerance;
+    EXPECT_LT(rays.worstLit, exactness);
+    EXPECT_LT(most.worstLit, exactness);
     EXPECT_LT(none.worstLit, 0.02);
     // No element source casts a ray at share 0; at 0.9 fewer than at 1.
     EXPECT_EQ(none.rays, 0u);

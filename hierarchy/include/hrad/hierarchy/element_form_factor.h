@@ -75,10 +75,16 @@ struct ElementFormFactor {
 /// of that plane; a source that crosses it is clipped to its front once
 /// for all points (the kernel would clip it at each point), which changes
 /// values by rounding alone.
+/// `farFieldTolerance` > 0: the rule's samples (not the extra points) take
+/// the far-field form of Lambert's factor (far_field.h) where its bound on
+/// the relative error is within it; the largest bound taken, times the
+/// result, is added to `error` (and the samples kept in `samples` are then
+/// the far field's where it applied).
 ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s,
                                     Vec3 ns, double relTol, int maxDepth,
                                     const ElementFormFactor* base = nullptr,
                                     std::span<const Vec3> extra = {},
-                                    double* extraValues = nullptr);
+                                    double* extraValues = nullptr,
+                                    double farFieldTolerance = 0.0);
 
 }  // namespace hrad::hierarchy

@@ -167,6 +167,15 @@ struct HierarchicalOptions {
     /// and the furnished room, whose mean error is then 2e-5 to 5e-5 of F
     /// (test_quadrature_error.cpp).
     double quadratureTolerance = 1e-3;
+    /// Bound on the relative error of the far-field form of Lambert's
+    /// factor (far_field.h: the point-source factor of a small distant
+    /// source with its second-order correction) wherever it stands in for
+    /// Lambert's formula: in the display gather's link factors, and in the
+    /// link quadrature, where it is also at most a tenth of
+    /// quadratureTolerance (and counts in the link's error estimate). Each
+    /// evaluation takes it only where its rigorous bound is within this;
+    /// 0 turns it off. Default 1e-4.
+    double farFieldTolerance = 1e-4;
     /// Refuse scenes with more candidate initial interactions (unordered
     /// pairs of patches that face each other; each becomes a link both ways)
     /// than this: the initial linking is quadratic in the patch count.
@@ -363,6 +372,15 @@ void HierarchicalOptions::fields(V&& v) {
       positive({.name = "quadrature-tolerance",
                 .group = hi,
                 .doc = "Relative tolerance of the estimated error of a link's adaptive form-factor quadrature"}));
+    v(farFieldTolerance,
+      within({.name = "far-field-tolerance",
+              .group = hi,
+              .doc = "Bound on the relative error of the far-field form of Lambert's factor "
+                     "(a small distant source as a point source with its second-order "
+                     "correction), taken per evaluation where its bound is within this: in "
+                     "the display gather and, within a tenth of --quadrature-tolerance, in "
+                     "link quadrature; 0 turns it off"},
+             0.0, 0.1));
     v(linearPush, {.name = "linear-push",
                    .group = hi,
                    .doc = "Push irradiance down the hierarchy as a linear function (gradient of "

@@ -120,7 +120,9 @@ class HierarchicalSolver {
     /// [row[i], row[i+1]) of the result, its `linkFactors`. Each source is
     /// evaluated at all the points below its receiver at once (core's SIMD
     /// kernel, whose values do not depend on how many points it is given):
-    /// the gather is the same, at a fraction of the cost.
+    /// the gather is the same, at a fraction of the cost. Where the source
+    /// is small and distant, its far-field form (far_field.h) within
+    /// HierarchicalOptions::farFieldTolerance stands in for Lambert's.
     std::vector<double> gatherFactors(int patch, std::span<const Vec3> xs,
                                       std::vector<std::size_t>& row) const;
     /// Per link: its visible fraction as gatherAt takes it, F_l over
