@@ -100,6 +100,7 @@ TEST(FarFieldGather, CornellSolveAgreesWithItOff) {
     const Visibility vis(s);
     HierarchicalOptions on, off;
     on.boundsEpsilon = off.boundsEpsilon = 1e-4;  // coarser than the default, for time
+    on.farFieldTolerance = 1e-4;
     off.farFieldTolerance = 0.0;
     HierarchicalSolver a(s, vis, on), b(s, vis, off);
     a.run();

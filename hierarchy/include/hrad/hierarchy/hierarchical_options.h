@@ -174,8 +174,12 @@ struct HierarchicalOptions {
     /// link quadrature, where it is also at most a tenth of
     /// quadratureTolerance (and counts in the link's error estimate). Each
     /// evaluation takes it only where its rigorous bound is within this;
-    /// 0 turns it off. Default 1e-4.
-    double farFieldTolerance = 1e-4;
+    /// 0 turns it off. Default 0 (off): at 1e-4 it left the errors of the
+    /// Cornell box and the furnished room unchanged to four digits, but
+    /// room-boxes-500 took about 14% more CPU and the Cornell link
+    /// quadrature 9% more (preparing the sources costs more than the
+    /// cheaper evaluations save); 1e-4 is the value it was measured at.
+    double farFieldTolerance = 0.0;
     /// Refuse scenes with more candidate initial interactions (unordered
     /// pairs of patches that face each other; each becomes a link both ways)
     /// than this: the initial linking is quadratic in the patch count.
