@@ -129,6 +129,7 @@ std::size_t cutCoplanarOverlaps(Scene& scene, const SceneCheckOptions& options) 
             Patch piece = std::move(one.patches.front());
             piece.sourceLine = p.sourceLine;
             piece.sourceFile = p.sourceFile;
+            piece.sourceInclude = p.sourceInclude;
             out.push_back(std::move(piece));
             ++pieces;
         }

@@ -180,12 +180,21 @@ class Reader {
 
     // ---- messages ------------------------------------------------------
 
-    std::string chain() const {
+    /// The open includes, innermost first: "included from y.mgf:3, from
+    /// z.mgf:1" ("" in the top file). An 'i' with an array transform names
+    /// its instance ("y.mgf:3 [instance 2 of 4]").
+    std::string includeChain() const {
         std::string s;
-        for (auto it = includes_.rbegin(); it != includes_.rend(); ++it)
-            s += fmt::format("{}{}:{}", s.empty() ? " (included from " : ", from ", it->first,
-                             it->second);
-        return s.empty() ? s : s + ")";
+        for (auto it = includes_.rbegin(); it != includes_.rend(); ++it) {
+            s += fmt::format("{}{}:{}", s.empty() ? "included from " : ", from ", it->file,
+                             it->line);
+            if (it->count > 1) s += fmt::format(" [instance {} of {}]", it->instance, it->count);
+        }
+        return s;
+    }
+    std::string chain() const {
+        const std::string s = includeChain();
+        return s.empty() ? s : " (" + s + ")";
     }
     [[noreturn]] void fail(const Source& src, int line, const std::string& what) const {
         throw InputError(src.name, line, what + chain());
@@ -401,9 +410,12 @@ class Reader {
             fail(src, e.line, "polygon has fewer than 3 distinct vertices");
         }
         const int mat = material(src, e);
+        const std::size_t first = scene_.patches.size();
         addInputPolygon(scene_, loop, mat, group(), src.name, e.line, src.fileIndex,
                         {opts_.planarityTolerance, opts_.minRelativeArea, false}, splitLog(src),
                         chain());
+        for (std::size_t p = first; p < scene_.patches.size(); ++p)
+            scene_.patches[p].sourceInclude = include_;
     }
 
     PolygonSplitLog& splitLog(const Source& src) {
@@ -731,13 +743,21 @@ class Reader {
             it = cache_.emplace(canonical, std::move(s)).first;
         }
         const Source& inc = *it->second;
-        includes_.emplace_back(src.name, e.line);
+        includes_.push_back({src.name, e.line, 0, int(inst.size())});
         active_.insert(src.canonical);
+        const int outer = include_;
         for (const Mat4& m : inst) {
+            ++includes_.back().instance;
+            // The patches of this instance name it (Patch::sourceInclude).
+            const std::string c = includeChain();
+            auto [at, added] = includeIndex_.emplace(c, int(scene_.includeChains.size()));
+            if (added) scene_.includeChains.push_back(c);
+            include_ = at->second;
             xf_.push_back(xf_.back() * m);
             run(inc, 0, inc.entities.size());
             xf_.pop_back();
         }
+        include_ = outer;
         active_.erase(src.canonical);
         includes_.pop_back();
     }
@@ -948,7 +968,14 @@ class Reader {
     MgfOptions opts_;
     std::vector<Mat4> xf_;
     std::vector<std::string> objects_;
-    std::vector<std::pair<std::string, int>> includes_;  ///< (file, line) of each open 'i'
+    struct IncludeSite {
+        std::string file;
+        int line = 0;
+        int instance = 0, count = 1;  ///< of an array transform (-a N)
+    };
+    std::vector<IncludeSite> includes_;  ///< each open 'i', outermost first
+    std::unordered_map<std::string, int> includeIndex_;  ///< chain -> Scene::includeChains
+    int include_ = -1;  ///< Patch::sourceInclude of the polygons read now
     std::set<std::string> active_;                       ///< files being read (loop check)
     std::map<std::string, std::unique_ptr<Source>> cache_;
 

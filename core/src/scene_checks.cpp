@@ -20,7 +20,8 @@ namespace hrad {
 namespace {
 
 bool sameSource(const Patch& a, const Patch& b) {
-    return a.sourceLine > 0 && a.sourceLine == b.sourceLine && a.sourceFile == b.sourceFile;
+    return a.sourceLine > 0 && a.sourceLine == b.sourceLine && a.sourceFile == b.sourceFile &&
+           a.sourceInclude == b.sourceInclude;
 }
 
 // The same vertex loop within `tol`: equal vertex count, and some cyclic
@@ -239,11 +240,17 @@ std::size_t removeCoincidentDuplicates(Scene& scene, const SceneCheckOptions& op
     if (pairs.empty()) return 0;
     std::vector<std::string> ex;
     std::size_t otherMaterial = 0;
+    bool sameFace = false;  // the first example: one face of one file read twice
     for (const auto& [a, b] : pairs) {
         HRAD_ASSERT(scene.patches[a].twin < 0 && scene.patches[b].twin < 0,
                     "duplicates are removed before two-sided surfaces are split");
         if (scene.patches[a].material != scene.patches[b].material) ++otherMaterial;
         if (int(ex.size()) < options.maxExamples) {
+            const Patch& pa = scene.patches[a];
+            const Patch& pb = scene.patches[b];
+            if (ex.empty())
+                sameFace = pa.sourceLine > 0 && pa.sourceLine == pb.sourceLine &&
+                           pa.sourceFile == pb.sourceFile;
             const std::string sa = patchSource(scene, a), sb = patchSource(scene, b);
             ex.push_back(sa == sb ? fmt::format("{} twice", sa)
                                   : fmt::format("{} and {}", sa, sb));
@@ -258,13 +265,12 @@ std::size_t removeCoincidentDuplicates(Scene& scene, const SceneCheckOptions& op
             ++w;
         }
     scene.patches.resize(w);
-    const bool sameLine = !ex.empty() && ex.front().ends_with(" twice");
     const std::string msg = fmt::format(
         "{} polygon(s) coincide with an earlier polygon facing the same way (the same "
         "vertices; e.g. {}){}: each is one surface twice, which reflects its light twice and "
         "can make the solve gain energy without bound; the later copy of each is removed{}",
         pairs.size(), fmt::join(ex, "; "),
-        sameLine ? ", as when a file is included twice at the same place" : "",
+        sameFace ? ", as when a file is included twice at the same place" : "",
         otherMaterial ? fmt::format(" ({} of them had another material than the copy kept)",
                                     otherMaterial)
                       : std::string());
@@ -275,8 +281,12 @@ std::size_t removeCoincidentDuplicates(Scene& scene, const SceneCheckOptions& op
 
 std::string patchSource(const Scene& scene, int patch) {
     const Patch& p = scene.patches[patch];
-    if (p.sourceFile >= 0 && p.sourceFile < int(scene.files.size()) && p.sourceLine > 0)
+    if (p.sourceFile >= 0 && p.sourceFile < int(scene.files.size()) && p.sourceLine > 0) {
+        if (p.sourceInclude >= 0 && p.sourceInclude < int(scene.includeChains.size()))
+            return fmt::format("{}:{}, {}", scene.files[p.sourceFile], p.sourceLine,
+                               scene.includeChains[p.sourceInclude]);
         return fmt::format("{}:{}", scene.files[p.sourceFile], p.sourceLine);
+    }
     return fmt::format("patch {}", patch);
 }
 

@@ -20,6 +20,7 @@ int splitTwoSidedSurfaces(Scene& scene) {
         Patch& back = scene.patches[b];
         back.sourceLine = front.sourceLine;
         back.sourceFile = front.sourceFile;
+        back.sourceInclude = front.sourceInclude;
         back.twin = p;
         back.back = true;
         front.twin = b;

@@ -350,6 +350,66 @@ TEST_F(MgfFiles, ErrorsNameTheIncludeChain) {
     EXPECT_NE(error("self.mgf", "i self.mgf\n").find("include loop"), std::string::npos);
 }
 
+// A file included twice with different transforms can lay a face of one
+// instance onto a face of the other (two cubicles sharing a wall): the
+// duplicate warning names each copy by its face and its include instance.
+TEST_F(MgfFiles, DuplicatesNameTheirIncludeInstance) {
+    auto warning = [](const Scene& s, const std::string& what) {
+        for (const std::string& w : s.warnings)
+            if (w.find(what) != std::string::npos) return w;
+        return std::string();
+    };
+    write("cubicle.mgf",
+          "v a =\n\tp 0 0 0\nv b =\n\tp 0 1 0\nv c =\n\tp 0 1 1\nv d =\n\tp 0 0 1\n"  // 1-8
+          "v e =\n\tp 1 0 0\nv f =\n\tp 1 1 0\nv g =\n\tp 1 1 1\nv h =\n\tp 1 0 1\n"  // 9-16
+          "f a b c d\n"    // 17: the wall at x = 0
+          "f e f g h\n");  // 18: the wall at x = 1, facing the same way
+    const SceneSource two = loadSceneSource(
+        write("room.mgf", "# two cubicles side by side\ni cubicle.mgf\n\ni cubicle.mgf -t 1 0 0\n")
+            .string());
+    // The second instance's wall at x = 1 (line 17) is the first one's (line 18).
+    // The unnamed material is two-sided: three surfaces, six patches.
+    EXPECT_EQ(two.scene.patches.size(), 6u);
+    const std::string w = warning(two.scene, "coincide");
+    EXPECT_NE(w.find("1 polygon(s)"), std::string::npos) << w;
+    EXPECT_NE(w.find("cubicle.mgf:18, included from "), std::string::npos) << w;
+    EXPECT_NE(w.find("room.mgf:2 and "), std::string::npos) << w;
+    EXPECT_NE(w.find("cubicle.mgf:17, included from "), std::string::npos) << w;
+    EXPECT_NE(w.find("room.mgf:4)"), std::string::npos) << w;
+    EXPECT_EQ(w.find("included twice at the same place"), std::string::npos) << w;
+
+    // The same by an array transform: one 'i' line, two instances.
+    const SceneSource arr =
+        loadSceneSource(write("row.mgf", "i cubicle.mgf -a 2 -t 1 0 0\n").string());
+    EXPECT_EQ(arr.scene.patches.size(), 6u);
+    const std::string a = warning(arr.scene, "coincide");
+    EXPECT_NE(a.find("cubicle.mgf:18, included from "), std::string::npos) << a;
+    EXPECT_NE(a.find("row.mgf:1 [instance 1 of 2] and "), std::string::npos) << a;
+    EXPECT_NE(a.find("cubicle.mgf:17, included from "), std::string::npos) << a;
+    EXPECT_NE(a.find("row.mgf:1 [instance 2 of 2])"), std::string::npos) << a;
+
+    // Included twice at one place: one face twice, said so.
+    const SceneSource same = loadSceneSource(
+        write("twice.mgf", "i cubicle.mgf\n# again\ni cubicle.mgf\n").string());
+    EXPECT_EQ(same.scene.patches.size(), 4u);
+    const std::string s = warning(same.scene, "coincide");
+    EXPECT_NE(s.find("2 polygon(s)"), std::string::npos) << s;
+    EXPECT_NE(s.find("cubicle.mgf:17, included from "), std::string::npos) << s;
+    EXPECT_NE(s.find("twice.mgf:1 and "), std::string::npos) << s;
+    EXPECT_NE(s.find("twice.mgf:3"), std::string::npos) << s;
+    EXPECT_NE(s.find("included twice at the same place"), std::string::npos) << s;
+
+    // Faces of the top file name no chain; the patches keep their instance.
+    const Scene top = load("flat.mgf", std::string(kSquare) + "f a b c d\n");
+    EXPECT_EQ(top.patches[0].sourceInclude, -1);
+    EXPECT_TRUE(top.includeChains.empty());
+    ASSERT_EQ(two.scene.patches.size(), 6u);
+    std::set<int> instances;
+    for (const Patch& p : two.scene.patches) instances.insert(p.sourceInclude);
+    EXPECT_EQ(instances, (std::set<int>{0, 1}));
+    EXPECT_EQ(two.scene.includeChains.size(), 2u);
+}
+
 // ---- objects, materials, colours ------------------------------------------
 
 TEST_F(MgfFiles, ObjectsKeepTheirPath) {

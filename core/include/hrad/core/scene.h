@@ -38,6 +38,10 @@ struct Patch {
     int group = -1;       ///< index into Scene::groups (OBJ o/g name)
     int sourceLine = 0;   ///< line of the OBJ face it came from
     int sourceFile = -1;  ///< index into Scene::files
+    /// Index into Scene::includeChains when the face was read from an
+    /// included file (MGF 'i'), -1 otherwise: which instance of the file it
+    /// is when the same file is included more than once.
+    int sourceInclude = -1;
     /// The other side of a two-sided surface (splitTwoSidedSurfaces()): the
     /// patch back to back with this one, or -1. `back` marks the side added
     /// for the surface's back.
@@ -61,6 +65,9 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<std::string> groups;
     std::vector<std::string> files;  ///< files the scene was read from
+    /// Include chains of Patch::sourceInclude, innermost first, as
+    /// "included from y.mgf:3, from z.mgf:1".
+    std::vector<std::string> includeChains;
     /// MTL files read so far (canonical paths): a library named by several
     /// meshes is read once.
     std::vector<std::string> materialFiles;

@@ -93,7 +93,9 @@ std::size_t cutCoplanarOverlaps(Scene& scene, const SceneCheckOptions& options =
 /// against each other.
 SceneGeometryReport checkSceneGeometry(const Scene& scene, const SceneCheckOptions& options = {});
 
-/// Where a patch came from: "file:line" if known, else "patch N".
+/// Where a patch came from: "file:line" if known, with the include chain of
+/// its instance for a face of an included file ("x.mgf:12, included from
+/// y.mgf:3"), else "patch N".
 std::string patchSource(const Scene& scene, int patch);
 
 /// checkSceneGeometry, with one warning per kind of defect found (count and
