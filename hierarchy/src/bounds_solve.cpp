@@ -138,7 +138,8 @@ struct BoundsSweep {
                 continue;
             }
             const std::uint32_t l = order[c][pos[best]++];
-            const double extra = double(L.upper[l]) - double(L.lower[l]);
+            const double extra =
+                (double(L.upper[l]) - double(L.lower[l])) * st.exposedScale(path[std::size_t(best)]);
             const double take = std::min(budget, extra);
             h += take * bb;
             budget -= take;
@@ -150,8 +151,11 @@ struct BoundsSweep {
         const ElementTree& t = st.tree;
         const LinkSet& L = st.links;
         Sums s = down;
+        // An element holding hidden area hands what it gathers to its
+        // exposed part (HierarchyState::exposedArea).
+        const double scale = st.exposedScale(e);
         for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
-            const double lo = L.lower[l], hi = L.upper[l];
+            const double lo = scale * L.lower[l], hi = scale * L.upper[l];
             const int src = L.source[l];
             s.hlo += lo * loOld[src];
             s.hbase += lo * hiOld[src];
@@ -177,8 +181,11 @@ struct BoundsSweep {
             change += t.area(e) * (absSum(loNew[e] - loOld[e]) + absSum(hiNew[e] - hiOld[e]));
         } else {
             Color lo(kInf), hi(-kInf);
+            // Over the exposed children when some are hidden.
+            const bool exposed = st.exposedScale(e) != 1.0;
             for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
                 visit(c, s, change);
+                if (exposed && !(st.exposedArea[std::size_t(c)] > 0.0)) continue;
                 lo = glm::min(lo, loNew[c]);
                 hi = glm::max(hi, hiNew[c]);
             }

@@ -107,6 +107,19 @@ void markHiddenElements(HierarchyState& st, const dm::DiscontinuitySet& set) {
         ++st.hiddenElements;
         st.hiddenArea += st.tree.area(e);
     }
+    // The exposed area of every element, leaves up (children come after
+    // their parent).
+    st.exposedArea.assign(std::size_t(st.tree.size()), 0.0);
+    for (int e = st.tree.size() - 1; e >= 0; --e) {
+        if (st.tree.isLeaf(e)) {
+            st.exposedArea[std::size_t(e)] = st.hidden[std::size_t(e)] ? 0.0 : st.tree.area(e);
+            continue;
+        }
+        double x = 0.0;
+        for (int c = st.tree.firstChild(e); c < st.tree.firstChild(e) + st.tree.childCount(e); ++c)
+            x += st.exposedArea[std::size_t(c)];
+        st.exposedArea[std::size_t(e)] = x;
+    }
 }
 
 /// HierarchicalOptions::contactSplit: the element trees split along the
@@ -325,6 +338,15 @@ int HierarchicalSolver::splitAlongSegments(int patch,
     return n;
 }
 
+void HierarchicalSolver::markHidden(const dm::DiscontinuitySet& set) {
+    HierarchyState& st = *s_;
+    if (st.linked)
+        throw Error(
+            "hierarchical radiosity: hidden elements can only be marked before the first "
+            "refinement");
+    markHiddenElements(st, set);
+}
+
 std::int64_t HierarchicalSolver::splitAlongSegments(
     std::span<const std::vector<std::array<Vec2, 2>>> perPatch) {
     HierarchyState& st = *s_;
@@ -343,18 +365,27 @@ std::int64_t HierarchicalSolver::splitAlongSegments(
 }
 
 std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
-                            std::span<const Color> leafValues) {
+                            std::span<const Color> leafValues,
+                            std::span<const double> exposedArea) {
     std::vector<Color> b(std::size_t(t.size()), Color(0.0));
     for (std::size_t i = 0; i < leaves.size(); ++i) b[leaves[i]] = leafValues[i];
     // Children have larger ids than their parents: pull up in reverse.
     for (int e = t.size() - 1; e >= 0; --e) {
         if (t.isLeaf(e)) continue;
         Color sum(0.0);
-        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c)
-            sum += t.area(c) * b[c];
-        b[e] = sum / t.area(e);
+        double area = 0.0;
+        for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
+            const double a = exposedArea.empty() ? t.area(c) : exposedArea[std::size_t(c)];
+            sum += a * b[c];
+            area += a;
+        }
+        b[e] = area > 0.0 ? sum / area : Color(0.0);
     }
     return b;
+}
+
+std::span<const double> HierarchicalSolver::exposedAreas() const {
+    return s_->exposedArea;
 }
 
 namespace {
@@ -749,7 +780,7 @@ MeshSolution HierarchicalSolver::meshSolution() const {
         });
         report.finish();
         if (pass == 1) break;
-        source = pulledUp(t, leaves, m.radiosity);
+        source = pulledUp(t, leaves, m.radiosity, st.exposedArea);
     }
     // The vertex values keep the linear push's shape about each leaf, moved
     // by the final gather's correction of the leaf's mean (area weighted at

@@ -225,8 +225,8 @@ nlohmann::json HierarchyState::statsJson() const {
         {"quadrature_kept", quadratureKept}};
     if (opts.basis != ElementBasis::Constant)
         j["links"]["coupling_blocks_reused"] = couplingCache.reused;
-    if (opts.contactSplit) {
-        j["contact_splits"] = contactSplits;
+    if (opts.contactSplit) j["contact_splits"] = contactSplits;
+    if (!hidden.empty()) {
         j["hidden_elements"] = hiddenElements;
         j["hidden_area"] = hiddenArea;
     }

@@ -15,6 +15,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <chrono>
 
 namespace hrad::hierarchy {
@@ -60,6 +61,11 @@ void HierarchyState::growElementArrays() {
         hidden.resize(n, 0);
         for (std::size_t e = old; e < n; ++e) hidden[e] = hidden[std::size_t(tree.parent(int(e)))];
     }
+    if (!exposedArea.empty()) {
+        // New elements are children of leaves, wholly hidden or exposed.
+        exposedArea.resize(n, 0.0);
+        for (std::size_t e = old; e < n; ++e) exposedArea[e] = hidden[e] ? 0.0 : tree.area(int(e));
+    }
     initElementBases(old);
 }
 
@@ -86,7 +92,13 @@ struct Sweeper {
     HierarchyState& st;
     using Down = typename Basis::Down;
 
-    void gather(int e) { Basis::gather(st, e); }
+    /// What e gathers; an element holding hidden area hands it to its
+    /// exposed part (HierarchyState::exposedArea). A Galerkin basis's
+    /// coefficients are left as gathered.
+    void gather(int e) {
+        Basis::gather(st, e);
+        if constexpr (!std::is_same_v<Basis, GalerkinBasis>) st.H[e] *= st.exposedScale(e);
+    }
     Down descend(int e, const Down& down, int parent) const {
         return Basis::descend(st, e, down, parent);
     }
@@ -109,11 +121,17 @@ struct Sweeper {
             Basis::setLeaf(st, e, down);
             return b;
         }
+        // The mean over the exposed children when some are hidden
+        // (HierarchyState::exposedArea), else over all.
         Color sum(0.0), mn(kInf), mx(-kInf);
         double area = 0.0;
+        const bool exposedMean = st.exposedScale(e) != 1.0;
         for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
-            sum += t.area(c) * pushPull(c, down, change);
-            area += t.area(c);
+            const Color b = pushPull(c, down, change);
+            if (exposedMean && !(st.exposedArea[std::size_t(c)] > 0.0)) continue;
+            const double a = exposedMean ? st.exposedArea[std::size_t(c)] : t.area(c);
+            sum += a * b;
+            area += a;
             mn = glm::min(mn, st.Bmin[c]);
             mx = glm::max(mx, st.Bmax[c]);
         }
@@ -244,7 +262,10 @@ void HierarchyState::diagnose(Basis) {
             stack.pop_back();
             const int par = tree.parent(it.e);
             const typename Basis::Down d = sw.descend(it.e, it.d, par);
-            const Color h = glm::max(d.h, Color(0.0));
+            // A hidden leaf receives nothing: its ancestors' irradiance went
+            // to their exposed part (HierarchyState::exposedArea).
+            const Color h = exposedArea.empty() || !isHidden(it.e) ? glm::max(d.h, Color(0.0))
+                                                                   : Color(0.0);
             if (tree.isLeaf(it.e)) {
                 const double a = tree.area(it.e);
                 const Color rh = isHidden(it.e) ? Color(0.0) : reflectance(it.e);

@@ -43,4 +43,52 @@ inline Scene closedRoomWithBox() {
     return s;
 }
 
+/// The room of closedRoomWithBox without its box, with instead a grid of
+/// n x n boxes of side `side` and height `side` (open at the bottom, their
+/// footprints centred in the cells of an n x n grid over the floor). With
+/// `cutFloor` the floor is the quads around the footprints instead of one
+/// patch (patches 0.. of the floor come last): the exposed surfaces are the
+/// same. Patches 1-4 are the walls and 5-8 the ceiling in both.
+inline Scene closedRoomWithBoxGrid(int n, double side, bool cutFloor) {
+    Scene s = closedRoomWithBox();
+    s.patches.resize(10);  // floor, walls, ceiling, light
+    std::vector<double> xs{0.0};
+    for (int i = 0; i < n; ++i) {
+        const double c = (i + 0.5) / n;
+        xs.push_back(c - 0.5 * side);
+        xs.push_back(c + 0.5 * side);
+    }
+    xs.push_back(1.0);
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < n; ++k) {
+            const double x0 = xs[std::size_t(2 * i + 1)], z0 = xs[std::size_t(2 * k + 1)];
+            const double b = side, h = side;
+            addQuad(s, {x0, h, z0}, {0, 0, b}, {b, 0, 0}, 2);  // top, +y
+            addQuad(s, {x0, 0, z0}, {0, h, 0}, {b, 0, 0}, 2);  // -z
+            addQuad(s, {x0, 0, z0 + b}, {b, 0, 0}, {0, h, 0}, 2);  // +z
+            addQuad(s, {x0, 0, z0}, {0, 0, b}, {0, h, 0}, 2);  // -x
+            addQuad(s, {x0 + b, 0, z0}, {0, h, 0}, {0, 0, b}, 2);  // +x
+        }
+    if (cutFloor) {
+        // Patch 0 becomes the first quad of the grid around the footprints.
+        bool first = true;
+        for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+            for (std::size_t k = 0; k + 1 < xs.size(); ++k) {
+                if (i % 2 == 1 && k % 2 == 1) continue;  // a footprint
+                const Vec3 o{xs[i], 0, xs[k]}, u{0, 0, xs[k + 1] - xs[k]},
+                    v{xs[i + 1] - xs[i], 0, 0};
+                if (first) {
+                    Scene t;
+                    t.materials = s.materials;
+                    t.addPatch({o, o + u, o + u + v, o + v}, 0);
+                    s.patches[0] = t.patches[0];
+                    first = false;
+                } else {
+                    addQuad(s, o, u, v, 0);
+                }
+            }
+    }
+    return s;
+}
+
 }  // namespace hrad::test

@@ -15,6 +15,7 @@
 #include <hrad/hierarchy/hierarchical_solver.h>
 #include <hrad/methods/hierarchical_dm.h>
 
+#include "../hierarchy/room_with_box.h"
 #include "visible_factor.h"
 
 #include <gtest/gtest.h>
@@ -388,4 +389,54 @@ TEST(HierarchicalDM, PassZeroStopsWhenTheSweepsDiverge) {
     EXPECT_NE(message.find("hierarchical solve diverges"), std::string::npos) << message;
     const Visibility vis(single);
     EXPECT_NO_THROW(solveHierarchicalDM(single, vis, o));
+}
+
+namespace {
+
+/// Area-weighted mean red radiosity of the display mesh over `patches`.
+double meanOver(const MeshSolution& d, const std::set<int>& patches) {
+    double sum = 0.0, area = 0.0;
+    for (std::size_t e = 0; e < d.size(); ++e)
+        if (patches.count(d.patch[e])) {
+            sum += d.area[e] * d.radiosity[e].x;
+            area += d.area[e];
+        }
+    return sum / area;
+}
+
+}  // namespace
+
+// The floor runs on under boxes open at the bottom. Its elements that hold
+// part of a footprint must be sources of their exposed part's radiosity and
+// hand what they gather to that part: else a link to one counts the hidden
+// area twice (in its mean and in the shadow rays that end under the box),
+// and the whole room is lit too little (room-boxes-50: -1.35% mean signed
+// error at the box sides, -0.2% without the double count). The same room
+// with the floor cut into the quads around the footprints has the same
+// exposed surfaces and so the same answer; the ceiling, lit only by
+// reflection, shows the loss most.
+TEST(HierarchicalDM, AFloorUnderBoxesLightsTheRoomAsTheFloorCutAroundThem) {
+    const Scene whole = hrad::test::closedRoomWithBoxGrid(4, 0.12, false),
+                cut = hrad::test::closedRoomWithBoxGrid(4, 0.12, true);
+    HierarchicalDMOptions o;
+    o.hierarchy.threads = 2;
+    // A loose epsilon keeps the links to the floor coarse, where they hold
+    // hidden area, and the test quick.
+    o.hierarchy.boundsEpsilon = 1e-3;
+    const Visibility visWhole(whole), visCut(cut);
+    const HierarchicalDMResult a = solveHierarchicalDM(whole, visWhole, o);
+    const HierarchicalDMResult b = solveHierarchicalDM(cut, visCut, o);
+    const double ceilingWhole = meanOver(a.display, {5, 6, 7, 8}),
+                 ceilingCut = meanOver(b.display, {5, 6, 7, 8});
+    const double wallsWhole = meanOver(a.display, {1, 2, 3, 4}),
+                 wallsCut = meanOver(b.display, {1, 2, 3, 4});
+    std::printf("[ dm ] ceiling %.5f whole floor, %.5f cut (%+.2f%%); walls %.5f, %.5f (%+.2f%%)\n",
+                ceilingWhole, ceilingCut, 100.0 * (ceilingWhole / ceilingCut - 1.0), wallsWhole,
+                wallsCut, 100.0 * (wallsWhole / wallsCut - 1.0));
+    // Both are the method's answer for the same exposed surfaces, meshed
+    // differently: they differ by the method's error at this epsilon, about
+    // 1% (the ceiling, lit by reflection alone, more). Counting the hidden
+    // area twice made the ceiling 5.3% and the walls 2.7% too dark here.
+    EXPECT_NEAR(ceilingWhole / ceilingCut, 1.0, 0.015);
+    EXPECT_NEAR(wallsWhole / wallsCut, 1.0, 0.01);
 }

@@ -118,6 +118,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                     if ((s.order == 0) == contacts) segs[p].push_back({s.a, s.b});
             splits += solver.splitAlongSegments(segs);
         }
+        // The leaves under solids resting on a patch, after the D0 split
+        // has cut them off: else the floor under the boxes darkens every
+        // link to an element that holds some of it (markHidden).
+        solver.markHidden(set);
     }
     const double splitSeconds = secondsSince(tSplit);
     solver.run(onPass);
@@ -146,7 +150,8 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     MeshSolution leafSolution = solver.meshSolution();
     const std::vector<Color> sourceB =
         leafSolution.stats.contains("final_gather")
-            ? pulledUp(solver.elements(), solver.elements().leaves(), leafSolution.radiosity)
+            ? pulledUp(solver.elements(), solver.elements().leaves(), leafSolution.radiosity,
+                       solver.exposedAreas())
             : std::vector<Color>{};
 
     // 5. Final gather at the vertices, refinement of the display mesh by the

@@ -21,6 +21,9 @@
 namespace hrad {
 class Visibility;
 }  // namespace hrad
+namespace hrad::dm {
+struct DiscontinuitySet;
+}  // namespace hrad::dm
 
 namespace hrad::hierarchy {
 struct HierarchyState;
@@ -76,6 +79,19 @@ class HierarchicalSolver {
     /// be shorter than the patch count), with one update of the per-element
     /// arrays: the form for scenes of many patches. Returns the splits.
     std::int64_t splitAlongSegments(std::span<const std::vector<std::array<Vec2, 2>>> perPatch);
+    /// After splitting along `set`'s segments: mark the leaves of the
+    /// patches its D0 segments cut that lie wholly under a solid resting on
+    /// the patch (the floor under a box open at the bottom) as hidden, as
+    /// HierarchicalOptions::contactSplit does. A hidden leaf neither gathers
+    /// nor shoots, and an element holding hidden area is a source of the
+    /// radiosity of its exposed part and hands what it gathers to that part
+    /// alone (HierarchyState::exposedArea). Throws Error once refinement has
+    /// begun.
+    void markHidden(const dm::DiscontinuitySet& set);
+    /// Per element, the area of its leaves that are not hidden, once
+    /// hidden leaves are marked (markHidden, HierarchicalOptions::
+    /// contactSplit); else empty.
+    std::span<const double> exposedAreas() const;
 
     /// Final gather over the links at surface point `x` of `patch`
     /// (Lischinski, Tampieri and Greenberg 1993, sec. 5): every link of x's
@@ -172,8 +188,11 @@ class HierarchicalSolver {
 };
 
 /// Per element of `t`: the values of `leaves` (leafValues[i] of leaves[i]),
-/// area-weighted means of their children at the other elements.
+/// area-weighted means of their children at the other elements; with
+/// `exposedArea` (HierarchicalSolver::exposedAreas, per element) the means
+/// weighted by it, over the children's exposed parts.
 std::vector<Color> pulledUp(const ElementTree& t, std::span<const int> leaves,
-                            std::span<const Color> leafValues);
+                            std::span<const Color> leafValues,
+                            std::span<const double> exposedArea = {});
 
 }  // namespace hrad::hierarchy

@@ -116,12 +116,29 @@ struct HierarchyState {
     bool contactsSplit = false;
     std::int64_t contactSplits = 0;
     double contactSeconds = 0.0;
-    /// Per element, after the contact split (else empty): 1 where the
-    /// element lies wholly under a solid resting on its patch (the floor
-    /// under a box open at the bottom), so that it neither gathers nor
-    /// shoots, and the vertex values and the final gather leave it out
-    /// (markHiddenElements in hierarchical_solver.cpp). Children inherit it.
+    /// Per element, after the contact split or hierarchical-dm's split
+    /// (else empty): 1 where the element lies wholly under a solid resting
+    /// on its patch (the floor under a box open at the bottom), so that it
+    /// neither gathers nor shoots, and the vertex values and the final
+    /// gather leave it out (markHiddenElements in hierarchical_solver.cpp).
+    /// Children inherit it.
     std::vector<std::uint8_t> hidden;
+    /// With `hidden`: per element, the area of its leaves that are not
+    /// hidden. An element holding hidden area is a source of the radiosity
+    /// of its exposed part (its children's mean weighted by exposedArea),
+    /// and what it gathers, the mean over all of its area of an irradiance
+    /// that is zero on the hidden part, is handed to the exposed part alone
+    /// (scaled by area / exposedArea): else a link to it counts the hidden
+    /// area twice, once in the source's mean and once in the shadow rays
+    /// that end under the solid.
+    std::vector<double> exposedArea;
+    /// area(e) / exposedArea[e] where e holds some hidden area and some
+    /// exposed, else 1.
+    double exposedScale(int e) const {
+        if (exposedArea.empty()) return 1.0;
+        const double x = exposedArea[std::size_t(e)], a = tree.area(e);
+        return x > 0.0 && x < a ? a / x : 1.0;
+    }
     std::int64_t hiddenElements = 0;
     double hiddenArea = 0.0;
     bool isHidden(int e) const { return !hidden.empty() && hidden[std::size_t(e)] != 0; }
