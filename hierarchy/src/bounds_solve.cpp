@@ -138,8 +138,7 @@ struct BoundsSweep {
                 continue;
             }
             const std::uint32_t l = order[c][pos[best]++];
-            const double extra =
-                (double(L.upper[l]) - double(L.lower[l])) * st.exposedScale(path[std::size_t(best)]);
+            const double extra = double(L.upper[l]) - double(L.lower[l]);
             const double take = std::min(budget, extra);
             h += take * bb;
             budget -= take;
@@ -151,11 +150,10 @@ struct BoundsSweep {
         const ElementTree& t = st.tree;
         const LinkSet& L = st.links;
         Sums s = down;
-        // An element holding hidden area hands what it gathers to its
-        // exposed part (HierarchyState::exposedArea).
-        const double scale = st.exposedScale(e);
+        // An element holding hidden area: its links' ranges are those of
+        // its exposed part already (HierarchyState::exposedArea).
         for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
-            const double lo = scale * L.lower[l], hi = scale * L.upper[l];
+            const double lo = L.lower[l], hi = L.upper[l];
             const int src = L.source[l];
             s.hlo += lo * loOld[src];
             s.hbase += lo * hiOld[src];

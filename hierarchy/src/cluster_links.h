@@ -55,6 +55,7 @@
 #include <hrad/core/visibility.h>
 #include <hrad/hierarchy/hierarchy_state.h>
 
+#include "exposed_sampling.h"
 #include "oracles/oracle.h"
 
 #include <algorithm>
@@ -133,8 +134,14 @@ inline void sampleNode(const HierarchyState& st, int e, Vec3 w, int n, Rng& rng,
     out.clear();
     ids.clear();
     if (st.tree.kind(e) == ElementTree::Kind::Surface) {
-        st.tree.polygon(e, sc.poly);
-        stratifiedPoints(PolygonSampler(sc.poly), n, rng, out);
+        // An element holding hidden area on its exposed part
+        // (HierarchyState::exposedArea).
+        if (st.holdsHidden(e)) {
+            exposedPoints(st, e, n, rng, sc.poly, sc.cdf, out);
+        } else {
+            st.tree.polygon(e, sc.poly);
+            stratifiedPoints(PolygonSampler(sc.poly), n, rng, out);
+        }
         ids.assign(out.size(), st.tree.patch(e));
         return;
     }
@@ -327,14 +334,24 @@ void evaluateClusterLink(const HierarchyState& st, ClusterScratch& sc, Interacti
                            : open == m ? LinkVisibility::Full
                                        : LinkVisibility::Partial);
     }
+    // A surface end holding hidden area sends and receives by its exposed
+    // part alone (sampleNode samples it): its exact share of the area
+    // scales the fraction (HierarchyState::exposedArea).
+    const double exposed = st.exposedFraction(p) * st.exposedFraction(q);
+    if (exposed < 1.0) {
+        frac *= exposed;
+        if (cls == std::uint8_t(LinkVisibility::Full)) cls = std::uint8_t(LinkVisibility::Partial);
+    }
     x.frac = frac;
+    // Ranges at points of the exposed parts, which hold F scaled to them.
+    const double sp = st.exposedScale(p), sq = st.exposedScale(q);
     if (st.linkRanges) {
         x.loP = x.loQ = 0.0;
-        x.hiP = hiP;
-        x.hiQ = hiQ;
+        x.hiP = std::max(hiP, F * frac * sp);
+        x.hiQ = std::max(hiQ, F * frac * Ap / Aq * sq);
     } else {
-        x.loP = x.hiP = F * frac;
-        x.loQ = x.hiQ = F * frac * Ap / Aq;
+        x.loP = x.hiP = F * frac * sp;
+        x.loQ = x.hiQ = F * frac * Ap / Aq * sq;
     }
     if (refine(O::refineAfterVisibility(x))) return;
     F *= frac;

@@ -116,9 +116,13 @@ void markHiddenElements(HierarchyState& st, const dm::DiscontinuitySet& set) {
             continue;
         }
         double x = 0.0;
-        for (int c = st.tree.firstChild(e); c < st.tree.firstChild(e) + st.tree.childCount(e); ++c)
+        bool whole = true;
+        for (int c = st.tree.firstChild(e); c < st.tree.firstChild(e) + st.tree.childCount(e); ++c) {
             x += st.exposedArea[std::size_t(c)];
-        st.exposedArea[std::size_t(e)] = x;
+            whole = whole && !st.holdsHidden(c);
+        }
+        // Exactly its area where nothing below it is hidden (holdsHidden).
+        st.exposedArea[std::size_t(e)] = whole ? st.tree.area(e) : x;
     }
 }
 
@@ -422,7 +426,10 @@ double linkVisibleFraction(const HierarchyState& st, std::uint32_t l, std::vecto
             Fc = sum / double(rpoly.size() + 1);
         }
     }
-    return Fc > 0.0 ? std::clamp(double(L.formFactor[l]) / Fc, 0.0, 1.0) : -1.0;
+    // The link's factor is a mean over all of the receiver; a point of it
+    // is on its exposed part (HierarchyState::exposedScale).
+    return Fc > 0.0 ? std::clamp(double(L.formFactor[l]) * st.exposedScale(r) / Fc, 0.0, 1.0)
+                    : -1.0;
 }
 }  // namespace
 

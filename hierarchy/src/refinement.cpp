@@ -17,6 +17,7 @@
 
 #include "bases/bases.h"
 #include "cluster_links.h"
+#include "exposed_sampling.h"
 #include "oracles/oracles.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -68,7 +69,7 @@ constexpr int kMaxQuadratureDepth = 12;
 struct Scratch {
     std::vector<Vec3> R, S;
     Shaft shaft;
-    std::vector<Vec3> pr, ps;
+    std::vector<Vec3> pr, ps, piece;
     std::vector<double> cdf;
     std::vector<int> perm;
     std::vector<SegmentQuery> queries;
@@ -155,14 +156,26 @@ struct Evaluator {
             }
             if (shaftEmpty) ++sc.shaftCulled;
         }
+        // An end that holds hidden area (HierarchyState::exposedArea) sends
+        // and receives by its exposed part alone: the rays sample that part,
+        // and its exact share of the area scales the fraction they find. The
+        // link is then never fully visible (a point of the receiver does not
+        // see the hidden part of the source).
+        const double exposed = st.exposedFraction(p) * st.exposedFraction(q);
         if ((shaftEmpty && st.opts.shaftCulling) || st.opts.shadowRays <= 0) {
-            cls = std::uint8_t(LinkVisibility::Full);
-            return 1.0;
+            cls = std::uint8_t(exposed < 1.0 ? LinkVisibility::Partial : LinkVisibility::Full);
+            return exposed;
         }
         const int n = st.opts.shadowRays;
         Rng rng(hashSeed(st.tree.key(p), st.tree.key(q), st.opts.seed));
-        stratified(sc.R, n, rng, sc.cdf, sc.pr);
-        stratified(sc.S, n, rng, sc.cdf, sc.ps);
+        if (st.holdsHidden(p))
+            exposedPoints(st, p, n, rng, sc.piece, sc.cdf, sc.pr);
+        else
+            stratified(sc.R, n, rng, sc.cdf, sc.pr);
+        if (st.holdsHidden(q))
+            exposedPoints(st, q, n, rng, sc.piece, sc.cdf, sc.ps);
+        else
+            stratified(sc.S, n, rng, sc.cdf, sc.ps);
         sc.perm.resize(n);
         std::iota(sc.perm.begin(), sc.perm.end(), 0);
         for (int i = n - 1; i > 0; --i) {
@@ -179,20 +192,25 @@ struct Evaluator {
         nrays += std::uint32_t(n);
         int open = 0;
         for (int i = 0; i < n; ++i) open += sc.blocked[i] ? 0 : 1;
-        cls = std::uint8_t(open == 0   ? LinkVisibility::None
-                           : open == n ? LinkVisibility::Full
-                                       : LinkVisibility::Partial);
-        if (open == n) return 1.0;
+        cls = std::uint8_t(open == 0                   ? LinkVisibility::None
+                           : open == n && exposed == 1.0 ? LinkVisibility::Full
+                                                         : LinkVisibility::Partial);
+        if (open == n) return exposed;
         // Partly visible (or no ray open): the fraction of the transport, not
         // of the rays, by the difference estimator (weighted_visibility.h).
-        return visibleFractionByDifference(sc.queries, sc.blocked, np, nq, Aq, Fpq);
+        // Over exposed parts it takes the unoccluded factor of the whole
+        // elements, scaled to theirs by the kernel's mean (the same over the
+        // exposed part as over the whole), with q's whole area.
+        return exposed * visibleFractionByDifference(sc.queries, sc.blocked, np, nq, Aq, Fpq);
     }
 
     void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {
         nrays = 0;
         // An element under a solid resting on its patch neither gathers nor
         // shoots (HierarchyState::hidden).
-        if (st.isHidden(c.p) || st.isHidden(c.q)) {
+        // So does one whose leaves are all hidden.
+        if (st.isHidden(c.p) || st.isHidden(c.q) || st.exposedFraction(c.p) <= 0.0 ||
+            st.exposedFraction(c.q) <= 0.0) {
             d = LinkDecision::Drop;
             return;
         }
@@ -322,6 +340,8 @@ struct Evaluator {
                 loQ = shaftEmpty ? x.qloLo : 0.0;
                 hiQ = x.qloHi;
             }
+            // A point of either end need not see the hidden part of the other.
+            if (st.holdsHidden(p) || st.holdsHidden(q)) loP = loQ = 0.0;
         }
         if (refine(O::refineAfterVisibility(x))) return;
         // Accepted: the transported form factor, adaptively, integrated over
@@ -385,14 +405,18 @@ struct Evaluator {
             F *= frac;
         }
         const double Fqp = F * Ap / Aq;
+        // The ranges are of the factor at points of each end's exposed part,
+        // whose mean is F scaled to that part (HierarchyState::exposedScale);
+        // they hold F too.
+        const double sp = st.exposedScale(p), sq = st.exposedScale(q);
         if (st.linkRanges) {
             loP = std::min(loP, F);
-            hiP = std::max(hiP, F);
+            hiP = std::max(hiP, F * sp);
             loQ = std::min(loQ, Fqp);
-            hiQ = std::max(hiQ, Fqp);
+            hiQ = std::max(hiQ, Fqp * sq);
         } else {
-            loP = hiP = F;
-            loQ = hiQ = Fqp;
+            loP = hiP = F * sp;
+            loQ = hiQ = Fqp * sq;
         }
         if (!(hiP > 0.0) && !(hiQ > 0.0)) {
             d = LinkDecision::Drop;

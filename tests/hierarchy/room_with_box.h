@@ -91,4 +91,26 @@ inline Scene closedRoomWithBoxGrid(int n, double side, bool cutFloor) {
     return s;
 }
 
+/// The room of closedRoomWithBox with a carpet over all of its floor, 1 mm
+/// above it (a one-sided quad facing up, the last patch, as office3's), and a
+/// second box [0.503, 0.8] x [0, 0.3] x [0.2, 0.5] standing 3 mm from the
+/// first, both through the carpet onto the floor. The floor under the carpet
+/// is hidden, but for the strip of it between the boxes, whose points see
+/// their sides under the carpet: 0.09% of the floor's area. With `floor`
+/// false the floor is left out (patch 0 is then the first wall): the exposed
+/// surfaces are the same but for that strip, in a slit no light reaches.
+inline Scene closedRoomWithCarpet(bool floor) {
+    Scene s = closedRoomWithBox();
+    const double b0 = 0.503, b1 = 0.8, z0 = 0.2, z1 = 0.5, h = 0.3;
+    addQuad(s, {b0, h, z0}, {0, 0, z1 - z0}, {b1 - b0, 0, 0}, 2);  // top, +y
+    addQuad(s, {b0, 0, z0}, {0, h, 0}, {b1 - b0, 0, 0}, 2);        // z = z0, -z
+    addQuad(s, {b0, 0, z1}, {b1 - b0, 0, 0}, {0, h, 0}, 2);        // z = z1, +z
+    addQuad(s, {b0, 0, z0}, {0, 0, z1 - z0}, {0, h, 0}, 2);        // x = b0, -x
+    addQuad(s, {b1, 0, z0}, {0, h, 0}, {0, 0, z1 - z0}, 2);        // x = b1, +x
+    s.materials.push_back(Material{"carpet", Color(0.6, 0.6, 0.6), Color(0.0)});
+    addQuad(s, {0, 0.001, 0}, {0, 0, 1}, {1, 0, 0}, 3);
+    if (!floor) s.patches.erase(s.patches.begin());
+    return s;
+}
+
 }  // namespace hrad::test

@@ -440,3 +440,44 @@ TEST(HierarchicalDM, AFloorUnderBoxesLightsTheRoomAsTheFloorCutAroundThem) {
     EXPECT_NEAR(ceilingWhole / ceilingCut, 1.0, 0.015);
     EXPECT_NEAR(wallsWhole / wallsCut, 1.0, 0.01);
 }
+
+// A carpet lies 1 mm over the whole floor (office3's), and two boxes stand
+// through it 3 mm apart. The floor is hidden but for the strip between the
+// boxes, whose points see the boxes' sides under the carpet: the floor's
+// elements hold 0.09% exposed area, and hand what they gather to it scaled
+// by area / exposed area, 1100 at the root. Their links' visible fraction
+// must come from their exposed part at its exact share of the area: taken
+// from shadow rays over the whole floor, all blocked by the carpet, the
+// difference estimate that remains (a few percent) came back 1100 times,
+// the floor reflected over a hundred times what it received and the solve
+// diverged.
+// The floor's light is then nil, and the room is lit as without the floor.
+TEST(HierarchicalDM, AFloorUnderACarpetSeenThroughASlitLightsNothing) {
+    const Scene withFloor = hrad::test::closedRoomWithCarpet(true),
+                without = hrad::test::closedRoomWithCarpet(false);
+    HierarchicalDMOptions o;
+    o.hierarchy.threads = 2;
+    o.hierarchy.boundsEpsilon = 1e-3;
+    const Visibility visWith(withFloor), visWithout(without);
+    HierarchicalDMResult a, b;
+    ASSERT_NO_THROW(a = solveHierarchicalDM(withFloor, visWith, o));
+    b = solveHierarchicalDM(without, visWithout, o);
+    // Patches 1-4 are the walls and 5-8 the ceiling with the floor, one
+    // less without it; the carpet is last in both.
+    const double ceilingWith = meanOver(a.display, {5, 6, 7, 8}),
+                 ceilingWithout = meanOver(b.display, {4, 5, 6, 7});
+    const double wallsWith = meanOver(a.display, {1, 2, 3, 4}),
+                 wallsWithout = meanOver(b.display, {0, 1, 2, 3});
+    const double carpetWith = meanOver(a.display, {int(withFloor.patches.size()) - 1}),
+                 carpetWithout = meanOver(b.display, {int(without.patches.size()) - 1});
+    std::printf("[ dm ] ceiling %.5f with floor, %.5f without (%+.2f%%); walls %.5f, %.5f "
+                "(%+.2f%%); carpet %.5f, %.5f (%+.2f%%)\n",
+                ceilingWith, ceilingWithout, 100.0 * (ceilingWith / ceilingWithout - 1.0),
+                wallsWith, wallsWithout, 100.0 * (wallsWith / wallsWithout - 1.0), carpetWith,
+                carpetWithout, 100.0 * (carpetWith / carpetWithout - 1.0));
+    // The same exposed surfaces, meshed alike: they differ by the method's
+    // sampling error at this epsilon (as the cut floor's test above).
+    EXPECT_NEAR(ceilingWith / ceilingWithout, 1.0, 0.015);
+    EXPECT_NEAR(wallsWith / wallsWithout, 1.0, 0.01);
+    EXPECT_NEAR(carpetWith / carpetWithout, 1.0, 0.015);
+}

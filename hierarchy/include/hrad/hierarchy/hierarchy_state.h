@@ -131,13 +131,36 @@ struct HierarchyState {
     /// (scaled by area / exposedArea): else a link to it counts the hidden
     /// area twice, once in the source's mean and once in the shadow rays
     /// that end under the solid.
+    ///
+    /// An element with no hidden area below it has exactly its own area
+    /// here (markHiddenElements), so holdsHidden() is exact, not a
+    /// comparison of rounded sums.
+    ///
+    /// The links of such an element carry the exposed part's transport
+    /// alone: their shadow rays start and end on exposed parts
+    /// (exposed_sampling.h) and their visible fraction is multiplied by the
+    /// exact exposedFraction of each end. Sampling the hidden part instead
+    /// let the rays' estimate of how much of the element is hidden decide
+    /// the transport, and dividing that estimate by the exact exposed
+    /// fraction amplified its error by area / exposedArea: on office3's
+    /// floor, under a carpet 0.76 mm above it (exposed 0.005 of 20.9 m^2),
+    /// links whose rays were all blocked kept a difference estimate of a few
+    /// percent, and the floor reflected 570 times what it received.
     std::vector<double> exposedArea;
+    /// Does e hold hidden area (some of it, or all)?
+    bool holdsHidden(int e) const {
+        return !exposedArea.empty() && exposedArea[std::size_t(e)] < tree.area(e);
+    }
+    /// exposedArea[e] / area(e): 1 where e holds no hidden area.
+    double exposedFraction(int e) const {
+        return holdsHidden(e) ? exposedArea[std::size_t(e)] / tree.area(e) : 1.0;
+    }
     /// area(e) / exposedArea[e] where e holds some hidden area and some
     /// exposed, else 1.
     double exposedScale(int e) const {
-        if (exposedArea.empty()) return 1.0;
-        const double x = exposedArea[std::size_t(e)], a = tree.area(e);
-        return x > 0.0 && x < a ? a / x : 1.0;
+        if (!holdsHidden(e)) return 1.0;
+        const double x = exposedArea[std::size_t(e)];
+        return x > 0.0 ? tree.area(e) / x : 1.0;
     }
     std::int64_t hiddenElements = 0;
     double hiddenArea = 0.0;
