@@ -7,7 +7,6 @@
 // same for any thread count.
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
-#include <hrad/core/lambert_kernel.h>
 #include <hrad/core/log.h>
 #include <hrad/core/sampling.h>
 #include <hrad/core/segment_distance.h>
@@ -158,17 +157,25 @@ struct Evaluator {
             if (shaftEmpty) ++sc.shaftCulled;
         }
         // An end that holds hidden area (HierarchyState::exposedArea) sends
-        // and receives by its exposed part alone (exposedVisibility).
-        if (st.holdsHidden(p) || st.holdsHidden(q))
-            return exposedVisibility(p, q, np, nq, Fpq, Aq, cls, nrays, shaftEmpty);
+        // and receives by its exposed part alone: the rays sample that part,
+        // and its exact share of the area scales the fraction they find. The
+        // link is then never fully visible (a point of the receiver does not
+        // see the hidden part of the source).
+        const double exposed = st.exposedFraction(p) * st.exposedFraction(q);
         if ((shaftEmpty && st.opts.shaftCulling) || st.opts.shadowRays <= 0) {
-            cls = std::uint8_t(LinkVisibility::Full);
-            return 1.0;
+            cls = std::uint8_t(exposed < 1.0 ? LinkVisibility::Partial : LinkVisibility::Full);
+            return exposed;
         }
         const int n = st.opts.shadowRays;
         Rng rng(hashSeed(st.tree.key(p), st.tree.key(q), st.opts.seed));
-        stratified(sc.R, n, rng, sc.cdf, sc.pr);
-        stratified(sc.S, n, rng, sc.cdf, sc.ps);
+        if (st.holdsHidden(p))
+            exposedPoints(st, p, n, rng, sc.piece, sc.cdf, sc.pr);
+        else
+            stratified(sc.R, n, rng, sc.cdf, sc.pr);
+        if (st.holdsHidden(q))
+            exposedPoints(st, q, n, rng, sc.piece, sc.cdf, sc.ps);
+        else
+            stratified(sc.S, n, rng, sc.cdf, sc.ps);
         sc.perm.resize(n);
         std::iota(sc.perm.begin(), sc.perm.end(), 0);
         for (int i = n - 1; i > 0; --i) {
@@ -185,87 +192,16 @@ struct Evaluator {
         nrays += std::uint32_t(n);
         int open = 0;
         for (int i = 0; i < n; ++i) open += sc.blocked[i] ? 0 : 1;
-        cls = std::uint8_t(open == 0   ? LinkVisibility::None
-                           : open == n ? LinkVisibility::Full
-                                       : LinkVisibility::Partial);
-        if (open == n) return 1.0;
+        cls = std::uint8_t(open == 0                   ? LinkVisibility::None
+                           : open == n && exposed == 1.0 ? LinkVisibility::Full
+                                                         : LinkVisibility::Partial);
+        if (open == n) return exposed;
         // Partly visible (or no ray open): the fraction of the transport, not
         // of the rays, by the difference estimator (weighted_visibility.h).
-        return visibleFractionByDifference(sc.queries, sc.blocked, np, nq, Aq, Fpq);
-    }
-
-    /// visibility() where p or q holds hidden area: the fraction of the
-    /// unoccluded factor Fpq that the exposed parts carry. The rays start and
-    /// end on the exposed parts (exposedPoints). rho_p, the exposed part's
-    /// share of Fpq, is its area share times the mean of the exact point
-    /// factors to q at its points over Fpq, clamped to [0, 1] (it is one
-    /// where the hidden part sees none of q, a floor under a box to the
-    /// box's side; its area share where the factor is even, a floor under a
-    /// carpet to the ceiling); rho_q the same from q's points. The exposed
-    /// parts' mutual fraction comes from the rays against those factors. The
-    /// hidden part's share thus never comes from a count of rays that end
-    /// on it: scaled up by area / exposed area (HierarchyState::
-    /// exposedScale), the error of such a count made office3's floor under
-    /// its carpet reflect 572 times what it received. An exposed point
-    /// gathers at most its own unoccluded factor. Such a link is never
-    /// Full (a point of one end does not see the other's hidden part).
-    double exposedVisibility(int p, int q, Vec3 np, Vec3 nq, double Fpq, double Aq,
-                             std::uint8_t& cls, std::uint32_t& nrays, bool shaftEmpty) {
-        const bool hp = st.holdsHidden(p), hq = st.holdsHidden(q);
-        const double xp = st.exposedFraction(p), xq = st.exposedFraction(q);
-        const double Ap = st.tree.area(p);
-        const int n = st.opts.shadowRays > 0 ? st.opts.shadowRays : 16;
-        Rng rng(hashSeed(st.tree.key(p), st.tree.key(q), st.opts.seed));
-        if (hp)
-            exposedPoints(st, p, n, rng, sc.piece, sc.cdf, sc.pr);
-        else
-            stratified(sc.R, n, rng, sc.cdf, sc.pr);
-        if (hq)
-            exposedPoints(st, q, n, rng, sc.piece, sc.cdf, sc.ps);
-        else
-            stratified(sc.S, n, rng, sc.cdf, sc.ps);
-        // Means of the exact unoccluded point factors at the exposed points.
-        auto meanFactor = [](std::span<const Vec3> to, Vec3 nTo, std::span<const Vec3> at,
-                             Vec3 nAt) {
-            const LambertSource src(to, nTo);
-            double sum = 0.0;
-            for (const Vec3& x : at) sum += lambertFormFactor(src, x, nAt);
-            return sum / double(at.size());
-        };
-        auto share = [](double x, double mean, double whole) {
-            return whole > 0.0 ? std::clamp(x * mean / whole, 0.0, 1.0) : x;
-        };
-        const double meanP = hp ? meanFactor(sc.S, nq, sc.pr, np) : Fpq;
-        const double rhoP = hp ? share(xp, meanP, Fpq) : 1.0;
-        const double rhoQ = hq ? share(xq, meanFactor(sc.R, np, sc.ps, nq), Fpq * Ap / Aq) : 1.0;
-        double frac = 1.0;
-        cls = std::uint8_t(LinkVisibility::Partial);
-        if (!(shaftEmpty && st.opts.shaftCulling) && st.opts.shadowRays > 0) {
-            sc.perm.resize(n);
-            std::iota(sc.perm.begin(), sc.perm.end(), 0);
-            for (int i = n - 1; i > 0; --i) {
-                const int j = std::min(int(rng.uniform() * (i + 1)), i);
-                std::swap(sc.perm[i], sc.perm[j]);
-            }
-            sc.queries.resize(n);
-            for (int i = 0; i < n; ++i)
-                sc.queries[i] = SegmentQuery{sc.pr[i], sc.ps[sc.perm[i]], st.tree.patch(p),
-                                             st.tree.patch(q)};
-            sc.blocked.assign(n, 0);
-            const auto t0 = Clock::now();
-            st.vis.occluded(sc.queries, sc.blocked);
-            sc.embreeSeconds += seconds(t0, Clock::now());
-            nrays += std::uint32_t(n);
-            int open = 0;
-            for (int i = 0; i < n; ++i) open += sc.blocked[i] ? 0 : 1;
-            if (open == 0) cls = std::uint8_t(LinkVisibility::None);
-            // The exposed parts' unoccluded factor (p's exposed mean, to q's
-            // exposed part) and q's exposed area.
-            if (open < n)
-                frac = visibleFractionByDifference(sc.queries, sc.blocked, np, nq, xq * Aq,
-                                                   rhoQ * meanP);
-        }
-        return rhoP * rhoQ * frac;
+        // Over exposed parts it takes the unoccluded factor of the whole
+        // elements, scaled to theirs by the kernel's mean (the same over the
+        // exposed part as over the whole), with q's whole area.
+        return exposed * visibleFractionByDifference(sc.queries, sc.blocked, np, nq, Aq, Fpq);
     }
 
     void operator()(Interaction& c, LinkDecision& d, std::uint32_t& nrays) {

@@ -138,10 +138,8 @@ struct HierarchyState {
     ///
     /// The links of such an element carry the exposed part's transport
     /// alone: their shadow rays start and end on exposed parts
-    /// (exposed_sampling.h), and the exposed part's share of the unoccluded
-    /// factor comes from exact point factors at those points (element links,
-    /// refinement.cpp) or its exact exposedFraction (cluster links), never
-    /// from a count of rays that end on the hidden part. Sampling it instead
+    /// (exposed_sampling.h) and their visible fraction is multiplied by the
+    /// exact exposedFraction of each end. Sampling the hidden part instead
     /// let the rays' estimate of how much of the element is hidden decide
     /// the transport, and dividing that estimate by the exact exposed
     /// fraction amplified its error by area / exposedArea: on office3's
