@@ -150,6 +150,8 @@ struct BoundsSweep {
         const ElementTree& t = st.tree;
         const LinkSet& L = st.links;
         Sums s = down;
+        // An element holding hidden area: its links' ranges are those of
+        // its exposed part already (HierarchyState::exposedArea).
         for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
             const double lo = L.lower[l], hi = L.upper[l];
             const int src = L.source[l];
@@ -177,8 +179,11 @@ struct BoundsSweep {
             change += t.area(e) * (absSum(loNew[e] - loOld[e]) + absSum(hiNew[e] - hiOld[e]));
         } else {
             Color lo(kInf), hi(-kInf);
+            // Over the exposed children when some are hidden.
+            const bool exposed = st.exposedScale(e) != 1.0;
             for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
                 visit(c, s, change);
+                if (exposed && !(st.exposedArea[std::size_t(c)] > 0.0)) continue;
                 lo = glm::min(lo, loNew[c]);
                 hi = glm::max(hi, hiNew[c]);
             }
