@@ -411,7 +411,10 @@ double patchMean(const Scene& scene, int p, const LagrangeField& f, int n) {
 TEST(LagrangeOutput, CoarserCutsHoldThePulledField) {
     // The cut of the trees at depth 0 (one cell per patch root) holds the
     // leaves' field projected onto the root's basis, so its mean over the
-    // patch is the leaves' area mean: the power the patch leaves with.
+    // patch is the leaves' mean weighted by exposed area: the radiosity of
+    // what the patch shows. The floor under the blocks, cut off by the
+    // contact split, is hidden: it counts as black and carries no weight,
+    // as in the solve's own means of the elements above it.
     const Scene scene = builtinScene("cornell");
     const Visibility vis(scene);
     HierarchicalOptions o;
@@ -424,11 +427,17 @@ TEST(LagrangeOutput, CoarserCutsHoldThePulledField) {
     EXPECT_EQ(cuts[0].degree, 2);
     const LagrangeField root(scene, cuts[0]);
     const ElementTree& t = solver.elements();
+    const std::span<const double> exposed = solver.exposedAreas();
+    ASSERT_EQ(exposed.size(), solver.radiosity().size());
     std::vector<double> num(scene.patches.size(), 0.0), den(scene.patches.size(), 0.0);
+    int hidden = 0;
     for (int e : t.leaves()) {
-        num[std::size_t(t.patch(e))] += t.area(e) * solver.radiosity()[std::size_t(e)].x;
-        den[std::size_t(t.patch(e))] += t.area(e);
+        const double w = exposed[std::size_t(e)];
+        hidden += w == 0.0;
+        num[std::size_t(t.patch(e))] += w * solver.radiosity()[std::size_t(e)].x;
+        den[std::size_t(t.patch(e))] += w;
     }
+    EXPECT_GT(hidden, 0);  // the floor under the blocks
     double worst = 0.0;
     for (std::size_t p = 0; p < scene.patches.size(); ++p) {
         ASSERT_TRUE(root.covers(int(p)));
