@@ -323,8 +323,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
                                     const ElementFormFactor* base, std::span<const Vec3> extra,
                                     double* extraValues, double farFieldTolerance) {
     ElementFormFactor out;
-    const std::size_t k = r.size();
-    if (k < 3 || s.size() < 3) return out;
+    if (r.size() < 3 || s.size() < 3) return out;
     // Every receiver point has the receiver's plane as its tangent plane: a
     // source that crosses it is clipped to its front once here (Sutherland
     // and Hodgman 1974), not at every point by the kernel's reference form.
@@ -347,6 +346,42 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
             s = clipped;
         }
     }
+    // And the receiver to the source's front, where the adaptive rule
+    // runs: F(x), one-sided, is 0 behind the source's plane and h(x) G(x)
+    // in front (h the height above that plane, G smooth away from the
+    // source), so it kinks along the line where that plane crosses the
+    // receiver, and two levels of a cell the line crosses can agree by
+    // chance (a furnished-room link, the plane of a wall piece crossing a
+    // triangle of the floor: an error 2.8 times the estimate). Over the
+    // front part alone F is smooth up to that line, where it falls to 0;
+    // the mean stays one over the whole receiver. The base rule alone
+    // (maxDepth 0) keeps the receiver's corners, whose samples a finer
+    // call may reuse.
+    std::vector<Vec3> front;
+    double wholeArea = 0.0;
+    if (maxDepth > 0) {
+        double hmin = kInf, hmax = -kInf, size = 0.0;
+        for (const Vec3& v : r) {
+            const double h = glm::dot(v - s[0], ns);
+            hmin = std::min(hmin, h);
+            hmax = std::max(hmax, h);
+            size = std::max(size, glm::length(v - r[0]));
+        }
+        // Beyond the nudge below, which moves points that close in front.
+        const double eps = 1e-6 * size;
+        if (hmin < -eps && hmax > eps) {
+            wholeArea = polygonArea(r);
+            front = clipToHalfSpace(r, s[0], ns);
+            if (front.size() < 3 || !(wholeArea > 0.0)) {
+                for (std::size_t i = 0; i < extra.size(); ++i)
+                    extraValues[i] = lambertFormFactor(extra[i], nr, s, ns);
+                return out;
+            }
+            r = front;
+            base = nullptr;  // its samples are at the whole receiver's points
+        }
+    }
+    const std::size_t k = r.size();
     Integrator in{s, LambertSource(s, ns), ns, nr, s[0], Vec3(0.0), 0.0, 0.0, 0.0, maxDepth};
     const Vec3 away = ns - glm::dot(ns, nr) * nr;
     in.away = unitOrZero(away);
@@ -485,6 +520,12 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
             const double f3[3] = {fc, fv[i], fv[(i + 1) % k]};
             total += in.tri(t, f3, cents[i], areas[i], ests[i], 0);
         }
+    }
+    if (!front.empty()) {
+        // Means over the whole receiver; its samples are not the base
+        // rule's of it.
+        area = wholeArea;
+        out.sampleCount = 0;
     }
     out.mean = area > 0.0 ? std::max(total, 0.0) / area : 0.0;
     out.lo = in.lo;

@@ -8,10 +8,12 @@
 
 #include <hrad/core/lambert_kernel.h>
 #include <hrad/core/math.h>
+#include <hrad/core/polygon.h>
 
 #include <algorithm>
 #include <cmath>
 #include <span>
+#include <vector>
 
 namespace hrad::test {
 
@@ -48,10 +50,30 @@ inline double refTri(const LambertSource& src, Vec3 nr, Vec3 a, Vec3 b, Vec3 c, 
 /// Three uniform levels first; five where s pierces r's plane, as at an
 /// interpenetration: F then jumps along the line where the planes meet,
 /// and two levels of cells across that line can agree by chance (with
-/// three, a furnished-room link's reference was 0.27% off).
+/// three, a furnished-room link's reference was 0.27% off). Where s's
+/// plane crosses r, over r's part in front of it alone: F is 0 behind
+/// that plane and kinks along the line, where levels can agree by chance
+/// too (a receiver whose front part is a sliver at a corner came out 0).
 inline double reference(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> s, Vec3 ns,
                         double scale) {
     const LambertSource src(s, ns);
+    double whole = 0.0;
+    for (std::size_t i = 1; i + 1 < r.size(); ++i)
+        whole += 0.5 * glm::length(glm::cross(r[i] - r[0], r[i + 1] - r[0]));
+    std::vector<Vec3> front;
+    {
+        double lo = 0.0, hi = 0.0, extent = 0.0;
+        for (const Vec3& v : r) {
+            lo = std::min(lo, glm::dot(v - s[0], ns));
+            hi = std::max(hi, glm::dot(v - s[0], ns));
+            extent = std::max(extent, glm::length(v - r[0]));
+        }
+        if (lo < -1e-9 * extent && hi > 1e-9 * extent) {
+            front = clipToHalfSpace(r, s[0], ns);
+            if (front.size() < 3) return 0.0;
+            r = front;
+        }
+    }
     double hmin = 0.0, hmax = 0.0;
     for (const Vec3& v : s) {
         hmin = std::min(hmin, glm::dot(v - r[0], nr));
@@ -60,13 +82,12 @@ inline double reference(std::span<const Vec3> r, Vec3 nr, std::span<const Vec3> 
     double size = 0.0;
     for (const Vec3& v : s) size = std::max(size, glm::length(v - s[0]));
     const int minDepth = hmin < -1e-9 * size && hmax > 1e-9 * size ? 5 : 3;
-    double total = 0.0, area = 0.0;
+    double total = 0.0;
     for (std::size_t i = 1; i + 1 < r.size(); ++i) {
-        area += 0.5 * glm::length(glm::cross(r[i] - r[0], r[i + 1] - r[0]));
         const double est = radon(src, nr, r[0], r[i], r[i + 1]);
         total += refTri(src, nr, r[0], r[i], r[i + 1], est, 1e-9 * scale, 0, minDepth);
     }
-    return total / area;
+    return total / whole;
 }
 
 }  // namespace hrad::test

@@ -134,3 +134,72 @@ TEST(QuadratureError, SourceCornerOnTheReceiversEdgeIsWithinTheEstimate) {
     }
     EXPECT_EQ(links, 14);
 }
+
+TEST(QuadratureError, SourcePlaneCrossingTheReceiverIsWithinTheEstimate) {
+    // A wall piece above the floor whose plane crosses the receiver: the
+    // one-sided F(x) is 0 behind that plane and grows linearly in front of
+    // it, a kink along the line where the plane meets the receiver, which
+    // two levels of the cells it crosses need not see. As on the furnished
+    // room, where a link from a triangle of the floor to such a wall piece
+    // erred 2.8 times its estimate at tolerance 1e-3.
+    const std::vector<std::vector<Vec3>> receivers = {
+        {{0, 0, 0}, {1, 0, 0}, {0.3, 0.8, 0}},
+        {{0, 0, 0}, {1, 0, 0}, {1, 0.6, 0}, {0, 0.6, 0}}};
+    int links = 0, worse = 0;
+    for (const auto& r : receivers)
+        for (double a : {0.13, 0.27, 0.4, 0.52, 0.61, 0.77, 0.9})
+            for (double z0 : {0.02, 0.1, 0.3}) {
+                const std::vector<Vec3> s = {
+                    {a, -0.2, z0}, {a, 1.0, z0}, {a, 1.0, z0 + 0.4}, {a, -0.2, z0 + 0.4}};
+                for (double tol : {1e-4, 1e-3}) {
+                    const ElementFormFactor f =
+                        elementFormFactor(r, {0, 0, 1}, s, {1, 0, 0}, tol, 6);
+                    const double ref = reference(r, {0, 0, 1}, s, {1, 0, 0}, f.mean);
+                    const double err = std::abs(f.mean - ref);
+                    EXPECT_LE(err, f.error + 1e-9 * ref)
+                        << r.size() << "-gon, plane at x = " << a << ", source from z = " << z0
+                        << ", tolerance " << tol << ": F " << f.mean << ", reference " << ref
+                        << ", estimate " << f.error;
+                    if (err > tol * ref) ++worse;
+                    ++links;
+                }
+            }
+    EXPECT_EQ(links, 84);
+    // Within the tolerance too, not only within an estimate above it
+    // (integrated across the line, 16 of them were not).
+    EXPECT_EQ(worse, 0);
+    // Two receivers from a random scan, a triangle and a parallelogram of
+    // the floor crossed by a vertical wall piece's plane: integrated across
+    // the line, they erred 3.9 and 15.9 times their estimates.
+    struct Case {
+        std::vector<Vec3> r, s;
+        Vec3 ns;
+        double tol;
+    };
+    const Case cases[] = {
+        {{{0.775830, 0.219181, 0}, {0.764059, 0.774720, 0}, {0.367864, 0.915039, 0}},
+         {{0.331804, 0.514007, 0.061752},
+          {0.607443, 0.814374, 0.061752},
+          {0.607443, 0.814374, 0.257416},
+          {0.331804, 0.514007, 0.257416}},
+         {0.736784, -0.676128, 0},
+         1e-3},
+        {{{0.178221, 0.312582, 0},
+          {0.572765, 0.097543, 0},
+          {0.955576, 0.322537, 0},
+          {0.561032, 0.537576, 0}},
+         {{0.200357, -0.384398, 0.294138},
+          {0.393128, 0.823345, 0.294138},
+          {0.393128, 0.823345, 0.620408},
+          {0.200357, -0.384398, 0.620408}},
+         {0.987500, -0.157617, 0},
+         1e-4}};
+    for (const Case& c : cases) {
+        const Vec3 ns = glm::normalize(c.ns);
+        const ElementFormFactor f = elementFormFactor(c.r, {0, 0, 1}, c.s, ns, c.tol, 6);
+        const double ref = reference(c.r, {0, 0, 1}, c.s, ns, f.mean);
+        EXPECT_LE(std::abs(f.mean - ref), f.error + 1e-9 * ref)
+            << c.r.size() << "-gon, tolerance " << c.tol << ": F " << f.mean << ", reference "
+            << ref << ", estimate " << f.error;
+    }
+}

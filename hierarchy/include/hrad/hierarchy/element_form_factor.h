@@ -13,7 +13,9 @@
 // proportional to); near the source it is the difference of two levels,
 // after at least one split, and down to the depth limit in a cell that
 // holds a corner of the source lying on the receiver away from the cell's
-// corners (F jumps there, and two levels can agree by chance). The samples
+// corners (F jumps there, and two levels can agree by chance). A receiver
+// that the source's plane crosses is integrated over its part in front of
+// that plane (F is 0 behind it, and kinks along the line). The samples
 // double as the estimated
 // bounds of Lischinski et al. 1994 (Lambert's exact value at the receiver's
 // vertices and interior points), so the estimate costs no extra evaluations.
@@ -69,7 +71,9 @@ struct ElementFormFactor {
 /// limit there rather than 0.
 /// `base`, if given, is an earlier result for the same r and s (any relTol
 /// and maxDepth): its base-rule samples are reused, not evaluated again; the
-/// result is the same.
+/// result is the same. With maxDepth > 0 a receiver that the source's plane
+/// crosses is clipped to its front first (its samples are then not the
+/// base rule's: sampleCount 0, and `base` is not used).
 /// `extra` points get Lambert's factor to s into `extraValues` in the base
 /// rule's SIMD batch (a quad's five samples leave three of eight lanes
 /// free), as they are (not moved off the source's plane) and outside lo
