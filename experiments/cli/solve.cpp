@@ -268,14 +268,22 @@ void printSummary(const std::string& method, const MeshSolution& leaves, const M
     auto norm = [](const nlohmann::json& x) {
         return x.is_number() ? fmt::format("{:.4g}", x.get<double>()) : std::string("undefined");
     };
-    if (!referenceError.is_null())
+    if (!referenceError.is_null()) {
+        // A polynomial basis adds its own field at the points (the leaf's
+        // polynomial at each, not the vertex average).
+        std::string basis;
+        if (referenceError.contains("basis_non_emitting"))
+            basis = fmt::format(", basis field {}",
+                                norm(referenceError["basis_non_emitting"]["luminance"]["l2"]));
         std::printf(
             "  relative L2 against %s (luminance; non-emitting surfaces): cells %s, vertices "
-            "%s (mean signed %s)\n",
+            "%s (mean signed %s)%s\n",
             o.reference.c_str(),
             norm(referenceError["cell_non_emitting"]["luminance"]["l2"]).c_str(),
             norm(referenceError["vertex_non_emitting"]["luminance"]["l2"]).c_str(),
-            norm(referenceError["vertex_non_emitting"]["luminance"]["mean_signed"]).c_str());
+            norm(referenceError["vertex_non_emitting"]["luminance"]["mean_signed"]).c_str(),
+            basis.c_str());
+    }
     if (!imageErrorJson.is_null())
         std::printf("  relative RMSE of the image against %s: %.4g\n", o.referenceImage.c_str(),
                     imageErrorJson["relative_rmse"].get<double>());
@@ -397,7 +405,9 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         if (!isMethodReference(st.output.reference) && !st.output.referencePoints.empty())
             log().warn("--reference-points is for a meshed reference; the points of {} are used",
                        st.output.reference);
-        referenceError = compareWithReference(scene, sol, in, st.output.boundaryDistance, *out);
+        referenceError =
+            compareWithReference(scene, sol, in, st.output.boundaryDistance, *out,
+                                 result.highOrder ? &*result.highOrder : nullptr);
         timer.start("output");
     }
 
@@ -575,7 +585,8 @@ CLI::App* declareSolve(CLI::App& app, SolveState* st) {
         "with --reference: reference_error {file, cell, vertex, cell_non_emitting, "
         "vertex_non_emitting, near_boundaries {distance, distance_relative, segments, "
         "segments_by_order, points}, cell_near_boundaries, vertex_near_boundaries, "
-        "method_reference}; with --reference-image: image_error {width, height, rmse, "
+        "with a polynomial --basis basis, basis_non_emitting, basis_near_boundaries (the "
+        "leaf's own polynomial at each point), method_reference}; with --reference-image: image_error {width, height, rmse, "
         "relative_rmse, norms, reference, difference_image {file, range}}.");
     return sub;
 }

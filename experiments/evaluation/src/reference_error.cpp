@@ -1,4 +1,5 @@
 #include <hrad/core/error.h>
+#include <hrad/core/lagrange_field.h>
 #include <hrad/core/log.h>
 #include <hrad/core/segment_distance.h>
 #include <hrad/discontinuity/discontinuity.h>
@@ -60,10 +61,26 @@ std::vector<double> boundaryDistances(const Scene& scene, const std::vector<Surf
     return d;
 }
 
+std::vector<Color> basisFieldAt(const Scene& scene, const LagrangeMesh& basis,
+                                const std::vector<SurfacePoint>& points) {
+    const LagrangeField field(scene, basis);
+    std::vector<Color> v;
+    v.reserve(points.size());
+    for (const SurfacePoint& p : points)
+        v.push_back(field
+                        .radiosity(p.patch,
+                                   scene.patches[std::size_t(p.patch)].frame.toLocal(p.position))
+                        .value_or(Color(0.0)));
+    return v;
+}
+
 nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
-                                    const ReferenceInput& in, double boundaryRel, OutputDir& out) {
+                                    const ReferenceInput& in, double boundaryRel, OutputDir& out,
+                                    const LagrangeMesh* basis) {
     const PointValues v = evaluateAt(scene, sol, in.points);
     const std::size_t n = in.points.size();
+    const std::vector<Color> field = basis ? basisFieldAt(scene, *basis, in.points)
+                                           : std::vector<Color>();
     std::vector<double> reflecting(n);  ///< weight 1 on non-emitting patches
     for (std::size_t i = 0; i < n; ++i)
         reflecting[i] = scene.material(scene.patches[in.points[i].patch]).isEmitter() ? 0.0 : 1.0;
@@ -80,7 +97,8 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
     std::ostringstream pts;
     pts.precision(9);
     pts << "x,y,z,patch_id,ref_r,ref_g,ref_b,cell_r,cell_g,cell_b,vertex_r,vertex_g,vertex_b,"
-           "boundary_distance,near_boundary\n";
+           "boundary_distance,near_boundary";
+    pts << (basis ? ",basis_r,basis_g,basis_b\n" : "\n");
     for (std::size_t i = 0; i < n; ++i) {
         const Vec3& x = in.points[i].position;
         const Color &a = in.values[i], &b = v.cell[i], &c = v.vertex[i];
@@ -91,7 +109,9 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
             pts << dist[i];
         else
             pts << "inf";
-        pts << ',' << int(near[i]) << '\n';
+        pts << ',' << int(near[i]);
+        if (basis) pts << ',' << field[i].x << ',' << field[i].y << ',' << field[i].z;
+        pts << '\n';
     }
     writeTextFile(out.file("points.csv"), pts.str());
     nlohmann::json j = {
@@ -104,6 +124,11 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
          checked(relativeErrors(v.cell, in.values, reflecting), in.file, "cell_non_emitting")},
         {"vertex_non_emitting",
          checked(relativeErrors(v.vertex, in.values, reflecting), in.file, "vertex_non_emitting")}};
+    if (basis) {
+        j["basis"] = checked(relativeErrors(field, in.values), in.file, "basis");
+        j["basis_non_emitting"] =
+            checked(relativeErrors(field, in.values, reflecting), in.file, "basis_non_emitting");
+    }
     if (boundaryRel > 0) {
         j["near_boundaries"] = {
             {"distance_relative", boundaryRel},
@@ -115,6 +140,9 @@ nlohmann::json compareWithReference(const Scene& scene, const MeshSolution& sol,
             errorsWhere(v.cell, in.values, near, in.file, "cell_near_boundaries");
         j["vertex_near_boundaries"] =
             errorsWhere(v.vertex, in.values, near, in.file, "vertex_near_boundaries");
+        if (basis)
+            j["basis_near_boundaries"] =
+                errorsWhere(field, in.values, near, in.file, "basis_near_boundaries");
     }
     if (!in.method.is_null()) j["method_reference"] = in.method;
     return j;
