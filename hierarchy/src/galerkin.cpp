@@ -95,11 +95,40 @@ struct SourceCells {
     std::vector<double> mean;  ///< cell c's phi_j mean at [c * n + j]
 };
 
+/// Source cells kept per thread: a refined link's children share its other
+/// end, which then need not be cut again (the cells are a function of the
+/// element, which never changes once made).
+struct SourceCellCache {
+    struct Slot {
+        std::uint64_t state = 0, used = 0;
+        int e = -1, k = -1, g = -1;
+        bool flipped = false;
+        SourceCells cells;
+    };
+    std::array<Slot, 4> slots;
+    std::uint64_t clock = 0;
+};
+
+/// Receiver rules kept per thread, for the same reason: (element, rule
+/// size) -> the rule, its points in world space and the basis there.
+struct ReceiverRuleCache {
+    struct Slot {
+        std::uint64_t state = 0, used = 0;
+        int e = -1, k = -1, m = -1;
+        ElementRule rule;
+        std::vector<Vec3> x;
+        std::vector<double> phi;
+    };
+    std::array<Slot, 4> slots;
+    std::uint64_t clock = 0;
+};
+
 struct CoupleScratch {
     ElementRule rule;
     std::vector<Vec3> x;
     std::vector<double> phi, f, g;
-    SourceCells cells;
+    SourceCellCache cells;
+    ReceiverRuleCache rules;
     std::vector<SegmentQuery> queries;
     std::vector<std::uint8_t> blocked;
     std::vector<Vec3> xLo;  ///< couplingErrors: the link rule's points
@@ -194,6 +223,27 @@ void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, So
     }
 }
 
+/// sourceCells(st, e, k, g, flipped), from `cache` when it holds them.
+const SourceCells& cachedSourceCells(const HierarchyState& st, int e, int k, int g, bool flipped,
+                                     SourceCellCache& cache) {
+    SourceCellCache::Slot* lru = &cache.slots[0];
+    for (SourceCellCache::Slot& s : cache.slots) {
+        if (s.state == st.serial && s.e == e && s.k == k && s.g == g && s.flipped == flipped) {
+            s.used = ++cache.clock;
+            return s.cells;
+        }
+        if (s.used < lru->used) lru = &s;
+    }
+    sourceCells(st, e, k, g, flipped, lru->cells);
+    lru->state = st.serial;
+    lru->e = e;
+    lru->k = k;
+    lru->g = g;
+    lru->flipped = flipped;
+    lru->used = ++cache.clock;
+    return lru->cells;
+}
+
 bool hasBasis(const HierarchyState& st, int e) {
     return st.tree.kind(e) != ElementTree::Kind::Cluster;
 }
@@ -259,19 +309,43 @@ PairOrientation orientation(const HierarchyState& st, int p, int q) {
 /// Receiver r's `m` x `m` rule (sc.rule), its points in world space (sc.x)
 /// and its basis functions there (sc.phi, n per point).
 void receiverPoints(const HierarchyState& st, int r, int k, int m, CoupleScratch& sc) {
-    const int n = basisSize(k);
-    const std::size_t nn = std::size_t(n * n);
-    const Frame& fr = st.frame(r);
-    const BasisShape shape = st.basisShape[std::size_t(r)];
-    elementRule(shape, st.tree.polygon2d(r), m, sc.rule);
-    const std::size_t np = sc.rule.weights.size();
-    sc.x.resize(np);
-    sc.phi.resize(np * std::size_t(n));
-    const double* G = st.basisG.data() + std::size_t(r) * nn;
-    for (std::size_t a = 0; a < np; ++a) {
-        sc.x[a] = fr.toWorld(sc.rule.points[a]);
-        evaluateBasis(shape, k, G, sc.rule.params[a], sc.phi.data() + a * std::size_t(n));
+    ReceiverRuleCache& cache = sc.rules;
+    ReceiverRuleCache::Slot* slot = nullptr;
+    ReceiverRuleCache::Slot* lru = &cache.slots[0];
+    for (ReceiverRuleCache::Slot& s : cache.slots) {
+        if (s.state == st.serial && s.e == r && s.k == k && s.m == m) {
+            slot = &s;
+            break;
+        }
+        if (s.used < lru->used) lru = &s;
     }
+    if (!slot) {
+        slot = lru;
+        const int n = basisSize(k);
+        const std::size_t nn = std::size_t(n * n);
+        const Frame& fr = st.frame(r);
+        const BasisShape shape = st.basisShape[std::size_t(r)];
+        elementRule(shape, st.tree.polygon2d(r), m, slot->rule);
+        const std::size_t np = slot->rule.weights.size();
+        slot->x.resize(np);
+        slot->phi.resize(np * std::size_t(n));
+        const double* G = st.basisG.data() + std::size_t(r) * nn;
+        for (std::size_t a = 0; a < np; ++a) {
+            slot->x[a] = fr.toWorld(slot->rule.points[a]);
+            evaluateBasis(shape, k, G, slot->rule.params[a],
+                          slot->phi.data() + a * std::size_t(n));
+        }
+        slot->state = st.serial;
+        slot->e = r;
+        slot->k = k;
+        slot->m = m;
+    }
+    slot->used = ++cache.clock;
+    sc.rule.params.assign(slot->rule.params.begin(), slot->rule.params.end());
+    sc.rule.points.assign(slot->rule.points.begin(), slot->rule.points.end());
+    sc.rule.weights.assign(slot->rule.weights.begin(), slot->rule.weights.end());
+    sc.x.assign(slot->x.begin(), slot->x.end());
+    sc.phi.assign(slot->phi.begin(), slot->phi.end());
 }
 
 /// sc.g[a * n + j] = int_s k V phi_j^s dA at receiver point sc.x[a] (normal
@@ -282,14 +356,14 @@ void sourceIntegrals(const HierarchyState& st, int r, int s, Vec3 nr, Vec3 ns, b
                      bool partial, int k, int g, CoupleScratch& sc) {
     const int n = basisSize(k);
     const std::size_t m = sc.x.size();
-    sourceCells(st, s, k, g, flipS, sc.cells);
-    const std::size_t nc = sc.cells.poly.size();
+    const SourceCells& cells = cachedSourceCells(st, s, k, g, flipS, sc.cells);
+    const std::size_t nc = cells.poly.size();
     if (partial) {
         sc.queries.resize(m * nc);
         for (std::size_t a = 0; a < m; ++a)
             for (std::size_t cc = 0; cc < nc; ++cc)
                 sc.queries[a * nc + cc] =
-                    SegmentQuery{sc.x[a], sc.cells.centroid[cc], st.tree.patch(r), st.tree.patch(s)};
+                    SegmentQuery{sc.x[a], cells.centroid[cc], st.tree.patch(r), st.tree.patch(s)};
         sc.blocked.assign(m * nc, 0);
         st.vis.occluded(sc.queries, sc.blocked);
     }
@@ -297,10 +371,9 @@ void sourceIntegrals(const HierarchyState& st, int r, int s, Vec3 nr, Vec3 ns, b
     G.assign(m * std::size_t(n), 0.0);
     sc.f.resize(m);
     for (std::size_t cc = 0; cc < nc; ++cc) {
-        const std::span<const Vec3> cell(sc.cells.poly[cc].data(),
-                                         std::size_t(sc.cells.corners[cc]));
+        const std::span<const Vec3> cell(cells.poly[cc].data(), std::size_t(cells.corners[cc]));
         lambertFormFactors(LambertSource(cell, ns), sc.x.data(), m, nr, sc.f.data());
-        const double* mean = sc.cells.mean.data() + cc * std::size_t(n);
+        const double* mean = cells.mean.data() + cc * std::size_t(n);
         for (std::size_t a = 0; a < m; ++a) {
             if (partial && sc.blocked[a * nc + cc]) continue;
             for (int j = 0; j < n; ++j) G[a * n + j] += sc.f[a] * mean[j];

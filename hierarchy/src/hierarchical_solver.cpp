@@ -16,6 +16,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -161,6 +162,8 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     // The final gather re-evaluates links to their source's polygon; cluster
     // sources have none.
     if (opts.clustering) opts.finalGather = false;
+    static std::atomic<std::uint64_t> states{0};
+    serial = ++states;
     diameter = std::max(scene.diameter(), 1e-300);
     minArea = opts.minAreaRelative * diameter * diameter;
     shaftBuildTol = 1e-9 * diameter;

@@ -104,9 +104,14 @@ const TriangleReference& triangleReference(int k) {
 
 /// The graded monomials s^a t^b of total degree <= k (triangleSize(k)).
 void monomials(int k, Vec2 st, double* m) {
+    // Powers by products, not std::pow (the basis is evaluated per Gauss
+    // point of every link).
+    double ps[4] = {1.0, st.x, st.x * st.x, st.x * st.x * st.x};
+    double pt[4] = {1.0, st.y, st.y * st.y, st.y * st.y * st.y};
+    HRAD_ASSERT(k <= 3, "monomials of degree {}", k);
     int n = 0;
     for (int d = 0; d <= k; ++d)
-        for (int j = 0; j <= d; ++j, ++n) m[n] = std::pow(st.x, d - j) * std::pow(st.y, j);
+        for (int j = 0; j <= d; ++j, ++n) m[n] = ps[d - j] * pt[j];
 }
 
 /// The reference functions of the shape at `st` (basisSize(k) values).
@@ -117,9 +122,17 @@ void reference(BasisShape shape, int k, Vec2 st, double* out) {
         double ps[4], pt[4];
         legendre(k, st.x, ps);
         legendre(k, st.y, pt);
+        // sqrt((2a + 1)(2b + 1)), the Legendre products' normalisation.
+        static const std::array<double, 16> norm = [] {
+            std::array<double, 16> v{};
+            for (int b = 0; b < 4; ++b)
+                for (int a = 0; a < 4; ++a)
+                    v[std::size_t(a + 4 * b)] = std::sqrt((2.0 * a + 1.0) * (2.0 * b + 1.0));
+            return v;
+        }();
         for (int b = 0; b <= k; ++b)
             for (int a = 0; a <= k; ++a)
-                out[a + (k + 1) * b] = std::sqrt((2.0 * a + 1.0) * (2.0 * b + 1.0)) * ps[a] * pt[b];
+                out[a + (k + 1) * b] = norm[std::size_t(a + 4 * b)] * ps[a] * pt[b];
     } else if (shape == BasisShape::Triangle) {
         const TriangleReference& r = triangleReference(k);
         double m[kMaxBasisSize];

@@ -204,6 +204,10 @@ struct HierarchyState {
     /// (polynomial_basis.h), n x n each for n = coefSize + 1; empty in the
     /// other bases. initElementBases fills them from element `first` on.
     std::vector<double> basisG, basisT;
+    /// Distinct for every state of a process: the key under which per-thread
+    /// scratch (galerkin.cpp's source cells) remembers what it computed for
+    /// which state's elements, which never change once made.
+    std::uint64_t serial = 0;
     /// Per element, of a Galerkin basis: the shape of its basis. A quad is
     /// Tensor if it is a patch root or a bilinear quarter of a Tensor quad;
     /// a quad cut by a line (hierarchical-dm's splits) is a Polygon, so that
