@@ -132,6 +132,7 @@ struct CoupleScratch {
     std::vector<SegmentQuery> queries;
     std::vector<std::uint8_t> blocked;
     std::vector<Vec3> xLo;  ///< couplingErrors: the link rule's points
+    std::vector<double> cornerPhi;  ///< couplingErrors: the basis at the receiver's corners
     std::vector<double> loWeights, loPhi;
 };
 
@@ -394,6 +395,27 @@ void blockFromPoints(const CoupleScratch& sc, int n, double* K) {
         }
 }
 
+/// Appends receiver r's corners, pulled by kCornerInset toward its centroid
+/// (Lambert's factor is 0 on a source's plane, so a corner on the line a
+/// receiver shares with its source would read 0 there), to sc.x, and the
+/// basis there to sc.cornerPhi; returns their count.
+constexpr double kCornerInset = 0.01;
+std::size_t appendCorners(const HierarchyState& st, int r, int k, CoupleScratch& sc) {
+    const int n = basisSize(k);
+    const std::span<const Vec2> poly = st.tree.polygon2d(r);
+    const BasisShape shape = st.basisShape[std::size_t(r)];
+    const double* G = st.basisG.data() + std::size_t(r) * std::size_t(n * n);
+    const Frame& fr = st.frame(r);
+    const Vec2 c = st.local[std::size_t(r)];
+    sc.cornerPhi.resize(poly.size() * std::size_t(n));
+    for (std::size_t v = 0; v < poly.size(); ++v) {
+        const Vec2 x = poly[v] + kCornerInset * (c - poly[v]);
+        sc.x.push_back(fr.toWorld(x));
+        evaluateBasis(shape, k, G, pointToParam(shape, poly, x), sc.cornerPhi.data() + v * n);
+    }
+    return poly.size();
+}
+
 thread_local CoupleScratch tErrorScratch;
 
 }  // namespace
@@ -446,17 +468,31 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
     // the receiver points [first, end) of sc: E_j, the RMS of
     // g_j - sum_i K(r)_ij phi_i with the rule's weights `w`.
     double K[kMaxBasisSize * kMaxBasisSize];
+    // With corners (coefficientCornerWeight > 0), the `corners` points after
+    // the rule's, with the basis in sc.cornerPhi, add their mean square.
+    const double cornerWeight = st.opts.coefficientCornerWeight;
     auto residual = [&](bool towardsP, std::size_t first, const std::vector<double>& w,
-                        const std::vector<double>& phi, float* e) {
+                        const std::vector<double>& phi, std::size_t corners, float* e) {
         double e0 = 0.0, e1 = 0.0;
+        auto at = [&](std::size_t row, const double* ph, int j) {
+            double h = 0.0;
+            for (int i = 0; i < n; ++i)
+                h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * ph[i];
+            return sc.g[row * n + j] - h;
+        };
         for (int j = 0; j < n; ++j) {
             double sq = 0.0;
             for (std::size_t a = 0; a < w.size(); ++a) {
-                double h = 0.0;
-                for (int i = 0; i < n; ++i)
-                    h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * phi[a * n + i];
-                const double d = sc.g[(first + a) * n + j] - h;
+                const double d = at(first + a, phi.data() + a * n, j);
                 sq += w[a] * d * d;
+            }
+            if (corners > 0) {
+                double c = 0.0;
+                for (std::size_t v = 0; v < corners; ++v) {
+                    const double d = at(first + w.size() + v, sc.cornerPhi.data() + v * n, j);
+                    c += d * d;
+                }
+                sq += cornerWeight * c / double(corners);
             }
             const double rms = std::sqrt(sq);
             if (j == 0)
@@ -478,9 +514,11 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
     loW = sc.rule.weights;
     loPhi = sc.phi;
     sc.xLo = sc.x;
+    std::size_t cornersP = 0;
     if (st.gathers(p)) {
         receiverPoints(st, p, k, k + 3, sc);
         sc.x.insert(sc.x.begin(), sc.xLo.begin(), sc.xLo.end());
+        if (cornerWeight > 0.0) cornersP = appendCorners(st, p, k, sc);
     }
     sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ, partial, k, k + 1, sc);
     for (int i = 0; i < n; ++i)
@@ -491,15 +529,16 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
         }
     K[0] = double(c.F);
     if (st.gathers(p)) {
-        residual(true, mLo, sc.rule.weights, sc.phi, out);
+        residual(true, mLo, sc.rule.weights, sc.phi, cornersP, out);
         if (stop && stop(st, p, q, out)) return;
     }
     // q receives A_p / A_q times the transpose; its residual at q's finer
     // rule against p's cells.
     if (st.gathers(q)) {
         receiverPoints(st, q, k, k + 3, sc);
+        const std::size_t cornersQ = cornerWeight > 0.0 ? appendCorners(st, q, k, sc) : 0;
         sourceIntegrals(st, q, p, o.nq, o.np, o.flipP, partial, k, k + 1, sc);
-        residual(false, 0, sc.rule.weights, sc.phi, out + 2);
+        residual(false, 0, sc.rule.weights, sc.phi, cornersQ, out + 2);
     }
 }
 

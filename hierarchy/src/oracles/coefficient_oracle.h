@@ -1,6 +1,10 @@
 // The coefficient oracle, for a Galerkin basis (after the link error
 // estimate of RenderPark's hierarchical Galerkin radiosity, Bekaert and
-// Willems 1996): refine while the power error of the irradiance a link
+// Willems 1996, "Error Control for Radiosity", Eurographics Rendering
+// Workshop; RenderPark takes the largest residual over the receiver's
+// nodes of the source's whole radiance, relative to its mean, where E_j is
+// an RMS per source function, with the receiver's corners added, see
+// HierarchicalOptions::coefficientCornerWeight): refine while the power error of the irradiance a link
 // delivers, its coupling block against a higher-order estimate weighted by
 // the source's coefficients,
 //   max_c rho_r,c A_r (E_0 |B_s,c| + max_j>0 E_j sum_j>0 |b_s,j,c|),

@@ -40,7 +40,8 @@ enum class Oracle {
     /// al. 1994). Radiosity bounds B_lo <= B <= B_hi are solved for too.
     Bounds,
     /// For a Galerkin basis (HierarchicalOptions::basis not constant):
-    /// refine while max_c rho_r,c A_r sum_j E_j |b_s,j,c| exceeds
+    /// refine while max_c rho_r,c A_r (E_0 |B_s,c| + max_j>0 E_j
+    /// sum_j>0 |b_s,j,c|) exceeds
     /// coefficientEpsilon times the emitted power, where E_j is the RMS over
     /// the receiver of the difference between the irradiance the link's
     /// coupling block delivers from the source's basis function j and a
@@ -49,7 +50,9 @@ enum class Oracle {
     /// source's coefficients (b_s,0 = B_s).
     /// The change covers both the block's quadrature error and the part of
     /// the irradiance the receiver's degree-k basis cannot hold (after
-    /// RenderPark's Galerkin radiosity, Bekaert and Willems 1996). Links to
+    /// RenderPark's Galerkin radiosity, Bekaert and Willems 1996, "Error
+    /// Control for Radiosity", Eurographics Rendering Workshop; with the
+    /// receiver's corners, coefficientCornerWeight). Links to
     /// or from a cluster, which couple by F alone, refine while the power
     /// they carry, max_c B_s,c F A_r, exceeds the same threshold.
     Coefficient,
@@ -138,6 +141,14 @@ struct HierarchicalOptions {
     /// Coefficient oracle threshold, as a fraction of the scene's emitted
     /// power (the largest channel). Default 2e-5.
     double coefficientEpsilon = 2e-5;
+    /// Weight of the receiver's corners in the coefficient oracle's E_j:
+    /// E_j^2 = (RMS over the receiver's finer Gauss rule)^2 + w * (mean over
+    /// its corners, pulled 1% toward the centroid, of the squared residual).
+    /// Gauss points stay clear of an element's boundary, so a kernel that is
+    /// singular along it (a contact, a room corner) goes unseen while the
+    /// polynomial overshoots there, and vertex values are read there. 0 =
+    /// Gauss points alone.
+    double coefficientCornerWeight = 1.0;
     /// Weigh the bounds oracle's kernel range by the source's upper bound
     /// B_s^hi, as Lischinski et al. do, instead of its current radiosity B_s.
     /// The upper bounds of the first passes come from coarse links and are
@@ -352,6 +363,11 @@ void HierarchicalOptions::fields(V&& v) {
                 .doc = "Coefficient oracle threshold (a link's coupling against a higher-order "
                        "estimate, weighted by the source's coefficients)",
                 .unit = "emitted power"}));
+    v(coefficientCornerWeight,
+      nonNegative({.name = "coefficient-corner-weight",
+                   .group = hi,
+                   .doc = "Weight of the receiver's corners beside its Gauss points in the "
+                          "coefficient oracle's residual (0 = Gauss points alone)"}));
     v(oracleUsesUpperBound,
       {.name = "oracle-upper-bound",
        .group = hi,
