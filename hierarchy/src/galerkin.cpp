@@ -95,14 +95,44 @@ struct SourceCells {
     std::vector<double> mean;  ///< cell c's phi_j mean at [c * n + j]
 };
 
+/// Source cells kept per thread: a refined link's children share its other
+/// end, which then need not be cut again (the cells are a function of the
+/// element, which never changes once made).
+struct SourceCellCache {
+    struct Slot {
+        std::uint64_t state = 0, used = 0;
+        int e = -1, k = -1, g = -1;
+        bool flipped = false;
+        SourceCells cells;
+    };
+    std::array<Slot, 4> slots;
+    std::uint64_t clock = 0;
+};
+
+/// Receiver rules kept per thread, for the same reason: (element, rule
+/// size) -> the rule, its points in world space and the basis there.
+struct ReceiverRuleCache {
+    struct Slot {
+        std::uint64_t state = 0, used = 0;
+        int e = -1, k = -1, m = -1;
+        ElementRule rule;
+        std::vector<Vec3> x;
+        std::vector<double> phi;
+    };
+    std::array<Slot, 4> slots;
+    std::uint64_t clock = 0;
+};
+
 struct CoupleScratch {
     ElementRule rule;
     std::vector<Vec3> x;
     std::vector<double> phi, f, g;
-    SourceCells cells;
+    SourceCellCache cells;
+    ReceiverRuleCache rules;
     std::vector<SegmentQuery> queries;
     std::vector<std::uint8_t> blocked;
     std::vector<Vec3> xLo;  ///< couplingErrors: the link rule's points
+    std::vector<double> cornerPhi;  ///< couplingErrors: the basis at the receiver's corners
     std::vector<double> loWeights, loPhi;
 };
 
@@ -194,6 +224,27 @@ void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, So
     }
 }
 
+/// sourceCells(st, e, k, g, flipped), from `cache` when it holds them.
+const SourceCells& cachedSourceCells(const HierarchyState& st, int e, int k, int g, bool flipped,
+                                     SourceCellCache& cache) {
+    SourceCellCache::Slot* lru = &cache.slots[0];
+    for (SourceCellCache::Slot& s : cache.slots) {
+        if (s.state == st.serial && s.e == e && s.k == k && s.g == g && s.flipped == flipped) {
+            s.used = ++cache.clock;
+            return s.cells;
+        }
+        if (s.used < lru->used) lru = &s;
+    }
+    sourceCells(st, e, k, g, flipped, lru->cells);
+    lru->state = st.serial;
+    lru->e = e;
+    lru->k = k;
+    lru->g = g;
+    lru->flipped = flipped;
+    lru->used = ++cache.clock;
+    return lru->cells;
+}
+
 bool hasBasis(const HierarchyState& st, int e) {
     return st.tree.kind(e) != ElementTree::Kind::Cluster;
 }
@@ -259,19 +310,43 @@ PairOrientation orientation(const HierarchyState& st, int p, int q) {
 /// Receiver r's `m` x `m` rule (sc.rule), its points in world space (sc.x)
 /// and its basis functions there (sc.phi, n per point).
 void receiverPoints(const HierarchyState& st, int r, int k, int m, CoupleScratch& sc) {
-    const int n = basisSize(k);
-    const std::size_t nn = std::size_t(n * n);
-    const Frame& fr = st.frame(r);
-    const BasisShape shape = st.basisShape[std::size_t(r)];
-    elementRule(shape, st.tree.polygon2d(r), m, sc.rule);
-    const std::size_t np = sc.rule.weights.size();
-    sc.x.resize(np);
-    sc.phi.resize(np * std::size_t(n));
-    const double* G = st.basisG.data() + std::size_t(r) * nn;
-    for (std::size_t a = 0; a < np; ++a) {
-        sc.x[a] = fr.toWorld(sc.rule.points[a]);
-        evaluateBasis(shape, k, G, sc.rule.params[a], sc.phi.data() + a * std::size_t(n));
+    ReceiverRuleCache& cache = sc.rules;
+    ReceiverRuleCache::Slot* slot = nullptr;
+    ReceiverRuleCache::Slot* lru = &cache.slots[0];
+    for (ReceiverRuleCache::Slot& s : cache.slots) {
+        if (s.state == st.serial && s.e == r && s.k == k && s.m == m) {
+            slot = &s;
+            break;
+        }
+        if (s.used < lru->used) lru = &s;
     }
+    if (!slot) {
+        slot = lru;
+        const int n = basisSize(k);
+        const std::size_t nn = std::size_t(n * n);
+        const Frame& fr = st.frame(r);
+        const BasisShape shape = st.basisShape[std::size_t(r)];
+        elementRule(shape, st.tree.polygon2d(r), m, slot->rule);
+        const std::size_t np = slot->rule.weights.size();
+        slot->x.resize(np);
+        slot->phi.resize(np * std::size_t(n));
+        const double* G = st.basisG.data() + std::size_t(r) * nn;
+        for (std::size_t a = 0; a < np; ++a) {
+            slot->x[a] = fr.toWorld(slot->rule.points[a]);
+            evaluateBasis(shape, k, G, slot->rule.params[a],
+                          slot->phi.data() + a * std::size_t(n));
+        }
+        slot->state = st.serial;
+        slot->e = r;
+        slot->k = k;
+        slot->m = m;
+    }
+    slot->used = ++cache.clock;
+    sc.rule.params.assign(slot->rule.params.begin(), slot->rule.params.end());
+    sc.rule.points.assign(slot->rule.points.begin(), slot->rule.points.end());
+    sc.rule.weights.assign(slot->rule.weights.begin(), slot->rule.weights.end());
+    sc.x.assign(slot->x.begin(), slot->x.end());
+    sc.phi.assign(slot->phi.begin(), slot->phi.end());
 }
 
 /// sc.g[a * n + j] = int_s k V phi_j^s dA at receiver point sc.x[a] (normal
@@ -282,14 +357,14 @@ void sourceIntegrals(const HierarchyState& st, int r, int s, Vec3 nr, Vec3 ns, b
                      bool partial, int k, int g, CoupleScratch& sc) {
     const int n = basisSize(k);
     const std::size_t m = sc.x.size();
-    sourceCells(st, s, k, g, flipS, sc.cells);
-    const std::size_t nc = sc.cells.poly.size();
+    const SourceCells& cells = cachedSourceCells(st, s, k, g, flipS, sc.cells);
+    const std::size_t nc = cells.poly.size();
     if (partial) {
         sc.queries.resize(m * nc);
         for (std::size_t a = 0; a < m; ++a)
             for (std::size_t cc = 0; cc < nc; ++cc)
                 sc.queries[a * nc + cc] =
-                    SegmentQuery{sc.x[a], sc.cells.centroid[cc], st.tree.patch(r), st.tree.patch(s)};
+                    SegmentQuery{sc.x[a], cells.centroid[cc], st.tree.patch(r), st.tree.patch(s)};
         sc.blocked.assign(m * nc, 0);
         st.vis.occluded(sc.queries, sc.blocked);
     }
@@ -297,10 +372,9 @@ void sourceIntegrals(const HierarchyState& st, int r, int s, Vec3 nr, Vec3 ns, b
     G.assign(m * std::size_t(n), 0.0);
     sc.f.resize(m);
     for (std::size_t cc = 0; cc < nc; ++cc) {
-        const std::span<const Vec3> cell(sc.cells.poly[cc].data(),
-                                         std::size_t(sc.cells.corners[cc]));
+        const std::span<const Vec3> cell(cells.poly[cc].data(), std::size_t(cells.corners[cc]));
         lambertFormFactors(LambertSource(cell, ns), sc.x.data(), m, nr, sc.f.data());
-        const double* mean = sc.cells.mean.data() + cc * std::size_t(n);
+        const double* mean = cells.mean.data() + cc * std::size_t(n);
         for (std::size_t a = 0; a < m; ++a) {
             if (partial && sc.blocked[a * nc + cc]) continue;
             for (int j = 0; j < n; ++j) G[a * n + j] += sc.f[a] * mean[j];
@@ -319,6 +393,27 @@ void blockFromPoints(const CoupleScratch& sc, int n, double* K) {
                 s += sc.rule.weights[a] * sc.phi[a * n + ii] * sc.g[a * n + j];
             K[ii * n + j] = s;
         }
+}
+
+/// Appends receiver r's corners, pulled by kCornerInset toward its centroid
+/// (Lambert's factor is 0 on a source's plane, so a corner on the line a
+/// receiver shares with its source would read 0 there), to sc.x, and the
+/// basis there to sc.cornerPhi; returns their count.
+constexpr double kCornerInset = 0.01;
+std::size_t appendCorners(const HierarchyState& st, int r, int k, CoupleScratch& sc) {
+    const int n = basisSize(k);
+    const std::span<const Vec2> poly = st.tree.polygon2d(r);
+    const BasisShape shape = st.basisShape[std::size_t(r)];
+    const double* G = st.basisG.data() + std::size_t(r) * std::size_t(n * n);
+    const Frame& fr = st.frame(r);
+    const Vec2 c = st.local[std::size_t(r)];
+    sc.cornerPhi.resize(poly.size() * std::size_t(n));
+    for (std::size_t v = 0; v < poly.size(); ++v) {
+        const Vec2 x = poly[v] + kCornerInset * (c - poly[v]);
+        sc.x.push_back(fr.toWorld(x));
+        evaluateBasis(shape, k, G, pointToParam(shape, poly, x), sc.cornerPhi.data() + v * n);
+    }
+    return poly.size();
 }
 
 thread_local CoupleScratch tErrorScratch;
@@ -373,17 +468,31 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
     // the receiver points [first, end) of sc: E_j, the RMS of
     // g_j - sum_i K(r)_ij phi_i with the rule's weights `w`.
     double K[kMaxBasisSize * kMaxBasisSize];
+    // With corners (coefficientCornerWeight > 0), the `corners` points after
+    // the rule's, with the basis in sc.cornerPhi, add their mean square.
+    const double cornerWeight = st.opts.coefficientCornerWeight;
     auto residual = [&](bool towardsP, std::size_t first, const std::vector<double>& w,
-                        const std::vector<double>& phi, float* e) {
+                        const std::vector<double>& phi, std::size_t corners, float* e) {
         double e0 = 0.0, e1 = 0.0;
+        auto at = [&](std::size_t row, const double* ph, int j) {
+            double h = 0.0;
+            for (int i = 0; i < n; ++i)
+                h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * ph[i];
+            return sc.g[row * n + j] - h;
+        };
         for (int j = 0; j < n; ++j) {
             double sq = 0.0;
             for (std::size_t a = 0; a < w.size(); ++a) {
-                double h = 0.0;
-                for (int i = 0; i < n; ++i)
-                    h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * phi[a * n + i];
-                const double d = sc.g[(first + a) * n + j] - h;
+                const double d = at(first + a, phi.data() + a * n, j);
                 sq += w[a] * d * d;
+            }
+            if (corners > 0) {
+                double c = 0.0;
+                for (std::size_t v = 0; v < corners; ++v) {
+                    const double d = at(first + w.size() + v, sc.cornerPhi.data() + v * n, j);
+                    c += d * d;
+                }
+                sq += cornerWeight * c / double(corners);
             }
             const double rms = std::sqrt(sq);
             if (j == 0)
@@ -405,9 +514,11 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
     loW = sc.rule.weights;
     loPhi = sc.phi;
     sc.xLo = sc.x;
+    std::size_t cornersP = 0;
     if (st.gathers(p)) {
         receiverPoints(st, p, k, k + 3, sc);
         sc.x.insert(sc.x.begin(), sc.xLo.begin(), sc.xLo.end());
+        if (cornerWeight > 0.0) cornersP = appendCorners(st, p, k, sc);
     }
     sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ, partial, k, k + 1, sc);
     for (int i = 0; i < n; ++i)
@@ -418,15 +529,16 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
         }
     K[0] = double(c.F);
     if (st.gathers(p)) {
-        residual(true, mLo, sc.rule.weights, sc.phi, out);
+        residual(true, mLo, sc.rule.weights, sc.phi, cornersP, out);
         if (stop && stop(st, p, q, out)) return;
     }
     // q receives A_p / A_q times the transpose; its residual at q's finer
     // rule against p's cells.
     if (st.gathers(q)) {
         receiverPoints(st, q, k, k + 3, sc);
+        const std::size_t cornersQ = cornerWeight > 0.0 ? appendCorners(st, q, k, sc) : 0;
         sourceIntegrals(st, q, p, o.nq, o.np, o.flipP, partial, k, k + 1, sc);
-        residual(false, 0, sc.rule.weights, sc.phi, out + 2);
+        residual(false, 0, sc.rule.weights, sc.phi, cornersQ, out + 2);
     }
 }
 
