@@ -14,6 +14,8 @@ LambertSource::LambertSource(std::span<const Vec3> polygon, Vec3 unitNormal)
     : normal(unitNormal), poly(polygon) {
     if (polygon.size() < 3 || polygon.size() > std::size_t(kMaxVertices)) return;
     k = int(polygon.size());
+    // Zeros past k: the kernel by edges loads whole batches of them.
+    for (int i = k; i < kMaxVertices; ++i) x[i] = y[i] = z[i] = ex[i] = ey[i] = ez[i] = 0.0;
     for (int i = 0; i < k; ++i) {
         const Vec3 v = polygon[std::size_t(i)], e = polygon[std::size_t((i + 1) % k)] - v;
         x[i] = v.x;
@@ -71,6 +73,13 @@ Kernel widest() {
     return k;
 }
 
+/// The kernel with the edges in the lanes, for one or two points.
+Kernel widestByEdges() {
+    static const Kernel k = hasAvx2() ? &lambert_simd::evaluateByEdgesAvx2
+                                      : &lambert_simd::evaluateByEdges<xsimd::sse2>;
+    return k;
+}
+
 /// Points whose tangent plane cuts the source take the reference form,
 /// which clips the source first.
 void run(Kernel kernel, const LambertSource& s, const Vec3* p, std::size_t count, Vec3 n,
@@ -105,8 +114,8 @@ void run(Kernel kernel, const LambertSource& s, const Vec3* p, std::size_t count
 
 void lambertFormFactors(const LambertSource& s, const Vec3* p, std::size_t count, Vec3 n,
                         double* out) {
-    // One or two points fill the SSE2 lanes; the lanes round alike.
-    run(count <= 2 ? &lambert_simd::evaluate<xsimd::sse2> : widest(), s, p, count, n, out);
+    // One or two points take the edges in the lanes; all lanes round alike.
+    run(count <= 2 ? widestByEdges() : widest(), s, p, count, n, out);
 }
 
 const char* lambertKernelArch() {
@@ -116,7 +125,11 @@ const char* lambertKernelArch() {
 namespace detail {
 void lambertFormFactorsWith(int arch, const LambertSource& s, const Vec3* p, std::size_t count,
                             Vec3 n, double* out) {
-    run(arch == 1 ? &lambert_simd::evaluate<xsimd::sse2> : widest(), s, p, count, n, out);
+    run(arch == 1   ? &lambert_simd::evaluate<xsimd::sse2>
+        : arch == 2 ? widestByEdges()
+        : arch == 3 ? &lambert_simd::evaluateByEdges<xsimd::sse2>
+                    : widest(),
+        s, p, count, n, out);
 }
 }  // namespace detail
 

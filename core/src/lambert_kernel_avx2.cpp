@@ -13,4 +13,12 @@ void evaluateAvx2(const Input& in) {
 #endif
 }
 
+void evaluateByEdgesAvx2(const Input& in) {
+#if defined(__AVX2__)
+    evaluateByEdges<xsimd::avx2>(in);
+#else
+    evaluateByEdges<xsimd::sse2>(in);
+#endif
+}
+
 }  // namespace hrad::lambert_simd

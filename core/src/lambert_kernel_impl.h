@@ -33,7 +33,7 @@ struct Input {
 /// polynomial in u (a Chebyshev fit of atan(u) / u in u^2 on
 /// |u| <= tan(pi/8), within 2e-16 relative). Lanes with s = 0 are NaN.
 template <class B>
-B atan2Times(B s, B d, B nc) {
+inline __attribute__((always_inline)) B atan2Times(B s, B d, B nc) {
     const B ad = xsimd::abs(d);
     const B mn = xsimd::min(s, ad), mx = xsimd::max(s, ad);
     const auto octant = mn > B(0.41421356237309503) * mx;
@@ -61,61 +61,133 @@ B atan2Times(B s, B d, B nc) {
     return a * w;
 }
 
-template <class Arch>
-void evaluate(const Input& in) {
+/// Lambert's sum at the U * W points from i0 (U batches of W lanes; the
+/// lanes past count repeat the last point), the U batches interleaved
+/// edge by edge: independent chains of the arc tangent's polynomial for the
+/// out-of-order core, each lane's arithmetic unchanged.
+template <class Arch, int U>
+void evaluateBlock(const Input& in, std::size_t i0) {
     using B = xsimd::batch<double, Arch>;
     constexpr std::size_t W = B::size;
     const B nx(in.nx), ny(in.ny), nz(in.nz);
     const B zero(0.0);
     const B scale(-0.5 / 3.14159265358979323846);
-    for (std::size_t i0 = 0; i0 < in.count; i0 += W) {
-        // The last chunk repeats its last point in the lanes past count.
-        alignas(64) double bx[W], by[W], bz[W];
-        for (std::size_t l = 0; l < W; ++l) {
-            const std::size_t i = i0 + l < in.count ? i0 + l : in.count - 1;
-            bx[l] = in.px[i];
-            by[l] = in.py[i];
-            bz[l] = in.pz[i];
-        }
-        const B px = B::load_aligned(bx), py = B::load_aligned(by), pz = B::load_aligned(bz);
-        // Height above the source's plane (> 0 in front), and the source's
-        // extent along the receiver's normal.
-        const B h = px * B(in.sx) + py * B(in.sy) + pz * B(in.sz) - B(in.s0n);
-        const B pn = px * nx + py * ny + pz * nz;
-        B hmin(B(in.vn[0]) - pn), hmax(hmin);
+    alignas(64) double bx[U * W], by[U * W], bz[U * W];
+    for (std::size_t l = 0; l < U * W; ++l) {
+        const std::size_t i = i0 + l < in.count ? i0 + l : in.count - 1;
+        bx[l] = in.px[i];
+        by[l] = in.py[i];
+        bz[l] = in.pz[i];
+    }
+    B px[U], py[U], pz[U], hmin[U], hmax[U], sum[U];
+    for (int u = 0; u < U; ++u) {
+        px[u] = B::load_aligned(bx + u * W);
+        py[u] = B::load_aligned(by + u * W);
+        pz[u] = B::load_aligned(bz + u * W);
+        const B pn = px[u] * nx + py[u] * ny + pz[u] * nz;
+        hmin[u] = B(in.vn[0]) - pn;
+        hmax[u] = hmin[u];
         for (int j = 1; j < in.k; ++j) {
             const B hv = B(in.vn[j]) - pn;
-            hmin = xsimd::min(hmin, hv);
-            hmax = xsimd::max(hmax, hv);
+            hmin[u] = xsimd::min(hmin[u], hv);
+            hmax[u] = xsimd::max(hmax[u], hv);
         }
-        const B offset = B(1e-10) * h;
-        const auto front = (h > zero) && (hmax > offset);
-        const auto cut = front && (hmin < -offset);
-        B sum = zero;
-        // R_i x R_i+1 = R_i x E_i with the edge E_i = v_i+1 - v_i: no
-        // cancellation between the nearly parallel rays of a far source.
-        for (int j = 0; j < in.k; ++j) {
-            const B ax = B(in.x[j]) - px, ay = B(in.y[j]) - py, az = B(in.z[j]) - pz;
-            const B ex(in.ex[j]), ey(in.ey[j]), ez(in.ez[j]);
+        sum[u] = zero;
+    }
+    // R_i x R_i+1 = R_i x E_i with the edge E_i = v_i+1 - v_i: no
+    // cancellation between the nearly parallel rays of a far source.
+    for (int j = 0; j < in.k; ++j) {
+        const B vx(in.x[j]), vy(in.y[j]), vz(in.z[j]);
+        const B ex(in.ex[j]), ey(in.ey[j]), ez(in.ez[j]);
+        for (int u = 0; u < U; ++u) {
+            const B ax = vx - px[u], ay = vy - py[u], az = vz - pz[u];
             const B cx = ay * ez - az * ey, cy = az * ex - ax * ez, cz = ax * ey - ay * ex;
             const B s = xsimd::sqrt(cx * cx + cy * cy + cz * cz);
             const B d = ax * (ax + ex) + ay * (ay + ey) + az * (az + ez);
             const B nc = nx * cx + ny * cy + nz * cz;
             const B term = atan2Times(s, d, nc);
-            sum += xsimd::select(s > zero, term, zero);
+            sum[u] += xsimd::select(s > zero, term, zero);
         }
-        const B f = xsimd::select(front, xsimd::max(sum * scale, zero), zero);
+    }
+    for (int u = 0; u < U; ++u) {
+        // Height above the source's plane (> 0 in front), and the source's
+        // extent along the receiver's normal.
+        const B h = px[u] * B(in.sx) + py[u] * B(in.sy) + pz[u] * B(in.sz) - B(in.s0n);
+        const B offset = B(1e-10) * h;
+        const auto front = (h > zero) && (hmax[u] > offset);
+        const auto cut = front && (hmin[u] < -offset);
+        const B f = xsimd::select(front, xsimd::max(sum[u] * scale, zero), zero);
         alignas(64) double bf[W];
         alignas(64) double bc[W];
         f.store_aligned(bf);
         xsimd::select(cut, B(1.0), zero).store_aligned(bc);
-        for (std::size_t l = 0; l < W && i0 + l < in.count; ++l) {
-            in.out[i0 + l] = bf[l];
-            in.clip[i0 + l] = bc[l] != 0.0;
+        for (std::size_t l = 0; l < W && i0 + u * W + l < in.count; ++l) {
+            in.out[i0 + u * W + l] = bf[l];
+            in.clip[i0 + u * W + l] = bc[l] != 0.0;
         }
     }
 }
 
+/// Lambert's sum at every point, two batches at a time.
+template <class Arch>
+void evaluate(const Input& in) {
+    constexpr std::size_t W = xsimd::batch<double, Arch>::size;
+    std::size_t i0 = 0;
+    for (; i0 + W < in.count; i0 += 2 * W) evaluateBlock<Arch, 2>(in, i0);
+    for (; i0 < in.count; i0 += W) evaluateBlock<Arch, 1>(in, i0);
+}
+
+/// The same sums with the edges in the lanes, one point at a time: for one
+/// or two points, which would leave most point lanes empty. Each edge's
+/// term is the point lanes' to the bit (the same arithmetic in a lane), and
+/// the terms are summed in edge order as there. Needs the vertex and edge
+/// arrays padded with zeros to a multiple of the lane count (the padded
+/// lanes have s = 0 and are not summed).
+template <class Arch>
+void evaluateByEdges(const Input& in) {
+    using B = xsimd::batch<double, Arch>;
+    constexpr int W = int(B::size);
+    const B nx(in.nx), ny(in.ny), nz(in.nz);
+    const B zero(0.0);
+    const B scale(-0.5 / 3.14159265358979323846);
+    for (std::size_t i = 0; i < in.count; ++i) {
+        const double qx = in.px[i], qy = in.py[i], qz = in.pz[i];
+        const B px(qx), py(qy), pz(qz);
+        alignas(64) double terms[2 * 8];
+        alignas(64) double open[2 * 8];
+        for (int j0 = 0; j0 < in.k; j0 += W) {
+            const B ax = B::load_unaligned(in.x + j0) - px;
+            const B ay = B::load_unaligned(in.y + j0) - py;
+            const B az = B::load_unaligned(in.z + j0) - pz;
+            const B ex = B::load_unaligned(in.ex + j0), ey = B::load_unaligned(in.ey + j0),
+                    ez = B::load_unaligned(in.ez + j0);
+            const B cx = ay * ez - az * ey, cy = az * ex - ax * ez, cz = ax * ey - ay * ex;
+            const B s = xsimd::sqrt(cx * cx + cy * cy + cz * cz);
+            const B d = ax * (ax + ex) + ay * (ay + ey) + az * (az + ez);
+            const B nc = nx * cx + ny * cy + nz * cz;
+            atan2Times(s, d, nc).store_aligned(terms + j0);
+            xsimd::select(s > zero, B(1.0), zero).store_aligned(open + j0);
+        }
+        // The point lanes' reductions in their order.
+        const B pn = px * nx + py * ny + pz * nz;
+        B hmin(B(in.vn[0]) - pn), hmax(hmin), sum(zero);
+        for (int j = 1; j < in.k; ++j) {
+            const B hv = B(in.vn[j]) - pn;
+            hmin = xsimd::min(hmin, hv);
+            hmax = xsimd::max(hmax, hv);
+        }
+        for (int j = 0; j < in.k; ++j) sum += B(open[j] != 0.0 ? terms[j] : 0.0);
+        const B h = px * B(in.sx) + py * B(in.sy) + pz * B(in.sz) - B(in.s0n);
+        const B offset = B(1e-10) * h;
+        const auto front = (h > zero) && (hmax > offset);
+        const auto cut = front && (hmin < -offset);
+        const B f = xsimd::select(front, xsimd::max(sum * scale, zero), zero);
+        in.out[i] = f.get(0);
+        in.clip[i] = xsimd::select(cut, B(1.0), zero).get(0) != 0.0;
+    }
+}
+
 void evaluateAvx2(const Input& in);
+void evaluateByEdgesAvx2(const Input& in);
 
 }  // namespace hrad::lambert_simd

@@ -128,13 +128,25 @@ TEST(LambertKernel, SameBitsWhateverTheLaneWidthOrBatch) {
             pts.push_back(
                 Vec3(4 * rng.uniform() - 2, 4 * rng.uniform() - 2, 4 * rng.uniform() - 2));
         const Vec3 n = glm::normalize(Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, 1.0));
-        std::vector<double> wide(pts.size()), sse(pts.size());
+        std::vector<double> wide(pts.size()), sse(pts.size()), edges(pts.size()),
+            sseEdges(pts.size());
         detail::lambertFormFactorsWith(0, src, pts.data(), pts.size(), n, wide.data());
         detail::lambertFormFactorsWith(1, src, pts.data(), pts.size(), n, sse.data());
+        detail::lambertFormFactorsWith(2, src, pts.data(), pts.size(), n, edges.data());
+        detail::lambertFormFactorsWith(3, src, pts.data(), pts.size(), n, sseEdges.data());
         for (std::size_t i = 0; i < pts.size(); ++i) {
             const double one = lambertFormFactor(src, pts[i], n);
             EXPECT_EQ(std::memcmp(&wide[i], &sse[i], sizeof(double)), 0) << lambertKernelArch();
             EXPECT_EQ(std::memcmp(&wide[i], &one, sizeof(double)), 0) << i;
+            EXPECT_EQ(std::memcmp(&wide[i], &edges[i], sizeof(double)), 0) << i;
+            EXPECT_EQ(std::memcmp(&wide[i], &sseEdges[i], sizeof(double)), 0) << i;
+        }
+        // Batches of every size up to the interleaved pair and past it.
+        for (std::size_t m = 1; m <= 11; ++m) {
+            std::vector<double> part(m);
+            lambertFormFactors(src, pts.data() + 3, m, n, part.data());
+            for (std::size_t i = 0; i < m; ++i)
+                EXPECT_EQ(std::memcmp(&part[i], &wide[3 + i], sizeof(double)), 0) << m;
         }
     }
 }

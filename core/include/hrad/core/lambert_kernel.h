@@ -4,7 +4,8 @@
 // evaluated in SIMD lanes (xsimd; AVX2 where the processor has it, SSE2
 // otherwise), each lane doing exactly the scalar arithmetic, so a value does
 // not depend on the lane width, on which lane it fell in, or on how many
-// points were evaluated together.
+// points were evaluated together. One or two points take the edges in the
+// lanes instead (the same terms, summed in the same order).
 //
 // Against pointPolygonFormFactor (the reference form, which stays in
 // form_factor.h) the kernel differs only by rounding: the edge rays are not
@@ -58,7 +59,9 @@ const char* lambertKernelArch();
 
 namespace detail {
 /// The kernel with a given lane set, for the tests that compare them:
-/// 0 = the widest available, 1 = SSE2.
+/// 0 = the widest available, 1 = SSE2, 2 = the widest with the edges in
+/// the lanes (one point at a time, as for one or two points), 3 = SSE2
+/// with the edges in the lanes.
 void lambertFormFactorsWith(int arch, const LambertSource& s, const Vec3* p, std::size_t count,
                             Vec3 n, double* out);
 }  // namespace detail
