@@ -88,14 +88,16 @@ struct Integrator {
         if (m + ne == 0) return;
         HRAD_ASSERT(m + ne <= 16, "{} points in one batch", m + ne);
         for (int i = 0; i < ne; ++i) q[m + i] = extra[std::size_t(i)];
-        {
+        if (!(farTol > 0.0)) {
+            lambertFormFactors(src, q, std::size_t(m + ne), nr, fq);
+        } else {
             // The rule's points the far field takes; the others and the
             // extra points (always Lambert's) in one batch.
             Vec3 rest[16];
             int at[16], nrest = 0;
             for (int i = 0; i < m + ne; ++i) {
                 double b = 0.0;
-                if (i < m && farTol > 0.0 && farEval(q[i], fq[i], &b)) {
+                if (i < m && farEval(q[i], fq[i], &b)) {
                     farMax = std::max(farMax, b);
                     continue;
                 }
@@ -130,13 +132,17 @@ struct Integrator {
         Vec3 c(0.0);
         for (int i = 0; i < k; ++i) c += v[i];
         c /= double(k);
-        double radius = 0.0, hl = kInf, hh = -kInf;
+        // The largest distance as the root of the largest square: the
+        // same bits as the largest root, one root instead of k.
+        double radius2 = 0.0, hl = kInf, hh = -kInf;
         for (int i = 0; i < k; ++i) {
-            radius = std::max(radius, glm::length(v[i] - c));
+            const Vec3 d = v[i] - c;
+            radius2 = std::max(radius2, glm::dot(d, d));
             const double h = glm::dot(v[i] - s0, ns);
             hl = std::min(hl, h);
             hh = std::max(hh, h);
         }
+        const double radius = std::sqrt(radius2);
         // A cell that touches the source's plane (an edge in contact with it,
         // within rounding of the cell's size, whose sign is rounding alone)
         // counts as straddling it: the factor falls to 0 along that edge.
@@ -203,16 +209,17 @@ struct Integrator {
     static double area3(Vec3 a, Vec3 b, Vec3 c) {
         return 0.5 * glm::length(glm::cross(b - a, c - a));
     }
-    static double area4(const Vec3* v) { return area3(v[0], v[1], v[2]) + area3(v[0], v[2], v[3]); }
     /// The centre sample of quadRule on quad v: the vertex mean m on a
     /// parallelogram (within rounding of its size); elsewhere the point
     /// that makes the rule exact for linear functions, m + 3/2 (g - m) for
     /// the area centroid g (the corners weigh as their mean, a third). At
     /// m itself the rule is first-order on a trapezoid: errors up to 1.9%
     /// on cells that isFar accepts.
-    static Vec3 quadCentre(const Vec3* v) {
+    /// `area`, if given, receives the quad's area (its two triangles').
+    static Vec3 quadCentre(const Vec3* v, double* area = nullptr) {
         const Vec3 m = 0.25 * (v[0] + v[1] + v[2] + v[3]);
         const double a1 = area3(v[0], v[1], v[2]), a2 = area3(v[0], v[2], v[3]);
+        if (area) *area = a1 + a2;
         if (!(a1 + a2 > 0.0)) return m;
         const Vec3 g = (a1 * (v[0] + v[1] + v[2]) + a2 * (v[0] + v[2] + v[3])) / (3.0 * (a1 + a2));
         const Vec3 d = g - m, diag = v[2] - v[0];
@@ -247,7 +254,8 @@ struct Integrator {
                                {m[0], v[1], m[1], c},
                                {c, m[1], v[2], m[2]},
                                {m[3], c, m[2], v[3]}};
-        for (int i = 0; i < 4; ++i) pts[4 + i] = quadCentre(kv[i]);
+        double ka[4];
+        for (int i = 0; i < 4; ++i) pts[4 + i] = quadCentre(kv[i], &ka[i]);
         double fp[8];
         f(pts, 8, fp);
         const double* fm = fp;
@@ -256,11 +264,8 @@ struct Integrator {
                                  {fm[0], fv[1], fm[1], fc},
                                  {fc, fm[1], fv[2], fm[2]},
                                  {fm[3], fc, fm[2], fv[3]}};
-        double ka[4], ke[4], sum = 0.0;
-        for (int i = 0; i < 4; ++i) {
-            ka[i] = area4(kv[i]);
-            sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
-        }
+        double ke[4], sum = 0.0;
+        for (int i = 0; i < 4; ++i) sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
         const double e = kNearFactor * std::abs(sum - est);
         const bool met = e <= tolPerSqrtArea * std::sqrt(area);
         // A cell holding a jump of F (singularAt) splits down to maxDepth.
@@ -352,11 +357,13 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     in.away = unitOrZero(away);
     in.awayDot = glm::dot(in.away, ns);
     double size = 0.0;
-    for (std::size_t i = 1; i < k; ++i) size = std::max(size, glm::length(r[i] - r[0]));
+    for (std::size_t i = 1; i < k; ++i) size = std::max(size, glm::dot(r[i] - r[0], r[i] - r[0]));
+    size = std::sqrt(size);  // the largest distance: the root of the largest square
     in.nudge = 1e-6 * size;
     for (const Vec3& v : s) in.sc += v;
     in.sc /= double(s.size());
-    for (const Vec3& v : s) in.sr = std::max(in.sr, glm::length(v - in.sc));
+    for (const Vec3& v : s) in.sr = std::max(in.sr, glm::dot(v - in.sc, v - in.sc));
+    in.sr = std::sqrt(in.sr);
     for (const Vec3& v : s)
         if (std::abs(glm::dot(v - r[0], nr)) <= in.nudge && in.touchCount < LambertSource::kMaxVertices)
             in.touch[in.touchCount++] = v;
@@ -420,7 +427,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         }
     };
     if (k == 4) {
-        const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], Integrator::quadCentre(r.data())};
+        const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], Integrator::quadCentre(r.data(), &area)};
         double bf[5];
         baseSamples(bpts, 5, bf);
         const double fv[4] = {bf[0], bf[1], bf[2], bf[3]};
@@ -433,7 +440,6 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
             // Reused samples at the same points give base's gradient.
             out.gradient = reuse ? base->gradient : fitGradient(bpts, vals);
         }
-        area = Integrator::area4(r.data());
         const double est = Integrator::quadRule(area, fv, fc);
         in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
         total = in.quad(r.data(), fv, fc, area, est, 0);
