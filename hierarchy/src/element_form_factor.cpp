@@ -195,10 +195,75 @@ struct Integrator {
     /// erred by up to 3 times the estimate with the constant 1
     /// (test_quadrature_error.cpp).
     static double farError(double est, double ratio, double tilt, int degree) {
-        const double r2 = ratio * ratio;
-        return kFarFactor * std::abs(est) * (degree == 3 ? r2 * ratio : r2) * (ratio + tilt);
+        double power = ratio * ratio;
+        for (int d = 2; d < degree; ++d) power *= ratio;
+        return kFarFactor * std::abs(est) * power * (ratio + tilt);
     }
     static constexpr double kFarFactor = 4.0;
+    /// Take the Gauss rule (16 samples) where its estimate meets the cell's
+    /// share and one split would not do: the base rule on the quarters,
+    /// each about a quarter of `est` at half the ratio and tilt with half
+    /// the allowance, over theirs (8 samples suffice where it is not).
+    static bool higherOrderPays(double est, double ratio, double tilt, int baseDegree,
+                                int gaussDegree, double allowed) {
+        if (farError(0.25 * est, 0.5 * ratio, 0.5 * tilt, baseDegree) <= 0.5 * allowed)
+            return false;
+        return farError(est, ratio, tilt, gaussDegree) <= allowed;
+    }
+
+    /// Where the base rule's a-priori estimate is over a far cell's share
+    /// of the tolerance, the cell's size-to-distance ratio may still let a
+    /// rule of higher order meet it without splitting: the product of
+    /// 4-point Gauss-Legendre rules (16 samples in two batches against at
+    /// least 8 + 32 for two levels of the base rule), of degree 7 on a
+    /// parallelogram and 6 on other quads (the bilinear map and its
+    /// Jacobian cost one) and on a triangle collapsed from the square (Duffy
+    /// 1982; its Jacobian vanishes at the collapsed corner), with the same
+    /// estimate farError at that degree.
+    static constexpr double kGaussNode[4] = {0.5 * (1.0 - 0.8611363115940526),
+                                             0.5 * (1.0 - 0.3399810435848563),
+                                             0.5 * (1.0 + 0.3399810435848563),
+                                             0.5 * (1.0 + 0.8611363115940526)};
+    static constexpr double kGaussWeight[4] = {0.5 * 0.3478548451374538, 0.5 * 0.6521451548625461,
+                                               0.5 * 0.6521451548625461, 0.5 * 0.3478548451374538};
+    /// The Gauss product rule's integral over quad v (bilinear map from the
+    /// unit square).
+    double gaussQuad(const Vec3* v) {
+        Vec3 pts[16];
+        double w[16];
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                const double u = kGaussNode[i], t = kGaussNode[j];
+                pts[4 * i + j] = (1 - u) * (1 - t) * v[0] + u * (1 - t) * v[1] + u * t * v[2] +
+                                 (1 - u) * t * v[3];
+                const Vec3 xu = (1 - t) * (v[1] - v[0]) + t * (v[2] - v[3]);
+                const Vec3 xt = (1 - u) * (v[3] - v[0]) + u * (v[2] - v[1]);
+                w[4 * i + j] = kGaussWeight[i] * kGaussWeight[j] * glm::length(glm::cross(xu, xt));
+            }
+        double fp[16];
+        f(pts, 16, fp);
+        double sum = 0.0;
+        for (int i = 0; i < 16; ++i) sum += w[i] * fp[i];
+        return sum;
+    }
+    /// The collapsed Gauss rule's integral over triangle v: x = v0 + u (v1 -
+    /// v0) + u t (v2 - v1), Jacobian u |(v1 - v0) x (v2 - v1)|.
+    double gaussTri(const Vec3* v) {
+        Vec3 pts[16];
+        double w[16];
+        const double twiceArea = glm::length(glm::cross(v[1] - v[0], v[2] - v[1]));
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                const double u = kGaussNode[i], t = kGaussNode[j];
+                pts[4 * i + j] = v[0] + u * (v[1] - v[0]) + (u * t) * (v[2] - v[1]);
+                w[4 * i + j] = kGaussWeight[i] * kGaussWeight[j] * u * twiceArea;
+            }
+        double fp[16];
+        f(pts, 16, fp);
+        double sum = 0.0;
+        for (int i = 0; i < 16; ++i) sum += w[i] * fp[i];
+        return sum;
+    }
 
     static double quadRule(double area, const double* fv, double fc) {
         return area * ((fv[0] + fv[1] + fv[2] + fv[3]) / 12.0 + (2.0 / 3.0) * fc);
@@ -239,10 +304,17 @@ struct Integrator {
         double ratio, tilt;
         const bool singular = touchCount > 0 && singularAt(v, 4);
         if (!singular && isFar(v, 4, ratio, tilt)) {
-            const double e = farError(est, ratio, tilt, parallelogram(v) ? 3 : 2);
-            if (e <= tolPerSqrtArea * std::sqrt(area)) {
+            const bool par = parallelogram(v);
+            const double allowed = tolPerSqrtArea * std::sqrt(area);
+            const double e = farError(est, ratio, tilt, par ? 3 : 2);
+            if (e <= allowed) {
                 err += e;
                 return est;
+            }
+            if (higherOrderPays(est, ratio, tilt, par ? 3 : 2, par ? 7 : 6, allowed)) {
+                const double g = gaussQuad(v);
+                err += farError(g, ratio, tilt, par ? 7 : 6);
+                return g;
             }
         }
         const Vec3 c = quadCentre(v);  // where fc was sampled
@@ -284,10 +356,16 @@ struct Integrator {
         double ratio, tilt;
         const bool singular = touchCount > 0 && singularAt(v, 3);
         if (!singular && isFar(v, 3, ratio, tilt)) {
+            const double allowed = tolPerSqrtArea * std::sqrt(area);
             const double e = farError(est, ratio, tilt, 2);
-            if (e <= tolPerSqrtArea * std::sqrt(area)) {
+            if (e <= allowed) {
                 err += e;
                 return est;
+            }
+            if (higherOrderPays(est, ratio, tilt, 2, 6, allowed)) {
+                const double g = gaussTri(v);
+                err += farError(g, ratio, tilt, 6);
+                return g;
             }
         }
         // The three edge midpoints and the four children's centres, in one batch.
