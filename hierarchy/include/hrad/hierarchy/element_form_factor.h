@@ -10,7 +10,9 @@
 // tolerance. The estimate is a priori on a cell far from the source compared
 // with its size (the rule's order times the cell's radius over its distance,
 // and the change of the height above the source's plane, which the factor is
-// proportional to); near the source it is the difference of two levels,
+// proportional to); a far cell that one split would not settle takes a
+// 16-point Gauss-Legendre product rule of degree 6 or 7 instead where that
+// order's estimate allows; near the source it is the difference of two levels,
 // after at least one split, and down to the depth limit in a cell that
 // holds a corner of the source lying on the receiver away from the cell's
 // corners (F jumps there, and two levels can agree by chance). The samples
