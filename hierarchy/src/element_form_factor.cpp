@@ -88,14 +88,16 @@ struct Integrator {
         if (m + ne == 0) return;
         HRAD_ASSERT(m + ne <= 16, "{} points in one batch", m + ne);
         for (int i = 0; i < ne; ++i) q[m + i] = extra[std::size_t(i)];
-        {
+        if (!(farTol > 0.0)) {
+            lambertFormFactors(src, q, std::size_t(m + ne), nr, fq);
+        } else {
             // The rule's points the far field takes; the others and the
             // extra points (always Lambert's) in one batch.
             Vec3 rest[16];
             int at[16], nrest = 0;
             for (int i = 0; i < m + ne; ++i) {
                 double b = 0.0;
-                if (i < m && farTol > 0.0 && farEval(q[i], fq[i], &b)) {
+                if (i < m && farEval(q[i], fq[i], &b)) {
                     farMax = std::max(farMax, b);
                     continue;
                 }
@@ -130,13 +132,17 @@ struct Integrator {
         Vec3 c(0.0);
         for (int i = 0; i < k; ++i) c += v[i];
         c /= double(k);
-        double radius = 0.0, hl = kInf, hh = -kInf;
+        // The largest distance as the root of the largest square: the
+        // same bits as the largest root, one root instead of k.
+        double radius2 = 0.0, hl = kInf, hh = -kInf;
         for (int i = 0; i < k; ++i) {
-            radius = std::max(radius, glm::length(v[i] - c));
+            const Vec3 d = v[i] - c;
+            radius2 = std::max(radius2, glm::dot(d, d));
             const double h = glm::dot(v[i] - s0, ns);
             hl = std::min(hl, h);
             hh = std::max(hh, h);
         }
+        const double radius = std::sqrt(radius2);
         // A cell that touches the source's plane (an edge in contact with it,
         // within rounding of the cell's size, whose sign is rounding alone)
         // counts as straddling it: the factor falls to 0 along that edge.
@@ -189,10 +195,75 @@ struct Integrator {
     /// erred by up to 3 times the estimate with the constant 1
     /// (test_quadrature_error.cpp).
     static double farError(double est, double ratio, double tilt, int degree) {
-        const double r2 = ratio * ratio;
-        return kFarFactor * std::abs(est) * (degree == 3 ? r2 * ratio : r2) * (ratio + tilt);
+        double power = ratio * ratio;
+        for (int d = 2; d < degree; ++d) power *= ratio;
+        return kFarFactor * std::abs(est) * power * (ratio + tilt);
     }
     static constexpr double kFarFactor = 4.0;
+    /// Take the Gauss rule (16 samples) where its estimate meets the cell's
+    /// share and one split would not do: the base rule on the quarters,
+    /// each about a quarter of `est` at half the ratio and tilt with half
+    /// the allowance, over theirs (8 samples suffice where it is not).
+    static bool higherOrderPays(double est, double ratio, double tilt, int baseDegree,
+                                int gaussDegree, double allowed) {
+        if (farError(0.25 * est, 0.5 * ratio, 0.5 * tilt, baseDegree) <= 0.5 * allowed)
+            return false;
+        return farError(est, ratio, tilt, gaussDegree) <= allowed;
+    }
+
+    /// Where the base rule's a-priori estimate is over a far cell's share
+    /// of the tolerance, the cell's size-to-distance ratio may still let a
+    /// rule of higher order meet it without splitting: the product of
+    /// 4-point Gauss-Legendre rules (16 samples in two batches against at
+    /// least 8 + 32 for two levels of the base rule), of degree 7 on a
+    /// parallelogram and 6 on other quads (the bilinear map and its
+    /// Jacobian cost one) and on a triangle collapsed from the square (Duffy
+    /// 1982; its Jacobian vanishes at the collapsed corner), with the same
+    /// estimate farError at that degree.
+    static constexpr double kGaussNode[4] = {0.5 * (1.0 - 0.8611363115940526),
+                                             0.5 * (1.0 - 0.3399810435848563),
+                                             0.5 * (1.0 + 0.3399810435848563),
+                                             0.5 * (1.0 + 0.8611363115940526)};
+    static constexpr double kGaussWeight[4] = {0.5 * 0.3478548451374538, 0.5 * 0.6521451548625461,
+                                               0.5 * 0.6521451548625461, 0.5 * 0.3478548451374538};
+    /// The Gauss product rule's integral over quad v (bilinear map from the
+    /// unit square).
+    double gaussQuad(const Vec3* v) {
+        Vec3 pts[16];
+        double w[16];
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                const double u = kGaussNode[i], t = kGaussNode[j];
+                pts[4 * i + j] = (1 - u) * (1 - t) * v[0] + u * (1 - t) * v[1] + u * t * v[2] +
+                                 (1 - u) * t * v[3];
+                const Vec3 xu = (1 - t) * (v[1] - v[0]) + t * (v[2] - v[3]);
+                const Vec3 xt = (1 - u) * (v[3] - v[0]) + u * (v[2] - v[1]);
+                w[4 * i + j] = kGaussWeight[i] * kGaussWeight[j] * glm::length(glm::cross(xu, xt));
+            }
+        double fp[16];
+        f(pts, 16, fp);
+        double sum = 0.0;
+        for (int i = 0; i < 16; ++i) sum += w[i] * fp[i];
+        return sum;
+    }
+    /// The collapsed Gauss rule's integral over triangle v: x = v0 + u (v1 -
+    /// v0) + u t (v2 - v1), Jacobian u |(v1 - v0) x (v2 - v1)|.
+    double gaussTri(const Vec3* v) {
+        Vec3 pts[16];
+        double w[16];
+        const double twiceArea = glm::length(glm::cross(v[1] - v[0], v[2] - v[1]));
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                const double u = kGaussNode[i], t = kGaussNode[j];
+                pts[4 * i + j] = v[0] + u * (v[1] - v[0]) + (u * t) * (v[2] - v[1]);
+                w[4 * i + j] = kGaussWeight[i] * kGaussWeight[j] * u * twiceArea;
+            }
+        double fp[16];
+        f(pts, 16, fp);
+        double sum = 0.0;
+        for (int i = 0; i < 16; ++i) sum += w[i] * fp[i];
+        return sum;
+    }
 
     static double quadRule(double area, const double* fv, double fc) {
         return area * ((fv[0] + fv[1] + fv[2] + fv[3]) / 12.0 + (2.0 / 3.0) * fc);
@@ -203,16 +274,17 @@ struct Integrator {
     static double area3(Vec3 a, Vec3 b, Vec3 c) {
         return 0.5 * glm::length(glm::cross(b - a, c - a));
     }
-    static double area4(const Vec3* v) { return area3(v[0], v[1], v[2]) + area3(v[0], v[2], v[3]); }
     /// The centre sample of quadRule on quad v: the vertex mean m on a
     /// parallelogram (within rounding of its size); elsewhere the point
     /// that makes the rule exact for linear functions, m + 3/2 (g - m) for
     /// the area centroid g (the corners weigh as their mean, a third). At
     /// m itself the rule is first-order on a trapezoid: errors up to 1.9%
     /// on cells that isFar accepts.
-    static Vec3 quadCentre(const Vec3* v) {
+    /// `area`, if given, receives the quad's area (its two triangles').
+    static Vec3 quadCentre(const Vec3* v, double* area = nullptr) {
         const Vec3 m = 0.25 * (v[0] + v[1] + v[2] + v[3]);
         const double a1 = area3(v[0], v[1], v[2]), a2 = area3(v[0], v[2], v[3]);
+        if (area) *area = a1 + a2;
         if (!(a1 + a2 > 0.0)) return m;
         const Vec3 g = (a1 * (v[0] + v[1] + v[2]) + a2 * (v[0] + v[2] + v[3])) / (3.0 * (a1 + a2));
         const Vec3 d = g - m, diag = v[2] - v[0];
@@ -232,10 +304,17 @@ struct Integrator {
         double ratio, tilt;
         const bool singular = touchCount > 0 && singularAt(v, 4);
         if (!singular && isFar(v, 4, ratio, tilt)) {
-            const double e = farError(est, ratio, tilt, parallelogram(v) ? 3 : 2);
-            if (e <= tolPerSqrtArea * std::sqrt(area)) {
+            const bool par = parallelogram(v);
+            const double allowed = tolPerSqrtArea * std::sqrt(area);
+            const double e = farError(est, ratio, tilt, par ? 3 : 2);
+            if (e <= allowed) {
                 err += e;
                 return est;
+            }
+            if (higherOrderPays(est, ratio, tilt, par ? 3 : 2, par ? 7 : 6, allowed)) {
+                const double g = gaussQuad(v);
+                err += farError(g, ratio, tilt, par ? 7 : 6);
+                return g;
             }
         }
         const Vec3 c = quadCentre(v);  // where fc was sampled
@@ -247,7 +326,8 @@ struct Integrator {
                                {m[0], v[1], m[1], c},
                                {c, m[1], v[2], m[2]},
                                {m[3], c, m[2], v[3]}};
-        for (int i = 0; i < 4; ++i) pts[4 + i] = quadCentre(kv[i]);
+        double ka[4];
+        for (int i = 0; i < 4; ++i) pts[4 + i] = quadCentre(kv[i], &ka[i]);
         double fp[8];
         f(pts, 8, fp);
         const double* fm = fp;
@@ -256,11 +336,8 @@ struct Integrator {
                                  {fm[0], fv[1], fm[1], fc},
                                  {fc, fm[1], fv[2], fm[2]},
                                  {fm[3], fc, fm[2], fv[3]}};
-        double ka[4], ke[4], sum = 0.0;
-        for (int i = 0; i < 4; ++i) {
-            ka[i] = area4(kv[i]);
-            sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
-        }
+        double ke[4], sum = 0.0;
+        for (int i = 0; i < 4; ++i) sum += ke[i] = quadRule(ka[i], kf[i], kc[i]);
         const double e = kNearFactor * std::abs(sum - est);
         const bool met = e <= tolPerSqrtArea * std::sqrt(area);
         // A cell holding a jump of F (singularAt) splits down to maxDepth.
@@ -279,10 +356,16 @@ struct Integrator {
         double ratio, tilt;
         const bool singular = touchCount > 0 && singularAt(v, 3);
         if (!singular && isFar(v, 3, ratio, tilt)) {
+            const double allowed = tolPerSqrtArea * std::sqrt(area);
             const double e = farError(est, ratio, tilt, 2);
-            if (e <= tolPerSqrtArea * std::sqrt(area)) {
+            if (e <= allowed) {
                 err += e;
                 return est;
+            }
+            if (higherOrderPays(est, ratio, tilt, 2, 6, allowed)) {
+                const double g = gaussTri(v);
+                err += farError(g, ratio, tilt, 6);
+                return g;
             }
         }
         // The three edge midpoints and the four children's centres, in one batch.
@@ -387,11 +470,13 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
     in.away = unitOrZero(away);
     in.awayDot = glm::dot(in.away, ns);
     double size = 0.0;
-    for (std::size_t i = 1; i < k; ++i) size = std::max(size, glm::length(r[i] - r[0]));
+    for (std::size_t i = 1; i < k; ++i) size = std::max(size, glm::dot(r[i] - r[0], r[i] - r[0]));
+    size = std::sqrt(size);  // the largest distance: the root of the largest square
     in.nudge = 1e-6 * size;
     for (const Vec3& v : s) in.sc += v;
     in.sc /= double(s.size());
-    for (const Vec3& v : s) in.sr = std::max(in.sr, glm::length(v - in.sc));
+    for (const Vec3& v : s) in.sr = std::max(in.sr, glm::dot(v - in.sc, v - in.sc));
+    in.sr = std::sqrt(in.sr);
     for (const Vec3& v : s)
         if (std::abs(glm::dot(v - r[0], nr)) <= in.nudge && in.touchCount < LambertSource::kMaxVertices)
             in.touch[in.touchCount++] = v;
@@ -455,7 +540,7 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         }
     };
     if (k == 4) {
-        const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], Integrator::quadCentre(r.data())};
+        const Vec3 bpts[5] = {r[0], r[1], r[2], r[3], Integrator::quadCentre(r.data(), &area)};
         double bf[5];
         baseSamples(bpts, 5, bf);
         const double fv[4] = {bf[0], bf[1], bf[2], bf[3]};
@@ -468,7 +553,6 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
             // Reused samples at the same points give base's gradient.
             out.gradient = reuse ? base->gradient : fitGradient(bpts, vals);
         }
-        area = Integrator::area4(r.data());
         const double est = Integrator::quadRule(area, fv, fc);
         in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
         total = in.quad(r.data(), fv, fc, area, est, 0);
