@@ -8,9 +8,35 @@
 #include <hrad/hierarchy/hierarchy_state.h>
 
 #include <algorithm>
+#include <span>
 #include <vector>
 
 namespace hrad::hierarchy {
+
+/// The cumulative areas of convex polygon `poly`'s fan triangles about its
+/// first vertex, divided by the whole: the CDF fanPoint reads.
+inline void fanCdf(std::span<const Vec3> poly, std::vector<double>& cdf) {
+    cdf.clear();
+    double acc = 0.0;
+    for (std::size_t v = 1; v + 1 < poly.size(); ++v) {
+        acc += glm::length(glm::cross(poly[v] - poly[0], poly[v + 1] - poly[0]));
+        cdf.push_back(acc);
+    }
+    for (double& c : cdf) c /= acc;
+}
+
+/// The point of `poly` at (u1, u2) in the unit square, uniform by area: u1
+/// chooses the fan triangle by `cdf` (fanCdf) and, rescaled to it, the
+/// distance from the first vertex; u2 the place across.
+inline Vec3 fanPoint(std::span<const Vec3> poly, const std::vector<double>& cdf, double u1,
+                     double u2) {
+    std::size_t t = std::lower_bound(cdf.begin(), cdf.end(), u1) - cdf.begin();
+    t = std::min(t, cdf.size() - 1);
+    const double lo = t ? cdf[t - 1] : 0.0, hi = cdf[t];
+    const double s = hi > lo ? (u1 - lo) / (hi - lo) : 0.5;
+    const double r = std::sqrt(std::clamp(s, 0.0, 1.0));
+    return (1.0 - r) * poly[0] + r * (1.0 - u2) * poly[t + 1] + r * u2 * poly[t + 2];
+}
 
 /// n stratified, jittered points uniform by area over the exposed leaves
 /// below element e (st.holdsHidden(e), so st.exposedArea[e] > 0): a k x m
@@ -52,20 +78,8 @@ inline void exposedPoints(const HierarchyState& st, int e, int n, Rng& rng,
                 a = chosen;
             }
             t.polygon(a, poly);
-            cdf.clear();
-            double acc = 0.0;
-            for (std::size_t v = 1; v + 1 < poly.size(); ++v) {
-                acc += glm::length(glm::cross(poly[v] - poly[0], poly[v + 1] - poly[0]));
-                cdf.push_back(acc);
-            }
-            for (double& c : cdf) c /= acc;
-            std::size_t tri = std::lower_bound(cdf.begin(), cdf.end(), u1) - cdf.begin();
-            tri = std::min(tri, cdf.size() - 1);
-            const double lo = tri ? cdf[tri - 1] : 0.0, hi = cdf[tri];
-            const double s = hi > lo ? (u1 - lo) / (hi - lo) : 0.5;
-            const double r = std::sqrt(std::clamp(s, 0.0, 1.0));
-            out.push_back((1.0 - r) * poly[0] + r * (1.0 - u2) * poly[tri + 1] +
-                          r * u2 * poly[tri + 2]);
+            fanCdf(poly, cdf);
+            out.push_back(fanPoint(poly, cdf, u1, u2));
         }
 }
 

@@ -85,13 +85,7 @@ struct Scratch {
 /// in core, without its allocations).
 void stratified(std::span<const Vec3> poly, int n, Rng& rng, std::vector<double>& cdf,
                 std::vector<Vec3>& out) {
-    cdf.clear();
-    double acc = 0.0;
-    for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
-        acc += glm::length(glm::cross(poly[i] - poly[0], poly[i + 1] - poly[0]));
-        cdf.push_back(acc);
-    }
-    for (double& c : cdf) c /= acc;
+    fanCdf(poly, cdf);
     int k = int(std::sqrt(double(n)));
     while (n % k) --k;
     const int m = n / k;
@@ -99,13 +93,7 @@ void stratified(std::span<const Vec3> poly, int n, Rng& rng, std::vector<double>
     for (int i = 0; i < k; ++i)
         for (int j = 0; j < m; ++j) {
             const double u1 = (i + rng.uniform()) / k, u2 = (j + rng.uniform()) / m;
-            std::size_t t = std::lower_bound(cdf.begin(), cdf.end(), u1) - cdf.begin();
-            t = std::min(t, cdf.size() - 1);
-            const double lo = t ? cdf[t - 1] : 0.0, hi = cdf[t];
-            const double s = hi > lo ? (u1 - lo) / (hi - lo) : 0.5;
-            const double r = std::sqrt(std::clamp(s, 0.0, 1.0));
-            out.push_back((1.0 - r) * poly[0] + r * (1.0 - u2) * poly[t + 1] +
-                          r * u2 * poly[t + 2]);
+            out.push_back(fanPoint(poly, cdf, u1, u2));
         }
 }
 
