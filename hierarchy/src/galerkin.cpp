@@ -95,33 +95,63 @@ struct SourceCells {
     std::vector<double> mean;  ///< cell c's phi_j mean at [c * n + j]
 };
 
-/// Source cells kept per thread: a refined link's children share its other
-/// end, which then need not be cut again (the cells are a function of the
-/// element, which never changes once made).
-struct SourceCellCache {
+/// A few values kept per thread, the least recently used replaced: a
+/// refined link's children share its other end, whose source cells and
+/// receiver rule need not be made again (they are a function of the element,
+/// which never changes once made within one HierarchyState::serial).
+template <class Key, class Value>
+struct SmallLru {
     struct Slot {
-        std::uint64_t state = 0, used = 0;
-        int e = -1, k = -1, g = -1;
-        bool flipped = false;
-        SourceCells cells;
+        Key key{};
+        bool held = false;
+        std::uint64_t used = 0;
+        Value value;
     };
     std::array<Slot, 4> slots;
     std::uint64_t clock = 0;
+
+    /// The value held for `key`, else the least recently used slot's, remade
+    /// by make(value).
+    template <class Make>
+    Value& get(const Key& key, Make&& make) {
+        Slot* lru = &slots[0];
+        for (Slot& s : slots) {
+            if (s.held && s.key == key) {
+                s.used = ++clock;
+                return s.value;
+            }
+            if (s.used < lru->used) lru = &s;
+        }
+        make(lru->value);
+        lru->key = key;
+        lru->held = true;
+        lru->used = ++clock;
+        return lru->value;
+    }
 };
 
-/// Receiver rules kept per thread, for the same reason: (element, rule
-/// size) -> the rule, its points in world space and the basis there.
-struct ReceiverRuleCache {
-    struct Slot {
-        std::uint64_t state = 0, used = 0;
-        int e = -1, k = -1, m = -1;
-        ElementRule rule;
-        std::vector<Vec3> x;
-        std::vector<double> phi;
-    };
-    std::array<Slot, 4> slots;
-    std::uint64_t clock = 0;
+/// Source cells of (state, element, degree, cell grid, flipped).
+struct SourceCellKey {
+    std::uint64_t state = 0;
+    int e = -1, k = -1, g = -1;
+    bool flipped = false;
+    bool operator==(const SourceCellKey&) const = default;
 };
+using SourceCellCache = SmallLru<SourceCellKey, SourceCells>;
+
+/// A receiver's rule of (state, element, degree, rule size): the rule, its
+/// points in world space and the basis there.
+struct ReceiverRuleKey {
+    std::uint64_t state = 0;
+    int e = -1, k = -1, m = -1;
+    bool operator==(const ReceiverRuleKey&) const = default;
+};
+struct ReceiverRule {
+    ElementRule rule;
+    std::vector<Vec3> x;
+    std::vector<double> phi;
+};
+using ReceiverRuleCache = SmallLru<ReceiverRuleKey, ReceiverRule>;
 
 struct CoupleScratch {
     ElementRule rule;
@@ -227,22 +257,8 @@ void sourceCells(const HierarchyState& st, int e, int k, int g, bool flipped, So
 /// sourceCells(st, e, k, g, flipped), from `cache` when it holds them.
 const SourceCells& cachedSourceCells(const HierarchyState& st, int e, int k, int g, bool flipped,
                                      SourceCellCache& cache) {
-    SourceCellCache::Slot* lru = &cache.slots[0];
-    for (SourceCellCache::Slot& s : cache.slots) {
-        if (s.state == st.serial && s.e == e && s.k == k && s.g == g && s.flipped == flipped) {
-            s.used = ++cache.clock;
-            return s.cells;
-        }
-        if (s.used < lru->used) lru = &s;
-    }
-    sourceCells(st, e, k, g, flipped, lru->cells);
-    lru->state = st.serial;
-    lru->e = e;
-    lru->k = k;
-    lru->g = g;
-    lru->flipped = flipped;
-    lru->used = ++cache.clock;
-    return lru->cells;
+    return cache.get({st.serial, e, k, g, flipped},
+                     [&](SourceCells& cells) { sourceCells(st, e, k, g, flipped, cells); });
 }
 
 bool hasBasis(const HierarchyState& st, int e) {
@@ -310,43 +326,26 @@ PairOrientation orientation(const HierarchyState& st, int p, int q) {
 /// Receiver r's `m` x `m` rule (sc.rule), its points in world space (sc.x)
 /// and its basis functions there (sc.phi, n per point).
 void receiverPoints(const HierarchyState& st, int r, int k, int m, CoupleScratch& sc) {
-    ReceiverRuleCache& cache = sc.rules;
-    ReceiverRuleCache::Slot* slot = nullptr;
-    ReceiverRuleCache::Slot* lru = &cache.slots[0];
-    for (ReceiverRuleCache::Slot& s : cache.slots) {
-        if (s.state == st.serial && s.e == r && s.k == k && s.m == m) {
-            slot = &s;
-            break;
-        }
-        if (s.used < lru->used) lru = &s;
-    }
-    if (!slot) {
-        slot = lru;
+    const ReceiverRule& held = sc.rules.get({st.serial, r, k, m}, [&](ReceiverRule& out) {
         const int n = basisSize(k);
         const std::size_t nn = std::size_t(n * n);
         const Frame& fr = st.frame(r);
         const BasisShape shape = st.basisShape[std::size_t(r)];
-        elementRule(shape, st.tree.polygon2d(r), m, slot->rule);
-        const std::size_t np = slot->rule.weights.size();
-        slot->x.resize(np);
-        slot->phi.resize(np * std::size_t(n));
+        elementRule(shape, st.tree.polygon2d(r), m, out.rule);
+        const std::size_t np = out.rule.weights.size();
+        out.x.resize(np);
+        out.phi.resize(np * std::size_t(n));
         const double* G = st.basisG.data() + std::size_t(r) * nn;
         for (std::size_t a = 0; a < np; ++a) {
-            slot->x[a] = fr.toWorld(slot->rule.points[a]);
-            evaluateBasis(shape, k, G, slot->rule.params[a],
-                          slot->phi.data() + a * std::size_t(n));
+            out.x[a] = fr.toWorld(out.rule.points[a]);
+            evaluateBasis(shape, k, G, out.rule.params[a], out.phi.data() + a * std::size_t(n));
         }
-        slot->state = st.serial;
-        slot->e = r;
-        slot->k = k;
-        slot->m = m;
-    }
-    slot->used = ++cache.clock;
-    sc.rule.params.assign(slot->rule.params.begin(), slot->rule.params.end());
-    sc.rule.points.assign(slot->rule.points.begin(), slot->rule.points.end());
-    sc.rule.weights.assign(slot->rule.weights.begin(), slot->rule.weights.end());
-    sc.x.assign(slot->x.begin(), slot->x.end());
-    sc.phi.assign(slot->phi.begin(), slot->phi.end());
+    });
+    sc.rule.params.assign(held.rule.params.begin(), held.rule.params.end());
+    sc.rule.points.assign(held.rule.points.begin(), held.rule.points.end());
+    sc.rule.weights.assign(held.rule.weights.begin(), held.rule.weights.end());
+    sc.x.assign(held.x.begin(), held.x.end());
+    sc.phi.assign(held.phi.begin(), held.phi.end());
 }
 
 /// sc.g[a * n + j] = int_s k V phi_j^s dA at receiver point sc.x[a] (normal
