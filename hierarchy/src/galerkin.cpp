@@ -325,6 +325,17 @@ PairOrientation orientation(const HierarchyState& st, int p, int q) {
 
 /// Receiver r's `m` x `m` rule (sc.rule), its points in world space (sc.x)
 /// and its basis functions there (sc.phi, n per point).
+/// Whether {p, q}'s block is integrated with q as the receiver (its rule's
+/// points, p's cells) and p's block taken from it by reciprocity, A_q / A_p
+/// times its transpose: where q is the smaller element. The receiver rule's
+/// error, a few points on an element whose integrand peaks near the other
+/// (a small element standing on a large one), is multiplied by the larger
+/// area over the smaller in the block derived by reciprocity; on the smaller
+/// receiver it is divided by it.
+bool integratesOnQ(const HierarchyState& st, const Interaction& c) {
+    return st.tree.area(c.q) < st.tree.area(c.p);
+}
+
 void receiverPoints(const HierarchyState& st, int r, int k, int m, CoupleScratch& sc) {
     const ReceiverRule& held = sc.rules.get({st.serial, r, k, m}, [&](ReceiverRule& out) {
         const int n = basisSize(k);
@@ -442,18 +453,31 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
                     continue;
                 }
                 const PairOrientation o = orientation(st, p, q);
-                receiverPoints(st, p, k, k + 2, sc);
-                sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ,
+                const bool onQ = integratesOnQ(st, c);
+                const int r = onQ ? q : p, s = onQ ? p : q;
+                receiverPoints(st, r, k, k + 2, sc);
+                sourceIntegrals(st, r, s, onQ ? o.nq : o.np, onQ ? o.np : o.nq,
+                                onQ ? o.flipP : o.flipQ,
                                 c.vis == std::uint8_t(LinkVisibility::Partial), k, k + 1, sc);
                 blockFromPoints(sc, n, Kd);
-                for (std::size_t a = 0; a < nn; ++a) K[a] = float(Kd[a]);
+                if (onQ) {
+                    // p receives A_q / A_p times the transpose of q's block.
+                    const double aqp = st.tree.area(q) / st.tree.area(p);
+                    for (int i = 0; i < n; ++i)
+                        for (int j = 0; j < n; ++j) K[i * n + j] = float(aqp * Kd[j * n + i]);
+                } else {
+                    for (std::size_t a = 0; a < nn; ++a) K[a] = float(Kd[a]);
+                }
                 K[0] = c.F;
             }
         });
 }
 
-void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& c, float* out,
-                                   StopAfterP stop) {
+namespace {
+
+/// GalerkinBasis::couplingErrors with the block integrated on p's rule.
+void couplingErrorsOnP(const HierarchyState& st, const Interaction& c, float* out,
+                       GalerkinBasis::StopAfterP stop) {
     const int k = int(st.opts.basis);
     const int n = basisSize(k);
     const int p = c.p, q = c.q;
@@ -539,6 +563,26 @@ void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& 
         sourceIntegrals(st, q, p, o.nq, o.np, o.flipP, partial, k, k + 1, sc);
         residual(false, 0, sc.rule.weights, sc.phi, cornersQ, out + 2);
     }
+}
+
+}  // namespace
+
+void GalerkinBasis::couplingErrors(const HierarchyState& st, const Interaction& c, float* out,
+                                   StopAfterP stop) {
+    if (!integratesOnQ(st, c)) {
+        couplingErrorsOnP(st, c, out, stop);
+        return;
+    }
+    // The block as couplePairs makes it: on q's rule, so q's side first.
+    Interaction m = c;
+    std::swap(m.p, m.q);
+    m.F = float(double(c.F) * st.tree.area(c.p) / st.tree.area(c.q));
+    float e[4];
+    couplingErrorsOnP(st, m, e, stop);
+    out[0] = e[2];
+    out[1] = e[3];
+    out[2] = e[0];
+    out[3] = e[1];
 }
 
 CouplingResidual HierarchyState::couplingResidual(std::uint32_t l, int receiverRule,

@@ -6,6 +6,7 @@
 #include <hrad/core/lagrange_field.h>
 #include <hrad/core/lagrange_vtu.h>
 #include <hrad/core/lagrange_vtu_reader.h>
+#include <hrad/core/scene_file.h>
 #include <hrad/core/subdivision.h>
 #include <hrad/core/visibility.h>
 #include <hrad/hierarchy/hierarchical_method.h>
@@ -306,6 +307,45 @@ TEST_P(BasisTest, FurnaceIsExactInTheMeanAndBalancesEnergy) {
                 std::string(toString(GetParam())).c_str(), mean[0] / exact[0] - 1.0, worst);
     const nlohmann::json st = solver.stats();
     EXPECT_LT(st["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
+}
+
+TEST_P(BasisTest, FurnishedRoomInitialLinksConvergeAndBalanceEnergy) {
+    // Small elements standing on large ones: books on their shelves against
+    // a 4 m wall, a book's face 5 cm from the shelf's side. A block
+    // integrated on the large receiver's few points, and the small one's
+    // taken from it by reciprocity (A_large / A_small times its transpose),
+    // multiplied that rule's error by the area ratio, and the initial links'
+    // solve diverged for every non-constant basis. Each block is integrated
+    // on the smaller receiver (galerkin.cpp).
+    const Scene scene =
+        loadSceneSource(std::string(HRAD_SCENES) + "/furnished_room.toml").scene;
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.basis = GetParam();
+    o.maxPasses = 1;
+    o.finalGather = false;
+    HierarchicalSolver solver(scene, vis, o);
+    ASSERT_NO_THROW(solver.run());
+    const nlohmann::json st = solver.stats();
+    EXPECT_LT(st["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
+    // B = E + rho H with H at most the largest B: no leaf's mean above
+    // E_max / (1 - rho_max), none below 0 beyond rounding.
+    double exitance = 0.0, rho = 0.0;
+    for (const Material& m : scene.materials) {
+        exitance = std::max(exitance, maxComponent(m.exitance()));
+        rho = std::max(rho, maxComponent(m.reflectance));
+    }
+    const double most = exitance / (1.0 - rho);
+    double lo = 0.0, hi = 0.0;
+    for (int e : solver.elements().leaves()) {
+        const Color b = solver.radiosity()[e];
+        lo = std::min(lo, std::min({b.x, b.y, b.z}));
+        hi = std::max(hi, maxComponent(b));
+    }
+    std::printf("[ %s ] leaf means in [%.3g, %.3g], bound %.3g\n",
+                std::string(toString(GetParam())).c_str(), lo, hi, most);
+    EXPECT_GE(lo, -1e-6 * most);
+    EXPECT_LE(hi, most);
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryGalerkinBasis, BasisTest,
