@@ -14,7 +14,10 @@
 //   - visibility: fully visible links 1; partly visible ones one shadow
 //     ray per receiver point and source cell (to the cell's centroid);
 //   - K_00 is the link's F (refinement.cpp), which the gather reads from
-//     LinkSet::formFactor.
+//     LinkSet::formFactor;
+//   - of a pair, the smaller element is the receiver integrated, and the
+//     larger's block is A_small / A_large times its transpose
+//     (integratesOnQ).
 // The coefficient oracle's errors (couplingErrors) compare the irradiance
 // such a block delivers with the same integral at a finer receiver rule.
 // Clusters couple by F alone.
