@@ -650,23 +650,24 @@ def read_pfm(path):
     return data.reshape(h, w, channels)[::-1].astype(float)
 
 
-def texture_cost(f, texel_size):
-    """Rendering cost (stats.json display.cost) of the Cornell box shown as
-    textures at `texel_size`: the layout alone decides it, so a one-element
-    solve at a tiny resolution measures it."""
-    s, _ = f.solve("cornell", "uniform", f"cost{texel_size:.6g}",
+def texture_cost(f, texel_size, scene="cornell"):
+    """Rendering cost (stats.json display.cost) of `scene` shown as textures
+    at `texel_size`: the layout alone decides it, so a one-element solve at a
+    tiny resolution measures it."""
+    prefix = "" if scene == "cornell" else f"{Path(str(scene)).stem}_"
+    s, _ = f.solve(scene, "uniform", f"{prefix}cost{texel_size:.6g}",
                    {"elements-per-patch": 1, "display": "texture", "texel-size": texel_size,
                     "resolution": 8, "spp": 1, "edge-spp": 1})
     return s["display"]["cost"]
 
 
-def texel_size_for_cost(f, target):
+def texel_size_for_cost(f, target, scene="cornell"):
     """The texel size whose texture display costs `target` (within 2%): cost
     is the patches' triangles plus texels / 8, texels about area / size^2."""
     size = 0.01
-    base = texture_cost(f, 1.0)  # every chart 2 x 2 texels: the least a texture costs
+    base = texture_cost(f, 1.0, scene)  # every chart 2 x 2 texels: the least a texture costs
     for _ in range(8):
-        cost = texture_cost(f, size)
+        cost = texture_cost(f, size, scene)
         if abs(cost - target) <= 0.02 * target:
             break
         size *= math.sqrt(max(cost - base, 1e-9) / max(target - base, 1e-9))
@@ -890,30 +891,22 @@ def tone_map(img, exposure):
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
 
 
-def fig15(f):
-    """Vertex colours against higher-order cells against radiosity textures at
-    equal rendering cost (issue 12): one Galerkin solution of the Cornell box
-    (`--method hierarchical --basis quadratic`) shown three ways, each at
-    several budgets of the documented cost model (triangles + --texel-cost
-    per texel or node): vertex colours on its mesh (the budget: the mesh, so
-    coarser solves of the same basis give the cheaper points), the basis's
-    own field on its Lagrange cells at each cut of the element trees
-    (`--display higher-order --higher-order-depth`), and bicubic textures of
-    the solution at texel sizes matched to those costs (`--display texture
-    --texel-size`). Each image is judged pixel by pixel against the
-    path-traced radiance at the same pixel centres (`hrad reference
-    --image`): the relative RMSE of luminance over the pixels that see a
-    non-emitting surface, with the reference's own noise beside it."""
+def display_modes(f, scene, title, eps, prefix):
+    """Figure 15's runs on one scene: the solution shown as vertex colours,
+    higher-order cells and textures at several budgets, each image judged
+    against the path-traced pixels. Returns the rows (display_modes.csv),
+    the three images set side by side and their error maps, the reference
+    image and its exposure."""
     res = f.q(32, 160)
     paths = f.q(1024, 4096)
     basis = f.q("linear", "quadratic")
-    eps = f.q(1e-3, 2e-5)
-    ref_path = reference_image(f, "cornell", str(res), paths)
+    ref_path = reference_image(f, scene, str(res), paths)
     ref = read_pfm(ref_path)
     table = hradlib.read_csv(ref_path.with_suffix(".csv"))
     common = {"basis": basis, "resolution": res, "spp": 1, "edge-spp": 1, "pfm": True,
               "render": "smooth"}
-    v, vdir = f.solve("cornell", "hierarchical", "vertex", {**common, "bounds-epsilon": eps})
+    v, vdir = f.solve(scene, "hierarchical", f"{prefix}vertex",
+                      {**common, "bounds-epsilon": eps})
     cells = hradlib.read_polydata(vdir / "mesh.vtp")["cell"]
     emitting = {int(p) for p, e in zip(cells["patch_id"], cells["emission"]) if max(e) > 0}
     # The pixels that see a reflecting surface: the error's support.
@@ -943,7 +936,7 @@ def fig15(f):
     def add(mode, s, folder, budget):
         rel, rmse = judge(folder)
         d = s["display"]
-        rows.append({"mode": mode, "budget": budget, "bounds_epsilon":
+        rows.append({"scene": title, "mode": mode, "budget": budget, "bounds_epsilon":
                      s["options"]["bounds-epsilon"]["value"], "elements": s["elements"],
                      "triangles": d["triangles"], "texels": d["texels"], "nodes": d["nodes"],
                      "cost": d["cost"], "image_relative_rmse": rmse,
@@ -955,14 +948,14 @@ def fig15(f):
     target = v["display"]["cost"]
     # Vertex colours cost their mesh: the cheaper points are coarser solves.
     for k in f.q([8], [4, 16, 64]):
-        s, folder = f.solve("cornell", "hierarchical", f"vertex_eps{k}",
+        s, folder = f.solve(scene, "hierarchical", f"{prefix}vertex_eps{k}",
                             {**common, "bounds-epsilon": eps * k})
         add("vertex", s, folder, f"epsilon x {k}")
     # Higher-order cells: every cut of the trees, from one cell per patch to
     # the leaves (a deeper cut than the deepest leaf is the leaves).
     ho = []
     for depth in f.q([0, 1], [0, 1, 2, 3, 4, 5]) + [-1]:
-        s, folder = f.solve("cornell", "hierarchical", f"ho{depth}",
+        s, folder = f.solve(scene, "hierarchical", f"{prefix}ho{depth}",
                             {**common, "bounds-epsilon": eps, "display": "higher-order",
                              "higher-order-depth": depth})
         cut = s["display"]["higher_order_cut"]
@@ -975,15 +968,15 @@ def fig15(f):
     _, ho_depth, maps["higher-order"] = min(ho, key=lambda x: abs(math.log(x[0] / target)))
     # Textures at the costs of the vertex points (and of the higher-order
     # ones), where a texture can cost that little (2 x 2 texels a patch).
-    least = texture_cost(f, 1.0)
+    least = texture_cost(f, 1.0, scene)
     costs = sorted({round(r["cost"]) for r in rows} | {round(target)} if not f.quick
-                   else {round(target), round(target / 5)})
+                   else {round(target), round(max(target / 5, 1.1 * least))})
     tex = {}
     for c in (c for c in costs if c > 1.05 * least):
-        size = texel_size_for_cost(f, c)
+        size = texel_size_for_cost(f, c, scene)
         if size in tex:
             continue
-        s, folder = f.solve("cornell", "hierarchical", f"texture{size:.6g}",
+        s, folder = f.solve(scene, "hierarchical", f"{prefix}texture{size:.6g}",
                             {**common, "bounds-epsilon": eps, "display": "texture",
                              "texel-size": size})
         tex[size] = (s["display"]["cost"], add("texture", s, folder, f"texel {size:g}"))
@@ -999,43 +992,71 @@ def fig15(f):
              "texture": row("texture", f"texel {tex_size:g}")}
     for r in rows:  # the three set side by side as images
         r["shown"] = int(any(r is x for x in shown.values()))
-    f.csv("display_modes.csv", rows)
     titles = {"vertex": f"vertex colours ({v['elements']} elements)",
               "higher-order": "higher-order cells, " + (f"cut at depth {ho_depth}"
                                                         if ho_depth >= 0 else "leaves"),
               "texture": f"bicubic texture, texel {tex_size:g} of the diameter"}
-    fig = plt.figure(figsize=(17, 7.6))
-    grid = fig.add_gridspec(2, 5, width_ratios=[1.5, 1, 1, 1, 1])
-    ax = fig.add_subplot(grid[:, 0])
+    return {"rows": rows, "shown": shown, "maps": maps, "titles": titles, "ref": ref,
+            "exposure": exposure, "noise": noise, "target": target, "basis": basis,
+            "eps": eps, "title": title, "paths": paths}
+
+
+def fig15(f):
+    """Vertex colours against higher-order cells against radiosity textures at
+    equal rendering cost (issue 12), on the Cornell box and the furnished
+    room: one Galerkin solution of each (`--method hierarchical --basis
+    quadratic`) shown three ways, each at several budgets of the documented
+    cost model (triangles + --texel-cost per texel or node): vertex colours
+    on its mesh (the budget: the mesh, so coarser solves of the same basis
+    give the cheaper points), the basis's own field on its Lagrange cells at
+    each cut of the element trees (`--display higher-order
+    --higher-order-depth`), and bicubic textures of the solution at texel
+    sizes matched to those costs (`--display texture --texel-size`). Each
+    image is judged pixel by pixel against the path-traced radiance at the
+    same pixel centres (`hrad reference --image`): the relative RMSE of
+    luminance over the pixels that see a non-emitting surface, with the
+    reference's own noise beside it."""
+    runs = [display_modes(f, "cornell", "Cornell box", f.q(1e-3, 2e-5), ""),
+            display_modes(f, str(SCENES / "furnished_room.toml"), "furnished room",
+                          f.q(2e-3, 1e-4), "furnished_")]
+    f.csv("display_modes.csv", [r for run in runs for r in run["rows"]])
+    fig = plt.figure(figsize=(17, 7.6 * len(runs)))
+    grid = fig.add_gridspec(2 * len(runs), 5, width_ratios=[1.5, 1, 1, 1, 1])
     labels = {"vertex": "vertex colours (mesh of each solve)",
-              "higher-order": f"{basis} cells (cuts of the trees)",
+              "higher-order": "cells of the basis (cuts of the trees)",
               "texture": "bicubic texture (texel size)"}
-    for mode, marker in (("vertex", "o-"), ("higher-order", "d-"), ("texture", "s-")):
-        r = sorted((x for x in rows if x["mode"] == mode), key=lambda x: x["cost"])
-        ax.loglog([x["cost"] for x in r], [x["image_relative_rmse"] for x in r], marker,
-                  label=labels[mode])
-    ax.axhline(noise, color="0.5", ls=":", label=f"path-traced reference's noise ({noise:.2g})")
-    ax.axvline(target, color="0.7", lw=0.8)
-    ax.set_xlabel("rendering cost (triangles + texels / 8 + nodes / 8)")
-    ax.set_ylabel("relative RMSE of luminance against the path-traced image")
-    ax.grid(True, which="major")
-    log_ticks(ax)
-    ax.legend(fontsize=8)
-    ax.set_title(f"Cornell box, {basis} basis, $\\varepsilon$ = {eps:g}")
-    show = fig.add_subplot(grid[0, 1])
-    show.imshow(tone_map(ref, exposure))
-    bare(show)
-    show.set_title(f"path-traced, {paths} paths per pixel")
-    lim = max(np.nanpercentile(np.abs(m), 99) for m in maps.values())
-    lim = max(lim, 1e-4)
-    for col, mode in enumerate(("vertex", "higher-order", "texture"), start=2):
-        r = shown[mode]
-        axi = fig.add_subplot(grid[0, col])
-        axi.imshow(tone_map(read_pfm(Path(r["folder"]) / "image.pfm"), exposure))
-        bare(axi)
-        axi.set_title(f"{titles[mode]}\ncost {r['cost']:.0f}")
-        im = error_map(fig, grid[1, col], maps[mode], lim, r["image_relative_rmse"])
-    error_map_colorbar(fig, grid[1, 1], im)
+    for k, run in enumerate(runs):
+        top, rows, shown = 2 * k, run["rows"], run["shown"]
+        ax = fig.add_subplot(grid[top:top + 2, 0])
+        for mode, marker in (("vertex", "o-"), ("higher-order", "d-"), ("texture", "s-")):
+            r = sorted((x for x in rows if x["mode"] == mode), key=lambda x: x["cost"])
+            ax.loglog([x["cost"] for x in r], [x["image_relative_rmse"] for x in r], marker,
+                      label=labels[mode])
+        ax.axhline(run["noise"], color="0.5", ls=":",
+                   label=f"path-traced reference's noise ({run['noise']:.2g})")
+        ax.axvline(run["target"], color="0.7", lw=0.8)
+        ax.set_xlabel("rendering cost (triangles + texels / 8 + nodes / 8)")
+        ax.set_ylabel("relative RMSE of luminance against the path-traced image")
+        ax.grid(True, which="major")
+        log_ticks(ax)
+        ax.legend(fontsize=8)
+        ax.set_title(f"{run['title']}, {run['basis']} basis, "
+                     f"$\\varepsilon$ = {run['eps']:g}")
+        show = fig.add_subplot(grid[top, 1])
+        show.imshow(tone_map(run["ref"], run["exposure"]))
+        bare(show)
+        show.set_title(f"path-traced, {run['paths']} paths per pixel")
+        lim = max(np.nanpercentile(np.abs(m), 99) for m in run["maps"].values())
+        lim = max(lim, 1e-4)
+        for col, mode in enumerate(("vertex", "higher-order", "texture"), start=2):
+            r = shown[mode]
+            axi = fig.add_subplot(grid[top, col])
+            axi.imshow(tone_map(read_pfm(Path(r["folder"]) / "image.pfm"), run["exposure"]))
+            bare(axi)
+            axi.set_title(f"{run['titles'][mode]}\ncost {r['cost']:.0f}")
+            im = error_map(fig, grid[top + 1, col], run["maps"][mode], lim,
+                           r["image_relative_rmse"])
+        error_map_colorbar(fig, grid[top + 1, 1], im)
     fig.suptitle("One Galerkin solution shown as vertex colours, higher-order cells and "
                  "radiosity textures at equal rendering cost")
     fig.tight_layout()

@@ -163,21 +163,26 @@ def main():
     # of the trees, smaller texels); the images set side by side cost about
     # the same (the texture matched to the vertex display within 2%).
     d15 = has_columns(out / "fig15_display_modes.csv",
-                      ["mode", "budget", "triangles", "texels", "nodes", "cost",
+                      ["scene", "mode", "budget", "triangles", "texels", "nodes", "cost",
                        "image_relative_rmse", "reference_noise", "shown"])
-    for mode in ("vertex", "higher-order", "texture"):
-        e = sorted((float(x["cost"]), float(x["image_relative_rmse"]))
-                   for x in d15 if x["mode"] == mode)
-        check(len(e) >= 2 and e[-1][1] < e[0][1],
-              f"figure 15: {mode} image error falls with rendering cost: {e}")
+    scenes = sorted({x["scene"] for x in d15})
+    check(scenes == ["Cornell box", "furnished room"], f"figure 15: two scenes: {scenes}")
+    for scene in scenes:
+        rows = [x for x in d15 if x["scene"] == scene]
+        for mode in ("vertex", "higher-order", "texture"):
+            e = sorted((float(x["cost"]), float(x["image_relative_rmse"]))
+                       for x in rows if x["mode"] == mode)
+            check(len(e) >= 2 and e[-1][1] < e[0][1],
+                  f"figure 15, {scene}: {mode} image error falls with rendering cost: {e}")
+        shown = {x["mode"]: float(x["cost"]) for x in rows if x["shown"] == "1"}
+        check(sorted(shown) == ["higher-order", "texture", "vertex"]
+              and abs(shown["texture"] / shown["vertex"] - 1) <= 0.02,
+              f"figure 15, {scene}: one image per mode, the texture at the vertex display's "
+              f"cost: {shown}")
     for x in d15:
         cost = float(x["triangles"]) + (float(x["texels"]) + float(x["nodes"])) / 8
         check(abs(float(x["cost"]) - cost) <= 1e-9 * cost,
               f"figure 15: {x['mode']} {x['budget']}: cost = triangles + (texels + nodes) / 8")
-    shown = {x["mode"]: float(x["cost"]) for x in d15 if x["shown"] == "1"}
-    check(sorted(shown) == ["higher-order", "texture", "vertex"]
-          and abs(shown["texture"] / shown["vertex"] - 1) <= 0.02,
-          f"figure 15: one image per mode, the texture at the vertex display's cost: {shown}")
 
     # Figure 1: one row per link, with levels and form factors.
     has_columns(out / "fig1_links.csv", ["receiver_x", "source_x", "form_factor",
