@@ -401,6 +401,31 @@ std::span<const double> HierarchicalSolver::exposedAreas() const {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Per link that a gather at a point of leaf `leaf` visits (the leaf's, then
+// each ancestor's, in gatherAt's order): 1 where it reads the link from a
+// field of `folded` on the leaf's path.
+std::vector<std::uint8_t> markFolded(const HierarchyState& st, const FoldedGather& folded,
+                                     int leaf) {
+    const ElementTree& t = st.tree;
+    const LinkSet& L = st.links;
+    std::vector<std::size_t> start(std::size_t(t.level(leaf)) + 1, 0);
+    std::size_t k = 0;
+    for (int e = leaf; e >= 0; e = t.parent(e)) {
+        if (e + 1 >= int(L.offset.size())) continue;
+        start[std::size_t(t.level(e))] = k;
+        k += L.offset[e + 1] - L.offset[e];
+    }
+    std::vector<std::uint8_t> mark(k, 0);
+    for (int e = leaf; e >= 0; e = t.parent(e)) {
+        if (!folded.hasField(e)) continue;
+        for (const std::uint32_t l : folded.links(e)) {
+            const int r = L.receiver[l];
+            mark[start[std::size_t(t.level(r))] + (l - L.offset[r])] = 1;
+        }
+    }
+    return mark;
+}
+
 // Link l's visible fraction: its F over the unoccluded factor it was taken
 // against, clamped to [0, 1]; -1 where that factor is 0 or l's receiver is a
 // cluster (the gather takes those links' F as it is). An element source:
@@ -444,7 +469,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                                    std::span<const Color> sourceB, double sampledShare,
                                    int maxSampled, std::span<const double> linkFractions,
                                    std::span<const double> linkFactors,
-                                   int maxOpenedClusters, GatherCounts* counts) const {
+                                   int maxOpenedClusters, GatherCounts* counts,
+                                   const FoldedGather* folded) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -490,6 +516,9 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     // floor amid thousands of boxes every large cluster of the room seen
     // from x has a factor above descendFactor, and opening them all costs
     // hundreds of cluster visits per point.
+    // Which of the links x visits (in their order) it reads from a field.
+    const std::vector<std::uint8_t> foldedMark =
+        folded ? markFolded(st, *folded, t.locate(patch, x)) : std::vector<std::uint8_t>{};
     std::vector<int> opened;
     bool allOpen = true;
     if (maxOpenedClusters > 0 && t.clusterCount() > 0) {
@@ -503,9 +532,12 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                 std::push_heap(heap.begin(), heap.end());
             }
         };
+        std::size_t k = 0;
         for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
             if (e + 1 >= int(L.offset.size())) continue;
-            for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) offer(L.source[l]);
+            // A folded source never reaches descendFactor (folded_gather.h).
+            for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++k)
+                if (foldedMark.empty() || !foldedMark[k]) offer(L.source[l]);
         }
         while (!heap.empty()) {
             std::pop_heap(heap.begin(), heap.end());
@@ -561,14 +593,24 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     };
     std::size_t visited = 0;
     const int leaf = t.locate(patch, x);
+    Color foldedH(0.0);
     for (int e = leaf; e >= 0; e = t.parent(e)) {
         if (e + 1 >= int(L.offset.size())) continue;
         if (counts)
             (e == leaf ? counts->linksAtLeaf : counts->linksAtAncestors) +=
                 L.offset[e + 1] - L.offset[e];
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++visited)
+        if (folded && folded->hasField(e)) {
+            foldedH += folded->at(e, x);
+            if (counts) counts->fieldsRead += 1;
+        }
+        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++visited) {
+            if (!foldedMark.empty() && foldedMark[visited]) {
+                if (counts) counts->linksFolded += 1;
+                continue;
+            }
             collect(collect, L.source[l], l, L.visibility[l] == std::uint8_t(LinkVisibility::Full),
                     visited < linkFactors.size() ? linkFactors[visited] : kNaN);
+        }
     }
     HRAD_ASSERT(linkFactors.empty() || linkFactors.size() == visited,
                 "{} link factors for {} links", linkFactors.size(), visited);
@@ -681,6 +723,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             h += sourceMomentIrradiance(st, s, x, n, st.frame(s).n, c.F, scale);
         }
     }
+    if (folded) h += foldedH;
     // Links received by the clusters above the patch reach x as they reach
     // the patch in the solve (HierarchyState::clusterIrradiance): by the
     // patch's projected area toward each source.
@@ -698,7 +741,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
 }
 
 std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const Vec3> xs,
-                                                      std::vector<std::size_t>& row) const {
+                                                      std::vector<std::size_t>& row,
+                                                      const FoldedGather* folded) const {
     const HierarchyState& st = *s_;
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
@@ -712,9 +756,17 @@ std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const
     };
     std::vector<Use> uses;
     row.assign(xs.size() + 1, 0);
+    // With folded links: which of each point's links it reads from a field,
+    // in the layout of the rows.
+    std::vector<std::uint8_t> marks;
     for (std::size_t i = 0; i < xs.size(); ++i) {
         std::size_t k = row[i];
-        for (int e = t.locate(patch, xs[i]); e >= 0; e = t.parent(e)) {
+        const int leaf = t.locate(patch, xs[i]);
+        if (folded) {
+            const std::vector<std::uint8_t> m = markFolded(st, *folded, leaf);
+            marks.insert(marks.end(), m.begin(), m.end());
+        }
+        for (int e = leaf; e >= 0; e = t.parent(e)) {
             if (e + 1 >= int(L.offset.size())) continue;
             const std::size_t nl = L.offset[e + 1] - L.offset[e];
             if (nl > 0) uses.push_back({e, std::uint32_t(i), k});
@@ -726,8 +778,9 @@ std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const
     std::sort(uses.begin(), uses.end(), [](const Use& a, const Use& b) {
         return a.e != b.e ? a.e < b.e : a.point < b.point;
     });
-    std::vector<Vec3> poly, pts;
+    std::vector<Vec3> poly, pts, some;
     std::vector<double> out;
+    std::vector<std::uint32_t> sel;
     const double far = st.opts.farFieldTolerance;
     for (std::size_t u = 0; u < uses.size();) {
         std::size_t v = u;
@@ -739,22 +792,50 @@ std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const
             const int s = L.source[l];
             // Clusters and two-sided sources: gatherAt's own forms.
             if (t.kind(s) == ElementTree::Kind::Cluster || st.isTwoSided(s)) continue;
+            // The points that read the link from a field need no factor.
+            const std::vector<Vec3>* at = &pts;
+            sel.clear();
+            if (!marks.empty()) {
+                for (std::size_t j = 0; j < pts.size(); ++j)
+                    if (!marks[uses[u + j].at + (l - L.offset[e])]) sel.push_back(std::uint32_t(j));
+                if (sel.empty()) continue;
+                if (sel.size() < pts.size()) {
+                    some.clear();
+                    for (const std::uint32_t j : sel) some.push_back(pts[j]);
+                    at = &some;
+                } else {
+                    sel.clear();
+                }
+            }
             t.polygon(s, poly);
             // A small distant source: the far-field form where its bound is
             // within the tolerance (far_field.h), Lambert's formula elsewhere.
             const Vec3 sn = st.frame(s).n;
-            if (farFieldMayApply(poly, pts.data(), pts.size(), far))
+            const std::size_t m = at->size();
+            if (farFieldMayApply(poly, at->data(), m, far))
                 formFactorsWithFarField(LambertSource(poly, sn), FarFieldSource(poly, sn), far,
-                                        pts.data(), pts.size(), n, out.data());
+                                        at->data(), m, n, out.data());
             else
-                lambertFormFactors(LambertSource(poly, sn), pts.data(), pts.size(), n,
-                                   out.data());
-            for (std::size_t j = 0; j < pts.size(); ++j)
-                F[uses[u + j].at + (l - L.offset[e])] = out[j];
+                lambertFormFactors(LambertSource(poly, sn), at->data(), m, n, out.data());
+            for (std::size_t j = 0; j < m; ++j) {
+                const std::size_t jj = sel.empty() ? j : sel[j];
+                F[uses[u + jj].at + (l - L.offset[e])] = out[j];
+            }
         }
         u = v;
     }
     return F;
+}
+
+std::unique_ptr<FoldedGather> HierarchicalSolver::foldedGather(
+    bool reflectedOnly, std::span<const Color> sourceB, std::span<const double> linkFractions,
+    double descendFactor, bool foldPartial, const GatherFoldOptions& opts) const {
+    std::unique_ptr<FoldedGather> out;
+    s_->arena.execute([&] {
+        out = std::make_unique<FoldedGather>(*s_, reflectedOnly, sourceB, linkFractions,
+                                             descendFactor, foldPartial, opts);
+    });
+    return out;
 }
 
 std::vector<double> HierarchicalSolver::linkVisibleFractions() const {

@@ -174,6 +174,17 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     const std::vector<double> linkFractions =
         sampledSources > 0 || options.indirectRayShare < 1.0 ? solver.linkVisibleFractions()
                                                              : std::vector<double>{};
+    // The far links folded per element (folded_gather.h): partly visible
+    // ones too where the gather lets sources take their visible fraction.
+    const bool foldPartial = sampledSources > 0;
+    std::unique_ptr<FoldedGather> folded;
+    if (options.indirectFoldTolerance > 0.0) {
+        GatherFoldOptions fo;
+        fo.tolerance = options.indirectFoldTolerance;
+        fo.degree = std::min(options.indirectFoldDegree, 15);
+        fo.raySources = sampledSources;
+        folded = solver.foldedGather(true, sourceB, linkFractions, 0.02, foldPartial, fo);
+    }
     std::uint64_t indirectRayCount = 0;
     GatherCounts indirectCounts;
     std::int64_t indirectGathered = 0, indirectInterpolated = 0;
@@ -227,7 +238,8 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                         }
                         if (!which.empty()) {
                             const int patch = pts[which[0]].patch;
-                            const std::vector<double> F = solver.gatherFactors(patch, xs, row);
+                            const std::vector<double> F =
+                                solver.gatherFactors(patch, xs, row, folded.get());
                             for (std::size_t k = 0; k < which.size(); ++k) {
                                 const std::uint32_t i = which[k];
                                 indirectH[i] = solver.gatherAt(
@@ -236,7 +248,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                                     options.indirectRayShare, sampledSources, linkFractions,
                                     std::span<const double>(F).subspan(row[k],
                                                                        row[k + 1] - row[k]),
-                                    options.indirectOpenedClusters, &visits[i]);
+                                    options.indirectOpenedClusters, &visits[i], folded.get());
                             }
                         }
                         report.advance(groupStart[gi + 1] - groupStart[gi]);
@@ -407,7 +419,14 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         {"clusters_full", indirectCounts.clustersFull},
         {"clusters_rays", indirectCounts.clustersRays},
         {"clusters_fraction", indirectCounts.clustersFraction},
-        {"emitter_sources", indirectCounts.emitterSources}};
+        {"emitter_sources", indirectCounts.emitterSources},
+        {"links_folded", indirectCounts.linksFolded},
+        {"fields_read", indirectCounts.fieldsRead}};
+    if (folded) {
+        stats["final_gather"]["folded"] = folded->stats();
+        stats["final_gather"]["folded"]["tolerance"] = options.indirectFoldTolerance;
+        stats["final_gather"]["folded"]["partial"] = foldPartial;
+    }
     if (!linkFractions.empty()) {
         // Links whose visible fraction is unknown, which take one half where
         // a point does not cast rays to their source.

@@ -8,6 +8,7 @@
 #include <hrad/core/solution.h>
 #include <hrad/core/vtk_io.h>
 #include <hrad/hierarchy/element_tree.h>
+#include <hrad/hierarchy/folded_gather.h>
 #include <hrad/hierarchy/hierarchical_options.h>
 #include <hrad/hierarchy/links.h>
 
@@ -41,6 +42,9 @@ struct GatherCounts {
     std::uint64_t sourcesFull = 0, sourcesRays = 0, sourcesFraction = 0;
     std::uint64_t clustersFull = 0, clustersRays = 0, clustersFraction = 0;
     std::uint64_t emitterSources = 0;
+    /// Links read from their receiver's folded field (FoldedGather) instead
+    /// of one by one, and the fields read.
+    std::uint64_t linksFolded = 0, fieldsRead = 0;
     GatherCounts& operator+=(const GatherCounts& o) {
         points += o.points;
         linksAtLeaf += o.linksAtLeaf;
@@ -53,6 +57,8 @@ struct GatherCounts {
         clustersRays += o.clustersRays;
         clustersFraction += o.clustersFraction;
         emitterSources += o.emitterSources;
+        linksFolded += o.linksFolded;
+        fieldsRead += o.fieldsRead;
         return *this;
     }
 };
@@ -123,12 +129,27 @@ class HierarchicalSolver {
     /// the others give their own radiosity at their point factor, as in the
     /// solve. When fewer would open, the gather is the unlimited one.
     /// `counts`, when given, adds what the gather visited (GatherCounts).
+    /// `folded`, when given (made by foldedGather() with the same
+    /// reflectedOnly, sourceB, linkFractions and descendFactor), stands for
+    /// the links it folds at the elements with a field: they are read from
+    /// the field, and none of them casts rays.
     Color gatherAt(int patch, Vec3 x, bool reflectedOnly, int shadowRays, std::uint64_t seed,
                    std::uint64_t& rays, double descendFactor = 0.02,
                    std::span<const Color> sourceB = {}, double sampledShare = 1.0,
                    int maxSampled = 0, std::span<const double> linkFractions = {},
                    std::span<const double> linkFactors = {}, int maxOpenedClusters = 0,
-                   GatherCounts* counts = nullptr) const;
+                   GatherCounts* counts = nullptr, const FoldedGather* folded = nullptr) const;
+    /// The folded fields (folded_gather.h) for gathers with these
+    /// parameters of gatherAt; `foldPartial` where the gathers let partly
+    /// visible sources take their link's visible fraction (maxSampled > 0
+    /// or sampledShare < 1), which the folded ones then take. Built in
+    /// parallel, the same for any thread count; valid until the next
+    /// refinement or solve, and `sourceB` and `linkFractions` must outlive
+    /// it.
+    std::unique_ptr<FoldedGather> foldedGather(bool reflectedOnly, std::span<const Color> sourceB,
+                                               std::span<const double> linkFractions,
+                                               double descendFactor, bool foldPartial,
+                                               const GatherFoldOptions& opts) const;
     /// For gathers at many points `xs` of `patch`: per point, Lambert's
     /// factor from it to the source of every link gatherAt visits there, in
     /// its order (the leaf's links, then each ancestor's), NaN where gatherAt
@@ -139,8 +160,11 @@ class HierarchicalSolver {
     /// the gather is the same, at a fraction of the cost. Where the source
     /// is small and distant, its far-field form (far_field.h) within
     /// HierarchicalOptions::farFieldTolerance stands in for Lambert's.
+    /// With `folded`, the links it folds at elements with a field are left
+    /// NaN (gatherAt does not read them).
     std::vector<double> gatherFactors(int patch, std::span<const Vec3> xs,
-                                      std::vector<std::size_t>& row) const;
+                                      std::vector<std::size_t>& row,
+                                      const FoldedGather* folded = nullptr) const;
     /// Per link: its visible fraction as gatherAt takes it, F_l over
     /// Lambert's unoccluded factor from the receiver's centroid to the
     /// source, clamped to [0, 1]; -1 where that factor is not positive or

@@ -90,6 +90,14 @@ struct HierarchicalDMOptions {
     /// factor above 0.02, and opening them all cost hundreds of cluster
     /// visits per vertex.
     int indirectOpenedClusters = 64;
+    /// The indirect gather's far links folded into one Chebyshev field per
+    /// element (folded_gather.h): a link folds where its interpolation
+    /// error over its receiver is bounded by this times its largest point
+    /// factor there. 0 = off (the gather of every link at every vertex).
+    /// Default 1e-3.
+    double indirectFoldTolerance = 1e-3;
+    /// Degree per axis of those fields. Default 4.
+    int indirectFoldDegree = 4;
     /// Refine the display mesh by the gathered values (adaptive_display.h):
     /// bisect edges whose midpoint differs from their ends' mean by more than
     /// this fraction of the local radiosity (or of a quarter of the mean);
@@ -154,6 +162,19 @@ void HierarchicalDMOptions::fields(V&& v) {
                    .doc = "A display-mesh vertex's indirect gather opens at most this many "
                           "clusters into their children, those it sees at the largest point "
                           "factors; the others count by their own radiosity; 0 = no limit"}));
+    v(indirectFoldTolerance,
+      nonNegative({.name = "indirect-fold-tolerance",
+                   .group = dm,
+                   .doc = "Fold an element's far indirect links (provably smooth over it) into one "
+                          "Chebyshev field evaluated at its display-mesh vertices, where the "
+                          "interpolation bound is at most this times the link's largest point "
+                          "factor over the element; folded sources take their link's visible "
+                          "fraction; 0 = off"}));
+    v(indirectFoldDegree,
+      positive({.name = "indirect-fold-degree",
+                .group = dm,
+                .doc = "Degree per axis of the folded fields of --indirect-fold-tolerance "
+                       "(at most 15)"}));
     v(indirectRayShare,
       within({.name = "indirect-ray-share",
               .group = dm,

@@ -1,0 +1,125 @@
+// The final gather's folded fields (hierarchy/folded_gather.h): at many
+// points of real scenes each field stays within its a priori bound of the
+// exact sum of the links it stands for, links do fold, and with the
+// tolerance 0 nothing folds and the gather is the unfolded one bit for bit.
+#include <hrad/core/builtin_scenes.h>
+#include <hrad/core/sampling.h>
+#include <hrad/core/visibility.h>
+#include <hrad/hierarchy/element_tree.h>
+#include <hrad/hierarchy/folded_gather.h>
+#include <hrad/hierarchy/hierarchical_solver.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace hrad;
+using namespace hrad::hierarchy;
+
+namespace {
+
+/// A point of convex element e: a random convex combination of its fan.
+Vec3 pointIn(const ElementTree& t, const Frame& f, int e, Rng& rng) {
+    const auto poly = t.polygon2d(e);
+    const std::size_t k = 1 + std::size_t(rng.uniform() * double(poly.size() - 2));
+    double a = rng.uniform(), b = rng.uniform();
+    if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;
+    const Vec2 q = poly[0] + a * (poly[std::min(k, poly.size() - 2)] - poly[0]) +
+                   b * (poly[std::min(k, poly.size() - 2) + 1] - poly[0]);
+    return f.toWorld(q);
+}
+
+void checkScene(const char* name, double tolerance) {
+    const Scene s = builtinScene(name);
+    const Visibility vis(s);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 1e-4;  // a coarser hierarchy than the default, for time
+    HierarchicalSolver solver(s, vis, o);
+    solver.run();
+    const std::vector<double> fractions = solver.linkVisibleFractions();
+    GatherFoldOptions fo;
+    fo.tolerance = tolerance;
+    fo.minLeaves = 2;  // more fields, more to check
+    fo.raySources = 32;
+    const std::unique_ptr<FoldedGather> fg =
+        solver.foldedGather(true, {}, fractions, 0.02, true, fo);
+    const ElementTree& t = solver.elements();
+    ASSERT_GT(fg->elements().size(), 0u) << name;
+    Rng rng(7);
+    int checked = 0;
+    double worst = 0.0, worstRelative = 0.0;
+    const std::size_t stride = std::max<std::size_t>(1, fg->elements().size() / 400);
+    for (std::size_t i = 0; i < fg->elements().size(); i += stride) {
+        const int e = fg->elements()[i];
+        const Frame& f = s.patches[std::size_t(t.patch(e))].frame;
+        const Color bound = fg->bound(e);
+        for (int k = 0; k < 8; ++k) {
+            const Vec3 x = pointIn(t, f, e, rng);
+            const Color a = fg->at(e, x), b = fg->exact(e, x);
+            for (int c = 0; c < 3; ++c) {
+                const double d = std::abs(a[c] - b[c]);
+                // 1e-12: the rounding of the sum and of the coefficients.
+                EXPECT_LE(d, bound[c] + 1e-12 * (std::abs(b[c]) + 1e-300))
+                    << name << ", element " << e << ", channel " << c;
+                if (bound[c] > 0.0) worst = std::max(worst, d / bound[c]);
+                if (b[c] > 0.0) worstRelative = std::max(worstRelative, d / b[c]);
+            }
+            ++checked;
+        }
+    }
+    std::printf("[ %s ] %zu fields, %d points: largest error %.3g of the bound, %.3g of the "
+                "folded value\n",
+                name, fg->elements().size(), checked, worst, worstRelative);
+    const nlohmann::json st = fg->stats();
+    EXPECT_GT(st["links_folded"].get<std::uint64_t>(), 0u);
+}
+
+}  // namespace
+
+TEST(FoldedGather, CornellFieldsWithinTheirBound) { checkScene("cornell", 1e-2); }
+
+TEST(FoldedGather, RoomOfBoxesFieldsWithinTheirBound) { checkScene("room-boxes-50", 1e-3); }
+
+TEST(FoldedGather, ToleranceZeroFoldsNothingAndGathersTheSame) {
+    const Scene s = builtinScene("cornell");
+    const Visibility vis(s);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 1e-4;
+    HierarchicalSolver solver(s, vis, o);
+    solver.run();
+    GatherFoldOptions fo;
+    fo.tolerance = 0.0;
+    const std::unique_ptr<FoldedGather> off = solver.foldedGather(true, {}, {}, 0.02, false, fo);
+    EXPECT_EQ(off->elements().size(), 0u);
+    fo.tolerance = 1e-2;
+    const std::unique_ptr<FoldedGather> on = solver.foldedGather(true, {}, {}, 0.02, false, fo);
+    EXPECT_GT(on->elements().size(), 0u);
+    const int floor = 0;
+    const std::vector<Vec3>& v = s.patches[floor].vertices;
+    double worst = 0.0;
+    for (int i = 0; i < 10; ++i)
+        for (int j = 0; j < 10; ++j) {
+            const double a = (i + 0.5) / 10, b = (j + 0.5) / 10;
+            const Vec3 x = (1 - a) * (1 - b) * v[0] + a * (1 - b) * v[1] + a * b * v[2] +
+                           (1 - a) * b * v[3];
+            std::uint64_t r0 = 0, r1 = 0, r2 = 0;
+            const std::uint64_t seed = std::uint64_t(i * 10 + j);
+            const Color h0 = solver.gatherAt(floor, x, true, 4, seed, r0);
+            const Color h1 = solver.gatherAt(floor, x, true, 4, seed, r1, 0.02, {}, 1.0, 0, {},
+                                             {}, 0, nullptr, off.get());
+            EXPECT_EQ(h0.x, h1.x);
+            EXPECT_EQ(h0.y, h1.y);
+            EXPECT_EQ(h0.z, h1.z);
+            EXPECT_EQ(r0, r1);
+            // Folded: the same rays (only fully visible links fold here),
+            // and the value within a fraction of a percent.
+            const Color h2 = solver.gatherAt(floor, x, true, 4, seed, r2, 0.02, {}, 1.0, 0, {},
+                                             {}, 0, nullptr, on.get());
+            EXPECT_EQ(r0, r2);
+            worst = std::max(worst, std::abs(luminance(h2) - luminance(h0)) / luminance(h0));
+        }
+    std::printf("[ cornell ] floor gather folded against unfolded: largest relative change %.3g\n",
+                worst);
+    EXPECT_LT(worst, 1e-3);
+}
