@@ -24,6 +24,21 @@ namespace hrad::dm {
 
 namespace {
 
+/// A luminaire's D2 events inside its penumbra (VE and EV planes that cut
+/// the luminaire: of a tessellated sphere lamp, one per outline corner and
+/// edge, a fan between the two extremal events of an occluder feature) are
+/// kept only where they lie at least this far, relative to the scene
+/// diameter, from their neighbouring events on the receiver, estimated as
+/// the luminaire's edge length at the event times the distance beyond the
+/// occluder feature over the distance from the luminaire. Closer, the
+/// radiance between them is smooth below the element resolution: this is
+/// about the side of the hierarchy's smallest element,
+/// sqrt(HierarchicalOptions::minAreaRelative) = sqrt(2e-6). The extremal
+/// events (planes touching the luminaire: the outer edges of penumbra and
+/// umbra), D1 events and single emitter patches are not affected. The
+/// segments dropped count as DiscontinuityStats::segmentsSkipped.
+constexpr double kLuminaireResolution = 1.4e-3;
+
 struct Wedge {
     bool ve = true;
     Vec3 C{0.0}, D0{0.0}, D1{0.0};
@@ -35,6 +50,12 @@ struct Wedge {
     std::int64_t key0 = -1, key1 = -1;
     int order = 2;
     double significance = 0.0;
+    /// A luminaire's event inside its penumbra (the plane cuts the
+    /// luminaire): the largest distance at the source to the neighbouring
+    /// events (the luminaire edges at the apex vertex, or the apex edge);
+    /// its segments are kept only where that spacing, carried to the
+    /// receiver, reaches the tracer's resolution. 0: always kept.
+    double eventSpacing = 0.0;
     std::vector<int> exclude;  ///< emitter and the faces at the feature
     std::vector<Vec3> hull;    ///< points whose box bounds the wedge inside the scene
 };
@@ -92,12 +113,16 @@ class WedgeTracer {
     /// `sceneBox` is scene.bounds(), computed once by the caller: a tracer
     /// is made per chunk of features, and the box costs a pass over every
     /// patch.
+    /// `resolution` is the spacing below which a luminaire's inner events
+    /// are dropped (Wedge::eventSpacing).
     WedgeTracer(const Scene& scene, const PatchBvh& bvh, const Bounds3& sceneBox, double tol,
-                bool exhaustive, std::vector<DiscontinuitySegment>& out, DiscontinuityStats& stats)
+                bool exhaustive, double resolution, std::vector<DiscontinuitySegment>& out,
+                DiscontinuityStats& stats)
         : scene_(scene),
           bvh_(bvh),
           tol_(tol),
           exhaustive_(exhaustive),
+          resolution_(resolution),
           out_(out),
           stats_(stats),
           sceneBox_(sceneBox) {}
@@ -395,6 +420,19 @@ class WedgeTracer {
             ++stats_.segmentsSkipped;
             return 0;
         }
+        if (w.eventSpacing > 0.0) {
+            // Neighbouring events through the same feature diverge from it
+            // as the distance beyond the feature over the distance from the
+            // source: at the receiver they lie eventSpacing times that apart.
+            const double span = sigmaFeature_ - sigmaSource_;
+            auto beyond = [&](double u) {
+                return glm::dot(m_, t.x0 + u * (t.x1 - t.x0)) - sigmaFeature_;
+            };
+            if (w.eventSpacing * std::max(beyond(ua), beyond(ub)) < resolution_ * span) {
+                ++stats_.segmentsSkipped;
+                return 0;
+            }
+        }
         const Patch& rp = scene_.patches[t.patch];
         DiscontinuitySegment seg;
         seg.patch = t.patch;
@@ -420,6 +458,7 @@ class WedgeTracer {
     const PatchBvh& bvh_;
     double tol_;
     bool exhaustive_;
+    double resolution_;
     std::vector<DiscontinuitySegment>& out_;
     DiscontinuityStats& stats_;
     Bounds3 sceneBox_;
@@ -444,7 +483,8 @@ void traceFeatures(const Scene& scene, const PatchBvh& bvh, const Bounds3& scene
     std::vector<Chunk> chunks((nf + kChunk - 1) / kChunk);
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
         Chunk& ch = chunks[c];
-        WedgeTracer tracer(scene, bvh, sceneBox, tol, options.exhaustiveTrace, ch.segments,
+        WedgeTracer tracer(scene, bvh, sceneBox, tol, options.exhaustiveTrace,
+                           kLuminaireResolution * sceneBox.diagonal(), ch.segments,
                            ch.stats);
         const std::size_t f0 = c * kChunk, f1 = std::min(nf, f0 + kChunk);
         for (std::size_t f = f0; f < f1; ++f) visit(f, tracer, ch.stats);
@@ -709,6 +749,19 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
         bool boundary = false;
     };
     std::vector<Corner> corners(lum.vertices.size());
+    // Whether the plane through x with unit normal n has every luminaire
+    // vertex on one side: an extremal event (the penumbra's outer or the
+    // umbra's boundary), always kept; the others lie inside the penumbra.
+    auto supportsLuminaire = [&](Vec3 x, Vec3 n) {
+        bool pos = false, neg = false;
+        for (int vid : lum.vertices) {
+            const double s = glm::dot(n, topo.position[std::size_t(vid)] - x);
+            pos |= s > tol;
+            neg |= s < -tol;
+            if (pos && neg) return false;
+        }
+        return true;
+    };
 
     for (std::size_t k = 0; k < lum.vertices.size(); ++k) {
         Corner& c = corners[k];
@@ -811,6 +864,11 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
         // D1 where a luminaire edge at v lies in the wedge plane.
         const bool coplanar = std::any_of(corner.neighbours.begin(), corner.neighbours.end(),
                                           [&](Vec3 y) { return std::abs(glm::dot(n, y - v)) <= tol; });
+        // The outline's corners next to v are the other ends of luminaire
+        // edges at v.
+        double spacing = 0.0;
+        if (!coplanar && !supportsLuminaire(v, n))
+            for (const Vec3& y : corner.neighbours) spacing = std::max(spacing, glm::length(y - v));
         for (const auto& [t0, t1] : runs) {
             if ((t1 - t0) * len <= tol) continue;
             const Vec3 a1 = a + t0 * (b - a), b1 = a + t1 * (b - a);
@@ -834,6 +892,7 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
             if (t1 == 1.0) w.key1 = lineKey(vid, edge.v1);
             w.order = coplanar ? 1 : 2;
             w.significance = lum.power;
+            w.eventSpacing = w.order == 2 ? spacing : 0.0;  // D1 events stay
             w.exclude = edge.faces;
             w.exclude.insert(w.exclude.end(), lum.vertexFacets[k].begin(),
                              lum.vertexFacets[k].end());
@@ -879,6 +938,8 @@ void traceLuminaireWedges(const Scene& scene, const SceneTopology& topo, const P
         w->key0 = lineKey(pv[c], int(vi));
         w->key1 = lineKey(pv[(c + 1) % m], int(vi));
         w->significance = lum.power;
+        if (w->order == 2 && !supportsLuminaire(x, glm::normalize(glm::cross(w->D0, w->D1))))
+            w->eventSpacing = glm::length(q - p);
         w->exclude.insert(w->exclude.end(), facets.begin(), facets.end());
         tracer.trace(*w);
     };

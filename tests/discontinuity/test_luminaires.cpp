@@ -236,3 +236,88 @@ TEST(Luminaires, AFlatLampSplitInFourCastsTheWedgesOfTheWholeSquare) {
             for (double u : {0.0, 0.25, 0.5, 0.75, 1.0})
                 EXPECT_TRUE(covered(*to, seg.a3 + u * (seg.b3 - seg.a3))) << str(seg.a3) << " - " << str(seg.b3);
 }
+
+namespace {
+
+/// The plane of the visual event `seg` on the floor (through the segment
+/// and a box edge, or a box corner and a lamp edge), as a unit normal, and
+/// whether it touches the lamp: every lamp vertex on one side of it (the
+/// extremal events, the outer edges of penumbra and umbra) rather than
+/// cutting through it (the events of the penumbra's inside).
+struct EventPlane {
+    bool found = false;
+    bool touchesLamp = false;
+};
+
+EventPlane eventPlane(const Scene& s, Vec3 lo, Vec3 hi, const DiscontinuitySegment& seg) {
+    std::vector<Vec3> lamp, corners;
+    for (const Patch& p : s.patches)
+        if (s.material(p).isEmitter())
+            for (const Vec3& v : p.vertices) lamp.push_back(v);
+    for (int i = 0; i < 8; ++i)
+        corners.emplace_back(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
+    const double tol = 1e-6;
+    EventPlane e;
+    for (const Vec3& w : corners) {
+        const Vec3 c = glm::cross(seg.b3 - seg.a3, w - seg.a3);
+        if (glm::length(c) < 1e-9) continue;
+        const Vec3 n = glm::normalize(c);
+        int boxOn = 0, lampOn = 0, pos = 0, neg = 0;
+        for (const Vec3& x : corners) boxOn += std::abs(glm::dot(n, x - w)) < tol;
+        for (const Vec3& x : lamp) {
+            const double d = glm::dot(n, x - w);
+            lampOn += std::abs(d) < tol;
+            pos += d > tol;
+            neg += d < -tol;
+        }
+        if (lampOn == 0 || (boxOn < 2 && lampOn < 2)) continue;
+        e.found = true;
+        e.touchesLamp = pos == 0 || neg == 0;
+        return e;
+    }
+    return e;
+}
+
+}  // namespace
+
+TEST(Luminaires, PenumbraEventsCloserThanTheResolutionAreDropped) {
+    // A slab just above the floor under the sphere lamp: the fan of D2
+    // events inside each penumbra, one per outline corner or edge, lies
+    // about a lamp edge (0.26) times the slab's height over the lamp's
+    // (under 0.03) apart on the floor, below the resolution (1.4e-3 of the
+    // diameter, 2 cm here): only the extremal events stay. Under the box of
+    // lampOverBox the floor lies a third of the lamp's height beyond the
+    // box's top and the fan is kept.
+    auto slab = [] {
+        Scene s;
+        s.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+        s.materials.push_back(Material{"lamp", Color(0.0), Color(1.0)});
+        s.addPatch(square(0, 0, 0, 5, 0, true), 0);
+        addBox(s, Vec3(-1, -1, 0.05), Vec3(1, 1, 0.1), 0);
+        addSphere(s, kLamp, kLampRadius, kBands, kSectors, {1});
+        return s;
+    }();
+    const DiscontinuitySet set = computeDiscontinuities(slab);
+    int extremal = 0, inner = 0;
+    for (const auto& seg : floorWedgeSegments(set)) {
+        if (seg.order != 2) continue;
+        const EventPlane e = eventPlane(slab, Vec3(-1, -1, 0.05), Vec3(1, 1, 0.1), seg);
+        ASSERT_TRUE(e.found) << str(seg.a3) << " - " << str(seg.b3);
+        (e.touchesLamp ? extremal : inner)++;
+    }
+    EXPECT_GE(extremal, 8) << "the slab's shadow keeps its outer penumbra and umbra";
+    EXPECT_EQ(inner, 0);
+    EXPECT_GT(set.stats.segmentsSkipped, 0);
+
+    const Scene box = lampOverBox(1);
+    const DiscontinuitySet far = computeDiscontinuities(box);
+    int farExtremal = 0, farInner = 0;
+    for (const auto& seg : floorWedgeSegments(far)) {
+        if (seg.order != 2) continue;
+        const EventPlane e = eventPlane(box, Vec3(-1, -1, 0), Vec3(1, 1, 1), seg);
+        ASSERT_TRUE(e.found) << str(seg.a3) << " - " << str(seg.b3);
+        (e.touchesLamp ? farExtremal : farInner)++;
+    }
+    EXPECT_GT(farExtremal, 0);
+    EXPECT_GT(farInner, farExtremal) << "the fan inside the penumbra is resolved and kept";
+}
