@@ -23,6 +23,7 @@ DirectGather::DirectGather(const Scene& scene, const Visibility& vis, const Elem
         exitance_[p] = m.exitance();
         emitter_[p] = 1;
         samplers_.emplace(p, PolygonSampler(scene.patches[p].vertices));
+        emitters_.push_back(int(p));
         ++emitterCount_;
     }
 }
@@ -43,40 +44,61 @@ Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts
         bool other = false;
         std::uint64_t links = 0;
     };
+    // One entry per emitter link first, then folded per emitter patch: a
+    // stable sort keeps each patch's links in link order, so every sum is
+    // the running total over its links in that order. Looking each link's
+    // patch up among those met so far costs the square of the emitters a
+    // point's leaf and ancestors link to (a thousand facets of tessellated
+    // lamps).
     std::vector<Seen> seen;
     for (int e = tree_.locate(patch, x); e >= 0; e = tree_.parent(e)) {
         if (e + 1 >= int(links_.offset.size())) continue;
         for (std::uint32_t l = links_.offset[e]; l < links_.offset[e + 1]; ++l) {
             const int s = links_.source[l], sp = tree_.patch(s);
             if (sp < 0 || sp == patch || !emitter_[sp]) continue;
-            auto it = std::find_if(seen.begin(), seen.end(),
-                                   [&](const Seen& v) { return v.patch == sp; });
-            if (it == seen.end()) it = seen.insert(seen.end(), Seen{sp});
-            it->area += tree_.area(s);
+            Seen& v = seen.emplace_back(Seen{sp});
+            v.area = tree_.area(s);
             if (links_.visibility[l] != std::uint8_t(LinkVisibility::Full)) {
-                it->other = true;
+                v.other = true;
                 continue;
             }
             tree_.polygon(s, poly);
             const Patch& P = scene_.patches[sp];
             const double F =
                 pointPolygonFormFactor(x, n, poly, P.normal(), scene_.material(P).twoSided);
-            if (F > 0.0) it->exact += F;
-            ++it->links;
+            if (F > 0.0) v.exact = F;
+            v.links = 1;
         }
     }
+    std::stable_sort(seen.begin(), seen.end(),
+                     [](const Seen& a, const Seen& b) { return a.patch < b.patch; });
+    std::size_t folded = 0;
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+        if (folded > 0 && seen[folded - 1].patch == seen[i].patch) {
+            Seen& t = seen[folded - 1];
+            t.exact += seen[i].exact;
+            t.area += seen[i].area;
+            t.other = t.other || seen[i].other;
+            t.links += seen[i].links;
+        } else {
+            seen[folded++] = seen[i];
+        }
+    }
+    seen.resize(folded);
     // An emitter whose links to x's leaf are all fully visible and cover it
     // takes their exact factors; any other emitter that x faces (partly
     // visible or hidden links, or links dropped as hidden) is sampled whole.
     Color h(0.0);
     std::vector<Sampled> sampled;
     double total = 0.0;
-    for (int sp = 0; sp < int(emitter_.size()); ++sp) {
-        if (!emitter_[sp] || sp == patch) continue;
-        const auto it =
-            std::find_if(seen.begin(), seen.end(), [&](const Seen& v) { return v.patch == sp; });
+    // The emitters in patch order, as `seen`: one merge walk over both.
+    auto it = seen.cbegin();
+    for (const int sp : emitters_) {
+        if (sp == patch) continue;
+        while (it != seen.cend() && it->patch < sp) ++it;
         const Patch& P = scene_.patches[sp];
-        if (it != seen.end() && !it->other && it->area >= (1.0 - 1e-9) * P.area) {
+        if (it != seen.cend() && it->patch == sp && !it->other &&
+            it->area >= (1.0 - 1e-9) * P.area) {
             h += exitance_[sp] * it->exact;
             counts.fullLinks += it->links;
             continue;

@@ -80,6 +80,7 @@ class DirectGather {
     int emitterCount_ = 0;
     std::vector<Color> exitance_;             ///< per patch; zero for non-emitters
     std::vector<std::uint8_t> emitter_;       ///< per patch
+    std::vector<int> emitters_;               ///< the emitter patches, ascending
     std::map<int, PolygonSampler> samplers_;  ///< per emitter patch
 };
 
