@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 namespace hrad::hierarchy {
@@ -182,6 +183,9 @@ struct Integrator {
     /// times (sampled links of the Cornell box and the furnished room erred
     /// by up to 3 times the plain difference; test_quadrature_error.cpp).
     static constexpr int kMinNearDepth = 1;
+    /// The largest aspect (long over short extent) of a quad receiver that
+    /// the rule takes whole; a longer one is cut into pieces first.
+    static constexpr double kMaxAspect = 2.0;
     static constexpr double kNearFactor = 4.0;
 
     /// The estimated error of a rule of degree `degree` with value `est` on
@@ -555,7 +559,86 @@ ElementFormFactor elementFormFactor(std::span<const Vec3> r, Vec3 nr, std::span<
         }
         const double est = Integrator::quadRule(area, fv, fc);
         in.tolPerSqrtArea = relTol * std::max(std::abs(est), 1e-12 * area) / std::sqrt(area);
-        total = in.quad(r.data(), fv, fc, area, est, 0);
+        // A long, thin receiver is cut across its long direction into n
+        // pieces of aspect at most kMaxAspect first, each integrated
+        // adaptively from depth 0. The rule splits a cell into four similar
+        // quarters, so a needle stays a needle at every level, and two
+        // levels of it sample the kernel across its width at its corners
+        // and centre only: along a contact or a near source on its long
+        // side, or a source corner touching its plane near its end, the
+        // kernel changes on the scale of the width, and the levels agree by
+        // chance (furnished-room links from a chair leg's 5 mm by 21 cm face
+        // to the floor erred 7 to 11 times their estimates; a Cornell floor
+        // strip 5.5 by 35 mm next to the wall, 1.9 times; test
+        // QuadratureError.ThinReceiverInContactWithTheSourceIsWithinTheEstimate).
+        const double lu = std::max(glm::length(r[1] - r[0]), glm::length(r[2] - r[3]));
+        const double lv = std::max(glm::length(r[3] - r[0]), glm::length(r[2] - r[1]));
+        const double aspect = std::max(lu, lv) / std::max(std::min(lu, lv), 1e-300);
+        const int pieces = maxDepth > 0 && aspect > Integrator::kMaxAspect
+                               ? int(std::min(std::ceil(aspect / Integrator::kMaxAspect), 64.0))
+                               : 1;
+        if (pieces == 1) {
+            total = in.quad(r.data(), fv, fc, area, est, 0);
+        } else {
+            // The pieces' corners on the two long edges (a to b and d to c),
+            // at fractions i / pieces, and their centres.
+            const bool alongU = lu >= lv;
+            const Vec3 a = r[0], b = alongU ? r[1] : r[3], c = r[2], d = alongU ? r[3] : r[1];
+            const double fa = fv[0], fb = alongU ? fv[1] : fv[3], fcc = fv[2],
+                         fd = alongU ? fv[3] : fv[1];
+            const std::size_t np = std::size_t(pieces);
+            std::vector<Vec3> pv(np * 4);
+            std::vector<double> pf(np * 5), pa(np);
+            std::vector<Vec3> ab(std::size_t(pieces) + 1), dc(std::size_t(pieces) + 1);
+            std::vector<double> fab(std::size_t(pieces) + 1), fdc(std::size_t(pieces) + 1);
+            for (int i = 0; i <= pieces; ++i) {
+                const double t = double(i) / double(pieces);
+                ab[std::size_t(i)] = i == pieces ? b : a + t * (b - a);
+                dc[std::size_t(i)] = i == pieces ? c : d + t * (c - d);
+            }
+            fab[0] = fa;
+            fab[std::size_t(pieces)] = fb;
+            fdc[0] = fd;
+            fdc[std::size_t(pieces)] = fcc;
+            std::vector<Vec3> pts;
+            for (int i = 1; i < pieces; ++i) {
+                pts.push_back(ab[std::size_t(i)]);
+                pts.push_back(dc[std::size_t(i)]);
+            }
+            for (int i = 0; i < pieces; ++i) {
+                // Counter-clockwise as r: a, b, c, d is r's order when
+                // alongU, and its reverse (a, d, c, b) otherwise.
+                Vec3* q = &pv[std::size_t(i) * 4];
+                q[0] = ab[std::size_t(i)];
+                q[1] = ab[std::size_t(i) + 1];
+                q[2] = dc[std::size_t(i) + 1];
+                q[3] = dc[std::size_t(i)];
+                if (!alongU) std::swap(q[1], q[3]);
+                pts.push_back(Integrator::quadCentre(q, &pa[std::size_t(i)]));
+            }
+            std::vector<double> fp(pts.size());
+            for (std::size_t at = 0; at < pts.size(); at += 16)
+                in.f(&pts[at], int(std::min<std::size_t>(16, pts.size() - at)), &fp[at]);
+            for (int i = 1; i < pieces; ++i) {
+                fab[std::size_t(i)] = fp[std::size_t(2 * (i - 1))];
+                fdc[std::size_t(i)] = fp[std::size_t(2 * (i - 1) + 1)];
+            }
+            for (int i = 0; i < pieces; ++i) {
+                double* g = &pf[std::size_t(i) * 5];
+                g[0] = fab[std::size_t(i)];
+                g[1] = fab[std::size_t(i) + 1];
+                g[2] = fdc[std::size_t(i) + 1];
+                g[3] = fdc[std::size_t(i)];
+                if (!alongU) std::swap(g[1], g[3]);
+                g[4] = fp[std::size_t(2 * (pieces - 1) + i)];
+            }
+            for (int i = 0; i < pieces; ++i) {
+                const double* g = &pf[std::size_t(i) * 5];
+                const double ai = pa[std::size_t(i)];
+                total += in.quad(&pv[std::size_t(i) * 4], g, g[4], ai,
+                                 Integrator::quadRule(ai, g, g[4]), 0);
+            }
+        }
     } else if (k == 3) {
         const Vec3 bpts[4] = {r[0], r[1], r[2], (r[0] + r[1] + r[2]) / 3.0};
         double bf[4];

@@ -192,7 +192,9 @@ struct Evaluator {
         // more ray where the kernel peaks decides: from the receiver's
         // point nearest the source's centroid to the source's point nearest
         // that (each a millionth of the way to its centroid); blocked, the
-        // link carries nothing.
+        // link carries nothing (but keeps its unoccluded upper bound, so
+        // that the oracle refines it where that matters, and the final
+        // gathers, which cast their own rays, still see it).
         if (open == 0) {
             const Vec3 rc = st.tree.centroid(p), scq = st.tree.centroid(q);
             Vec3 a = nearestPoint(sc.R, np, scq);
@@ -345,12 +347,21 @@ struct Evaluator {
         double& hiQ = x.hiQ;
         if (st.linkRanges) {
             const bool full = cls == std::uint8_t(LinkVisibility::Full);
-            const bool none = cls == std::uint8_t(LinkVisibility::None);
             if (o.bounds == BoundVariant::Estimated) {
+                // Rays that all end blocked do not prove the pair occluded:
+                // a small opening between them (the mouth of a shelf, a hole
+                // in a plate) is missed by 16 rays at a coarse level, and an
+                // upper bound of 0 there made the oracle accept the link and
+                // drop it, light and all. Partly occluded or occluded, the
+                // kernel keeps its unoccluded upper bound, as in the
+                // conservative variant below; the oracle refines the pair
+                // while that bound matters (test_sampled_occlusion.cpp: with
+                // a bound of 0, 0.37 of the light through a small hole
+                // reached the floor).
                 loP = full ? x.ploLo : 0.0;
-                hiP = none ? 0.0 : x.ploHi;
+                hiP = x.ploHi;
                 loQ = full ? x.qloLo : 0.0;
-                hiQ = none ? 0.0 : x.qloHi;
+                hiQ = x.qloHi;
             } else {
                 loP = shaftEmpty ? x.ploLo : 0.0;
                 hiP = x.ploHi;

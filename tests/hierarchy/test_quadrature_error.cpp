@@ -203,3 +203,41 @@ TEST(QuadratureError, SourcePlaneCrossingTheReceiverIsWithinTheEstimate) {
             << ref << ", estimate " << f.error;
     }
 }
+
+TEST(QuadratureError, ThinReceiverInContactWithTheSourceIsWithinTheEstimate) {
+    // A chair leg's face, a strip w wide and 0.21 high, standing on the
+    // floor, and a triangle of the floor with its right angle at the foot
+    // of the strip: one leg (L) along the strip's bottom edge, past its
+    // end, the other (D) straight out in front of it. F(x) tends to 1/2
+    // along the shared edge and changes on the scale of the strip's width
+    // near its foot. As on the furnished room (w = 0.0175, L = 0.31,
+    // D = 0.0946), where such a link erred 7 times its estimate, and
+    // 9.7 times the tolerance: split into similar quarters, a long strip
+    // stays one at every level, and two levels of it agree by chance.
+    // Within the tolerance too where no cell was left above its share.
+    int links = 0;
+    for (double w : {0.005, 0.0175, 0.05})
+        for (double L : {0.1, 0.31})
+            for (double D : {0.0946, 0.3}) {
+                const double H = 0.21;
+                // Counter-clockwise about +y: the strip faces the triangle.
+                const std::vector<Vec3> r = {{0, 0, 0}, {0, 0, H}, {w, 0, H}, {w, 0, 0}};
+                const std::vector<Vec3> s = {{0, 0, 0}, {L, 0, 0}, {0, D, 0}};
+                for (double tol : {1e-4, 1e-3}) {
+                    const ElementFormFactor f = elementFormFactor(r, {0, 1, 0}, s, {0, 0, 1}, tol, 6);
+                    const double ref = reference(r, {0, 1, 0}, s, {0, 0, 1}, f.mean);
+                    const double err = std::abs(f.mean - ref);
+                    EXPECT_LE(err, f.error + 1e-9 * ref)
+                        << "w " << w << ", L " << L << ", D " << D << ", tolerance " << tol
+                        << ": F " << f.mean << ", reference " << ref << ", estimate " << f.error;
+                    if (f.unmetError <= tol * f.mean) {
+                        EXPECT_LE(err, tol * ref + 1e-9 * ref)
+                            << "w " << w << ", L " << L << ", D " << D << ", tolerance " << tol
+                            << ": F " << f.mean << ", reference " << ref << ", estimate "
+                            << f.error << ", unmet " << f.unmetError;
+                    }
+                    ++links;
+                }
+            }
+    EXPECT_EQ(links, 24);
+}

@@ -7,7 +7,9 @@
 // then placed off the vertex mean; 1/12 and 3/4 for a triangle, exact for
 // quadratics), and
 // splits the receiver into quarters until the estimated error is within the
-// tolerance. The estimate is a priori on a cell far from the source compared
+// tolerance (a quad longer than twice its width is first cut across its
+// long direction into pieces no longer than that, each split so: quarters
+// of a needle stay needles, whose two levels can agree by chance). The estimate is a priori on a cell far from the source compared
 // with its size (the rule's order times the cell's radius over its distance,
 // and the change of the height above the source's plane, which the factor is
 // proportional to); a far cell that one split would not settle takes a
