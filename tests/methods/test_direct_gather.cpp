@@ -161,6 +161,56 @@ TEST(DirectGather, ManyLightsDoNotMultiplyTheRays) {
     EXPECT_LT(rays[1], 3.0 * rays[0]);
 }
 
+TEST(DirectGather, AWallUnderAWideLightIsNotDarkenedByTheVisibleFraction) {
+    // The side of a box amid boxes (issue 11): a wall (x = 0, facing +x,
+    // 0.4 high) under a wide light (20 x 20 at height 3, facing down) with a
+    // long plate of the same height 0.5 in front of it. From a point low on
+    // the wall the plate hides the light beyond a line, the far part, where
+    // the kernel is small; the near part above the plate, where it peaks,
+    // is open. Uniform rays seldom land at the peak, so the ratio of kernel
+    // sums reads the far part's visibility and is dark on average (-0.9% at
+    // 64 rays here); the unoccluded factor less the blocked rays' kernel is
+    // unbiased before its clamp (-0.03%).
+    Scene s;
+    s.materials.push_back(Material{"wall", Color(0.5), Color(0.0)});
+    s.materials.push_back(Material{"light", Color(0.0), Color(1.0 / kPi)});
+    s.materials.push_back(Material{"black", Color(0.0), Color(0.0)});
+    addQuad(s, {0, 0, -1}, {0, 0.4, 0}, {0, 0, 2}, 0);        // wall, +x
+    addQuad(s, {0, 3, -10}, {20, 0, 0}, {0, 0, 20}, 1);       // light, -y
+    addQuad(s, {0.5, 0, -100}, {0, 0, 200}, {0, 0.4, 0}, 2);  // plate, -x
+    ASSERT_GT(s.patches[0].normal().x, 0.99);
+    ASSERT_LT(s.patches[1].normal().y, -0.99);
+    ASSERT_LT(s.patches[2].normal().x, -0.99);
+    const Solved solved(std::move(s));
+    const Scene& sc = solved.scene;
+    const DirectGather g(sc, solved.vis, solved.solver.elements(), solved.solver.links(), 64);
+    const Vec3 n(1, 0, 0);
+    double got = 0.0, exact = 0.0;
+    DirectGatherCounts c;
+    int k = 0;
+    for (const double y : {0.05, 0.1, 0.15, 0.2})
+        for (const double z : {-0.5, 0.0, 0.5}) {
+            const Vec3 x(0, y, z);
+            // The plate's top edge seen from x meets the light's plane at
+            // X = 0.5 (3 - y) / (0.4 - y): the light beyond it is hidden.
+            const double cut = 0.5 * (3.0 - y) / (0.4 - y);
+            const std::vector<Vec3> open =
+                clipToHalfSpace(sc.patches[1].vertices, Vec3(cut, 3, 0), Vec3(-1, 0, 0));
+            const double F = pointPolygonFormFactor(x, n, open);
+            ASSERT_GT(F, 0.0);
+            ASSERT_LT(F, 0.95 * pointPolygonFormFactor(x, n, sc.patches[1].vertices));
+            constexpr int kSeeds = 2000;
+            for (int i = 0; i < kSeeds; ++i) got += g.at(0, x, hashSeed(k, i), c).x / kSeeds;
+            exact += F;
+            ++k;
+        }
+    const double bias = got / exact - 1.0;
+    std::printf("[ gather ] wall under a wide light: mean signed error %+.4f\n", bias);
+    EXPECT_GT(c.sampledLinks, 0u);
+    // 24,000 gathers of 64 rays: the mean's own spread is about 0.1%.
+    EXPECT_NEAR(bias, 0.0, 0.004);
+}
+
 TEST(DirectGather, BadRayCountIsRefused) {
     const Solved s(lightsOverFloor(1, 1.0, false));
     EXPECT_THROW((DirectGather{s.scene, s.vis, s.solver.elements(), s.solver.links(), 0}), Error);

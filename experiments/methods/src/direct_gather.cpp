@@ -135,7 +135,18 @@ Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts
         vis_.occluded(q, blocked);
         counts.rays += q.size();
         ++counts.sampledLinks;
-        const double visible = kernelWeightedVisibleFraction(q, blocked, n, P.normal(), twoSided);
+        // The unoccluded factor less the blocked rays' kernel: unbiased
+        // before its clamp, where the ratio of kernel sums reads the far
+        // part's visibility (the near part, where the kernel peaks, is the
+        // least often blocked and the least often sampled) and darkens the
+        // sides of boxes amid boxes (issue 11). No ray open: nothing, as a
+        // link's peak ray decides (refinement.cpp); the difference would
+        // leak light into an umbra by the rays' spread.
+        const bool anyOpen = std::find(blocked.begin(), blocked.end(), 0) != blocked.end();
+        const double visible =
+            anyOpen ? visibleFractionByDifference(q, blocked, n, P.normal(), P.area, c.factor,
+                                                  twoSided)
+                    : 0.0;
         h += exitance_[c.patch] * (c.factor * visible * scale);
     }
     return h;

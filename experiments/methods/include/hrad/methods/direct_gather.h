@@ -12,10 +12,11 @@
 //     point-to-polygon factors from x to the links' sources, no ray;
 //   - otherwise (a link partly visible or hidden, or links dropped as
 //     hidden): E times Lambert's factor to the whole emitter times the
-//     kernel-weighted visible fraction (core/weighted_visibility.h) of
-//     stratified rays to it. A budget of `rays` rays per point is shared
-//     among these emitters in proportion to their unoccluded contribution
-//     luminance(E) F (importance sampling of the emitters): an emitter whose
+//     visible fraction of stratified rays to it by the difference estimator
+//     (core/weighted_visibility.h; 0 where no ray is open). A budget of
+//     `rays` rays per point is shared among these emitters in proportion to
+//     their unoccluded contribution luminance(E) F (importance sampling of
+//     the emitters): an emitter whose
 //     share m is at least one ray gets ceil(m) rays; one whose share is
 //     below one ray gets one ray with probability m and its estimate
 //     divided by m (unbiased). So the rays per point stay below 2 * rays
