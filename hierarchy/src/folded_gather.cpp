@@ -24,21 +24,8 @@ double binomial(int n, int k) {
 /// The first moment M of source s's radiosity about its centroid, per
 /// channel its length (source_moments.h's m in the source's frame).
 Color firstMomentLength(const HierarchyState& st, int s) {
-    const bool galerkin = st.opts.basis != ElementBasis::Constant;
-    if (!galerkin && !st.opts.linearPush) return Color(0.0);
-    Color m[2] = {Color(0.0), Color(0.0)};
-    if (galerkin) {
-        const int nc = st.coefSize;
-        const Vec2* mu = st.basisMoment.data() + std::size_t(s) * std::size_t(nc);
-        const Color* b = st.bCoef(s);
-        for (int j = 0; j < nc; ++j) {
-            m[0] += mu[j].x * b[j];
-            m[1] += mu[j].y * b[j];
-        }
-    } else {
-        m[0] = st.bCoef(s)[0];
-        m[1] = st.bCoef(s)[1];
-    }
+    Color m[2];
+    if (!firstMoments(st, s, m)) return Color(0.0);
     return glm::sqrt(m[0] * m[0] + m[1] * m[1]);
 }
 

@@ -19,6 +19,29 @@
 
 namespace hrad::hierarchy {
 
+/// Source s's first moments of radiosity about its centroid, in its frame
+/// (m[0] along u, m[1] along v): the linear push keeps them in coefB, a
+/// Galerkin basis its coefficients times the basis's moments; false, with
+/// no moments, for the constant basis.
+inline bool firstMoments(const HierarchyState& st, int s, Color m[2]) {
+    const bool galerkin = st.opts.basis != ElementBasis::Constant;
+    if (!galerkin && !st.opts.linearPush) return false;
+    m[0] = m[1] = Color(0.0);
+    if (galerkin) {
+        const int nc = st.coefSize;
+        const Vec2* mu = st.basisMoment.data() + std::size_t(s) * std::size_t(nc);
+        const Color* b = st.bCoef(s);
+        for (int j = 0; j < nc; ++j) {
+            m[0] += mu[j].x * b[j];
+            m[1] += mu[j].y * b[j];
+        }
+    } else {
+        m[0] = st.bCoef(s)[0];
+        m[1] = st.bCoef(s)[1];
+    }
+    return true;
+}
+
 /// The first-moment term A_s grad k(c) . M of source element `s` as seen
 /// from point x (unit normal n), where x sees it at point factor F; `sn` is
 /// the source's normal, turned towards x here (a two-sided source). Each
@@ -36,23 +59,8 @@ namespace hrad::hierarchy {
 /// gathered negative irradiance.
 inline Color sourceMomentIrradiance(const HierarchyState& st, int s, Vec3 x, Vec3 n, Vec3 sn,
                                     double F, Color scale = Color(1.0)) {
-    // The linear push keeps first moments in coefB, a Galerkin basis its
-    // coefficients, the constant basis nothing.
-    const bool galerkin = st.opts.basis != ElementBasis::Constant;
-    if (!galerkin && !st.opts.linearPush) return Color(0.0);
-    Color m[2] = {Color(0.0), Color(0.0)};
-    if (galerkin) {
-        const int nc = st.coefSize;
-        const Vec2* mu = st.basisMoment.data() + std::size_t(s) * std::size_t(nc);
-        const Color* b = st.bCoef(s);
-        for (int j = 0; j < nc; ++j) {
-            m[0] += mu[j].x * b[j];
-            m[1] += mu[j].y * b[j];
-        }
-    } else {
-        m[0] = st.bCoef(s)[0];
-        m[1] = st.bCoef(s)[1];
-    }
+    Color m[2];
+    if (!firstMoments(st, s, m)) return Color(0.0);
     const Frame& f = st.frame(s);
     const Vec3 d = f.toWorld(st.local[s]) - x;
     const double r2 = glm::dot(d, d);
