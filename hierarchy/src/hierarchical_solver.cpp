@@ -516,9 +516,10 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     // floor amid thousands of boxes every large cluster of the room seen
     // from x has a factor above descendFactor, and opening them all costs
     // hundreds of cluster visits per point.
+    const int leaf = t.locate(patch, x);
     // Which of the links x visits (in their order) it reads from a field.
     const std::vector<std::uint8_t> foldedMark =
-        folded ? markFolded(st, *folded, t.locate(patch, x)) : std::vector<std::uint8_t>{};
+        folded ? markFolded(st, *folded, leaf) : std::vector<std::uint8_t>{};
     std::vector<int> opened;
     bool allOpen = true;
     if (maxOpenedClusters > 0 && t.clusterCount() > 0) {
@@ -533,7 +534,7 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
             }
         };
         std::size_t k = 0;
-        for (int e = t.locate(patch, x); e >= 0; e = t.parent(e)) {
+        for (int e = leaf; e >= 0; e = t.parent(e)) {
             if (e + 1 >= int(L.offset.size())) continue;
             // A folded source never reaches descendFactor (folded_gather.h).
             for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++k)
@@ -592,7 +593,6 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         sources.push_back({s, l, full, cluster, F, w, b});
     };
     std::size_t visited = 0;
-    const int leaf = t.locate(patch, x);
     Color foldedH(0.0);
     for (int e = leaf; e >= 0; e = t.parent(e)) {
         if (e + 1 >= int(L.offset.size())) continue;
