@@ -267,6 +267,30 @@ TEST(CornellAccuracy, HierarchicalWithALinearBasisIsUnbiased) {
     EXPECT_NEAR(bias, 0.0, 0.002);
 }
 
+TEST(CornellAccuracy, HierarchicalWithHigherOrderBasesIsUnderOnePercentAndUnbiased) {
+    // Issue 12's 1% for the cubic basis of --method hierarchical at its
+    // defaults, and the quadratic one beside it; both without a global bias
+    // beyond the 0.2% asked. The vertex values are the basis's field at the
+    // element corners, averaged where elements meet (0.69% and 0.72% here;
+    // the reference's own noise is about 0.2%), so a coarser field would
+    // show here as a darker, less accurate display.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    for (const ElementBasis basis : {ElementBasis::Quadratic, ElementBasis::Cubic}) {
+        HierarchicalOptions o;
+        o.basis = basis;
+        const MeshSolution m = solveHierarchical(scene, vis, o);
+        const auto [lc, lv] = pathReferenceErrors(scene, m);
+        const double bias = pathReferenceBias(scene, m);
+        std::printf(
+            "[ cornell ] hierarchical, basis of degree %d: cells %.4f, vertices %.4f, mean "
+            "signed error %.4f\n",
+            int(basis), lc, lv, bias);
+        EXPECT_LT(lv, 0.01);
+        EXPECT_NEAR(bias, 0.0, 0.002);
+    }
+}
+
 TEST(CornellAccuracy, CoefficientOracleWithALinearBasisIsUnderTwoPercent) {
     // The coefficient oracle re-weighs each kept link's coupling errors by
     // the current solution in every pass; at pass 0 only the emitters have
