@@ -187,13 +187,10 @@ nlohmann::json DisplayPlan::toJson() const {
             {"costs", costs}};
 }
 
-PatchFieldFn solutionRadiance(const Scene& scene, const SolutionField& field, bool smooth) {
-    return [&scene, &field, smooth](int patch, Vec2 uv) {
+PatchFieldFn patchRadiance(const Scene& scene, std::function<Color(int, Vec2)> inside) {
+    return [&scene, inside = std::move(inside)](int patch, Vec2 uv) {
         const Patch& p = scene.patches[std::size_t(patch)];
-        auto at = [&](Vec2 q) {
-            const Vec3 x = p.frame.toWorld(q);
-            return (smooth ? field.smooth(patch, x) : field.flat(patch, x)) * kInvPi;
-        };
+        auto at = [&](Vec2 q) { return inside(patch, q) * kInvPi; };
         const Vec2 c = closestPointInConvex2d(p.local, uv);
         if (c == uv) return at(uv);
         // Outside: the value at the nearest point, continued by the slope
@@ -201,6 +198,13 @@ PatchFieldFn solutionRadiance(const Scene& scene, const SolutionField& field, bo
         // field stays linear in the gutter and bicubic filtering stays exact.
         return 2.0 * at(c) - at(closestPointInConvex2d(p.local, 2.0 * c - uv));
     };
+}
+
+PatchFieldFn solutionRadiance(const Scene& scene, const SolutionField& field, bool smooth) {
+    return patchRadiance(scene, [&scene, &field, smooth](int patch, Vec2 q) {
+        const Vec3 x = scene.patches[std::size_t(patch)].frame.toWorld(q);
+        return smooth ? field.smooth(patch, x) : field.flat(patch, x);
+    });
 }
 
 std::vector<std::size_t> trianglesPerPatch(const Scene& scene, const MeshSolution& shown) {
@@ -226,12 +230,13 @@ DisplayPlan vertexDisplay(const Scene& scene, const MeshSolution& shown, double 
 }
 
 DisplayPlan textureDisplay(const Scene& scene, const MeshSolution& shown, const PatchFieldFn& field,
-                           const TextureAtlasOptions& atlas, double texelCost) {
+                           const TextureAtlasOptions& atlas, double texelCost,
+                           const PatchFieldFn& textureField) {
     checkTextureAtlasOptions(atlas);
     checkChoiceOptions({0.0, texelCost, 1});
     DisplayPlan plan;
     plan.texelCost = texelCost;
-    plan.levels.push_back(bakeLevel(scene, field, atlas, 0));
+    plan.levels.push_back(bakeLevel(scene, textureField ? textureField : field, atlas, 0));
     const std::vector<PatchSamples> samples = sampleShown(scene, shown, field);
     plan.chosen.resize(scene.patches.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, scene.patches.size()),
@@ -273,7 +278,8 @@ DisplayPlan higherOrderDisplay(const Scene& scene, const MeshSolution& shown,
 DisplayPlan chooseDisplayModes(const Scene& scene, const MeshSolution& shown,
                                const PatchFieldFn& field, const TextureAtlasOptions& atlas,
                                const DisplayChoiceOptions& options,
-                               std::vector<HigherOrderDisplay> higherOrder) {
+                               std::vector<HigherOrderDisplay> higherOrder,
+                               const PatchFieldFn& textureField) {
     checkTextureAtlasOptions(atlas);
     checkChoiceOptions(options);
     DisplayPlan plan = vertexDisplay(scene, shown, options.texelCost);
@@ -304,7 +310,7 @@ DisplayPlan chooseDisplayModes(const Scene& scene, const MeshSolution& shown,
     }
     plan.higherOrder = std::move(higherOrder);
     for (int level = 0; level < options.levels; ++level) {
-        plan.levels.push_back(bakeLevel(scene, field, atlas, level));
+        plan.levels.push_back(bakeLevel(scene, textureField ? textureField : field, atlas, level));
         const TextureAtlas& a = plan.levels.back();
         bool coarser = false;  // a chart above 2 x 2 texels: the next level differs
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, scene.patches.size()),

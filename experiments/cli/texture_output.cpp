@@ -34,6 +34,14 @@ void addTextureOptions(CLI::App& app, TextureOutputOptions& o) {
                  "radiance, page_N.png tone-mapped as image.png), scene.obj + scene.mtl "
                  "(map_Kd) and scene.gltf + scene.bin (unlit base colour, KHR_materials_unlit)")
         ->group(og);
+    app.add_option("--texture-source", o.textureSource,
+                   "What the radiosity textures sample: render (the --render reconstruction: "
+                   "vertex values on the solution's mesh, or element values with flat) or basis "
+                   "(a non-constant --basis's own polynomial on the leaves, mesh_ho.vtu's "
+                   "cells); every display mode is still judged against the --render solution")
+        ->check(CLI::IsMember({"render", "basis"}))
+        ->capture_default_str()
+        ->group(og);
     app.add_option("--texel-size", o.atlas.texelSize,
                    "Texel spacing of the radiosity textures, a fraction of the scene diameter "
                    "(0.0025: about 230 texels along a Cornell box wall); every patch gets at "
@@ -76,8 +84,26 @@ TextureOutput::TextureOutput(const Scene& scene, const MeshSolution& shown,
     : scene_(scene), options_(options) {
     checkTextureAtlasOptions(options.atlas);
     const PatchFieldFn radiance = solutionRadiance(scene, field, smooth);
+    // --texture-source basis: the textures sample the leaves' polynomials.
+    PatchFieldFn textured;
+    if (options.textureSource == "basis") {
+        if (options.display != "texture" && options.display != "auto" && !options.textures)
+            throw Error(fmt::format("--texture-source sets what the radiosity textures sample; "
+                                    "--display {} without --textures has none",
+                                    options.display));
+        if (higherOrder.empty() || !higherOrder.front() || higherOrder.front()->cellCount() == 0)
+            throw Error("--texture-source basis: the solution has no basis field (a non-constant "
+                        "--basis of --method hierarchical or hierarchical-dm)");
+        const LagrangeField& f =
+            *higherOrder_.emplace_back(std::make_unique<LagrangeField>(scene, *higherOrder.front()));
+        textured = patchRadiance(scene, [&f](int patch, Vec2 uv) {
+            return f.radiosity(patch, uv).value_or(Color(0.0));
+        });
+    }
+    const PatchFieldFn& sampled = textured ? textured : radiance;
     if (options.display == "texture")
-        plan_ = textureDisplay(scene, shown, radiance, options.atlas, options.choice.texelCost);
+        plan_ = textureDisplay(scene, shown, radiance, options.atlas, options.choice.texelCost,
+                               textured);
     else if (options.display == "higher-order") {
         // higherOrder: the leaves first, then the cuts at depth 0, 1, ...
         const int d = options.higherOrderDepth;
@@ -97,14 +123,14 @@ TextureOutput::TextureOutput(const Scene& scene, const MeshSolution& shown,
         for (const LagrangeMesh* m : higherOrder)
             if (m && m->cellCount() > 0) ho.push_back(higherOrderField(*m));
         plan_ = chooseDisplayModes(scene, shown, radiance, options.atlas, options.choice,
-                                   std::move(ho));
+                                   std::move(ho), textured);
     }
     else
         plan_ = vertexDisplay(scene, shown, options.choice.texelCost);
     if (options.textures) {
         // The plan's finest level is the exported atlas, where it kept it.
         const bool baked = !plan_->levels.empty() && !plan_->levels.front().charts.empty();
-        atlas_ = baked ? plan_->levels.front() : bakeTextureAtlas(scene, radiance, options.atlas);
+        atlas_ = baked ? plan_->levels.front() : bakeTextureAtlas(scene, sampled, options.atlas);
     }
 }
 
@@ -156,6 +182,7 @@ nlohmann::json TextureOutput::displayJson() const {
     if (options_.display == "texture" || options_.display == "auto") {
         j["texel_size"] = options_.atlas.texelSize;
         j["texture_gutter"] = options_.atlas.gutter;
+        j["texture_source"] = options_.textureSource;
     }
     return j;
 }
@@ -172,6 +199,7 @@ nlohmann::json TextureOutput::texturesJson() const {
             {"texel_size", options_.atlas.texelSize},
             {"texel_size_absolute", options_.atlas.texelSize * scene_.diameter()},
             {"gutter", options_.atlas.gutter},
+            {"source", options_.textureSource},
             {"files",
              {"scene.obj", "scene.mtl", "scene.gltf", "scene.bin", "page_N.png", "page_N.exr"}}};
 }

@@ -25,12 +25,16 @@ struct TextureOutputOptions {
     /// its ancestor at depth d (the leaves where no leaf is that deep).
     int higherOrderDepth = -1;
     bool textures = false;           ///< write textured/
+    /// What the textures sample: render (the --render reconstruction) or
+    /// basis (a non-constant basis's own field on the leaves).
+    std::string textureSource = "render";
     TextureAtlasOptions atlas;
     DisplayChoiceOptions choice;
 };
 
 /// --display, --textures, --texel-size, --texture-gutter, --texture-page,
-/// --higher-order-depth, --display-tolerance, --texel-cost in group "Output".
+/// --texture-source, --higher-order-depth, --display-tolerance, --texel-cost
+/// in group "Output".
 void addTextureOptions(CLI::App& app, TextureOutputOptions& o);
 
 /// What the options ask for, made from the solution shown.
@@ -40,7 +44,8 @@ class TextureOutput {
     /// must outlive this. Throws Error for bad option values.
     /// `higherOrder`: a basis's Lagrange cells (mesh_ho.vtu's and coarser
     /// cuts of the trees at depth 0, 1, ...), the higher-order candidates of
-    /// --display auto and the cells of --display higher-order.
+    /// --display auto and the cells of --display higher-order; the first,
+    /// the leaves, is what --texture-source basis samples.
     TextureOutput(const Scene& scene, const MeshSolution& shown, const SolutionField& field,
                   bool smooth, const TextureOutputOptions& options,
                   const std::vector<const LagrangeMesh*>& higherOrder = {});

@@ -201,6 +201,38 @@ TEST_F(GalerkinDisplay, HigherOrderShowsEveryPatchFromTheBasisAtTheCutAsked) {
     EXPECT_FALSE(fs::exists(dir / "c"));
 }
 
+TEST_F(GalerkinDisplay, TexturesOfTheBasisHoldItsPolynomial) {
+    // The leaves' quadratic field drawn per pixel, and bicubic textures of
+    // it (--texture-source basis) and of the vertex values (the default).
+    ASSERT_EQ(solveBasis("h", "--basis quadratic --display higher-order").rc, 0);
+    const std::string tex = "--basis quadratic --display texture --texel-size 0.002 ";
+    const Result rb = solveBasis("tb", tex + "--texture-source basis --textures");
+    ASSERT_EQ(rb.rc, 0) << rb.err;
+    ASSERT_EQ(solveBasis("tr", tex).rc, 0);
+    // Bicubic reconstruction reproduces a quadratic, so a texture of the
+    // basis is its field except within two texels of an element's edge,
+    // where the field jumps; a texture of the vertex values differs from it
+    // everywhere by the reconstructions' difference (a few per cent).
+    const double eBasis = relativeRmse("tb", "h"), eRender = relativeRmse("tr", "h");
+    RecordProperty("relative_rmse_basis_texture", std::to_string(eBasis));
+    RecordProperty("relative_rmse_vertex_texture", std::to_string(eRender));
+    EXPECT_GT(eRender, 0.0);
+    EXPECT_LT(eBasis, 0.05 * eRender);
+    const nlohmann::json s = stats("tb");
+    EXPECT_EQ(s["display"]["texture_source"], "basis");
+    EXPECT_EQ(s["textures"]["source"], "basis");
+    EXPECT_EQ(stats("tr")["display"]["texture_source"], "render");
+    // Without a basis field, or with nothing textured: one line naming it.
+    for (const char* args : {"--display texture --texture-source basis",
+                             "--basis quadratic --texture-source basis"}) {
+        const Result r = solveBasis("x", args);
+        EXPECT_EQ(r.rc, 1) << args << "\n" << r.err;
+        EXPECT_NE(r.err.find("--texture-source"), std::string::npos) << args << "\n" << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+        EXPECT_FALSE(fs::exists(dir / "x")) << args;
+    }
+}
+
 TEST_F(Textures, TexturedFilesAreWrittenAndReload) {
     const Result r = solve("o", "--textures --texture-page 256 --texel-size 0.005");
     ASSERT_EQ(r.rc, 0) << r.err;

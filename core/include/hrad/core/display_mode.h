@@ -104,6 +104,10 @@ struct DisplayPlan {
 /// point clamped to the polygon), so a linear field is reproduced there
 /// too. `scene` and `field` must outlive it.
 PatchFieldFn solutionRadiance(const Scene& scene, const SolutionField& field, bool smooth);
+/// The radiance B / pi of any radiosity given inside the patches: `inside`
+/// (radiosity at patch and uv, called for uv in the patch's polygon only),
+/// continued outside as solutionRadiance's. `scene` must outlive it.
+PatchFieldFn patchRadiance(const Scene& scene, std::function<Color(int, Vec2)> inside);
 
 /// Triangles of each patch's elements in `shown` (k - 2 per k-gon).
 std::vector<std::size_t> trianglesPerPatch(const Scene& scene, const MeshSolution& shown);
@@ -112,8 +116,11 @@ std::vector<std::size_t> trianglesPerPatch(const Scene& scene, const MeshSolutio
 DisplayPlan vertexDisplay(const Scene& scene, const MeshSolution& shown, double texelCost);
 /// Every patch as a texture at the atlas's texel size (one level), its
 /// error measured as for the choice.
+/// `textureField`, where given, is what the textures sample (for example a
+/// Galerkin basis's own field); they are judged against `field` all the same.
 DisplayPlan textureDisplay(const Scene& scene, const MeshSolution& shown, const PatchFieldFn& field,
-                           const TextureAtlasOptions& atlas, double texelCost);
+                           const TextureAtlasOptions& atlas, double texelCost,
+                           const PatchFieldFn& textureField = {});
 /// Every patch as `higherOrder`'s cells where it offers them (vertex colours
 /// where it does not), each patch's error measured as for the choice: the
 /// higher-order display at a budget the caller picks (a cut of the trees).
@@ -124,10 +131,11 @@ DisplayPlan higherOrderDisplay(const Scene& scene, const MeshSolution& shown,
 /// Each patch in the cheapest mode whose error is within the tolerance:
 /// textures at every level, vertex colours, and each of `higherOrder`'s
 /// displays where it offers one. Throws Error naming the option for a bad
-/// tolerance or cost.
+/// tolerance or cost. `textureField` as for textureDisplay.
 DisplayPlan chooseDisplayModes(const Scene& scene, const MeshSolution& shown,
                                const PatchFieldFn& field, const TextureAtlasOptions& atlas,
                                const DisplayChoiceOptions& options,
-                               std::vector<HigherOrderDisplay> higherOrder = {});
+                               std::vector<HigherOrderDisplay> higherOrder = {},
+                               const PatchFieldFn& textureField = {});
 
 }  // namespace hrad
