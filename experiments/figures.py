@@ -825,40 +825,73 @@ def fig14(f):
     (tests/data/cornell_reference.csv). Cost: the CPU seconds of each run
     (user + sys; load, solve with its refinement, the error evaluation,
     `--render none`), the wall seconds of its solve phase beside them in the
-    CSV, and the links, whose coupling blocks grow as (k+1)^4. Not in the
-    quick set (the cubic runs are slow)."""
+    CSV, and the links, whose coupling blocks grow as (k+1)^4. A fifth
+    series is the linear basis under the coefficient oracle (Zatz's own
+    refinement by the change of a link's coupling against a higher-order
+    estimate) over `--coefficient-epsilon`; the dotted lines are the
+    constant basis's time at its default epsilon and a quarter of it, the
+    budget in which the linear basis is to reach 2%. Not in the quick set
+    (the cubic runs are slow)."""
     eps = f.q([4e-4, 1e-4], [1e-3, 4e-4, 2e-4, 1e-4, 5e-5, 2e-5])
+    coefficient_eps = f.q([1.6e-4], [3.2e-4, 1.6e-4, 8e-5, 4e-5, 2e-5])
     bases = ["constant", "linear", "quadratic", "cubic"]
+    series = [(b, "bounds", e) for b in bases for e in eps] + \
+        [("linear", "coefficient", e) for e in coefficient_eps]
     rows = []
-    for basis in bases:
-        for e in eps:
-            opts = {"basis": basis, "bounds-epsilon": e, "render": "none"}
-            s, _ = f.solve("cornell", "hierarchical", f"{basis}_{e:g}", opts,
-                           reference=str(CORNELL_REFERENCE))
-            rows.append({"basis": basis, "bounds_epsilon": e, "elements": s["elements"],
-                         "links": hradlib.summary_columns(s)["links"],
-                         "vertex_error_l2": error_of(s),
-                         "mean_signed": error_of(
-                             s, "reference_error.vertex_non_emitting.luminance.mean_signed"),
-                         "solve_seconds": s["phases"]["solve"],
-                         "cpu_seconds": s["cpu_seconds"], "threads": s.get("threads", "")})
+
+    def run(basis, oracle, e, opts, name):
+        s, _ = f.solve("cornell", "hierarchical", name, {**opts, "render": "none"},
+                       reference=str(CORNELL_REFERENCE))
+        rows.append({"basis": basis, "oracle": oracle, "epsilon": e,
+                     "elements": s["elements"],
+                     "links": hradlib.summary_columns(s)["links"],
+                     "vertex_error_l2": error_of(s),
+                     "basis_field_error_l2": error_of(
+                         s, "reference_error.basis_non_emitting.luminance.l2")
+                     if basis != "constant" else "",
+                     "mean_signed": error_of(
+                         s, "reference_error.vertex_non_emitting.luminance.mean_signed"),
+                     "solve_seconds": s["phases"]["solve"],
+                     "cpu_seconds": s["cpu_seconds"], "threads": s.get("threads", "")})
+
+    for basis, oracle, e in series:
+        if oracle == "bounds":
+            run(basis, oracle, e, {"basis": basis, "bounds-epsilon": e}, f"{basis}_{e:g}")
+        else:
+            run(basis, oracle, e, {"basis": basis, "oracle": "coefficient",
+                                   "coefficient-epsilon": e}, f"{basis}_coefficient_{e:g}")
+    # The constant basis at its default epsilon: the time the linear basis
+    # is measured against.
+    run("constant", "bounds (default)", "", {}, "constant_default")
+    default = rows.pop()
     threads = sorted({str(x["threads"]) for x in rows})
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
-    for basis, marker in zip(bases, "osd^"):
-        r = [x for x in rows if x["basis"] == basis]
+    for (basis, oracle), marker in zip([(b, "bounds") for b in bases]
+                                       + [("linear", "coefficient")], "osd^v"):
+        r = [x for x in rows if x["basis"] == basis and x["oracle"] == oracle]
         for ax, key in zip(axes, ("cpu_seconds", "links")):
-            ax.loglog([x[key] for x in r], [x["vertex_error_l2"] for x in r], "-",
-                      marker=marker, label=basis)
+            ax.loglog([x[key] for x in r], [x["vertex_error_l2"] for x in r],
+                      "-" if oracle == "bounds" else "--", marker=marker,
+                      label=basis if oracle == "bounds" else f"{basis}, coefficient oracle")
+    t = default["cpu_seconds"]
+    axes[0].axvline(t, color="0.5", ls=":", lw=0.8)
+    axes[0].axvline(t / 4, color="0.5", ls=":", lw=0.8)
+    axes[0].axhline(0.02, color="0.5", ls=":", lw=0.8)
+    axes[0].annotate(f"constant default\n({100 * default['vertex_error_l2']:.2f}%)", (t, 0.032),
+                     fontsize=7, ha="right")
+    axes[0].annotate("1/4 of it ", (t / 4, 0.032), fontsize=7, ha="right")
+    rows.append(default)
     nthreads = "/".join(threads) + (" thread" if threads == ["1"] else " threads")
     for ax, what in zip(axes, (f"CPU time of the run (s, user + sys, {nthreads})", "links")):
         ax.set_xlabel(what)
         ax.set_ylabel("relative L2 error of vertex luminance")
         ax.grid(True, which="major")
         log_ticks(ax)
-        ax.legend()
+        ax.legend(loc="lower left")
     fig.suptitle("--method hierarchical on the Cornell box by basis: vertex error against the "
                  "path-traced reference\n(non-emitting points; bounds oracle, epsilon "
-                 f"{max(eps):g} to {min(eps):g})")
+                 f"{max(eps):g} to {min(eps):g}; coefficient oracle {max(coefficient_eps):g} to "
+                 f"{min(coefficient_eps):g})")
     fig.tight_layout()
     f.save(fig, "error_by_basis.png")
     f.csv("error_by_basis.csv", rows)
