@@ -76,7 +76,10 @@ void HierarchyState::initElementBases(std::size_t first) {
     tbb::parallel_for(first, ne, [&](std::size_t e) {
         const int p = tree.parent(int(e));
         double* T = basisT.data() + e * nn;
-        if (p < 0) {
+        // A cluster has a mean only, and what it receives reaches a member
+        // patch's root as a mean (HierarchyState::clusterIrradiance).
+        if (p < 0 || tree.kind(p) == ElementTree::Kind::Cluster ||
+            tree.kind(int(e)) == ElementTree::Kind::Cluster) {
             std::fill(T, T + nn, 0.0);
             T[0] = 1.0;
             return;

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -146,54 +147,54 @@ TEST(ClusterBvh, ElementTreeClusterNodes) {
     for (const int e : t.leaves()) EXPECT_EQ(t.kind(e), ElementTree::Kind::Surface);
 }
 
-TEST(Clustering, ClutteredFurnaceIsUniform) {
-    // B = E / (1 - rho) everywhere. Without a final gather the hierarchy's
-    // leaves gather at coarse levels, and the unclustered method falls
-    // short of the analytic value by several percent in this scene at this
-    // epsilon (row sums of F below 1 between the small cubes, most in the
-    // channel of highest reflectance). That deviation is the method's
-    // accuracy here: clustering may add at most a quarter of it to the mean
-    // (a cluster link that lost or doubled its visibility would add more
-    // than the whole), and its power balance must be exact.
-    const Color rho(0.5, 0.3, 0.8);
-    const Scene scene = clutteredFurnace(3, rho, Color(1.0 / kPi));
-    const Visibility vis(scene);
-    const Color exact = Color(1.0) / (Color(1.0) - rho);
-    struct Result {
-        Color meanError{0.0};
-        double worst = 0.0, imbalance = 0.0;
-        std::size_t links = 0, clusterLinks = 0;
-    };
-    auto run = [&](bool clustering) {
-        HierarchicalOptions o = clustered(2e-4);
-        o.clustering = clustering;
-        HierarchicalSolver solver(scene, vis, o);
-        solver.run();
-        const ElementTree& t = solver.elements();
-        Result r;
-        Color mean(0.0);
-        double area = 0.0;
-        for (const int e : t.leaves()) {
-            mean += t.area(e) * solver.radiosity()[e];
-            area += t.area(e);
-            for (int ch = 0; ch < 3; ++ch)
-                r.worst = std::max(r.worst, std::abs(solver.radiosity()[e][ch] / exact[ch] - 1.0));
-        }
-        r.meanError = mean / area / exact - Color(1.0);
-        const LinkSet& L = solver.links();
-        r.links = L.size();
-        for (std::size_t l = 0; l < L.size(); ++l)
-            r.clusterLinks += t.kind(L.receiver[l]) == ElementTree::Kind::Cluster ||
-                              t.kind(L.source[l]) == ElementTree::Kind::Cluster;
-        r.imbalance = solver.stats()["energy_balance"]["relative_imbalance"].get<double>();
-        std::printf(
-            "[ cluttered furnace, clustering %s ] %d patches, %zu links (%zu at "
-            "clusters), worst leaf %.4f, mean %.2e %.2e %.2e\n",
-            clustering ? "on" : "off", int(scene.patches.size()), r.links, r.clusterLinks, r.worst,
-            r.meanError[0], r.meanError[1], r.meanError[2]);
-        return r;
-    };
-    const Result off = run(false), on = run(true);
+namespace {
+
+/// The cluttered furnace solved with and without clustering: the leaves'
+/// area-weighted mean against E / (1 - rho), per channel, the worst leaf,
+/// the power balance and the links.
+struct FurnaceRun {
+    Color meanError{0.0};
+    double worst = 0.0, imbalance = 0.0;
+    std::size_t links = 0, clusterLinks = 0;
+};
+
+FurnaceRun solveClutteredFurnace(const Scene& scene, const Visibility& vis, Color exact,
+                                 bool clustering, ElementBasis basis) {
+    HierarchicalOptions o = clustered(2e-4);
+    o.clustering = clustering;
+    o.basis = basis;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    const ElementTree& t = solver.elements();
+    FurnaceRun r;
+    Color mean(0.0);
+    double area = 0.0;
+    for (const int e : t.leaves()) {
+        mean += t.area(e) * solver.radiosity()[e];
+        area += t.area(e);
+        for (int ch = 0; ch < 3; ++ch)
+            r.worst = std::max(r.worst, std::abs(solver.radiosity()[e][ch] / exact[ch] - 1.0));
+    }
+    r.meanError = mean / area / exact - Color(1.0);
+    const LinkSet& L = solver.links();
+    r.links = L.size();
+    for (std::size_t l = 0; l < L.size(); ++l)
+        r.clusterLinks += t.kind(L.receiver[l]) == ElementTree::Kind::Cluster ||
+                          t.kind(L.source[l]) == ElementTree::Kind::Cluster;
+    r.imbalance = solver.stats()["energy_balance"]["relative_imbalance"].get<double>();
+    std::printf(
+        "[ cluttered furnace, %s basis, clustering %s ] %d patches, %zu links (%zu at "
+        "clusters), worst leaf %.4f, mean %.2e %.2e %.2e\n",
+        std::string(toString(basis)).c_str(), clustering ? "on" : "off",
+        int(scene.patches.size()), r.links, r.clusterLinks, r.worst, r.meanError[0],
+        r.meanError[1], r.meanError[2]);
+    return r;
+}
+
+/// Clustering adds at most a quarter of the unclustered method's own
+/// deviation from the exact mean (a cluster link that lost or doubled its
+/// visibility would add more than the whole), and its balance is exact.
+void expectClusteringKeepsTheFurnace(const FurnaceRun& off, const FurnaceRun& on) {
     EXPECT_GT(on.clusterLinks, 100u);  // clusters carry light
     for (int ch = 0; ch < 3; ++ch)
         EXPECT_LT(std::abs(on.meanError[ch] - off.meanError[ch]),
@@ -201,6 +202,41 @@ TEST(Clustering, ClutteredFurnaceIsUniform) {
             << ch;
     EXPECT_LT(on.worst, 1.25 * off.worst);
     EXPECT_LT(on.imbalance, 1e-4);
+}
+
+}  // namespace
+
+TEST(Clustering, ClutteredFurnaceIsUniform) {
+    // B = E / (1 - rho) everywhere. Without a final gather the hierarchy's
+    // leaves gather at coarse levels, and the unclustered method falls
+    // short of the analytic value by several percent in this scene at this
+    // epsilon (row sums of F below 1 between the small cubes, most in the
+    // channel of highest reflectance). That deviation is the method's
+    // accuracy here, and clustering may add at most a quarter of it.
+    const Color rho(0.5, 0.3, 0.8);
+    const Scene scene = clutteredFurnace(3, rho, Color(1.0 / kPi));
+    const Visibility vis(scene);
+    const Color exact = Color(1.0) / (Color(1.0) - rho);
+    expectClusteringKeepsTheFurnace(
+        solveClutteredFurnace(scene, vis, exact, false, ElementBasis::Constant),
+        solveClutteredFurnace(scene, vis, exact, true, ElementBasis::Constant));
+}
+
+TEST(Clustering, ClutteredFurnaceIsUniformWithAGalerkinBasis) {
+    // The same with polynomials on the elements: a cluster keeps a mean
+    // only, and what it receives reaches a member patch's root as a mean
+    // (the patch's tree then pushes it down through the basis's two-scale
+    // relations). The trees under clusters once had no two-scale relation
+    // to their cluster, and the solve stopped on it.
+    const Color rho(0.5, 0.3, 0.8);
+    const Scene scene = clutteredFurnace(3, rho, Color(1.0 / kPi));
+    const Visibility vis(scene);
+    const Color exact = Color(1.0) / (Color(1.0) - rho);
+    for (const ElementBasis b : {ElementBasis::Linear, ElementBasis::Quadratic}) {
+        SCOPED_TRACE(std::string(toString(b)));
+        expectClusteringKeepsTheFurnace(solveClutteredFurnace(scene, vis, exact, false, b),
+                                        solveClutteredFurnace(scene, vis, exact, true, b));
+    }
 }
 
 TEST(Clustering, BitIdenticalAcrossThreads) {
