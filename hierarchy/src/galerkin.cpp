@@ -687,12 +687,17 @@ LagrangeMesh HierarchyState::lagrangeMesh(int depth) const {
     // The cut: each leaf, or its ancestor at `depth` where it is deeper (the
     // ancestor's coefficients are its leaves' pulled field, the L2
     // projection onto its own basis), each once, in the order of the leaves.
+    // No cell reaches above an element that holds hidden area (the floor
+    // under a block, cut off along the contact): its projection would
+    // average the black hidden part into the lit floor beside it, which is
+    // all that is seen of it.
     std::vector<int> cut;
     std::vector<char> taken(std::size_t(tree.size()), 0);
     for (int e : tree.leaves()) {
         if (!hasBasis(*this, e)) continue;
         if (depth >= 0)
-            while (tree.level(e) > depth && tree.parent(e) >= 0 && hasBasis(*this, tree.parent(e)))
+            while (tree.level(e) > depth && tree.parent(e) >= 0 &&
+                   hasBasis(*this, tree.parent(e)) && !holdsHidden(tree.parent(e)))
                 e = tree.parent(e);
         if (taken[std::size_t(e)]) continue;
         taken[std::size_t(e)] = 1;

@@ -169,13 +169,23 @@ TEST_F(GalerkinDisplay, HigherOrderShowsEveryPatchFromTheBasisAtTheCutAsked) {
     }
     EXPECT_EQ(s["display"]["higher_order_cut"], -1);
     EXPECT_EQ(s0["display"]["higher_order_cut"], 0);
-    // Depth 0: one cell per patch, a quad's 2 triangles and 9 nodes, a
-    // triangle's 1 and 6; the Cornell box's patches as triangles are 38
-    // (as its textured display's polygons).
-    EXPECT_EQ(s0["display"]["triangles"], 38);
-    const int nodes = s0["display"]["nodes"].get<int>();
-    const int quads = 38 - patches;
-    EXPECT_EQ(nodes, 9 * quads + 6 * (patches - quads));
+    // Depth 0: one cell per patch root, a quad's 2 triangles and 9 nodes
+    // (cost 2 + 9/8), a triangle's 1 and 6 (1 + 6/8), except on the floor:
+    // its root holds the area hidden under the blocks, which no cell
+    // averages into the lit floor, so its cells are the contact split's
+    // pieces. The Cornell box's patches as triangles are 38 (as its
+    // textured display's polygons).
+    int single = 0, more = 0;
+    for (const nlohmann::json& c : s0["display"]["costs"]) {
+        const double cost = c.get<double>();
+        if (cost == 2.0 + 9.0 / 8.0 || cost == 1.0 + 6.0 / 8.0)
+            ++single;
+        else if (cost > 2.0 + 9.0 / 8.0)
+            ++more;
+    }
+    EXPECT_EQ(single, patches - 1);
+    EXPECT_EQ(more, 1);
+    EXPECT_GT(s0["display"]["triangles"].get<int>(), 38);
     // The leaves cost more than the coarsest cut, and (2 triangles and 9
     // nodes per quad leaf) more than their own vertex colours.
     EXPECT_GT(s["display"]["cost"].get<double>(), s0["display"]["cost"].get<double>());

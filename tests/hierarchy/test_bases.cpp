@@ -449,12 +449,15 @@ double patchMean(const Scene& scene, int p, const LagrangeField& f, int n) {
 }  // namespace
 
 TEST(LagrangeOutput, CoarserCutsHoldThePulledField) {
-    // The cut of the trees at depth 0 (one cell per patch root) holds the
-    // leaves' field projected onto the root's basis, so its mean over the
-    // patch is the leaves' mean weighted by exposed area: the radiosity of
-    // what the patch shows. The floor under the blocks, cut off by the
-    // contact split, is hidden: it counts as black and carries no weight,
-    // as in the solve's own means of the elements above it.
+    // The cut of the trees at depth 0 holds the leaves' field projected onto
+    // each patch root's basis, so its mean over the patch is the leaves'
+    // mean. The floor under the blocks, cut off by the contact split, is
+    // hidden; no cell of any cut reaches above an element that holds hidden
+    // area, since its projection would average that black area into the lit
+    // floor beside it, which is all that is seen of it (a quadratic cut at
+    // depth 2 of the Cornell box was then 4 times further from the path-traced
+    // image than without the split, 1.2% against 0.3%). The floor's cells are
+    // the contact split's pieces, and their exposed-area mean is the leaves'.
     const Scene scene = builtinScene("cornell");
     const Visibility vis(scene);
     HierarchicalOptions o;
@@ -478,14 +481,43 @@ TEST(LagrangeOutput, CoarserCutsHoldThePulledField) {
         den[std::size_t(t.patch(e))] += w;
     }
     EXPECT_GT(hidden, 0);  // the floor under the blocks
+    auto elementsOf = [](const LagrangeMesh& m) {
+        for (const DataArray& a : m.cellData)
+            if (a.name == "element_id") return a.values;
+        ADD_FAILURE() << "no element_id";
+        return std::vector<double>{};
+    };
+    // Each cut's elements, once each (a polygon's fan has several cells).
+    std::vector<std::vector<int>> cutElements;
+    for (const LagrangeMesh& m : cuts) {
+        std::vector<int> es;
+        for (double v : elementsOf(m))
+            if (es.empty() || es.back() != int(v)) es.push_back(int(v));
+        for (int e : es)
+            EXPECT_TRUE(t.isLeaf(e) || exposed[std::size_t(e)] == t.area(e))
+                << "element " << e << " of patch " << t.patch(e);
+        cutElements.push_back(std::move(es));
+    }
+    std::vector<double> cutNum(scene.patches.size(), 0.0), cutDen(scene.patches.size(), 0.0);
+    std::vector<int> cells(scene.patches.size(), 0);
+    for (int e : cutElements[0]) {
+        const std::size_t p = std::size_t(t.patch(e));
+        cutNum[p] += exposed[std::size_t(e)] * solver.radiosity()[std::size_t(e)].x;
+        cutDen[p] += exposed[std::size_t(e)];
+        ++cells[p];
+    }
     double worst = 0.0;
+    int split = 0;
     for (std::size_t p = 0; p < scene.patches.size(); ++p) {
         ASSERT_TRUE(root.covers(int(p)));
-        EXPECT_GE(root.cells(int(p)), 1u);
         const double leaves = num[p] / den[p];
-        worst = std::max(worst, std::abs(patchMean(scene, int(p), root, 60) - leaves) /
-                                    std::max(leaves, 1e-3));
+        // A patch with nothing hidden is its root's cell: the field's mean.
+        const bool whole = cells[p] == 1;
+        const double mean = whole ? patchMean(scene, int(p), root, 60) : cutNum[p] / cutDen[p];
+        split += !whole;
+        worst = std::max(worst, std::abs(mean - leaves) / std::max(leaves, 1e-3));
     }
+    EXPECT_GE(split, 1);  // the floor
     EXPECT_LT(worst, 1e-3);
     // Deeper cuts have more cells, up to the leaves'.
     for (std::size_t d = 1; d < cuts.size(); ++d)
