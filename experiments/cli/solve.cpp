@@ -325,6 +325,32 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         throw Error(fmt::format("--higher-order-depth sets the cut shown by --display "
                                 "higher-order; it has no effect with --display {}",
                                 st.output.texture.display));
+    {
+        // Conflicts of options alone, refused before the solve.
+        const TextureOutputOptions& tx = st.output.texture;
+        const bool hierarchical =
+            st.method.method == "hierarchical" || st.method.method == "hierarchical-dm";
+        const bool polynomial =
+            hierarchical && st.method.hierarchy.basis != hierarchy::ElementBasis::Constant;
+        if (tx.textureSource == "basis" && tx.display != "texture" && tx.display != "auto" &&
+            !tx.textures)
+            throw Error(fmt::format("--texture-source sets what the radiosity textures sample; "
+                                    "--display {} without --textures has none",
+                                    tx.display));
+        if (!polynomial && (tx.display == "higher-order" || tx.textureSource == "basis"))
+            throw Error(fmt::format("{} needs a non-constant --basis of --method hierarchical or "
+                                    "hierarchical-dm",
+                                    tx.display == "higher-order" ? "--display higher-order"
+                                                                 : "--texture-source basis"));
+        if (hoDepthGiven && tx.higherOrderDepth >= 0 && st.method.method == "hierarchical-dm")
+            throw Error(fmt::format("--higher-order-depth {}: --method hierarchical-dm shows its "
+                                    "leaves only (-1); the coarser cuts are --method "
+                                    "hierarchical's",
+                                    tx.higherOrderDepth));
+        if (!hierarchical && st.method.hierarchy.basis != hierarchy::ElementBasis::Constant)
+            log().warn("--basis {} has no effect with --method {}: its elements are constant",
+                       toString(st.method.hierarchy.basis), st.method.method);
+    }
     const std::optional<Image> referenceImage = readReferenceImage(scene, st.output);
 
     const std::string target =

@@ -243,6 +243,30 @@ TEST_F(GalerkinDisplay, TexturesOfTheBasisHoldItsPolynomial) {
     }
 }
 
+TEST_F(GalerkinDisplay, ABasisOnlyTheHierarchiesUseIsNamedWhereItHasNoEffect) {
+    // A polynomial display asked of a method without one is refused; a
+    // basis given to such a method is said to do nothing.
+    for (const char* method : {"uniform", "progressive", "adaptive"}) {
+        const Result r = run(std::string("solve cornell --method ") + method +
+                             " --display higher-order --out x -q");
+        EXPECT_EQ(r.rc, 1) << method << "\n" << r.err;
+        EXPECT_NE(r.err.find("--display higher-order needs a non-constant --basis"),
+                  std::string::npos)
+            << r.err;
+        EXPECT_FALSE(fs::exists(dir / "x"));
+    }
+    const Result dm = run("solve cornell --basis linear --display higher-order "
+                          "--higher-order-depth 0 --out x -q");
+    EXPECT_EQ(dm.rc, 1) << dm.err;
+    EXPECT_NE(dm.err.find("hierarchical-dm shows its leaves only"), std::string::npos) << dm.err;
+    EXPECT_FALSE(fs::exists(dir / "x"));
+    const Result w = run("solve cornell --method uniform --elements-per-patch 4 --basis linear "
+                         "--render none --out w");
+    ASSERT_EQ(w.rc, 0) << w.err;
+    EXPECT_NE(w.err.find("--basis linear has no effect with --method uniform"), std::string::npos)
+        << w.err;
+}
+
 TEST_F(Textures, TexturedFilesAreWrittenAndReload) {
     const Result r = solve("o", "--textures --texture-page 256 --texel-size 0.005");
     ASSERT_EQ(r.rc, 0) << r.err;
