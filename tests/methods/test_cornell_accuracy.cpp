@@ -291,22 +291,49 @@ TEST(CornellAccuracy, HierarchicalWithHigherOrderBasesIsUnderOnePercentAndUnbias
     }
 }
 
+TEST(CornellAccuracy, DiscontinuityMeshWithHigherOrderBasesIsUnbiased) {
+    // hierarchical-dm with the quadratic and cubic bases: the final gather
+    // takes each fully visible source's first moments from its coefficients,
+    // so neither shows a global bias beyond the 0.2% asked, and both stay
+    // within the 1% asked of the default method.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    for (const ElementBasis basis : {ElementBasis::Quadratic, ElementBasis::Cubic}) {
+        HierarchicalDMOptions o;
+        o.hierarchy.basis = basis;
+        const HierarchicalDMResult r = solveHierarchicalDM(scene, vis, o);
+        const auto [lc, lv] = pathReferenceErrors(scene, r.display);
+        const double bias = pathReferenceBias(scene, r.display);
+        std::printf(
+            "[ cornell ] hierarchical-dm, basis of degree %d: cells %.4f, vertices %.4f, mean "
+            "signed error %.4f\n",
+            int(basis), lc, lv, bias);
+        EXPECT_LT(lv, 0.01);
+        EXPECT_NEAR(bias, 0.0, 0.002);
+    }
+}
+
 TEST(CornellAccuracy, CoefficientOracleWithALinearBasisIsUnderTwoPercent) {
     // The coefficient oracle re-weighs each kept link's coupling errors by
     // the current solution in every pass; at pass 0 only the emitters have
     // radiosity, so an oracle that lost the errors between passes (6.6%
     // here) refines for direct light alone. Issue 12's 2% for the linear
-    // basis, at the oracle's default epsilon.
+    // basis, at the oracle's default epsilon and at 8e-5, the setting that
+    // reaches it in about a fifth of the constant default's time (figure 14).
     const Scene scene = builtinScene("cornell");
     const Visibility vis(scene);
-    HierarchicalOptions o;
-    o.basis = ElementBasis::Linear;
-    o.oracle = Oracle::Coefficient;
-    const MeshSolution m = solveHierarchical(scene, vis, o);
-    const auto [lc, lv] = pathReferenceErrors(scene, m);
-    std::printf("[ cornell ] coefficient oracle, linear basis: cells %.4f, vertices %.4f\n", lc,
-                lv);
-    EXPECT_LT(lv, 0.02);
+    for (const double epsilon : {2e-5, 8e-5}) {
+        HierarchicalOptions o;
+        o.basis = ElementBasis::Linear;
+        o.oracle = Oracle::Coefficient;
+        o.coefficientEpsilon = epsilon;
+        const MeshSolution m = solveHierarchical(scene, vis, o);
+        const auto [lc, lv] = pathReferenceErrors(scene, m);
+        std::printf(
+            "[ cornell ] coefficient oracle at %g, linear basis: cells %.4f, vertices %.4f\n",
+            epsilon, lc, lv);
+        EXPECT_LT(lv, 0.02) << epsilon;
+    }
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #include <hrad/core/builtin_scenes.h>
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
+#include <hrad/core/lagrange_field.h>
 #include <hrad/core/obj_loader.h>
 #include <hrad/core/polygon.h>
 #include <hrad/core/segment_distance.h>
@@ -480,4 +481,47 @@ TEST(HierarchicalDM, AFloorUnderACarpetSeenThroughASlitLightsNothing) {
     EXPECT_NEAR(ceilingWith / ceilingWithout, 1.0, 0.015);
     EXPECT_NEAR(wallsWith / wallsWithout, 1.0, 0.01);
     EXPECT_NEAR(carpetWith / carpetWithout, 1.0, 0.015);
+}
+
+TEST(HierarchicalDM, WithABasisItsLeavesAreLagrangeCellsOfItsDegree) {
+    // mesh_ho.vtu of hierarchical-dm: every leaf (triangles, quads and the
+    // convex polygons of its line splits, the latter as fans of triangles)
+    // as Lagrange cells of the basis's degree with (k+1)(k+2)/2 or (k+1)^2
+    // nodes. A linear field's mean over a polygon is its value at the
+    // polygon's centroid, so for the linear basis the cells' field there is
+    // the leaf's radiosity.
+    const Scene scene = hrad::builtinScene("cornell");
+    const Visibility vis(scene);
+    for (const ElementBasis basis : {ElementBasis::Linear, ElementBasis::Cubic}) {
+        SCOPED_TRACE(std::string(toString(basis)));
+        HierarchicalDMOptions o;
+        o.hierarchy.basis = basis;
+        o.hierarchy.boundsEpsilon = 1e-3;
+        // The leaves (mesh.vtp) then keep the solve's means, not the final
+        // gather's values at their centroids.
+        o.hierarchy.finalGather = false;
+        const HierarchicalDMResult r = solveHierarchicalDM(scene, vis, o);
+        const LagrangeMesh& m = r.highOrder;
+        const int k = int(basis);
+        ASSERT_EQ(m.degree, k);
+        ASSERT_GE(m.cellCount(), r.leaves.size());
+        for (std::size_t c = 0; c < m.cellCount(); ++c)
+            ASSERT_EQ(m.offsets[c + 1] - m.offsets[c],
+                      std::uint32_t(m.quad[c] ? (k + 1) * (k + 1) : (k + 1) * (k + 2) / 2))
+                << "cell " << c;
+        if (basis != ElementBasis::Linear) continue;
+        const LagrangeField field(scene, m);
+        double worst = 0.0;
+        for (std::size_t e = 0; e < r.leaves.size(); ++e) {
+            const int p = r.leaves.patch[e];
+            const std::vector<Vec3> poly = r.leaves.polygon(e);
+            const Vec2 uv = scene.patches[std::size_t(p)].frame.toLocal(polygonCentroid(poly));
+            const std::optional<Color> b = field.radiosity(p, uv);
+            ASSERT_TRUE(b.has_value()) << "leaf " << e;
+            const Color mean = r.leaves.radiosity[e];
+            for (int ch = 0; ch < 3; ++ch)
+                worst = std::max(worst, std::abs((*b)[ch] - mean[ch]) / std::max(mean[ch], 1e-3));
+        }
+        EXPECT_LT(worst, 1e-6);
+    }
 }
