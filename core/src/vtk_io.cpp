@@ -192,7 +192,11 @@ void writeVtp(const std::filesystem::path& path, const PolyData& data, ProgressR
     writer->SetInputData(pd);
     writer->SetDataModeToAppended();
     writer->EncodeAppendedDataOff();  // raw binary, not base64
-    writer->SetCompressorTypeToZLib();
+    // LZ4 rather than zlib: a tenth of the time for about 1.5 times the
+    // size (links.vtp of the Cornell box 0.09 s and 10.7 MB against 0.94 s
+    // and 7.2 MB), and zlib's deflate was the longest serial part of a
+    // run. ParaView and VTK read it since VTK 8.1.
+    writer->SetCompressorTypeToLZ4();
     // The writer's progress (a fraction of the file) as cells written.
     struct Counted {
         ProgressReporter* report;
@@ -274,7 +278,8 @@ void writeLagrangeVtu(const std::filesystem::path& path, const LagrangeMesh& m) 
     writer->SetInputData(ug);
     writer->SetDataModeToAppended();
     writer->EncodeAppendedDataOff();
-    writer->SetCompressorTypeToZLib();
+    writer->SetCompressorTypeToLZ4();  // as writeVtp's
+
     if (writer->Write() != 1 || writer->GetErrorCode() != 0)
         throw Error(fmt::format("{}: cannot write VTK file", path.string()));
 }

@@ -37,7 +37,7 @@ int lagrangeQuadNode(int i, int j, int p);
 /// whose node (i, j) sits at barycentric parameters (i/p, j/p) (p <= 3).
 int lagrangeTriangleNode(int i, int j, int p);
 
-/// Write `mesh` as a .vtu (binary appended, zlib); throws Error on failure.
+/// Write `mesh` as a .vtu (binary appended, LZ4); throws Error on failure.
 void writeLagrangeVtu(const std::filesystem::path& path, const LagrangeMesh& mesh);
 
 }  // namespace hrad

@@ -48,7 +48,7 @@ struct PolyData {
     }
 };
 
-/// Write .vtp (binary appended, zlib-compressed). `progress`, when given,
+/// Write .vtp (binary appended, LZ4-compressed). `progress`, when given,
 /// advances by the file's cell count over the write.
 void writeVtp(const std::filesystem::path& path, const PolyData& data,
               ProgressReporter* progress = nullptr);
