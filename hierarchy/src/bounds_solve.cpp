@@ -54,6 +54,12 @@ struct BoundsSweep {
     const std::vector<std::uint32_t>& slackOffset;
     /// Per channel and element: the sweep its order was last sorted for.
     std::vector<int>* sortedSweep;
+    /// Per channel, beside `order`: each slack link's hiOld[source][c] and
+    /// its slack upper - lower, filled when its element is sorted, so that
+    /// the knapsack reads its lists in sequence rather than through the
+    /// link and source indices.
+    std::vector<double>* sortedHi;
+    std::vector<double>* sortedExtra;
     int sweep;
     std::vector<Color>& loNew;
     std::vector<Color>& hiNew;
@@ -84,8 +90,14 @@ struct BoundsSweep {
             o[j] = x;
             if (moves > limit) {
                 std::sort(o, o + n, before);
-                return;
+                break;
             }
+        }
+        double* hi = sortedHi[c].data() + slackOffset[e];
+        double* extra = sortedExtra[c].data() + slackOffset[e];
+        for (std::uint32_t i = 0; i < n; ++i) {
+            hi[i] = hiOld[L.source[o[i]]][c];
+            extra[i] = double(L.upper[o[i]]) - double(L.lower[o[i]]);
         }
     }
 
@@ -97,18 +109,26 @@ struct BoundsSweep {
     };
     std::vector<int> path;
     std::vector<std::uint32_t> pos, end;
+    /// Brightness hiOld[source][c] of the link at pos[i], -inf once list i
+    /// is spent: -inf never beats the best so far (which starts at -inf),
+    /// so a spent list is skipped as if tested for.
+    std::vector<double> head;
 
     /// The knapsack's fill of `budget` for channel c, the cluster item
     /// (capacity clusterK at brightness clusterBright) among the links.
     double spend(int c, double budget, double clusterK, double clusterBright) {
-        const LinkSet& L = st.links;
         const std::size_t d = path.size();
         pos.resize(d);
         end.resize(d);
+        head.resize(d);
+        for (std::size_t i = 0; i < d; ++i) sortSlack(path[i], c);
+        const double* hi = sortedHi[c].data();
+        const double* slack = sortedExtra[c].data();
+        auto brightness = [&](std::size_t i) { return pos[i] == end[i] ? -kInf : hi[pos[i]]; };
         for (std::size_t i = 0; i < d; ++i) {
-            sortSlack(path[i], c);
             pos[i] = slackOffset[path[i]];
             end[i] = slackOffset[path[i] + 1];
+            head[i] = brightness(i);
         }
         double h = 0.0;
         int steps = 0;
@@ -116,10 +136,8 @@ struct BoundsSweep {
             int best = -1;
             double bb = clusterK > 0.0 ? clusterBright : -kInf;
             for (std::size_t i = 0; i < d; ++i) {
-                if (pos[i] == end[i]) continue;
-                const double b = hiOld[L.source[order[c][pos[i]]]][c];
-                if (b > bb) {
-                    bb = b;
+                if (head[i] > bb) {
+                    bb = head[i];
                     best = int(i);
                 }
             }
@@ -137,8 +155,8 @@ struct BoundsSweep {
                 clusterK = 0.0;
                 continue;
             }
-            const std::uint32_t l = order[c][pos[best]++];
-            const double extra = double(L.upper[l]) - double(L.lower[l]);
+            const double extra = slack[pos[best]++];
+            head[std::size_t(best)] = brightness(std::size_t(best));
             const double take = std::min(budget, extra);
             h += take * bb;
             budget -= take;
@@ -247,6 +265,11 @@ int HierarchyState::solveRadiosityBounds() {
     order[2] = order[0];
     std::vector<int> sortedSweep[3];
     for (auto& s : sortedSweep) s.assign(static_cast<std::size_t>(n), -1);
+    std::vector<double> sortedHi[3], sortedExtra[3];
+    for (int c = 0; c < 3; ++c) {
+        sortedHi[c].resize(order[0].size());
+        sortedExtra[c].resize(order[0].size());
+    }
     std::vector<Color> loNew(static_cast<std::size_t>(n)), hiNew(static_cast<std::size_t>(n));
     std::vector<double> change(std::size_t(np), 0.0);
     // Bounds need less precision than the radiosity itself. The slack order
@@ -266,8 +289,8 @@ int HierarchyState::solveRadiosityBounds() {
         std::fill(change.begin(), change.end(), 0.0);
         clusterIrradianceUpper(upperShare, Bhi, Hc);
         tbb::parallel_for(0, np, [&](int p) {
-            BoundsSweep sw{*this, Blo,   Bhi,   order, slackOffset, sortedSweep,
-                           it,    loNew, hiNew, {},    {},          {}};
+            BoundsSweep sw{*this, Blo, Bhi,   order, slackOffset, sortedSweep, sortedHi,
+                           sortedExtra, it, loNew, hiNew, {}, {}, {}, {}};
             BoundsSweep::Sums down;
             if (!Hc.empty()) down.cluster = Hc[p];
             sw.visit(tree.root(p), down, change[p]);
