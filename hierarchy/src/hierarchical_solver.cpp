@@ -915,7 +915,9 @@ MeshSolution HierarchicalSolver::meshSolution() const {
     return m;
 }
 PolyData HierarchicalSolver::linksPolyData() const {
-    return s_->linksPolyData();
+    PolyData pd;
+    s_->arena.execute([&] { pd = s_->linksPolyData(); });
+    return pd;
 }
 
 LagrangeMesh HierarchicalSolver::lagrangeMesh(int depth) const {

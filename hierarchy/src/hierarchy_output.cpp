@@ -8,6 +8,8 @@
 
 #include "bases/bases.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -142,24 +144,32 @@ PolyData HierarchyState::linksPolyData() const {
     PolyData pd;
     pd.lines = true;
     const std::size_t n = links.size();
-    pd.points.reserve(2 * n);
+    pd.points.resize(2 * n);
+    pd.connectivity.resize(2 * n);
+    pd.offsets.resize(n + 1);
     std::vector<double> ff(n), rl(n), sl(n), vis(n), rid(n), sid(n), ra(n), sa(n);
     std::vector<Color> transport(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const int r = links.receiver[i], s = links.source[i];
-        pd.points.push_back(tree.centroid(r));
-        pd.points.push_back(tree.centroid(s));
-        pd.addCell({std::uint32_t(2 * i), std::uint32_t(2 * i + 1)});
-        ff[i] = links.formFactor[i];
-        transport[i] = double(links.formFactor[i]) * B[s];
-        rl[i] = tree.level(r);
-        sl[i] = tree.level(s);
-        rid[i] = r;
-        sid[i] = s;
-        ra[i] = tree.area(r);
-        sa[i] = tree.area(s);
-        vis[i] = links.visibility[i];
-    }
+    // Each link's line and values at its own index: the same file for any
+    // thread count.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            const int r = links.receiver[i], s = links.source[i];
+            pd.points[2 * i] = tree.centroid(r);
+            pd.points[2 * i + 1] = tree.centroid(s);
+            pd.connectivity[2 * i] = std::uint32_t(2 * i);
+            pd.connectivity[2 * i + 1] = std::uint32_t(2 * i + 1);
+            pd.offsets[i + 1] = std::uint32_t(2 * i + 2);
+            ff[i] = links.formFactor[i];
+            transport[i] = double(links.formFactor[i]) * B[s];
+            rl[i] = tree.level(r);
+            sl[i] = tree.level(s);
+            rid[i] = r;
+            sid[i] = s;
+            ra[i] = tree.area(r);
+            sa[i] = tree.area(s);
+            vis[i] = links.visibility[i];
+        }
+    });
     pd.cellData.push_back(DataArray::scalar("form_factor", std::move(ff)));
     pd.cellData.push_back(DataArray::colors("transport", transport));
     pd.cellData.push_back(DataArray::scalar("receiver_level", std::move(rl)));

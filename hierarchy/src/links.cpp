@@ -1,6 +1,8 @@
 #include <hrad/core/error.h>
 #include <hrad/hierarchy/links.h>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 
 namespace hrad::hierarchy {
@@ -26,6 +28,42 @@ void LinkSet::reserve(std::size_t n) {
     coupling.reserve(n * std::size_t(couplingSize));
 }
 
+void LinkSet::resize(std::size_t n) {
+    receiver.resize(n);
+    source.resize(n);
+    formFactor.resize(n);
+    lower.resize(n);
+    upper.resize(n);
+    visibility.resize(n);
+    coupling.resize(n * std::size_t(couplingSize));
+}
+
+void LinkSet::assign(std::size_t at, const LinkSet& o) {
+    HRAD_ASSERT(o.couplingSize == couplingSize && at + o.size() <= size(),
+                "links [{}, {}) of {}", at, at + o.size(), size());
+    const auto to = std::ptrdiff_t(at);
+    std::copy(o.receiver.begin(), o.receiver.end(), receiver.begin() + to);
+    std::copy(o.source.begin(), o.source.end(), source.begin() + to);
+    std::copy(o.formFactor.begin(), o.formFactor.end(), formFactor.begin() + to);
+    std::copy(o.lower.begin(), o.lower.end(), lower.begin() + to);
+    std::copy(o.upper.begin(), o.upper.end(), upper.begin() + to);
+    std::copy(o.visibility.begin(), o.visibility.end(), visibility.begin() + to);
+    std::copy(o.coupling.begin(), o.coupling.end(),
+              coupling.begin() + to * std::ptrdiff_t(couplingSize));
+}
+
+void LinkSet::swap(LinkSet& o) noexcept {
+    receiver.swap(o.receiver);
+    source.swap(o.source);
+    formFactor.swap(o.formFactor);
+    lower.swap(o.lower);
+    upper.swap(o.upper);
+    visibility.swap(o.visibility);
+    std::swap(couplingSize, o.couplingSize);
+    coupling.swap(o.coupling);
+    offset.swap(o.offset);
+}
+
 void LinkSet::sortByReceiver(int elements, std::vector<std::uint32_t>* position) {
     const std::size_t n = size();
     offset.assign(std::size_t(elements) + 1, 0);
@@ -37,13 +75,21 @@ void LinkSet::sortByReceiver(int elements, std::vector<std::uint32_t>* position)
     std::vector<std::uint32_t> pos(offset.begin(), offset.end() - 1);
     std::vector<std::uint32_t> order(n);
     for (std::size_t i = 0; i < n; ++i) order[pos[receiver[i]]++] = std::uint32_t(i);
+    // Each link moved to its place in parallel: a permutation, the same for
+    // any thread count.
+    auto each = [&](auto&& f) {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 8192), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) f(i);
+        });
+    };
     if (position) {
         position->resize(n);
-        for (std::size_t i = 0; i < n; ++i) (*position)[order[i]] = std::uint32_t(i);
+        each([&](std::size_t i) { (*position)[order[i]] = std::uint32_t(i); });
     }
     auto permute = [&](auto& v) {
-        auto copy = v;
-        for (std::size_t i = 0; i < n; ++i) v[i] = copy[order[i]];
+        std::remove_reference_t<decltype(v)> sorted(n);
+        each([&](std::size_t i) { sorted[i] = v[order[i]]; });
+        v.swap(sorted);
     };
     permute(receiver);
     permute(source);
@@ -53,10 +99,12 @@ void LinkSet::sortByReceiver(int elements, std::vector<std::uint32_t>* position)
     permute(visibility);
     if (couplingSize > 0) {
         const std::size_t m = std::size_t(couplingSize);
-        const std::vector<float> copy = coupling;
-        for (std::size_t i = 0; i < n; ++i)
-            std::copy_n(copy.begin() + std::ptrdiff_t(order[i] * m), m,
-                        coupling.begin() + std::ptrdiff_t(i * m));
+        std::vector<float> sorted(coupling.size());
+        each([&](std::size_t i) {
+            std::copy_n(coupling.begin() + std::ptrdiff_t(order[i] * m), m,
+                        sorted.begin() + std::ptrdiff_t(i * m));
+        });
+        coupling.swap(sorted);
     }
 }
 

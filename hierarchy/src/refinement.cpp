@@ -24,6 +24,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <chrono>
@@ -558,63 +559,90 @@ std::vector<Interaction> HierarchyState::initialCandidatePairs() const {
 }
 
 void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
-    LinkSet L;
-    L.couplingSize = links.couplingSize;
-    std::size_t n = 0;
-    for (const Interaction& c : accepted)
-        n += std::size_t(gathers(c.p)) + std::size_t(gathers(c.q));
-    L.reserve(n);
-    // The stored pairs, with their links' indices before the sort.
-    std::vector<StoredInteraction> stored;
-    stored.reserve(accepted.size());
+    const std::size_t m = std::size_t(links.couplingSize);
+    // Fixed chunks of pairs, each expanded into a link set of its own in
+    // parallel and the sets joined in chunk order: the links of the serial
+    // loop, in its order, for any thread count.
+    constexpr std::size_t kChunk = 4096;
+    const std::size_t chunks = (accepted.size() + kChunk - 1) / kChunk;
+    std::vector<LinkSet> parts(chunks);
+    // The stored pairs, with their links' indices before the sort (within
+    // their chunk's set until the sets are joined).
+    std::vector<StoredInteraction> stored(accepted.size());
     std::vector<float> errors;
-    if (opts.oracle == Oracle::Coefficient) errors.reserve(4 * accepted.size());
+    if (opts.oracle == Oracle::Coefficient) errors.resize(4 * accepted.size());
     withBasis(opts, [&](auto basis) {
         using Basis = decltype(basis);
         std::vector<float> blocks;
         Basis::couplePairs(*this, accepted, blocks);
-        const std::size_t m = std::size_t(L.couplingSize);
-        for (std::size_t i = 0; i < accepted.size(); ++i) {
-            const Interaction& c = accepted[i];
-            const double apq = tree.area(c.p) / tree.area(c.q);
-            const float* k = blocks.empty() ? nullptr : blocks.data() + i * m;
-            StoredInteraction s;
-            s.p = c.p;
-            s.q = c.q;
-            s.vis = c.vis;
-            s.shaftEmpty = c.shaftEmpty;
-            s.toP = std::bit_cast<std::uint32_t>(c.F);
-            // A pair kept from an earlier pass has its links already, made
-            // by the same expansion of the same pair.
-            if (gathers(c.p)) {
-                s.toP = std::uint32_t(L.size());
-                if (c.linkP != Interaction::kNoLink)
-                    L.pushCopy(links, c.linkP);
-                else
-                    Basis::expand(L, c, true, apq, k);
+        tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t k) {
+            const std::size_t i0 = k * kChunk, i1 = std::min(accepted.size(), i0 + kChunk);
+            LinkSet& L = parts[k];
+            L.couplingSize = links.couplingSize;
+            std::size_t n = 0;
+            for (std::size_t i = i0; i < i1; ++i)
+                n += std::size_t(gathers(accepted[i].p)) + std::size_t(gathers(accepted[i].q));
+            L.reserve(n);
+            for (std::size_t i = i0; i < i1; ++i) {
+                const Interaction& c = accepted[i];
+                const double apq = tree.area(c.p) / tree.area(c.q);
+                const float* b = blocks.empty() ? nullptr : blocks.data() + i * m;
+                StoredInteraction& s = stored[i];
+                s.p = c.p;
+                s.q = c.q;
+                s.vis = c.vis;
+                s.shaftEmpty = c.shaftEmpty;
+                s.toP = std::bit_cast<std::uint32_t>(c.F);
+                // A pair kept from an earlier pass has its links already, made
+                // by the same expansion of the same pair.
+                if (gathers(c.p)) {
+                    s.toP = std::uint32_t(L.size());
+                    if (c.linkP != Interaction::kNoLink)
+                        L.pushCopy(links, c.linkP);
+                    else
+                        Basis::expand(L, c, true, apq, b);
+                }
+                if (gathers(c.q)) {
+                    s.toQ = std::uint32_t(L.size());
+                    if (c.linkQ != Interaction::kNoLink)
+                        L.pushCopy(links, c.linkQ);
+                    else
+                        Basis::expand(L, c, false, apq, b);
+                }
+                if (opts.oracle == Oracle::Coefficient)
+                    std::copy_n(std::array<float, 4>{c.gPu, c.gPv, c.gQu, c.gQv}.begin(), 4,
+                                errors.begin() + std::ptrdiff_t(4 * i));
             }
-            if (gathers(c.q)) {
-                s.toQ = std::uint32_t(L.size());
-                if (c.linkQ != Interaction::kNoLink)
-                    L.pushCopy(links, c.linkQ);
-                else
-                    Basis::expand(L, c, false, apq, k);
-            }
-            stored.push_back(s);
-            if (opts.oracle == Oracle::Coefficient)
-                errors.insert(errors.end(), {c.gPu, c.gPv, c.gQu, c.gQv});
-        }
+        });
         couplingCache.store(accepted, std::move(blocks));
     });
     std::vector<Interaction>().swap(accepted);
+    std::vector<std::size_t> base(chunks + 1, 0);
+    for (std::size_t k = 0; k < chunks; ++k) base[k + 1] = base[k] + parts[k].size();
+    LinkSet L;
+    L.couplingSize = links.couplingSize;
+    L.resize(base[chunks]);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t k) {
+        L.assign(base[k], parts[k]);
+        LinkSet().swap(parts[k]);
+        const std::size_t i0 = k * kChunk, i1 = std::min(stored.size(), i0 + kChunk);
+        for (std::size_t i = i0; i < i1; ++i) {
+            StoredInteraction& s = stored[i];
+            if (gathers(s.p)) s.toP += std::uint32_t(base[k]);
+            if (gathers(s.q)) s.toQ += std::uint32_t(base[k]);
+        }
+    });
     links = LinkSet{};
     std::vector<std::uint32_t> position;
     L.sortByReceiver(tree.size(), &position);
     links = std::move(L);
-    for (StoredInteraction& s : stored) {
-        if (gathers(s.p)) s.toP = position[s.toP];
-        if (gathers(s.q)) s.toQ = position[s.toQ];
-    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, stored.size(), 4096), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            StoredInteraction& s = stored[i];
+            if (gathers(s.p)) s.toP = position[s.toP];
+            if (gathers(s.q)) s.toQ = position[s.toQ];
+        }
+    });
     pairs = std::move(stored);
     pairErrors = std::move(errors);
 }

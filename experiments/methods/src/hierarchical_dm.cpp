@@ -362,13 +362,17 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // holds its centroid.
     const ElementTree& tree = solver.elements();
     std::vector<double> leafId(nt);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt, 1024), [&](const auto& r) {
+            for (std::size_t t = r.begin(); t != r.end(); ++t)
+                leafId[t] = tree.locate(trianglePatch[t], points[t].x);
+        });
+    });
     for (std::size_t t = 0; t < nt; ++t) {
         const auto& tri = mesh.triangles[t];
         const std::uint32_t c[3] = {std::uint32_t(tri[0]), std::uint32_t(tri[1]),
                                     std::uint32_t(tri[2])};
-        const int leaf = tree.locate(trianglePatch[t], points[t].x);
-        leafId[t] = leaf;
-        d.addElement(c, trianglePatch[t], tree.level(leaf), value[t]);
+        d.addElement(c, trianglePatch[t], tree.level(int(leafId[t])), value[t]);
     }
     d.extraCellData.push_back(DataArray::scalar("element_id", std::move(leafId)));
     d.vertexRadiosity.resize(nv);

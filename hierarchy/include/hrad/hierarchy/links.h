@@ -49,6 +49,11 @@ struct LinkSet {
     std::size_t size() const { return receiver.size(); }
     void clear();
     void reserve(std::size_t n);
+    /// n links (new ones zero), the offsets kept.
+    void resize(std::size_t n);
+    /// Links [at, at + other.size()) become `other`'s (same couplingSize).
+    void assign(std::size_t at, const LinkSet& other);
+    void swap(LinkSet& other) noexcept;
     /// Appends a link; `block` (couplingSize floats) is its coupling, zero
     /// if null.
     void push(std::int32_t r, std::int32_t s, float f, float lo, float hi, std::uint8_t v,
