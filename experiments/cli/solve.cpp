@@ -6,6 +6,7 @@
 #include "solution_image.h"
 #include "texture_output.h"
 
+#include <hrad/core/compute_arena.h>
 #include <hrad/core/difference_image.h>
 #include <hrad/core/error.h>
 #include <hrad/core/image.h>
@@ -290,6 +291,10 @@ void printSummary(const std::string& method, const MeshSolution& leaves, const M
     std::printf("  output: %s\n", target.c_str());
 }
 
+int solveLoaded(CLI::App& app, SolveState& st, const SolveHooks& hooks, PhaseTimer& timer,
+                const SceneSource& src, const std::vector<std::string>& fromScene,
+                bool hoDepthGiven, std::size_t nThreads);
+
 int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
     std::optional<tbb::global_control> threads;
     PhaseTimer timer;
@@ -312,6 +317,18 @@ int runSolve(CLI::App& app, SolveState& st, const SolveHooks& hooks) {
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(st.run.threads));
     const std::size_t nThreads =
         tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+    // The rest in hrad's one arena (compute_arena.h), the visibility's BVH
+    // build and the rendering included, so that no stage waits for a worker
+    // to leave another arena.
+    return computeArena(st.run.threads).execute([&] {
+        return solveLoaded(app, st, hooks, timer, src, fromScene, hoDepthGiven, nThreads);
+    });
+}
+
+/// runSolve once the scene is loaded and the thread count set.
+int solveLoaded(CLI::App& app, SolveState& st, const SolveHooks& hooks, PhaseTimer& timer,
+                const SceneSource& src, const std::vector<std::string>& fromScene,
+                bool hoDepthGiven, std::size_t nThreads) {
     const Scene& scene = src.scene;
     int emitters = 0;
     for (const Patch& p : scene.patches) emitters += scene.material(p).isEmitter();

@@ -1,3 +1,4 @@
+#include <hrad/core/compute_arena.h>
 #include <hrad/core/error.h>
 #include <hrad/core/far_field.h>
 #include <hrad/core/form_factor.h>
@@ -173,7 +174,7 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     : scene(sc),
       vis(v),
       opts(withAutomaticClustering(o, sc)),
-      arena(arenaThreads(o)),
+      arena(computeArena(arenaThreads(o))),
       tree(opts.clustering ? ElementTree(sc, buildClusterBvh(sc)) : ElementTree(sc)),
       bvh(sc) {
     // The final gather re-evaluates links to their source's polygon; cluster

@@ -1,3 +1,4 @@
+#include <hrad/core/compute_arena.h>
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/log.h>
@@ -89,8 +90,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // 1. Discontinuities.
     DiscontinuityOptions discontinuityOptions = options.discontinuities;
     if (!discontinuityOptions.progress) discontinuityOptions.progress = options.hierarchy.progress;
-    tbb::task_arena arena(options.hierarchy.threads > 0 ? options.hierarchy.threads
-                                                        : tbb::task_arena::automatic);
+    tbb::task_arena& arena = computeArena(options.hierarchy.threads);
     DiscontinuitySet set;
     arena.execute([&] { set = computeDiscontinuities(scene, discontinuityOptions); });
     log().info("discontinuities: {} segments (D0 {}, D1 {}, D2 {}) in {:.3f} s", set.segmentCount(),

@@ -96,7 +96,7 @@ struct HierarchyState {
     const Scene& scene;
     const Visibility& vis;
     HierarchicalOptions opts;
-    tbb::task_arena arena;
+    tbb::task_arena& arena;  ///< computeArena(opts.threads)
     ElementTree tree;
     PatchBvh bvh;
     /// The refined interactions (persist between passes) and the directed
