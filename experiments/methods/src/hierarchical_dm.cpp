@@ -15,6 +15,7 @@
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -141,13 +142,21 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     DisplaySegmentCounts segmentCounts;
     const DiscontinuitySet shown =
         selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
-    const DisplayMesh dm = buildDisplayMesh(scene, shown, displayOptions);
 
     // 4. The hierarchy's leaf solution with its own final gather (mesh.vtp),
     // whose second pass, pulled up the trees, is the source radiosity of
     // the display gather: a third gather, from sources that are themselves
-    // gathered rather than the solve's piecewise-constant values.
-    MeshSolution leafSolution = solver.meshSolution();
+    // gathered rather than the solve's piecewise-constant values. The
+    // display mesh (serial, CGAL) is built beside it: neither reads the
+    // other.
+    DisplayMesh dm;
+    MeshSolution leafSolution;
+    arena.execute([&] {
+        tbb::task_group meshing;
+        meshing.run([&] { dm = buildDisplayMesh(scene, shown, displayOptions); });
+        leafSolution = solver.meshSolution();
+        meshing.wait();
+    });
     const std::vector<Color> sourceB =
         leafSolution.stats.contains("final_gather")
             ? pulledUp(solver.elements(), solver.elements().leaves(), leafSolution.radiosity,
