@@ -1,3 +1,4 @@
+#include <hrad/core/compute_arena.h>
 #include <hrad/core/error.h>
 #include <hrad/core/far_field.h>
 #include <hrad/core/form_factor.h>
@@ -173,7 +174,7 @@ HierarchyState::HierarchyState(const Scene& sc, const Visibility& v, const Hiera
     : scene(sc),
       vis(v),
       opts(withAutomaticClustering(o, sc)),
-      arena(arenaThreads(o)),
+      arena(computeArena(arenaThreads(o))),
       tree(opts.clustering ? ElementTree(sc, buildClusterBvh(sc)) : ElementTree(sc)),
       bvh(sc) {
     // The final gather re-evaluates links to their source's polygon; cluster
@@ -915,7 +916,9 @@ MeshSolution HierarchicalSolver::meshSolution() const {
     return m;
 }
 PolyData HierarchicalSolver::linksPolyData() const {
-    return s_->linksPolyData();
+    PolyData pd;
+    s_->arena.execute([&] { pd = s_->linksPolyData(); });
+    return pd;
 }
 
 LagrangeMesh HierarchicalSolver::lagrangeMesh(int depth) const {

@@ -1,3 +1,4 @@
+#include <hrad/core/compute_arena.h>
 #include <hrad/core/error.h>
 #include <hrad/core/form_factor.h>
 #include <hrad/core/log.h>
@@ -14,6 +15,7 @@
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -89,8 +91,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // 1. Discontinuities.
     DiscontinuityOptions discontinuityOptions = options.discontinuities;
     if (!discontinuityOptions.progress) discontinuityOptions.progress = options.hierarchy.progress;
-    tbb::task_arena arena(options.hierarchy.threads > 0 ? options.hierarchy.threads
-                                                        : tbb::task_arena::automatic);
+    tbb::task_arena& arena = computeArena(options.hierarchy.threads);
     DiscontinuitySet set;
     arena.execute([&] { set = computeDiscontinuities(scene, discontinuityOptions); });
     log().info("discontinuities: {} segments (D0 {}, D1 {}, D2 {}) in {:.3f} s", set.segmentCount(),
@@ -141,13 +142,21 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     DisplaySegmentCounts segmentCounts;
     const DiscontinuitySet shown =
         selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
-    const DisplayMesh dm = buildDisplayMesh(scene, shown, displayOptions);
 
     // 4. The hierarchy's leaf solution with its own final gather (mesh.vtp),
     // whose second pass, pulled up the trees, is the source radiosity of
     // the display gather: a third gather, from sources that are themselves
-    // gathered rather than the solve's piecewise-constant values.
-    MeshSolution leafSolution = solver.meshSolution();
+    // gathered rather than the solve's piecewise-constant values. The
+    // display mesh (serial, CGAL) is built beside it: neither reads the
+    // other.
+    DisplayMesh dm;
+    MeshSolution leafSolution;
+    arena.execute([&] {
+        tbb::task_group meshing;
+        meshing.run([&] { dm = buildDisplayMesh(scene, shown, displayOptions); });
+        leafSolution = solver.meshSolution();
+        meshing.wait();
+    });
     const std::vector<Color> sourceB =
         leafSolution.stats.contains("final_gather")
             ? pulledUp(solver.elements(), solver.elements().leaves(), leafSolution.radiosity,
@@ -362,13 +371,17 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // holds its centroid.
     const ElementTree& tree = solver.elements();
     std::vector<double> leafId(nt);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt, 1024), [&](const auto& r) {
+            for (std::size_t t = r.begin(); t != r.end(); ++t)
+                leafId[t] = tree.locate(trianglePatch[t], points[t].x);
+        });
+    });
     for (std::size_t t = 0; t < nt; ++t) {
         const auto& tri = mesh.triangles[t];
         const std::uint32_t c[3] = {std::uint32_t(tri[0]), std::uint32_t(tri[1]),
                                     std::uint32_t(tri[2])};
-        const int leaf = tree.locate(trianglePatch[t], points[t].x);
-        leafId[t] = leaf;
-        d.addElement(c, trianglePatch[t], tree.level(leaf), value[t]);
+        d.addElement(c, trianglePatch[t], tree.level(int(leafId[t])), value[t]);
     }
     d.extraCellData.push_back(DataArray::scalar("element_id", std::move(leafId)));
     d.vertexRadiosity.resize(nv);
