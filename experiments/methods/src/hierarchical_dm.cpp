@@ -148,7 +148,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // the display gather: a third gather, from sources that are themselves
     // gathered rather than the solve's piecewise-constant values.
     MeshSolution leafSolution = solver.meshSolution();
-    const std::vector<Color> sourceB =
+    std::vector<Color> sourceB =
         leafSolution.stats.contains("final_gather")
             ? pulledUp(solver.elements(), solver.elements().leaves(), leafSolution.radiosity,
                        solver.exposedAreas())
@@ -269,6 +269,46 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         const Material& m = scene.material(scene.patches[patch]);
         return m.exitance() + m.reflectance * glm::max(h, Color(0.0));
     };
+
+    // 4b. A clustered hierarchy has no leaf final gather: the display
+    // gather at every leaf's centroid instead, pulled up the trees, is the
+    // sources' radiosity (HierarchicalDMOptions::leafSourceGather). Its
+    // sources are the solve's; the folded fields, which hold the sources'
+    // radiosity, are then built again from the gathered values.
+    std::int64_t leafSourcePoints = 0;
+    if (sourceB.empty() && options.leafSourceGather && solver.elements().clusterCount() > 0) {
+        const ElementTree& tree = solver.elements();
+        const std::vector<int> leaves = tree.leaves();
+        const std::span<const double> exposed = solver.exposedAreas();
+        const std::span<const Color> solved = solver.radiosity();
+        std::vector<Color> values(leaves.size());
+        std::vector<GatherPoint> pts;
+        std::vector<std::uint64_t> keys;
+        std::vector<std::size_t> which;
+        for (std::size_t i = 0; i < leaves.size(); ++i) {
+            const int e = leaves[i];
+            values[i] = solved[e];
+            // A leaf wholly under a solid neither gathers nor shoots.
+            if (!exposed.empty() && !(exposed[std::size_t(e)] > 0.0)) continue;
+            pts.push_back({tree.patch(e), tree.centroid(e)});
+            keys.push_back(hashSeed(seed, 0x6c656166ULL, tree.key(e)));
+            which.push_back(i);
+        }
+        const std::vector<std::uint8_t> all(pts.size(), 1);
+        std::vector<Color> dH(pts.size()), iH(pts.size());
+        gatherAll(pts, keys, all, dH, iH, "final gather (leaf sources)");
+        for (std::size_t k = 0; k < pts.size(); ++k)
+            values[which[k]] = radiosity(pts[k].patch, dH[k] + iH[k]);
+        leafSourcePoints = std::int64_t(pts.size());
+        sourceB = pulledUp(tree, leaves, values, exposed);
+        if (folded) {
+            GatherFoldOptions fo;
+            fo.tolerance = options.indirectFoldTolerance;
+            fo.degree = std::min(options.indirectFoldDegree, 15);
+            fo.raySources = sampledSources;
+            folded = solver.foldedGather(true, sourceB, linkFractions, 0.02, foldPartial, fo);
+        }
+    }
 
     ContactSplitMesh mesh = splitAtContacts(scene, dm, shown, displayOptions.progress);
     std::vector<DisplayValue> vertexValue(mesh.vertices.size());
@@ -422,6 +462,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         {"emitter_sources", indirectCounts.emitterSources},
         {"links_folded", indirectCounts.linksFolded},
         {"fields_read", indirectCounts.fieldsRead}};
+    stats["final_gather"]["leaf_source_points"] = leafSourcePoints;
     if (folded) {
         stats["final_gather"]["folded"] = folded->stats();
         stats["final_gather"]["folded"]["tolerance"] = options.indirectFoldTolerance;

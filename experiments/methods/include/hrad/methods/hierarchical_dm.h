@@ -108,6 +108,22 @@ struct HierarchicalDMOptions {
     /// The display mesh's vertices stop growing at this many per hierarchy
     /// leaf. Default 4.
     double verticesPerLeaf = 4.0;
+    /// Where the hierarchy has no leaf final gather of its own (a clustered
+    /// one, HierarchicalOptions::clustering), gather at every leaf's
+    /// centroid as at a display vertex (direct light by DirectGather,
+    /// indirect by HierarchicalSolver::gatherAt) and take those values,
+    /// pulled up the trees, as the sources' radiosity of the display gather
+    /// instead of the solve's. The solve's value of a leaf is what its and
+    /// its ancestors' links pushed down to it: where an occluder stands on
+    /// the leaf's patch (a box on the floor), a hundred partly visible links
+    /// of the floor strip in front of the box, each within the oracle's
+    /// tolerance, bring the strip's mean visibility of the light to the
+    /// leaf at the box's foot, which sees none of the light beyond the box
+    /// (room-boxes-500: that leaf at 2.75 against 1.75 path-traced, the
+    /// foot of the box side that gathers from it 25% too bright). Raising
+    /// the oracle's precision does not help: it splits the light, not the
+    /// strip. Default on.
+    bool leafSourceGather = true;
 
     /// The options of the discontinuity meshing and the final gather, each
     /// declared once (core/option_fields.h); those of `hierarchy` are
@@ -194,6 +210,12 @@ void HierarchicalDMOptions::fields(V&& v) {
                    .group = dm,
                    .doc = "Most display-mesh vertices per hierarchy leaf that the refinement by "
                           "gathered values may reach"}));
+    v(leafSourceGather,
+      {.name = "dm-leaf-source-gather",
+       .group = dm,
+       .doc = "In a clustered hierarchy (which has no leaf final gather), gather at every leaf's "
+              "centroid as at a display vertex and take those values as the sources' radiosity "
+              "of the display gather instead of the solve's (false: the solve's)"});
     v(splitElements, {.name = "dm-split",
                       .group = dm,
                       .doc = "Split the element trees along the discontinuities (false: final "
