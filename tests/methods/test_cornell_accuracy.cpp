@@ -226,6 +226,38 @@ TEST(CornellAccuracy, DiscontinuityMeshDefaultsAreUnderOnePercentOfThePathRefere
     EXPECT_NEAR(bias, 0.0, 0.002);
 }
 
+TEST(CornellAccuracy, DiscontinuityMeshCellsFromAgreeingVerticesKeepTheirError) {
+    // A display triangle whose vertices' direct light agrees takes their
+    // mean instead of a gather at its centroid (--dm-cell-tolerance): most
+    // of the box's triangles lie in full light or full shadow, where the
+    // direct field is smooth, and the cells keep the error of gathering at
+    // every centroid against the path reference (within its noise, and far
+    // from what a cell mixing lit and shadowed corners would cost).
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalDMOptions every;
+    every.cellTolerance = 0.0;
+    HierarchicalDMOptions agreeing;
+    agreeing.cellTolerance = 0.05;
+    const HierarchicalDMResult a = solveHierarchicalDM(scene, vis, every);
+    const HierarchicalDMResult b = solveHierarchicalDM(scene, vis, agreeing);
+    const auto [ca, va] = pathReferenceErrors(scene, a.display);
+    const auto [cb, vb] = pathReferenceErrors(scene, b.display);
+    const auto& fb = b.display.stats["final_gather"];
+    const double interpolated = fb["cells_interpolated"].get<double>();
+    const double gathered = fb["cells_gathered"].get<double>();
+    std::printf(
+        "[ cornell ] cells from agreeing vertices: %.0f interpolated, %.0f gathered; cells "
+        "%.4f (every centroid %.4f), vertices %.4f (%.4f)\n",
+        interpolated, gathered, cb, ca, vb, va);
+    EXPECT_EQ(a.display.stats["final_gather"]["cells_interpolated"].get<double>(), 0.0);
+    EXPECT_GT(interpolated, gathered);
+    EXPECT_GT(gathered, 0.0);  // the penumbrae are gathered
+    // The vertices are the same gather.
+    EXPECT_EQ(va, vb);
+    EXPECT_LT(cb, ca + 0.0005);
+}
+
 TEST(CornellAccuracy, DiscontinuityMeshWithALinearBasisIsUnderHalfAPercent) {
     // The linear Galerkin basis on the discontinuity mesh's elements
     // (triangles, quads and the convex polygons its line splits leave; issue

@@ -308,7 +308,10 @@ TEST(HierarchicalDM, EveryPhaseReportsProgressAndLeavesTheResultAlone) {
         // 4 light vertices meet 12 edges (VE), 4 light edges 12 vertices (EV).
         {"discontinuities (wedges)", 4 * (12 + 12)},
         {"final gather (display vertices)", quiet.display.vertices.size()},
-        {"final gather (display triangles)", quiet.display.size()}};
+        // The triangles whose direct light is gathered at their centroid
+        // (HierarchicalDMOptions::cellTolerance).
+        {"final gather (display triangles)",
+         quiet.display.stats["final_gather"]["cells_gathered"].get<std::uint64_t>()}};
     for (const auto& [phase, total] : want) {
         ASSERT_TRUE(seen.count(phase)) << phase;
         EXPECT_EQ(seen[phase].finished, 1) << phase;

@@ -280,7 +280,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         std::vector<Color> dH(nv), iH(nv);
         gatherAll(mesh.gather, keys, all, dH, iH, "final gather (display vertices)");
         for (std::size_t i = 0; i < nv; ++i)
-            vertexValue[i] = {radiosity(mesh.gather[i].patch, dH[i] + iH[i]), iH[i]};
+            vertexValue[i] = {radiosity(mesh.gather[i].patch, dH[i] + iH[i]), iH[i], dH[i]};
     }
     AdaptiveDisplayStats refined;
     refined.verticesBefore = refined.vertices = std::int64_t(mesh.vertices.size());
@@ -320,7 +320,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
             gatherAll(pts, keys, want, dH, iH,
                       fmt::format("final gather (display refinement, batch {})", ++batches));
             for (std::size_t i = 0; i < n; ++i)
-                out[i] = {radiosity(pts[i].patch, dH[i] + iH[i]), iH[i]};
+                out[i] = {radiosity(pts[i].patch, dH[i] + iH[i]), iH[i], dH[i]};
         };
         refined = refineDisplayByValues(mesh, vertexValue, ro, values);
     }
@@ -329,9 +329,27 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     std::vector<GatherPoint> points(nt);
     std::vector<int> trianglePatch(nt);
     std::vector<Color> value(nt);
+    std::int64_t cellsGathered = 0;
     {
         std::vector<std::uint64_t> keys(nt);
         std::vector<Color> dH(nt), iH(nt);
+        // A triangle's direct light is gathered at its centroid unless its
+        // vertices' reflected direct light agrees within cellTolerance (of
+        // the larger of their mean and a quarter of the mesh's mean): there
+        // the field is smooth over the triangle, whose corners are its only
+        // samples the display interpolates anyway, and the mean of three
+        // corners estimates the triangle's mean as the centroid does (both
+        // within O(h^2) of it: the trapezoid and the midpoint rule) with a
+        // third of the one sample's shadow-ray variance. Where the
+        // vertices disagree (a penumbra, a kept shadow edge near), the
+        // centroid is gathered.
+        double meanVertex = 0.0;
+        for (const DisplayValue& v : vertexValue) meanVertex += luminance(v.radiosity);
+        meanVertex /= double(std::max<std::size_t>(vertexValue.size(), 1));
+        const double cellFloor = 0.25 * meanVertex;
+        std::vector<GatherPoint> gathered;
+        std::vector<std::uint64_t> gatheredKeys;
+        std::vector<std::uint32_t> gatheredAt;
         for (std::size_t t = 0; t < nt; ++t) {
             const auto& tri = mesh.triangles[t];
             trianglePatch[t] = mesh.vertexPatch[tri[0]];
@@ -342,9 +360,39 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
             iH[t] = (vertexValue[tri[0]].indirect + vertexValue[tri[1]].indirect +
                      vertexValue[tri[2]].indirect) /
                     3.0;
+            bool smooth = options.cellTolerance > 0.0;
+            if (smooth) {
+                const Color& rho = scene.material(scene.patches[trianglePatch[t]]).reflectance;
+                double lo = kInf, hi = -kInf, mean = 0.0;
+                for (int k = 0; k < 3; ++k) {
+                    const double l = luminance(rho * vertexValue[tri[k]].direct);
+                    lo = std::min(lo, l);
+                    hi = std::max(hi, l);
+                    mean += l / 3.0;
+                }
+                smooth = hi - lo <= options.cellTolerance * std::max(mean, cellFloor);
+            }
+            if (smooth) {
+                dH[t] = (vertexValue[tri[0]].direct + vertexValue[tri[1]].direct +
+                         vertexValue[tri[2]].direct) /
+                        3.0;
+            } else {
+                gathered.push_back(points[t]);
+                gatheredKeys.push_back(keys[t]);
+                gatheredAt.push_back(std::uint32_t(t));
+            }
         }
-        const std::vector<std::uint8_t> none(nt, 0);
-        gatherAll(points, keys, none, dH, iH, "final gather (display triangles)");
+        cellsGathered = std::int64_t(gathered.size());
+        if (gathered.size() == nt) {
+            const std::vector<std::uint8_t> none(nt, 0);
+            gatherAll(points, keys, none, dH, iH, "final gather (display triangles)");
+        } else {
+            const std::size_t ng = gathered.size();
+            std::vector<Color> gdH(ng), giH(ng);
+            const std::vector<std::uint8_t> none(ng, 0);
+            gatherAll(gathered, gatheredKeys, none, gdH, giH, "final gather (display triangles)");
+            for (std::size_t k = 0; k < ng; ++k) dH[gatheredAt[k]] = gdH[k];
+        }
         for (std::size_t t = 0; t < nt; ++t) value[t] = radiosity(trianglePatch[t], dH[t] + iH[t]);
     }
     const double gatherSeconds = secondsSince(tGather);
@@ -394,10 +442,13 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                                            {"vertices_before", refined.verticesBefore},
                                            {"vertices", nv},
                                            {"triangles", nt}};
-    stats["final_gather"] = {{"points", std::int64_t(nv + nt) + refined.midpointsTested -
+    stats["final_gather"] = {{"points", std::int64_t(nv) + cellsGathered + refined.midpointsTested -
                                             (refined.vertices - refined.verticesBefore)},
                              {"indirect_points", indirectGathered},
                              {"indirect_interpolated", indirectInterpolated},
+                             {"cells_gathered", cellsGathered},
+                             {"cells_interpolated", std::int64_t(nt) - cellsGathered},
+                             {"cell_tolerance", options.cellTolerance},
                              {"emitters", direct.emitterCount()},
                              {"rays_per_point", options.gatherRays},
                              {"rays", directCounts.rays + indirectRayCount},

@@ -17,12 +17,13 @@
 
 namespace hrad::dm {
 
-/// The value shown at a display vertex: its radiosity, and the part of it
-/// that the caller may interpolate instead of gathering (its reflected
-/// indirect irradiance), carried along for the caller.
+/// The value shown at a display vertex: its radiosity, and the parts of it
+/// that the caller may interpolate instead of gathering (its indirect and
+/// its direct irradiance), carried along for the caller.
 struct DisplayValue {
     Color radiosity{0.0};
     Color indirect{0.0};
+    Color direct{0.0};
 };
 
 /// A point where a value is asked: the midpoint of the edge (a, b) of the

@@ -108,6 +108,15 @@ struct HierarchicalDMOptions {
     /// The display mesh's vertices stop growing at this many per hierarchy
     /// leaf. Default 4.
     double verticesPerLeaf = 4.0;
+    /// A display triangle's direct light is the mean of its vertices' where
+    /// their reflected direct light agrees within this fraction (of the
+    /// larger of their mean and a quarter of the mesh's mean vertex
+    /// luminance), and is gathered at its centroid elsewhere. 0 = gathered
+    /// at every centroid. Default 0.05: the Cornell box's and the furnished
+    /// room's cells keep their error against the path references (1.511%
+    /// -> 1.514%, 3.089% -> 3.094%) with 64% and 67% of their centroids
+    /// not gathered.
+    double cellTolerance = 0.05;
 
     /// The options of the discontinuity meshing and the final gather, each
     /// declared once (core/option_fields.h); those of `hierarchy` are
@@ -189,6 +198,13 @@ void HierarchicalDMOptions::fields(V&& v) {
                    .doc = "Bisect display-mesh edges whose gathered midpoint differs from the "
                           "mean of their ends by more than this fraction of the local radiosity "
                           "(at least a quarter of the mean); 0 = off"}));
+    v(cellTolerance,
+      nonNegative({.name = "dm-cell-tolerance",
+                   .group = dm,
+                   .doc = "A display triangle's direct light is the mean of its vertices' where "
+                          "their reflected direct light agrees within this fraction (of their "
+                          "mean, at least a quarter of the mesh's mean), else gathered at its "
+                          "centroid; 0 = gathered at every centroid"}));
     v(verticesPerLeaf,
       nonNegative({.name = "dm-vertices-per-leaf",
                    .group = dm,
