@@ -90,7 +90,7 @@ struct GatherFoldOptions {
     /// gather is then the unfolded one, bit for bit.
     double tolerance = 1e-3;
     /// Degree per axis of the Chebyshev interpolant ((degree + 1)^2 nodes).
-    int degree = 4;
+    int degree = 7;
     /// Elements with fewer leaves below them have no field: a field costs
     /// (degree + 1)^2 evaluations per link, paid back only where many
     /// display points lie below it.

@@ -96,8 +96,13 @@ struct HierarchicalDMOptions {
     /// factor there. 0 = off (the gather of every link at every vertex).
     /// Default 1e-3.
     double indirectFoldTolerance = 1e-3;
-    /// Degree per axis of those fields. Default 4.
-    int indirectFoldDegree = 4;
+    /// Degree per axis of those fields. Default 7: the bound holds over
+    /// elements whose half-width is up to a third of their distance from
+    /// the source (degree 4: a seventh), so links fold higher and at fewer
+    /// fields;
+    /// on office3 the links read from fields rise from 30% to 40% (by
+    /// leaves below their receivers), and the fields' cost falls.
+    int indirectFoldDegree = 7;
     /// Refine the display mesh by the gathered values (adaptive_display.h):
     /// bisect edges whose midpoint differs from their ends' mean by more than
     /// this fraction of the local radiosity (or of a quarter of the mean);
