@@ -96,8 +96,13 @@ struct HierarchicalDMOptions {
     /// factor there. 0 = off (the gather of every link at every vertex).
     /// Default 1e-3.
     double indirectFoldTolerance = 1e-3;
-    /// Degree per axis of those fields. Default 4.
-    int indirectFoldDegree = 4;
+    /// Degree per axis of those fields. Default 7: the bound holds over
+    /// elements whose half-width is up to a third of their distance from
+    /// the source (degree 4: a seventh), so links fold higher and at fewer
+    /// fields;
+    /// on office3 the links read from fields rise from 30% to 40% (by
+    /// leaves below their receivers), and the fields' cost falls.
+    int indirectFoldDegree = 7;
     /// Refine the display mesh by the gathered values (adaptive_display.h):
     /// bisect edges whose midpoint differs from their ends' mean by more than
     /// this fraction of the local radiosity (or of a quarter of the mean);
@@ -124,6 +129,15 @@ struct HierarchicalDMOptions {
     /// the oracle's precision does not help: it splits the light, not the
     /// strip. Default on.
     bool leafSourceGather = true;
+    /// A display triangle's direct light is the mean of its vertices' where
+    /// their reflected direct light agrees within this fraction (of the
+    /// larger of their mean and a quarter of the mesh's mean vertex
+    /// luminance), and is gathered at its centroid elsewhere. 0 = gathered
+    /// at every centroid. Default 0.05: the Cornell box's and the furnished
+    /// room's cells keep their error against the path references (1.511%
+    /// -> 1.514%, 3.089% -> 3.094%) with 64% and 67% of their centroids
+    /// not gathered.
+    double cellTolerance = 0.05;
 
     /// The options of the discontinuity meshing and the final gather, each
     /// declared once (core/option_fields.h); those of `hierarchy` are
@@ -205,6 +219,13 @@ void HierarchicalDMOptions::fields(V&& v) {
                    .doc = "Bisect display-mesh edges whose gathered midpoint differs from the "
                           "mean of their ends by more than this fraction of the local radiosity "
                           "(at least a quarter of the mean); 0 = off"}));
+    v(cellTolerance,
+      nonNegative({.name = "dm-cell-tolerance",
+                   .group = dm,
+                   .doc = "A display triangle's direct light is the mean of its vertices' where "
+                          "their reflected direct light agrees within this fraction (of their "
+                          "mean, at least a quarter of the mesh's mean), else gathered at its "
+                          "centroid; 0 = gathered at every centroid"}));
     v(verticesPerLeaf,
       nonNegative({.name = "dm-vertices-per-leaf",
                    .group = dm,
