@@ -299,6 +299,24 @@ TEST(CornellAccuracy, HierarchicalWithALinearBasisIsUnbiased) {
     EXPECT_NEAR(bias, 0.0, 0.002);
 }
 
+namespace {
+
+/// Issue 12's targets for a basis of degree 2 or 3: vertex error under 1%
+/// against the path reference, mean signed error within 0.2%.
+void expectUnderOnePercentAndUnbiased(const Scene& scene, const MeshSolution& m,
+                                      const char* method, ElementBasis basis) {
+    const auto [lc, lv] = pathReferenceErrors(scene, m);
+    const double bias = pathReferenceBias(scene, m);
+    std::printf(
+        "[ cornell ] %s, basis of degree %d: cells %.4f, vertices %.4f, mean signed error "
+        "%.4f\n",
+        method, int(basis), lc, lv, bias);
+    EXPECT_LT(lv, 0.01) << method << " " << int(basis);
+    EXPECT_NEAR(bias, 0.0, 0.002) << method << " " << int(basis);
+}
+
+}  // namespace
+
 TEST(CornellAccuracy, HierarchicalWithHigherOrderBasesIsUnderOnePercentAndUnbiased) {
     // Issue 12's 1% for the cubic basis of --method hierarchical at its
     // defaults, and the quadratic one beside it; both without a global bias
@@ -311,15 +329,8 @@ TEST(CornellAccuracy, HierarchicalWithHigherOrderBasesIsUnderOnePercentAndUnbias
     for (const ElementBasis basis : {ElementBasis::Quadratic, ElementBasis::Cubic}) {
         HierarchicalOptions o;
         o.basis = basis;
-        const MeshSolution m = solveHierarchical(scene, vis, o);
-        const auto [lc, lv] = pathReferenceErrors(scene, m);
-        const double bias = pathReferenceBias(scene, m);
-        std::printf(
-            "[ cornell ] hierarchical, basis of degree %d: cells %.4f, vertices %.4f, mean "
-            "signed error %.4f\n",
-            int(basis), lc, lv, bias);
-        EXPECT_LT(lv, 0.01);
-        EXPECT_NEAR(bias, 0.0, 0.002);
+        expectUnderOnePercentAndUnbiased(scene, solveHierarchical(scene, vis, o), "hierarchical",
+                                         basis);
     }
 }
 
@@ -333,15 +344,8 @@ TEST(CornellAccuracy, DiscontinuityMeshWithHigherOrderBasesIsUnbiased) {
     for (const ElementBasis basis : {ElementBasis::Quadratic, ElementBasis::Cubic}) {
         HierarchicalDMOptions o;
         o.hierarchy.basis = basis;
-        const HierarchicalDMResult r = solveHierarchicalDM(scene, vis, o);
-        const auto [lc, lv] = pathReferenceErrors(scene, r.display);
-        const double bias = pathReferenceBias(scene, r.display);
-        std::printf(
-            "[ cornell ] hierarchical-dm, basis of degree %d: cells %.4f, vertices %.4f, mean "
-            "signed error %.4f\n",
-            int(basis), lc, lv, bias);
-        EXPECT_LT(lv, 0.01);
-        EXPECT_NEAR(bias, 0.0, 0.002);
+        expectUnderOnePercentAndUnbiased(scene, solveHierarchicalDM(scene, vis, o).display,
+                                         "hierarchical-dm", basis);
     }
 }
 
