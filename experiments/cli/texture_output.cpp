@@ -84,13 +84,10 @@ TextureOutput::TextureOutput(const Scene& scene, const MeshSolution& shown,
     : scene_(scene), options_(options) {
     checkTextureAtlasOptions(options.atlas);
     const PatchFieldFn radiance = solutionRadiance(scene, field, smooth);
-    // --texture-source basis: the textures sample the leaves' polynomials.
+    // --texture-source basis: the textures sample the leaves' polynomials
+    // (`hrad solve` refuses it before the solve where nothing is textured).
     PatchFieldFn textured;
     if (options.textureSource == "basis") {
-        if (options.display != "texture" && options.display != "auto" && !options.textures)
-            throw Error(fmt::format("--texture-source sets what the radiosity textures sample; "
-                                    "--display {} without --textures has none",
-                                    options.display));
         if (higherOrder.empty() || !higherOrder.front() || higherOrder.front()->cellCount() == 0)
             throw Error("--texture-source basis: the solution has no basis field (a non-constant "
                         "--basis of --method hierarchical or hierarchical-dm)");
