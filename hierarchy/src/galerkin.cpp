@@ -17,7 +17,8 @@
 //     LinkSet::formFactor;
 //   - of a pair, the smaller element is the receiver integrated, and the
 //     larger's block is A_small / A_large times its transpose
-//     (integratesOnQ).
+//     (integratesOnQ); a near pair integrates both blocks, each on its
+//     receiver's rule (isNear).
 // The coefficient oracle's errors (couplingErrors) compare the irradiance
 // such a block delivers with the same integral at a finer receiver rule.
 // Clusters couple by F alone.
@@ -282,12 +283,12 @@ std::uint64_t pairKey(const Interaction& c) {
 }  // namespace
 
 void HierarchyState::CouplingCache::store(std::span<const Interaction> pairs,
-                                          std::vector<float>&& b) {
+                                          CouplingBlocks&& b) {
     if (!entries.empty())
-        for (const Interaction& c : pairs) reused += find(c, 1) ? 1 : 0;
+        for (const Interaction& c : pairs) reused += find(c).empty() ? 0 : 1;
     entries.clear();
     blocks = std::move(b);
-    if (blocks.empty()) return;
+    if (blocks.at.empty()) return;
     entries.reserve(pairs.size());
     for (std::size_t i = 0; i < pairs.size(); ++i)
         entries.push_back({pairKey(pairs[i]), pairs[i].vis, std::uint32_t(i)});
@@ -295,12 +296,12 @@ void HierarchyState::CouplingCache::store(std::span<const Interaction> pairs,
               [](const Entry& a, const Entry& b) { return a.key < b.key; });
 }
 
-const float* HierarchyState::CouplingCache::find(const Interaction& c, std::size_t size) const {
+std::span<const float> HierarchyState::CouplingCache::find(const Interaction& c) const {
     const std::uint64_t key = pairKey(c);
     const auto it = std::lower_bound(entries.begin(), entries.end(), key,
                                      [](const Entry& e, std::uint64_t k) { return e.key < k; });
-    if (it == entries.end() || it->key != key || it->vis != c.vis) return nullptr;
-    return blocks.data() + std::size_t(it->pair) * size;
+    if (it == entries.end() || it->key != key || it->vis != c.vis) return {};
+    return blocks.of(it->pair);
 }
 
 namespace {
@@ -340,6 +341,23 @@ PairOrientation orientation(const HierarchyState& st, int p, int q) {
 /// receiver it is divided by it.
 bool integratesOnQ(const HierarchyState& st, const Interaction& c) {
     return st.tree.area(c.q) < st.tree.area(c.p);
+}
+
+/// Whether {p, q} is near: its elements' centroids closer than four times
+/// the sum of their radii. A near pair's larger element is integrated on
+/// its own rule too, not given the transpose of the smaller's block. The transpose
+/// takes the larger's basis functions by their means over its (k+1) x (k+1)
+/// source cells, while the kernel of a near pair varies across a cell (at a
+/// crease, from the shared edge to the cell's far side, by the same ratio
+/// at every level of the hierarchy: the error does not shrink with
+/// refinement). On its own rule every receiver sees the point factors of
+/// all of its sources at the same points, so that their slopes cancel
+/// where the kernel sums to a constant (the closed furnace); the near
+/// pair's two blocks are then reciprocal to the rule's accuracy, not
+/// exactly (K_00, F, stays exact).
+bool isNear(const HierarchyState& st, const Interaction& c) {
+    const double d = glm::length(st.tree.centroid(c.p) - st.tree.centroid(c.q));
+    return d < 4.0 * (st.nodeRadius(c.p) + st.nodeRadius(c.q));
 }
 
 void receiverPoints(const HierarchyState& st, int r, int k, int m, CoupleScratch& sc) {
@@ -437,11 +455,22 @@ thread_local CoupleScratch tErrorScratch;
 }  // namespace
 
 void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Interaction> pairs,
-                                std::vector<float>& out) {
+                                HierarchyState::CouplingBlocks& out) {
     const int k = int(st.opts.basis);
     const int n = basisSize(k);
     const std::size_t nn = std::size_t(n * n);
-    out.assign(pairs.size() * nn, 0.f);
+    // One block per pair, two for a near one (p's, then q's).
+    out.at.assign(pairs.size() + 1, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 4096), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const Interaction& c = pairs[i];
+            const bool coupled =
+                c.p != c.q && hasBasis(st, c.p) && hasBasis(st, c.q) && c.F > 0.f;
+            out.at[i + 1] = coupled && isNear(st, c) ? 2 * nn : nn;
+        }
+    });
+    for (std::size_t i = 0; i < pairs.size(); ++i) out.at[i + 1] += out.at[i];
+    out.data.assign(out.at.back(), 0.f);
     tbb::enumerable_thread_specific<CoupleScratch> scratch;
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, pairs.size(), 16),
@@ -452,19 +481,37 @@ void GalerkinBasis::couplePairs(const HierarchyState& st, std::span<const Intera
                 const Interaction& c = pairs[i];
                 const int p = c.p, q = c.q;
                 if (p == q || !hasBasis(st, p) || !hasBasis(st, q) || !(c.F > 0.f)) continue;
-                float* K = out.data() + i * nn;
-                if (const float* cached = st.couplingCache.find(c, nn)) {
-                    std::copy(cached, cached + nn, K);
+                float* K = out.data.data() + out.at[i];
+                const std::size_t size = out.at[i + 1] - out.at[i];
+                if (const std::span<const float> cached = st.couplingCache.find(c);
+                    cached.size() == size) {
+                    std::copy(cached.begin(), cached.end(), K);
                     K[0] = c.F;
+                    if (size == 2 * nn)
+                        K[nn] = float(double(c.F) * st.tree.area(p) / st.tree.area(q));
                     continue;
                 }
                 const PairOrientation o = orientation(st, p, q);
+                const bool partial = c.vis == std::uint8_t(LinkVisibility::Partial);
+                if (size == 2 * nn) {
+                    // Near: each side on its own rule.
+                    receiverPoints(st, p, k, k + 2, sc);
+                    sourceIntegrals(st, p, q, o.np, o.nq, o.flipQ, partial, k, k + 1, sc);
+                    blockFromPoints(sc, n, Kd);
+                    for (std::size_t a = 0; a < nn; ++a) K[a] = float(Kd[a]);
+                    K[0] = c.F;
+                    receiverPoints(st, q, k, k + 2, sc);
+                    sourceIntegrals(st, q, p, o.nq, o.np, o.flipP, partial, k, k + 1, sc);
+                    blockFromPoints(sc, n, Kd);
+                    for (std::size_t a = 0; a < nn; ++a) K[nn + a] = float(Kd[a]);
+                    K[nn] = float(double(c.F) * st.tree.area(p) / st.tree.area(q));
+                    continue;
+                }
                 const bool onQ = integratesOnQ(st, c);
                 const int r = onQ ? q : p, s = onQ ? p : q;
                 receiverPoints(st, r, k, k + 2, sc);
                 sourceIntegrals(st, r, s, onQ ? o.nq : o.np, onQ ? o.np : o.nq,
-                                onQ ? o.flipP : o.flipQ,
-                                c.vis == std::uint8_t(LinkVisibility::Partial), k, k + 1, sc);
+                                onQ ? o.flipP : o.flipQ, partial, k, k + 1, sc);
                 blockFromPoints(sc, n, Kd);
                 if (onQ) {
                     // p receives A_q / A_p times the transpose of q's block.
@@ -495,8 +542,11 @@ void couplingErrorsOnP(const HierarchyState& st, const Interaction& c, float* ou
     const double apq = st.tree.area(p) / st.tree.area(q);
     // The residual of the block K(r) (n x n, as the link delivers it to r) at
     // the receiver points [first, end) of sc: E_j, the RMS of
-    // g_j - sum_i K(r)_ij phi_i with the rule's weights `w`.
-    double K[kMaxBasisSize * kMaxBasisSize];
+    // g_j - sum_i K(r)_ij phi_i with the rule's weights `w`. Towards p, K(p)
+    // is K; towards q, apq times K's transpose, or a near pair's own block
+    // of q, Kq.
+    double K[kMaxBasisSize * kMaxBasisSize], Kq[kMaxBasisSize * kMaxBasisSize];
+    const bool near = isNear(st, c);
     // With corners (coefficientCornerWeight > 0), the `corners` points after
     // the rule's, with the basis in sc.cornerPhi, add their mean square.
     const double cornerWeight = st.opts.coefficientCornerWeight;
@@ -506,7 +556,10 @@ void couplingErrorsOnP(const HierarchyState& st, const Interaction& c, float* ou
         auto at = [&](std::size_t row, const double* ph, int j) {
             double h = 0.0;
             for (int i = 0; i < n; ++i)
-                h += (towardsP ? K[i * n + j] : apq * K[j * n + i]) * ph[i];
+                h += (towardsP ? K[i * n + j]
+                       : near  ? Kq[i * n + j]
+                               : apq * K[j * n + i]) *
+                     ph[i];
             return sc.g[row * n + j] - h;
         };
         for (int j = 0; j < n; ++j) {
@@ -561,13 +614,33 @@ void couplingErrorsOnP(const HierarchyState& st, const Interaction& c, float* ou
         residual(true, mLo, sc.rule.weights, sc.phi, cornersP, out);
         if (stop && stop(st, p, q, out)) return;
     }
-    // q receives A_p / A_q times the transpose; its residual at q's finer
+    // q receives A_p / A_q times the transpose, or if near its own block
+    // (couplePairs) from its link rule's points; its residual at q's finer
     // rule against p's cells.
     if (st.gathers(q)) {
+        std::size_t first = 0;
+        if (near) {
+            receiverPoints(st, q, k, k + 2, sc);
+            first = sc.rule.weights.size();
+            loW = sc.rule.weights;
+            loPhi = sc.phi;
+            sc.xLo = sc.x;
+        }
         receiverPoints(st, q, k, k + 3, sc);
+        if (near) sc.x.insert(sc.x.begin(), sc.xLo.begin(), sc.xLo.end());
         const std::size_t cornersQ = cornerWeight > 0.0 ? appendCorners(st, q, k, sc) : 0;
         sourceIntegrals(st, q, p, o.nq, o.np, o.flipP, partial, k, k + 1, sc);
-        residual(false, 0, sc.rule.weights, sc.phi, cornersQ, out + 2);
+        if (near) {
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    double v = 0.0;
+                    for (std::size_t a = 0; a < first; ++a)
+                        v += loW[a] * loPhi[a * n + i] * sc.g[a * n + j];
+                    Kq[i * n + j] = v;
+                }
+            Kq[0] = double(c.F) * apq;
+        }
+        residual(false, first, sc.rule.weights, sc.phi, cornersQ, out + 2);
     }
 }
 

@@ -559,7 +559,6 @@ std::vector<Interaction> HierarchyState::initialCandidatePairs() const {
 }
 
 void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
-    const std::size_t m = std::size_t(links.couplingSize);
     // Fixed chunks of pairs, each expanded into a link set of its own in
     // parallel and the sets joined in chunk order: the links of the serial
     // loop, in its order, for any thread count.
@@ -573,7 +572,7 @@ void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
     if (opts.oracle == Oracle::Coefficient) errors.resize(4 * accepted.size());
     withBasis(opts, [&](auto basis) {
         using Basis = decltype(basis);
-        std::vector<float> blocks;
+        CouplingBlocks blocks;
         Basis::couplePairs(*this, accepted, blocks);
         tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t k) {
             const std::size_t i0 = k * kChunk, i1 = std::min(accepted.size(), i0 + kChunk);
@@ -586,7 +585,7 @@ void HierarchyState::expandLinks(std::vector<Interaction>&& accepted) {
             for (std::size_t i = i0; i < i1; ++i) {
                 const Interaction& c = accepted[i];
                 const double apq = tree.area(c.p) / tree.area(c.q);
-                const float* b = blocks.empty() ? nullptr : blocks.data() + i * m;
+                const std::span<const float> b = blocks.of(i);
                 StoredInteraction& s = stored[i];
                 s.p = c.p;
                 s.q = c.q;

@@ -104,8 +104,13 @@ class GalerkinDisplay : public Textures {
 
 TEST_F(GalerkinDisplay, AutoPicksHigherOrderCellsWithinTheTolerance) {
     for (const char* t : {"1", "2"}) {
-        const Result r = solveBasis(std::string("q") + t,
-                                    std::string("--basis quadratic --display auto --threads ") + t);
+        // At this loose epsilon the basis's field and the vertex colours
+        // differ by 2-3% on the ceiling, so the tolerance is 3%.
+        const Result r =
+            solveBasis(std::string("q") + t,
+                       std::string("--basis quadratic --display auto --display-tolerance 0.03 "
+                                   "--threads ") +
+                           t);
         ASSERT_EQ(r.rc, 0) << r.err;
     }
     ASSERT_EQ(solveBasis("v", "--basis quadratic").rc, 0);

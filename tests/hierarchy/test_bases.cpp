@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -281,8 +282,10 @@ class BasisTest : public ::testing::TestWithParam<ElementBasis> {};
 
 TEST_P(BasisTest, FurnaceIsExactInTheMeanAndBalancesEnergy) {
     // B = E / (1 - rho) everywhere. Links carry power both ways through
-    // transposed blocks, so the discrete balance is exact and the mean
-    // radiosity is the exact one up to the links' form factors summing to one.
+    // reciprocal form factors (and transposed blocks, but for near pairs,
+    // whose blocks are reciprocal to their rules' accuracy), so the discrete
+    // balance holds and the mean radiosity is the exact one up to the links'
+    // form factors summing to one.
     const Color rho(0.5, 0.3, 0.8);
     const Scene scene = furnaceScene(1.0, rho, Color(1.0 / kPi));
     const Visibility vis(scene);
@@ -307,6 +310,48 @@ TEST_P(BasisTest, FurnaceIsExactInTheMeanAndBalancesEnergy) {
                 std::string(toString(GetParam())).c_str(), mean[0] / exact[0] - 1.0, worst);
     const nlohmann::json st = solver.stats();
     EXPECT_LT(st["energy_balance"]["relative_imbalance"].get<double>(), 1e-5);
+}
+
+TEST_P(BasisTest, FurnaceFieldIsUniformUpToItsCreases) {
+    // The basis's own field (mesh_ho.vtu's nodes) in the unit furnace at the
+    // default settings, B = 2 everywhere. A receiver's slopes cancel only if
+    // it sees all of its sources' point factors at the same points: when
+    // the larger element of an adjacent pair took the transpose of the
+    // smaller's block, its basis functions were read by their means over a
+    // few cells, across which a crease's kernel varies by the same ratio at
+    // every level, and the nodes on the cube's edges were 7-11% off however
+    // fine the refinement (galerkin.cpp, isNear). A linear basis still
+    // overshoots there: each level's links leave a bump of width one
+    // element at the crease, which a linear projection cannot follow (the
+    // README's Galerkin section); away from the edges it is uniform too.
+    const Scene scene = builtinScene("furnace");
+    const Visibility vis(scene);
+    HierarchicalOptions o;
+    o.basis = GetParam();
+    // The cubic basis at a looser epsilon, to keep the test short: the
+    // crease's error is the same at every level.
+    if (o.basis == ElementBasis::Cubic) o.boundsEpsilon = 1e-4;
+    HierarchicalSolver solver(scene, vis, o);
+    solver.run();
+    const LagrangeMesh m = solver.lagrangeMesh();
+    const DataArray* B = nullptr;
+    for (const DataArray& a : m.pointData)
+        if (a.name == "radiosity") B = &a;
+    ASSERT_TRUE(B);
+    double edge = 0.0, inside = 0.0;
+    for (std::size_t v = 0; v < m.points.size(); ++v) {
+        // Distance to the nearest edge of the cube: the second smallest
+        // distance to a face.
+        double d[3];
+        for (int a = 0; a < 3; ++a) d[a] = std::min(m.points[v][a], 1.0 - m.points[v][a]);
+        std::sort(d, d + 3);
+        const double dev = std::abs(B->values[3 * v] / 2.0 - 1.0);
+        (d[1] > 0.1 ? inside : edge) = std::max(d[1] > 0.1 ? inside : edge, dev);
+    }
+    std::printf("[ furnace %s ] basis field: worst node %.4f within 0.1 of an edge, %.4f beyond\n",
+                std::string(toString(GetParam())).c_str(), edge, inside);
+    EXPECT_LT(inside, 0.02);
+    if (GetParam() != ElementBasis::Linear) EXPECT_LT(edge, 0.03);
 }
 
 TEST_P(BasisTest, FurnishedRoomInitialLinksConvergeAndBalanceEnergy) {

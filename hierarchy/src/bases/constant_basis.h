@@ -22,8 +22,9 @@ struct ConstantBasis {
     static int coupling(const HierarchicalOptions&) { return 0; }
     static void couple(Interaction&, const LinkGeometry&) {}
     static void couplePairs(const HierarchyState&, std::span<const Interaction>,
-                            std::vector<float>&) {}
-    static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq, const float*) {
+                            HierarchyState::CouplingBlocks&) {}
+    static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq,
+                       std::span<const float>) {
         pushLink(L, c, towardsP, apq);
     }
 

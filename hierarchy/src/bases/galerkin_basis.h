@@ -8,9 +8,11 @@
 //     (HierarchyState::basisG, basisT).
 //   - Per link r <- s: the n x n coupling block K_ij = (1/A_r) int_r phi_i^r
 //     int_s k V phi_j^s dA dA, K_00 = F; each interaction's block is
-//     computed once per pass (couplePairs, galerkin.cpp) and the reverse link
-//     gets A_p/A_q times its transpose, so reciprocity, and with it the
-//     energy balance, holds exactly.
+//     computed once per pass (couplePairs, galerkin.cpp) on the smaller
+//     element's rule and the reverse link gets A_p/A_q times its transpose,
+//     so reciprocity holds exactly; a near pair (elements closer than twice
+//     their radii: adjacent, contacts) has both sides' blocks, each on the
+//     receiver's own rule (galerkin.cpp, isNear).
 //   - Gather: h_i = sum over links sum_j K_ij b_j. Push: the parent's
 //     irradiance coefficients through T plus the element's own (exact: the
 //     parent's polynomial restricted to the child). Pull: the children's
@@ -45,9 +47,10 @@ struct GalerkinBasis {
     static int size(const HierarchyState& st) { return st.coefSize + 1; }
 
     static void couple(Interaction&, const LinkGeometry&) {}
-    /// Every interaction's block K (p receiving from q), n x n each.
+    /// Every interaction's block K (p receiving from q), n x n each, and
+    /// after it, for a near pair, q's block (q receiving from p).
     static void couplePairs(const HierarchyState& st, std::span<const Interaction> pairs,
-                            std::vector<float>& out);
+                            HierarchyState::CouplingBlocks& out);
     /// The coefficient oracle's coupling errors of accepted interaction c
     /// (F and vis set): for p receiving (out[0], out[1]) and q receiving
     /// (out[2], out[3]; 0 for a side that does not gather), E_0 and
@@ -65,10 +68,15 @@ struct GalerkinBasis {
     using StopAfterP = bool (*)(const HierarchyState&, int r, int s, const float* e);
     static void couplingErrors(const HierarchyState& st, const Interaction& c, float* out,
                                StopAfterP stop = nullptr);
+    /// The link of `c` towards p (p's block, the first of `blocks`) or q
+    /// (q's own block where `blocks` holds two, else apq times the
+    /// transpose of p's).
     static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq,
-                       const float* k) {
-        if (towardsP || !k) {
-            pushLink(L, c, towardsP, apq, k);
+                       std::span<const float> blocks) {
+        const std::size_t nn = std::size_t(L.couplingSize);
+        const float* k = blocks.empty() ? nullptr : blocks.data();
+        if (towardsP || !k || blocks.size() == 2 * nn) {
+            pushLink(L, c, towardsP, apq, k && !towardsP ? k + nn : k);
             return;
         }
         const int n = int(std::lround(std::sqrt(double(L.couplingSize))));

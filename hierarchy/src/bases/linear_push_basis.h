@@ -44,8 +44,9 @@ struct LinearPushBasis {
     /// The directed link of `c` received by p (towardsP) or by q, with its
     /// coupling; apq = A_p / A_q.
     static void couplePairs(const HierarchyState&, std::span<const Interaction>,
-                            std::vector<float>&) {}
-    static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq, const float*) {
+                            HierarchyState::CouplingBlocks&) {}
+    static void expand(LinkSet& L, const Interaction& c, bool towardsP, double apq,
+                       std::span<const float>) {
         if (towardsP) {
             const float k[4] = {c.gPu, c.gPv, float(c.gQu / apq), float(c.gQv / apq)};
             pushLink(L, c, true, apq, k);

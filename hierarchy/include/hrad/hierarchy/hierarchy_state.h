@@ -108,6 +108,16 @@ struct HierarchyState {
     /// re-weigh them by the current solution (oracles/coefficient_oracle.h).
     std::vector<float> pairErrors;
     LinkSet links;
+    /// Coupling blocks of a list of interactions (bases/basis.h): pair i's
+    /// floats are data[at[i], at[i + 1]); empty for a basis without blocks.
+    struct CouplingBlocks {
+        std::vector<float> data;
+        std::vector<std::size_t> at;  ///< pairs + 1 offsets
+        std::span<const float> of(std::size_t i) const {
+            return at.empty() ? std::span<const float>()
+                              : std::span<const float>(data.data() + at[i], at[i + 1] - at[i]);
+        }
+    };
     /// The coupling blocks of the last expanded pairs, by (p, q) in key
     /// order: a Galerkin basis reuses those of the pairs that survive a
     /// refinement pass with the same visibility class (galerkin.cpp), as
@@ -116,14 +126,14 @@ struct HierarchyState {
         struct Entry {
             std::uint64_t key = 0;  ///< p << 32 | q
             std::uint8_t vis = 0;
-            std::uint32_t pair = 0;  ///< block index
+            std::uint32_t pair = 0;  ///< index in `blocks`
         };
         std::vector<Entry> entries;
-        std::vector<float> blocks;
+        CouplingBlocks blocks;
         std::size_t reused = 0;  ///< blocks taken from the cache, all passes
-        void store(std::span<const Interaction> pairs, std::vector<float>&& b);
-        /// The block of (p, q, vis), or nullptr.
-        const float* find(const Interaction& c, std::size_t size) const;
+        void store(std::span<const Interaction> pairs, CouplingBlocks&& b);
+        /// The blocks of (p, q, vis), or an empty span.
+        std::span<const float> find(const Interaction& c) const;
     } couplingCache;
     bool linked = false;        ///< initial links exist
     /// HierarchicalOptions::contactSplit done (or not asked): splits made
