@@ -117,28 +117,39 @@ struct BoundsSweep {
     /// The knapsack's fill of `budget` for channel c, the cluster item
     /// (capacity clusterK at brightness clusterBright) among the links.
     double spend(int c, double budget, double clusterK, double clusterBright) {
-        const std::size_t d = path.size();
-        pos.resize(d);
-        end.resize(d);
+        // The lists of the path's elements that have slack links, in path
+        // order (ties go to the first, as over the whole path).
+        pos.clear();
+        end.clear();
+        for (const int e : path) {
+            if (slackOffset[std::size_t(e) + 1] == slackOffset[std::size_t(e)]) continue;
+            sortSlack(e, c);
+            pos.push_back(slackOffset[std::size_t(e)]);
+            end.push_back(slackOffset[std::size_t(e) + 1]);
+        }
+        const std::size_t d = pos.size();
         head.resize(d);
-        for (std::size_t i = 0; i < d; ++i) sortSlack(path[i], c);
         const double* hi = sortedHi[c].data();
         const double* slack = sortedExtra[c].data();
         auto brightness = [&](std::size_t i) { return pos[i] == end[i] ? -kInf : hi[pos[i]]; };
-        for (std::size_t i = 0; i < d; ++i) {
-            pos[i] = slackOffset[path[i]];
-            end[i] = slackOffset[path[i] + 1];
-            head[i] = brightness(i);
-        }
+        for (std::size_t i = 0; i < d; ++i) head[i] = brightness(i);
         double h = 0.0;
         int steps = 0;
         while (budget > 0.0) {
+            // The brightest item (the cluster item first, then the first
+            // list, on ties), the brightest of the items before it and of
+            // the lists after it.
             int best = -1;
             double bb = clusterK > 0.0 ? clusterBright : -kInf;
+            double before = bb, after = -kInf;
             for (std::size_t i = 0; i < d; ++i) {
                 if (head[i] > bb) {
+                    before = bb;
+                    after = -kInf;
                     bb = head[i];
                     best = int(i);
+                } else if (best >= 0) {
+                    after = std::max(after, head[i]);
                 }
             }
             if (best < 0 && !(clusterK > 0.0)) break;
@@ -155,11 +166,22 @@ struct BoundsSweep {
                 clusterK = 0.0;
                 continue;
             }
-            const double extra = slack[pos[best]++];
-            head[std::size_t(best)] = brightness(std::size_t(best));
-            const double take = std::min(budget, extra);
-            h += take * bb;
-            budget -= take;
+            // Take from list `best` while its next link stays the brightest
+            // item (the others are unchanged), without a new scan.
+            for (;;) {
+                const double extra = slack[pos[best]++];
+                head[std::size_t(best)] = brightness(std::size_t(best));
+                const double take = std::min(budget, extra);
+                h += take * bb;
+                budget -= take;
+                const double next = head[std::size_t(best)];
+                if (!(budget > 0.0) || !(next > before && next >= after)) break;
+                bb = next;
+                if (++steps > kMaxSteps) {
+                    h += budget * bb;
+                    return h;
+                }
+            }
         }
         return h;
     }
