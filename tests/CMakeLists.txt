@@ -18,6 +18,11 @@ function(hrad_module_tests module)
   endif()
   add_executable(test_${module} ${sources})
   target_link_libraries(test_${module} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main hrad_warnings)
+  # The test programs' own code (test bodies, gtest's and JSON's templates)
+  # compiles at -O1 in the optimised builds: -O3 took 16-103% more CPU a
+  # file (56% more over the four measured), and the tests spend their
+  # time in the libraries, which keep the build type's flags.
+  target_compile_options(test_${module} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
   target_compile_definitions(test_${module} PRIVATE
     HRAD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     HRAD_SCENES="${PROJECT_SOURCE_DIR}/experiments/scenes"
