@@ -9,6 +9,14 @@ include(GoogleTest)
 set(HRAD_SANITIZE_MODULES core solvers hierarchy discontinuity)
 set(HRAD_SANITIZE_SKIP "*Cornell*:*FurnishedRoom*:*Hierarchical*:*Furnace*:*LinkScaling*:*Stress*:*AtEqualLinks*:*TrivialBound*:*CoefficientOracle.Converges*:*CoefficientOracle.Identical*:*CoefficientOracle.EstimateTracks*")
 
+# Tests of a module that share a costly fixture of their process run as one
+# CTest test (gtest's output names any that fail): the four Cornell accuracy
+# checks against the fine uniform reference (tests/methods/
+# test_cornell_accuracy.cpp) compute that reference (about 3,000 elements,
+# 20 s of CPU) once instead of once each.
+set(HRAD_ONE_PROCESS_NAME_methods CornellAccuracy.AgainstTheUniformReference)
+set(HRAD_ONE_PROCESS_methods "CornellAccuracy.ConvergesAsEpsilonFalls:CornellAccuracy.DefaultsAreUnderTwoPercent:CornellAccuracy.BoundsHoldTheReference:CornellAccuracy.ConservativeBoundsHoldTheReferences")
+
 # One test executable per module; every test file in the module's folder is
 # part of it. Test data lives in tests/data and is found through HRAD_TEST_DATA.
 function(hrad_module_tests module)
@@ -32,6 +40,12 @@ function(hrad_module_tests module)
       PROPERTIES LABELS sanitize DISCOVERY_TIMEOUT 60)
     gtest_discover_tests(test_${module} TEST_FILTER "${HRAD_SANITIZE_SKIP}"
       PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  elseif(DEFINED HRAD_ONE_PROCESS_${module})
+    gtest_discover_tests(test_${module} TEST_FILTER "-${HRAD_ONE_PROCESS_${module}}"
+      PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+    add_test(NAME ${HRAD_ONE_PROCESS_NAME_${module}}
+      COMMAND test_${module} --gtest_filter=${HRAD_ONE_PROCESS_${module}})
+    set_tests_properties(${HRAD_ONE_PROCESS_NAME_${module}} PROPERTIES LABELS unit COST 100)
   else()
     gtest_discover_tests(test_${module} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()
