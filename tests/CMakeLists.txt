@@ -2,12 +2,29 @@ find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
 # The debug-asan preset runs the tests labelled "sanitize": every test of
-# these modules except those matching HRAD_SANITIZE_SKIP (a gtest filter),
-# which take minutes in a Debug build under AddressSanitizer; all others are
-# labelled "unit". (One label per test: gtest_discover_tests of CMake 3.25
+# these modules except those matching HRAD_SANITIZE_SKIP (gtest patterns),
+# which take minutes in a Debug build under AddressSanitizer and whose code
+# smaller sanitize tests also run; all others are labelled "unit" and run in
+# the release preset. (One label per test: gtest_discover_tests of CMake 3.25
 # splits a list of labels into separate properties.)
 set(HRAD_SANITIZE_MODULES core solvers hierarchy discontinuity)
-set(HRAD_SANITIZE_SKIP "*Cornell*:*FurnishedRoom*:*Hierarchical*:*Furnace*:*LinkScaling*:*Stress*:*AtEqualLinks*:*TrivialBound*:*CoefficientOracle.Converges*:*CoefficientOracle.Identical*:*CoefficientOracle.EstimateTracks*")
+set(HRAD_SANITIZE_SKIP
+  "*Cornell*" "*FurnishedRoom*" "*Hierarchical*" "*Furnace*" "*LinkScaling*" "*Stress*"
+  "*AtEqualLinks*" "*TrivialBound*" "*CoefficientOracle.Converges*"
+  "*CoefficientOracle.Identical*" "*CoefficientOracle.EstimateTracks*"
+  # Against path tracing (8192 paths a point); the same contact-split solve
+  # is ContactSplit.TheFloorUnderTheBoxIsHiddenAndEnergyBalances, the path
+  # tracer PathReference.DirectLightMatchesLambert and its neighbours.
+  "ContactSplit.*MatchPathTracing" "ContactSplit.TheDefaultsHaveNoGlobalBias"
+  # 4000 trials against a 4-million-sample Monte Carlo factor; both
+  # estimators run in VisibleFractionByDifference.ClampsAndFallsBackToTheRatio
+  # and KernelWeightedVisibleFraction.GivesTheOccludedFormFactor.
+  "VisibleFractionByDifference.IsUnbiased*"
+  # Builds over offices of up to 10^5 polygons to fit n log n; the same
+  # build runs in ClusterBvh.EveryPatchInOneLeafAndBoxesNest and in every
+  # clustered solve (Clustering.*) over smaller rooms.
+  "ClusterBvh.BuildWorkGrowsAsNLogN")
+list(JOIN HRAD_SANITIZE_SKIP ":" HRAD_SANITIZE_SKIP)
 
 # Tests of a module that share a costly fixture of their process run as one
 # CTest test (gtest's output names any that fail): the four Cornell accuracy
