@@ -23,7 +23,11 @@ set(HRAD_SANITIZE_SKIP
   # Builds over offices of up to 10^5 polygons to fit n log n; the same
   # build runs in ClusterBvh.EveryPatchInOneLeafAndBoxesNest and in every
   # clustered solve (Clustering.*) over smaller rooms.
-  "ClusterBvh.BuildWorkGrowsAsNLogN")
+  "ClusterBvh.BuildWorkGrowsAsNLogN"
+  # Cornell solves at four epsilons, clustered and not, for the difference to
+  # shrink; clustered solves run in Clustering.BitIdenticalAcrossThreads,
+  # Clustering.SolvesWhatTheInitialLinkLimitRefuses and their neighbours.
+  "Clustering.ConvergesToTheUnclusteredSolution")
 list(JOIN HRAD_SANITIZE_SKIP ":" HRAD_SANITIZE_SKIP)
 
 # Tests of a module that share a costly fixture of their process run as one
