@@ -197,11 +197,14 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     std::uint64_t indirectRayCount = 0;
     GatherCounts indirectCounts;
     std::int64_t indirectGathered = 0, indirectInterpolated = 0;
-    // Gathers at `pts` (keys[i] seeds point i): direct light always, the
-    // indirect part where gatherIndirect[i] (else it is left as given).
-    auto gatherAll = [&](std::span<const GatherPoint> pts, std::span<const std::uint64_t> keys,
-                         std::span<const std::uint8_t> gatherIndirect, std::vector<Color>& directH,
-                         std::vector<Color>& indirectH, std::string phase) {
+    // Gathers at `pts` (keys[i] seeds point i): direct light always (by
+    // `direct`), the indirect part where gatherIndirect[i] (else it is left
+    // as given).
+    auto gatherWith = [&](const DirectGather& direct, std::span<const GatherPoint> pts,
+                          std::span<const std::uint64_t> keys,
+                          std::span<const std::uint8_t> gatherIndirect,
+                          std::vector<Color>& directH, std::vector<Color>& indirectH,
+                          std::string phase) {
         std::vector<DirectGatherCounts> counts(pts.size());
         std::vector<GatherCounts> visits(pts.size());
         std::vector<std::uint64_t> rays(pts.size(), 0);
@@ -272,6 +275,12 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
             (gatherIndirect[i] ? indirectGathered : indirectInterpolated) += 1;
         }
     };
+    auto gatherAll = [&](std::span<const GatherPoint> pts, std::span<const std::uint64_t> keys,
+                         std::span<const std::uint8_t> gatherIndirect, std::vector<Color>& directH,
+                         std::vector<Color>& indirectH, std::string phase) {
+        gatherWith(direct, pts, keys, gatherIndirect, directH, indirectH,
+                   std::move(phase));
+    };
     // The sources' first moments (source_moments.h) may take a dark point's
     // irradiance a rounding below zero, which no light is.
     auto radiosity = [&](int patch, const Color& h) {
@@ -305,7 +314,12 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         }
         const std::vector<std::uint8_t> all(pts.size(), 1);
         std::vector<Color> dH(pts.size()), iH(pts.size());
-        gatherAll(pts, keys, all, dH, iH, "final gather (leaf sources)");
+        // More direct rays than at a display vertex (leafSourceRays): a
+        // leaf's noise goes to every point that gathers from it.
+        const DirectGather leafDirect(
+            scene, vis, tree, solver.links(),
+            options.leafSourceRays > 0 ? options.leafSourceRays : options.gatherRays);
+        gatherWith(leafDirect, pts, keys, all, dH, iH, "final gather (leaf sources)");
         for (std::size_t k = 0; k < pts.size(); ++k)
             values[which[k]] = radiosity(pts[k].patch, dH[k] + iH[k]);
         leafSourcePoints = std::int64_t(pts.size());

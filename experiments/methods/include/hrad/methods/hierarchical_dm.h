@@ -129,6 +129,15 @@ struct HierarchicalDMOptions {
     /// the oracle's precision does not help: it splits the light, not the
     /// strip. Default on.
     bool leafSourceGather = true;
+    /// Shadow rays per leaf centroid for the direct light of that gather
+    /// (DirectGather's budget; 0: gatherRays). The foot of a box side
+    /// gathers half its hemisphere from the one floor leaf in front of it,
+    /// so that leaf's shadow-ray noise reaches the foot nearly undamped: at
+    /// 64 rays the feet of room-boxes-2000 scatter by 8.4% rms against path
+    /// tracing, at 256 by 6.3%, and its vertex error falls from 3.31% to
+    /// 2.86% (rays 74 M -> 88 M). The leaves are a third as many as the
+    /// display points, so these rays are cheap. Default 256.
+    int leafSourceRays = 256;
     /// A display triangle's direct light is the mean of its vertices' where
     /// their reflected direct light agrees within this fraction (of the
     /// larger of their mean and a quarter of the mesh's mean vertex
@@ -237,6 +246,12 @@ void HierarchicalDMOptions::fields(V&& v) {
        .doc = "In a clustered hierarchy (which has no leaf final gather), gather at every leaf's "
               "centroid as at a display vertex and take those values as the sources' radiosity "
               "of the display gather instead of the solve's (false: the solve's)"});
+    v(leafSourceRays,
+      nonNegative({.name = "dm-leaf-source-rays",
+                   .group = dm,
+                   .doc = "Shadow rays per leaf centroid for direct light in the gather of "
+                          "--dm-leaf-source-gather, shared among its partly visible emitter "
+                          "links as by --gather-rays; 0 = --gather-rays"}));
     v(splitElements, {.name = "dm-split",
                       .group = dm,
                       .doc = "Split the element trees along the discontinuities (false: final "
