@@ -4,6 +4,7 @@
 
 #include "source_moments.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -419,6 +420,39 @@ FoldedGather::FoldedGather(const HierarchyState& st, bool reflectedOnly,
         }
     });
     for (const double b : relBound) maxRelativeBound_ = std::max(maxRelativeBound_, b);
+    // Per field, the links on its path that no field there folds
+    // (unfoldedAbove): marked by link over the path's fields, then read
+    // off the path in the gather's order. Each field's list is its own, so
+    // the lists are the same for any thread count.
+    {
+        std::vector<std::vector<std::uint32_t>> lists(elements_.size());
+        tbb::enumerable_thread_specific<std::vector<std::uint8_t>> marks;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, elements_.size(), 64),
+                          [&](const auto& r) {
+                              std::vector<std::uint8_t>& mark = marks.local();
+                              if (mark.empty()) mark.assign(L.size(), 0);
+                              for (std::size_t fi = r.begin(); fi != r.end(); ++fi) {
+                                  auto setMarks = [&](std::uint8_t v) {
+                                      for (int e = elements_[fi]; e >= 0; e = t.parent(e))
+                                          if (field_[e] >= 0)
+                                              for (const std::uint32_t l : links(e)) mark[l] = v;
+                                  };
+                                  setMarks(1);
+                                  std::vector<std::uint32_t>& out = lists[fi];
+                                  for (int e = elements_[fi]; e >= 0; e = t.parent(e)) {
+                                      if (e + 1 >= int(L.offset.size())) continue;
+                                      for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l)
+                                          if (!mark[l]) out.push_back(l);
+                                  }
+                                  setMarks(0);
+                              }
+                          });
+        unfoldedOffset_.assign(1, 0);
+        for (const std::vector<std::uint32_t>& list : lists) {
+            unfolded_.insert(unfolded_.end(), list.begin(), list.end());
+            unfoldedOffset_.push_back(unfolded_.size());
+        }
+    }
     seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -502,6 +536,7 @@ nlohmann::json FoldedGather::stats() const {
             {"links_folded", linksFolded_},
             {"links_folded_zero", zeroFolded_},
             {"links_kept_bright", keptBright_},
+            {"unfolded_path_links", unfolded_.size()},
             {"nodes_per_field", nodes1_ * nodes1_},
             {"max_relative_bound", maxRelativeBound_},
             {"seconds", seconds_}};

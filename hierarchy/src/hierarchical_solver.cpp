@@ -402,30 +402,46 @@ std::span<const double> HierarchicalSolver::exposedAreas() const {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Per link that a gather at a point of leaf `leaf` visits (the leaf's, then
-// each ancestor's, in gatherAt's order): 1 where it reads the link from a
-// field of `folded` on the leaf's path.
-std::vector<std::uint8_t> markFolded(const HierarchyState& st, const FoldedGather& folded,
-                                     int leaf) {
-    const ElementTree& t = st.tree;
-    const LinkSet& L = st.links;
-    std::vector<std::size_t> start(std::size_t(t.level(leaf)) + 1, 0);
-    std::size_t k = 0;
-    for (int e = leaf; e >= 0; e = t.parent(e)) {
-        if (e + 1 >= int(L.offset.size())) continue;
-        start[std::size_t(t.level(e))] = k;
-        k += L.offset[e + 1] - L.offset[e];
-    }
-    std::vector<std::uint8_t> mark(k, 0);
-    for (int e = leaf; e >= 0; e = t.parent(e)) {
-        if (!folded.hasField(e)) continue;
-        for (const std::uint32_t l : folded.links(e)) {
-            const int r = L.receiver[l];
-            mark[start[std::size_t(t.level(r))] + (l - L.offset[r])] = 1;
+// The links a gather at a point of leaf `leaf` evaluates itself, in
+// gatherAt's order (the leaf's, then each ancestor's, each in link order),
+// without those it reads from a field of `folded`: all the links of the
+// elements below the deepest element with a field on the leaf's path, then
+// that field's FoldedGather::unfoldedAbove.
+struct PathLinks {
+    std::vector<int> below;  ///< the elements below the field with links, leaf first
+    int field = -1;          ///< the deepest element with a field on the path, or -1
+    std::span<const std::uint32_t> above;
+    std::uint64_t total = 0;   ///< links of the path, folded ones included
+    std::uint64_t atLeaf = 0;  ///< of them, the leaf's
+    std::uint64_t evaluated = 0;
+
+    PathLinks(const HierarchyState& st, const FoldedGather* folded, int leaf) {
+        const ElementTree& t = st.tree;
+        const LinkSet& L = st.links;
+        for (int e = leaf; e >= 0; e = t.parent(e)) {
+            if (e + 1 >= int(L.offset.size())) continue;
+            const std::uint64_t n = L.offset[e + 1] - L.offset[e];
+            total += n;
+            if (e == leaf) atLeaf = n;
+            if (field >= 0) continue;
+            if (folded && folded->hasField(e)) {
+                field = e;
+                above = folded->unfoldedAbove(e);
+                evaluated += above.size();
+            } else if (n > 0) {
+                below.push_back(e);
+                evaluated += n;
+            }
         }
     }
-    return mark;
-}
+    /// f(l) for every link evaluated, in order.
+    template <class F>
+    void forEach(const LinkSet& L, F&& f) const {
+        for (const int e : below)
+            for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) f(l);
+        for (const std::uint32_t l : above) f(l);
+    }
+};
 
 // Link l's visible fraction: its F over the unoccluded factor it was taken
 // against, clamped to [0, 1]; -1 where that factor is 0 or l's receiver is a
@@ -518,9 +534,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
     // from x has a factor above descendFactor, and opening them all costs
     // hundreds of cluster visits per point.
     const int leaf = t.locate(patch, x);
-    // Which of the links x visits (in their order) it reads from a field.
-    const std::vector<std::uint8_t> foldedMark =
-        folded ? markFolded(st, *folded, leaf) : std::vector<std::uint8_t>{};
+    // The links x evaluates, without those it reads from a field.
+    const PathLinks path(st, folded, leaf);
     std::vector<int> opened;
     bool allOpen = true;
     if (maxOpenedClusters > 0 && t.clusterCount() > 0) {
@@ -534,13 +549,8 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
                 std::push_heap(heap.begin(), heap.end());
             }
         };
-        std::size_t k = 0;
-        for (int e = leaf; e >= 0; e = t.parent(e)) {
-            if (e + 1 >= int(L.offset.size())) continue;
-            // A folded source never reaches descendFactor (folded_gather.h).
-            for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++k)
-                if (foldedMark.empty() || !foldedMark[k]) offer(L.source[l]);
-        }
+        // A folded source never reaches descendFactor (folded_gather.h).
+        path.forEach(L, [&](std::uint32_t l) { offer(L.source[l]); });
         while (!heap.empty()) {
             std::pop_heap(heap.begin(), heap.end());
             const int s = heap.back().second;
@@ -593,26 +603,24 @@ Color HierarchicalSolver::gatherAt(int patch, Vec3 x, bool reflectedOnly, int sh
         if (maxComponent(b) <= 0.0) return;
         sources.push_back({s, l, full, cluster, F, w, b});
     };
-    std::size_t visited = 0;
     Color foldedH(0.0);
-    for (int e = leaf; e >= 0; e = t.parent(e)) {
-        if (e + 1 >= int(L.offset.size())) continue;
-        if (counts)
-            (e == leaf ? counts->linksAtLeaf : counts->linksAtAncestors) +=
-                L.offset[e + 1] - L.offset[e];
-        if (folded && folded->hasField(e)) {
-            foldedH += folded->at(e, x);
-            if (counts) counts->fieldsRead += 1;
-        }
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l, ++visited) {
-            if (!foldedMark.empty() && foldedMark[visited]) {
-                if (counts) counts->linksFolded += 1;
-                continue;
+    if (folded)
+        for (int e = leaf; e >= 0; e = t.parent(e))
+            if (folded->hasField(e)) {
+                foldedH += folded->at(e, x);
+                if (counts) counts->fieldsRead += 1;
             }
-            collect(collect, L.source[l], l, L.visibility[l] == std::uint8_t(LinkVisibility::Full),
-                    visited < linkFactors.size() ? linkFactors[visited] : kNaN);
-        }
+    if (counts) {
+        counts->linksAtLeaf += path.atLeaf;
+        counts->linksAtAncestors += path.total - path.atLeaf;
+        counts->linksFolded += path.total - path.evaluated;
     }
+    std::size_t visited = 0;
+    path.forEach(L, [&](std::uint32_t l) {
+        collect(collect, L.source[l], l, L.visibility[l] == std::uint8_t(LinkVisibility::Full),
+                visited < linkFactors.size() ? linkFactors[visited] : kNaN);
+        ++visited;
+    });
     HRAD_ASSERT(linkFactors.empty() || linkFactors.size() == visited,
                 "{} link factors for {} links", linkFactors.size(), visited);
     // Of the partly visible sources, clusters and the elements reached
@@ -748,80 +756,67 @@ std::vector<double> HierarchicalSolver::gatherFactors(int patch, std::span<const
     const ElementTree& t = st.tree;
     const LinkSet& L = st.links;
     const Vec3 n = st.scene.patches[patch].normal();
-    // Every (element, point) pair of the points' leaves and ancestors, with
-    // where the element's links start in the point's row.
+    // Every (links, point) pair of the points' paths (PathLinks): the
+    // links of an element below the deepest field (key e), or a field's
+    // unfolded ones above it (key size + field), with where they start in
+    // the point's row.
     struct Use {
-        int e;
+        std::int64_t key;
         std::uint32_t point;
         std::size_t at;
     };
     std::vector<Use> uses;
     row.assign(xs.size() + 1, 0);
-    // With folded links: which of each point's links it reads from a field,
-    // in the layout of the rows.
-    std::vector<std::uint8_t> marks;
     for (std::size_t i = 0; i < xs.size(); ++i) {
         std::size_t k = row[i];
-        const int leaf = t.locate(patch, xs[i]);
-        if (folded) {
-            const std::vector<std::uint8_t> m = markFolded(st, *folded, leaf);
-            marks.insert(marks.end(), m.begin(), m.end());
+        const PathLinks path(st, folded, t.locate(patch, xs[i]));
+        for (const int e : path.below) {
+            uses.push_back({e, std::uint32_t(i), k});
+            k += L.offset[e + 1] - L.offset[e];
         }
-        for (int e = leaf; e >= 0; e = t.parent(e)) {
-            if (e + 1 >= int(L.offset.size())) continue;
-            const std::size_t nl = L.offset[e + 1] - L.offset[e];
-            if (nl > 0) uses.push_back({e, std::uint32_t(i), k});
-            k += nl;
+        if (!path.above.empty()) {
+            uses.push_back({std::int64_t(t.size()) + path.field, std::uint32_t(i), k});
+            k += path.above.size();
         }
         row[i + 1] = k;
     }
     std::vector<double> F(row.back(), kNaN);
     std::sort(uses.begin(), uses.end(), [](const Use& a, const Use& b) {
-        return a.e != b.e ? a.e < b.e : a.point < b.point;
+        return a.key != b.key ? a.key < b.key : a.point < b.point;
     });
-    std::vector<Vec3> poly, pts, some;
+    std::vector<Vec3> poly, pts;
     std::vector<double> out;
-    std::vector<std::uint32_t> sel;
+    std::vector<std::uint32_t> own;
     const double far = st.opts.farFieldTolerance;
     for (std::size_t u = 0; u < uses.size();) {
         std::size_t v = u;
         pts.clear();
-        for (; v < uses.size() && uses[v].e == uses[u].e; ++v) pts.push_back(xs[uses[v].point]);
-        const int e = uses[u].e;
+        for (; v < uses.size() && uses[v].key == uses[u].key; ++v) pts.push_back(xs[uses[v].point]);
+        std::span<const std::uint32_t> links;
+        if (uses[u].key < std::int64_t(t.size())) {
+            const int e = int(uses[u].key);
+            own.clear();
+            for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) own.push_back(l);
+            links = own;
+        } else {
+            links = folded->unfoldedAbove(int(uses[u].key - std::int64_t(t.size())));
+        }
         out.resize(pts.size());
-        for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
-            const int s = L.source[l];
+        for (std::size_t j = 0; j < links.size(); ++j) {
+            const int s = L.source[links[j]];
             // Clusters and two-sided sources: gatherAt's own forms.
             if (t.kind(s) == ElementTree::Kind::Cluster || st.isTwoSided(s)) continue;
-            // The points that read the link from a field need no factor.
-            const std::vector<Vec3>* at = &pts;
-            sel.clear();
-            if (!marks.empty()) {
-                for (std::size_t j = 0; j < pts.size(); ++j)
-                    if (!marks[uses[u + j].at + (l - L.offset[e])]) sel.push_back(std::uint32_t(j));
-                if (sel.empty()) continue;
-                if (sel.size() < pts.size()) {
-                    some.clear();
-                    for (const std::uint32_t j : sel) some.push_back(pts[j]);
-                    at = &some;
-                } else {
-                    sel.clear();
-                }
-            }
             t.polygon(s, poly);
             // A small distant source: the far-field form where its bound is
             // within the tolerance (far_field.h), Lambert's formula elsewhere.
             const Vec3 sn = st.frame(s).n;
-            const std::size_t m = at->size();
-            if (farFieldMayApply(poly, at->data(), m, far))
+            const std::size_t m = pts.size();
+            if (farFieldMayApply(poly, pts.data(), m, far))
                 formFactorsWithFarField(LambertSource(poly, sn), FarFieldSource(poly, sn), far,
-                                        at->data(), m, n, out.data());
+                                        pts.data(), m, n, out.data());
             else
-                lambertFormFactors(LambertSource(poly, sn), at->data(), m, n, out.data());
-            for (std::size_t j = 0; j < m; ++j) {
-                const std::size_t jj = sel.empty() ? j : sel[j];
-                F[uses[u + jj].at + (l - L.offset[e])] = out[j];
-            }
+                lambertFormFactors(LambertSource(poly, sn), pts.data(), m, n, out.data());
+            for (std::size_t q = 0; q < m; ++q) F[uses[u + q].at + j] = out[q];
         }
         u = v;
     }

@@ -123,3 +123,104 @@ TEST(FoldedGather, ToleranceZeroFoldsNothingAndGathersTheSame) {
                 worst);
     EXPECT_LT(worst, 1e-3);
 }
+
+TEST(FoldedGather, EachFieldKeepsExactlyTheUnfoldedLinksOfItsPath) {
+    // unfoldedAbove(e): the links of e and its ancestors, in the gather's
+    // order, less every link that a field on that path folds; checked
+    // against the path walked link by link.
+    const Scene s = builtinScene("room-boxes-50");
+    const Visibility vis(s);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 1e-4;
+    HierarchicalSolver solver(s, vis, o);
+    solver.run();
+    const std::vector<double> fractions = solver.linkVisibleFractions();
+    GatherFoldOptions fo;
+    fo.minLeaves = 2;
+    fo.raySources = 32;
+    const std::unique_ptr<FoldedGather> fg =
+        solver.foldedGather(true, {}, fractions, 0.02, true, fo);
+    const ElementTree& t = solver.elements();
+    const LinkSet& L = solver.links();
+    ASSERT_GT(fg->elements().size(), 10u);
+    std::size_t kept = 0, folded = 0, nested = 0;
+    for (const int f : fg->elements()) {
+        std::vector<std::uint8_t> inField(L.size(), 0);
+        int fields = 0;
+        for (int e = f; e >= 0; e = t.parent(e))
+            if (fg->hasField(e)) {
+                ++fields;
+                for (const std::uint32_t l : fg->links(e)) {
+                    // A folded link is received on the path, in one field of it.
+                    EXPECT_EQ(inField[l], 0) << "link " << l << " in two fields of one path";
+                    inField[l] = 1;
+                }
+            }
+        nested += fields > 1;
+        std::vector<std::uint32_t> expect;
+        for (int e = f; e >= 0; e = t.parent(e)) {
+            if (e + 1 >= int(L.offset.size())) continue;
+            for (std::uint32_t l = L.offset[e]; l < L.offset[e + 1]; ++l) {
+                if (inField[l])
+                    ++folded;
+                else
+                    expect.push_back(l);
+            }
+        }
+        const std::span<const std::uint32_t> got = fg->unfoldedAbove(f);
+        ASSERT_EQ(got.size(), expect.size()) << "field at element " << f;
+        for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expect[i]) << f << " " << i;
+        kept += got.size();
+    }
+    std::printf("[ room-boxes-50 ] %zu fields (%zu below another): %zu links kept, %zu folded\n",
+                fg->elements().size(), nested, kept, folded);
+    EXPECT_GT(folded, 0u);
+    EXPECT_GT(nested, 0u);
+}
+
+TEST(FoldedGather, FactorRowsHoldOnlyTheLinksTheGatherEvaluates) {
+    // With fields, gatherFactors leaves out the folded links, and gatherAt
+    // given those rows is the gather that evaluates every factor itself,
+    // bit for bit.
+    const Scene s = builtinScene("room-boxes-50");
+    const Visibility vis(s);
+    HierarchicalOptions o;
+    o.boundsEpsilon = 1e-4;
+    HierarchicalSolver solver(s, vis, o);
+    solver.run();
+    const std::vector<double> fractions = solver.linkVisibleFractions();
+    GatherFoldOptions fo;
+    fo.minLeaves = 2;
+    fo.raySources = 32;
+    const std::unique_ptr<FoldedGather> fg =
+        solver.foldedGather(true, {}, fractions, 0.02, true, fo);
+    const int floor = 0;
+    const std::vector<Vec3>& v = s.patches[floor].vertices;
+    std::vector<Vec3> xs;
+    for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 12; ++j) {
+            const double a = (i + 0.5) / 12, b = (j + 0.5) / 12;
+            xs.push_back((1 - a) * (1 - b) * v[0] + a * (1 - b) * v[1] + a * b * v[2] +
+                         (1 - a) * b * v[3]);
+        }
+    std::vector<std::size_t> rowAll, rowFolded;
+    const std::vector<double> all = solver.gatherFactors(floor, xs, rowAll);
+    const std::vector<double> some = solver.gatherFactors(floor, xs, rowFolded, fg.get());
+    EXPECT_LT(some.size(), all.size());
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        const std::span<const double> F(some.data() + rowFolded[i],
+                                        rowFolded[i + 1] - rowFolded[i]);
+        std::uint64_t r0 = 0, r1 = 0;
+        GatherCounts c;
+        const Color h0 = solver.gatherAt(floor, xs[i], true, 4, i, r0, 0.02, {}, 1.0, 32,
+                                         fractions, {}, 0, nullptr, fg.get());
+        const Color h1 = solver.gatherAt(floor, xs[i], true, 4, i, r1, 0.02, {}, 1.0, 32,
+                                         fractions, F, 0, &c, fg.get());
+        EXPECT_EQ(h0.x, h1.x) << i;
+        EXPECT_EQ(h0.y, h1.y) << i;
+        EXPECT_EQ(h0.z, h1.z) << i;
+        EXPECT_EQ(r0, r1) << i;
+        // Every link of the path is either read from a field or in the row.
+        EXPECT_EQ(c.linksAtLeaf + c.linksAtAncestors, c.linksFolded + F.size()) << i;
+    }
+}

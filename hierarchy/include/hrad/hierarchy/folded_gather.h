@@ -143,10 +143,22 @@ class FoldedGather {
     Color exact(int e, Vec3 x) const;
     /// The bound on |at - exact| over e, per channel (see the file comment).
     Color bound(int e) const { return bound_[std::size_t(field_[e])]; }
+    /// The links of e (hasField) and of its ancestors that no field on that
+    /// path folds, in the order gatherAt visits them (e's own first, then
+    /// its parent's, each element's in link order). A point below e whose
+    /// deepest field is e's evaluates these, after the links of its leaf
+    /// and of the elements up to e, which no field folds; it need not look
+    /// at the folded ones at all.
+    std::span<const std::uint32_t> unfoldedAbove(int e) const {
+        const std::size_t f = std::size_t(field_[e]);
+        return {unfolded_.data() + unfoldedOffset_[f],
+                unfoldedOffset_[f + 1] - unfoldedOffset_[f]};
+    }
     /// The elements with a field.
     std::span<const int> elements() const { return elements_; }
     /// Fields, links that fold somewhere, (link, field) pairs folded,
-    /// nodes per field, the largest bound
+    /// the unfolded links kept per field (unfoldedAbove), nodes per field,
+    /// the largest bound
     /// relative to the field's own largest node value, and the seconds.
     nlohmann::json stats() const;
 
@@ -165,6 +177,8 @@ class FoldedGather {
     std::vector<std::size_t> fieldLinkOffset_;  ///< per field, CSR into fieldLinks_
     std::vector<std::uint32_t> fieldLinks_;
     std::vector<std::uint32_t> fieldSmooth_;  ///< per field: its links with a factor
+    std::vector<std::size_t> unfoldedOffset_;  ///< per field, CSR into unfolded_
+    std::vector<std::uint32_t> unfolded_;      ///< per field: unfoldedAbove
     std::vector<int> elements_;           ///< per field: its element
     std::vector<Vec2> lo_, hi_;           ///< per field: its rectangle
     std::vector<Color> coef_;             ///< per field: nodes1^2 Chebyshev coefficients

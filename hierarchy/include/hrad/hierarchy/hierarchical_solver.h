@@ -160,8 +160,9 @@ class HierarchicalSolver {
     /// the gather is the same, at a fraction of the cost. Where the source
     /// is small and distant, its far-field form (far_field.h) within
     /// HierarchicalOptions::farFieldTolerance stands in for Lambert's.
-    /// With `folded`, the links it folds at elements with a field are left
-    /// NaN (gatherAt does not read them).
+    /// With `folded` (gatherAt's), a row leaves out the links that gatherAt
+    /// reads from a field, as gatherAt's visit of the links does: neither
+    /// looks at them.
     std::vector<double> gatherFactors(int patch, std::span<const Vec3> xs,
                                       std::vector<std::size_t>& row,
                                       const FoldedGather* folded = nullptr) const;
