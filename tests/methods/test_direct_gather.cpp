@@ -161,6 +161,50 @@ TEST(DirectGather, ManyLightsDoNotMultiplyTheRays) {
     EXPECT_LT(rays[1], 3.0 * rays[0]);
 }
 
+TEST(DirectGather, ManyLightsDrawnByEstimatedSharesGatherAsLambertsShares) {
+    // 36 small lights (more than kExactShareEmitters), far from the floor:
+    // their shares are centroid estimates and Lambert's factor is evaluated
+    // only for the lights drawn. With 8 rays a point draws few of them; the
+    // mean over seeds is that of the gather whose shares are Lambert's
+    // factors (the estimate moves rays among the lights, not the mean).
+    const int k = 6;
+    ASSERT_GT(k * k, DirectGather::kExactShareEmitters);
+    const Solved s(lightsOverFloor(k, 0.15, true));
+    const DirectGather estimated(s.scene, s.vis, s.solver.elements(), s.solver.links(), 8);
+    const DirectGather exact(s.scene, s.vis, s.solver.elements(), s.solver.links(), 8, k * k);
+    const std::vector<Vec3> pts = {{0.3, 0.0, 0.1}, {-0.2, 0.0, 0.45}, {0.55, 0.0, -0.5},
+                                   {0.0, 0.0, 0.0}, {-0.7, 0.0, -0.1}};
+    DirectGatherCounts ce, cx;
+    const int n = 400;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        double sum[2] = {0, 0}, sum2[2] = {0, 0};
+        for (int seed = 0; seed < n; ++seed) {
+            const std::uint64_t key = hashSeed(i, std::uint64_t(seed));
+            const double h[2] = {estimated.at(0, pts[i], key, ce).x, exact.at(0, pts[i], key, cx).x};
+            for (int m = 0; m < 2; ++m) sum[m] += h[m], sum2[m] += h[m] * h[m];
+        }
+        double mean[2], var[2];
+        for (int m = 0; m < 2; ++m) {
+            mean[m] = sum[m] / n;
+            var[m] = std::max(sum2[m] / n - mean[m] * mean[m], 0.0) / n;
+        }
+        const double se = std::sqrt(var[0] + var[1]);
+        std::printf("[ gather ] (%.2f, %.2f): estimated shares %.6f, Lambert's %.6f, se %.6f\n",
+                    pts[i].x, pts[i].z, mean[0], mean[1], se);
+        EXPECT_GT(mean[1], 0.0) << i;
+        EXPECT_NEAR(mean[0], mean[1], 4.0 * se) << i;
+    }
+    // Every light is far: Lambert's factor only for the lights drawn, where
+    // the other gather evaluates it for every light met whole.
+    std::printf("[ gather ] %llu lights met whole, %llu drawn, %llu factors (Lambert's shares: %llu)\n",
+                (unsigned long long)(ce.sampledLinks + ce.skippedLinks),
+                (unsigned long long)ce.sampledLinks, (unsigned long long)ce.factors,
+                (unsigned long long)cx.factors);
+    EXPECT_EQ(ce.factors, ce.sampledLinks);
+    EXPECT_EQ(cx.factors, cx.sampledLinks + cx.skippedLinks);
+    EXPECT_LT(double(ce.sampledLinks), 0.75 * double(ce.sampledLinks + ce.skippedLinks));
+}
+
 TEST(DirectGather, AWallUnderAWideLightIsNotDarkenedByTheVisibleFraction) {
     // The side of a box amid boxes (issue 11): a wall (x = 0, facing +x,
     // 0.4 high) under a wide light (20 x 20 at height 3, facing down) with a

@@ -6,13 +6,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hrad::methods {
 using namespace hrad::hierarchy;
 
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
 DirectGather::DirectGather(const Scene& scene, const Visibility& vis, const ElementTree& tree,
-                           const LinkSet& links, int rays)
-    : scene_(scene), vis_(vis), tree_(tree), links_(links), rays_(rays) {
+                           const LinkSet& links, int rays, int exactShareEmitters)
+    : scene_(scene), vis_(vis), tree_(tree), links_(links), rays_(rays),
+      exactShareEmitters_(exactShareEmitters) {
     if (rays < 1) throw Error(fmt::format("direct gather: rays must be >= 1 (got {})", rays));
     const std::size_t n = scene.patches.size();
     exitance_.assign(n, Color(0.0));
@@ -22,7 +28,15 @@ DirectGather::DirectGather(const Scene& scene, const Visibility& vis, const Elem
         if (!m.isEmitter()) continue;
         exitance_[p] = m.exitance();
         emitter_[p] = 1;
-        samplers_.emplace(p, PolygonSampler(scene.patches[p].vertices));
+        const std::vector<Vec3>& v = scene.patches[p].vertices;
+        samplers_.emplace_back(v);
+        Vec3 c(0.0);
+        for (const Vec3& y : v) c += y;
+        c /= double(v.size());
+        double r2 = 0.0;
+        for (const Vec3& y : v) r2 = std::max(r2, glm::dot(y - c, y - c));
+        centroid_.push_back(c);
+        radius_.push_back(std::sqrt(r2));
         emitters_.push_back(int(p));
         ++emitterCount_;
     }
@@ -31,8 +45,9 @@ DirectGather::DirectGather(const Scene& scene, const Visibility& vis, const Elem
 Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts& counts) const {
     struct Sampled {
         int patch;
-        double factor;
-        double weight;  // luminance of the unoccluded contribution
+        std::size_t index;  // in emitters_
+        double factor;      // Lambert's, NaN until drawn where the weight is estimated
+        double weight;      // luminance of the unoccluded contribution
     };
     const Vec3 n = scene_.patches[patch].normal();
     std::vector<Vec3> poly, pts;
@@ -93,7 +108,9 @@ Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts
     double total = 0.0;
     // The emitters in patch order, as `seen`: one merge walk over both.
     auto it = seen.cbegin();
-    for (const int sp : emitters_) {
+    const bool estimate = emitterCount_ > exactShareEmitters_;
+    for (std::size_t ei = 0; ei < emitters_.size(); ++ei) {
+        const int sp = emitters_[ei];
         if (sp == patch) continue;
         while (it != seen.cend() && it->patch < sp) ++it;
         const Patch& P = scene_.patches[sp];
@@ -103,11 +120,24 @@ Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts
             counts.fullLinks += it->links;
             continue;
         }
-        const double F =
-            pointPolygonFormFactor(x, n, P.vertices, P.normal(), scene_.material(P).twoSided);
-        const double w = luminance(exitance_[sp]) * F;
-        if (!(F > 0.0) || !(w > 0.0)) continue;
-        sampled.push_back({sp, F, w});
+        const bool twoSided = scene_.material(P).twoSided;
+        double F = kNaN, share = kNaN;
+        if (estimate) {
+            // Far, wholly above x's horizon, x in front: the centroid form.
+            const Vec3 d = centroid_[ei] - x;
+            const double r2 = glm::dot(d, d), R = radius_[ei];
+            const double up = glm::dot(d, n), front = -glm::dot(d, P.normal());
+            if (r2 >= kFarRadii * kFarRadii * R * R && up > R &&
+                (front > 0.0 || (twoSided && front < 0.0)))
+                share = P.area * up * std::abs(front) / (kPi * r2 * r2);
+        }
+        if (std::isnan(share)) {
+            share = F = pointPolygonFormFactor(x, n, P.vertices, P.normal(), twoSided);
+            ++counts.factors;
+        }
+        const double w = luminance(exitance_[sp]) * share;
+        if (!(share > 0.0) || !(w > 0.0)) continue;
+        sampled.push_back({sp, ei, F, w});
         total += w;
     }
     std::vector<SegmentQuery> q;
@@ -128,7 +158,13 @@ Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts
             }
             scale = 1.0 / share;
         }
-        stratifiedPoints(samplers_.at(c.patch), k, rng, pts);
+        // An estimated share: Lambert's factor now that the emitter is drawn.
+        double factor = c.factor;
+        if (std::isnan(factor)) {
+            factor = pointPolygonFormFactor(x, n, P.vertices, P.normal(), twoSided);
+            ++counts.factors;
+        }
+        stratifiedPoints(samplers_[c.index], k, rng, pts);
         q.clear();
         for (const Vec3& y : pts) q.push_back({x, y, patch, c.patch});
         blocked.assign(q.size(), 0);
@@ -144,10 +180,10 @@ Color DirectGather::at(int patch, Vec3 x, std::uint64_t seed, DirectGatherCounts
         // leak light into an umbra by the rays' spread.
         const bool anyOpen = std::find(blocked.begin(), blocked.end(), 0) != blocked.end();
         const double visible =
-            anyOpen ? visibleFractionByDifference(q, blocked, n, P.normal(), P.area, c.factor,
+            anyOpen ? visibleFractionByDifference(q, blocked, n, P.normal(), P.area, factor,
                                                   twoSided)
                     : 0.0;
-        h += exitance_[c.patch] * (c.factor * visible * scale);
+        h += exitance_[c.patch] * (factor * visible * scale);
     }
     return h;
 }

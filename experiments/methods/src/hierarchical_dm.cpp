@@ -524,6 +524,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                              {"emitter_links_exact", directCounts.fullLinks},
                              {"emitter_links_sampled", directCounts.sampledLinks},
                              {"emitter_links_skipped", directCounts.skippedLinks},
+                             {"emitter_factors", directCounts.factors},
                              {"seconds", gatherSeconds}};
     // Where the indirect gather's work went, summed over its points.
     stats["final_gather"]["indirect_visits"] = {

@@ -21,6 +21,16 @@
 //     below one ray gets one ray with probability m and its estimate
 //     divided by m (unbiased). So the rays per point stay below 2 * rays
 //     however many emitters the point sees partly.
+// Among many emitters (more than kExactShareEmitters, as the facets of
+// tessellated lamps) the shares of the distant ones, wholly above x's
+// horizon with x in front of them, are by their centroid's point factor
+// A cos cos / (pi r^2) rather than Lambert's: Lambert's factor, with an
+// arc tangent per edge, is then evaluated only for the emitters drawn. The
+// estimate is positive wherever the factor is, so the draw stays unbiased
+// (the drawn emitter's estimate is its exact factor over the probability
+// it was drawn with, whatever that was); it only moves the rays among the
+// emitters, by the centroid form's error, O((R / r)^2) for an emitter of
+// radius R at distance r >= kFarRadii R.
 #pragma once
 
 #include <hrad/core/math.h>
@@ -30,7 +40,6 @@
 #include <hrad/hierarchy/links.h>
 
 #include <cstdint>
-#include <map>
 #include <vector>
 
 namespace hrad {
@@ -45,23 +54,34 @@ struct DirectGatherCounts {
     std::uint64_t fullLinks = 0;     ///< fully visible emitter links: exact factor, no ray
     std::uint64_t sampledLinks = 0;  ///< emitters sampled with rays
     std::uint64_t skippedLinks = 0;  ///< emitters below one ray's share and not drawn
+    std::uint64_t factors = 0;       ///< Lambert's factors to whole emitters evaluated
 
     DirectGatherCounts& operator+=(const DirectGatherCounts& o) {
         rays += o.rays;
         fullLinks += o.fullLinks;
         sampledLinks += o.sampledLinks;
         skippedLinks += o.skippedLinks;
+        factors += o.factors;
         return *this;
     }
 };
 
 class DirectGather {
   public:
+    /// With at most this many emitters every share is by Lambert's factor.
+    static constexpr int kExactShareEmitters = 8;
+    /// The centroid estimate of a share stands in from this many emitter
+    /// radii away.
+    static constexpr double kFarRadii = 4.0;
+
     /// `tree` and `links` are a solved hierarchy's (HierarchicalSolver::
     /// elements() and links(), links sorted by receiver); `rays` (>= 1) is
-    /// the budget of shadow rays per point.
+    /// the budget of shadow rays per point. With more than
+    /// `exactShareEmitters` emitters the distant ones' shares are estimated
+    /// (see the file comment).
     DirectGather(const Scene& scene, const Visibility& vis, const hierarchy::ElementTree& tree,
-                 const hierarchy::LinkSet& links, int rays);
+                 const hierarchy::LinkSet& links, int rays,
+                 int exactShareEmitters = kExactShareEmitters);
 
     /// Direct irradiance at surface point x of `patch` from every emitter
     /// linked to x's leaf or its ancestors (B = E + rho H takes it as part of
@@ -78,11 +98,14 @@ class DirectGather {
     const hierarchy::ElementTree& tree_;
     const hierarchy::LinkSet& links_;
     int rays_;
+    int exactShareEmitters_;
     int emitterCount_ = 0;
     std::vector<Color> exitance_;             ///< per patch; zero for non-emitters
     std::vector<std::uint8_t> emitter_;       ///< per patch
     std::vector<int> emitters_;               ///< the emitter patches, ascending
-    std::map<int, PolygonSampler> samplers_;  ///< per emitter patch
+    std::vector<PolygonSampler> samplers_;    ///< per emitter of emitters_
+    std::vector<Vec3> centroid_;              ///< per emitter of emitters_
+    std::vector<double> radius_;              ///< per emitter: farthest vertex from the centroid
 };
 
 }  // namespace hrad::methods
