@@ -320,6 +320,23 @@ std::vector<std::pair<Vec2, Vec2>> nodeSegments(const std::vector<Vec2>& poly,
     return out;
 }
 
+/// The width of convex polygon `poly`: the least over its edges of its
+/// extent across the edge's line (a convex polygon's narrowest direction
+/// is across one of its edges).
+double convexWidth(const std::vector<Vec2>& poly) {
+    const std::size_t k = poly.size();
+    double width = kInf;
+    for (std::size_t i = 0; i < k; ++i) {
+        const Vec2 a = poly[i], d = poly[(i + 1) % k] - a;
+        const double len = glm::length(d);
+        if (!(len > 0.0)) continue;
+        double across = 0.0;
+        for (const Vec2& q : poly) across = std::max(across, std::abs(cross2(d, q - a)) / len);
+        width = std::min(width, across);
+    }
+    return width;
+}
+
 class PatchMesher {
   public:
     PatchMesher(const Patch& patch, double tol) : patch_(patch), tol_(tol) {}
@@ -400,8 +417,17 @@ class PatchMesher {
             ++stats.patchesUnrefined;
         else if (opt.refineSize > 0) {
             const double size = opt.refineSize * sceneDiameter;
-            cdt_.minSquaredEdge = (opt.shapeFloor * size) * (opt.shapeFloor * size);
-            refineDelaunayMesh(cdt_, Criteria(opt.shapeBound, size, opt.shapeFloor));
+            // A patch narrower than the floor (a strip along a frame, the
+            // side of a thin board) is refined for size only: its triangles
+            // cannot be both well shaped and above the floor, and shape
+            // refinement and the split of encroached edges would fill it
+            // with points spaced by the floor along its length, dozens per
+            // patch for a field that its width does not resolve anyway.
+            const bool sizeOnly = convexWidth(poly) < opt.shapeFloor * size;
+            const double floor = sizeOnly ? 1.0 : opt.shapeFloor;
+            cdt_.minSquaredEdge = (floor * size) * (floor * size);
+            refineDelaunayMesh(cdt_, Criteria(opt.shapeBound, size,
+                                              sizeOnly ? kInf : opt.shapeFloor));
         }
         // Extra points strictly inside the patch as vertices (those on its
         // boundary come in through the conforming pass where they matter),

@@ -9,6 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 using namespace hrad;
 using namespace hrad::dm;
 
@@ -71,4 +75,46 @@ TEST(DisplayMeshRefinement, SizeBoundHoldsAwayFromTheSegments) {
                       bound * (1 + 1e-9));
     }
     EXPECT_GT(far, 100);
+}
+
+TEST(DisplayMeshRefinement, AStripNarrowerThanTheFloorIsRefinedForSizeOnly) {
+    // A strip 2 mm wide and 0.4 long beside a unit square (a frame along a
+    // panel), below the floor (1/16 of the size bound, 4.4 mm here): its
+    // triangles meet the size bound, and no more points are put in it than
+    // the size bound asks along its length (CGAL halves edges: at most
+    // twice as many pieces). Refined for shape as well, its triangles
+    // could not be well shaped above the floor, and it took 258 points
+    // spaced by the floor.
+    Scene scene;
+    scene.materials.push_back(Material{"white", Color(0.5), Color(0.0)});
+    scene.addPatch({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0);
+    const double w = 0.002, len = 0.4;
+    const int strip = scene.addPatch({{1.1, 0, 0}, {1.1 + w, 0, 0}, {1.1 + w, len, 0}, {1.1, len, 0}}, 0);
+    DiscontinuitySet none;
+    none.perPatch.resize(scene.patches.size());
+    const DisplayMeshOptions o = refined();
+    const double bound = o.refineSize * scene.diameter();
+    ASSERT_LT(w, o.shapeFloor * bound);
+    const DisplayMesh m = buildDisplayMesh(scene, none, o);
+    const int nv = m.patchVertexBegin[strip + 1] - m.patchVertexBegin[strip];
+    const int along = int(std::ceil(len / bound));
+    std::printf("[ strip ] %d vertices (size bound %.3f: %d pieces along it)\n", nv, bound, along);
+    EXPECT_LE(nv, 2 * (2 * along + 1));
+    for (int t = m.patchTriangleBegin[strip]; t < m.patchTriangleBegin[strip + 1]; ++t)
+        for (int e = 0; e < 3; ++e)
+            EXPECT_LE(glm::length(m.vertices[m.triangles[t][e]] -
+                                  m.vertices[m.triangles[t][(e + 1) % 3]]),
+                      bound * (1 + 1e-9));
+    // The square beside it is refined as before: to the size bound, with
+    // well-shaped triangles (no angle below CGAL's bound of 20.7 degrees,
+    // less a margin for the boundary).
+    double smallest = 180.0;
+    for (int t = m.patchTriangleBegin[0]; t < m.patchTriangleBegin[1]; ++t)
+        for (int e = 0; e < 3; ++e) {
+            const Vec3 a = m.vertices[m.triangles[t][e]], b = m.vertices[m.triangles[t][(e + 1) % 3]],
+                       c = m.vertices[m.triangles[t][(e + 2) % 3]];
+            const double cosine = glm::dot(glm::normalize(b - a), glm::normalize(c - a));
+            smallest = std::min(smallest, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180.0 / kPi);
+        }
+    EXPECT_GT(smallest, 20.0);
 }
