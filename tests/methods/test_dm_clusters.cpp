@@ -113,3 +113,75 @@ TEST(HierarchicalDMClustering, DisplayMeshFollowsTheLeavesNotTheSegments) {
     EXPECT_GT(dm["segments_dropped"].get<double>(), 0.0);
     EXPECT_LT(vertices, 4.0 * leaves);
 }
+
+TEST(HierarchicalDMClustering, VerticesOfLeavesBelowTheMeshFloorTakeTheLeafValue) {
+    // Sixteen 6 mm tiles floating over the floor, below the display mesh's
+    // floor (1/16 of its size bound: 11.5 mm here): their vertices take
+    // the value gathered once at their leaf's centroid. Every other
+    // vertex is gathered as without the rule, bit for bit, and a tile's
+    // value lies within the scatter of its own vertices' gathers (their
+    // shadow and indirect rays' noise) about their mean, plus 0.5% for the
+    // light's variation over 6 mm at 2.5 m.
+    Scene scene = roomWithBoxGrid(6);
+    const int first = int(scene.patches.size());
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+            const Vec3 o(0.1 + 0.15 * i, 0.5, 0.1 + 0.15 * j), u(0, 0, 0.006), v(0.006, 0, 0);
+            scene.addPatch({o, o + u, o + u + v, o + v}, 0);
+        }
+    const Visibility vis(scene);
+    HierarchicalDMOptions o = dmOptions(true);
+    o.displayMesh.refineSize = 0.03;
+    o.gatherRays = 256;
+    const double floor = o.displayMesh.shapeFloor * o.displayMesh.refineSize * scene.diameter();
+    ASSERT_GT(floor, 0.006 * std::sqrt(2.0));
+    const HierarchicalDMResult on = solveHierarchicalDM(scene, vis, o);
+    o.smallLeafVertices = false;
+    const HierarchicalDMResult off = solveHierarchicalDM(scene, vis, o);
+    const std::int64_t fromLeaves =
+        on.display.stats["final_gather"]["vertices_from_small_leaves"].get<std::int64_t>();
+    ASSERT_EQ(on.display.vertices, off.display.vertices);
+    // Per vertex its tile (-1: none).
+    std::vector<int> tileOf(on.display.vertices.size(), -1);
+    for (std::size_t e = 0; e < on.display.patch.size(); ++e)
+        if (on.display.patch[e] >= first)
+            for (std::uint32_t k = on.display.cornerOffset[e]; k < on.display.cornerOffset[e + 1]; ++k)
+                tileOf[on.display.corners[k]] = on.display.patch[e] - first;
+    std::vector<double> mean(16, 0.0), spread(16, 0.0), count(16, 0.0);
+    for (std::size_t i = 0; i < tileOf.size(); ++i)
+        if (tileOf[i] >= 0) {
+            mean[tileOf[i]] += luminance(off.display.vertexRadiosity[i]);
+            count[tileOf[i]] += 1.0;
+        }
+    for (int k = 0; k < 16; ++k) mean[k] /= count[k];
+    for (std::size_t i = 0; i < tileOf.size(); ++i)
+        if (tileOf[i] >= 0)
+            spread[tileOf[i]] = std::max(spread[tileOf[i]],
+                                         std::abs(luminance(off.display.vertexRadiosity[i]) -
+                                                  mean[tileOf[i]]));
+    std::int64_t tileVertices = 0, same = 0, others = 0;
+    double worst = 0.0, widest = 0.0;
+    for (std::size_t i = 0; i < tileOf.size(); ++i) {
+        const Color a = on.display.vertexRadiosity[i], b = off.display.vertexRadiosity[i];
+        if (tileOf[i] >= 0) {
+            ++tileVertices;
+            const int k = tileOf[i];
+            const double change = std::abs(luminance(a) - mean[k]);
+            worst = std::max(worst, change / mean[k]);
+            widest = std::max(widest, spread[k] / mean[k]);
+            EXPECT_LE(change, spread[k] + 0.005 * mean[k]) << "tile " << k;
+        } else {
+            ++others;
+            same += a == b;
+        }
+    }
+    std::printf("[ dm small leaves ] %lld vertices from leaves, %lld on the tiles (largest change "
+                "from the tile's mean %.4f, largest scatter of a tile's gathers %.4f), %lld of "
+                "%lld others unchanged\n",
+                (long long)fromLeaves, (long long)tileVertices, worst, widest, (long long)same,
+                (long long)others);
+    EXPECT_GE(tileVertices, 64);
+    EXPECT_EQ(fromLeaves, tileVertices);
+    EXPECT_EQ(same, others);
+    EXPECT_EQ(off.display.stats["final_gather"]["vertices_from_small_leaves"].get<std::int64_t>(), 0);
+}

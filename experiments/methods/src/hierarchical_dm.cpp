@@ -186,6 +186,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // The far links folded per element (folded_gather.h): partly visible
     // ones too where the gather lets sources take their visible fraction.
     const bool foldPartial = sampledSources > 0;
+    // A clustered hierarchy gathers at its leaves' centroids first (4b),
+    // from the solve's values, with fields of their own.
+    const bool leafSources =
+        sourceB.empty() && options.leafSourceGather && solver.elements().clusterCount() > 0;
     std::unique_ptr<FoldedGather> folded;
     if (options.indirectFoldTolerance > 0.0) {
         GatherFoldOptions fo;
@@ -294,7 +298,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     // sources are the solve's; the folded fields, which hold the sources'
     // radiosity, are then built again from the gathered values.
     std::int64_t leafSourcePoints = 0;
-    if (sourceB.empty() && options.leafSourceGather && solver.elements().clusterCount() > 0) {
+    if (leafSources) {
         const ElementTree& tree = solver.elements();
         const std::vector<int> leaves = tree.leaves();
         const std::span<const double> exposed = solver.exposedAreas();
@@ -335,15 +339,76 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
 
     ContactSplitMesh mesh = splitAtContacts(scene, dm, shown, displayOptions.progress);
     std::vector<DisplayValue> vertexValue(mesh.vertices.size());
+    // A patch smaller than the display mesh's floor (DisplayMeshOptions::
+    // shapeFloor of its size bound: the facets of tessellated knobs and
+    // cables, a few millimetres across) that the hierarchy left whole has
+    // no variation the mesh could show: its display vertices take the value
+    // gathered once at its centroid instead of a gather each
+    // (HierarchicalDMOptions::smallLeafVertices). A leaf that refinement
+    // made that small (at a contact line) keeps its vertices' gathers: the
+    // oracle split it where the field varies. So do leaves under a solid.
+    std::int64_t verticesFromLeaves = 0, smallLeaves = 0;
     {
+        const ElementTree& tree = solver.elements();
         const std::size_t nv = mesh.vertices.size();
-        std::vector<std::uint64_t> keys(nv);
-        for (std::size_t i = 0; i < nv; ++i) keys[i] = hashSeed(seed, i);
-        const std::vector<std::uint8_t> all(nv, 1);
-        std::vector<Color> dH(nv), iH(nv);
-        gatherAll(mesh.gather, keys, all, dH, iH, "final gather (display vertices)");
-        for (std::size_t i = 0; i < nv; ++i)
-            vertexValue[i] = {radiosity(mesh.gather[i].patch, dH[i] + iH[i]), iH[i], dH[i]};
+        const double floor =
+            displayOptions.shapeFloor * displayOptions.refineSize * scene.diameter();
+        std::vector<int> fromLeaf(nv, -1);
+        if (options.smallLeafVertices && floor > 0.0) {
+            const std::span<const double> exposed = solver.exposedAreas();
+            arena.execute([&] {
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& r) {
+                    std::vector<Vec3> poly;
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const int p = mesh.gather[i].patch, e = tree.locate(p, mesh.gather[i].x);
+                        if (e != tree.root(p)) continue;
+                        if (!exposed.empty() && !(exposed[std::size_t(e)] > 0.0)) continue;
+                        tree.polygon(e, poly);
+                        double d2 = 0.0;
+                        for (const Vec3& a : poly)
+                            for (const Vec3& b : poly) d2 = std::max(d2, glm::dot(a - b, a - b));
+                        if (d2 < floor * floor) fromLeaf[i] = e;
+                    }
+                });
+            });
+        }
+        // The points gathered: every other vertex, and each small leaf's
+        // centroid once (in ascending leaf order).
+        std::vector<GatherPoint> pts;
+        std::vector<std::uint64_t> keys;
+        std::vector<std::size_t> at;
+        std::vector<int> leavesUsed;
+        for (std::size_t i = 0; i < nv; ++i) {
+            if (fromLeaf[i] >= 0) {
+                leavesUsed.push_back(fromLeaf[i]);
+                continue;
+            }
+            pts.push_back(mesh.gather[i]);
+            keys.push_back(hashSeed(seed, i));
+            at.push_back(i);
+        }
+        std::sort(leavesUsed.begin(), leavesUsed.end());
+        leavesUsed.erase(std::unique(leavesUsed.begin(), leavesUsed.end()), leavesUsed.end());
+        const std::size_t nvGathered = pts.size();
+        for (const int e : leavesUsed) {
+            pts.push_back({tree.patch(e), tree.centroid(e)});
+            keys.push_back(hashSeed(seed, 0x736d6c6cULL, tree.key(e)));
+        }
+        const std::vector<std::uint8_t> all(pts.size(), 1);
+        std::vector<Color> dH(pts.size()), iH(pts.size());
+        gatherAll(pts, keys, all, dH, iH, "final gather (display vertices)");
+        for (std::size_t k = 0; k < nvGathered; ++k)
+            vertexValue[at[k]] = {radiosity(pts[k].patch, dH[k] + iH[k]), iH[k], dH[k]};
+        for (std::size_t i = 0; i < nv; ++i) {
+            if (fromLeaf[i] < 0) continue;
+            const std::size_t k =
+                nvGathered + std::size_t(std::lower_bound(leavesUsed.begin(), leavesUsed.end(),
+                                                          fromLeaf[i]) -
+                                         leavesUsed.begin());
+            vertexValue[i] = {radiosity(pts[k].patch, dH[k] + iH[k]), iH[k], dH[k]};
+            ++verticesFromLeaves;
+        }
+        smallLeaves = std::int64_t(leavesUsed.size());
     }
     AdaptiveDisplayStats refined;
     refined.verticesBefore = refined.vertices = std::int64_t(mesh.vertices.size());
@@ -509,7 +574,9 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                                            {"vertices_before", refined.verticesBefore},
                                            {"vertices", nv},
                                            {"triangles", nt}};
-    stats["final_gather"] = {{"points", std::int64_t(nv) + cellsGathered + refined.midpointsTested -
+    stats["final_gather"] = {{"points", std::int64_t(nv) - verticesFromLeaves + smallLeaves +
+                                            cellsGathered +
+                                            refined.midpointsTested -
                                             (refined.vertices - refined.verticesBefore)},
                              {"indirect_points", indirectGathered},
                              {"indirect_interpolated", indirectInterpolated},
@@ -542,6 +609,8 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         {"links_folded", indirectCounts.linksFolded},
         {"fields_read", indirectCounts.fieldsRead}};
     stats["final_gather"]["leaf_source_points"] = leafSourcePoints;
+    stats["final_gather"]["vertices_from_small_leaves"] = verticesFromLeaves;
+    stats["final_gather"]["small_leaves"] = smallLeaves;
     if (folded) {
         stats["final_gather"]["folded"] = folded->stats();
         stats["final_gather"]["folded"]["tolerance"] = options.indirectFoldTolerance;

@@ -138,6 +138,14 @@ struct HierarchicalDMOptions {
     /// 2.86% (rays 74 M -> 88 M). The leaves are a third as many as the
     /// display points, so these rays are cheap. Default 256.
     int leafSourceRays = 256;
+    /// The display vertices of a patch smaller than the display mesh's
+    /// floor (DisplayMeshOptions::shapeFloor of its size bound; the facets
+    /// of tessellated knobs and cables, a few millimetres across) that the
+    /// hierarchy left whole take the value gathered once at its centroid
+    /// instead of a gather each: the mesh shows no variation below its
+    /// floor. Leaves that refinement made that small keep their vertices'
+    /// gathers. Default on.
+    bool smallLeafVertices = true;
     /// A display triangle's direct light is the mean of its vertices' where
     /// their reflected direct light agrees within this fraction (of the
     /// larger of their mean and a quarter of the mesh's mean vertex
@@ -252,6 +260,12 @@ void HierarchicalDMOptions::fields(V&& v) {
                    .doc = "Shadow rays per leaf centroid for direct light in the gather of "
                           "--dm-leaf-source-gather, shared among its partly visible emitter "
                           "links as by --gather-rays; 0 = --gather-rays"}));
+    v(smallLeafVertices,
+      {.name = "dm-small-leaf-vertices",
+       .group = dm,
+       .doc = "The display vertices of a patch smaller than the display mesh's floor (1/16 of "
+              "--dm-mesh-size) and not split by the hierarchy take the value gathered once at its "
+              "centroid instead of a gather each (false: every vertex is gathered)"});
     v(splitElements, {.name = "dm-split",
                       .group = dm,
                       .doc = "Split the element trees along the discontinuities (false: final "
