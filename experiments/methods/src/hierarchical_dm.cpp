@@ -196,6 +196,10 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         fo.tolerance = options.indirectFoldTolerance;
         fo.degree = std::min(options.indirectFoldDegree, 15);
         fo.raySources = sampledSources;
+        // A field costs its nodes' evaluations of every link it folds and
+        // saves one per gather point below it: at one point per leaf, it
+        // pays only over as many leaves as it has nodes.
+        if (leafSources) fo.minLeaves = std::max(fo.minLeaves, (fo.degree + 1) * (fo.degree + 1));
         folded = solver.foldedGather(true, sourceB, linkFractions, 0.02, foldPartial, fo);
     }
     std::uint64_t indirectRayCount = 0;
