@@ -22,6 +22,8 @@
 #include <hrad/core/log.h>
 #include <hrad/core/segment_distance.h>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -601,29 +603,35 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
     auto extraOf = [&](int p) -> const std::vector<Vec2>& {
         return p < int(options.extraPoints.size()) ? options.extraPoints[p] : kNoPoints;
     };
-    // Patch by patch (the largest patch dominates the time, so a parallel
-    // loop gains little), each with its own counters.
+    // Patch by patch, each with its own triangulation and counters, in
+    // parallel: a patch's mesh reads only its own segments and points (and,
+    // in the conforming pass, the other patches' vertices from before that
+    // pass), and the extraction below puts it in a canonical order, so the
+    // mesh is the same for any thread count. In a room of 10^5 polygons the
+    // serial loop took a core for 15 s while the other waited.
     std::vector<std::unique_ptr<PatchMesher>> meshers(static_cast<std::size_t>(n));
     std::vector<DisplayMeshStats> perPatch(static_cast<std::size_t>(n));
     std::vector<std::string> failures(static_cast<std::size_t>(n));
     ProgressReporter triangulation(options.progress, "display mesh (triangulation)",
                                    std::uint64_t(n), "patches");
-    for (int p = 0; p < n; ++p) {
-        triangulation.advance(1);
-        meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
-        const auto& segs = p < int(set.perPatch.size()) ? set.perPatch[p] : kNone;
-        DisplayMeshStats& st = perPatch[p];
-        try {
-            meshers[p]->build(segs, extraOf(p), options, diameter, st);
-        } catch (const std::exception& e) {
-            failures[p] = e.what();
-            st = DisplayMeshStats{};
-            ++st.patchesFailed;
-            st.segmentsSkipped += std::int64_t(segs.size());
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
+        for (int p = r.begin(); p != r.end(); ++p) {
             meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
-            meshers[p]->build(kNone, extraOf(p), DisplayMeshOptions{}, diameter, st);
+            const auto& segs = p < int(set.perPatch.size()) ? set.perPatch[p] : kNone;
+            DisplayMeshStats& st = perPatch[p];
+            try {
+                meshers[p]->build(segs, extraOf(p), options, diameter, st);
+            } catch (const std::exception& e) {
+                failures[p] = e.what();
+                st = DisplayMeshStats{};
+                ++st.patchesFailed;
+                st.segmentsSkipped += std::int64_t(segs.size());
+                meshers[p] = std::make_unique<PatchMesher>(scene.patches[p], tol);
+                meshers[p]->build(kNone, extraOf(p), DisplayMeshOptions{}, diameter, st);
+            }
+            triangulation.advance(1);
         }
-    }
+    });
     triangulation.finish();
     for (int p = 0; p < n; ++p) {
         if (!failures[p].empty())
@@ -639,39 +647,44 @@ DisplayMesh buildDisplayMesh(const Scene& scene, const DiscontinuitySet& set,
         // Every patch's vertices sorted by x, so that a neighbour scans only
         // those inside its own box's x range.
         std::vector<std::vector<Vec3>> verts(static_cast<std::size_t>(n));
-        for (int p = 0; p < n; ++p) {
-            verts[p] = meshers[p]->worldVertices();
-            std::sort(verts[p].begin(), verts[p].end(),
-                      [](const Vec3& a, const Vec3& b) { return a.x < b.x; });
-        }
+        tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& r) {
+            for (int p = r.begin(); p != r.end(); ++p) {
+                verts[p] = meshers[p]->worldVertices();
+                std::sort(verts[p].begin(), verts[p].end(),
+                          [](const Vec3& a, const Vec3& b) { return a.x < b.x; });
+            }
+        });
         const PatchBvh bvh(scene);
         std::vector<std::int64_t> added(static_cast<std::size_t>(n), 0);
         ProgressReporter conforming(options.progress, "display mesh (conforming)", std::uint64_t(n),
                                     "patches");
-        for (int p = 0; p < n; ++p) {
-            conforming.advance(1);
-            Bounds3 box = bvh.patchBounds(p);
-            box.lo -= Vec3(tol);
-            box.hi += Vec3(tol);
-            const Patch& pp = scene.patches[p];
-            bvh.query(
-                [&](const Bounds3& b) {
-                    return b.overlaps(box) &&
-                           dm::boxTouchesPlane(b, pp.frame.origin, pp.frame.n, tol);
-                },
-                [&](int q) {
-                    if (q == p) return;
-                    const auto& vq = verts[q];
-                    auto it = std::lower_bound(vq.begin(), vq.end(), box.lo.x,
-                                               [](const Vec3& v, double x) { return v.x < x; });
-                    for (; it != vq.end() && it->x <= box.hi.x; ++it) {
-                        const Vec3& x = *it;
-                        if (x.y < box.lo.y || x.y > box.hi.y || x.z < box.lo.z || x.z > box.hi.z)
-                            continue;
-                        if (meshers[p]->insertConforming(x)) ++added[p];
-                    }
-                });
-        }
+        tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
+            for (int p = r.begin(); p != r.end(); ++p) {
+                conforming.advance(1);
+                Bounds3 box = bvh.patchBounds(p);
+                box.lo -= Vec3(tol);
+                box.hi += Vec3(tol);
+                const Patch& pp = scene.patches[p];
+                bvh.query(
+                    [&](const Bounds3& b) {
+                        return b.overlaps(box) &&
+                               dm::boxTouchesPlane(b, pp.frame.origin, pp.frame.n, tol);
+                    },
+                    [&](int q) {
+                        if (q == p) return;
+                        const auto& vq = verts[q];
+                        auto it = std::lower_bound(vq.begin(), vq.end(), box.lo.x,
+                                                   [](const Vec3& v, double x) { return v.x < x; });
+                        for (; it != vq.end() && it->x <= box.hi.x; ++it) {
+                            const Vec3& x = *it;
+                            if (x.y < box.lo.y || x.y > box.hi.y || x.z < box.lo.z ||
+                                x.z > box.hi.z)
+                                continue;
+                            if (meshers[p]->insertConforming(x)) ++added[p];
+                        }
+                    });
+            }
+        });
         for (const std::int64_t a : added) mesh.stats.conformingPoints += a;
     }
     ProgressReporter extraction(options.progress, "display mesh (extraction)", std::uint64_t(n),

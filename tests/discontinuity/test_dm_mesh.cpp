@@ -10,6 +10,7 @@
 #include "dm_checks.h"
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <chrono>
 #include <cmath>
@@ -143,4 +144,43 @@ TEST(DisplayMesh, TinyRefinementSizeIsRefusedUpFront) {
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("above the limit"), std::string::npos) << e.what();
     }
+}
+
+TEST(DisplayMesh, SameForAnyThreadCount) {
+    // The patches are meshed in parallel: one thread or several give the
+    // same vertices and triangles in the same order, with the same counts.
+    // A room of boxes, refined, with extra interior points (as the leaf
+    // corners of hierarchical-dm), so that every pass has work on many
+    // patches: segments, refinement, conforming points from neighbours.
+    const Scene scene = roomWithBoxGrid(12);
+    const DiscontinuitySet set = computeDiscontinuities(scene);
+    DisplayMeshOptions opt;
+    opt.refineSize = 0.05;
+    opt.extraPoints.assign(scene.patches.size(), {});
+    for (std::size_t p = 0; p < scene.patches.size(); ++p) {
+        const auto& poly = scene.patches[p].local;
+        Vec2 c(0.0);
+        for (const Vec2& v : poly) c += v / double(poly.size());
+        for (const Vec2& v : poly) opt.extraPoints[p].push_back(c + 0.3 * (v - c));
+    }
+    auto meshWith = [&](int threads) {
+        tbb::task_arena arena(threads);
+        DisplayMesh m;
+        arena.execute([&] { m = buildDisplayMesh(scene, set, opt); });
+        return m;
+    };
+    const DisplayMesh one = meshWith(1);
+    ASSERT_GT(one.stats.conformingPoints, 0);
+    ASSERT_GT(one.triangles.size(), 4 * scene.patches.size());
+    for (const int threads : {2}) {
+        const DisplayMesh many = meshWith(threads);
+        EXPECT_EQ(many.vertices, one.vertices) << threads;
+        EXPECT_EQ(many.triangles, one.triangles) << threads;
+        EXPECT_EQ(many.vertexPatch, one.vertexPatch) << threads;
+        EXPECT_EQ(many.patchTriangleBegin, one.patchTriangleBegin) << threads;
+        EXPECT_EQ(many.stats.segmentsInserted, one.stats.segmentsInserted) << threads;
+        EXPECT_EQ(many.stats.conformingPoints, one.stats.conformingPoints) << threads;
+        EXPECT_EQ(many.stats.featureWelds, one.stats.featureWelds) << threads;
+    }
+    expectConforming(scene, set, one, 1e-7 * scene.diameter());
 }
