@@ -89,6 +89,17 @@ TEST(HierarchicalDMClustering, BitIdenticalAcrossThreads) {
         for (int c = 0; c < 3; ++c)
             ASSERT_EQ(one.display.vertexRadiosity[v][c], two.display.vertexRadiosity[v][c]) << v;
     EXPECT_EQ(one.leaves.radiosity, two.leaves.radiosity);
+    // The display segments are selected in parallel: the same ones kept,
+    // and every segment either kept or dropped.
+    const auto& m1 = one.display.stats["display_mesh"];
+    const auto& m2 = two.display.stats["display_mesh"];
+    EXPECT_EQ(m1["segments_kept"], m2["segments_kept"]);
+    const auto& d = one.display.stats["discontinuity"];
+    EXPECT_EQ(m1["segments_kept"].get<std::int64_t>() + m1["segments_dropped"].get<std::int64_t>(),
+              d["segments_d0"].get<std::int64_t>() + d["segments_d1"].get<std::int64_t>() +
+                  d["segments_d2"].get<std::int64_t>());
+    EXPECT_GT(m1["segments_dropped"].get<std::int64_t>(), 0);
+    EXPECT_EQ(m1["segments_inserted"], m2["segments_inserted"]);
 }
 
 TEST(HierarchicalDMClustering, DisplayMeshFollowsTheLeavesNotTheSegments) {

@@ -140,8 +140,12 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
                 for (const Vec2& c : tree.polygon2d(e)) displayOptions.extraPoints[p].push_back(c);
     }
     DisplaySegmentCounts segmentCounts;
-    const DiscontinuitySet shown =
-        selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
+    const auto tSelect = Clock::now();
+    DiscontinuitySet shown;
+    arena.execute([&] {
+        shown = selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
+    });
+    const double selectSeconds = secondsSince(tSelect);
 
     // 4. The hierarchy's leaf solution with its own final gather (mesh.vtp),
     // whose second pass, pulled up the trees, is the source radiosity of
@@ -500,6 +504,7 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     stats["display_mesh"]["segments_kept"] = segmentCounts.kept;
     stats["display_mesh"]["segments_dropped"] = segmentCounts.dropped;
     stats["display_mesh"]["segment_jump"] = options.segmentJump;
+    stats["display_mesh"]["select_seconds"] = selectSeconds;
     stats["display_mesh"]["hierarchy_leaves"] = solver.elements().leaves().size();
     stats["display_mesh"]["refinement"] = {{"tolerance", options.refineTolerance},
                                            {"rounds", refined.rounds},
