@@ -44,6 +44,15 @@ inline double absSum(Color c) {
 
 constexpr int kMaxSteps = 48;
 
+/// Subtrees of at least this many elements have their children visited in
+/// parallel (BoundsSweep::visit): a fixed size, so that the order of the
+/// sums does not depend on the thread count.
+constexpr std::uint32_t kParallelSubtree = 1024;
+
+/// Slack lists of at least this many links are sorted at the start of a
+/// sweep, in parallel (solveRadiosityBounds).
+constexpr std::uint32_t kLongSlackList = 256;
+
 struct BoundsSweep {
     HierarchyState& st;
     const std::vector<Color>& loOld;
@@ -63,6 +72,8 @@ struct BoundsSweep {
     int sweep;
     std::vector<Color>& loNew;
     std::vector<Color>& hiNew;
+    /// Per element, the elements of its subtree (itself included).
+    const std::vector<std::uint32_t>& subtree;
 
     /// Sort element e's slack links of channel c by descending hiOld of
     /// their source (ties by link index), from the order they are in now.
@@ -218,11 +229,33 @@ struct BoundsSweep {
             hiNew[e] = st.emission(e) + rho * hhi;
             change += t.area(e) * (absSum(loNew[e] - loOld[e]) + absSum(hiNew[e] - hiOld[e]));
         } else {
+            const int first = t.firstChild(e), nc = t.childCount(e);
+            if (subtree[std::size_t(e)] >= kParallelSubtree) {
+                // A large subtree (the floor under a room of boxes holds
+                // most of the scene's elements, and one patch was one task)
+                // is visited by its children in parallel. The path's lists
+                // are sorted first, so that the children only read them;
+                // sortSlack gives the same order whenever it runs. Each
+                // child's change is summed apart and added in child order:
+                // the same sum for any thread count.
+                for (const int a : path)
+                    if (slackOffset[std::size_t(a) + 1] > slackOffset[std::size_t(a)])
+                        for (int c = 0; c < 3; ++c) sortSlack(a, c);
+                std::vector<double> part(std::size_t(nc), 0.0);
+                tbb::parallel_for(0, nc, [&](int k) {
+                    BoundsSweep sub{st,     loOld,    hiOld, order, slackOffset, sortedSweep,
+                                    sortedHi, sortedExtra, sweep, loNew, hiNew,  subtree,
+                                    path,   {},       {},    {}};
+                    sub.visit(first + k, s, part[std::size_t(k)]);
+                });
+                for (const double x : part) change += x;
+            } else {
+                for (int c = first; c < first + nc; ++c) visit(c, s, change);
+            }
             Color lo(kInf), hi(-kInf);
             // Over the exposed children when some are hidden.
             const bool exposed = st.exposedScale(e) != 1.0;
-            for (int c = t.firstChild(e); c < t.firstChild(e) + t.childCount(e); ++c) {
-                visit(c, s, change);
+            for (int c = first; c < first + nc; ++c) {
                 if (exposed && !(st.exposedArea[std::size_t(c)] > 0.0)) continue;
                 lo = glm::min(lo, loNew[c]);
                 hi = glm::max(hi, hiNew[c]);
@@ -292,6 +325,11 @@ int HierarchyState::solveRadiosityBounds() {
         sortedHi[c].resize(order[0].size());
         sortedExtra[c].resize(order[0].size());
     }
+    // Subtree sizes (children have larger ids than their parents).
+    std::vector<std::uint32_t> subtree(static_cast<std::size_t>(n), 1);
+    for (int e = n - 1; e >= 0; --e)
+        if (tree.kind(e) == ElementTree::Kind::Surface && tree.parent(e) >= 0)
+            subtree[std::size_t(tree.parent(e))] += subtree[std::size_t(e)];
     std::vector<Color> loNew(static_cast<std::size_t>(n)), hiNew(static_cast<std::size_t>(n));
     std::vector<double> change(std::size_t(np), 0.0);
     // Bounds need less precision than the radiosity itself. The slack order
@@ -306,13 +344,29 @@ int HierarchyState::solveRadiosityBounds() {
     std::vector<ClusterUpper> Hc;
     const bool exact = opts.bounds == BoundVariant::Conservative;
     const double tol = std::max(opts.solveTolerance, exact ? 1e-5 : 1e-4);
+    // The long slack lists (the upper elements of a large patch: a room's
+    // floor holds links to most of its boxes) are on almost every path, so
+    // they are sorted at the start of each sweep, all lists and channels in
+    // parallel, rather than by the first leaf below them, one after
+    // another; sortSlack gives the same order whenever it runs.
+    std::vector<std::pair<int, int>> longLists;
+    for (int e = 0; e < n; ++e)
+        if (slackOffset[std::size_t(e) + 1] - slackOffset[std::size_t(e)] >= kLongSlackList)
+            for (int c = 0; c < 3; ++c) longLists.push_back({e, c});
     int it = 0;
     while (it < opts.maxIterations) {
         std::fill(change.begin(), change.end(), 0.0);
         clusterIrradianceUpper(upperShare, Bhi, Hc);
+        tbb::parallel_for(std::size_t(0), longLists.size(), [&](std::size_t k) {
+            BoundsSweep sw{*this, Blo,   Bhi,   order,   slackOffset, sortedSweep, sortedHi,
+                           sortedExtra, it, loNew, hiNew, subtree, {},          {},
+                           {},          {}};
+            sw.sortSlack(longLists[k].first, longLists[k].second);
+        });
         tbb::parallel_for(0, np, [&](int p) {
-            BoundsSweep sw{*this, Blo, Bhi,   order, slackOffset, sortedSweep, sortedHi,
-                           sortedExtra, it, loNew, hiNew, {}, {}, {}, {}};
+            BoundsSweep sw{*this, Blo,   Bhi,   order,   slackOffset, sortedSweep, sortedHi,
+                           sortedExtra, it, loNew, hiNew, subtree, {},          {},
+                           {},          {}};
             BoundsSweep::Sums down;
             if (!Hc.empty()) down.cluster = Hc[p];
             sw.visit(tree.root(p), down, change[p]);

@@ -556,3 +556,42 @@ TEST(Hierarchical, InitialLinkingFindsTheFacingPairsWithProgress) {
         }
     }
 }
+
+TEST(Hierarchical, BoundsOfLargeTreesAreTheSameForAnyThreadCount) {
+    // The bounds sweep visits the children of large subtrees in parallel
+    // (bounds_solve.cpp): the bounds, and the number of sweeps they took,
+    // are the same for one thread or two. A fine Cornell solve, so that a
+    // patch's tree is large enough to be split up.
+    const Scene scene = builtinScene("cornell");
+    const Visibility vis(scene);
+    HierarchicalOptions opts;
+    opts.boundsEpsilon = 5e-6;
+    opts.minAreaRelative = 1e-6;
+    opts.alwaysSolveBounds = true;
+    opts.threads = 1;
+    HierarchicalSolver one(scene, vis, opts);
+    one.run();
+    opts.threads = 2;
+    HierarchicalSolver two(scene, vis, opts);
+    two.run();
+    ASSERT_TRUE(one.hasBounds());
+    const ElementTree& t = one.elements();
+    std::vector<int> perPatch(scene.patches.size(), 0);
+    for (int e = 0; e < t.size(); ++e)
+        if (t.patch(e) >= 0) ++perPatch[std::size_t(t.patch(e))];
+    const int largest = *std::max_element(perPatch.begin(), perPatch.end());
+    std::printf("[ bounds ] %d elements, largest patch tree %d\n", t.size(), largest);
+    ASSERT_GE(largest, 2048);
+    ASSERT_EQ(t.size(), two.elements().size());
+    int below = 0, above = 0;
+    for (int e = 0; e < t.size(); ++e) {
+        ASSERT_EQ(one.radiosityLower()[e], two.radiosityLower()[e]) << e;
+        ASSERT_EQ(one.radiosityUpper()[e], two.radiosityUpper()[e]) << e;
+        below += luminance(one.radiosityLower()[e]) > luminance(one.radiosity()[e]) * (1 + 1e-3);
+        above += luminance(one.radiosityUpper()[e]) < luminance(one.radiosity()[e]) * (1 - 1e-3);
+    }
+    EXPECT_EQ(one.stats()["bounds_iterations"], two.stats()["bounds_iterations"]);
+    // The bounds bracket the solution they were solved around.
+    EXPECT_EQ(below, 0);
+    EXPECT_EQ(above, 0);
+}
