@@ -127,37 +127,38 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
     const double splitSeconds = secondsSince(tSplit);
     solver.run(onPass);
 
-    // 3. The display mesh.
+    // 3. The display mesh, and 4. the hierarchy's leaf solution with its own
+    // final gather (mesh.vtp), whose second pass, pulled up the trees, is
+    // the source radiosity of the display gather: a third gather, from
+    // sources that are themselves gathered rather than the solve's
+    // piecewise-constant values. The two are built side by side, neither
+    // reading the other: the leaf solution (its vertex welding is serial)
+    // on one task from the end of the solve, and on another the display
+    // segments' selection, then the display mesh (both parallel over
+    // patches).
     DisplayMeshOptions displayOptions = options.displayMesh;
     if (!displayOptions.progress) displayOptions.progress = options.hierarchy.progress;
-    // The corners of the hierarchy's leaves as display vertices: the mesh is
-    // as fine as the solution, wherever the oracle refined.
-    {
-        const ElementTree& tree = solver.elements();
-        displayOptions.extraPoints.assign(scene.patches.size(), {});
-        for (int p = 0; p < int(scene.patches.size()); ++p)
-            for (const int e : tree.patchLeaves(p))
-                for (const Vec2& c : tree.polygon2d(e)) displayOptions.extraPoints[p].push_back(c);
-    }
     DisplaySegmentCounts segmentCounts;
-    const auto tSelect = Clock::now();
-    DiscontinuitySet shown;
-    arena.execute([&] {
-        shown = selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
-    });
-    const double selectSeconds = secondsSince(tSelect);
-
-    // 4. The hierarchy's leaf solution with its own final gather (mesh.vtp),
-    // whose second pass, pulled up the trees, is the source radiosity of
-    // the display gather: a third gather, from sources that are themselves
-    // gathered rather than the solve's piecewise-constant values. The
-    // display mesh (serial, CGAL) is built beside it: neither reads the
-    // other.
+    double selectSeconds = 0.0;
     DisplayMesh dm;
     MeshSolution leafSolution;
+    DiscontinuitySet shown;
     arena.execute([&] {
         tbb::task_group meshing;
-        meshing.run([&] { dm = buildDisplayMesh(scene, shown, displayOptions); });
+        meshing.run([&] {
+            // The corners of the hierarchy's leaves as display vertices: the
+            // mesh is as fine as the solution, wherever the oracle refined.
+            const ElementTree& tree = solver.elements();
+            displayOptions.extraPoints.assign(scene.patches.size(), {});
+            for (int p = 0; p < int(scene.patches.size()); ++p)
+                for (const int e : tree.patchLeaves(p))
+                    for (const Vec2& c : tree.polygon2d(e))
+                        displayOptions.extraPoints[p].push_back(c);
+            const auto tSelect = Clock::now();
+            shown = selectDisplaySegments(scene, set, solver, options.segmentJump, segmentCounts);
+            selectSeconds = secondsSince(tSelect);
+            dm = buildDisplayMesh(scene, shown, displayOptions);
+        });
         leafSolution = solver.meshSolution();
         meshing.wait();
     });
