@@ -349,9 +349,12 @@ int HierarchyState::solveRadiosityBounds() {
     // they are sorted at the start of each sweep, all lists and channels in
     // parallel, rather than by the first leaf below them, one after
     // another; sortSlack gives the same order whenever it runs.
+    // (Only the patches' elements: a cluster's links enter the budget as
+    // one item, clusterIrradianceUpper, and its list is never read.)
     std::vector<std::pair<int, int>> longLists;
     for (int e = 0; e < n; ++e)
-        if (slackOffset[std::size_t(e) + 1] - slackOffset[std::size_t(e)] >= kLongSlackList)
+        if (tree.kind(e) == ElementTree::Kind::Surface &&
+            slackOffset[std::size_t(e) + 1] - slackOffset[std::size_t(e)] >= kLongSlackList)
             for (int c = 0; c < 3; ++c) longLists.push_back({e, c});
     int it = 0;
     while (it < opts.maxIterations) {
