@@ -124,22 +124,41 @@ TEST(FoldedGather, ToleranceZeroFoldsNothingAndGathersTheSame) {
     EXPECT_LT(worst, 1e-3);
 }
 
+/// room-boxes-50 solved (coarser than the default, for time) with fields
+/// over every element of at least 2 leaves, partly visible links folded:
+/// nested fields on many paths. Solved once for the tests that read it.
+struct FoldedRoom {
+    Scene s = builtinScene("room-boxes-50");
+    Visibility vis{s};
+    HierarchicalSolver solver{s, vis, [] {
+                                  HierarchicalOptions o;
+                                  o.boundsEpsilon = 1e-4;
+                                  return o;
+                              }()};
+    std::vector<double> fractions;
+    std::unique_ptr<FoldedGather> fg;
+
+    FoldedRoom() {
+        solver.run();
+        fractions = solver.linkVisibleFractions();
+        GatherFoldOptions fo;
+        fo.minLeaves = 2;
+        fo.raySources = 32;
+        fg = solver.foldedGather(true, {}, fractions, 0.02, true, fo);
+    }
+    static const FoldedRoom& get() {
+        static const FoldedRoom room;
+        return room;
+    }
+};
+
 TEST(FoldedGather, EachFieldKeepsExactlyTheUnfoldedLinksOfItsPath) {
     // unfoldedAbove(e): the links of e and its ancestors, in the gather's
     // order, less every link that a field on that path folds; checked
     // against the path walked link by link.
-    const Scene s = builtinScene("room-boxes-50");
-    const Visibility vis(s);
-    HierarchicalOptions o;
-    o.boundsEpsilon = 1e-4;
-    HierarchicalSolver solver(s, vis, o);
-    solver.run();
-    const std::vector<double> fractions = solver.linkVisibleFractions();
-    GatherFoldOptions fo;
-    fo.minLeaves = 2;
-    fo.raySources = 32;
-    const std::unique_ptr<FoldedGather> fg =
-        solver.foldedGather(true, {}, fractions, 0.02, true, fo);
+    const FoldedRoom& room = FoldedRoom::get();
+    const HierarchicalSolver& solver = room.solver;
+    const std::unique_ptr<FoldedGather>& fg = room.fg;
     const ElementTree& t = solver.elements();
     const LinkSet& L = solver.links();
     ASSERT_GT(fg->elements().size(), 10u);
@@ -182,18 +201,11 @@ TEST(FoldedGather, FactorRowsHoldOnlyTheLinksTheGatherEvaluates) {
     // With fields, gatherFactors leaves out the folded links, and gatherAt
     // given those rows is the gather that evaluates every factor itself,
     // bit for bit.
-    const Scene s = builtinScene("room-boxes-50");
-    const Visibility vis(s);
-    HierarchicalOptions o;
-    o.boundsEpsilon = 1e-4;
-    HierarchicalSolver solver(s, vis, o);
-    solver.run();
-    const std::vector<double> fractions = solver.linkVisibleFractions();
-    GatherFoldOptions fo;
-    fo.minLeaves = 2;
-    fo.raySources = 32;
-    const std::unique_ptr<FoldedGather> fg =
-        solver.foldedGather(true, {}, fractions, 0.02, true, fo);
+    const FoldedRoom& room = FoldedRoom::get();
+    const Scene& s = room.s;
+    const HierarchicalSolver& solver = room.solver;
+    const std::vector<double>& fractions = room.fractions;
+    const std::unique_ptr<FoldedGather>& fg = room.fg;
     const int floor = 0;
     const std::vector<Vec3>& v = s.patches[floor].vertices;
     std::vector<Vec3> xs;

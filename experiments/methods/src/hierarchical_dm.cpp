@@ -362,34 +362,32 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         const std::size_t nv = mesh.vertices.size();
         const double floor =
             displayOptions.shapeFloor * displayOptions.refineSize * scene.diameter();
-        std::vector<int> fromLeaf(nv, -1);
+        // Per patch, its root element where that is a small whole leaf, else -1.
+        std::vector<int> smallRoot(scene.patches.size(), -1);
         if (options.smallLeafVertices && floor > 0.0) {
             const std::span<const double> exposed = solver.exposedAreas();
-            arena.execute([&] {
-                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const auto& r) {
-                    std::vector<Vec3> poly;
-                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        const int p = mesh.gather[i].patch, e = tree.locate(p, mesh.gather[i].x);
-                        if (e != tree.root(p)) continue;
-                        if (!exposed.empty() && !(exposed[std::size_t(e)] > 0.0)) continue;
-                        tree.polygon(e, poly);
-                        double d2 = 0.0;
-                        for (const Vec3& a : poly)
-                            for (const Vec3& b : poly) d2 = std::max(d2, glm::dot(a - b, a - b));
-                        if (d2 < floor * floor) fromLeaf[i] = e;
-                    }
-                });
-            });
+            std::vector<Vec3> poly;
+            for (std::size_t p = 0; p < scene.patches.size(); ++p) {
+                const int e = tree.root(int(p));
+                if (!tree.isLeaf(e)) continue;
+                if (!exposed.empty() && !(exposed[std::size_t(e)] > 0.0)) continue;
+                tree.polygon(e, poly);
+                double d2 = 0.0;
+                for (const Vec3& a : poly)
+                    for (const Vec3& b : poly) d2 = std::max(d2, glm::dot(a - b, a - b));
+                if (d2 < floor * floor) smallRoot[p] = e;
+            }
         }
         // The points gathered: every other vertex, and each small leaf's
-        // centroid once (in ascending leaf order).
+        // centroid once (in ascending leaf order; slot: its point, by patch).
         std::vector<GatherPoint> pts;
         std::vector<std::uint64_t> keys;
         std::vector<std::size_t> at;
         std::vector<int> leavesUsed;
         for (std::size_t i = 0; i < nv; ++i) {
-            if (fromLeaf[i] >= 0) {
-                leavesUsed.push_back(fromLeaf[i]);
+            const int e = smallRoot[std::size_t(mesh.gather[i].patch)];
+            if (e >= 0) {
+                leavesUsed.push_back(e);
                 continue;
             }
             pts.push_back(mesh.gather[i]);
@@ -399,7 +397,9 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         std::sort(leavesUsed.begin(), leavesUsed.end());
         leavesUsed.erase(std::unique(leavesUsed.begin(), leavesUsed.end()), leavesUsed.end());
         const std::size_t nvGathered = pts.size();
+        std::vector<std::size_t> slot(scene.patches.size(), 0);
         for (const int e : leavesUsed) {
+            slot[std::size_t(tree.patch(e))] = pts.size();
             pts.push_back({tree.patch(e), tree.centroid(e)});
             keys.push_back(hashSeed(seed, 0x736d6c6cULL, tree.key(e)));
         }
@@ -409,11 +409,9 @@ HierarchicalDMResult solveHierarchicalDM(const Scene& scene, const Visibility& v
         for (std::size_t k = 0; k < nvGathered; ++k)
             vertexValue[at[k]] = {radiosity(pts[k].patch, dH[k] + iH[k]), iH[k], dH[k]};
         for (std::size_t i = 0; i < nv; ++i) {
-            if (fromLeaf[i] < 0) continue;
-            const std::size_t k =
-                nvGathered + std::size_t(std::lower_bound(leavesUsed.begin(), leavesUsed.end(),
-                                                          fromLeaf[i]) -
-                                         leavesUsed.begin());
+            const std::size_t p = std::size_t(mesh.gather[i].patch);
+            if (smallRoot[p] < 0) continue;
+            const std::size_t k = slot[p];
             vertexValue[i] = {radiosity(pts[k].patch, dH[k] + iH[k]), iH[k], dH[k]};
             ++verticesFromLeaves;
         }
